@@ -1,0 +1,91 @@
+"""Exceptions of spacerobot, all rooted in :class:`SpaceRobotError`.
+
+Every message is one line that says what is wrong, where (file, key, frame, time), and,
+where there is a finite set of valid choices, lists them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+class SpaceRobotError(Exception):
+    """Base class of every error raised by spacerobot on bad input or a failed plan."""
+
+
+def _choices(values: Iterable[str], limit: int = 30) -> str:
+    values = list(values)
+    shown = ", ".join(values[:limit])
+    if len(values) > limit:
+        shown += f", ... ({len(values) - limit} more)"
+    return shown or "(none)"
+
+
+class ModelError(SpaceRobotError):
+    """A robot description cannot be loaded or is not usable as a free-floating robot."""
+
+
+class FrameNotFound(SpaceRobotError):
+    """A frame name is not in the model.
+
+    Attributes:
+        name: The name asked for.
+        frames: The frame names the model has.
+    """
+
+    def __init__(self, name: str, frames: Iterable[str], where: str = "") -> None:
+        self.name = name
+        self.frames = list(frames)
+        prefix = f"{where}: " if where else ""
+        super().__init__(
+            f"{prefix}frame '{name}' is not in the model; frames: {_choices(self.frames)}"
+        )
+
+
+class ScenarioError(SpaceRobotError):
+    """A scenario (TOML file or Python arguments) is invalid."""
+
+
+class UnknownScenario(ScenarioError):
+    """A scenario name is neither a built-in scenario nor an existing file."""
+
+    def __init__(self, name: str, builtins: Iterable[str]) -> None:
+        self.name = name
+        self.builtins = list(builtins)
+        super().__init__(
+            f"scenario '{name}' is neither a built-in scenario nor a TOML file; "
+            f"built-in: {_choices(self.builtins)}"
+        )
+
+
+class InverseKinematicsError(SpaceRobotError):
+    """The initial configuration cannot reach the end-effector start points."""
+
+
+class SingularityError(SpaceRobotError):
+    """The task equations are singular (or nearly so) at some instant of the plan.
+
+    Attributes:
+        time: Time of the failure [s].
+        condition: Condition number of the generalized task Jacobian.
+        task: Name of the end-effector frame whose rows are closest to singular.
+        arm: Name of the arm that carries it.
+    """
+
+    def __init__(self, time: float, condition: float, task: str, arm: str, limit: float) -> None:
+        self.time = time
+        self.condition = condition
+        self.task = task
+        self.arm = arm
+        super().__init__(
+            f"task singular at t = {time:.4f} s: condition number {condition:.3e} exceeds "
+            f"{limit:.1e}; closest to singular: end-effector '{task}' (arm '{arm}')"
+        )
+
+
+class NonFiniteError(SpaceRobotError):
+    """A computation produced NaN or infinity."""
+
+
+class ResultError(SpaceRobotError):
+    """A result file is missing, incomplete or not a spacerobot result."""

@@ -1,0 +1,184 @@
+"""External loads: forces and moments acting on the robot, given in the world frame.
+
+A :class:`Load` is a force ``F`` and a moment ``M`` (world axes, constant or functions of
+time) applied at a point fixed to a body: a frame of the model plus an offset in that
+frame's axes, or the centre of mass of the body that carries the frame.
+
+:class:`LoadSet` is the one place where loads are converted, at the current
+configuration, to
+
+* the wrench about the world origin, ``W_O = [F; M + p × F]`` summed over the loads
+  (the rate of the system momentum ``[P; L]`` about the origin), and
+* Pinocchio's per-joint ``f_ext`` (each wrench expressed in its joint's LOCAL frame), which
+  RNEA and ABA use; this includes the loads' effect on the base rows and the principle of
+  virtual work on the joint rows.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Literal, Union
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import ScenarioError
+from .robot import Robot
+
+Vector3Like = Union[Sequence[float], np.ndarray]
+Profile = Union[Vector3Like, Callable[[float], Vector3Like]]
+
+
+def _as_vector3(value: Vector3Like, what: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,):
+        raise ScenarioError(f"{what}: expected 3 numbers, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ScenarioError(f"{what}: non-finite value {arr.tolist()}")
+    return arr
+
+
+@dataclass
+class Load:
+    """A force and a moment applied at a point of a body, in world axes.
+
+    Attributes:
+        frame: Name of the frame (link, joint or operational frame) the load is attached to.
+        force: Force [N], world axes: a 3-vector or a function of time ``t`` [s].
+        moment: Free moment [N·m], world axes: a 3-vector or a function of time.
+        point: Application point in ``frame``'s axes [m], or ``"com"`` for the centre of
+            mass of the rigid body that carries the frame.
+        name: Label used in summaries and plots.
+    """
+
+    frame: str
+    force: Profile = (0.0, 0.0, 0.0)
+    moment: Profile = (0.0, 0.0, 0.0)
+    point: Vector3Like | Literal["com"] = (0.0, 0.0, 0.0)
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        label = self.name or f"load on '{self.frame}'"
+        if not callable(self.force):
+            self.force = _as_vector3(self.force, f"{label}: force")
+        if not callable(self.moment):
+            self.moment = _as_vector3(self.moment, f"{label}: moment")
+        if isinstance(self.point, str):
+            if self.point != "com":
+                raise ScenarioError(
+                    f"{label}: point must be 3 numbers or 'com', got '{self.point}'"
+                )
+        else:
+            self.point = _as_vector3(self.point, f"{label}: point")
+
+    def force_at(self, t: float) -> np.ndarray:
+        """Force at time ``t`` [N]."""
+        return _evaluate(self.force, t, self.name or self.frame, "force")
+
+    def moment_at(self, t: float) -> np.ndarray:
+        """Moment at time ``t`` [N·m]."""
+        return _evaluate(self.moment, t, self.name or self.frame, "moment")
+
+
+def _evaluate(profile: Profile, t: float, label: str, what: str) -> np.ndarray:
+    if not callable(profile):
+        return profile  # type: ignore[return-value]
+    value = np.asarray(profile(t), dtype=float)
+    if value.shape != (3,) or not np.all(np.isfinite(value)):
+        raise ScenarioError(
+            f"load '{label}': {what}({t:.6g}) returned {value.tolist()}, expected 3 finite numbers"
+        )
+    return value
+
+
+@dataclass
+class LoadSet:
+    """Loads compiled against a robot: joint indices and points in joint frames.
+
+    Attributes:
+        robot: The robot the loads act on.
+        loads: The loads.
+    """
+
+    robot: Robot
+    loads: Sequence[Load] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        model = self.robot.model
+        self.loads = tuple(self.loads)
+        self.joint_ids = np.empty(len(self.loads), dtype=int)
+        self.points_joint = np.zeros((len(self.loads), 3))  # in the joint frame [m]
+        for k, load in enumerate(self.loads):
+            where = f"load {k + 1}" + (f" ('{load.name}')" if load.name else "")
+            frame = model.frames[self.robot.frame_id(load.frame, where=where)]
+            jid = frame.parentJoint
+            if jid == 0:
+                raise ScenarioError(f"{where}: frame '{load.frame}' is fixed to the world")
+            self.joint_ids[k] = jid
+            if isinstance(load.point, str):  # "com"
+                self.points_joint[k] = model.inertias[jid].lever
+            else:
+                self.points_joint[k] = frame.placement.act(np.asarray(load.point))
+        self.constant = all(not callable(ld.force) and not callable(ld.moment) for ld in self.loads)
+        self._fm: tuple[np.ndarray, np.ndarray] | None = None
+        if self.constant:
+            self._fm = self._forces_moments(0.0)
+        self._fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            self._fext.append(pin.Force.Zero())
+
+    def __len__(self) -> int:
+        return len(self.loads)
+
+    def _forces_moments(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        if self._fm is not None:
+            return self._fm
+        forces = np.array([ld.force_at(t) for ld in self.loads]).reshape(-1, 3)
+        moments = np.array([ld.moment_at(t) for ld in self.loads]).reshape(-1, 3)
+        return forces, moments
+
+    def points_world(self, data: pin.Data) -> np.ndarray:
+        """World positions of the application points, shape (n, 3) [m]; needs ``data.oMi``."""
+        return np.array(
+            [data.oMi[int(j)].act(p) for j, p in zip(self.joint_ids, self.points_joint)]
+        ).reshape(-1, 3)
+
+    def wrench_origin(self, data: pin.Data, t: float) -> np.ndarray:
+        """Total external wrench about the world origin ``[F; M + p × F]`` [N, N·m].
+
+        ``data.oMi`` must hold the forward kinematics of the current configuration.
+        """
+        return self.evaluate(data, t)[0]
+
+    def evaluate(self, data: pin.Data, t: float) -> tuple[np.ndarray, pin.StdVec_Force]:
+        """Wrench about the origin and Pinocchio ``f_ext``, both at once.
+
+        Args:
+            data: Pinocchio data with the forward kinematics (``oMi``) of the configuration.
+            t: Time [s].
+
+        Returns:
+            ``(W_O, f_ext)``: the 6-vector ``[F; M_O]`` in world axes and one
+            ``pin.Force`` per joint in that joint's LOCAL frame. ``f_ext`` is reused between
+            calls: copy it to keep it.
+        """
+        fext = self._fext
+        for j in range(len(fext)):
+            fext[j] = pin.Force.Zero()
+        w_origin = np.zeros(6)
+        if not self.loads:
+            return w_origin, fext
+        forces, moments = self._forces_moments(t)
+        for k in range(len(self.loads)):
+            jid = int(self.joint_ids[k])
+            oMi = data.oMi[jid]
+            p = oMi.act(self.points_joint[k])
+            f_origin = pin.Force(forces[k], moments[k] + np.cross(p, forces[k]))
+            w_origin += f_origin.vector
+            fext[jid] = fext[jid] + oMi.actInv(f_origin)
+        return w_origin, fext
+
+    def f_ext(self, data: pin.Data, t: float) -> pin.StdVec_Force:
+        """Pinocchio per-joint external forces (LOCAL frames); see :meth:`evaluate`."""
+        return self.evaluate(data, t)[1]

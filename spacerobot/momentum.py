@@ -1,0 +1,48 @@
+"""System momentum ``h = [P; L]`` about the world origin, from Pinocchio's centroidal map.
+
+``computeCentroidalMap`` gives ``A_g`` (momentum at the centre of mass, world axes). The
+angular part is shifted to the world origin with ``L_O = L_G + c × P``, so that
+
+    h = A_O(q) v,       dh/dt = W_O        (sum of external wrenches about the origin).
+
+The base columns of ``A_O`` are the paper's ``H_2`` (eq. 26), the joint columns its
+``[H_31 H_32]`` (eqs. 27-28).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+
+def _skew(c: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+
+
+def momentum_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """Momentum map about the world origin, ``h = A_O v``, shape (6, nv).
+
+    Side effect: ``data.oMi`` holds the forward kinematics of ``q`` afterwards.
+    """
+    ag = pin.computeCentroidalMap(model, data, q)
+    out = ag.copy()
+    out[3:] += _skew(data.com[0]) @ ag[:3]
+    return out
+
+
+def momentum(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """System momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s]."""
+    return momentum_matrix(model, data, q) @ v
+
+
+def momentum_bias(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The velocity-product part of the momentum rate, ``dA_O/dt · v``, shape (6,).
+
+    With it, ``dh/dt = A_O a + dA_O/dt · v`` for an acceleration ``a``.
+    """
+    pin.computeCentroidalMapTimeVariation(model, data, q, v)
+    bias = data.dAg @ v  # rate of [P; L_G] with a = 0
+    # L_O = L_G + c x P  =>  dL_O/dt = dL_G/dt + c x dP/dt   (c' is parallel to P)
+    out = bias.copy()
+    out[3:] += np.cross(data.com[0], bias[:3])
+    return out

@@ -1,0 +1,337 @@
+"""Loading a free-floating robot: a URDF whose root link is the satellite.
+
+The loader adds a free-flyer root joint, sets gravity to zero, finds the arms (the joint
+chains that leave the root body) and their tip frames, and offers the few conversions the
+rest of the package needs (joint angles <-> Pinocchio configuration, frame look-ups).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import FrameNotFound, ModelError
+
+#: Folder of the models shipped with spacerobot (top-level ``models/`` in a checkout,
+#: ``spacerobot/models`` in an installed wheel).
+_MODEL_DIRS = (
+    Path(__file__).resolve().parent / "models",
+    Path(__file__).resolve().parent.parent / "models",
+)
+
+
+def models_dir() -> Path:
+    """Return the folder holding the built-in robot models.
+
+    Raises:
+        ModelError: If no models folder is found next to the package.
+    """
+    for folder in _MODEL_DIRS:
+        if folder.is_dir():
+            return folder
+    raise ModelError(f"built-in models folder not found; looked in {', '.join(map(str, _MODEL_DIRS))}")
+
+
+def builtin_models() -> dict[str, Path]:
+    """Map each built-in model name (its folder) to its URDF file."""
+    found = {}
+    for folder in sorted(models_dir().iterdir()):
+        urdfs = sorted(folder.glob("*.urdf")) if folder.is_dir() else []
+        if urdfs:
+            found[folder.name] = urdfs[0]
+    return found
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One kinematic chain leaving the root body.
+
+    Attributes:
+        name: Arm name (common prefix of its joint names, or its first joint name).
+        joints: Names of its actuated joints, in model order.
+        joint_ids: Pinocchio joint indices.
+        v_indices: Indices of its joints in the velocity vector ``v``.
+        tip_frame: Name of the most distal frame of the chain (default end-effector).
+    """
+
+    name: str
+    joints: tuple[str, ...]
+    joint_ids: tuple[int, ...]
+    v_indices: tuple[int, ...]
+    tip_frame: str
+
+    @property
+    def dof(self) -> int:
+        """Number of degrees of freedom of the arm."""
+        return len(self.v_indices)
+
+
+class Robot:
+    """A free-floating robot: Pinocchio model with a free-flyer root, arms and frames.
+
+    Attributes:
+        model: Pinocchio model (gravity zero, free-flyer root joint with index 1).
+        data: A Pinocchio data object for ``model``.
+        source: Path of the URDF the model came from.
+        root_link: Name of the root link (the satellite).
+        arms: The chains leaving the root body.
+    """
+
+    def __init__(self, model: pin.Model, source: Path | None = None) -> None:
+        if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
+            raise ModelError("model must have a free-flyer root joint (load it with load_robot)")
+        model.gravity.setZero()
+        self.model = model
+        self.data = model.createData()
+        self.source = source
+        self.root_link = model.frames[self._first_body_frame(1)].name
+        if model.inertias[1].mass <= 0.0:
+            raise ModelError(
+                f"{source or 'model'}: root link '{self.root_link}' has no mass; a free-floating "
+                "robot needs a satellite body with positive mass and inertia"
+            )
+        for jid in range(2, model.njoints):
+            kind = model.joints[jid].shortname()
+            if model.joints[jid].nv != 1:
+                raise ModelError(
+                    f"{source or 'model'}: joint '{model.names[jid]}' is a {kind}; arm joints must "
+                    "have one degree of freedom (revolute, continuous or prismatic)"
+                )
+        self.arms = self._find_arms()
+        self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
+
+    # -- structure ---------------------------------------------------------------------
+    def _first_body_frame(self, joint_id: int) -> int:
+        for fid, frame in enumerate(self.model.frames):
+            if frame.parentJoint == joint_id and frame.type == pin.FrameType.BODY:
+                return fid
+        raise ModelError(f"joint '{self.model.names[joint_id]}' carries no body frame")
+
+    def _tip_frame(self, joint_id: int) -> str:
+        best = None
+        for frame in self.model.frames:
+            if frame.parentJoint == joint_id and frame.type == pin.FrameType.BODY:
+                best = frame.name  # frames of a joint are added proximal to distal
+        if best is None:
+            raise ModelError(f"joint '{self.model.names[joint_id]}' carries no body frame")
+        return best
+
+    def _find_arms(self) -> tuple[Arm, ...]:
+        model = self.model
+        arms = []
+        for jid in range(2, model.njoints):
+            if model.parents[jid] != 1:
+                continue
+            subtree = list(model.subtrees[jid])
+            leaves = [j for j in subtree if not any(model.parents[k] == j for k in subtree)]
+            names = tuple(model.names[j] for j in subtree)
+            if len(leaves) == 1:
+                tip = self._tip_frame(leaves[0])
+            else:
+                tip = ""  # branched chain: no unique default end-effector
+            arms.append(
+                Arm(
+                    name=_common_name(names),
+                    joints=names,
+                    joint_ids=tuple(subtree),
+                    v_indices=tuple(model.joints[j].idx_v for j in subtree),
+                    tip_frame=tip,
+                )
+            )
+        return tuple(arms)
+
+    @property
+    def nq(self) -> int:
+        """Size of the configuration vector."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Size of the velocity vector (6 base + joints)."""
+        return self.model.nv
+
+    @property
+    def nj(self) -> int:
+        """Number of actuated joint degrees of freedom."""
+        return self.model.nv - 6
+
+    @property
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+    @property
+    def frame_names(self) -> list[str]:
+        """Names of all frames of the model."""
+        return [f.name for f in self.model.frames]
+
+    def frame_id(self, name: str, where: str = "") -> int:
+        """Return the index of frame ``name``.
+
+        Raises:
+            FrameNotFound: If the model has no such frame (the message lists the frames).
+        """
+        if not self.model.existFrame(name):
+            raise FrameNotFound(name, [n for n in self.frame_names if n != "universe"], where)
+        return self.model.getFrameId(name)
+
+    def default_end_effectors(self) -> list[str]:
+        """Tip frame of every arm, in arm order.
+
+        Raises:
+            ModelError: If an arm branches, so that its tip is not unique.
+        """
+        tips = []
+        for arm in self.arms:
+            if not arm.tip_frame:
+                raise ModelError(
+                    f"arm '{arm.name}' branches; name its end-effector frame explicitly"
+                )
+            tips.append(arm.tip_frame)
+        return tips
+
+    def add_point_frame(self, name: str, parent: str, offset: Sequence[float]) -> int:
+        """Add a frame at ``offset`` [m] in frame ``parent``'s axes; return its index.
+
+        The data object is recreated so that it has room for the new frame.
+
+        Raises:
+            FrameNotFound: If ``parent`` is not a frame of the model.
+            ModelError: If ``name`` is already taken.
+        """
+        if self.model.existFrame(name):
+            raise ModelError(f"frame '{name}' already exists")
+        pid = self.frame_id(parent)
+        pf = self.model.frames[pid]
+        placement = pf.placement * pin.SE3(np.eye(3), np.asarray(offset, dtype=float))
+        fid = self.model.addFrame(
+            pin.Frame(name, pf.parentJoint, pid, placement, pin.FrameType.OP_FRAME)
+        )
+        self.data = self.model.createData()
+        return fid
+
+    def arm_of_frame(self, frame: str) -> str:
+        """Name of the arm that carries ``frame``, or the root link's name."""
+        jid = self.model.frames[self.frame_id(frame)].parentJoint
+        for arm in self.arms:
+            if jid in arm.joint_ids:
+                return arm.name
+        return self.root_link
+
+    # -- configurations ----------------------------------------------------------------
+    def configuration(
+        self,
+        base_position: Sequence[float] = (0.0, 0.0, 0.0),
+        base_rotation: np.ndarray | None = None,
+        joints: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """Build a Pinocchio configuration.
+
+        Args:
+            base_position: Satellite (root frame) position in the world [m].
+            base_rotation: Satellite rotation matrix (identity by default).
+            joints: One value per joint DOF [rad] or [m], in model order (zeros by default).
+        """
+        q = pin.neutral(self.model)
+        q[:3] = base_position
+        rot = np.eye(3) if base_rotation is None else np.asarray(base_rotation, dtype=float)
+        q[3:7] = pin.Quaternion(rot).normalized().coeffs()
+        if joints is not None:
+            self.set_joints(q, joints)
+        return q
+
+    def set_joints(self, q: np.ndarray, joints: Sequence[float]) -> None:
+        """Write joint values (one per DOF, model order) into configuration ``q`` in place."""
+        joints = np.asarray(joints, dtype=float)
+        if joints.shape != (self.nj,):
+            raise ValueError(f"expected {self.nj} joint values, got shape {joints.shape}")
+        for k, jid in enumerate(range(2, self.model.njoints)):
+            joint = self.model.joints[jid]
+            if joint.nq == 1:
+                q[joint.idx_q] = joints[k]
+            else:  # unbounded revolute: (cos, sin)
+                q[joint.idx_q] = np.cos(joints[k])
+                q[joint.idx_q + 1] = np.sin(joints[k])
+
+    def joints(self, q: np.ndarray) -> np.ndarray:
+        """Joint values (one per DOF, model order) of configuration ``q`` [rad] or [m]."""
+        out = np.empty(self.nj)
+        for k, jid in enumerate(range(2, self.model.njoints)):
+            joint = self.model.joints[jid]
+            if joint.nq == 1:
+                out[k] = q[joint.idx_q]
+            else:
+                out[k] = np.arctan2(q[joint.idx_q + 1], q[joint.idx_q])
+        return out
+
+    def joints_trajectory(self, qs: np.ndarray) -> np.ndarray:
+        """Joint values for a stack of configurations, shape (N, nj)."""
+        return np.array([self.joints(q) for q in qs])
+
+    def describe(self) -> str:
+        """Human-readable summary: root, arms, end-effectors, masses and DOF."""
+        model = self.model
+        lines = [
+            f"robot: {self.source or '(built in code)'}",
+            f"root link (satellite): {self.root_link}  mass {model.inertias[1].mass:.6g} kg",
+            f"total mass: {self.mass:.6g} kg   DOF: 6 (free-flyer) + {self.nj} joints   "
+            f"nq = {self.nq}, nv = {self.nv}",
+            f"arms: {len(self.arms)}",
+        ]
+        for arm in self.arms:
+            masses = sum(model.inertias[j].mass for j in arm.joint_ids)
+            lines.append(
+                f"  {arm.name}: {arm.dof} DOF, mass {masses:.6g} kg, joints "
+                f"{', '.join(arm.joints)}; end-effector (tip) {arm.tip_frame or '(branched)'}"
+            )
+        return "\n".join(lines)
+
+
+def _common_name(names: Sequence[str]) -> str:
+    if len(names) == 1:
+        return names[0]
+    prefix = names[0]
+    for name in names[1:]:
+        while not name.startswith(prefix):
+            prefix = prefix[:-1]
+    for sep in ("_", "-", "/", ":"):
+        if sep in prefix:
+            cut = prefix[: prefix.rindex(sep)]
+            if cut:
+                return cut
+    return prefix or names[0]
+
+
+def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None) -> Robot:
+    """Load a URDF as a free-floating robot (free-flyer root joint added, gravity zero).
+
+    Args:
+        urdf: Path of the URDF file, or the name of a built-in model (see
+            :func:`builtin_models`).
+        package_dirs: Folders searched for ``package://`` mesh paths (reserved for viewing).
+
+    Raises:
+        ModelError: If the file is missing, is not well-formed XML, or is not a valid URDF.
+    """
+    models = builtin_models() if not Path(urdf).suffix else {}
+    path = models[str(urdf)] if str(urdf) in models else Path(urdf)
+    if not path.is_file():
+        hint = f"; built-in models: {', '.join(builtin_models())}" if not Path(urdf).suffix else ""
+        raise ModelError(f"{path}: URDF file not found{hint}")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ModelError(f"{path}: malformed XML at line {exc.position[0]}, column {exc.position[1]}") from exc
+    if root.tag != "robot":
+        raise ModelError(f"{path}: not a URDF (root element is <{root.tag}>, expected <robot>)")
+    try:
+        model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    except (ValueError, RuntimeError) as exc:
+        detail = " ".join(str(exc).split())
+        raise ModelError(f"{path}: invalid URDF: {detail}") from exc
+    return Robot(model, source=path.resolve())

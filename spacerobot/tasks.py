@@ -1,0 +1,84 @@
+"""End-effector tasks: which frame follows which trajectory along which axes.
+
+A task's rows are chosen among the six world-axis twist components of its frame:
+``x, y, z`` (linear velocity of the frame origin) and ``rx, ry, rz`` (angular velocity),
+as given by Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian. Shortcuts: ``position``
+(x, y, z), ``orientation`` (rx, ry, rz), ``pose`` (all six).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ScenarioError
+from .trajectories import Trajectory
+
+AXES = ("x", "y", "z", "rx", "ry", "rz")
+_SHORTCUTS = {
+    "position": ("x", "y", "z"),
+    "orientation": ("rx", "ry", "rz"),
+    "pose": AXES,
+    "planar": ("x", "y"),
+}
+
+
+def parse_axes(axes: Sequence[str] | str, where: str = "task") -> tuple[int, ...]:
+    """Row indices (0..5) of the named axes, in the canonical order x, y, z, rx, ry, rz.
+
+    Raises:
+        ScenarioError: On an unknown or repeated axis name, or an empty selection.
+    """
+    names = [axes] if isinstance(axes, str) else list(axes)
+    rows: list[int] = []
+    for name in names:
+        expanded = _SHORTCUTS.get(name, (name,))
+        for axis in expanded:
+            if axis not in AXES:
+                raise ScenarioError(
+                    f"{where}: unknown axis '{axis}'; valid: {', '.join(AXES + tuple(_SHORTCUTS))}"
+                )
+            index = AXES.index(axis)
+            if index in rows:
+                raise ScenarioError(f"{where}: axis '{axis}' given twice")
+            rows.append(index)
+    if not rows:
+        raise ScenarioError(f"{where}: no axes selected")
+    return tuple(sorted(rows))
+
+
+@dataclass
+class EndEffectorTask:
+    """One end-effector following a reference trajectory.
+
+    Attributes:
+        frame: Name of the end-effector frame in the model.
+        trajectory: Its reference.
+        axes: Tracked axes (see module docstring); default x and y (the planar robot).
+        offset: Point tracked, in ``frame``'s axes [m]; zero tracks the frame origin.
+    """
+
+    frame: str
+    trajectory: Trajectory
+    axes: Sequence[str] | str = ("x", "y")
+    offset: Sequence[float] = (0.0, 0.0, 0.0)
+    rows: tuple[int, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        where = f"task '{self.frame}'"
+        self.rows = parse_axes(self.axes, where)
+        offset = np.asarray(self.offset, dtype=float)
+        if offset.shape != (3,) or not np.all(np.isfinite(offset)):
+            raise ScenarioError(f"{where}: offset must be 3 finite numbers, got {self.offset}")
+        self.offset = tuple(offset.tolist())
+        if any(r >= 3 for r in self.rows) and not self.trajectory.has_orientation:
+            raise ScenarioError(
+                f"{where}: orientation axes are tracked but the trajectory has no orientation"
+            )
+
+    @property
+    def tracks_orientation(self) -> bool:
+        """Whether any rotational axis is tracked."""
+        return any(r >= 3 for r in self.rows)
