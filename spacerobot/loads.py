@@ -124,6 +124,7 @@ class LoadSet:
         self._fm: tuple[np.ndarray, np.ndarray] | None = None
         if self.constant:
             self._fm = self._forces_moments(0.0)
+        self._loaded_joints = sorted({int(j) for j in self.joint_ids})
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -164,8 +165,8 @@ class LoadSet:
             calls: copy it to keep it.
         """
         fext = self._fext
-        for j in range(len(fext)):
-            fext[j] = pin.Force.Zero()
+        for jid in self._loaded_joints:
+            fext[jid] = pin.Force.Zero()
         w_origin = np.zeros(6)
         if not self.loads:
             return w_origin, fext
@@ -173,10 +174,12 @@ class LoadSet:
         for k in range(len(self.loads)):
             jid = int(self.joint_ids[k])
             oMi = data.oMi[jid]
-            p = oMi.act(self.points_joint[k])
-            f_origin = pin.Force(forces[k], moments[k] + np.cross(p, forces[k]))
-            w_origin += f_origin.vector
-            fext[jid] = fext[jid] + oMi.actInv(f_origin)
+            # the wrench (F, M) at point p, world axes, seen from the joint frame
+            f_joint = pin.SE3(oMi.rotation.T, self.points_joint[k]).act(
+                pin.Force(forces[k], moments[k])
+            )
+            fext[jid] = fext[jid] + f_joint
+            w_origin += oMi.act(f_joint).vector
         return w_origin, fext
 
     def f_ext(self, data: pin.Data, t: float) -> pin.StdVec_Force:

@@ -44,5 +44,8 @@ def momentum_bias(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray
     bias = data.dAg @ v  # rate of [P; L_G] with a = 0
     # L_O = L_G + c x P  =>  dL_O/dt = dL_G/dt + c x dP/dt   (c' is parallel to P)
     out = bias.copy()
-    out[3:] += np.cross(data.com[0], bias[:3])
+    c, p = data.com[0], bias[:3]
+    out[3] += c[1] * p[2] - c[2] * p[1]
+    out[4] += c[2] * p[0] - c[0] * p[2]
+    out[5] += c[0] * p[1] - c[1] * p[0]
     return out

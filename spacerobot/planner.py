@@ -145,14 +145,14 @@ class Planner:
             SingularityError: If ``t`` is given and the generalized Jacobian is too badly
                 conditioned.
         """
+        if self.square and t is None:  # one LAPACK call on the stacked system
+            return np.linalg.solve(np.vstack([a_o, jac]), np.concatenate([h, xdot]))
         a_b = a_o[:, :6]
         sol = np.linalg.solve(a_b, np.column_stack([h, a_o[:, 6:]]))
         base_h, base_m = sol[:, 0], sol[:, 1:]
         gjm = jac[:, 6:] - jac[:, :6] @ base_m
         rhs = xdot - jac[:, :6] @ base_h
-        if self.square and t is None:
-            thetad = np.linalg.solve(gjm, rhs)
-        else:
+        if True:
             u, s, vt = np.linalg.svd(gjm, full_matrices=False)
             if t is not None:
                 self._check_condition(gjm, s, t)

@@ -1,0 +1,68 @@
+"""spacerobot: motion planning of free-floating multi-arm space robots whose linear and
+angular momenta are not conserved, because external forces and moments act on the
+satellite and on the end-effectors.
+
+Quick start::
+
+    import spacerobot as sr
+    result = sr.run("paper-3")               # the paper's Situation 3, momentum considered
+    result.save("out/paper-3")               # out/paper-3/result.npz
+    print(result.summary()["ee_error_mm"])   # replayed tracking error per end-effector [mm]
+"""
+
+from ._version import __version__
+from .dynamics import plan_torques, replay
+from .errors import (
+    FrameNotFound,
+    InverseKinematicsError,
+    ModelError,
+    NonFiniteError,
+    ResultError,
+    ScenarioError,
+    SingularityError,
+    SpaceRobotError,
+    UnknownScenario,
+)
+from .loads import Load, LoadSet
+from .momentum import momentum, momentum_matrix
+from .pipeline import compare, run
+from .planner import Plan, Planner
+from .results import Result
+from .robot import Robot, load_robot
+from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
+from .tasks import EndEffectorTask
+from .trajectories import Hold, Line, Trajectory
+
+__all__ = [
+    "__version__",
+    "EndEffectorTask",
+    "FrameNotFound",
+    "Hold",
+    "InitialState",
+    "InverseKinematicsError",
+    "Line",
+    "Load",
+    "LoadSet",
+    "ModelError",
+    "NonFiniteError",
+    "Plan",
+    "Planner",
+    "Result",
+    "ResultError",
+    "Robot",
+    "Scenario",
+    "ScenarioError",
+    "SingularityError",
+    "SpaceRobotError",
+    "Trajectory",
+    "UnknownScenario",
+    "builtin_scenarios",
+    "compare",
+    "load_robot",
+    "load_scenario",
+    "momentum",
+    "momentum_matrix",
+    "plan_torques",
+    "replay",
+    "run",
+]

@@ -1,0 +1,168 @@
+"""One run: load the robot, find the start, plan, compute torques, replay, collect.
+
+:func:`run` is what ``spacerobot run`` calls; :func:`compare` runs both momentum modes.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ._version import __version__
+from .dynamics import plan_torques, replay
+from .errors import ScenarioError
+from .ik import solve_ik, task_errors
+from .loads import LoadSet
+from .momentum import momentum
+from .planner import MOMENTUM_MODES, Planner, task_frame_id
+from .results import Result
+from .robot import Robot, load_robot
+from .scenario import Scenario, initial_base, load_scenario
+
+
+def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
+    """The scenario's initial configuration: base pose plus joints (given or from IK).
+
+    Raises:
+        InverseKinematicsError: If IK cannot reach the start points.
+        ScenarioError: If given joints do not put the end-effectors at their starts.
+    """
+    position, rotation = initial_base(scenario.initial)
+    q_base = robot.configuration(position, rotation)
+    init = scenario.initial
+    for key, value in (("joints", init.joints), ("ik_seed", init.ik_seed)):
+        if value is not None and len(value) != robot.nj:
+            raise ScenarioError(
+                f"{scenario.source or scenario.name}: initial.{key}: expected {robot.nj} "
+                f"numbers (one per joint: {', '.join(robot.joint_names)}), got {len(value)}"
+            )
+    if init.joints is None:
+        return solve_ik(robot, scenario.tasks, q_base, seed=init.ik_seed)
+    q = q_base.copy()
+    robot.set_joints(q, init.joints)
+    for task, err in zip(scenario.tasks, task_errors(robot, scenario.tasks, q)):
+        miss = float(np.linalg.norm(err[list(task.rows)]))
+        if miss > 1e-6:
+            raise ScenarioError(
+                f"{scenario.source or scenario.name}: initial.joints put '{task.frame}' "
+                f"{miss:.3g} from the start of its trajectory; use ik_seed instead"
+            )
+    return q
+
+
+def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray) -> tuple[np.ndarray, ...]:
+    model, data = robot.model, robot.data
+    pos = np.empty((len(qs), len(frame_ids), 3))
+    rot = np.empty((len(qs), len(frame_ids), 3, 3))
+    for k, q in enumerate(qs):
+        pin.framesForwardKinematics(model, data, q)
+        for i, fid in enumerate(frame_ids):
+            pos[k, i] = data.oMf[fid].translation
+            rot[k, i] = data.oMf[fid].rotation
+    return pos, rot
+
+
+def run(
+    scenario: Scenario | str | Path,
+    momentum_mode: str | None = None,
+    dt: float | None = None,
+    robot: Robot | None = None,
+) -> Result:
+    """Plan, compute torques and replay one scenario.
+
+    Args:
+        scenario: A :class:`Scenario`, a built-in scenario name or a TOML path.
+        momentum_mode: Override the scenario's mode (``"considered"`` or ``"ignored"``).
+        dt: Override the scenario's time step [s].
+        robot: A robot already loaded from the scenario's URDF (saves reloading).
+
+    Returns:
+        The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
+
+    Raises:
+        SpaceRobotError: On any invalid input, unreachable start or singular task.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    scenario = scenario.with_options(momentum_mode, dt)
+    if robot is None:
+        robot = load_robot(scenario.robot)
+    loads = LoadSet(robot, scenario.loads)
+    planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
+                      max_condition=scenario.max_condition)
+    q0 = initial_configuration(robot, scenario)
+    plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
+    tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
+    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+
+    frame_ids = [task_frame_id(robot, task) for task in scenario.tasks]
+    refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
+    desired = np.stack([ref.position for ref in refs], axis=1)
+    planned, _ = _frame_states(robot, frame_ids, plan.q)
+    simulated, sim_rot = _frame_states(robot, frame_ids, sim.q)
+    rot_err = np.full((len(plan.t), len(refs)), np.nan)
+    for i, ref in enumerate(refs):
+        if ref.rotation is not None:
+            rel = np.einsum("nji,njk->nik", ref.rotation, sim_rot[:, i])
+            cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+            rot_err[:, i] = np.arccos(cos)
+    axes = np.zeros((len(refs), 6), dtype=bool)
+    for i, task in enumerate(scenario.tasks):
+        axes[i, list(task.rows)] = True
+    model, data = robot.model, robot.data
+    arrays = {
+        "t": plan.t,
+        "q": plan.q,
+        "v": plan.v,
+        "a": plan.a,
+        "tau": tau,
+        "joint_names": np.array(robot.joint_names),
+        "ee_names": np.array([task.frame for task in scenario.tasks]),
+        "ee_desired": desired,
+        "ee_planned": planned,
+        "ee_simulated": simulated,
+        "q_simulated": sim.q,
+        "v_simulated": sim.v,
+        "momentum": plan.momentum,
+        "momentum_simulated": np.array(
+            [momentum(model, data, q, v) for q, v in zip(sim.q, sim.v)]
+        ),
+        "wrench": plan.wrench,
+        "base_residual": residual,
+        "task_axes": axes,
+        "ee_orientation_error": rot_err,
+    }
+    return Result(arrays=arrays, meta=_meta(scenario, robot))
+
+
+def compare(scenario: Scenario | str | Path, dt: float | None = None) -> dict[str, Result]:
+    """Run a scenario with the momentum ignored and considered; results by mode."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    robot = load_robot(scenario.robot)
+    return {mode: run(scenario, mode, dt, robot=robot) for mode in ("ignored", "considered")}
+
+
+def _meta(scenario: Scenario, robot: Robot) -> dict[str, Any]:
+    raw = json.loads(json.dumps(scenario.raw, default=str)) if scenario.raw else {}
+    return {
+        "scenario": raw,
+        "scenario_name": scenario.name,
+        "scenario_file": str(scenario.source) if scenario.source else None,
+        "robot": str(robot.source) if robot.source else None,
+        "momentum": scenario.momentum,
+        "dt": scenario.dt,
+        "duration": scenario.duration,
+        "versions": {
+            "spacerobot": __version__,
+            "pinocchio": pin.__version__,
+            "numpy": np.__version__,
+            "python": platform.python_version(),
+        },
+        "modes": list(MOMENTUM_MODES),
+    }

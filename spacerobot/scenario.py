@@ -1,0 +1,347 @@
+"""Scenarios: robot, tasks, loads, time grid, momentum mode and initial state.
+
+A scenario is a TOML file (see ``spacerobot/scenarios/*.toml`` and the README for the
+format) or a :class:`Scenario` built in Python. Built-in scenarios are the TOML files
+shipped in the package (``paper-1``, ``paper-2``, ``paper-3``). Every key is checked:
+an unknown key, a wrong type, a vector of the wrong length or a non-finite number is a
+:class:`ScenarioError` naming the file and the key.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ScenarioError, UnknownScenario
+from .loads import Load
+from .planner import MOMENTUM_MODES
+from .tasks import EndEffectorTask
+from .trajectories import Hold, Line, Trajectory
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+
+
+@dataclass
+class InitialState:
+    """Initial state of a scenario.
+
+    Attributes:
+        base_position: Satellite position [m].
+        base_rpy: Satellite roll, pitch, yaw [rad].
+        momentum: Initial system momentum ``[P; L]`` about the world origin
+            [kg·m/s, kg·m²/s]; the initial velocities follow from it and the tasks.
+        joints: Initial joint values [rad]; when ``None`` they come from inverse kinematics.
+        ik_seed: Seed of the inverse kinematics (chooses the branch, e.g. elbow up/down).
+    """
+
+    base_position: Sequence[float] = (0.0, 0.0, 0.0)
+    base_rpy: Sequence[float] = (0.0, 0.0, 0.0)
+    momentum: Sequence[float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    joints: Sequence[float] | None = None
+    ik_seed: Sequence[float] | None = None
+
+
+@dataclass
+class Scenario:
+    """Everything a run needs.
+
+    Attributes:
+        name: Short name.
+        robot: URDF path or built-in model name.
+        tasks: End-effector tasks.
+        loads: External loads.
+        duration: Length of the manoeuvre [s].
+        dt: Time step of the output grid [s].
+        momentum: ``"considered"`` or ``"ignored"``.
+        initial: Initial state.
+        description: One line of text.
+        max_condition: Singularity threshold of the planner.
+        source: The TOML file it came from, if any.
+        raw: The parsed TOML table (stored in the result's metadata).
+    """
+
+    name: str
+    robot: str | Path
+    tasks: list[EndEffectorTask]
+    loads: list[Load] = field(default_factory=list)
+    duration: float = 5.0
+    dt: float = 1e-3
+    momentum: str = "considered"
+    initial: InitialState = field(default_factory=InitialState)
+    description: str = ""
+    max_condition: float = 1e6
+    source: Path | None = None
+    raw: dict[str, Any] = field(default_factory=dict)
+
+    def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
+        """Copy with another momentum mode and/or time step."""
+        out = copy.copy(self)
+        if momentum is not None:
+            if momentum not in MOMENTUM_MODES:
+                raise ScenarioError(
+                    f"momentum mode '{momentum}' unknown; valid: {', '.join(MOMENTUM_MODES)}"
+                )
+            out.momentum = momentum
+        if dt is not None:
+            out.dt = _positive(dt, "dt", "options")
+        out.raw = dict(self.raw, momentum=out.momentum, dt=out.dt)
+        return out
+
+
+# -- the TOML reader --------------------------------------------------------------------------
+_TOP = {"name", "description", "robot", "duration", "dt", "momentum", "initial", "tasks",
+        "loads", "planner"}
+_INITIAL = {"base_position", "base_rpy", "momentum", "joints", "ik_seed"}
+_TASK = {"frame", "axes", "offset", "trajectory"}
+_TRAJ = {
+    "line": {"type", "start", "end", "t_accel", "t_cruise", "t_decel", "t_start", "start_rpy",
+             "end_rpy"},
+    "hold": {"type", "position", "rpy"},
+}
+_LOAD = {"name", "frame", "point", "force", "moment"}
+_PLANNER = {"max_condition"}
+
+
+class _Reader:
+    """Typed access to a TOML table with key paths in the error messages."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, key: str, message: str) -> ScenarioError:
+        return ScenarioError(f"{self.source}: {key}: {message}")
+
+    def keys(self, table: Any, allowed: set[str], path: str) -> dict[str, Any]:
+        if not isinstance(table, dict):
+            raise self.fail(path or "(top level)", "expected a table")
+        for key in table:
+            if key not in allowed:
+                where = f"{path}.{key}" if path else key
+                raise self.fail(where, f"unknown key; valid keys: {', '.join(sorted(allowed))}")
+        return table
+
+    def number(self, table: dict, key: str, path: str, default: float | None = None) -> float:
+        where = f"{path}.{key}" if path else key
+        if key not in table:
+            if default is None:
+                raise self.fail(where, "missing")
+            return default
+        value = table[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(where, f"expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise self.fail(where, f"non-finite number {value}")
+        return float(value)
+
+    def vector(self, table: dict, key: str, path: str, size: int | None,
+               default: Sequence[float] | None = None) -> list[float] | None:
+        where = f"{path}.{key}" if path else key
+        if key not in table:
+            if default is None and size is not None:
+                raise self.fail(where, "missing")
+            return None if default is None else list(default)
+        value = table[key]
+        if not isinstance(value, list) or any(
+            isinstance(x, bool) or not isinstance(x, (int, float)) for x in value
+        ):
+            raise self.fail(where, f"expected a list of numbers, got {value!r}")
+        if size is not None and len(value) != size:
+            raise self.fail(where, f"expected {size} numbers, got {len(value)}")
+        if not all(math.isfinite(x) for x in value):
+            raise self.fail(where, f"non-finite number in {value}")
+        return [float(x) for x in value]
+
+    def string(self, table: dict, key: str, path: str, default: str | None = None) -> str:
+        where = f"{path}.{key}" if path else key
+        if key not in table:
+            if default is None:
+                raise self.fail(where, "missing")
+            return default
+        if not isinstance(table[key], str):
+            raise self.fail(where, f"expected a string, got {table[key]!r}")
+        return table[key]
+
+
+def _positive(value: float, key: str, source: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or value <= 0:
+        raise ScenarioError(f"{source}: {key}: must be a finite number > 0, got {value!r}")
+    return float(value)
+
+
+def _trajectory(r: _Reader, table: Any, path: str) -> Trajectory:
+    if not isinstance(table, dict):
+        raise r.fail(path, "expected a table")
+    kind = r.string(table, "type", path)
+    if kind not in _TRAJ:
+        raise r.fail(f"{path}.type", f"unknown trajectory type '{kind}'; valid: {', '.join(_TRAJ)}")
+    r.keys(table, _TRAJ[kind], path)
+    try:
+        if kind == "line":
+            return Line(
+                r.vector(table, "start", path, 3), r.vector(table, "end", path, 3),
+                r.number(table, "t_accel", path), r.number(table, "t_cruise", path),
+                r.number(table, "t_decel", path), r.number(table, "t_start", path, 0.0),
+                r.vector(table, "start_rpy", path, 3, None) if "start_rpy" in table else None,
+                r.vector(table, "end_rpy", path, 3, None) if "end_rpy" in table else None,
+            )
+        return Hold(
+            r.vector(table, "position", path, 3),
+            r.vector(table, "rpy", path, 3, None) if "rpy" in table else None,
+        )
+    except ScenarioError as exc:
+        if str(exc).startswith(r.source):
+            raise
+        raise r.fail(path, str(exc)) from exc
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
+                       base_dir: Path | None = None) -> Scenario:
+    """Build a :class:`Scenario` from a parsed TOML table.
+
+    Args:
+        data: The table.
+        source: Name used in error messages (the file path).
+        base_dir: Folder that relative robot paths are resolved against.
+
+    Raises:
+        ScenarioError: On any invalid key or value.
+    """
+    r = _Reader(source)
+    r.keys(data, _TOP, "")
+    robot = r.string(data, "robot", "")
+    if Path(robot).suffix and not Path(robot).is_absolute() and base_dir is not None:
+        robot_ref: str | Path = (base_dir / robot).resolve()
+    else:
+        robot_ref = robot
+    momentum = r.string(data, "momentum", "", "considered")
+    if momentum not in MOMENTUM_MODES:
+        raise r.fail("momentum", f"unknown mode '{momentum}'; valid: {', '.join(MOMENTUM_MODES)}")
+    duration = r.number(data, "duration", "")
+    dt = r.number(data, "dt", "", 1e-3)
+    for key, value in (("duration", duration), ("dt", dt)):
+        if value <= 0:
+            raise r.fail(key, f"must be > 0, got {value}")
+
+    initial_table = r.keys(data.get("initial", {}), _INITIAL, "initial")
+    initial = InitialState(
+        base_position=r.vector(initial_table, "base_position", "initial", 3, (0.0, 0.0, 0.0)),
+        base_rpy=r.vector(initial_table, "base_rpy", "initial", 3, (0.0, 0.0, 0.0)),
+        momentum=r.vector(initial_table, "momentum", "initial", 6, (0.0,) * 6),
+        joints=r.vector(initial_table, "joints", "initial", None),
+        ik_seed=r.vector(initial_table, "ik_seed", "initial", None),
+    )
+    if initial.joints is not None and initial.ik_seed is not None:
+        raise r.fail("initial", "give either 'joints' or 'ik_seed', not both")
+
+    tasks_table = data.get("tasks")
+    if not isinstance(tasks_table, list) or not tasks_table:
+        raise r.fail("tasks", "expected at least one [[tasks]] table")
+    tasks = []
+    for i, task in enumerate(tasks_table):
+        path = f"tasks[{i}]"
+        r.keys(task, _TASK, path)
+        axes = task.get("axes", ["x", "y"])
+        if isinstance(axes, str):
+            axes = [axes]
+        if not isinstance(axes, list) or not all(isinstance(a, str) for a in axes):
+            raise r.fail(f"{path}.axes", f"expected a list of axis names, got {axes!r}")
+        if "trajectory" not in task:
+            raise r.fail(f"{path}.trajectory", "missing")
+        try:
+            tasks.append(EndEffectorTask(
+                frame=r.string(task, "frame", path),
+                trajectory=_trajectory(r, task["trajectory"], f"{path}.trajectory"),
+                axes=axes,
+                offset=r.vector(task, "offset", path, 3, (0.0, 0.0, 0.0)),
+            ))
+        except ScenarioError as exc:
+            if str(exc).startswith(source):
+                raise
+            raise r.fail(path, str(exc)) from exc
+
+    loads = []
+    loads_table = data.get("loads", [])
+    if not isinstance(loads_table, list):
+        raise r.fail("loads", "expected [[loads]] tables")
+    for i, load in enumerate(loads_table):
+        path = f"loads[{i}]"
+        r.keys(load, _LOAD, path)
+        point: Any = load.get("point", [0.0, 0.0, 0.0])
+        if isinstance(point, str):
+            if point != "com":
+                raise r.fail(f"{path}.point", f"expected 3 numbers or 'com', got '{point}'")
+        else:
+            point = r.vector(load, "point", path, 3, (0.0, 0.0, 0.0))
+        loads.append(Load(
+            frame=r.string(load, "frame", path),
+            force=r.vector(load, "force", path, 3, (0.0, 0.0, 0.0)),
+            moment=r.vector(load, "moment", path, 3, (0.0, 0.0, 0.0)),
+            point=point,
+            name=r.string(load, "name", path, ""),
+        ))
+
+    planner = r.keys(data.get("planner", {}), _PLANNER, "planner")
+    max_condition = r.number(planner, "max_condition", "planner", 1e6)
+    return Scenario(
+        name=r.string(data, "name", "", Path(source).stem),
+        robot=robot_ref,
+        tasks=tasks,
+        loads=loads,
+        duration=duration,
+        dt=dt,
+        momentum=momentum,
+        initial=initial,
+        description=r.string(data, "description", "", ""),
+        max_condition=max_condition,
+        raw=data,
+    )
+
+
+def builtin_scenarios() -> dict[str, Path]:
+    """Built-in scenario names and their TOML files."""
+    return {p.stem: p for p in sorted(SCENARIO_DIR.glob("*.toml"))}
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a built-in scenario by name, or a scenario TOML file.
+
+    Raises:
+        UnknownScenario: If it is neither a built-in name nor an existing file.
+        ScenarioError: If the file is not valid TOML or not a valid scenario.
+    """
+    builtins = builtin_scenarios()
+    key = str(name_or_path)
+    path = builtins.get(key, Path(name_or_path))
+    if not path.is_file():
+        raise UnknownScenario(key, builtins)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: invalid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a text file ({exc.reason})") from exc
+    scenario = scenario_from_dict(data, source=str(path), base_dir=path.parent)
+    scenario.source = path.resolve()
+    return scenario
+
+
+def initial_base(initial: InitialState) -> tuple[np.ndarray, np.ndarray]:
+    """Base position [m] and rotation matrix of an initial state."""
+    import pinocchio as pin
+
+    return np.asarray(initial.base_position, float), pin.rpy.rpyToMatrix(
+        np.asarray(initial.base_rpy, float)
+    )
