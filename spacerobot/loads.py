@@ -125,6 +125,12 @@ class LoadSet:
         if self.constant:
             self._fm = self._forces_moments(0.0)
         self._loaded_joints = sorted({int(j) for j in self.joint_ids})
+        self._jids = [int(j) for j in self.joint_ids]
+        self._points = [p.copy() for p in self.points_joint]
+        self._first = [self._jids.index(j) == k for k, j in enumerate(self._jids)]
+        self._fm_lists = (
+            (self._fm[0].tolist(), self._fm[1].tolist()) if self._fm is not None else None
+        )
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -145,12 +151,53 @@ class LoadSet:
             [data.oMi[int(j)].act(p) for j, p in zip(self.joint_ids, self.points_joint)]
         ).reshape(-1, 3)
 
+    def _lists(self, t: float) -> tuple[list, list]:
+        if self._fm_lists is not None:
+            return self._fm_lists
+        f_arr, m_arr = self._forces_moments(t)
+        return f_arr.tolist(), m_arr.tolist()
+
     def wrench_origin(self, data: pin.Data, t: float) -> np.ndarray:
         """Total external wrench about the world origin ``[F; M + p × F]`` [N, N·m].
 
         ``data.oMi`` must hold the forward kinematics of the current configuration.
         """
-        return self.evaluate(data, t)[0]
+        forces, moments = self._lists(t)
+        sx = sy = sz = tx = ty = tz = 0.0
+        oMi, points = data.oMi, self._points
+        for k, jid in enumerate(self._jids):
+            px, py, pz = oMi[jid].act(points[k]).tolist()
+            fx, fy, fz = forces[k]
+            mx, my, mz = moments[k]
+            sx += fx
+            sy += fy
+            sz += fz
+            tx += mx + py * fz - pz * fy
+            ty += my + pz * fx - px * fz
+            tz += mz + px * fy - py * fx
+        return np.array((sx, sy, sz, tx, ty, tz))
+
+    def f_ext(self, data: pin.Data, t: float) -> pin.StdVec_Force:
+        """Pinocchio per-joint external forces, each in its joint's LOCAL frame.
+
+        ``data.oMi`` must hold the forward kinematics of the current configuration. The
+        returned vector is reused between calls: copy it to keep it.
+        """
+        fext = self._fext
+        for jid in self._loaded_joints:
+            fext[jid] = pin.Force.Zero()
+        forces, moments = self._lists(t)
+        points, first = self._points, self._first
+        for k, jid in enumerate(self._jids):
+            pose = data.oMi[jid]
+            px, py, pz = pose.act(points[k]).tolist()
+            fx, fy, fz = forces[k]
+            mx, my, mz = moments[k]
+            f_joint = pose.actInv(pin.Force(np.array(
+                (fx, fy, fz, mx + py * fz - pz * fy, my + pz * fx - px * fz,
+                 mz + px * fy - py * fx))))
+            fext[jid] = f_joint if first[k] else fext[jid] + f_joint
+        return fext
 
     def evaluate(self, data: pin.Data, t: float) -> tuple[np.ndarray, pin.StdVec_Force]:
         """Wrench about the origin and Pinocchio ``f_ext``, both at once.
@@ -161,27 +208,6 @@ class LoadSet:
 
         Returns:
             ``(W_O, f_ext)``: the 6-vector ``[F; M_O]`` in world axes and one
-            ``pin.Force`` per joint in that joint's LOCAL frame. ``f_ext`` is reused between
-            calls: copy it to keep it.
+            ``pin.Force`` per joint in that joint's LOCAL frame (reused between calls).
         """
-        fext = self._fext
-        for jid in self._loaded_joints:
-            fext[jid] = pin.Force.Zero()
-        w_origin = np.zeros(6)
-        if not self.loads:
-            return w_origin, fext
-        forces, moments = self._forces_moments(t)
-        for k in range(len(self.loads)):
-            jid = int(self.joint_ids[k])
-            oMi = data.oMi[jid]
-            # the wrench (F, M) at point p, world axes, seen from the joint frame
-            f_joint = pin.SE3(oMi.rotation.T, self.points_joint[k]).act(
-                pin.Force(forces[k], moments[k])
-            )
-            fext[jid] = fext[jid] + f_joint
-            w_origin += oMi.act(f_joint).vector
-        return w_origin, fext
-
-    def f_ext(self, data: pin.Data, t: float) -> pin.StdVec_Force:
-        """Pinocchio per-joint external forces (LOCAL frames); see :meth:`evaluate`."""
-        return self.evaluate(data, t)[1]
+        return self.wrench_origin(data, t), self.f_ext(data, t)

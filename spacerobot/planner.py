@@ -25,11 +25,12 @@ from typing import Literal
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import lapack
 
 from .errors import NonFiniteError, ScenarioError, SingularityError
 from .lie import rkmk4_step
 from .loads import LoadSet
-from .momentum import momentum_bias, momentum_matrix
+from .momentum import momentum_matrix
 from .robot import Robot
 from .tasks import EndEffectorTask
 
@@ -113,6 +114,14 @@ class Planner:
         # slices of each task in the stacked rows
         bounds = np.cumsum([0] + [len(r) for r in self.rows])
         self.task_slices = [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
+        self._stacked_slices = [slice(sl.start + 6, sl.stop + 6) for sl in self.task_slices]
+        # contiguous row selections become slices (no fancy-indexing copy)
+        self._row_index = [
+            slice(int(r[0]), int(r[-1]) + 1) if np.all(np.diff(r) == 1) else r for r in self.rows
+        ]
+        self._stacked = np.empty((6 + self.m, robot.nv))
+        self._rhs = np.empty(6 + self.m)
+        self._zero_nv = np.zeros(robot.nv)
 
     # -- kinematics at one configuration -----------------------------------------------------
     def matrices(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -134,6 +143,9 @@ class Planner:
     ) -> np.ndarray:
         """Solve the stacked system for ``v`` (see module docstring).
 
+        The momentum rows may be taken about any point, as long as ``a_o`` and ``h`` agree
+        (the planner itself uses the centroidal map and the momentum at the CoM).
+
         Args:
             a_o: Momentum map (6, nv).
             jac: Task Jacobian (m, nv).
@@ -143,36 +155,67 @@ class Planner:
 
         Raises:
             SingularityError: If ``t`` is given and the generalized Jacobian is too badly
-                conditioned.
+                conditioned, or if the square system is exactly singular.
         """
         if self.square and t is None:  # one LAPACK call on the stacked system
-            return np.linalg.solve(np.vstack([a_o, jac]), np.concatenate([h, xdot]))
-        a_b = a_o[:, :6]
-        sol = np.linalg.solve(a_b, np.column_stack([h, a_o[:, 6:]]))
+            _, _, v, info = lapack.dgesv(np.vstack([a_o, jac]), np.concatenate([h, xdot]))
+            if info != 0:
+                raise SingularityError(float("nan"), np.inf, self.tasks[0].frame,
+                                       self.robot.arm_of_frame(self.tasks[0].frame),
+                                       self.max_condition)
+            return v
+        _, _, sol, info = lapack.dgesv(a_o[:, :6], np.column_stack([h, a_o[:, 6:]]))
+        if info != 0:
+            raise NonFiniteError("momentum matrix of the base is singular (zero mass?)")
         base_h, base_m = sol[:, 0], sol[:, 1:]
         gjm = jac[:, 6:] - jac[:, :6] @ base_m
         rhs = xdot - jac[:, :6] @ base_h
-        if True:
-            u, s, vt = np.linalg.svd(gjm, full_matrices=False)
-            if t is not None:
-                self._check_condition(gjm, s, t)
-            if self.square:
-                inv = 1.0 / s
-            else:
-                smin = s[-1]
-                lam2 = 0.0
-                if smin < self.damping_threshold:
-                    lam2 = self.damping**2 * (1.0 - (smin / self.damping_threshold) ** 2)
-                inv = s / (s * s + lam2)
-            thetad = vt.T @ (inv * (u.T @ rhs))
+        u, s, vt, _ = lapack.dgesdd(gjm, full_matrices=0)
+        if t is not None:
+            self._check_condition(gjm, s, t)
+        if self.square:
+            inv = 1.0 / s
+        else:
+            smin = s[-1]
+            lam2 = 0.0
+            if smin < self.damping_threshold:
+                lam2 = self.damping**2 * (1.0 - (smin / self.damping_threshold) ** 2)
+            inv = s / (s * s + lam2)
+        thetad = vt.T @ (inv * (u.T @ rhs))
         v = np.empty(a_o.shape[1])
         v[6:] = thetad
         v[:6] = base_h - base_m @ thetad
         return v
 
+    def velocity(self, q: np.ndarray, h: np.ndarray, xdot: np.ndarray,
+                 t: float | None = None) -> np.ndarray:
+        """Planned velocity ``v`` at ``q`` for momentum ``h`` (about the origin) and task
+        rates ``xdot``; checks the conditioning when the time ``t`` [s] is given.
+
+        Side effect: ``robot.data`` holds the forward kinematics of ``q``.
+        """
+        model, data = self.robot.model, self.robot.data
+        stacked = self._stacked
+        stacked[:6] = pin.computeCentroidalMap(model, data, q)
+        pin.computeJointJacobians(model, data)
+        for fid, rows, sl in zip(self.frame_ids, self._row_index, self._stacked_slices):
+            stacked[sl] = pin.getFrameJacobian(model, data, fid, _LWA)[rows]
+        # momentum about the CoM from the momentum about the origin: L_G = L_O - c x P
+        c0, c1, c2 = data.com[0].tolist()
+        p0, p1, p2, l0, l1, l2 = h.tolist()
+        rhs = self._rhs
+        rhs[:6] = (p0, p1, p2, l0 - (c1 * p2 - c2 * p1), l1 - (c2 * p0 - c0 * p2),
+                   l2 - (c0 * p1 - c1 * p0))
+        rhs[6:] = xdot
+        if self.square and t is None:  # one LAPACK call on the stacked system
+            _, _, v, info = lapack.dgesv(stacked, rhs)
+            if info == 0:
+                return v
+        return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t)
+
     def _check_condition(self, gjm: np.ndarray, s: np.ndarray, t: float) -> None:
         cond = s[0] / s[-1] if s[-1] > 0 else np.inf
-        if not np.isfinite(s).all():
+        if not (np.isfinite(s[0]) and np.isfinite(s[-1])):
             raise NonFiniteError(f"non-finite generalized Jacobian at t = {t:.4f} s")
         if cond <= self.max_condition:
             return
@@ -219,45 +262,56 @@ class Planner:
         k = 0
         stage_index = (0, 1, 1, 2)
 
-        def rhs(qs_: np.ndarray, h_: np.ndarray, stage: int) -> tuple[np.ndarray, np.ndarray]:
-            a_o, jac = self.matrices(qs_)
-            j = 2 * k + stage_index[stage]
-            w = self.loads.wrench_origin(data, t_fine[j]) if consider else np.zeros(6)
-            check = t_fine[j] if stage == 0 else None
-            return self.solve(a_o, jac, h_, xdot[j], check), w
+        no_wrench = np.zeros(6)
 
+        def rhs(qs_: np.ndarray, h_: np.ndarray, stage: int) -> tuple[np.ndarray, np.ndarray]:
+            j = 2 * k + stage_index[stage]
+            v = self.velocity(qs_, h_, xdot[j], t_fine[j] if stage == 0 else None)
+            w = self.loads.wrench_origin(data, t_fine[j]) if consider else no_wrench
+            return v, w
+
+        acc = np.empty((n, nv))
         for k in range(n):
             first = rhs(q, h, 0)
             qs[k], vs[k], hs[k] = q, first[0], h
             ws[k] = first[1] if consider else self.loads.wrench_origin(data, t[k])
             if not (np.isfinite(first[0]).all() and np.isfinite(q).all()):
                 raise NonFiniteError(f"non-finite state in the plan at t = {t[k]:.4f} s")
+            if self.square:  # self._stacked still holds the system at (q_k, t_k)
+                acc[k] = self._acceleration(q, first[0], first[1], xddot[2 * k])
             if k + 1 < n:
                 q, h = rkmk4_step(model, q, h, dt, rhs, first)
-        acc = self._accelerations(t, qs, vs, ws, xddot[::2], dt)
+        if not self.square:
+            # minimum-norm / damped solutions: differentiate v (second order)
+            acc = np.gradient(vs, dt, axis=0, edge_order=2) if n > 2 else np.zeros_like(vs)
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode)
 
-    def _accelerations(
-        self, t: np.ndarray, qs: np.ndarray, vs: np.ndarray, ws: np.ndarray,
-        xddot: np.ndarray, dt: float,
+    def _acceleration(
+        self, q: np.ndarray, v: np.ndarray, rate: np.ndarray, xddot: np.ndarray
     ) -> np.ndarray:
-        """``a = dv/dt``: analytic for square systems, 2nd-order differences otherwise."""
-        if not self.square:
-            return np.gradient(vs, dt, axis=0, edge_order=2)
+        """Analytic ``a = dv/dt`` of a square system, from the time derivative of the
+        stacked equations: ``[A_g; J] a = [dh_G/dt − dA_g/dt·v; ẍ − J̇v]``.
+
+        ``self._stacked`` must hold ``[A_g; J]`` at ``q``; ``rate`` is ``dh_O/dt`` (the
+        external wrench about the origin, or zero when the momentum is ignored).
+        """
         model, data = self.robot.model, self.robot.data
-        zero = np.zeros(model.nv)
-        acc = np.empty_like(vs)
-        for k in range(len(t)):
-            q, v = qs[k], vs[k]
-            bias_h = momentum_bias(model, data, q, v)
-            rate = ws[k] if self.mode == "considered" else np.zeros(6)
-            pin.forwardKinematics(model, data, q, v, zero)
-            jdot_v = np.hstack([
-                pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[rows]
-                for fid, rows in zip(self.frame_ids, self.rows)
-            ])
-            a_o, jac = self.matrices(q)
-            acc[k] = self.solve(a_o, jac, rate - bias_h, xddot[k] - jdot_v)
+        pin.forwardKinematics(model, data, q, v, self._zero_nv)
+        rhs = self._rhs
+        for fid, rows, sl in zip(self.frame_ids, self._row_index, self._stacked_slices):
+            rhs[sl] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[rows]
+        rhs[6:] = xddot - rhs[6:]
+        pin.computeCentroidalMapTimeVariation(model, data, q, v)
+        bias = data.dAg @ v
+        # dh_G/dt = [F; M_O - c x F]  (c' is parallel to P)
+        c0, c1, c2 = data.com[0].tolist()
+        f0, f1, f2, m0, m1, m2 = rate.tolist()
+        rhs[:6] = (f0, f1, f2, m0 - (c1 * f2 - c2 * f1), m1 - (c2 * f0 - c0 * f2),
+                   m2 - (c0 * f1 - c1 * f0))
+        rhs[:6] -= bias
+        _, _, acc, info = lapack.dgesv(self._stacked, rhs)
+        if info != 0:
+            raise NonFiniteError("singular stacked system while differentiating the plan")
         return acc
 
 

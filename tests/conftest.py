@@ -15,9 +15,10 @@ small lateral offsets, so that nothing is planar or symmetric by accident. The m
 wrapped as :class:`spacerobot.Robot` (free-flyer at joint 1, gravity set to zero).
 
 :data:`Q3D_JOINTS` is a start configuration away from singularities (elbows bent, wrist
-pitch away from 0, tips off the shoulder axes); :func:`check_conditioning` reports the
-smallest singular values of the task Jacobians there, and the fixture's own test-free
-sanity check (``build_3d_robot(check=True)``) asserts them.
+pitch away from 0, tips off the shoulder axes); :func:`task_singular_values` gives the
+singular values of the fixed-base task Jacobians there (condition numbers ≈ 3.3 for the
+3-DOF position task and ≈ 9.6 for the 6-DOF pose task; asserted in
+``test_conservation_and_3d.py``).
 """
 
 from __future__ import annotations
