@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import NonFiniteError
+from .planner import _check_finite
 from .lie import rkmk4_step
 from .loads import LoadSet
 from .robot import Robot
@@ -121,8 +121,8 @@ def replay(
 
     for k in range(n):
         qs[k], vs[k] = q, v
-        if not (np.isfinite(q).all() and np.isfinite(v).all()):
-            raise NonFiniteError(f"non-finite state in the replay at t = {t[k]:.4f} s")
+        if k % 100 == 99 or k == n - 1:
+            _check_finite(t, vs, k, "replay")
         if k + 1 < n:
             q, v = rkmk4_step(model, q, v, dt, rhs)
     return Replay(t=np.asarray(t), q=qs, v=vs)

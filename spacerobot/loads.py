@@ -183,9 +183,7 @@ class LoadSet:
         ``data.oMi`` must hold the forward kinematics of the current configuration. The
         returned vector is reused between calls: copy it to keep it.
         """
-        fext = self._fext
-        for jid in self._loaded_joints:
-            fext[jid] = pin.Force.Zero()
+        fext = self._fext  # entries of loaded joints are overwritten by their first load
         forces, moments = self._lists(t)
         points, first = self._points, self._first
         for k, jid in enumerate(self._jids):

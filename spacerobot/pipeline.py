@@ -5,8 +5,8 @@
 
 from __future__ import annotations
 
-import json
 import platform
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +23,7 @@ from .planner import MOMENTUM_MODES, Planner, task_frame_id
 from .results import Result
 from .robot import Robot, load_robot
 from .scenario import Scenario, initial_base, load_scenario
+from .tasks import resolve_tasks
 
 
 def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
@@ -92,6 +93,7 @@ def run(
     scenario = scenario.with_options(momentum_mode, dt)
     if robot is None:
         robot = load_robot(scenario.robot)
+    scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks))
     loads = LoadSet(robot, scenario.loads)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
                       max_condition=scenario.max_condition)
@@ -149,9 +151,8 @@ def compare(scenario: Scenario | str | Path, dt: float | None = None) -> dict[st
 
 
 def _meta(scenario: Scenario, robot: Robot) -> dict[str, Any]:
-    raw = json.loads(json.dumps(scenario.raw, default=str)) if scenario.raw else {}
     return {
-        "scenario": raw,
+        "scenario": scenario.to_dict(),
         "scenario_name": scenario.name,
         "scenario_file": str(scenario.source) if scenario.source else None,
         "robot": str(robot.source) if robot.source else None,

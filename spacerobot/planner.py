@@ -207,11 +207,24 @@ class Planner:
         rhs[:6] = (p0, p1, p2, l0 - (c1 * p2 - c2 * p1), l1 - (c2 * p0 - c0 * p2),
                    l2 - (c0 * p1 - c1 * p0))
         rhs[6:] = xdot
-        if self.square and t is None:  # one LAPACK call on the stacked system
-            _, _, v, info = lapack.dgesv(stacked, rhs)
-            if info == 0:
-                return v
-        return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t)
+        if not self.square:
+            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t)
+        if t is not None:
+            self._check_square(stacked, t)
+        _, _, v, info = lapack.dgesv(stacked, rhs)
+        if info != 0:  # exactly singular: let the checked path report it
+            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t if t is not None else 0.0)
+        return v
+
+    def _check_square(self, stacked: np.ndarray, t: float) -> None:
+        """Condition of the generalized Jacobian ``J_m − J_b A_b⁻¹ A_m`` (square case)."""
+        _, _, base_m, info = lapack.dgesv(stacked[:6, :6], stacked[:6, 6:])
+        if info != 0:
+            raise NonFiniteError(f"momentum matrix of the base is singular at t = {t:.4f} s")
+        gjm = stacked[6:, 6:] - stacked[6:, :6] @ base_m
+        sv = lapack.dgesdd(gjm, compute_uv=0)[1]
+        if not (sv[-1] * self.max_condition >= sv[0]):  # also catches NaN
+            self._check_condition(gjm, sv, t)
 
     def _check_condition(self, gjm: np.ndarray, s: np.ndarray, t: float) -> None:
         cond = s[0] / s[-1] if s[-1] > 0 else np.inf
@@ -275,8 +288,8 @@ class Planner:
             first = rhs(q, h, 0)
             qs[k], vs[k], hs[k] = q, first[0], h
             ws[k] = first[1] if consider else self.loads.wrench_origin(data, t[k])
-            if not (np.isfinite(first[0]).all() and np.isfinite(q).all()):
-                raise NonFiniteError(f"non-finite state in the plan at t = {t[k]:.4f} s")
+            if k % 100 == 99 or k == n - 1:
+                _check_finite(t, vs, k, "plan")
             if self.square:  # self._stacked still holds the system at (q_k, t_k)
                 acc[k] = self._acceleration(q, first[0], first[1], xddot[2 * k])
             if k + 1 < n:
@@ -324,6 +337,15 @@ def task_frame_id(robot: Robot, task: EndEffectorTask) -> int:
     if robot.model.existFrame(name):
         return robot.model.getFrameId(name)
     return robot.add_point_frame(name, task.frame, task.offset)
+
+
+def _check_finite(t: np.ndarray, values: np.ndarray, k: int, what: str) -> None:
+    """Raise at the first non-finite sample among ``values[: k + 1]``."""
+    block = values[max(0, k - 99): k + 1]
+    if np.isfinite(block).all():
+        return
+    bad = max(0, k - 99) + int(np.argmin(np.isfinite(block).all(axis=1)))
+    raise NonFiniteError(f"non-finite state in the {what} at t = {t[bad]:.4f} s (step {bad})")
 
 
 def _grid_size(duration: float, dt: float) -> int:

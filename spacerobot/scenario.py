@@ -22,7 +22,7 @@ import numpy as np
 from .errors import ScenarioError, UnknownScenario
 from .loads import Load
 from .planner import MOMENTUM_MODES
-from .tasks import EndEffectorTask
+from .tasks import AXES, EndEffectorTask
 from .trajectories import Hold, Line, Trajectory
 
 if sys.version_info >= (3, 11):
@@ -69,7 +69,6 @@ class Scenario:
         description: One line of text.
         max_condition: Singularity threshold of the planner.
         source: The TOML file it came from, if any.
-        raw: The parsed TOML table (stored in the result's metadata).
     """
 
     name: str
@@ -83,7 +82,6 @@ class Scenario:
     description: str = ""
     max_condition: float = 1e6
     source: Path | None = None
-    raw: dict[str, Any] = field(default_factory=dict)
 
     def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
         """Copy with another momentum mode and/or time step."""
@@ -96,8 +94,49 @@ class Scenario:
             out.momentum = momentum
         if dt is not None:
             out.dt = _positive(dt, "dt", "options")
-        out.raw = dict(self.raw, momentum=out.momentum, dt=out.dt)
         return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as a TOML-like table (what :func:`scenario_from_dict` reads).
+
+        Time-dependent loads given as Python callables are recorded by name only.
+        """
+        initial: dict[str, Any] = {
+            "base_position": [float(x) for x in self.initial.base_position],
+            "base_rpy": [float(x) for x in self.initial.base_rpy],
+            "momentum": [float(x) for x in self.initial.momentum],
+        }
+        for key in ("joints", "ik_seed"):
+            value = getattr(self.initial, key)
+            if value is not None:
+                initial[key] = [float(x) for x in value]
+        tasks = []
+        for task in self.tasks:
+            entry: dict[str, Any] = {
+                "axes": [AXES[r] for r in task.rows],
+                "offset": list(task.offset),
+                "trajectory": task.trajectory.to_dict(),
+            }
+            if task.frame is not None:
+                entry["frame"] = task.frame
+            tasks.append(entry)
+        loads = []
+        for load in self.loads:
+            entry = {"name": load.name, "frame": load.frame}
+            entry["point"] = load.point if isinstance(load.point, str) else list(
+                map(float, load.point))
+            for key in ("force", "moment"):
+                value = getattr(load, key)
+                entry[key] = (f"<callable {getattr(value, '__name__', type(value).__name__)}>"
+                              if callable(value) else [float(x) for x in value])
+            loads.append(entry)
+        robot = str(self.robot)
+        return {
+            "name": self.name, "description": self.description, "robot": robot,
+            "duration": float(self.duration), "dt": float(self.dt), "momentum": self.momentum,
+            "initial": initial, "tasks": tasks, "loads": loads,
+            "planner": {"max_condition": float(self.max_condition)},
+        }
 
 
 # -- the TOML reader --------------------------------------------------------------------------
@@ -262,7 +301,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
             raise r.fail(f"{path}.trajectory", "missing")
         try:
             tasks.append(EndEffectorTask(
-                frame=r.string(task, "frame", path),
+                frame=r.string(task, "frame", path) if "frame" in task else None,
                 trajectory=_trajectory(r, task["trajectory"], f"{path}.trajectory"),
                 axes=axes,
                 offset=r.vector(task, "offset", path, 3, (0.0, 0.0, 0.0)),
@@ -306,7 +345,6 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         initial=initial,
         description=r.string(data, "description", "", ""),
         max_condition=max_condition,
-        raw=data,
     )
 
 

@@ -9,12 +9,16 @@ as given by Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian. Shortcuts: ``pos
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import ScenarioError
 from .trajectories import Trajectory
+
+if TYPE_CHECKING:
+    from .robot import Robot
 
 AXES = ("x", "y", "z", "rx", "ry", "rz")
 _SHORTCUTS = {
@@ -54,20 +58,21 @@ class EndEffectorTask:
     """One end-effector following a reference trajectory.
 
     Attributes:
-        frame: Name of the end-effector frame in the model.
+        frame: Name of the end-effector frame in the model; ``None`` takes the tip frame of
+            the arm with the same index as the task (see :func:`resolve_tasks`).
         trajectory: Its reference.
         axes: Tracked axes (see module docstring); default x and y (the planar robot).
         offset: Point tracked, in ``frame``'s axes [m]; zero tracks the frame origin.
     """
 
-    frame: str
+    frame: str | None
     trajectory: Trajectory
     axes: Sequence[str] | str = ("x", "y")
     offset: Sequence[float] = (0.0, 0.0, 0.0)
     rows: tuple[int, ...] = field(init=False)
 
     def __post_init__(self) -> None:
-        where = f"task '{self.frame}'"
+        where = f"task '{self.frame}'" if self.frame is not None else "task (arm tip)"
         self.rows = parse_axes(self.axes, where)
         offset = np.asarray(self.offset, dtype=float)
         if offset.shape != (3,) or not np.all(np.isfinite(offset)):
@@ -82,3 +87,23 @@ class EndEffectorTask:
     def tracks_orientation(self) -> bool:
         """Whether any rotational axis is tracked."""
         return any(r >= 3 for r in self.rows)
+
+
+def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask]) -> list[EndEffectorTask]:
+    """Tasks with every missing frame replaced by the tip frame of the arm of the same index.
+
+    Raises:
+        ScenarioError: If a task without frame has no arm of its index.
+        ModelError: If that arm branches (no unique tip).
+    """
+    out = []
+    for i, task in enumerate(tasks):
+        if task.frame is None:
+            if i >= len(robot.arms):
+                raise ScenarioError(
+                    f"task {i}: no frame given and the robot has only {len(robot.arms)} arms "
+                    f"({', '.join(a.name for a in robot.arms)})"
+                )
+            task = replace(task, frame=robot.default_end_effectors()[i])
+        out.append(task)
+    return out

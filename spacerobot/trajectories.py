@@ -56,6 +56,10 @@ class Trajectory(ABC):
     def sample(self, t: np.ndarray) -> Reference:
         """Evaluate the trajectory at the times ``t`` [s] (1-D array)."""
 
+    def to_dict(self) -> dict:
+        """The trajectory as a scenario-file table."""
+        raise NotImplementedError(f"{type(self).__name__} cannot be written to a scenario file")
+
     def start_position(self) -> np.ndarray:
         """Position at ``t = 0`` [m]."""
         return self.sample(np.zeros(1)).position[0]
@@ -183,6 +187,16 @@ class Line(Trajectory):
             pin.log3(self.r0.T @ r1) if (self.r0 is not None and r1 is not None) else np.zeros(3)
         )
 
+    def to_dict(self) -> dict:
+        """The line as a scenario-file table (orientations as roll-pitch-yaw [rad])."""
+        out = {"type": "line", "start": self.start.tolist(), "end": self.end.tolist(),
+               "t_accel": self.t_accel, "t_cruise": self.t_cruise, "t_decel": self.t_decel,
+               "t_start": self.t_start}
+        if self.r0 is not None:
+            out["start_rpy"] = pin.rpy.matrixToRpy(self.r0).tolist()
+            out["end_rpy"] = pin.rpy.matrixToRpy(self.r0 @ pin.exp3(self.axis_angle)).tolist()
+        return out
+
     @property
     def duration(self) -> float:
         """Duration of the motion [s]."""
@@ -220,6 +234,13 @@ class Hold(Trajectory):
         self.position = _vector(position, "hold position")
         self.rotation = _rotation(rotation, "hold rotation")
         self.has_orientation = self.rotation is not None
+
+    def to_dict(self) -> dict:
+        """The hold as a scenario-file table."""
+        out: dict = {"type": "hold", "position": self.position.tolist()}
+        if self.rotation is not None:
+            out["rpy"] = pin.rpy.matrixToRpy(self.rotation).tolist()
+        return out
 
     def sample(self, t: np.ndarray) -> Reference:
         """Evaluate at the times ``t`` [s] (constant)."""
