@@ -49,7 +49,7 @@ def main() -> None:
         t1 = time.perf_counter()
         tau, _ = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
         t2 = time.perf_counter()
-        sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+        replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
         t3 = time.perf_counter()
         best["plan"] = min(best["plan"], t1 - t0)
         best["torques"] = min(best["torques"], t2 - t1)

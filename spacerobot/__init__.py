@@ -1,6 +1,8 @@
-"""spacerobot: motion planning of free-floating multi-arm space robots whose linear and
-angular momenta are not conserved, because external forces and moments act on the
-satellite and on the end-effectors.
+"""spacerobot: motion planning of free-floating space robots with nonconserved momenta.
+
+The linear and angular momenta of a satellite carrying arms are not conserved when external
+forces and moments act on the satellite and on the end-effectors; the planner accounts for
+that change so that the arm torques alone track the end-effector references.
 
 Quick start::
 

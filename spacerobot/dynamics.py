@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .planner import _check_finite
 from .lie import rkmk4_step
 from .loads import LoadSet
+from .planner import _check_finite
 from .robot import Robot
 
 

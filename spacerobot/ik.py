@@ -1,5 +1,7 @@
-"""Initial configuration by inverse kinematics: joints that put each end-effector at the
-start of its trajectory, with the satellite at a given pose.
+"""Initial configuration by inverse kinematics.
+
+Finds the joints that put each end-effector at the start of its trajectory, with the
+satellite at a given pose.
 
 Levenberg-Marquardt on the joint angles only (the base is fixed), over the tracked axes of
 every task. The branch (e.g. elbow up or down) is chosen by the seed.

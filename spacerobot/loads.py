@@ -26,8 +26,8 @@ import pinocchio as pin
 from .errors import ScenarioError
 from .robot import Robot
 
-Vector3Like = Union[Sequence[float], np.ndarray]
-Profile = Union[Vector3Like, Callable[[float], Vector3Like]]
+Vector3Like = Union[Sequence[float], np.ndarray]  # noqa: UP007 (runtime alias, Python 3.10)
+Profile = Union[Vector3Like, Callable[[float], Vector3Like]]  # noqa: UP007
 
 
 def _as_vector3(value: Vector3Like, what: str) -> np.ndarray:

@@ -189,8 +189,10 @@ class Planner:
 
     def velocity(self, q: np.ndarray, h: np.ndarray, xdot: np.ndarray,
                  t: float | None = None) -> np.ndarray:
-        """Planned velocity ``v`` at ``q`` for momentum ``h`` (about the origin) and task
-        rates ``xdot``; checks the conditioning when the time ``t`` [s] is given.
+        """Planned velocity ``v`` at ``q`` for momentum ``h`` and task rates ``xdot``.
+
+        ``h`` is about the world origin; the conditioning is checked when the time ``t``
+        [s] is given.
 
         Side effect: ``robot.data`` holds the forward kinematics of ``q``.
         """
@@ -302,8 +304,10 @@ class Planner:
     def _acceleration(
         self, q: np.ndarray, v: np.ndarray, rate: np.ndarray, xddot: np.ndarray
     ) -> np.ndarray:
-        """Analytic ``a = dv/dt`` of a square system, from the time derivative of the
-        stacked equations: ``[A_g; J] a = [dh_G/dt − dA_g/dt·v; ẍ − J̇v]``.
+        """Analytic ``a = dv/dt`` of a square system.
+
+        From the time derivative of the stacked equations:
+        ``[A_g; J] a = [dh_G/dt − dA_g/dt·v; ẍ − J̇v]``.
 
         ``self._stacked`` must hold ``[A_g; J]`` at ``q``; ``rate`` is ``dh_O/dt`` (the
         external wrench about the origin, or zero when the momentum is ignored).

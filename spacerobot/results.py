@@ -133,7 +133,9 @@ class Result:
             raise ResultError(f"{path}: not a spacerobot result file ({exc})") from exc
         missing = [k for k in REQUIRED_KEYS if k not in arrays]
         if missing:
-            raise ResultError(f"{path}: not a spacerobot result, missing keys: {', '.join(missing)}")
+            raise ResultError(
+                f"{path}: not a spacerobot result, missing keys: {', '.join(missing)}"
+            )
         try:
             meta = json.loads(str(arrays.pop("meta")))
         except json.JSONDecodeError as exc:
@@ -174,7 +176,8 @@ def format_summary(results: dict[str, Result]) -> str:
         for j, jn in enumerate(joint_names):
             row(f"tau {when} {jn} [N·m]", [f"{sums[m][f'tau_{when}'][j]:.5f}" for m in modes])
     for j, ax in enumerate(("x", "y", "z")):
-        row(f"final satellite {ax} [m]", [f"{sums[m]['final_base_position'][j]:.5f}" for m in modes])
+        row(f"final satellite {ax} [m]",
+            [f"{sums[m]['final_base_position'][j]:.5f}" for m in modes])
     for j, ax in enumerate(("roll", "pitch", "yaw")):
         row(f"final satellite {ax} [rad]", [f"{sums[m]['final_base_rpy'][j]:.5f}" for m in modes])
     row("max base residual force [N]", [f"{sums[m]['max_base_residual_force']:.3g}" for m in modes])

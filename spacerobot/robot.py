@@ -34,7 +34,8 @@ def models_dir() -> Path:
     for folder in _MODEL_DIRS:
         if folder.is_dir():
             return folder
-    raise ModelError(f"built-in models folder not found; looked in {', '.join(map(str, _MODEL_DIRS))}")
+    looked = ", ".join(map(str, _MODEL_DIRS))
+    raise ModelError(f"built-in models folder not found; looked in {looked}")
 
 
 def builtin_models() -> dict[str, Path]:
@@ -326,7 +327,8 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
-        raise ModelError(f"{path}: malformed XML at line {exc.position[0]}, column {exc.position[1]}") from exc
+        line, column = exc.position
+        raise ModelError(f"{path}: malformed XML at line {line}, column {column}") from exc
     if root.tag != "robot":
         raise ModelError(f"{path}: not a URDF (root element is <{root.tag}>, expected <robot>)")
     try:

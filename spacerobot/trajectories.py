@@ -88,7 +88,8 @@ def _rotation(value: np.ndarray | Sequence[float] | None, what: str) -> np.ndarr
         raise ScenarioError(f"{what}: non-finite value")
     if arr.shape == (3,):
         return pin.rpy.rpyToMatrix(arr)
-    if arr.shape == (3, 3) and np.allclose(arr.T @ arr, np.eye(3), atol=1e-9) and np.linalg.det(arr) > 0:
+    is_rotation = arr.shape == (3, 3) and np.allclose(arr.T @ arr, np.eye(3), atol=1e-9)
+    if is_rotation and np.linalg.det(arr) > 0:
         return arr
     raise ScenarioError(f"{what}: expected roll-pitch-yaw (3 numbers) or a rotation matrix")
 
