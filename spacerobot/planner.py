@@ -87,7 +87,7 @@ class Planner:
         robot: Robot,
         tasks: Sequence[EndEffectorTask],
         loads: LoadSet | None = None,
-        momentum: MomentumMode = "considered",
+        momentum: MomentumMode | str = "considered",
         max_condition: float = 1e6,
         damping: float = 1e-3,
         damping_threshold: float = 1e-2,
@@ -107,6 +107,9 @@ class Planner:
         self.max_condition = float(max_condition)
         self.damping = float(damping)
         self.damping_threshold = float(damping_threshold)
+        if any(task.frame is None for task in self.tasks):
+            raise ScenarioError("every task needs a frame (see spacerobot.tasks.resolve_tasks)")
+        self.frame_names: list[str] = [str(task.frame) for task in self.tasks]
         self.frame_ids = [task_frame_id(robot, task) for task in self.tasks]
         self.rows = [np.array(task.rows) for task in self.tasks]
         self.m = sum(len(r) for r in self.rows)
@@ -160,8 +163,8 @@ class Planner:
         if self.square and t is None:  # one LAPACK call on the stacked system
             _, _, v, info = lapack.dgesv(np.vstack([a_o, jac]), np.concatenate([h, xdot]))
             if info != 0:
-                raise SingularityError(float("nan"), np.inf, self.tasks[0].frame,
-                                       self.robot.arm_of_frame(self.tasks[0].frame),
+                raise SingularityError(float("nan"), np.inf, self.frame_names[0],
+                                       self.robot.arm_of_frame(self.frame_names[0]),
                                        self.max_condition)
             return v
         _, _, sol, info = lapack.dgesv(a_o[:, :6], np.column_stack([h, a_o[:, 6:]]))
@@ -234,12 +237,12 @@ class Planner:
             raise NonFiniteError(f"non-finite generalized Jacobian at t = {t:.4f} s")
         if cond <= self.max_condition:
             return
-        worst, worst_cond = self.tasks[0].frame, -1.0
-        for task, sl in zip(self.tasks, self.task_slices):
+        worst, worst_cond = self.frame_names[0], -1.0
+        for name, sl in zip(self.frame_names, self.task_slices):
             sv = np.linalg.svd(gjm[sl], compute_uv=False)
             c = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
             if c > worst_cond:
-                worst, worst_cond = task.frame, c
+                worst, worst_cond = name, c
         arm = self.robot.arm_of_frame(worst)
         raise SingularityError(t, cond, worst, arm, self.max_condition)
 
@@ -334,6 +337,8 @@ class Planner:
 
 def task_frame_id(robot: Robot, task: EndEffectorTask) -> int:
     """Frame index tracked by ``task``: its frame, or a frame added at its offset."""
+    if task.frame is None:
+        raise ScenarioError("task without frame: resolve it first (spacerobot.tasks.resolve_tasks)")
     fid = robot.frame_id(task.frame, where=f"task '{task.frame}'")
     if not any(task.offset):
         return fid

@@ -107,7 +107,7 @@ class Result:
         fd, tmp = tempfile.mkstemp(prefix=".result-", suffix=".npz", dir=out_dir)
         try:
             with os.fdopen(fd, "wb") as fh:
-                np.savez_compressed(fh, **payload)
+                np.savez_compressed(fh, **payload)  # type: ignore[arg-type]
             os.replace(tmp, target)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)

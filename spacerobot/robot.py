@@ -227,7 +227,7 @@ class Robot:
     # -- configurations ----------------------------------------------------------------
     def configuration(
         self,
-        base_position: Sequence[float] = (0.0, 0.0, 0.0),
+        base_position: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
         base_rotation: np.ndarray | None = None,
         joints: Sequence[float] | None = None,
     ) -> np.ndarray:
@@ -246,18 +246,18 @@ class Robot:
             self.set_joints(q, joints)
         return q
 
-    def set_joints(self, q: np.ndarray, joints: Sequence[float]) -> None:
+    def set_joints(self, q: np.ndarray, joints: Sequence[float] | np.ndarray) -> None:
         """Write joint values (one per DOF, model order) into configuration ``q`` in place."""
-        joints = np.asarray(joints, dtype=float)
-        if joints.shape != (self.nj,):
-            raise ValueError(f"expected {self.nj} joint values, got shape {joints.shape}")
+        values = np.asarray(joints, dtype=float)
+        if values.shape != (self.nj,):
+            raise ValueError(f"expected {self.nj} joint values, got shape {values.shape}")
         for k, jid in enumerate(range(2, self.model.njoints)):
             joint = self.model.joints[jid]
             if joint.nq == 1:
-                q[joint.idx_q] = joints[k]
+                q[joint.idx_q] = values[k]
             else:  # unbounded revolute: (cos, sin)
-                q[joint.idx_q] = np.cos(joints[k])
-                q[joint.idx_q + 1] = np.sin(joints[k])
+                q[joint.idx_q] = np.cos(values[k])
+                q[joint.idx_q + 1] = np.sin(values[k])
 
     def joints(self, q: np.ndarray) -> np.ndarray:
         """Joint values (one per DOF, model order) of configuration ``q`` [rad] or [m]."""

@@ -202,6 +202,14 @@ class _Reader:
             raise self.fail(where, f"non-finite number in {value}")
         return [float(x) for x in value]
 
+    def vec(self, table: dict, key: str, path: str, size: int,
+            default: Sequence[float] | None = None) -> list[float]:
+        """A required (or defaulted) vector of ``size`` numbers."""
+        out = self.vector(table, key, path, size, default)
+        if out is None:  # pragma: no cover - vector() raises for a missing required key
+            raise self.fail(f"{path}.{key}" if path else key, "missing")
+        return out
+
     def string(self, table: dict, key: str, path: str, default: str | None = None) -> str:
         where = f"{path}.{key}" if path else key
         if key not in table:
@@ -230,14 +238,14 @@ def _trajectory(r: _Reader, table: Any, path: str) -> Trajectory:
     try:
         if kind == "line":
             return Line(
-                r.vector(table, "start", path, 3), r.vector(table, "end", path, 3),
+                r.vec(table, "start", path, 3), r.vec(table, "end", path, 3),
                 r.number(table, "t_accel", path), r.number(table, "t_cruise", path),
                 r.number(table, "t_decel", path), r.number(table, "t_start", path, 0.0),
                 r.vector(table, "start_rpy", path, 3, None) if "start_rpy" in table else None,
                 r.vector(table, "end_rpy", path, 3, None) if "end_rpy" in table else None,
             )
         return Hold(
-            r.vector(table, "position", path, 3),
+            r.vec(table, "position", path, 3),
             r.vector(table, "rpy", path, 3, None) if "rpy" in table else None,
         )
     except ScenarioError as exc:
@@ -276,9 +284,9 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
 
     initial_table = r.keys(data.get("initial", {}), _INITIAL, "initial")
     initial = InitialState(
-        base_position=r.vector(initial_table, "base_position", "initial", 3, (0.0, 0.0, 0.0)),
-        base_rpy=r.vector(initial_table, "base_rpy", "initial", 3, (0.0, 0.0, 0.0)),
-        momentum=r.vector(initial_table, "momentum", "initial", 6, (0.0,) * 6),
+        base_position=r.vec(initial_table, "base_position", "initial", 3, (0.0, 0.0, 0.0)),
+        base_rpy=r.vec(initial_table, "base_rpy", "initial", 3, (0.0, 0.0, 0.0)),
+        momentum=r.vec(initial_table, "momentum", "initial", 6, (0.0,) * 6),
         joints=r.vector(initial_table, "joints", "initial", None),
         ik_seed=r.vector(initial_table, "ik_seed", "initial", None),
     )
@@ -304,7 +312,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
                 frame=r.string(task, "frame", path) if "frame" in task else None,
                 trajectory=_trajectory(r, task["trajectory"], f"{path}.trajectory"),
                 axes=axes,
-                offset=r.vector(task, "offset", path, 3, (0.0, 0.0, 0.0)),
+                offset=r.vec(task, "offset", path, 3, (0.0, 0.0, 0.0)),
             ))
         except ScenarioError as exc:
             if str(exc).startswith(source):
@@ -323,11 +331,11 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
             if point != "com":
                 raise r.fail(f"{path}.point", f"expected 3 numbers or 'com', got '{point}'")
         else:
-            point = r.vector(load, "point", path, 3, (0.0, 0.0, 0.0))
+            point = r.vec(load, "point", path, 3, (0.0, 0.0, 0.0))
         loads.append(Load(
             frame=r.string(load, "frame", path),
-            force=r.vector(load, "force", path, 3, (0.0, 0.0, 0.0)),
-            moment=r.vector(load, "moment", path, 3, (0.0, 0.0, 0.0)),
+            force=r.vec(load, "force", path, 3, (0.0, 0.0, 0.0)),
+            moment=r.vec(load, "moment", path, 3, (0.0, 0.0, 0.0)),
             point=point,
             name=r.string(load, "name", path, ""),
         ))
