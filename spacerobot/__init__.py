@@ -26,7 +26,8 @@ from .errors import (
     UnknownScenario,
 )
 from .loads import Load, LoadSet
-from .momentum import momentum, momentum_matrix
+from .momentum import momentum as system_momentum
+from .momentum import momentum_matrix
 from .pipeline import compare, run
 from .planner import Plan, Planner
 from .results import Result
@@ -62,9 +63,9 @@ __all__ = [
     "compare",
     "load_robot",
     "load_scenario",
-    "momentum",
     "momentum_matrix",
     "plan_torques",
     "replay",
     "run",
+    "system_momentum",
 ]

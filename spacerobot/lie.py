@@ -25,7 +25,9 @@ Rhs = Callable[[np.ndarray, np.ndarray, int], tuple[np.ndarray, np.ndarray]]
 
 
 def dexp_inv(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Tangent-space rate ``σ̇`` that produces velocity ``v`` at ``q ⊕ σ`` (order |σ|²).
+    """Tangent-space rate ``σ̇`` that produces velocity ``v`` at ``q ⊕ σ``.
+
+    The series is truncated after the |σ|² term (error O(|σ|⁴) relative to ``v``).
 
     Only the free-flyer block (first six components, ``[linear; angular]``) is corrected:
     ``v + ½ [σ, v] + 1/12 [σ, [σ, v]]`` with the se(3) bracket

@@ -111,8 +111,7 @@ def run(
     for i, ref in enumerate(refs):
         if ref.rotation is not None:
             rel = np.einsum("nji,njk->nik", ref.rotation, sim_rot[:, i])
-            cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
-            rot_err[:, i] = np.arccos(cos)
+            rot_err[:, i] = [np.linalg.norm(pin.log3(r)) for r in rel]
     axes = np.zeros((len(refs), 6), dtype=bool)
     for i, task in enumerate(scenario.tasks):
         axes[i, list(task.rows)] = True

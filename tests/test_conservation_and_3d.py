@@ -31,6 +31,7 @@ from conftest import Q3D_JOINTS, build_3d_robot, q3d_start, task_singular_values
 
 import spacerobot as sr
 from spacerobot.dynamics import replay
+from spacerobot.momentum import momentum
 
 DT = 1e-3
 T_CONSERVATION = 5.0
@@ -66,7 +67,7 @@ def test_free_replay_conserves_momentum_and_energy(which: str) -> None:
     t = np.arange(int(round(T_CONSERVATION / DT)) + 1) * DT
     sim = replay(robot, sr.LoadSet(robot, []), t, q0, v0, tau=None)
 
-    h = np.array([sr.momentum(model, data, q, v) for q, v in zip(sim.q, sim.v)])
+    h = np.array([momentum(model, data, q, v) for q, v in zip(sim.q, sim.v)])
     energy = np.array([0.5 * v @ symmetric_crba(model, data, q) @ v
                        for q, v in zip(sim.q, sim.v)])
     assert np.linalg.norm(h[0, :3]) > 0.1 and np.linalg.norm(h[0, 3:]) > 0.1 and energy[0] > 0.1
@@ -191,9 +192,8 @@ def runs_3d() -> dict:
     return out
 
 
-def test_3d_start_is_well_conditioned() -> None:
-    robot = build_3d_robot()
-    sv = task_singular_values(robot, q3d_start(robot, BASE_POSITION, BASE_RPY))
+def test_3d_start_is_well_conditioned(robot3d: sr.Robot) -> None:
+    sv = task_singular_values(robot3d, q3d_start(robot3d, BASE_POSITION, BASE_RPY))
     for arm, s in sv.items():
         assert s[-1] > 0.15 and s[0] / s[-1] < 20.0, (arm, s)
 
@@ -209,6 +209,14 @@ def test_3d_plan_considered_tracks_pose_and_momentum(runs_3d: dict) -> None:
     # dynamic consistency: no thruster wrench needed
     residual = np.abs(a["base_residual"]).max()
     assert residual < RESIDUAL_TOL
+
+    # the planned acceleration is the time derivative of the planned velocity:
+    # v_k = v_0 + ∫ a dt (cumulative Simpson; its error is O(dt⁴ |a''''|) on smooth panels
+    # and O(dt³ · jump of a'') on the few panels where a reference switches phase, ~1e-9
+    # relative here; a relative error δ in a shows up as ≈ 7 δ)
+    acc_err = (np.abs(a["v"] - a["v"][0] - cumulative_simpson(a["a"], DT)).max()
+               / np.abs(a["v"]).max())
+    assert acc_err < 1e-7, f"a is not dv/dt: {acc_err:.3g}"
 
     # replayed end-effector poses, by our own forward kinematics on q_simulated
     track = {}
@@ -239,14 +247,15 @@ def test_3d_plan_considered_tracks_pose_and_momentum(runs_3d: dict) -> None:
     scale = np.linalg.norm(h_expected, axis=1).max()
     assert np.linalg.norm(h_expected[-1] - H0) > 0.5  # the loads change the momentum a lot
     err_state = np.linalg.norm(a["momentum"] - h_expected, axis=1).max() / scale
-    h_motion = np.array([sr.momentum(model, robot.data, q, v) for q, v in zip(a["q"], a["v"])])
+    h_motion = np.array([momentum(model, robot.data, q, v) for q, v in zip(a["q"], a["v"])])
     err_motion = np.linalg.norm(h_motion - h_expected, axis=1).max() / scale
     # and the replayed motion carries the momentum of its own loads
     w_sim = np.array([wrench_from_definitions(model, q, tk) for q, tk in zip(a["q_simulated"], t)])
-    h_sim = np.array([sr.momentum(model, robot.data, q, v)
+    h_sim = np.array([momentum(model, robot.data, q, v)
                       for q, v in zip(a["q_simulated"], a["v_simulated"])])
     err_sim = np.linalg.norm(h_sim - H0 - cumulative_simpson(w_sim, DT), axis=1).max() / scale
-    print(f"3-D considered: base residual {residual:.3g}, tracking {track}, momentum rel. err "
+    print(f"3-D considered: base residual {residual:.3g}, v - v0 - ∫a {acc_err:.3g}, "
+          f"tracking {track}, momentum rel. err "
           f"state {err_state:.3g}, A_O v {err_motion:.3g}, replay {err_sim:.3g}")
     assert err_state < MOMENTUM_RTOL
     assert err_motion < MOMENTUM_RTOL

@@ -36,7 +36,7 @@ from conftest import build_3d_robot
 
 import spacerobot as sr
 from spacerobot.lie import dexp_inv
-from spacerobot.momentum import momentum_bias, momentum_matrix
+from spacerobot.momentum import momentum, momentum_bias, momentum_matrix
 
 EPS = 1e-6
 FD_RTOL = 1e-7
@@ -86,21 +86,42 @@ def body_states(model: pin.Model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return coms, rots
 
 
-def momentum_first_principles(model: pin.Model, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``[P; L_O]`` = Σ_i [m_i ċ_i; R_i I_i R_iᵀ ω_i + c_i × m_i ċ_i] by central differences."""
+def fd_pair(model: pin.Model, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                     float]:
+    """``q ⊕ ±s v`` and the step ``s = EPS / |v|`` (a step of EPS along the unit direction,
+    so that truncation and round-off errors are relative to ``|v|``)."""
+    step = EPS / np.linalg.norm(v)
+    return pin.integrate(model, q, step * v), pin.integrate(model, q, -step * v), step
+
+
+def momentum_first_principles(model: pin.Model, q: np.ndarray, v: np.ndarray,
+                              with_scale: bool = False):
+    """``[P; L_O]`` = Σ_i [m_i ċ_i; R_i I_i R_iᵀ ω_i + c_i × m_i ċ_i] by central differences.
+
+    With ``with_scale``, also return the gross momentum ``Σ_i |p_i| + |l_i|`` of the bodies:
+    the FD error of each body is relative to its own momentum, and the bodies' momenta may
+    cancel in the sum (e.g. a satellite recoiling from its arms), so this is the scale the
+    FD error of the sum is relative to.
+    """
     c0, r0 = body_states(model, q)
-    cp, rp = body_states(model, pin.integrate(model, q, EPS * v))
-    cm, rm = body_states(model, pin.integrate(model, q, -EPS * v))
+    qp, qm, step = fd_pair(model, q, v)
+    cp, rp = body_states(model, qp)
+    cm, rm = body_states(model, qm)
     p_tot = np.zeros(3)
     l_tot = np.zeros(3)
+    gross = 0.0
     for k, j in enumerate(range(1, model.njoints)):
         mass = model.inertias[j].mass
         inertia_local = model.inertias[j].inertia  # about the body CoM, joint axes
-        vc = (cp[k] - cm[k]) / (2 * EPS)
-        omega = pin.log3(rp[k] @ rm[k].T) / (2 * EPS)  # world axes
-        p_tot += mass * vc
-        l_tot += r0[k] @ inertia_local @ r0[k].T @ omega + np.cross(c0[k], mass * vc)
-    return np.concatenate([p_tot, l_tot])
+        vc = (cp[k] - cm[k]) / (2 * step)
+        omega = pin.log3(rp[k] @ rm[k].T) / (2 * step)  # world axes
+        p_i = mass * vc
+        l_i = r0[k] @ inertia_local @ r0[k].T @ omega + np.cross(c0[k], p_i)
+        p_tot += p_i
+        l_tot += l_i
+        gross += np.linalg.norm(p_i) + np.linalg.norm(l_i)
+    h = np.concatenate([p_tot, l_tot])
+    return (h, gross) if with_scale else h
 
 
 def frame_pose(model: pin.Model, q: np.ndarray, fid: int) -> pin.SE3:
@@ -122,14 +143,14 @@ def test_momentum_matrix_matches_first_principles(robot: sr.Robot) -> None:
     worst = 0.0
     for _ in range(N_SAMPLES):
         q, v = random_q(robot, rng), random_v(robot, rng)
-        expected = momentum_first_principles(model, q, v)
+        expected, gross = momentum_first_principles(model, q, v, with_scale=True)
         a_o = momentum_matrix(model, data, q)
         got = a_o @ v
-        err = rel_err(got, expected)
+        err = np.linalg.norm(got - expected) / gross
         worst = max(worst, err)
         assert err < FD_RTOL, f"momentum map off by {err:.3g} (relative)"
         # the public helper is the same product
-        np.testing.assert_allclose(sr.momentum(model, data, q, v), got, rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(momentum(model, data, q, v), got, rtol=1e-14, atol=1e-14)
         # negative control: the centroidal map (about the CoM) is not the momentum about
         # the origin away from the origin
         ag = pin.computeCentroidalMap(model, data, q)
@@ -177,12 +198,12 @@ def test_planner_jacobian_rows_match_finite_differences(robot: sr.Robot) -> None
         a_o, jac = planner.matrices(q)
         np.testing.assert_allclose(a_o, momentum_matrix(model, model.createData(), q),
                                    rtol=0, atol=1e-13)
-        qp, qm = pin.integrate(model, q, EPS * v), pin.integrate(model, q, -EPS * v)
+        qp, qm, step = fd_pair(model, q, v)
         row = 0
         for task, fid, off in zip(tasks, frames, offsets):
             mp, mm = frame_pose(model, qp, fid), frame_pose(model, qm, fid)
-            lin = (mp.act(off) - mm.act(off)) / (2 * EPS)
-            ang = pin.log3(mp.rotation @ mm.rotation.T) / (2 * EPS)
+            lin = (mp.act(off) - mm.act(off)) / (2 * step)
+            ang = pin.log3(mp.rotation @ mm.rotation.T) / (2 * step)
             twist = np.concatenate([lin, ang])
             rows = list(task.rows)
             got = jac[row:row + len(rows)] @ v
@@ -194,8 +215,9 @@ def test_planner_jacobian_rows_match_finite_differences(robot: sr.Robot) -> None
             err_ang = np.linalg.norm(got[[i for i, r in enumerate(rows) if r >= 3]]
                                      - expected[[i for i, r in enumerate(rows) if r >= 3]]) / scale
             worst_lin, worst_ang = max(worst_lin, err_lin), max(worst_ang, err_ang)
-            assert err_lin < FD_RTOL, f"{task.frame} {task.offset}: linear rows off by {err_lin:.3g}"
-            assert err_ang < FD_RTOL, f"{task.frame} {task.offset}: angular rows off by {err_ang:.3g}"
+            where = f"{task.frame} {task.offset}"
+            assert err_lin < FD_RTOL, f"{where}: linear rows off by {err_lin:.3g}"
+            assert err_ang < FD_RTOL, f"{where}: angular rows off by {err_ang:.3g}"
         assert row == planner.m == jac.shape[0]
         # negative control: the LOCAL Jacobian's linear rows are not the world point velocity
         data = model.createData()
@@ -203,9 +225,74 @@ def test_planner_jacobian_rows_match_finite_differences(robot: sr.Robot) -> None
         pin.updateFramePlacements(model, data)
         local = pin.getFrameJacobian(model, data, frames[0], pin.ReferenceFrame.LOCAL)
         mp, mm = frame_pose(model, qp, frames[0]), frame_pose(model, qm, frames[0])
-        lin = (mp.translation - mm.translation) / (2 * EPS)
+        lin = (mp.translation - mm.translation) / (2 * step)
         assert rel_err(local[:3] @ v, lin) > 1e3 * FD_RTOL
     print(f"task Jacobian: worst relative FD error linear {worst_lin:.3g}, angular {worst_ang:.3g}")
+
+
+def _square_tasks(robot: sr.Robot) -> list[sr.EndEffectorTask]:
+    """As many task rows as joints: x, y of both tips (paper), pose + position (3-D)."""
+    hold_r = sr.Hold((0.0, 0.0, 0.0), rotation=np.eye(3))
+    if robot.nj == 4:
+        return [sr.EndEffectorTask(tip, hold_r, axes=("x", "y"))
+                for tip in robot.default_end_effectors()]
+    return [sr.EndEffectorTask("arm6_ee", hold_r, axes=("pose",)),
+            sr.EndEffectorTask("arm3_ee", hold_r, axes=("position",), offset=(0.02, 0.0, -0.01))]
+
+
+@pytest.mark.parametrize("square", [True, False])
+@pytest.mark.parametrize("checked", [False, True])
+def test_planner_velocity_has_the_momentum_and_task_rates(robot: sr.Robot, square: bool,
+                                                           checked: bool) -> None:
+    """The planner's hot path ``Planner.velocity(q, h, ẋ)``: the returned ``v`` carries the
+    momentum ``h`` about the origin (first principles) and moves the task points at ``ẋ``
+    (central differences). Square systems are solved exactly; for a non-square (fewer
+    rows) system the momentum rows must still hold exactly and the tasks too, since a
+    redundant well-conditioned system is solvable."""
+    rng = np.random.default_rng(8080 + 2 * square + checked)
+    # momentum error relative to the bodies' gross momentum (see momentum_first_principles)
+    tasks = _square_tasks(robot)
+    if not square:  # drop one row: redundant, solved by (damped) least squares
+        last = tasks[-1]
+        tasks[-1] = sr.EndEffectorTask(last.frame, last.trajectory,
+                                       axes=[("x", "y", "z", "rx", "ry", "rz")[r]
+                                             for r in last.rows[:-1]],
+                                       offset=last.offset)
+    planner = sr.Planner(robot, tasks, momentum="considered")
+    assert planner.square == square
+    model = robot.model
+    frames = [model.getFrameId(task.frame) for task in tasks]
+    worst_h = worst_x = 0.0
+    done = 0
+    while done < N_SAMPLES:
+        q = random_q(robot, rng)
+        _, jac = planner.matrices(q)
+        gsv = np.linalg.svd(jac[:, 6:], compute_uv=False)
+        if gsv[-1] < 0.1 * gsv[0]:  # keep away from singular random configurations
+            continue
+        done += 1
+        h = rng.normal(size=6)
+        xdot = rng.normal(size=planner.m) * 0.3
+        v = planner.velocity(q, h, xdot, t=0.0 if checked else None)
+        h_fd, gross = momentum_first_principles(model, q, v, with_scale=True)
+        err_h = np.linalg.norm(h_fd - h) / gross
+        qp, qm, step = fd_pair(model, q, v)
+        got = []
+        for task, fid in zip(tasks, frames):
+            mp, mm = frame_pose(model, qp, fid), frame_pose(model, qm, fid)
+            off = np.asarray(task.offset)
+            twist = np.concatenate([(mp.act(off) - mm.act(off)) / (2 * step),
+                                    pin.log3(mp.rotation @ mm.rotation.T) / (2 * step)])
+            got.append(twist[list(task.rows)])
+        got = np.concatenate(got)
+        # likewise, the task rates are sums of joint contributions |J_ij v_j| that may cancel
+        gross_x = max(np.linalg.norm(np.abs(jac) @ np.abs(v)), np.linalg.norm(xdot))
+        err_x = np.linalg.norm(got - xdot) / gross_x
+        worst_h, worst_x = max(worst_h, err_h), max(worst_x, err_x)
+        assert err_h < FD_RTOL, f"planned v carries the wrong momentum: {err_h:.3g}"
+        assert err_x < FD_RTOL, f"planned v misses the task rates: {err_x:.3g}"
+    print(f"Planner.velocity (square={square}, checked={checked}): worst relative error "
+          f"momentum {worst_h:.3g}, task rates {worst_x:.3g}")
 
 
 # --------------------------------------------------------------------------------------
@@ -217,9 +304,10 @@ def test_momentum_bias_matches_finite_differences(robot: sr.Robot) -> None:
     worst = 0.0
     for _ in range(N_SAMPLES):
         q, v = random_q(robot, rng), random_v(robot, rng)
-        hp = momentum_matrix(model, data, pin.integrate(model, q, EPS * v)) @ v
-        hm = momentum_matrix(model, data, pin.integrate(model, q, -EPS * v)) @ v
-        expected = (hp - hm) / (2 * EPS)
+        qp, qm, step = fd_pair(model, q, v)
+        hp = momentum_matrix(model, data, qp) @ v
+        hm = momentum_matrix(model, data, qm) @ v
+        expected = (hp - hm) / (2 * step)
         got = momentum_bias(model, data, q, v)
         # A_O entries are O(10), so round-off in the difference is ~1e-15 * 10 / 1e-6
         err = np.linalg.norm(got - expected) / max(np.linalg.norm(expected), 1.0)
