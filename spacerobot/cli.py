@@ -7,12 +7,24 @@ Every bad input ends with a one-line ``spacerobot: error: ...`` on stderr and ex
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from ._version import __version__
-from .errors import SpaceRobotError
+from .errors import ResultError, SpaceRobotError
+
+
+def _check_out(out: Path) -> None:
+    """Fail before the run (not after it) when ``--out`` cannot be a folder."""
+    for folder in (out, *out.parents):
+        if folder.exists():
+            if not folder.is_dir():
+                raise ResultError(f"--out {out}: {folder} exists and is not a folder")
+            if not os.access(folder, os.W_OK | os.X_OK):
+                raise ResultError(f"--out {out}: {folder} is not writable")
+            return
 
 
 def _positive_float(text: str) -> float:
@@ -59,6 +71,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .pipeline import run
     from .results import format_summary
 
+    _check_out(args.out)
     result = run(args.scenario, args.momentum, args.dt)
     path = result.save(args.out)
     print(format_summary({result.mode: result}))
@@ -72,8 +85,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    results = compare(scenario, args.dt)
     out = args.out if args.out is not None else Path("spacerobot-results") / scenario.name
+    _check_out(out)
+    results = compare(scenario, args.dt)
     print(f"{scenario.name}: {scenario.description}")
     print(format_summary(results))
     for mode, result in results.items():

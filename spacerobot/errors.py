@@ -65,21 +65,38 @@ class InverseKinematicsError(SpaceRobotError):
 class SingularityError(SpaceRobotError):
     """The task equations are singular (or nearly so) at some instant of the plan.
 
+    Raised when the condition number of the generalized task Jacobian exceeds its limit, or
+    when the plan has drifted off the reference (``drift``): that is what happens when a
+    task crosses a singularity (e.g. leaves the workspace) between two samples, where the
+    sampled condition number stays moderate.
+
     Attributes:
         time: Time of the failure [s].
-        condition: Condition number of the generalized task Jacobian.
-        task: Name of the end-effector frame whose rows are closest to singular.
+        condition: Condition number of the generalized task Jacobian (with ``drift``: the
+            largest one sampled so far).
+        task: Name of the end-effector frame whose rows are closest to singular (with
+            ``drift``: the one furthest off its reference).
         arm: Name of the arm that carries it.
+        drift: Distance [m] / angle [rad] of the plan from the reference, or ``None``.
     """
 
-    def __init__(self, time: float, condition: float, task: str, arm: str, limit: float) -> None:
+    def __init__(self, time: float, condition: float, task: str, arm: str, limit: float,
+                 drift: float | None = None, dt: float | None = None) -> None:
         self.time = time
         self.condition = condition
         self.task = task
         self.arm = arm
+        self.drift = drift
+        if drift is None:
+            detail = f"condition number {condition:.3e} exceeds {limit:.1e}"
+        else:
+            step = f" or dt = {dt:g} s is too coarse" if dt is not None else ""
+            detail = (f"the plan is {drift:.3g} m/rad off the reference (limit {limit:.1e}; "
+                      f"largest condition number so far {condition:.3e}): the task passes "
+                      f"through a singularity or leaves the workspace{step}")
         super().__init__(
-            f"task singular at t = {time:.4f} s: condition number {condition:.3e} exceeds "
-            f"{limit:.1e}; closest to singular: end-effector '{task}' (arm '{arm}')"
+            f"task singular at t = {time:.4f} s: {detail}; closest to singular: "
+            f"end-effector '{task}' (arm '{arm}')"
         )
 
 

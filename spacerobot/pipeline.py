@@ -93,10 +93,11 @@ def run(
     scenario = scenario.with_options(momentum_mode, dt)
     if robot is None:
         robot = load_robot(scenario.robot)
-    scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks))
+    source = str(scenario.source or scenario.name)
+    scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks, source))
     loads = LoadSet(robot, scenario.loads)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
-                      max_condition=scenario.max_condition)
+                      max_condition=scenario.max_condition, max_drift=scenario.max_drift)
     q0 = initial_configuration(robot, scenario)
     plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
     tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)

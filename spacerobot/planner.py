@@ -37,6 +37,7 @@ from .tasks import EndEffectorTask
 MomentumMode = Literal["considered", "ignored"]
 MOMENTUM_MODES = ("considered", "ignored")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_DRIFT_EVERY = 10  # samples between two checks of the plan against its references
 
 
 @dataclass
@@ -73,6 +74,11 @@ class Planner:
             assumed to stay at its initial value).
         max_condition: Largest condition number of the generalized Jacobian accepted
             before the plan stops with :class:`SingularityError`.
+        max_drift: Largest distance [m] / angle [rad] accepted between a tracked axis of
+            a planned end-effector and its reference before the plan stops with
+            :class:`SingularityError`. The sampled condition number alone misses a task
+            that crosses a singularity between two samples (e.g. leaves the workspace):
+            the integration then steps past it and no longer follows the task.
         damping: Largest damping [same units as the singular values] for non-square
             systems; applied only to singular values below ``damping_threshold``.
         damping_threshold: Singular value below which damping starts.
@@ -89,6 +95,7 @@ class Planner:
         loads: LoadSet | None = None,
         momentum: MomentumMode | str = "considered",
         max_condition: float = 1e6,
+        max_drift: float = 1e-4,
         damping: float = 1e-3,
         damping_threshold: float = 1e-2,
     ) -> None:
@@ -100,11 +107,15 @@ class Planner:
             raise ScenarioError("at least one end-effector task is needed")
         if not (max_condition > 1):
             raise ScenarioError(f"max_condition must be > 1, got {max_condition}")
+        if not (max_drift > 0 and np.isfinite(max_drift)):
+            raise ScenarioError(f"max_drift must be a finite number > 0, got {max_drift}")
         self.robot = robot
         self.tasks = list(tasks)
         self.loads = loads if loads is not None else LoadSet(robot, ())
         self.mode = momentum
         self.max_condition = float(max_condition)
+        self.max_drift = float(max_drift)
+        self._largest_condition = 0.0
         self.damping = float(damping)
         self.damping_threshold = float(damping_threshold)
         if any(task.frame is None for task in self.tasks):
@@ -228,6 +239,8 @@ class Planner:
             raise NonFiniteError(f"momentum matrix of the base is singular at t = {t:.4f} s")
         gjm = stacked[6:, 6:] - stacked[6:, :6] @ base_m
         sv = lapack.dgesdd(gjm, compute_uv=0)[1]
+        if sv[-1] > 0:
+            self._largest_condition = max(self._largest_condition, float(sv[0] / sv[-1]))
         if not (sv[-1] * self.max_condition >= sv[0]):  # also catches NaN
             self._check_condition(gjm, sv, t)
 
@@ -235,6 +248,7 @@ class Planner:
         cond = s[0] / s[-1] if s[-1] > 0 else np.inf
         if not (np.isfinite(s[0]) and np.isfinite(s[-1])):
             raise NonFiniteError(f"non-finite generalized Jacobian at t = {t:.4f} s")
+        self._largest_condition = max(self._largest_condition, cond)
         if cond <= self.max_condition:
             return
         worst, worst_cond = self.frame_names[0], -1.0
@@ -245,6 +259,47 @@ class Planner:
                 worst, worst_cond = name, c
         arm = self.robot.arm_of_frame(worst)
         raise SingularityError(t, cond, worst, arm, self.max_condition)
+
+    def _drift(self, refs: list, j: int) -> tuple[float, str]:
+        """Largest deviation of a tracked axis from its reference at fine index ``j``.
+
+        ``robot.data`` must hold the forward kinematics of the configuration. Returns the
+        deviation [m or rad] (NaN propagates) and the end-effector frame name.
+        """
+        model, data = self.robot.model, self.robot.data
+        worst, worst_name = -1.0, self.frame_names[0]
+        for task, name, ref, fid, rows in zip(self.tasks, self.frame_names, refs,
+                                              self.frame_ids, self.rows):
+            frame = pin.updateFramePlacement(model, data, fid)
+            if task.tracks_orientation:
+                err = np.concatenate([ref.position[j] - frame.translation,
+                                      pin.log3(ref.rotation[j] @ frame.rotation.T)])
+            else:
+                err = ref.position[j] - frame.translation
+            drift = float(np.abs(err[rows]).max())
+            if not drift <= worst:  # NaN wins
+                worst, worst_name = drift, name
+        return worst, worst_name
+
+    def _check_drift(self, refs: list, qs: np.ndarray, t: np.ndarray, k: int,
+                     last_ok: int, dt: float) -> None:
+        """Raise at the first sample after ``last_ok`` (up to ``k``) that is off its reference.
+
+        ``robot.data`` holds the kinematics of sample ``k`` on entry.
+        """
+        drift, name = self._drift(refs, 2 * k)
+        if drift <= self.max_drift:
+            return
+        model, data = self.robot.model, self.robot.data
+        for i in range(max(last_ok + 1, 0), k):  # find the first bad sample
+            pin.forwardKinematics(model, data, qs[i])
+            drift_i, name_i = self._drift(refs, 2 * i)
+            if not drift_i <= self.max_drift:
+                k, drift, name = i, drift_i, name_i
+                break
+        raise SingularityError(t[k], self._largest_condition, name,
+                               self.robot.arm_of_frame(name), self.max_drift,
+                               drift=drift, dt=dt)
 
     # -- planning ----------------------------------------------------------------------------
     def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float) -> Plan:
@@ -260,7 +315,7 @@ class Planner:
             SingularityError: Near a singular task.
             NonFiniteError: If the integration produces NaN or infinity.
         """
-        n = _grid_size(duration, dt)
+        n = grid_size(duration, dt)
         t = np.arange(n) * dt
         # references at the samples and the midpoints (index 2k and 2k+1)
         t_fine = np.arange(2 * n - 1) * (0.5 * dt)
@@ -279,6 +334,7 @@ class Planner:
         q = np.asarray(q0, dtype=float).copy()
         k = 0
         stage_index = (0, 1, 1, 2)
+        self._largest_condition = 0.0
 
         no_wrench = np.zeros(6)
 
@@ -292,6 +348,8 @@ class Planner:
         for k in range(n):
             first = rhs(q, h, 0)
             qs[k], vs[k], hs[k] = q, first[0], h
+            if k % _DRIFT_EVERY == 0 or k == n - 1:  # robot.data holds the kinematics of q
+                self._check_drift(refs, qs, t, k, k - _DRIFT_EVERY, dt)
             ws[k] = first[1] if consider else self.loads.wrench_origin(data, t[k])
             if k % 100 == 99 or k == n - 1:
                 _check_finite(t, vs, k, "plan")
@@ -357,7 +415,12 @@ def _check_finite(t: np.ndarray, values: np.ndarray, k: int, what: str) -> None:
     raise NonFiniteError(f"non-finite state in the {what} at t = {t[bad]:.4f} s (step {bad})")
 
 
-def _grid_size(duration: float, dt: float) -> int:
+def grid_size(duration: float, dt: float) -> int:
+    """Number of samples of a plan of ``duration`` [s] with step ``dt`` [s] (both ends).
+
+    Raises:
+        ScenarioError: If either is not a finite number > 0, or dt does not divide duration.
+    """
     if not (np.isfinite(dt) and dt > 0):
         raise ScenarioError(f"dt must be a finite number > 0, got {dt}")
     if not (np.isfinite(duration) and duration > 0):

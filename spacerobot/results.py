@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import secrets
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -100,17 +100,26 @@ class Result:
     def save(self, out_dir: str | Path) -> Path:
         """Write ``out_dir/result.npz`` atomically and return its path."""
         out_dir = Path(out_dir)
-        out_dir.mkdir(parents=True, exist_ok=True)
+        if out_dir.exists() and not out_dir.is_dir():
+            raise ResultError(f"{out_dir}: exists and is not a folder")
+        try:
+            out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ResultError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") \
+                from exc
         target = out_dir / "result.npz"
         payload = dict(self.arrays)
         payload["meta"] = np.array(json.dumps(self.meta))
-        fd, tmp = tempfile.mkstemp(prefix=".result-", suffix=".npz", dir=out_dir)
+        # open(..., "xb") rather than mkstemp: the file gets the usual 0666 & ~umask mode
+        tmp = out_dir / f".result-{os.getpid()}-{secrets.token_hex(4)}.npz"
         try:
-            with os.fdopen(fd, "wb") as fh:
+            with open(tmp, "xb") as fh:
                 np.savez_compressed(fh, **payload)  # type: ignore[arg-type]
             os.replace(tmp, target)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
+        except BaseException as exc:
+            tmp.unlink(missing_ok=True)
+            if isinstance(exc, OSError):
+                raise ResultError(f"{target}: cannot write ({exc.strerror or exc})") from exc
             raise
         return target
 
@@ -127,10 +136,15 @@ class Result:
         if not path.is_file():
             raise ResultError(f"{path}: result file not found")
         try:
-            with np.load(path, allow_pickle=False) as npz:
+            npz = np.load(path, allow_pickle=False)
+            if not isinstance(npz, np.lib.npyio.NpzFile):
+                raise ResultError(f"{path}: not a spacerobot result file (a single array, "
+                                  "not an .npz archive)")
+            with npz:
                 arrays = {k: npz[k] for k in npz.files}
-        except (zipfile.BadZipFile, ValueError, OSError) as exc:
-            raise ResultError(f"{path}: not a spacerobot result file ({exc})") from exc
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+            detail = " ".join(str(exc).split()) or type(exc).__name__
+            raise ResultError(f"{path}: not a spacerobot result file ({detail})") from exc
         missing = [k for k in REQUIRED_KEYS if k not in arrays]
         if missing:
             raise ResultError(
@@ -140,6 +154,8 @@ class Result:
             meta = json.loads(str(arrays.pop("meta")))
         except json.JSONDecodeError as exc:
             raise ResultError(f"{path}: key 'meta' is not JSON ({exc})") from exc
+        if not isinstance(meta, dict):
+            raise ResultError(f"{path}: key 'meta' is not a JSON object")
         return cls(arrays=arrays, meta=meta)
 
 

@@ -7,8 +7,13 @@ rest of the package needs (joint angles <-> Pinocchio configuration, frame look-
 
 from __future__ import annotations
 
+import contextlib
+import os
+import re
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -308,6 +313,70 @@ def _common_name(names: Sequence[str]) -> str:
     return prefix or names[0]
 
 
+@contextlib.contextmanager
+def _captured_stderr() -> Iterator[list[str]]:
+    """Capture what C/C++ code writes to file descriptor 2 (urdfdom prints its errors)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    box: list[str] = []
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield box
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            box.append(tmp.read().decode("utf-8", "replace"))
+
+
+def _check_urdf_tree(path: Path, root: ET.Element) -> None:
+    """The structural checks of urdfdom, with messages that say what is wrong and where."""
+    links = [link.get("name") or "" for link in root.findall("link")]
+    if not links:
+        raise ModelError(f"{path}: not a usable URDF: no <link> element")
+    if "" in links:
+        raise ModelError(f"{path}: <link> number {links.index('') + 1} has no name")
+    seen: set[str] = set()
+    for name in links:
+        if name in seen:
+            raise ModelError(f"{path}: link '{name}' is defined twice")
+        seen.add(name)
+    parent_of: dict[str, str] = {}
+    joints: set[str] = set()
+    for k, joint in enumerate(root.findall("joint")):
+        name = joint.get("name") or ""
+        if not name:
+            raise ModelError(f"{path}: <joint> number {k + 1} has no name")
+        if name in joints:
+            raise ModelError(f"{path}: joint '{name}' is defined twice")
+        joints.add(name)
+        ends = {}
+        for tag in ("parent", "child"):
+            element = joint.find(tag)
+            link = element.get("link") if element is not None else None
+            if not link:
+                raise ModelError(f"{path}: joint '{name}': <{tag} link=\"...\"/> missing")
+            if link not in seen:
+                raise ModelError(f"{path}: joint '{name}': {tag} link '{link}' is not defined; "
+                                 f"links: {', '.join(links)}")
+            ends[tag] = link
+        if ends["child"] in parent_of:
+            raise ModelError(f"{path}: link '{ends['child']}' is the child of two joints "
+                             f"('{parent_of[ends['child']]}' and '{name}')")
+        parent_of[ends["child"]] = name
+    roots = [name for name in links if name not in parent_of]
+    if len(roots) != 1:
+        found = ", ".join(roots) if roots else "none (the joints form a loop)"
+        raise ModelError(f"{path}: a URDF needs exactly one root link; found {found}")
+
+
+def _urdfdom_message(text: str) -> str:
+    """The messages urdfdom printed, on one line, without the C++ source locations."""
+    text = re.sub(r"\s*at line \d+ in \S+", "", " ".join(text.split()))
+    return "; ".join(p.strip() for p in re.split(r"\b(?:Error|Warning):", text) if p.strip())
+
+
 def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None) -> Robot:
     """Load a URDF as a free-floating robot (free-flyer root joint added, gravity zero).
 
@@ -331,9 +400,13 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
         raise ModelError(f"{path}: malformed XML at line {line}, column {column}") from exc
     if root.tag != "robot":
         raise ModelError(f"{path}: not a URDF (root element is <{root.tag}>, expected <robot>)")
+    _check_urdf_tree(path, root)
     try:
-        model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+        with _captured_stderr() as printed:
+            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     except (ValueError, RuntimeError) as exc:
-        detail = " ".join(str(exc).split())
+        detail = _urdfdom_message(printed[0] if printed else "") or " ".join(str(exc).split())
         raise ModelError(f"{path}: invalid URDF: {detail}") from exc
+    if printed and printed[0].strip():  # warnings of a model that loaded: pass them on
+        sys.stderr.write(printed[0])
     return Robot(model, source=path.resolve())

@@ -21,8 +21,8 @@ import numpy as np
 
 from .errors import ScenarioError, UnknownScenario
 from .loads import Load
-from .planner import MOMENTUM_MODES
-from .tasks import AXES, EndEffectorTask
+from .planner import MOMENTUM_MODES, grid_size
+from .tasks import AXES, EndEffectorTask, parse_axes
 from .trajectories import Hold, Line, Trajectory
 
 if sys.version_info >= (3, 11):
@@ -68,6 +68,7 @@ class Scenario:
         initial: Initial state.
         description: One line of text.
         max_condition: Singularity threshold of the planner.
+        max_drift: Largest distance [m] / angle [rad] of the plan from the references.
         source: The TOML file it came from, if any.
     """
 
@@ -81,6 +82,7 @@ class Scenario:
     initial: InitialState = field(default_factory=InitialState)
     description: str = ""
     max_condition: float = 1e6
+    max_drift: float = 1e-4
     source: Path | None = None
 
     def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
@@ -94,6 +96,7 @@ class Scenario:
             out.momentum = momentum
         if dt is not None:
             out.dt = _positive(dt, "dt", "options")
+            _check_grid(out.duration, out.dt, f"{self.source or self.name}: dt (option)")
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -135,7 +138,8 @@ class Scenario:
             "name": self.name, "description": self.description, "robot": robot,
             "duration": float(self.duration), "dt": float(self.dt), "momentum": self.momentum,
             "initial": initial, "tasks": tasks, "loads": loads,
-            "planner": {"max_condition": float(self.max_condition)},
+            "planner": {"max_condition": float(self.max_condition),
+                        "max_drift": float(self.max_drift)},
         }
 
 
@@ -150,7 +154,7 @@ _TRAJ = {
     "hold": {"type", "position", "rpy"},
 }
 _LOAD = {"name", "frame", "point", "force", "moment"}
-_PLANNER = {"max_condition"}
+_PLANNER = {"max_condition", "max_drift"}
 
 
 class _Reader:
@@ -228,6 +232,13 @@ def _positive(value: float, key: str, source: str) -> float:
     return float(value)
 
 
+def _check_grid(duration: float, dt: float, where: str) -> None:
+    try:
+        grid_size(duration, dt)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{where}: {exc}") from None
+
+
 def _trajectory(r: _Reader, table: Any, path: str) -> Trajectory:
     if not isinstance(table, dict):
         raise r.fail(path, "expected a table")
@@ -269,6 +280,8 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     r = _Reader(source)
     r.keys(data, _TOP, "")
     robot = r.string(data, "robot", "")
+    if not robot.strip():
+        raise r.fail("robot", "empty; give a URDF path or a built-in model name")
     if Path(robot).suffix and not Path(robot).is_absolute() and base_dir is not None:
         robot_ref: str | Path = (base_dir / robot).resolve()
     else:
@@ -281,6 +294,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     for key, value in (("duration", duration), ("dt", dt)):
         if value <= 0:
             raise r.fail(key, f"must be > 0, got {value}")
+    _check_grid(duration, dt, f"{source}: dt")
 
     initial_table = r.keys(data.get("initial", {}), _INITIAL, "initial")
     initial = InitialState(
@@ -305,6 +319,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
             axes = [axes]
         if not isinstance(axes, list) or not all(isinstance(a, str) for a in axes):
             raise r.fail(f"{path}.axes", f"expected a list of axis names, got {axes!r}")
+        parse_axes(axes, f"{source}: {path}.axes")
         if "trajectory" not in task:
             raise r.fail(f"{path}.trajectory", "missing")
         try:
@@ -342,6 +357,11 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
 
     planner = r.keys(data.get("planner", {}), _PLANNER, "planner")
     max_condition = r.number(planner, "max_condition", "planner", 1e6)
+    if max_condition <= 1:
+        raise r.fail("planner.max_condition", f"must be > 1, got {max_condition}")
+    max_drift = r.number(planner, "max_drift", "planner", 1e-4)
+    if max_drift <= 0:
+        raise r.fail("planner.max_drift", f"must be > 0, got {max_drift}")
     return Scenario(
         name=r.string(data, "name", "", Path(source).stem),
         robot=robot_ref,
@@ -353,6 +373,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         initial=initial,
         description=r.string(data, "description", "", ""),
         max_condition=max_condition,
+        max_drift=max_drift,
     )
 
 

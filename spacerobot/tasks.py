@@ -89,7 +89,8 @@ class EndEffectorTask:
         return any(r >= 3 for r in self.rows)
 
 
-def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask]) -> list[EndEffectorTask]:
+def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
+                  source: str = "scenario") -> list[EndEffectorTask]:
     """Tasks with every missing frame replaced by the tip frame of the arm of the same index.
 
     Raises:
@@ -101,7 +102,8 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask]) -> list[EndEff
         if task.frame is None:
             if i >= len(robot.arms):
                 raise ScenarioError(
-                    f"task {i}: no frame given and the robot has only {len(robot.arms)} arms "
+                    f"{source}: tasks[{i}].frame: not given and the robot has only "
+                    f"{len(robot.arms)} arms "
                     f"({', '.join(a.name for a in robot.arms)})"
                 )
             task = replace(task, frame=robot.default_end_effectors()[i])

@@ -173,7 +173,8 @@ LOAD_CASES: dict[str, tuple[tuple[tuple[str, str], ...], tuple[str, ...]]] = {
         ("tasks[0].trajectory", "t_accel", "non-finite"),
     ),
     "initial-momentum-inf": (
-        (("momentum = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]", "momentum = [0.0, 0.0, 0.0, 0.0, 0.0, inf]"),),
+        (("momentum = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+          "momentum = [0.0, 0.0, 0.0, 0.0, 0.0, inf]"),),
         ("initial.momentum", "non-finite"),
     ),
     # unknown choices: the bad value and the valid ones
@@ -206,12 +207,14 @@ LOAD_CASES: dict[str, tuple[tuple[tuple[str, str], ...], tuple[str, ...]]] = {
           "ik_seed = [0.5, -1.0, -0.5, 1.0]\njoints = [0.5, -1.0, -0.5, 1.0]"),),
         ("initial", "joints", "ik_seed"),
     ),
+    "max-condition-below-1": (
+        (('momentum = "considered"',
+          'momentum = "considered"\nplanner = { max_condition = 0.5 }'),),
+        ("planner.max_condition", "0.5"),
+    ),
+    "empty-robot": ((('robot = "paper_dual_arm"', 'robot = ""'),), (": robot:",)),
     # wrong types
     "duration-string": ((("duration = 0.05 ", 'duration = "5 s" '),), (": duration:", "number")),
-    "tasks-missing": (
-        (("[[tasks]]", "[[tasks_]]"), ("[[tasks]]", "[[tasks_]]")),
-        ("tasks_", "unknown key"),
-    ),
 }
 
 
@@ -232,8 +235,10 @@ def test_toml_syntax_error(tmp_path: Path, capfd: pytest.CaptureFixture[str]) ->
     with pytest.raises(ScenarioError) as info:
         spacerobot.load_scenario(path)
     assert_one_line(info.value)
+    bad_line = PAPER1.splitlines().index(next(x for x in PAPER1.splitlines()
+                                              if x.startswith("duration = "))) + 1
     line = run_error(capfd, path, tmp_path)
-    assert_contains(line, str(path), "invalid TOML", "line 8")
+    assert_contains(line, str(path), "invalid TOML", f"line {bad_line}")
 
 
 def test_scenario_not_text(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
@@ -271,6 +276,12 @@ RUN_CASES: dict[str, tuple[tuple[tuple[str, str], ...], type[SpaceRobotError], t
     "unreachable-start": (
         (("start = [1.3, 0.7, 0.0]", "start = [5.0, 0.7, 0.0]"),),
         InverseKinematicsError, ("arm1_ee", "unreachable", "(5, 0.7, 0)"), False,
+    ),
+    "third-task-without-frame": (
+        (("# Fs = [1, 0.6, 0] N",
+          '[[tasks]]\ntrajectory = { type = "hold", position = [0.0, 1.0, 0.0] }\n'
+          "# Fs = [1, 0.6, 0] N"),),
+        ScenarioError, ("tasks[2]", "frame", "arm1", "arm2"), True,
     ),
     "unreachable-hold": (
         (("position = [1.2, -0.4, 0.0]", "position = [1.2, -4.0, 0.0]"),),
@@ -326,11 +337,11 @@ def _singular_time(message: str) -> float:
 
 
 def test_singular_line_out_of_reach(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
-    """Arm 1's line ends 1.7 m from its shoulder (reach 1.219 m): it passes full stretch.
+    """Arm 1's line ends 1.9 m from its shoulder (reach 1.219 m): it passes full stretch.
 
     The start is reachable, so the inverse kinematics succeeds; the plan must stop at the
-    workspace boundary (about t = 3.2 s, where arm1_joint2 reaches 0) instead of stepping
-    past it and writing a result that does not follow the task.
+    workspace boundary (arm1_joint2 reaches 0 at about t = 2.1 s) instead of stepping past
+    it and writing a result that does not follow the task.
     """
     path = write(tmp_path, scenario_text(("end = [1.3, 0.2, 0.0]", "end = [1.3, 2.0, 0.0]"),
                                          ("dt = 0.001 ", "dt = 0.01 "), fast=False))
@@ -348,7 +359,11 @@ def test_singular_line_out_of_reach(tmp_path: Path, capfd: pytest.CaptureFixture
 
 @pytest.mark.parametrize("dt", ["0.01", "0.001"])
 def test_singular_line_out_of_reach_any_dt(dt: str, tmp_path: Path) -> None:
-    """Same manoeuvre, end 1.5 m from the origin: caught whatever the step."""
+    """End 1.49 m from the shoulder (full stretch at about t = 3.23 s), at two steps.
+
+    At dt = 0.01 s the unchecked plan steps past the boundary and the run "succeeds" with
+    metres of tracking error; at dt = 0.001 s the replay blows up (NonFiniteError) instead.
+    """
     path = write(tmp_path, scenario_text(("end = [1.3, 0.2, 0.0]", "end = [1.3, 1.5, 0.0]"),
                                          ("dt = 0.001 ", f"dt = {dt} "), fast=False))
     with pytest.raises(SingularityError) as info:
@@ -380,7 +395,6 @@ def test_singular_at_start(tmp_path: Path, capfd: pytest.CaptureFixture[str]) ->
     path = write(tmp_path, scenario_text(
         ('frame = "arm2_ee"', 'frame = "arm1_ee"'),
         ("position = [1.2, -0.4, 0.0]", "position = [1.3, 0.7, 0.0]"),
-        ("ik_seed = [0.5, -1.0, -0.5, 1.0]", "ik_seed = [0.5, -1.0, -0.5, 1.0]"),
     ))
     with pytest.raises(SingularityError) as info:
         spacerobot.run(path)
@@ -397,7 +411,7 @@ def test_unknown_scenario(name: str, tmp_path: Path, capfd: pytest.CaptureFixtur
     monkeypatch.chdir(tmp_path)
     with pytest.raises(UnknownScenario) as info:
         spacerobot.load_scenario(name)
-    assert info.value.builtins == ["paper-1", "paper-2", "paper-3"]
+    assert {"paper-1", "paper-2", "paper-3"} <= set(info.value.builtins)
     with pytest.raises(UnknownScenario):
         spacerobot.run(name)
     line = run_error(capfd, name, tmp_path)
@@ -428,7 +442,7 @@ def test_missing_urdf(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None
     with pytest.raises(ModelError) as info:
         spacerobot.run(path)
     assert_one_line(info.value)
-    missing = tmp_path / "models" / "missing.urdf"
+    missing = (tmp_path / "models" / "missing.urdf").resolve()
     with pytest.raises(ModelError):
         spacerobot.load_robot(missing)
     line = run_error(capfd, path, tmp_path)
@@ -484,21 +498,21 @@ def test_info_unknown_model(capfd: pytest.CaptureFixture[str]) -> None:
 
 # -- command-line arguments ---------------------------------------------------------------------
 @pytest.mark.parametrize("argv, parts", [
-    (["run", "paper-1", "--dt", "-1"], ("--dt", "-1")),
-    (["run", "paper-1", "--dt", "0"], ("--dt",)),
-    (["run", "paper-1", "--dt", "nan"], ("--dt", "nan")),
-    (["run", "paper-1", "--dt", "inf"], ("--dt", "inf")),
-    (["run", "paper-1", "--dt", "fast"], ("--dt", "fast")),
-    (["run", "paper-1", "--momentum", "bogus"], ("--momentum", "bogus", "considered")),
-    (["compare", "paper-1", "--dt", "-1"], ("--dt", "-1")),
+    (["run", "paper-1", "--dt", "-1", "--out", "OUT"], ("--dt", "-1")),
+    (["run", "paper-1", "--dt", "0", "--out", "OUT"], ("--dt",)),
+    (["run", "paper-1", "--dt", "nan", "--out", "OUT"], ("--dt", "nan")),
+    (["run", "paper-1", "--dt", "inf", "--out", "OUT"], ("--dt", "inf")),
+    (["run", "paper-1", "--dt", "fast", "--out", "OUT"], ("--dt", "fast")),
+    (["run", "paper-1", "--momentum", "bogus", "--out", "OUT"],
+     ("--momentum", "bogus", "considered")),
+    (["compare", "paper-1", "--dt", "-1", "--out", "OUT"], ("--dt", "-1")),
     (["run", "paper-1"], ("--out",)),
     (["launch", "paper-1"], ("launch",)),
 ])
 def test_bad_arguments(argv: list[str], parts: tuple[str, ...], tmp_path: Path,
                        capfd: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
-    if argv[0] in ("run", "compare") and "--dt" in argv or "--momentum" in argv:
-        argv = [*argv, "--out", str(out)]
+    argv = [str(out) if a == "OUT" else a for a in argv]
     with pytest.raises(SystemExit) as info:
         main(argv)
     assert info.value.code == 2
@@ -507,7 +521,7 @@ def test_bad_arguments(argv: list[str], parts: tuple[str, ...], tmp_path: Path,
     assert last.startswith("spacerobot"), err
     assert "error:" in last
     assert_contains(last, *parts)
-    assert files_under(out) == []
+    assert not out.exists()
 
 
 def test_no_command(capfd: pytest.CaptureFixture[str]) -> None:

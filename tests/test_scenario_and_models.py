@@ -30,7 +30,8 @@ def test_scenario_round_trips_through_its_table(name):
 def test_tasks_without_frame_take_the_arm_tips(tmp_path):
     text = builtin_scenarios()["paper-1"].read_text()
     text = text.replace('frame = "arm1_ee"\n', "").replace('frame = "arm2_ee"\n', "")
-    text = text.replace("robot = \"paper_dual_arm\"", f"robot = \"{MODELS / 'paper_dual_arm' / 'paper_dual_arm.urdf'}\"")
+    urdf = MODELS / "paper_dual_arm" / "paper_dual_arm.urdf"
+    text = text.replace('robot = "paper_dual_arm"', f'robot = "{urdf}"')
     path = tmp_path / "tips.toml"
     path.write_text(text)
     result = sr.run(path, dt=0.01)
@@ -40,7 +41,8 @@ def test_tasks_without_frame_take_the_arm_tips(tmp_path):
 
 def test_python_scenario_goes_into_the_metadata():
     line = sr.Line([1.3, 0.7, 0], [1.3, 0.2, 0], 1.5, 2.0, 1.5)
-    tasks = [sr.EndEffectorTask("arm1_ee", line), sr.EndEffectorTask("arm2_ee", sr.Hold([1.2, -0.4, 0]))]
+    tasks = [sr.EndEffectorTask("arm1_ee", line),
+             sr.EndEffectorTask("arm2_ee", sr.Hold([1.2, -0.4, 0]))]
     push = sr.Load("satellite", force=lambda t: [0.2 * t, 0.0, 0.0], point="com", name="ramp")
     scenario = sr.Scenario("py", "paper_dual_arm", tasks, [push], duration=1.0, dt=0.01,
                            initial=sr.InitialState(ik_seed=[0.5, -1.0, -0.5, 1.0]))
