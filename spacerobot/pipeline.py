@@ -15,7 +15,7 @@ import pinocchio as pin
 
 from ._version import __version__
 from .dynamics import plan_torques, replay
-from .errors import ScenarioError
+from .errors import InverseKinematicsError, ScenarioError
 from .ik import solve_ik, task_errors
 from .loads import LoadSet
 from .momentum import momentum
@@ -43,7 +43,10 @@ def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
                 f"numbers (one per joint: {', '.join(robot.joint_names)}), got {len(value)}"
             )
     if init.joints is None:
-        return solve_ik(robot, scenario.tasks, q_base, seed=init.ik_seed)
+        try:
+            return solve_ik(robot, scenario.tasks, q_base, seed=init.ik_seed)
+        except InverseKinematicsError as exc:
+            raise InverseKinematicsError(f"{scenario.source or scenario.name}: {exc}") from exc
     q = q_base.copy()
     robot.set_joints(q, init.joints)
     for task, err in zip(scenario.tasks, task_errors(robot, scenario.tasks, q)):
@@ -54,6 +57,19 @@ def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
                 f"{miss:.3g} from the start of its trajectory; use ik_seed instead"
             )
     return q
+
+
+def _check_frames(robot: Robot, scenario: Scenario, source: str) -> None:
+    """Every task and load frame exists (errors name the file and the key)."""
+    for i, task in enumerate(scenario.tasks):
+        robot.frame_id(str(task.frame), where=f"{source}: tasks[{i}].frame")
+    for i, load in enumerate(scenario.loads):
+        fid = robot.frame_id(load.frame, where=f"{source}: loads[{i}].frame")
+        if robot.model.frames[fid].parentJoint == 0:
+            raise ScenarioError(
+                f"{source}: loads[{i}].frame: '{load.frame}' is fixed to the world; "
+                "loads act on bodies of the robot"
+            )
 
 
 def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -95,6 +111,7 @@ def run(
         robot = load_robot(scenario.robot)
     source = str(scenario.source or scenario.name)
     scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks, source))
+    _check_frames(robot, scenario, source)
     loads = LoadSet(robot, scenario.loads)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift)

@@ -109,6 +109,11 @@ class Robot:
                     "have one degree of freedom (revolute, continuous or prismatic)"
                 )
         self.arms = self._find_arms()
+        if not self.arms:
+            raise ModelError(
+                f"{source or 'model'}: the root link '{self.root_link}' carries no joints; "
+                "a space robot needs at least one arm"
+            )
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
 
     # -- structure ---------------------------------------------------------------------

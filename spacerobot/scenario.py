@@ -248,6 +248,9 @@ def _trajectory(r: _Reader, table: Any, path: str) -> Trajectory:
     r.keys(table, _TRAJ[kind], path)
     try:
         if kind == "line":
+            for key in ("t_accel", "t_cruise", "t_decel", "t_start"):
+                if key in table and r.number(table, key, path) < 0:
+                    raise r.fail(f"{path}.{key}", f"must be ≥ 0, got {table[key]}")
             return Line(
                 r.vec(table, "start", path, 3), r.vec(table, "end", path, 3),
                 r.number(table, "t_accel", path), r.number(table, "t_cruise", path),

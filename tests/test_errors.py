@@ -200,7 +200,7 @@ LOAD_CASES: dict[str, tuple[tuple[tuple[str, str], ...], tuple[str, ...]]] = {
     "negative-dt": ((("dt = 0.01 ", "dt = -0.01 "),), (": dt:", "> 0")),
     "negative-t-accel": (
         (("t_accel = 1.5", "t_accel = -1.5"),),
-        ("tasks[0].trajectory", "t_accel", "-1.5"),
+        ("tasks[0].trajectory.t_accel", "≥ 0", "-1.5"),
     ),
     "joints-and-ik-seed": (
         (("ik_seed = [0.5, -1.0, -0.5, 1.0]",
@@ -267,15 +267,19 @@ RUN_CASES: dict[str, tuple[tuple[tuple[str, str], ...], type[SpaceRobotError], t
     ),
     "unknown-task-frame": (
         (('frame = "arm1_ee"', 'frame = "arm9_ee"'),),
-        FrameNotFound, ("'arm9_ee'", "arm1_ee", "arm2_ee"), False,
+        FrameNotFound, ("tasks[0].frame", "'arm9_ee'", "arm1_ee", "arm2_ee"), True,
     ),
     "unknown-load-frame": (
         (('frame = "satellite"', 'frame = "sat"'),),
-        FrameNotFound, ("'sat'", "satellite", "arm1_ee"), False,
+        FrameNotFound, ("loads[0].frame", "'sat'", "satellite", "arm1_ee"), True,
+    ),
+    "load-on-the-world": (
+        (('frame = "satellite"', 'frame = "universe"'),),
+        ScenarioError, ("loads[0].frame", "'universe'", "fixed to the world"), True,
     ),
     "unreachable-start": (
         (("start = [1.3, 0.7, 0.0]", "start = [5.0, 0.7, 0.0]"),),
-        InverseKinematicsError, ("arm1_ee", "unreachable", "(5, 0.7, 0)"), False,
+        InverseKinematicsError, ("arm1_ee", "unreachable", "(5, 0.7, 0)"), True,
     ),
     "third-task-without-frame": (
         (("# Fs = [1, 0.6, 0] N",
@@ -285,7 +289,7 @@ RUN_CASES: dict[str, tuple[tuple[tuple[str, str], ...], type[SpaceRobotError], t
     ),
     "unreachable-hold": (
         (("position = [1.2, -0.4, 0.0]", "position = [1.2, -4.0, 0.0]"),),
-        InverseKinematicsError, ("arm2_ee", "unreachable"), False,
+        InverseKinematicsError, ("arm2_ee", "unreachable"), True,
     ),
 }
 
@@ -461,6 +465,7 @@ def test_unknown_builtin_model(tmp_path: Path, capfd: pytest.CaptureFixture[str]
     ("truncated.urdf", ("malformed XML", "line 7")),
     ("missing_link.urdf", ("arm1_linkX", "arm1_joint2")),
     ("not_a_robot.urdf", ("not a URDF", "<sdf>")),
+    ("no_arms.urdf", ("'satellite'", "no joints", "at least one arm")),
 ])
 def test_bad_urdf(urdf: str, parts: tuple[str, ...], tmp_path: Path,
                   capfd: pytest.CaptureFixture[str]) -> None:
