@@ -23,20 +23,12 @@ from typing import Literal, Union
 import numpy as np
 import pinocchio as pin
 
+from ._validate import vector3
 from .errors import ScenarioError
 from .robot import Robot
 
 Vector3Like = Union[Sequence[float], np.ndarray]  # noqa: UP007 (runtime alias, Python 3.10)
 Profile = Union[Vector3Like, Callable[[float], Vector3Like]]  # noqa: UP007
-
-
-def _as_vector3(value: Vector3Like, what: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (3,):
-        raise ScenarioError(f"{what}: expected 3 numbers, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ScenarioError(f"{what}: non-finite value {arr.tolist()}")
-    return arr
 
 
 @dataclass
@@ -61,16 +53,16 @@ class Load:
     def __post_init__(self) -> None:
         label = self.name or f"load on '{self.frame}'"
         if not callable(self.force):
-            self.force = _as_vector3(self.force, f"{label}: force")
+            self.force = vector3(self.force, f"{label}: force")
         if not callable(self.moment):
-            self.moment = _as_vector3(self.moment, f"{label}: moment")
+            self.moment = vector3(self.moment, f"{label}: moment")
         if isinstance(self.point, str):
             if self.point != "com":
                 raise ScenarioError(
                     f"{label}: point must be 3 numbers or 'com', got '{self.point}'"
                 )
         else:
-            self.point = _as_vector3(self.point, f"{label}: point")
+            self.point = vector3(self.point, f"{label}: point")
 
     def force_at(self, t: float) -> np.ndarray:
         """Force at time ``t`` [N]."""

@@ -12,8 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
-import numpy as np
-
+from ._validate import vector3
 from .errors import ScenarioError
 from .trajectories import Trajectory
 
@@ -74,10 +73,7 @@ class EndEffectorTask:
     def __post_init__(self) -> None:
         where = f"task '{self.frame}'" if self.frame is not None else "task (arm tip)"
         self.rows = parse_axes(self.axes, where)
-        offset = np.asarray(self.offset, dtype=float)
-        if offset.shape != (3,) or not np.all(np.isfinite(offset)):
-            raise ScenarioError(f"{where}: offset must be 3 finite numbers, got {self.offset}")
-        self.offset = tuple(offset.tolist())
+        self.offset = tuple(vector3(self.offset, f"{where}: offset").tolist())
         if any(r >= 3 for r in self.rows) and not self.trajectory.has_orientation:
             raise ScenarioError(
                 f"{where}: orientation axes are tracked but the trajectory has no orientation"

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ._validate import vector3
 from .errors import ScenarioError
 
 
@@ -68,15 +69,6 @@ class Trajectory(ABC):
         """Rotation at ``t = 0``, or ``None`` without orientation."""
         rot = self.sample(np.zeros(1)).rotation
         return None if rot is None else rot[0]
-
-
-def _vector(value: Sequence[float], what: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (3,):
-        raise ScenarioError(f"{what}: expected 3 numbers, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ScenarioError(f"{what}: non-finite value {arr.tolist()}")
-    return arr
 
 
 def _rotation(value: np.ndarray | Sequence[float] | None, what: str) -> np.ndarray | None:
@@ -169,8 +161,8 @@ class Line(Trajectory):
         start_rotation: np.ndarray | Sequence[float] | None = None,
         end_rotation: np.ndarray | Sequence[float] | None = None,
     ) -> None:
-        self.start = _vector(start, "line start")
-        self.end = _vector(end, "line end")
+        self.start = vector3(start, "line start")
+        self.end = vector3(end, "line end")
         for name, value in (("t_accel", t_accel), ("t_cruise", t_cruise), ("t_decel", t_decel),
                             ("t_start", t_start)):
             if not np.isfinite(value) or value < 0:
@@ -232,7 +224,7 @@ class Hold(Trajectory):
     def __init__(
         self, position: Sequence[float], rotation: np.ndarray | Sequence[float] | None = None
     ) -> None:
-        self.position = _vector(position, "hold position")
+        self.position = vector3(position, "hold position")
         self.rotation = _rotation(rotation, "hold rotation")
         self.has_orientation = self.rotation is not None
 
