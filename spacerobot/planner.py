@@ -136,6 +136,7 @@ class Planner:
         self._stacked = np.empty((6 + self.m, robot.nv))
         self._rhs = np.empty(6 + self.m)
         self._zero_nv = np.zeros(robot.nv)
+        self._now = float("nan")  # time of the stage being evaluated, for error messages
 
     # -- kinematics at one configuration -----------------------------------------------------
     def matrices(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -173,11 +174,9 @@ class Planner:
         """
         if self.square and t is None:  # one LAPACK call on the stacked system
             _, _, v, info = lapack.dgesv(np.vstack([a_o, jac]), np.concatenate([h, xdot]))
-            if info != 0:
-                raise SingularityError(float("nan"), np.inf, self.frame_names[0],
-                                       self.robot.arm_of_frame(self.frame_names[0]),
-                                       self.max_condition)
-            return v
+            if info == 0:
+                return v
+            t = self._now  # exactly singular: report it through the checked path
         _, _, sol, info = lapack.dgesv(a_o[:, :6], np.column_stack([h, a_o[:, 6:]]))
         if info != 0:
             raise NonFiniteError("momentum matrix of the base is singular (zero mass?)")
@@ -229,7 +228,8 @@ class Planner:
             self._check_square(stacked, t)
         _, _, v, info = lapack.dgesv(stacked, rhs)
         if info != 0:  # exactly singular: let the checked path report it
-            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t if t is not None else 0.0)
+            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot,
+                              t if t is not None else self._now)
         return v
 
     def _check_square(self, stacked: np.ndarray, t: float) -> None:
@@ -340,6 +340,7 @@ class Planner:
 
         def rhs(qs_: np.ndarray, h_: np.ndarray, stage: int) -> tuple[np.ndarray, np.ndarray]:
             j = 2 * k + stage_index[stage]
+            self._now = t_fine[j]
             v = self.velocity(qs_, h_, xdot[j], t_fine[j] if stage == 0 else None)
             w = self.loads.wrench_origin(data, t_fine[j]) if consider else no_wrench
             return v, w
