@@ -1,8 +1,8 @@
 """Benchmark: paper-3 at dt = 1 ms, one momentum mode — time per stage vs. the floor.
 
 The floor is the time of the bare Pinocchio and linear-algebra calls the steps need
-(centroidal map, joint Jacobians, frame Jacobians, one stacked solve and one integrate per
-planner stage; FK + RNEA per torque sample; FK + ABA + integrate per replay stage),
+(centroidal map, joint Jacobians, frame Jacobians, one stacked LAPACK solve and one
+integrate per planner stage; FK + RNEA per torque sample; FK + ABA + integrate per replay stage),
 measured at a representative state and multiplied by the number of calls.
 
 Run:  python scripts/bench.py [--scenario paper-3] [--momentum considered] [--repeat 3]
@@ -16,6 +16,7 @@ import timeit
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import lapack
 
 import spacerobot as sr
 from spacerobot.dynamics import plan_torques, replay
@@ -71,7 +72,7 @@ def main() -> None:
         "computeCentroidalMap": _per_call(lambda: pin.computeCentroidalMap(model, data, q)),
         "computeJointJacobians": _per_call(lambda: pin.computeJointJacobians(model, data)),
         "getFrameJacobian": _per_call(lambda: pin.getFrameJacobian(model, data, fids[0], lwa)),
-        "solve (nv x nv)": _per_call(lambda: np.linalg.solve(k_mat, rhs)),
+        "solve (nv x nv)": _per_call(lambda: lapack.dgesv(k_mat, rhs)),
         "integrate": _per_call(lambda: pin.integrate(model, q, v)),
         "forwardKinematics": _per_call(lambda: pin.forwardKinematics(model, data, q)),
         "rnea(fext)": _per_call(lambda: pin.rnea(model, data, q, v, a, fext)),

@@ -32,7 +32,13 @@ def momentum_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarr
 
 def momentum(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """System momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s]."""
-    return momentum_matrix(model, data, q) @ v
+    hg = pin.computeCentroidalMomentum(model, data, q, v).vector.copy()  # at the CoM, world axes
+    c0, c1, c2 = data.com[0].tolist()
+    p0, p1, p2 = hg[:3].tolist()
+    hg[3] += c1 * p2 - c2 * p1
+    hg[4] += c2 * p0 - c0 * p2
+    hg[5] += c0 * p1 - c1 * p0
+    return hg
 
 
 def momentum_bias(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:

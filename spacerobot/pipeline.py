@@ -77,10 +77,11 @@ def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray) -> tuple[n
     pos = np.empty((len(qs), len(frame_ids), 3))
     rot = np.empty((len(qs), len(frame_ids), 3, 3))
     for k, q in enumerate(qs):
-        pin.framesForwardKinematics(model, data, q)
+        pin.forwardKinematics(model, data, q)
         for i, fid in enumerate(frame_ids):
-            pos[k, i] = data.oMf[fid].translation
-            rot[k, i] = data.oMf[fid].rotation
+            pose = pin.updateFramePlacement(model, data, fid).homogeneous
+            pos[k, i] = pose[:3, 3]
+            rot[k, i] = pose[:3, :3]
     return pos, rot
 
 
