@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .errors import ScenarioError
 from .lie import rkmk4_step
 from .loads import LoadSet
 from .planner import _check_finite
@@ -94,13 +95,22 @@ def replay(
             floating (no base actuation).
 
     Raises:
+        ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
         NonFiniteError: If the simulation produces NaN or infinity.
     """
     model, data = robot.model, robot.data
+    t = np.asarray(t, dtype=float)
     n = len(t)
     dt = float(t[1] - t[0]) if n > 1 else 0.0
+    if t.ndim != 1 or (n > 1 and not (dt > 0 and np.allclose(np.diff(t), dt, rtol=1e-9, atol=0))):
+        raise ScenarioError("replay: t must be a uniform, increasing 1-D time grid")
     tau_full = np.zeros((n, model.nv))
     if tau is not None:
+        if np.shape(tau) != (n, robot.nj):
+            raise ScenarioError(
+                f"replay: tau must have shape ({n}, {robot.nj}) (samples, joints), "
+                f"got {np.shape(tau)}"
+            )
         tau_full[:, 6:] = tau
     tau_mid = midpoint_values(tau_full) if n > 1 else tau_full
     qs = np.empty((n, model.nq))

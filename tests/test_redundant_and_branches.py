@@ -65,3 +65,13 @@ def test_ik_seed_selects_the_elbow_branch(seed, sign):
     joints = sr.load_robot("paper_dual_arm").joints(result.q[0])
     assert np.sign(joints[1]) == sign[0] and np.sign(joints[3]) == sign[1]
     assert np.abs(result.ee_simulated - result.ee_desired)[..., :2].max() < 1e-5
+
+
+def test_replay_rejects_bad_grids_and_torques():
+    robot = sr.load_robot("paper_dual_arm")
+    loads = sr.LoadSet(robot, [])
+    q0, v0 = robot.configuration(joints=[0.5, -1.0, -0.5, 1.0]), np.zeros(robot.nv)
+    with pytest.raises(sr.ScenarioError, match="uniform"):
+        sr.replay(robot, loads, np.array([0.0, 0.1, 0.3]), q0, v0)
+    with pytest.raises(sr.ScenarioError, match=r"shape \(3, 4\)"):
+        sr.replay(robot, loads, np.array([0.0, 0.1, 0.2]), q0, v0, np.zeros((3, 3)))
