@@ -1,0 +1,30 @@
+"""The scripts in scripts/ run (coarse steps: a smoke test, not a benchmark)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+
+
+def _run(*args: str) -> str:
+    done = subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_reproduce_paper(tmp_path):
+    out = _run(str(SCRIPTS / "reproduce_paper.py"), "--dt", "0.01", "--out", str(tmp_path))
+    for name in ("paper-1", "paper-2", "paper-3"):
+        assert f"== {name}" in out
+        for mode in ("ignored", "considered"):
+            assert (tmp_path / name / mode / "result.npz").is_file()
+
+
+def test_bench():
+    out = _run(str(SCRIPTS / "bench.py"), "--dt", "0.01", "--repeat", "1")
+    for stage in ("plan", "torques", "replay", "total"):
+        assert stage in out
+    assert "replay end-effector error" in out
