@@ -31,7 +31,7 @@ from .momentum import momentum_matrix
 from .pipeline import compare, run
 from .planner import Plan, Planner
 from .results import Result
-from .robot import Robot, load_robot
+from .robot import Robot, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
 from .tasks import EndEffectorTask
 from .trajectories import Hold, Line, Trajectory
@@ -53,6 +53,7 @@ __all__ = [
     "Result",
     "ResultError",
     "Robot",
+    "RobotState",
     "Scenario",
     "ScenarioError",
     "SingularityError",

@@ -28,13 +28,12 @@ def task_errors(robot: Robot, tasks: Sequence[EndEffectorTask], q: np.ndarray,
 
     The rotational part is zero for trajectories without orientation.
     """
-    model, data = robot.model, robot.data
-    pin.forwardKinematics(model, data, q)
-    pin.updateFramePlacements(model, data)
+    fids = [task_frame_id(robot, task) for task in tasks]  # may add offset frames
+    state = robot.state(q)
     out = []
-    for task in tasks:
+    for task, fid in zip(tasks, fids):
         ref = task.trajectory.sample(np.array([t]))
-        frame = data.oMf[task_frame_id(robot, task)]
+        frame = state.data.oMf[fid]
         err = np.zeros(6)
         err[:3] = ref.position[0] - frame.translation
         if ref.rotation is not None:

@@ -284,6 +284,10 @@ class Robot:
         """Joint values for a stack of configurations, shape (N, nj)."""
         return np.array([self.joints(q) for q in qs])
 
+    def state(self, q: np.ndarray, v: np.ndarray | None = None) -> RobotState:
+        """A :class:`RobotState` of this robot at ``q`` (and ``v``)."""
+        return RobotState(self, q, v)
+
     def describe(self) -> str:
         """Human-readable summary: root, arms, end-effectors, masses and DOF."""
         model = self.model
@@ -301,6 +305,70 @@ class Robot:
                 f"{', '.join(arm.joints)}; end-effector (tip) {arm.tip_frame or '(branched)'}"
             )
         return "\n".join(lines)
+
+
+class RobotState:
+    """A configuration (and velocity) of a robot with its forward kinematics done once.
+
+    The state object at the Pinocchio boundary: ``q`` and ``v`` are stored read-only, and
+    every query answers from one ``update()`` (placements of joints and frames).
+
+    Args:
+        robot: The robot.
+        q: Configuration (nq,).
+        v: Velocity (nv,); zero by default.
+
+    Raises:
+        ValueError: If ``q`` or ``v`` has the wrong size or is not finite.
+    """
+
+    def __init__(self, robot: Robot, q: np.ndarray, v: np.ndarray | None = None) -> None:
+        q = np.array(q, dtype=float)
+        v = np.zeros(robot.nv) if v is None else np.array(v, dtype=float)
+        if q.shape != (robot.nq,) or v.shape != (robot.nv,):
+            raise ValueError(f"expected q ({robot.nq},) and v ({robot.nv},), "
+                             f"got {q.shape} and {v.shape}")
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+            raise ValueError("q and v must be finite")
+        q.setflags(write=False)
+        v.setflags(write=False)
+        self.robot, self.q, self.v = robot, q, v
+        self.data = robot.model.createData()
+        self.update()
+
+    def update(self) -> None:
+        """Forward kinematics of ``q`` (joint and frame placements)."""
+        pin.framesForwardKinematics(self.robot.model, self.data, self.q)
+
+    def frame_pose(self, name: str) -> pin.SE3:
+        """Placement of frame ``name`` in the world.
+
+        Raises:
+            FrameNotFound: If the model has no such frame.
+        """
+        return self.data.oMf[self.robot.frame_id(name)]
+
+    def frame_position(self, name: str) -> np.ndarray:
+        """World position of frame ``name`` [m]."""
+        return self.frame_pose(name).translation.copy()
+
+    def frame_rotation(self, name: str) -> np.ndarray:
+        """World rotation matrix of frame ``name``."""
+        return self.frame_pose(name).rotation.copy()
+
+    def com(self) -> np.ndarray:
+        """Centre of mass of the whole robot [m]."""
+        return pin.centerOfMass(self.robot.model, self.data, self.q).copy()
+
+    def momentum(self) -> np.ndarray:
+        """System momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s]."""
+        from .momentum import momentum
+
+        return momentum(self.robot.model, self.data, self.q, self.v)
+
+    def joints(self) -> np.ndarray:
+        """Joint values, one per DOF [rad] or [m]."""
+        return self.robot.joints(self.q)
 
 
 def _common_name(names: Sequence[str]) -> str:

@@ -66,3 +66,36 @@ def test_model_folder_is_complete_and_loads(folder):
     masses = sum(link.inertial.mass for link in urdf.robot.links if link.inertial is not None)
     assert robot.mass == pytest.approx(masses, rel=1e-12)
     assert robot.arms and all(arm.tip_frame for arm in robot.arms)
+
+
+def test_robot_state_answers_from_one_update():
+    robot = sr.load_robot("paper_dual_arm")
+    q = robot.configuration([0.1, 0.2, 0.0], joints=[0.0, 0.0, 0.0, 0.0])
+    state = robot.state(q, np.ones(robot.nv))
+    # straight arms along x: tip at mount + 0.619 + 0.6
+    assert np.allclose(state.frame_position("arm1_ee"), [0.1 + 0.421 + 1.219, 0.2 + 0.3, 0.0])
+    assert np.allclose(state.frame_rotation("arm2_ee"), np.eye(3))
+    assert not state.q.flags.writeable and not state.v.flags.writeable
+    assert np.allclose(state.joints(), 0.0)
+    assert state.momentum().shape == (6,)
+    masses = [60.15, 4.5, 1.5, 4.5, 1.5]
+    xs = [0.1, 0.1 + 0.421 + 0.313, 0.1 + 0.421 + 0.619 + 0.287] * 1
+    expected_x = (masses[0] * xs[0] + 2 * (4.5 * xs[1] + 1.5 * xs[2])) / sum(masses)
+    assert state.com()[0] == pytest.approx(expected_x, rel=1e-12)
+    with pytest.raises(sr.FrameNotFound):
+        state.frame_position("nope")
+    with pytest.raises(ValueError):
+        robot.state(q[:5])
+
+
+def test_offset_task_tracks_a_point_off_the_frame():
+    scenario = load_scenario("paper-2")
+    line = sr.Line([1.35, 0.7, 0.0], [1.35, 0.2, 0.0], 1.5, 2.0, 1.5)
+    scenario.tasks[0] = sr.EndEffectorTask("arm1_ee", line, offset=[0.05, 0.0, 0.0])
+    scenario.duration = 1.0
+    result = sr.run(scenario, dt=1e-3)
+    assert np.abs(result.ee_simulated - result.ee_desired)[..., :2].max() < 1e-5
+    # the frame itself is 5 cm behind the tracked point, along the last link
+    robot = sr.load_robot("paper_dual_arm")
+    tip = robot.state(result.q_simulated[-1]).frame_position("arm1_ee")
+    assert np.linalg.norm(tip - result.ee_simulated[-1, 0]) == pytest.approx(0.05, abs=1e-9)
