@@ -17,6 +17,7 @@ from .dynamics import plan_torques, replay
 from .errors import (
     FrameNotFound,
     InverseKinematicsError,
+    JointLimitError,
     ModelError,
     NonFiniteError,
     ResultError,
@@ -43,6 +44,7 @@ __all__ = [
     "Hold",
     "InitialState",
     "InverseKinematicsError",
+    "JointLimitError",
     "Line",
     "Load",
     "LoadSet",

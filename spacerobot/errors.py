@@ -100,6 +100,10 @@ class SingularityError(SpaceRobotError):
         )
 
 
+class JointLimitError(SpaceRobotError):
+    """A planned motion leaves the joint position limits of the URDF."""
+
+
 class NonFiniteError(SpaceRobotError):
     """A computation produced NaN or infinity."""
 

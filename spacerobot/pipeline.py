@@ -118,6 +118,8 @@ def run(
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift)
     q0 = initial_configuration(robot, scenario)
     plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
+    if scenario.check_joint_limits:
+        robot.check_joint_limits(plan.q, plan.t, f"{source}: the plan")
     tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
     sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import FrameNotFound, ModelError
+from .errors import FrameNotFound, JointLimitError, ModelError
 
 #: Folder of the models shipped with spacerobot (top-level ``models/`` in a checkout,
 #: ``spacerobot/models`` in an installed wheel).
@@ -287,6 +287,31 @@ class Robot:
     def state(self, q: np.ndarray, v: np.ndarray | None = None) -> RobotState:
         """A :class:`RobotState` of this robot at ``q`` (and ``v``)."""
         return RobotState(self, q, v)
+
+    def check_joint_limits(self, qs: np.ndarray, t: np.ndarray, what: str = "plan") -> None:
+        """Raise if a joint of the configurations ``qs`` (N, nq) leaves its URDF limits.
+
+        Joints with one position coordinate (revolute, prismatic) are checked against
+        ``model.lowerPositionLimit`` / ``upperPositionLimit``; unbounded revolute joints have
+        none.
+
+        Raises:
+            JointLimitError: At the first sample out of limits (time, joint, value, limits).
+        """
+        model = self.model
+        for jid in range(2, model.njoints):
+            joint = model.joints[jid]
+            if joint.nq != 1:
+                continue
+            lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
+            values = qs[:, joint.idx_q]
+            bad = np.flatnonzero((values < lo) | (values > hi))
+            if bad.size:
+                k = int(bad[0])
+                raise JointLimitError(
+                    f"{what} leaves the limits of joint '{model.names[jid]}' at t = {t[k]:.4f} s: "
+                    f"{values[k]:.6g} outside [{lo:.6g}, {hi:.6g}] (limits from the URDF)"
+                )
 
     def describe(self) -> str:
         """Human-readable summary: root, arms, end-effectors, masses and DOF."""

@@ -68,6 +68,9 @@ class Scenario:
         initial: Initial state.
         description: One line of text.
         max_condition: Singularity threshold of the planner.
+        max_drift: Largest deviation of the plan from the references [m, rad].
+        check_joint_limits: Stop with :class:`JointLimitError` when the plan leaves the
+            URDF's joint position limits.
         max_drift: Largest distance [m] / angle [rad] of the plan from the references.
         source: The TOML file it came from, if any.
     """
@@ -83,6 +86,7 @@ class Scenario:
     description: str = ""
     max_condition: float = 1e6
     max_drift: float = 1e-4
+    check_joint_limits: bool = True
     source: Path | None = None
 
     def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
@@ -139,7 +143,8 @@ class Scenario:
             "duration": float(self.duration), "dt": float(self.dt), "momentum": self.momentum,
             "initial": initial, "tasks": tasks, "loads": loads,
             "planner": {"max_condition": float(self.max_condition),
-                        "max_drift": float(self.max_drift)},
+                        "max_drift": float(self.max_drift),
+                        "check_joint_limits": bool(self.check_joint_limits)},
         }
 
 
@@ -154,7 +159,7 @@ _TRAJ = {
     "hold": {"type", "position", "rpy"},
 }
 _LOAD = {"name", "frame", "point", "force", "moment"}
-_PLANNER = {"max_condition", "max_drift"}
+_PLANNER = {"max_condition", "max_drift", "check_joint_limits"}
 
 
 class _Reader:
@@ -362,6 +367,9 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     max_condition = r.number(planner, "max_condition", "planner", 1e6)
     if max_condition <= 1:
         raise r.fail("planner.max_condition", f"must be > 1, got {max_condition}")
+    check_limits = planner.get("check_joint_limits", True)
+    if not isinstance(check_limits, bool):
+        raise r.fail("planner.check_joint_limits", f"expected true or false, got {check_limits!r}")
     max_drift = r.number(planner, "max_drift", "planner", 1e-4)
     if max_drift <= 0:
         raise r.fail("planner.max_drift", f"must be > 0, got {max_drift}")
@@ -377,6 +385,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         description=r.string(data, "description", "", ""),
         max_condition=max_condition,
         max_drift=max_drift,
+        check_joint_limits=check_limits,
     )
 
 

@@ -583,3 +583,35 @@ ERROR_FACTORIES: list[Callable[[], SpaceRobotError]] = [
 @pytest.mark.parametrize("factory", ERROR_FACTORIES)
 def test_error_messages_are_one_line(factory: Callable[[], SpaceRobotError]) -> None:
     assert_one_line(factory())
+
+
+def _tight_limit_urdf(tmp_path: Path) -> Path:
+    """The paper robot with arm1_joint1 limited to [-0.2, 1.2] rad (the plan goes to -0.42)."""
+    source = spacerobot.robot.builtin_models()["paper_dual_arm"].read_text(encoding="utf-8")
+    head, rest = source.split('<joint name="arm1_joint1"', 1)
+    joint, tail = rest.split("</joint>", 1)
+    joint = re.sub(r'lower="[^"]+"', 'lower="-0.2"', joint, count=1)
+    joint = re.sub(r'upper="[^"]+"', 'upper="1.2"', joint, count=1)
+    urdf = tmp_path / "tight.urdf"
+    text = head + '<joint name="arm1_joint1"' + joint + "</joint>" + tail
+    urdf.write_text(text, encoding="utf-8")
+    return urdf
+
+
+def test_plan_leaving_joint_limits(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    urdf = _tight_limit_urdf(tmp_path)
+    path = write(tmp_path, scenario_text(('robot = "paper_dual_arm"', f'robot = "{urdf}"'),
+                                         fast=False))
+    with pytest.raises(spacerobot.JointLimitError) as info:
+        spacerobot.run(path, dt=0.01)
+    assert_one_line(info.value)
+    assert_contains(str(info.value), str(path), "arm1_joint1", "[-0.2, 1.2]", "t = ")
+    line = run_error(capfd, path, tmp_path, "--dt", "0.01")
+    assert_contains(line, "arm1_joint1", "-0.2")
+    # the check can be switched off explicitly
+    relaxed_text = path.read_text().replace(
+        'momentum = "considered"',
+        'momentum = "considered"\nplanner = { check_joint_limits = false }', 1)
+    relaxed = write(tmp_path, relaxed_text, name="relaxed.toml")
+    result = spacerobot.run(relaxed, dt=0.01)
+    assert result.q[:, 7].min() < -0.2
