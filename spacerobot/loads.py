@@ -120,9 +120,10 @@ class LoadSet:
         self._jids = [int(j) for j in self.joint_ids]
         self._points = [p.copy() for p in self.points_joint]
         self._first = [self._jids.index(j) == k for k, j in enumerate(self._jids)]
-        self._fm_lists = (
-            (self._fm[0].tolist(), self._fm[1].tolist()) if self._fm is not None else None
+        self._constant_wrenches = (
+            [pin.Force(f, m) for f, m in zip(*self._fm)] if self._fm is not None else None
         )
+        self._shift = pin.SE3.Identity()
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -143,31 +144,25 @@ class LoadSet:
             [data.oMi[int(j)].act(p) for j, p in zip(self.joint_ids, self.points_joint)]
         ).reshape(-1, 3)
 
-    def _lists(self, t: float) -> tuple[list, list]:
-        if self._fm_lists is not None:
-            return self._fm_lists
-        f_arr, m_arr = self._forces_moments(t)
-        return f_arr.tolist(), m_arr.tolist()
+    def _point_wrenches(self, t: float) -> list[pin.Force]:
+        """Per load, ``(F, M)`` at its application point (world axes) as a ``pin.Force``."""
+        if self._constant_wrenches is not None:
+            return self._constant_wrenches
+        forces, moments = self._forces_moments(t)
+        return [pin.Force(f, m) for f, m in zip(forces, moments)]
 
     def wrench_origin(self, data: pin.Data, t: float) -> np.ndarray:
         """Total external wrench about the world origin ``[F; M + p × F]`` [N, N·m].
 
         ``data.oMi`` must hold the forward kinematics of the current configuration.
         """
-        forces, moments = self._lists(t)
-        sx = sy = sz = tx = ty = tz = 0.0
+        total = pin.Force.Zero()
+        shift = self._shift  # world-aligned frame at the application point
         oMi, points = data.oMi, self._points
-        for k, jid in enumerate(self._jids):
-            px, py, pz = oMi[jid].act(points[k]).tolist()
-            fx, fy, fz = forces[k]
-            mx, my, mz = moments[k]
-            sx += fx
-            sy += fy
-            sz += fz
-            tx += mx + py * fz - pz * fy
-            ty += my + pz * fx - px * fz
-            tz += mz + px * fy - py * fx
-        return np.array((sx, sy, sz, tx, ty, tz))
+        for k, wrench in enumerate(self._point_wrenches(t)):
+            shift.translation = oMi[self._jids[k]].act(points[k])
+            total += shift.act(wrench)
+        return total.vector
 
     def f_ext(self, data: pin.Data, t: float) -> pin.StdVec_Force:
         """Pinocchio per-joint external forces, each in its joint's LOCAL frame.
@@ -176,16 +171,12 @@ class LoadSet:
         returned vector is reused between calls: copy it to keep it.
         """
         fext = self._fext  # entries of loaded joints are overwritten by their first load
-        forces, moments = self._lists(t)
-        points, first = self._points, self._first
-        for k, jid in enumerate(self._jids):
+        shift, points, first = self._shift, self._points, self._first
+        for k, wrench in enumerate(self._point_wrenches(t)):
+            jid = self._jids[k]
             pose = data.oMi[jid]
-            px, py, pz = pose.act(points[k]).tolist()
-            fx, fy, fz = forces[k]
-            mx, my, mz = moments[k]
-            f_joint = pose.actInv(pin.Force(np.array(
-                (fx, fy, fz, mx + py * fz - pz * fy, my + pz * fx - px * fz,
-                 mz + px * fy - py * fx))))
+            shift.translation = pose.act(points[k])
+            f_joint = pose.actInv(shift.act(wrench))  # point -> world origin -> joint frame
             fext[jid] = f_joint if first[k] else fext[jid] + f_joint
         return fext
 
