@@ -116,7 +116,6 @@ class LoadSet:
         self._fm: tuple[np.ndarray, np.ndarray] | None = None
         if self.constant:
             self._fm = self._forces_moments(0.0)
-        self._loaded_joints = sorted({int(j) for j in self.joint_ids})
         self._jids = [int(j) for j in self.joint_ids]
         self._points = [p.copy() for p in self.points_joint]
         self._first = [self._jids.index(j) == k for k, j in enumerate(self._jids)]
@@ -137,12 +136,6 @@ class LoadSet:
         forces = np.array([ld.force_at(t) for ld in self.loads]).reshape(-1, 3)
         moments = np.array([ld.moment_at(t) for ld in self.loads]).reshape(-1, 3)
         return forces, moments
-
-    def points_world(self, data: pin.Data) -> np.ndarray:
-        """World positions of the application points, shape (n, 3) [m]; needs ``data.oMi``."""
-        return np.array(
-            [data.oMi[int(j)].act(p) for j, p in zip(self.joint_ids, self.points_joint)]
-        ).reshape(-1, 3)
 
     def _point_wrenches(self, t: float) -> list[pin.Force]:
         """Per load, ``(F, M)`` at its application point (world axes) as a ``pin.Force``."""

@@ -280,10 +280,6 @@ class Robot:
                 out[k] = np.arctan2(q[joint.idx_q + 1], q[joint.idx_q])
         return out
 
-    def joints_trajectory(self, qs: np.ndarray) -> np.ndarray:
-        """Joint values for a stack of configurations, shape (N, nj)."""
-        return np.array([self.joints(q) for q in qs])
-
     def state(self, q: np.ndarray, v: np.ndarray | None = None) -> RobotState:
         """A :class:`RobotState` of this robot at ``q`` (and ``v``)."""
         return RobotState(self, q, v)
