@@ -86,7 +86,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     out = args.out if args.out is not None else Path("spacerobot-results") / scenario.name
-    _check_out(out)
+    for mode in ("ignored", "considered"):
+        _check_out(out / mode)
     results = compare(scenario, args.dt)
     print(f"{scenario.name}: {scenario.description}")
     print(format_summary(results))

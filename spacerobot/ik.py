@@ -63,10 +63,10 @@ def solve_ik(
     Raises:
         InverseKinematicsError: If the start points cannot be reached.
     """
+    fids = [task_frame_id(robot, task) for task in tasks]  # may add frames (new data)
     model, data = robot.model, robot.data
     q = np.asarray(q_base, dtype=float).copy()
     robot.set_joints(q, np.zeros(robot.nj) if seed is None else seed)
-    fids = [task_frame_id(robot, task) for task in tasks]
     mu = 1e-3
     err_norm = np.inf
     for _ in range(max_iter):

@@ -40,7 +40,8 @@ class Load:
         force: Force [N], world axes: a 3-vector or a function of time ``t`` [s].
         moment: Free moment [N·m], world axes: a 3-vector or a function of time.
         point: Application point in ``frame``'s axes [m], or ``"com"`` for the centre of
-            mass of the rigid body that carries the frame.
+            mass of the rigid body that carries the frame (the links rigidly attached to
+            it by fixed joints count as part of that body).
         name: Label used in summaries and plots.
     """
 
@@ -99,26 +100,25 @@ class LoadSet:
     def __post_init__(self) -> None:
         model = self.robot.model
         self.loads = tuple(self.loads)
-        self.joint_ids = np.empty(len(self.loads), dtype=int)
-        self.points_joint = np.zeros((len(self.loads), 3))  # in the joint frame [m]
+        #: Per load: index of the joint carrying it, and the point in that joint's frame [m].
+        self.joint_ids: list[int] = []
+        self.points_joint: list[np.ndarray] = []
         for k, load in enumerate(self.loads):
             where = f"load {k + 1}" + (f" ('{load.name}')" if load.name else "")
             frame = model.frames[self.robot.frame_id(load.frame, where=where)]
             jid = frame.parentJoint
             if jid == 0:
                 raise ScenarioError(f"{where}: frame '{load.frame}' is fixed to the world")
-            self.joint_ids[k] = jid
-            if isinstance(load.point, str):  # "com"
-                self.points_joint[k] = model.inertias[jid].lever
+            self.joint_ids.append(int(jid))
+            if isinstance(load.point, str):  # "com" of the rigid body (fixed children merged)
+                self.points_joint.append(model.inertias[jid].lever.copy())
             else:
-                self.points_joint[k] = frame.placement.act(np.asarray(load.point))
+                self.points_joint.append(frame.placement.act(np.asarray(load.point)))
         self.constant = all(not callable(ld.force) and not callable(ld.moment) for ld in self.loads)
         self._fm: tuple[np.ndarray, np.ndarray] | None = None
         if self.constant:
             self._fm = self._forces_moments(0.0)
-        self._jids = [int(j) for j in self.joint_ids]
-        self._points = [p.copy() for p in self.points_joint]
-        self._first = [self._jids.index(j) == k for k, j in enumerate(self._jids)]
+        self._first = [self.joint_ids.index(j) == k for k, j in enumerate(self.joint_ids)]
         self._constant_wrenches = (
             [pin.Force(f, m) for f, m in zip(*self._fm)] if self._fm is not None else None
         )
@@ -151,9 +151,9 @@ class LoadSet:
         """
         total = pin.Force.Zero()
         shift = self._shift  # world-aligned frame at the application point
-        oMi, points = data.oMi, self._points
+        oMi, points, jids = data.oMi, self.points_joint, self.joint_ids
         for k, wrench in enumerate(self._point_wrenches(t)):
-            shift.translation = oMi[self._jids[k]].act(points[k])
+            shift.translation = oMi[jids[k]].act(points[k])
             total += shift.act(wrench)
         return total.vector
 
@@ -164,9 +164,9 @@ class LoadSet:
         returned vector is reused between calls: copy it to keep it.
         """
         fext = self._fext  # entries of loaded joints are overwritten by their first load
-        shift, points, first = self._shift, self._points, self._first
+        shift, points, first = self._shift, self.points_joint, self._first
         for k, wrench in enumerate(self._point_wrenches(t)):
-            jid = self._jids[k]
+            jid = self.joint_ids[k]
             pose = data.oMi[jid]
             shift.translation = pose.act(points[k])
             f_joint = pose.actInv(shift.act(wrench))  # point -> world origin -> joint frame

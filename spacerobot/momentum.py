@@ -15,6 +15,22 @@ import numpy as np
 import pinocchio as pin
 
 
+def about_com(h: np.ndarray, com: np.ndarray) -> np.ndarray:
+    """``[P; L_O] -> [P; L_O − c × P]``: a momentum (or its rate) from the origin to the CoM."""
+    c0, c1, c2 = com.tolist()
+    p0, p1, p2, l0, l1, l2 = h.tolist()
+    return np.array((p0, p1, p2, l0 - (c1 * p2 - c2 * p1), l1 - (c2 * p0 - c0 * p2),
+                     l2 - (c0 * p1 - c1 * p0)))
+
+
+def about_origin(h: np.ndarray, com: np.ndarray) -> np.ndarray:
+    """``[P; L_G] -> [P; L_G + c × P]``: a momentum (or its rate) from the CoM to the origin."""
+    c0, c1, c2 = com.tolist()
+    p0, p1, p2, l0, l1, l2 = h.tolist()
+    return np.array((p0, p1, p2, l0 + (c1 * p2 - c2 * p1), l1 + (c2 * p0 - c0 * p2),
+                     l2 + (c0 * p1 - c1 * p0)))
+
+
 def _skew(c: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
 
@@ -32,13 +48,8 @@ def momentum_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarr
 
 def momentum(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """System momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s]."""
-    hg = pin.computeCentroidalMomentum(model, data, q, v).vector.copy()  # at the CoM, world axes
-    c0, c1, c2 = data.com[0].tolist()
-    p0, p1, p2 = hg[:3].tolist()
-    hg[3] += c1 * p2 - c2 * p1
-    hg[4] += c2 * p0 - c0 * p2
-    hg[5] += c0 * p1 - c1 * p0
-    return hg
+    hg = pin.computeCentroidalMomentum(model, data, q, v).vector  # at the CoM, world axes
+    return about_origin(hg, data.com[0])
 
 
 def momentum_bias(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -47,11 +58,5 @@ def momentum_bias(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray
     With it, ``dh/dt = A_O a + dA_O/dt · v`` for an acceleration ``a``.
     """
     pin.computeCentroidalMapTimeVariation(model, data, q, v)
-    bias = data.dAg @ v  # rate of [P; L_G] with a = 0
     # L_O = L_G + c x P  =>  dL_O/dt = dL_G/dt + c x dP/dt   (c' is parallel to P)
-    out = bias.copy()
-    c, p = data.com[0], bias[:3]
-    out[3] += c[1] * p[2] - c[2] * p[1]
-    out[4] += c[2] * p[0] - c[0] * p[2]
-    out[5] += c[0] * p[1] - c[1] * p[0]
-    return out
+    return about_origin(data.dAg @ v, data.com[0])  # rate of [P; L_G] with a = 0

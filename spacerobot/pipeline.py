@@ -19,7 +19,7 @@ from .errors import InverseKinematicsError, ScenarioError
 from .ik import solve_ik, task_errors
 from .loads import LoadSet
 from .momentum import momentum
-from .planner import MOMENTUM_MODES, Planner, task_frame_id
+from .planner import MOMENTUM_MODES, Planner
 from .results import Result
 from .robot import Robot, load_robot
 from .scenario import Scenario, initial_base, load_scenario
@@ -123,14 +123,14 @@ def run(
     tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
     sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
 
-    frame_ids = [task_frame_id(robot, task) for task in scenario.tasks]
+    frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
     desired = np.stack([ref.position for ref in refs], axis=1)
     planned, _ = _frame_states(robot, frame_ids, plan.q)
     simulated, sim_rot = _frame_states(robot, frame_ids, sim.q)
     rot_err = np.full((len(plan.t), len(refs)), np.nan)
-    for i, ref in enumerate(refs):
-        if ref.rotation is not None:
+    for i, (ref, task) in enumerate(zip(refs, scenario.tasks)):
+        if ref.rotation is not None and task.tracks_full_orientation:
             rel = np.einsum("nji,njk->nik", ref.rotation, sim_rot[:, i])
             rot_err[:, i] = [np.linalg.norm(pin.log3(r)) for r in rel]
     axes = np.zeros((len(refs), 6), dtype=bool)
@@ -144,6 +144,7 @@ def run(
         "a": plan.a,
         "tau": tau,
         "joint_names": np.array(robot.joint_names),
+        "joint_units": np.array(robot.joint_units),
         "ee_names": np.array([task.frame for task in scenario.tasks]),
         "ee_desired": desired,
         "ee_planned": planned,

@@ -30,13 +30,15 @@ from scipy.linalg import lapack
 from .errors import NonFiniteError, ScenarioError, SingularityError
 from .lie import rkmk4_step
 from .loads import LoadSet
-from .momentum import momentum_matrix
+from .momentum import about_com, momentum_matrix
 from .robot import Robot
 from .tasks import EndEffectorTask
 
 MomentumMode = Literal["considered", "ignored"]
 MOMENTUM_MODES = ("considered", "ignored")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: Largest number of samples of a plan (memory: about 1 kB per sample for a small robot).
+MAX_SAMPLES = 5_000_000
 _DRIFT_EVERY = 10  # samples between two checks of the plan against its references
 
 
@@ -215,12 +217,8 @@ class Planner:
         pin.computeJointJacobians(model, data)
         for fid, rows, sl in zip(self.frame_ids, self._row_index, self._stacked_slices):
             stacked[sl] = pin.getFrameJacobian(model, data, fid, _LWA)[rows]
-        # momentum about the CoM from the momentum about the origin: L_G = L_O - c x P
-        c0, c1, c2 = data.com[0].tolist()
-        p0, p1, p2, l0, l1, l2 = h.tolist()
         rhs = self._rhs
-        rhs[:6] = (p0, p1, p2, l0 - (c1 * p2 - c2 * p1), l1 - (c2 * p0 - c0 * p2),
-                   l2 - (c0 * p1 - c1 * p0))
+        rhs[:6] = about_com(h, data.com[0])  # the centroidal map's rows need [P; L_G]
         rhs[6:] = xdot
         if not self.square:
             return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t)
@@ -271,12 +269,14 @@ class Planner:
         for task, name, ref, fid, rows in zip(self.tasks, self.frame_names, refs,
                                               self.frame_ids, self.rows):
             frame = pin.updateFramePlacement(model, data, fid)
-            if task.tracks_orientation:
-                err = np.concatenate([ref.position[j] - frame.translation,
-                                      pin.log3(ref.rotation[j] @ frame.rotation.T)])
-            else:
-                err = ref.position[j] - frame.translation
-            drift = float(np.abs(err[rows]).max())
+            err = ref.position[j] - frame.translation
+            check = rows[rows < 3]
+            if task.tracks_full_orientation:  # a part of ω does not integrate to an angle
+                err = np.concatenate([err, pin.log3(ref.rotation[j] @ frame.rotation.T)])
+                check = rows
+            if check.size == 0:
+                continue
+            drift = float(np.abs(err[check]).max())
             if not drift <= worst:  # NaN wins
                 worst, worst_name = drift, name
         return worst, worst_name
@@ -360,7 +360,7 @@ class Planner:
                 q, h = rkmk4_step(model, q, h, dt, rhs, first)
         if not self.square:
             # minimum-norm / damped solutions: differentiate v (second order)
-            acc = np.gradient(vs, dt, axis=0, edge_order=2) if n > 2 else np.zeros_like(vs)
+            acc = np.gradient(vs, dt, axis=0, edge_order=2 if n > 2 else 1)
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode)
 
     def _acceleration(
@@ -381,13 +381,8 @@ class Planner:
             rhs[sl] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[rows]
         rhs[6:] = xddot - rhs[6:]
         pin.computeCentroidalMapTimeVariation(model, data, q, v)
-        bias = data.dAg @ v
-        # dh_G/dt = [F; M_O - c x F]  (c' is parallel to P)
-        c0, c1, c2 = data.com[0].tolist()
-        f0, f1, f2, m0, m1, m2 = rate.tolist()
-        rhs[:6] = (f0, f1, f2, m0 - (c1 * f2 - c2 * f1), m1 - (c2 * f0 - c0 * f2),
-                   m2 - (c0 * f1 - c1 * f0))
-        rhs[:6] -= bias
+        # dh_G/dt = [F; M_O - c x F] (c' is parallel to P), minus the dA_g/dt v part
+        rhs[:6] = about_com(rate, data.com[0]) - data.dAg @ v
         _, _, acc, info = lapack.dgesv(self._stacked, rhs)
         if info != 0:
             raise NonFiniteError("singular stacked system while differentiating the plan")
@@ -401,7 +396,7 @@ def task_frame_id(robot: Robot, task: EndEffectorTask) -> int:
     fid = robot.frame_id(task.frame, where=f"task '{task.frame}'")
     if not any(task.offset):
         return fid
-    name = f"{task.frame}+offset({task.offset[0]:g},{task.offset[1]:g},{task.offset[2]:g})"
+    name = f"{task.frame}+offset({task.offset[0]!r},{task.offset[1]!r},{task.offset[2]!r})"
     if robot.model.existFrame(name):
         return robot.model.getFrameId(name)
     return robot.add_point_frame(name, task.frame, task.offset)
@@ -427,6 +422,11 @@ def grid_size(duration: float, dt: float) -> int:
     if not (np.isfinite(duration) and duration > 0):
         raise ScenarioError(f"duration must be a finite number > 0, got {duration}")
     steps = duration / dt
+    if steps + 1 > MAX_SAMPLES:
+        raise ScenarioError(
+            f"duration {duration} s with dt = {dt} s makes {steps + 1:.3g} samples; "
+            f"at most {MAX_SAMPLES:,} are allowed (choose a larger dt)"
+        )
     if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
         raise ScenarioError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
     return int(round(steps)) + 1

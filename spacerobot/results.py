@@ -3,8 +3,8 @@
 ``result.npz`` (a public contract, see the README) holds at least ``t, q, v, a, tau,
 joint_names, ee_names, ee_desired, ee_planned, ee_simulated, q_simulated, momentum,
 base_residual, meta``; spacerobot adds ``v_simulated``, ``momentum_simulated``,
-``wrench``, ``task_axes`` and ``ee_orientation_error``. Saving is atomic: a failed or
-interrupted save leaves no partial file behind.
+``wrench``, ``task_axes``, ``ee_orientation_error`` and ``joint_units``. Saving is atomic:
+a failed or interrupted save leaves no partial file behind.
 """
 
 from __future__ import annotations
@@ -76,6 +76,7 @@ class Result:
         err = self.max_ee_error()
         rot = self.arrays["ee_orientation_error"]
         q_end = self.arrays["q"][-1]
+        q_sim_end = self.arrays["q_simulated"][-1]
         out: dict[str, Any] = {
             "momentum": self.mode,
             "ee_error_mm": {
@@ -89,8 +90,10 @@ class Result:
             },
             "tau_start": self.arrays["tau"][0].tolist(),
             "tau_end": self.arrays["tau"][-1].tolist(),
-            "final_base_position": q_end[:3].tolist(),
-            "final_base_rpy": _rpy(q_end[3:7]).tolist(),
+            "final_base_position": q_sim_end[:3].tolist(),
+            "final_base_rpy": _rpy(q_sim_end[3:7]).tolist(),
+            "final_base_position_planned": q_end[:3].tolist(),
+            "final_base_rpy_planned": _rpy(q_end[3:7]).tolist(),
             "max_base_residual_force": float(np.abs(self.arrays["base_residual"][:, :3]).max()),
             "max_base_residual_moment": float(np.abs(self.arrays["base_residual"][:, 3:]).max()),
         }
@@ -172,12 +175,12 @@ def format_summary(results: dict[str, Result]) -> str:
     sums = {m: r.summary() for m, r in results.items()}
     col = 16
     lines = []
-    header = f"{'':34s}" + "".join(f"{m:>{col}s}" for m in modes)
+    header = f"{'':38s}" + "".join(f"{m:>{col}s}" for m in modes)
     lines.append(header)
     lines.append("-" * len(header))
 
     def row(label: str, values: list[str]) -> None:
-        lines.append(f"{label:34s}" + "".join(f"{v:>{col}s}" for v in values))
+        lines.append(f"{label:38s}" + "".join(f"{v:>{col}s}" for v in values))
 
     for name in [str(n) for n in first.arrays["ee_names"]]:
         for ax in _AXIS_NAMES:
@@ -188,14 +191,17 @@ def format_summary(results: dict[str, Result]) -> str:
             row(f"max orientation error {name} [rad]",
                 [f"{sums[m]['ee_orientation_error_rad'][name]:.3g}" for m in modes])
     joint_names = [str(n) for n in first.arrays["joint_names"]]
+    units = [str(u) for u in first.arrays.get("joint_units", ["N·m"] * len(joint_names))]
     for when in ("start", "end"):
         for j, jn in enumerate(joint_names):
-            row(f"tau {when} {jn} [N·m]", [f"{sums[m][f'tau_{when}'][j]:.5f}" for m in modes])
+            row(f"tau {when} {jn} [{units[j]}]",
+                [f"{sums[m][f'tau_{when}'][j]:.5f}" for m in modes])
     for j, ax in enumerate(("x", "y", "z")):
-        row(f"final satellite {ax} [m]",
+        row(f"final satellite {ax} (replay) [m]",
             [f"{sums[m]['final_base_position'][j]:.5f}" for m in modes])
     for j, ax in enumerate(("roll", "pitch", "yaw")):
-        row(f"final satellite {ax} [rad]", [f"{sums[m]['final_base_rpy'][j]:.5f}" for m in modes])
+        row(f"final satellite {ax} (replay) [rad]",
+            [f"{sums[m]['final_base_rpy'][j]:.5f}" for m in modes])
     row("max base residual force [N]", [f"{sums[m]['max_base_residual_force']:.3g}" for m in modes])
     row("max base residual moment [N·m]",
         [f"{sums[m]['max_base_residual_moment']:.3g}" for m in modes])

@@ -14,7 +14,7 @@ import sys
 import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -115,6 +115,24 @@ class Robot:
                 "a space robot needs at least one arm"
             )
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
+        #: Unit of each joint's effort: "N·m" (revolute) or "N" (prismatic).
+        self.joint_units: tuple[str, ...] = tuple(
+            "N" if model.joints[j].shortname().startswith("JointModelP") else "N·m"
+            for j in range(2, model.njoints)
+        )
+        self._check_inertia()
+
+    def _check_inertia(self) -> None:
+        """Every joint must move some inertia, or the dynamics are singular (NaN later)."""
+        mass_matrix = pin.crba(self.model, self.data, pin.neutral(self.model))
+        for jid in range(2, self.model.njoints):
+            iv = self.model.joints[jid].idx_v
+            if not mass_matrix[iv, iv] > 1e-12 * max(1.0, self.mass):
+                raise ModelError(
+                    f"{self.source or 'model'}: joint '{self.model.names[jid]}' moves no "
+                    "inertia (the links beyond it have zero mass and inertia); give them "
+                    "inertial properties or make the joint fixed"
+                )
 
     # -- structure ---------------------------------------------------------------------
     def _first_body_frame(self, joint_id: int) -> int:
@@ -154,6 +172,9 @@ class Robot:
                     tip_frame=tip,
                 )
             )
+        arm_names = [arm.name for arm in arms]
+        if len(set(arm_names)) < len(arm_names):  # ambiguous prefixes: use first joint names
+            return tuple(replace(arm, name=arm.joints[0]) for arm in arms)
         return tuple(arms)
 
     @property
@@ -367,7 +388,11 @@ class RobotState:
         Raises:
             FrameNotFound: If the model has no such frame.
         """
-        return self.data.oMf[self.robot.frame_id(name)]
+        fid = self.robot.frame_id(name)
+        if fid >= len(self.data.oMf):  # a frame added to the model after this state was made
+            self.data = self.robot.model.createData()
+            self.update()
+        return self.data.oMf[fid]
 
     def frame_position(self, name: str) -> np.ndarray:
         """World position of frame ``name`` [m]."""

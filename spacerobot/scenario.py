@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ._validate import vector3
 from .errors import ScenarioError, UnknownScenario
 from .loads import Load
 from .planner import MOMENTUM_MODES, grid_size
@@ -52,6 +53,23 @@ class InitialState:
     joints: Sequence[float] | None = None
     ik_seed: Sequence[float] | None = None
 
+    def __post_init__(self) -> None:
+        self.base_position = tuple(vector3(self.base_position, "initial.base_position"))
+        self.base_rpy = tuple(vector3(self.base_rpy, "initial.base_rpy"))
+        h0 = np.asarray(self.momentum, dtype=float)
+        if h0.shape != (6,) or not np.isfinite(h0).all():
+            raise ScenarioError(
+                f"initial.momentum: expected 6 finite numbers [P; L], got {list(self.momentum)}"
+            )
+        self.momentum = tuple(h0.tolist())
+        for key in ("joints", "ik_seed"):
+            value = getattr(self, key)
+            if value is not None:
+                arr = np.asarray(value, dtype=float)
+                if arr.ndim != 1 or not np.isfinite(arr).all():
+                    raise ScenarioError(f"initial.{key}: expected finite numbers, got {value}")
+                setattr(self, key, tuple(arr.tolist()))
+
 
 @dataclass
 class Scenario:
@@ -71,7 +89,6 @@ class Scenario:
         max_drift: Largest deviation of the plan from the references [m, rad].
         check_joint_limits: Stop with :class:`JointLimitError` when the plan leaves the
             URDF's joint position limits.
-        max_drift: Largest distance [m] / angle [rad] of the plan from the references.
         source: The TOML file it came from, if any.
     """
 
@@ -122,7 +139,7 @@ class Scenario:
             entry: dict[str, Any] = {
                 "axes": [AXES[r] for r in task.rows],
                 "offset": list(task.offset),
-                "trajectory": task.trajectory.to_dict(),
+                "trajectory": _trajectory_table(task.trajectory),
             }
             if task.frame is not None:
                 entry["frame"] = task.frame
@@ -146,6 +163,13 @@ class Scenario:
                         "max_drift": float(self.max_drift),
                         "check_joint_limits": bool(self.check_joint_limits)},
         }
+
+
+def _trajectory_table(trajectory: Trajectory) -> dict[str, Any]:
+    try:
+        return trajectory.to_dict()
+    except NotImplementedError:  # a user's own Trajectory subclass: recorded by name
+        return {"type": f"<{type(trajectory).__name__} (Python)>"}
 
 
 # -- the TOML reader --------------------------------------------------------------------------

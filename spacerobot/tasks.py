@@ -3,7 +3,9 @@
 A task's rows are chosen among the six world-axis twist components of its frame:
 ``x, y, z`` (linear velocity of the frame origin) and ``rx, ry, rz`` (angular velocity),
 as given by Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian. Shortcuts: ``position``
-(x, y, z), ``orientation`` (rx, ry, rz), ``pose`` (all six).
+(x, y, z), ``orientation`` (rx, ry, rz), ``pose`` (all six). A subset of the rotational
+axes prescribes those components of the world angular velocity (which integrate to an
+angle only for a rotation about a fixed axis).
 """
 
 from __future__ import annotations
@@ -83,6 +85,15 @@ class EndEffectorTask:
     def tracks_orientation(self) -> bool:
         """Whether any rotational axis is tracked."""
         return any(r >= 3 for r in self.rows)
+
+    @property
+    def tracks_full_orientation(self) -> bool:
+        """Whether all three rotational axes are tracked (the orientation itself).
+
+        With only some of them, the task prescribes those components of the world angular
+        velocity; they do not integrate to an orientation in 3-D.
+        """
+        return all(r in self.rows for r in (3, 4, 5))
 
 
 def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
