@@ -15,7 +15,7 @@ revolute, prismatic) live on abelian groups and need no correction. Vector-value
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -24,31 +24,28 @@ import pinocchio as pin
 Rhs = Callable[[np.ndarray, np.ndarray, int], tuple[np.ndarray, np.ndarray]]
 
 
+def _bracket(s: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
+    """se(3) bracket ``[(a, α), (b, β)] = (α × b + a × β, α × β)`` on 6-tuples."""
+    a0, a1, a2, w0, w1, w2 = s
+    b0, b1, b2, x0, x1, x2 = x
+    return (w1 * b2 - w2 * b1 + a1 * x2 - a2 * x1,
+            w2 * b0 - w0 * b2 + a2 * x0 - a0 * x2,
+            w0 * b1 - w1 * b0 + a0 * x1 - a1 * x0,
+            w1 * x2 - w2 * x1,
+            w2 * x0 - w0 * x2,
+            w0 * x1 - w1 * x0)
+
+
 def dexp_inv(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Tangent-space rate ``σ̇`` that produces velocity ``v`` at ``q ⊕ σ``.
 
     The series is truncated after the |σ|² term (error O(|σ|⁴) relative to ``v``).
-
     Only the free-flyer block (first six components, ``[linear; angular]``) is corrected:
-    ``v + ½ [σ, v] + 1/12 [σ, [σ, v]]`` with the se(3) bracket
-    ``[(a, α), (b, β)] = (α × b + a × β, α × β)``.
+    ``v + ½ [σ, v] + 1/12 [σ, [σ, v]]``.
     """
-    a0, a1, a2, w0, w1, w2 = sigma[:6].tolist()
-    b0, b1, b2, x0, x1, x2 = v[:6].tolist()
-    # c = [sigma, v]
-    c3 = w1 * x2 - w2 * x1
-    c4 = w2 * x0 - w0 * x2
-    c5 = w0 * x1 - w1 * x0
-    c0 = w1 * b2 - w2 * b1 + a1 * x2 - a2 * x1
-    c1 = w2 * b0 - w0 * b2 + a2 * x0 - a0 * x2
-    c2 = w0 * b1 - w1 * b0 + a0 * x1 - a1 * x0
-    # d = [sigma, c]
-    d3 = w1 * c5 - w2 * c4
-    d4 = w2 * c3 - w0 * c5
-    d5 = w0 * c4 - w1 * c3
-    d0 = w1 * c2 - w2 * c1 + a1 * c5 - a2 * c4
-    d1 = w2 * c0 - w0 * c2 + a2 * c3 - a0 * c5
-    d2 = w0 * c1 - w1 * c0 + a0 * c4 - a1 * c3
+    s = sigma[:6].tolist()
+    c0, c1, c2, c3, c4, c5 = c = _bracket(s, v[:6].tolist())
+    d0, d1, d2, d3, d4, d5 = _bracket(s, c)
     out = v.copy()
     out[:6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
                 0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
