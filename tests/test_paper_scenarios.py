@@ -128,7 +128,8 @@ def test_velocity_profile_of_the_line():
     speed = np.linalg.norm(ref.velocity, axis=1)
     # exactly 0.5 m, cruise speed 0.5 / 3.5 m/s, smoothstep ramps
     assert np.allclose(ref.position[-1], [1.3, 0.2, 0.0], atol=1e-15)
-    assert np.trapezoid(speed, t) == pytest.approx(0.5, abs=1e-9)
+    path_length = float(np.sum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t)))  # trapezoid
+    assert path_length == pytest.approx(0.5, abs=1e-9)
     assert speed[np.searchsorted(t, 2.5)] == pytest.approx(0.5 / 3.5, abs=1e-15)
     u = t[t < 1.5] / 1.5
     assert np.allclose(speed[t < 1.5], 0.5 / 3.5 * (10 * u**3 - 15 * u**4 + 6 * u**5), atol=1e-14)
