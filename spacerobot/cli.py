@@ -47,23 +47,25 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("run", help="plan, compute torques and replay one scenario")
-    p.add_argument("scenario", help="built-in scenario name (see 'scenarios') or a TOML file")
+    p.add_argument("scenario", metavar="SCENARIO",
+                   help="built-in scenario name (see 'scenarios') or a TOML file")
     p.add_argument("--momentum", choices=("considered", "ignored"),
                    help="override the scenario's momentum mode")
-    p.add_argument("--dt", type=_positive_float, help="override the time step [s]")
-    p.add_argument("--out", required=True, type=Path, help="output folder for result.npz")
+    p.add_argument("--dt", type=_positive_float, metavar="S", help="override the time step [s]")
+    p.add_argument("--out", required=True, type=Path, metavar="DIR",
+                   help="output folder for result.npz")
 
     p = sub.add_parser("compare", help="run a scenario with momentum ignored and considered")
-    p.add_argument("scenario", help="built-in scenario name or a TOML file")
-    p.add_argument("--dt", type=_positive_float, help="override the time step [s]")
-    p.add_argument("--out", type=Path,
+    p.add_argument("scenario", metavar="SCENARIO", help="built-in scenario name or a TOML file")
+    p.add_argument("--dt", type=_positive_float, metavar="S", help="override the time step [s]")
+    p.add_argument("--out", type=Path, metavar="DIR",
                    help="output folder (default: spacerobot-results/SCENARIO); gets "
                    "ignored/result.npz and considered/result.npz")
 
     sub.add_parser("scenarios", help="list the built-in scenarios")
 
     p = sub.add_parser("info", help="show what the loader finds in a URDF")
-    p.add_argument("urdf", help="URDF file or built-in model name")
+    p.add_argument("urdf", metavar="URDF", help="URDF file or built-in model name")
     return parser
 
 
