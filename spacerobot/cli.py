@@ -91,10 +91,11 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     for mode in ("ignored", "considered"):
         _check_out(out / mode)
     results = compare(scenario, args.dt)
+    paths = [result.save(out / mode) for mode, result in results.items()]  # both, then print
     print(f"{scenario.name}: {scenario.description}")
     print(format_summary(results))
-    for mode, result in results.items():
-        print(f"wrote {result.save(out / mode)}")
+    for path in paths:
+        print(f"wrote {path}")
     return 0
 
 
@@ -122,10 +123,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        return _COMMANDS[args.command](args)
+        status = _COMMANDS[args.command](args)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return status
     except SpaceRobotError as exc:
         print(f"spacerobot: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

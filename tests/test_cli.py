@@ -327,3 +327,18 @@ def test_load_rejects_pickled_arrays(tmp_path: Path, good_arrays: dict[str, np.n
     path = tmp_path / "result.npz"
     np.savez(path, **dict(good_arrays, tau=np.array([{"a": 1}], dtype=object)))
     _rejects(path)
+
+
+def test_compare_into_a_closed_pipe_keeps_both_results(tmp_path):
+    """`spacerobot compare ... | head -2`: both result files, no traceback."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "piped"
+    cmd = (f"{sys.executable} -m spacerobot.cli compare paper-1 --dt 0.01 --out {out} "
+           "| head -n 1 > /dev/null")
+    done = subprocess.run(["bash", "-c", f"set -o pipefail; {cmd}"], capture_output=True,
+                          text=True, timeout=120)
+    assert "Traceback" not in done.stderr
+    assert (out / "ignored" / "result.npz").is_file()
+    assert (out / "considered" / "result.npz").is_file()
