@@ -92,10 +92,12 @@ class LoadSet:
     Attributes:
         robot: The robot the loads act on.
         loads: The loads.
+        source: Where the loads come from (a scenario file), for error messages.
     """
 
     robot: Robot
     loads: Sequence[Load] = field(default_factory=tuple)
+    source: str = ""
 
     def __post_init__(self) -> None:
         model = self.robot.model
@@ -104,11 +106,13 @@ class LoadSet:
         self.joint_ids: list[int] = []
         self.points_joint: list[np.ndarray] = []
         for k, load in enumerate(self.loads):
-            where = f"load {k + 1}" + (f" ('{load.name}')" if load.name else "")
+            where = f"{self.source}: loads[{k}].frame" if self.source else (
+                f"load {k + 1}" + (f" ('{load.name}')" if load.name else ""))
             frame = model.frames[self.robot.frame_id(load.frame, where=where)]
             jid = frame.parentJoint
             if jid == 0:
-                raise ScenarioError(f"{where}: frame '{load.frame}' is fixed to the world")
+                raise ScenarioError(f"{where}: '{load.frame}' is fixed to the world; "
+                                    "loads act on bodies of the robot")
             self.joint_ids.append(int(jid))
             if isinstance(load.point, str):  # "com" of the rigid body (fixed children merged)
                 self.points_joint.append(model.inertias[jid].lever.copy())

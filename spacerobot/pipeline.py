@@ -59,19 +59,6 @@ def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
     return q
 
 
-def _check_frames(robot: Robot, scenario: Scenario, source: str) -> None:
-    """Every task and load frame exists (errors name the file and the key)."""
-    for i, task in enumerate(scenario.tasks):
-        robot.frame_id(str(task.frame), where=f"{source}: tasks[{i}].frame")
-    for i, load in enumerate(scenario.loads):
-        fid = robot.frame_id(load.frame, where=f"{source}: loads[{i}].frame")
-        if robot.model.frames[fid].parentJoint == 0:
-            raise ScenarioError(
-                f"{source}: loads[{i}].frame: '{load.frame}' is fixed to the world; "
-                "loads act on bodies of the robot"
-            )
-
-
 def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray) -> tuple[np.ndarray, ...]:
     model, data = robot.model, robot.data
     pos = np.empty((len(qs), len(frame_ids), 3))
@@ -112,10 +99,10 @@ def run(
         robot = load_robot(scenario.robot)
     source = str(scenario.source or scenario.name)
     scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks, source))
-    _check_frames(robot, scenario, source)
-    loads = LoadSet(robot, scenario.loads)
+    loads = LoadSet(robot, scenario.loads, source=source)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
-                      max_condition=scenario.max_condition, max_drift=scenario.max_drift)
+                      max_condition=scenario.max_condition, max_drift=scenario.max_drift,
+                      source=source)
     q0 = initial_configuration(robot, scenario)
     plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
     if scenario.check_joint_limits:

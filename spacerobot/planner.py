@@ -84,6 +84,7 @@ class Planner:
         damping: Largest damping [same units as the singular values] for non-square
             systems; applied only to singular values below ``damping_threshold``.
         damping_threshold: Singular value below which damping starts.
+        source: Where the tasks come from (a scenario file), for error messages.
 
     Raises:
         ScenarioError: On an unknown momentum mode or no tasks.
@@ -100,6 +101,7 @@ class Planner:
         max_drift: float = 1e-4,
         damping: float = 1e-3,
         damping_threshold: float = 1e-2,
+        source: str = "",
     ) -> None:
         if momentum not in MOMENTUM_MODES:
             raise ScenarioError(
@@ -123,7 +125,10 @@ class Planner:
         if any(task.frame is None for task in self.tasks):
             raise ScenarioError("every task needs a frame (see spacerobot.tasks.resolve_tasks)")
         self.frame_names: list[str] = [str(task.frame) for task in self.tasks]
-        self.frame_ids = [task_frame_id(robot, task) for task in self.tasks]
+        self.frame_ids = [
+            task_frame_id(robot, task, f"{source}: tasks[{i}].frame" if source else None)
+            for i, task in enumerate(self.tasks)
+        ]
         self.rows = [np.array(task.rows) for task in self.tasks]
         self.m = sum(len(r) for r in self.rows)
         self.square = self.m == robot.nj
@@ -179,11 +184,7 @@ class Planner:
             if info == 0:
                 return v
             t = self._now  # exactly singular: report it through the checked path
-        _, _, sol, info = lapack.dgesv(a_o[:, :6], np.column_stack([h, a_o[:, 6:]]))
-        if info != 0:
-            raise NonFiniteError("momentum matrix of the base is singular (zero mass?)")
-        base_h, base_m = sol[:, 0], sol[:, 1:]
-        gjm = jac[:, 6:] - jac[:, :6] @ base_m
+        base_h, base_m, gjm = _eliminate_base(a_o, jac, h, t)
         rhs = xdot - jac[:, :6] @ base_h
         u, s, vt, _ = lapack.dgesdd(gjm, full_matrices=0)
         if t is not None:
@@ -232,10 +233,7 @@ class Planner:
 
     def _check_square(self, stacked: np.ndarray, t: float) -> None:
         """Condition of the generalized Jacobian ``J_m − J_b A_b⁻¹ A_m`` (square case)."""
-        _, _, base_m, info = lapack.dgesv(stacked[:6, :6], stacked[:6, 6:])
-        if info != 0:
-            raise NonFiniteError(f"momentum matrix of the base is singular at t = {t:.4f} s")
-        gjm = stacked[6:, 6:] - stacked[6:, :6] @ base_m
+        gjm = _eliminate_base(stacked[:6], stacked[6:], None, t)[2]
         sv = lapack.dgesdd(gjm, compute_uv=0)[1]
         if sv[-1] > 0:
             self._largest_condition = max(self._largest_condition, float(sv[0] / sv[-1]))
@@ -389,17 +387,37 @@ class Planner:
         return acc
 
 
-def task_frame_id(robot: Robot, task: EndEffectorTask) -> int:
-    """Frame index tracked by ``task``: its frame, or a frame added at its offset."""
+def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None) -> int:
+    """Frame index tracked by ``task``: its frame, or a frame added at its offset.
+
+    ``where`` names the task in the error for an unknown frame.
+    """
     if task.frame is None:
         raise ScenarioError("task without frame: resolve it first (spacerobot.tasks.resolve_tasks)")
-    fid = robot.frame_id(task.frame, where=f"task '{task.frame}'")
+    fid = robot.frame_id(task.frame, where=where or f"task '{task.frame}'")
     if not any(task.offset):
         return fid
     name = f"{task.frame}+offset({task.offset[0]!r},{task.offset[1]!r},{task.offset[2]!r})"
     if robot.model.existFrame(name):
         return robot.model.getFrameId(name)
     return robot.add_point_frame(name, task.frame, task.offset)
+
+
+def _eliminate_base(
+    a: np.ndarray, jac: np.ndarray, h: np.ndarray | None, t: float | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eliminate the base velocity from the momentum rows (eq. 29).
+
+    Returns ``(A_b⁻¹ h, A_b⁻¹ A_m, J* = J_m − J_b A_b⁻¹ A_m)``; the first is empty when
+    ``h`` is ``None``.
+    """
+    rhs = a[:, 6:] if h is None else np.column_stack([h, a[:, 6:]])
+    _, _, sol, info = lapack.dgesv(a[:, :6], rhs)
+    if info != 0:
+        when = f" at t = {t:.4f} s" if t is not None else ""
+        raise NonFiniteError(f"momentum matrix of the base is singular{when} (zero mass?)")
+    base_h, base_m = (np.empty(0), sol) if h is None else (sol[:, 0], sol[:, 1:])
+    return base_h, base_m, jac[:, 6:] - jac[:, :6] @ base_m
 
 
 def _check_finite(t: np.ndarray, values: np.ndarray, k: int, what: str) -> None:
