@@ -11,16 +11,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from .errors import ScenarioError
-from .lie import rkmk4_step
 from .loads import LoadSet
 from .planner import _check_finite
 from .robot import Robot
+from .stepping import ErrorScale, PiecewiseCubic, integrate
 
 
 def plan_torques(
@@ -81,18 +82,27 @@ class Replay:
 
 def replay(
     robot: Robot, loads: LoadSet, t: np.ndarray, q0: np.ndarray, v0: np.ndarray,
-    tau: np.ndarray | None = None,
+    tau: np.ndarray | None = None, tol: float | None = None, max_step: float | None = None,
+    breakpoints: Sequence[float] = (), torque: Callable[[float], np.ndarray] | None = None,
+    reach: float = 1.0,
 ) -> Replay:
     """Integrate the forward dynamics with the given joint torques and the external loads.
 
     Args:
         robot: The robot.
         loads: External loads (evaluated at the current configuration).
-        t: Uniform time grid (N,) [s].
+        t: Uniform output grid (N,) [s].
         q0: Initial configuration.
         v0: Initial velocity.
-        tau: Joint torques on the grid (N, nj); zero when ``None``. The satellite is free
-            floating (no base actuation).
+        tau: Joint torques on the grid (N, nj); zero when ``None``. Between samples they
+            are interpolated with cubics. The satellite is free floating (no base
+            actuation).
+        tol: Target integration error at the end-effectors [m]; the internal steps adapt
+            to it. ``None``: fixed steps of the grid's spacing.
+        max_step: Largest internal step [s] (default: the duration).
+        breakpoints: Times where the torques or the loads switch [s].
+        torque: Joint torques as a function of time, instead of ``tau``'s interpolation.
+        reach: Distance [m] that turns angle errors into end-effector errors for ``tol``.
 
     Raises:
         ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
@@ -104,35 +114,48 @@ def replay(
     dt = float(t[1] - t[0]) if n > 1 else 0.0
     if t.ndim != 1 or (n > 1 and not (dt > 0 and np.allclose(np.diff(t), dt, rtol=1e-9, atol=0))):
         raise ScenarioError("replay: t must be a uniform, increasing 1-D time grid")
-    tau_full = np.zeros((n, model.nv))
-    if tau is not None:
-        if np.shape(tau) != (n, robot.nj):
-            raise ScenarioError(
-                f"replay: tau must have shape ({n}, {robot.nj}) (samples, joints), "
-                f"got {np.shape(tau)}"
-            )
-        tau_full[:, 6:] = tau
-    tau_mid = midpoint_values(tau_full) if n > 1 else tau_full
-    qs = np.empty((n, model.nq))
-    vs = np.empty((n, model.nv))
-    q, v = np.asarray(q0, dtype=float).copy(), np.asarray(v0, dtype=float).copy()
-    k = 0
+    if t[0] != 0.0:
+        raise ScenarioError(f"replay: the time grid must start at 0, got {t[0]}")
+    if tau is not None and np.shape(tau) != (n, robot.nj):
+        raise ScenarioError(
+            f"replay: tau must have shape ({n}, {robot.nj}) (samples, joints), "
+            f"got {np.shape(tau)}"
+        )
+    q0 = np.asarray(q0, dtype=float)
+    v0 = np.asarray(v0, dtype=float)
+    if n == 1:
+        return Replay(t=t, q=q0[None].copy(), v=v0[None].copy())
+    tau_full = np.zeros(model.nv)
+    if torque is None:
+        if tau is None:
+            def torque(_: float) -> np.ndarray:
+                return np.zeros(robot.nj)
+        elif tol is None:  # fixed steps: samples and 4-point cubic midpoints
+            tau_mid = midpoint_values(np.asarray(tau, dtype=float))
+            half = 0.5 * dt
 
-    def rhs(q_: np.ndarray, v_: np.ndarray, stage: int) -> tuple[np.ndarray, np.ndarray]:
-        if stage == 0:
-            time, torque = t[k], tau_full[k]
-        elif stage == 3:
-            time, torque = t[k + 1], tau_full[k + 1]
+            def torque(time: float) -> np.ndarray:
+                k = int(round(time / half))
+                return tau[k // 2] if k % 2 == 0 else tau_mid[k // 2]
         else:
-            time, torque = t[k] + 0.5 * dt, tau_mid[k]
-        pin.forwardKinematics(model, data, q_)
-        fext = loads.f_ext(data, time)
-        return v_, pin.aba(model, data, q_, v_, torque, fext)
+            torque = PiecewiseCubic.from_samples(t, np.asarray(tau, dtype=float)).at
 
-    for k in range(n):
-        qs[k], vs[k] = q, v
-        if k % 100 == 99 or k == n - 1:
-            _check_finite(t, vs, k, "replay")
-        if k + 1 < n:
-            q, v = rkmk4_step(model, q, v, dt, rhs)
-    return Replay(t=np.asarray(t), q=qs, v=vs)
+    def rhs(q_: np.ndarray, v_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
+        pin.forwardKinematics(model, data, q_)
+        tau_full[6:] = torque(time)
+        return v_, pin.aba(model, data, q_, v_, tau_full, loads.f_ext(data, time))
+
+    duration = float(t[-1])
+    scale = np.concatenate([[duration] * 3, [duration * reach] * (model.nv - 3)])
+    error = ErrorScale(reach=reach, y_scale=scale)
+    nodes = integrate(model, q0, v0, duration, rhs, error, tol, dt,
+                      max_step if max_step is not None else duration,
+                      tuple(breakpoints) + tuple(loads.breakpoints()), what="replay")
+    if tol is None:
+        qs, vs = nodes.q, nodes.y
+    else:
+        qs = nodes.configurations(model, t, nodes.f)
+        vs = nodes.hermite(nodes.y, nodes.f, t)
+    if not (np.isfinite(vs).all() and np.isfinite(qs).all()):
+        _check_finite(t, np.hstack([qs, vs]), n - 1, "replay")
+    return Replay(t=t, q=qs, v=vs)

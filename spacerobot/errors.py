@@ -108,5 +108,17 @@ class NonFiniteError(SpaceRobotError):
     """A computation produced NaN or infinity."""
 
 
+class StepSizeError(SpaceRobotError):
+    """The error-controlled integration cannot reach its tolerance (step size collapsed).
+
+    Attributes:
+        time: Time of the last accepted node [s].
+    """
+
+    def __init__(self, message: str, time: float) -> None:
+        self.time = time
+        super().__init__(message)
+
+
 class ResultError(SpaceRobotError):
     """A result file is missing, incomplete or not a spacerobot result."""

@@ -134,6 +134,20 @@ class LoadSet:
     def __len__(self) -> int:
         return len(self.loads)
 
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times [s] where a load profile switches (steps, pulses, table rows).
+
+        A force or moment profile reports them through a ``breakpoints()`` method; plain
+        functions of time report none (give the planner a ``max_step`` then).
+        """
+        times: set[float] = set()
+        for load in self.loads:
+            for profile in (load.force, load.moment):
+                report = getattr(profile, "breakpoints", None)
+                if callable(report):
+                    times.update(float(b) for b in report())
+        return tuple(sorted(times))
+
     def _forces_moments(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         if self._fm is not None:
             return self._fm

@@ -47,8 +47,14 @@ def momentum_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarr
 
 
 def momentum(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """System momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s]."""
-    hg = pin.computeCentroidalMomentum(model, data, q, v).vector  # at the CoM, world axes
+    """System momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s].
+
+    Computed as ``A_G(q) v``: Pinocchio 4.1's ``computeCentroidalMomentum`` leaves ``data``
+    in a state that makes a later ``computeCentroidalMapTimeVariation`` on the same data
+    return a wrong ``dAg`` (found through a robot reused between runs); the centroidal map
+    has no such effect.
+    """
+    hg = pin.computeCentroidalMap(model, data, q) @ v  # at the CoM, world axes
     return about_origin(hg, data.com[0])
 
 

@@ -14,12 +14,12 @@ import numpy as np
 import pinocchio as pin
 
 from ._version import __version__
-from .dynamics import plan_torques, replay
+from .dynamics import Replay, plan_torques, replay
 from .errors import InverseKinematicsError, ScenarioError
 from .ik import solve_ik, task_errors
 from .loads import LoadSet
 from .momentum import momentum
-from .planner import MOMENTUM_MODES, Planner
+from .planner import MOMENTUM_MODES, Plan, Planner
 from .results import Result
 from .robot import Robot, load_robot
 from .scenario import Scenario, initial_base, load_scenario
@@ -104,11 +104,12 @@ def run(
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
                       source=source)
     q0 = initial_configuration(robot, scenario)
-    plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
+    plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt,
+                        tol=scenario.tolerance, max_step=scenario.max_step)
     if scenario.check_joint_limits:
         robot.check_joint_limits(plan.q, plan.t, f"{source}: the plan")
-    tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
-    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+    tau, residual, sim = torques_and_replay(robot, loads, planner, plan, scenario.tolerance,
+                                            scenario.max_step)
 
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
@@ -148,6 +149,30 @@ def run(
         "ee_orientation_error": rot_err,
     }
     return Result(arrays=arrays, meta=_meta(scenario, robot))
+
+
+def torques_and_replay(
+    robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tol: float | None,
+    max_step: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, Replay]:
+    """Torques and base residual on the plan's grid, and the replay with those torques.
+
+    With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and the torques
+    between them are cubic splines through those values (split at the breakpoints); the
+    replay uses the same splines at its own steps.
+    """
+    nodes = plan.nodes
+    if tol is None or nodes is None or plan.node_a is None:
+        tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
+        return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+    tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
+    tau_spline = nodes.spline(tau_n)
+    tau = tau_spline(plan.t)
+    residual = nodes.spline(residual_n)(plan.t)
+    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
+                 breakpoints=planner.breakpoints(), torque=tau_spline.at,
+                 reach=planner.error_scale(plan.q[0], float(plan.t[-1])).reach)
+    return tau, residual, sim
 
 
 def compare(scenario: Scenario | str | Path, dt: float | None = None) -> dict[str, Result]:

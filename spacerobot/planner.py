@@ -27,11 +27,11 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import lapack
 
-from .errors import NonFiniteError, ScenarioError, SingularityError
-from .lie import rkmk4_step
+from .errors import NonFiniteError, ScenarioError, SingularityError, StepSizeError
 from .loads import LoadSet
 from .momentum import about_com, momentum_matrix
 from .robot import Robot
+from .stepping import ErrorScale, Nodes, integrate
 from .tasks import EndEffectorTask
 
 MomentumMode = Literal["considered", "ignored"]
@@ -39,7 +39,6 @@ MOMENTUM_MODES = ("considered", "ignored")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: Largest number of samples of a plan (memory: about 1 kB per sample for a small robot).
 MAX_SAMPLES = 5_000_000
-_DRIFT_EVERY = 10  # samples between two checks of the plan against its references
 
 
 @dataclass
@@ -54,6 +53,8 @@ class Plan:
         momentum: Planned momentum ``[P; L]`` about the world origin (N, 6).
         wrench: External wrench about the world origin along the plan (N, 6) [N, N·m].
         mode: ``"considered"`` or ``"ignored"``.
+        nodes: The integration's own nodes (internal steps), or ``None``.
+        node_a: Accelerations at the nodes (M, nv), or ``None``.
     """
 
     t: np.ndarray
@@ -63,6 +64,8 @@ class Plan:
     momentum: np.ndarray
     wrench: np.ndarray
     mode: str
+    nodes: Nodes | None = None
+    node_a: np.ndarray | None = None
 
 
 class Planner:
@@ -144,6 +147,7 @@ class Planner:
         self._rhs = np.empty(6 + self.m)
         self._zero_nv = np.zeros(robot.nv)
         self._now = float("nan")  # time of the stage being evaluated, for error messages
+        self._dag_data = robot.model.createData()
 
     # -- kinematics at one configuration -----------------------------------------------------
     def matrices(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -256,8 +260,8 @@ class Planner:
         arm = self.robot.arm_of_frame(worst)
         raise SingularityError(t, cond, worst, arm, self.max_condition)
 
-    def _drift(self, refs: list, j: int) -> tuple[float, str]:
-        """Largest deviation of a tracked axis from its reference at fine index ``j``.
+    def _drift(self, refs: list) -> tuple[float, str]:
+        """Largest deviation of a tracked axis from its reference (one sample each).
 
         ``robot.data`` must hold the forward kinematics of the configuration. Returns the
         deviation [m or rad] (NaN propagates) and the end-effector frame name.
@@ -267,10 +271,10 @@ class Planner:
         for task, name, ref, fid, rows in zip(self.tasks, self.frame_names, refs,
                                               self.frame_ids, self.rows):
             frame = pin.updateFramePlacement(model, data, fid)
-            err = ref.position[j] - frame.translation
+            err = ref.position[0] - frame.translation
             check = rows[rows < 3]
             if task.tracks_full_orientation:  # a part of ω does not integrate to an angle
-                err = np.concatenate([err, pin.log3(ref.rotation[j] @ frame.rotation.T)])
+                err = np.concatenate([err, pin.log3(ref.rotation[0] @ frame.rotation.T)])
                 check = rows
             if check.size == 0:
                 continue
@@ -279,35 +283,59 @@ class Planner:
                 worst, worst_name = drift, name
         return worst, worst_name
 
-    def _check_drift(self, refs: list, qs: np.ndarray, t: np.ndarray, k: int,
-                     last_ok: int, dt: float) -> None:
-        """Raise at the first sample after ``last_ok`` (up to ``k``) that is off its reference.
+    def _references(self, t: float) -> tuple[list, np.ndarray, np.ndarray]:
+        """References of all tasks at one time: samples, stacked rates and their rates."""
+        cached = self._ref_cache.get(t)
+        if cached is None:
+            times = np.array([t])
+            refs = [task.trajectory.sample(times) for task in self.tasks]
+            xdot = np.concatenate([ref.twist()[0, rows] for ref, rows in zip(refs, self.rows)])
+            xddot = np.concatenate(
+                [ref.twist_rate()[0, rows] for ref, rows in zip(refs, self.rows)])
+            cached = self._ref_cache[t] = (refs, xdot, xddot)
+        return cached
 
-        ``robot.data`` holds the kinematics of sample ``k`` on entry.
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times [s] where a reference or a load switches (nodes of the integration)."""
+        times = set(self.loads.breakpoints())
+        for task in self.tasks:
+            times.update(task.trajectory.breakpoints())
+        return tuple(sorted(times))
+
+    def error_scale(self, q0: np.ndarray, duration: float) -> ErrorScale:
+        """End-effector size [m] of the integration errors of ``(q, h)`` from ``q0``.
+
+        Angles count times the reach (root to the farthest task point); a momentum error
+        counts as the velocity error it causes (divided by the mass, or by the smallest
+        principal inertia of the locked system) times the duration.
         """
-        drift, name = self._drift(refs, 2 * k)
-        if drift <= self.max_drift:
-            return
         model, data = self.robot.model, self.robot.data
-        for i in range(max(last_ok + 1, 0), k):  # find the first bad sample
-            pin.forwardKinematics(model, data, qs[i])
-            drift_i, name_i = self._drift(refs, 2 * i)
-            if not drift_i <= self.max_drift:
-                k, drift, name = i, drift_i, name_i
-                break
-        raise SingularityError(t[k], self._largest_condition, name,
-                               self.robot.arm_of_frame(name), self.max_drift,
-                               drift=drift, dt=dt)
+        pin.forwardKinematics(model, data, q0)
+        root = data.oMi[1].translation
+        reach = max(
+            [float(np.linalg.norm(pin.updateFramePlacement(model, data, fid).translation - root))
+             for fid in self.frame_ids] + [1e-3])
+        pin.ccrba(model, data, q0, np.zeros(model.nv))
+        mass = data.Ig.mass
+        inertia = float(np.linalg.eigvalsh(data.Ig.inertia).min())
+        inertia = max(inertia, 1e-12 * mass)
+        y_scale = np.array([duration / mass] * 3 + [duration * reach / inertia] * 3)
+        return ErrorScale(reach=reach, y_scale=y_scale)
 
     # -- planning ----------------------------------------------------------------------------
-    def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float) -> Plan:
+    def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float,
+             tol: float | None = None, max_step: float | None = None) -> Plan:
         """Plan the motion from ``q0`` with initial momentum ``h0``.
 
         Args:
             q0: Initial configuration (the end-effectors at their start points).
             h0: Initial momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s].
             duration: Length of the plan [s].
-            dt: Output (and integration) step [s].
+            dt: Output step [s] (the samples of the plan).
+            tol: Target integration error at the end-effectors over the plan [m]; the
+                internal steps adapt to it (see :mod:`spacerobot.stepping`). ``None``
+                integrates with fixed steps of ``dt``.
+            max_step: Largest internal step [s] (default: no limit but the duration).
 
         Raises:
             SingularityError: Near a singular task.
@@ -315,51 +343,102 @@ class Planner:
         """
         n = grid_size(duration, dt)
         t = np.arange(n) * dt
-        # references at the samples and the midpoints (index 2k and 2k+1)
-        t_fine = np.arange(2 * n - 1) * (0.5 * dt)
-        refs = [task.trajectory.sample(t_fine) for task in self.tasks]
-        xdot = np.hstack([ref.twist()[:, rows] for ref, rows in zip(refs, self.rows)])
-        xddot = np.hstack([ref.twist_rate()[:, rows] for ref, rows in zip(refs, self.rows)])
-
+        if tol is not None and not (np.isfinite(tol) and tol > 0):
+            raise ScenarioError(f"tolerance must be a finite number > 0, got {tol}")
+        if max_step is not None and not (np.isfinite(max_step) and max_step > 0):
+            raise ScenarioError(f"max_step must be a finite number > 0, got {max_step}")
         model, data = self.robot.model, self.robot.data
-        nv = model.nv
-        qs = np.empty((n, model.nq))
-        vs = np.empty((n, nv))
-        hs = np.empty((n, 6))
-        ws = np.empty((n, 6))
         consider = self.mode == "considered"
-        h = np.asarray(h0, dtype=float).copy()
-        q = np.asarray(q0, dtype=float).copy()
-        k = 0
-        stage_index = (0, 1, 1, 2)
-        self._largest_condition = 0.0
-
         no_wrench = np.zeros(6)
+        self._largest_condition = 0.0
+        self._ref_cache: dict[float, tuple] = {}
+        accelerations: list[np.ndarray] = []
 
-        def rhs(qs_: np.ndarray, h_: np.ndarray, stage: int) -> tuple[np.ndarray, np.ndarray]:
-            j = 2 * k + stage_index[stage]
-            self._now = t_fine[j]
-            v = self.velocity(qs_, h_, xdot[j], t_fine[j] if stage == 0 else None)
-            w = self.loads.wrench_origin(data, t_fine[j]) if consider else no_wrench
+        def rhs(q_: np.ndarray, h_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
+            self._now = time
+            v = self.velocity(q_, h_, self._references(time)[1])
+            w = self.loads.wrench_origin(data, time) if consider else no_wrench
             return v, w
 
-        acc = np.empty((n, nv))
+        def on_node(time: float, q_: np.ndarray, h_: np.ndarray, v: np.ndarray,
+                    w: np.ndarray, start: bool) -> None:
+            # self._stacked and robot.data hold the system and kinematics of this node
+            if not np.isfinite(v).all():
+                raise NonFiniteError(f"non-finite state in the plan at t = {time:.4f} s")
+            self._check_square(self._stacked, time)
+            refs, _, xddot = self._references(time)
+            drift, name = self._drift(refs)
+            if not drift <= self.max_drift:
+                raise SingularityError(time, self._largest_condition, name,
+                                       self.robot.arm_of_frame(name), self.max_drift,
+                                       drift=drift, dt=dt)
+            if self.square:
+                accelerations.append(self._acceleration(q_, v, w, xddot))
+            else:
+                accelerations.append(self._fd_acceleration(q_, h_, v, w, time, start))
+            self._ref_cache = {time: self._ref_cache[time]}
+
+        self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
+        try:
+            nodes = integrate(
+                model, q0, np.asarray(h0, dtype=float), duration, rhs, self._error, tol, dt,
+                max_step if max_step is not None else duration, self.breakpoints(), on_node,
+                what="plan")
+        except StepSizeError as exc:  # v grows without bound: a singular task ahead
+            name = self._worst_task()
+            raise SingularityError(exc.time, self._largest_condition, name,
+                                   self.robot.arm_of_frame(name), self.max_condition,
+                                   drift=float("nan"), dt=None) from exc
+        node_a = np.array(accelerations)
+        qs = nodes.configurations(model, t, node_a)
+        a_spline = nodes.spline(node_a)
+        acc = a_spline(t)
+        starts = np.flatnonzero(nodes.step)
+        vs = a_spline.integral(nodes.v[starts], nodes.v[starts + 1], t)  # dv/dt = a
+        hs = nodes.hermite(nodes.y, nodes.f, t) if consider else np.tile(nodes.y[0], (n, 1))
+        # the momentum equation holds at every instant: project the interpolated v onto it
+        # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
+        ws = np.empty((n, 6))
+        ag = np.empty((n, 6, model.nv))
+        h_com = np.empty((n, 6))
         for k in range(n):
-            first = rhs(q, h, 0)
-            qs[k], vs[k], hs[k] = q, first[0], h
-            if k % _DRIFT_EVERY == 0 or k == n - 1:  # robot.data holds the kinematics of q
-                self._check_drift(refs, qs, t, k, k - _DRIFT_EVERY, dt)
-            ws[k] = first[1] if consider else self.loads.wrench_origin(data, t[k])
-            if k % 100 == 99 or k == n - 1:
-                _check_finite(t, vs, k, "plan")
-            if self.square:  # self._stacked still holds the system at (q_k, t_k)
-                acc[k] = self._acceleration(q, first[0], first[1], xddot[2 * k])
-            if k + 1 < n:
-                q, h = rkmk4_step(model, q, h, dt, rhs, first)
-        if not self.square:
-            # minimum-norm / damped solutions: differentiate v (second order)
-            acc = np.gradient(vs, dt, axis=0, edge_order=2 if n > 2 else 1)
-        return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode)
+            ag[k] = pin.computeCentroidalMap(model, data, qs[k])
+            h_com[k] = about_com(hs[k], data.com[0])
+            ws[k] = self.loads.wrench_origin(data, t[k])
+        miss = h_com - np.einsum("nij,nj->ni", ag, vs)
+        vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
+        _check_finite(t, vs, n - 1, "plan")
+        return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
+                    nodes=nodes, node_a=node_a)
+
+    def _worst_task(self) -> str:
+        """Task whose rows of the last evaluated system are the worst conditioned."""
+        gjm = _eliminate_base(self._stacked[:6], self._stacked[6:], None, self._now)[2]
+        worst, worst_cond = self.frame_names[0], -1.0
+        for name, sl in zip(self.frame_names, self.task_slices):
+            sv = np.linalg.svd(gjm[sl], compute_uv=False)
+            c = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
+            if not c <= worst_cond:
+                worst, worst_cond = name, c
+        return worst
+
+    def _fd_acceleration(self, q: np.ndarray, h: np.ndarray, v: np.ndarray, w: np.ndarray,
+                         time: float, forward: bool) -> np.ndarray:
+        """``a = dv/dt`` at a node from two more solves along the motion (2nd order in ε).
+
+        Used where ``v`` has no closed-form derivative (least squares). The states at
+        ``t ± ε`` are ``q ⊕ ±εv`` and ``h ± εW``: the missing ``ε²a/2`` is the same on both
+        sides and cancels. At the start of a segment the one-sided formula looks forward,
+        at its end backward, never across a breakpoint.
+        """
+        model = self.robot.model
+        eps = 1e-5 * max(1.0, abs(time))
+        sign = 1.0 if forward else -1.0
+        rates = []
+        for step in (sign * eps, 2.0 * sign * eps):
+            q_s = pin.integrate(model, q, step * v)
+            rates.append(self.velocity(q_s, h + step * w, self._references(time + step)[1]))
+        return sign * (-3.0 * v + 4.0 * rates[0] - rates[1]) / (2.0 * eps)
 
     def _acceleration(
         self, q: np.ndarray, v: np.ndarray, rate: np.ndarray, xddot: np.ndarray
@@ -378,9 +457,12 @@ class Planner:
         for fid, rows, sl in zip(self.frame_ids, self._row_index, self._stacked_slices):
             rhs[sl] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[rows]
         rhs[6:] = xddot - rhs[6:]
-        pin.computeCentroidalMapTimeVariation(model, data, q, v)
+        # a Data of its own: dAg depends on what ran before on a shared Data (Pinocchio
+        # 4.1, e.g. after computeCentroidalMomentum; see spacerobot.momentum.momentum)
+        dag_data = self._dag_data
+        pin.computeCentroidalMapTimeVariation(model, dag_data, q, v)
         # dh_G/dt = [F; M_O - c x F] (c' is parallel to P), minus the dA_g/dt v part
-        rhs[:6] = about_com(rate, data.com[0]) - data.dAg @ v
+        rhs[:6] = about_com(rate, dag_data.com[0]) - dag_data.dAg @ v
         _, _, acc, info = lapack.dgesv(self._stacked, rhs)
         if info != 0:
             raise NonFiniteError("singular stacked system while differentiating the plan")

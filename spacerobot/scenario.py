@@ -32,6 +32,11 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+#: Default target integration error at the end-effectors [m].
+DEFAULT_TOLERANCE = 1e-8
+#: Default largest internal step [s]: keeps the dense output between nodes (quintic
+#: configurations, cubic accelerations) well below the tolerance.
+DEFAULT_MAX_STEP = 0.02
 
 
 @dataclass
@@ -89,6 +94,9 @@ class Scenario:
         max_drift: Largest deviation of the plan from the references [m, rad].
         check_joint_limits: Stop with :class:`JointLimitError` when the plan leaves the
             URDF's joint position limits.
+        tolerance: Target integration error at the end-effectors over the run [m]; the
+            internal steps of plan and replay adapt to it (``None``: fixed steps of ``dt``).
+        max_step: Largest internal step [s] (``None``: no limit but the duration).
         source: The TOML file it came from, if any.
     """
 
@@ -104,6 +112,8 @@ class Scenario:
     max_condition: float = 1e6
     max_drift: float = 1e-4
     check_joint_limits: bool = True
+    tolerance: float | None = DEFAULT_TOLERANCE
+    max_step: float | None = DEFAULT_MAX_STEP
     source: Path | None = None
 
     def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
@@ -161,7 +171,13 @@ class Scenario:
             "initial": initial, "tasks": tasks, "loads": loads,
             "planner": {"max_condition": float(self.max_condition),
                         "max_drift": float(self.max_drift),
-                        "check_joint_limits": bool(self.check_joint_limits)},
+                        "check_joint_limits": bool(self.check_joint_limits),
+                        "fixed_step": self.tolerance is None,
+                        **({"tolerance": float(self.tolerance)}
+                           if self.tolerance is not None else {}),
+                        # no limit is the same as the duration
+                        "max_step": float(self.max_step if self.max_step is not None
+                                          else self.duration)},
         }
 
 
@@ -183,7 +199,8 @@ _TRAJ = {
     "hold": {"type", "position", "rpy"},
 }
 _LOAD = {"name", "frame", "point", "force", "moment"}
-_PLANNER = {"max_condition", "max_drift", "check_joint_limits"}
+_PLANNER = {"max_condition", "max_drift", "check_joint_limits", "tolerance", "fixed_step",
+            "max_step"}
 
 
 class _Reader:
@@ -397,6 +414,19 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     max_drift = r.number(planner, "max_drift", "planner", 1e-4)
     if max_drift <= 0:
         raise r.fail("planner.max_drift", f"must be > 0, got {max_drift}")
+    fixed = planner.get("fixed_step", False)
+    if not isinstance(fixed, bool):
+        raise r.fail("planner.fixed_step", f"expected true or false, got {fixed!r}")
+    tolerance: float | None = r.number(planner, "tolerance", "planner", DEFAULT_TOLERANCE)
+    if tolerance is not None and tolerance <= 0:
+        raise r.fail("planner.tolerance", f"must be > 0, got {tolerance}")
+    if fixed:
+        if "tolerance" in planner:
+            raise r.fail("planner.tolerance", "not used with fixed_step = true (remove one)")
+        tolerance = None
+    max_step = r.number(planner, "max_step", "planner", DEFAULT_MAX_STEP)
+    if max_step <= 0:
+        raise r.fail("planner.max_step", f"must be > 0, got {max_step}")
     return Scenario(
         name=r.string(data, "name", "", Path(source).stem),
         robot=robot_ref,
@@ -410,6 +440,8 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         max_condition=max_condition,
         max_drift=max_drift,
         check_joint_limits=check_limits,
+        tolerance=tolerance,
+        max_step=max_step,
     )
 
 

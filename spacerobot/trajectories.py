@@ -61,6 +61,13 @@ class Trajectory(ABC):
         """The trajectory as a scenario-file table."""
         raise NotImplementedError(f"{type(self).__name__} cannot be written to a scenario file")
 
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times [s] where the reference changes phase (its derivatives may jump there).
+
+        The integrators place a node at each, so that no step straddles a switch.
+        """
+        return ()
+
     def start_position(self) -> np.ndarray:
         """Position at ``t = 0`` [m]."""
         return self.sample(np.zeros(1)).position[0]
@@ -194,6 +201,11 @@ class Line(Trajectory):
     def duration(self) -> float:
         """Duration of the motion [s]."""
         return self.t_accel + self.t_cruise + self.t_decel
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Start, end of acceleration, end of cruise and end of the motion [s]."""
+        t0 = self.t_start
+        return (t0, t0 + self.t_accel, t0 + self.t_accel + self.t_cruise, t0 + self.duration)
 
     def sample(self, t: np.ndarray) -> Reference:
         """Evaluate the line at the times ``t`` [s]."""

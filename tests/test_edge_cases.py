@@ -124,7 +124,9 @@ def test_two_sample_redundant_plan_has_acceleration():
     tasks[0] = sr.EndEffectorTask("arm1_ee", line)
     plan = Planner(robot, tasks).plan(q0, np.zeros(6), 1e-3, 1e-3)
     assert len(plan.t) == 2 and np.abs(plan.a).max() > 0
-    assert np.allclose(plan.a[0], (plan.v[1] - plan.v[0]) / 1e-3)
+    # the trapezoid rule on a gives the velocity change (second order in dt)
+    dv = plan.v[1] - plan.v[0]
+    assert np.abs(0.5e-3 * (plan.a[0] + plan.a[1]) - dv).max() < 1e-3 * np.abs(dv).max()
 
 
 def _write(tmp_path: Path, text: str, name: str) -> Path:
@@ -179,3 +181,22 @@ def test_compare_checks_both_outputs_before_running(tmp_path, capfd):
     status = main(["compare", "paper-1", "--dt", "0.01", "--out", str(out)])
     assert status == 2 and "considered" in capfd.readouterr().err
     assert not (out / "ignored").exists()
+
+
+def test_robot_reused_between_scenarios_gives_the_same_results():
+    """A Robot reused for another scenario (compare, batches) plans and replays as a fresh one.
+
+    Regression: Pinocchio 4.1's computeCentroidalMomentum (once used for the replay's
+    momentum) left the shared Data in a state that corrupted the next plan's accelerations
+    (replay off by 3.7 mm on paper-1 after paper-2).
+    """
+    shared = sr.load_robot("paper_dual_arm")
+    pin.computeCentroidalMomentum(shared.model, shared.data, pin.neutral(shared.model),
+                                  np.ones(shared.nv))
+    first = load_scenario("paper-2").with_options(dt=0.05)
+    sr.run(first, robot=shared)
+    second = load_scenario("paper-1").with_options(dt=0.05)
+    reused = sr.run(second, robot=shared)
+    fresh = sr.run(second)
+    for key in ("a", "tau", "q_simulated", "ee_simulated", "base_residual"):
+        np.testing.assert_allclose(reused.arrays[key], fresh.arrays[key], rtol=0, atol=1e-12)

@@ -29,9 +29,11 @@ def test_redundant_tasks_plan_and_replay():
     assert err[:, 1, 1].max() > 1e-3   # arm 2 y is free: it moves
     # the momentum rows stay exact, so the base needs no thrust
     assert np.abs(result.base_residual).max() < 1e-4
-    # accelerations (2nd-order differences of v here) are dv/dt
-    fd = np.gradient(result.v, 1e-3, axis=0)
-    assert np.abs(fd - result.a)[1:-1].max() < 1e-6 * np.abs(result.a).max() + 1e-9
+    # accelerations (differentiated along the motion at the planner's nodes) are dv/dt,
+    # checked with fourth-order central differences of the sampled v
+    v = result.v
+    fd = (v[:-4] - 8.0 * v[1:-3] + 8.0 * v[3:-1] - v[4:]) / (12 * 1e-3)
+    assert np.abs(fd - result.a[2:-2]).max() < 1e-6 * np.abs(result.a).max() + 1e-9
     summary = result.summary()["ee_error_mm"]
     assert set(summary["arm2_ee"]) == {"x"}  # untracked axes are not reported
 

@@ -1,0 +1,409 @@
+"""Error-controlled RKMK4 on the configuration manifold, with dense output on any grid.
+
+The planner and the replay integrate ``q̇ = v(q, y, t)`` (on SE(3) × R^n) together with a
+vector state ``ẏ = f(q, y, t)`` (the momentum, or the velocity). The internal steps are
+chosen by the error of each step, not by the output grid:
+
+* **Error estimate.** Classical RK4 has an embedded third-order formula that uses the
+  first stage of the next step (FSAL): ``ŷ = y + h (k1/6 + k2/3 + k3/3 + k5/6)``, so
+  ``e = h/6 (k4 − k5)`` costs no extra evaluation. ``k4`` and ``k5`` are both tangent
+  rates in the chart at the step's start (``k5 = dexp⁻¹(σ) v(q_{n+1})``).
+* **Error per unit step.** A step is accepted when ``‖e‖ ≤ tol · h / T``, so the errors of
+  all steps add up to about ``tol`` over the duration ``T``; ``‖e‖`` is measured by the
+  caller in metres at the end-effectors (see :class:`ErrorScale`).
+* **Breakpoints.** Times where a load or a reference changes phase (a step, a pulse, the
+  end of an acceleration phase) end a segment: a node is placed there, the step ending
+  there evaluates its last stage just before it (left limit) and the next one starts
+  with the value just after it. No step jumps over a short pulse.
+* **Dense output.** Between nodes, ``q`` is a cubic Hermite curve in the chart at the
+  step's start (matching ``q`` and ``v`` at both ends) and vector quantities are cubic
+  Hermite curves (value and rate at both ends) or cubic splines through the nodes of
+  their segment: fourth order, like the steps.
+
+``tol=None`` gives the fixed-step scheme (one step per output sample).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.interpolate import CubicSpline
+
+from .errors import NonFiniteError, StepSizeError
+from .lie import dexp_inv
+
+#: Right-hand side: (q, y, t) -> (velocity, dy/dt).
+Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
+#: Called on every accepted node: (t, q, y, v, f, segment_start).
+NodeHook = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool], None]
+
+_SAFETY = 0.9
+_GROW, _SHRINK = 4.0, 0.2
+
+
+@dataclass
+class ErrorScale:
+    """Turns a step's error in ``(q, y)`` into an end-effector distance [m].
+
+    Attributes:
+        reach: Largest distance from the root to a tracked point [m]: angles [rad] are
+            multiplied by it.
+        y_scale: Per component of ``y``: metres per unit of error (e.g. the remaining
+            duration [s] for a velocity error [m/s]), shape (ny,).
+    """
+
+    reach: float
+    y_scale: np.ndarray
+
+    def __call__(self, e_q: np.ndarray, e_y: np.ndarray) -> float:
+        """Size [m] of an error ``e_q`` (tangent, nv) and ``e_y`` (ny)."""
+        lin = max(abs(e_q[0]), abs(e_q[1]), abs(e_q[2]))
+        rot = float(np.abs(e_q[3:]).max()) if len(e_q) > 3 else 0.0
+        ey = float(np.abs(e_y * self.y_scale).max()) if len(e_y) else 0.0
+        return max(lin, self.reach * rot, ey)
+
+
+@dataclass
+class Nodes:
+    """Accepted nodes of an integration.
+
+    Attributes:
+        t: Node times (M,) [s]; a breakpoint appears twice (end of one segment, start of
+            the next).
+        t_eval: Times the node was evaluated at (M,) [s]: ``t``, except at the end of a
+            segment, evaluated just before its breakpoint (the left limit).
+        q: Configurations (M, nq).
+        v: Velocities (M, nv).
+        y: Vector states (M, ny).
+        f: Rates ``dy/dt`` (M, ny).
+        sigma: Tangent step from node i to node i+1 in the chart at node i (M, nv); zero
+            for the last node of a segment.
+        k_end: ``dexp⁻¹(σ_i) v_{i+1}``, the rate at the step's end in that chart (M, nv).
+        step: True where a step starts at the node (False at the end of a segment).
+        evaluations: Right-hand-side evaluations spent, accepted or not.
+        rejected: Rejected steps.
+    """
+
+    t: np.ndarray
+    t_eval: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    y: np.ndarray
+    f: np.ndarray
+    sigma: np.ndarray
+    k_end: np.ndarray
+    step: np.ndarray
+    evaluations: int
+    rejected: int
+
+    def locate(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Step index, elapsed time [s] and step length [s] of each time."""
+        starts = np.flatnonzero(self.step)
+        t0 = self.t[starts]
+        pos = np.searchsorted(t0, times, side="right") - 1
+        pos = np.clip(pos, 0, len(starts) - 1)
+        idx = starts[pos]
+        return idx, times - self.t[idx], self.t[idx + 1] - self.t[idx]
+
+    def configurations(self, model: pin.Model, times: np.ndarray,
+                       acc: np.ndarray | None = None) -> np.ndarray:
+        """Dense configurations at ``times``: Hermite curves in the chart of each step.
+
+        Cubic (``q`` and ``v`` at both ends); quintic when the accelerations at the nodes
+        ``acc`` (M, nv) are given (then also ``dv/dt`` matches at both ends).
+        """
+        idx, s, h = self.locate(times)
+        u = (s / h)[:, None]
+        hh = h[:, None]
+        sigma, k1, k0 = self.sigma[idx], self.k_end[idx], self.v[idx]
+        if acc is None:
+            xi = (u * (1 - u) ** 2 * hh * k0 + u * u * (3 - 2 * u) * sigma
+                  + u * u * (u - 1) * hh * k1)
+        else:
+            a0 = acc[idx]
+            a1 = _dexp_inv_rate(sigma, k1, self.v[idx + 1], acc[idx + 1])
+            u2, u3 = u * u, u * u * u
+            w = 1 - u
+            # quintic Hermite basis on [0, 1] (value, slope, curvature at both ends)
+            b10 = u * w ** 3 * (1 + 3 * u)
+            b20 = 0.5 * u2 * w ** 3
+            b01 = u3 * (10 - 15 * u + 6 * u2)
+            b11 = u3 * w * (3 * u - 4)
+            b21 = 0.5 * u3 * w * w
+            xi = (b10 * hh * k0 + b20 * hh * hh * a0 + b01 * sigma + b11 * hh * k1
+                  + b21 * hh * hh * a1)
+        out = np.empty((len(times), model.nq))
+        q = self.q
+        for j, (i, x) in enumerate(zip(idx, xi)):
+            out[j] = pin.integrate(model, q[i], x)
+        return out
+
+    def hermite(self, values: np.ndarray, rates: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Cubic Hermite interpolation of node ``values`` with their time ``rates``."""
+        idx, s, h = self.locate(times)
+        u = (s / h)[:, None]
+        hh = h[:, None]
+        y0, y1, d0, d1 = values[idx], values[idx + 1], rates[idx], rates[idx + 1]
+        return ((1 + 2 * u) * (1 - u) ** 2 * y0 + u * (1 - u) ** 2 * hh * d0
+                + u * u * (3 - 2 * u) * y1 + u * u * (u - 1) * hh * d1)
+
+    def spline(self, values: np.ndarray) -> PiecewiseCubic:
+        """Cubic splines (not-a-knot) of node ``values`` (M, d), one per segment."""
+        return PiecewiseCubic.through(self, values)
+
+
+class PiecewiseCubic:
+    """A piecewise cubic in time, evaluated fast at one time or vectorised at many.
+
+    Pieces are closed on the left: at a segment break the later segment's piece is used,
+    just before it the earlier one's.
+    """
+
+    def __init__(self, starts: np.ndarray, lengths: np.ndarray, coef: np.ndarray) -> None:
+        self.starts = starts  # (P,) start time of each piece [s]
+        self.lengths = lengths  # (P,) length of each piece [s]
+        self.coef = coef  # (4, P, d) cubic coefficients, highest power first
+        self._starts = starts.tolist()
+
+    @classmethod
+    def through(cls, nodes: Nodes, values: np.ndarray) -> PiecewiseCubic:
+        """Cubic splines through ``values`` at the nodes, one per segment."""
+        starts, lengths, coefs = [], [], []
+        first = 0
+        for last in np.flatnonzero(~nodes.step):
+            t = nodes.t[first: last + 1]
+            y = values[first: last + 1]
+            if len(t) == 2:  # one step: a straight line
+                c = np.zeros((4, 1, values.shape[1]))
+                c[2, 0] = (y[1] - y[0]) / (t[1] - t[0])
+                c[3, 0] = y[0]
+            else:
+                c = CubicSpline(t, y, axis=0, bc_type="not-a-knot").c
+            starts.append(t[:-1])
+            lengths.append(np.diff(t))
+            coefs.append(c)
+            first = last + 1
+        return cls(np.concatenate(starts), np.concatenate(lengths), np.concatenate(coefs, axis=1))
+
+    @classmethod
+    def from_samples(cls, t: np.ndarray, values: np.ndarray) -> PiecewiseCubic:
+        """One cubic spline (not-a-knot) through samples ``values`` (N, d) at times ``t``."""
+        if len(t) < 3:
+            nodes_t = np.asarray(t, dtype=float)
+            c = np.zeros((4, len(t) - 1, values.shape[1]))
+            c[2] = np.diff(values, axis=0) / np.diff(nodes_t)[:, None]
+            c[3] = values[:-1]
+        else:
+            c = CubicSpline(t, values, axis=0, bc_type="not-a-knot").c
+        return cls(np.asarray(t[:-1], dtype=float), np.diff(t), c)
+
+    def at(self, t: float) -> np.ndarray:
+        """Value at one time ``t`` [s]."""
+        i = max(bisect.bisect_right(self._starts, t) - 1, 0)
+        d = t - self._starts[i]
+        c = self.coef[:, i]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+    def integral(self, start_values: np.ndarray, end_values: np.ndarray,
+                 times: np.ndarray) -> np.ndarray:
+        """Piece-wise antiderivative that takes the given values at both ends of each piece.
+
+        ``y(t) = y_s + ∫_s^t c + (t − s)/L · (y_e − y_s − ∫_s^e c)`` on a piece ``[s, e]``
+        of length ``L``, with ``start_values``/``end_values`` (P, d): continuous, and its
+        derivative is this cubic up to the (small) mismatch of the ends divided by ``L``
+        (e.g. velocities consistent with accelerations).
+        """
+        i = np.maximum(np.searchsorted(self.starts, times, side="right") - 1, 0)
+        c = self.coef[:, i]
+
+        def primitive(d: np.ndarray) -> np.ndarray:
+            return (((c[0] * d / 4 + c[1] / 3) * d + c[2] / 2) * d + c[3]) * d
+
+        d = (times - self.starts[i])[:, None]
+        length = self.lengths[i][:, None]
+        y0 = start_values[i]
+        return y0 + primitive(d) + (d / length) * (end_values[i] - y0 - primitive(length))
+
+    def __call__(self, times: np.ndarray) -> np.ndarray:
+        """Values at many times (N,) -> (N, d)."""
+        i = np.maximum(np.searchsorted(self.starts, times, side="right") - 1, 0)
+        d = (times - self.starts[i])[:, None]
+        c = self.coef[:, i]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+
+def _bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """se(3) bracket on the free-flyer block, row-wise: (N, nv) x (N, nv) -> (N, nv)."""
+    out = np.zeros_like(x)
+    a, w = s[:, :3], s[:, 3:6]
+    b, z = x[:, :3], x[:, 3:6]
+    out[:, :3] = np.cross(w, b) + np.cross(a, z)
+    out[:, 3:6] = np.cross(w, z)
+    return out
+
+
+def _dexp_inv_rate(sigma: np.ndarray, sigma_dot: np.ndarray, v: np.ndarray,
+                   a: np.ndarray) -> np.ndarray:
+    """``d/dt dexp⁻¹(σ) v`` for ``σ̇``, ``v̇ = a`` (row-wise, series of :func:`dexp_inv`)."""
+    sv = _bracket_rows(sigma, v)
+    return (a + 0.5 * (_bracket_rows(sigma_dot, v) + _bracket_rows(sigma, a))
+            + (_bracket_rows(sigma_dot, sv)
+               + _bracket_rows(sigma, _bracket_rows(sigma_dot, v) + _bracket_rows(sigma, a)))
+            / 12.0)
+
+
+def segments(duration: float, breakpoints: Sequence[float]) -> list[tuple[float, float]]:
+    """Split ``[0, duration]`` at the breakpoints strictly inside it."""
+    inner = sorted({float(b) for b in breakpoints if 0.0 < b < duration})
+    edges = [0.0, *inner, float(duration)]
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def integrate(
+    model: pin.Model,
+    q0: np.ndarray,
+    y0: np.ndarray,
+    duration: float,
+    rhs: Rhs,
+    error: Callable[[np.ndarray, np.ndarray], float],
+    tol: float | None,
+    dt: float,
+    max_step: float,
+    breakpoints: Sequence[float] = (),
+    on_node: NodeHook | None = None,
+    what: str = "integration",
+) -> Nodes:
+    """Integrate from ``(q0, y0)`` over ``[0, duration]`` with RKMK4.
+
+    Args:
+        model: Pinocchio model.
+        q0: Initial configuration.
+        y0: Initial vector state.
+        duration: End time [s].
+        rhs: ``rhs(q, y, t) -> (v, dy/dt)``.
+        error: Size [m] of a step's error ``(e_q, e_y)``.
+        tol: Target error over the whole duration [m]; ``None`` for fixed steps of ``dt``.
+        dt: Output step [s]: the fixed step, and the first trial step otherwise.
+        max_step: Largest internal step [s].
+        breakpoints: Times where the right-hand side may change abruptly [s].
+        on_node: Called on every accepted node (after its evaluation).
+        what: Name for error messages.
+
+    Raises:
+        StepSizeError: If the step size falls below a millionth of ``dt``.
+        NonFiniteError: If the state becomes NaN or infinite.
+    """
+    ts: list[float] = []
+    te: list[float] = []
+    qs: list[np.ndarray] = []
+    vs: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    fs: list[np.ndarray] = []
+    sig: list[np.ndarray] = []
+    kend: list[np.ndarray] = []
+    step: list[bool] = []
+    nv = model.nv
+    zero = np.zeros(nv)
+    evaluations = rejected = 0
+    q = np.asarray(q0, dtype=float).copy()
+    y = np.asarray(y0, dtype=float).copy()
+    fixed = tol is None
+    parts = [(0.0, float(duration))] if fixed else segments(duration, breakpoints)
+    h = dt if fixed else min(max_step, 4.0 * dt)
+
+    def push(t: float, t_eval: float, q_: np.ndarray, y_: np.ndarray, v: np.ndarray,
+             f: np.ndarray, start: bool) -> None:
+        if not (np.isfinite(v).all() and np.isfinite(f).all()):
+            raise NonFiniteError(
+                f"non-finite state in the {what} at t = {t_eval:.4f} s (node {len(ts)})")
+        ts.append(t)
+        te.append(t_eval)
+        qs.append(q_)
+        ys.append(y_)
+        vs.append(v)
+        fs.append(f)
+        sig.append(zero)
+        kend.append(zero)
+        step.append(True)
+        if on_node is not None:
+            on_node(t_eval, q_, y_, v, f, start)
+
+    for a, b in parts:
+        v1, f1 = rhs(q, y, a)
+        evaluations += 1
+        push(a, a, q, y, v1, f1, True)
+        t = a
+        n_fixed = int(round((b - a) / dt)) if fixed else 0
+        k = 0
+        while True:
+            if fixed:
+                if k == n_fixed:
+                    break
+                t_next = a + (k + 1) * dt
+                h = t_next - t
+            else:
+                if t >= b:
+                    break
+                h = min(h, max_step)
+                if t + h >= b - 1e-9 * h:
+                    h = b - t
+                elif t + 2 * h > b:
+                    h = 0.5 * (b - t)  # two even steps rather than a sliver
+                t_next = b if t + h >= b else t + h
+            last = t_next == b
+            t_end = math.nextafter(b, a) if last and not fixed else t_next
+            s2 = 0.5 * h * v1
+            v2, f2 = rhs(pin.integrate(model, q, s2), y + 0.5 * h * f1, t + 0.5 * h)
+            k2 = dexp_inv(s2, v2)
+            s3 = 0.5 * h * k2
+            v3, f3 = rhs(pin.integrate(model, q, s3), y + 0.5 * h * f2, t + 0.5 * h)
+            k3 = dexp_inv(s3, v3)
+            s4 = h * k3
+            v4, f4 = rhs(pin.integrate(model, q, s4), y + h * f3, t_end)
+            k4 = dexp_inv(s4, v4)
+            sigma = (h / 6.0) * (v1 + 2.0 * k2 + 2.0 * k3 + k4)
+            q_new = pin.integrate(model, q, sigma)
+            y_new = y + (h / 6.0) * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
+            v5, f5 = rhs(q_new, y_new, t_end)
+            evaluations += 4
+            k5 = dexp_inv(sigma, v5)
+            if tol is not None:
+                err = error((h / 6.0) * (k4 - k5), (h / 6.0) * (f4 - f5))
+                allowed = tol * h / duration  # error per unit step
+                if not err <= allowed:  # also NaN: shrink
+                    rejected += 1
+                    shrink = _SHRINK if not math.isfinite(err) else max(
+                        _SHRINK, _SAFETY * (allowed / err) ** 0.25)
+                    h *= shrink
+                    if h < 1e-6 * dt:
+                        if not math.isfinite(err):
+                            raise NonFiniteError(
+                                f"non-finite state in the {what} after t = {t:.4f} s")
+                        raise StepSizeError(
+                            f"{what}: step size {h:.3g} s too small at t = {t:.4f} s "
+                            f"(error {err:.3g} m vs. tolerance {allowed:.3g} m); the motion "
+                            "is not smooth there (a load or reference jumps without a "
+                            "breakpoint?)", t)
+                    continue
+                ratio = _GROW if err == 0 else _SAFETY * (allowed / err) ** 0.25
+                h_next = h * min(_GROW, ratio)
+            sig[-1] = sigma
+            kend[-1] = k5
+            q, y, v1, f1 = q_new, y_new, v5, f5
+            t = t_next
+            k += 1
+            push(t, t_end, q, y, v5, f5, False)
+            if not fixed:
+                h = h_next
+        step[-1] = False
+    return Nodes(
+        t=np.array(ts), t_eval=np.array(te), q=np.array(qs), v=np.array(vs), y=np.array(ys),
+        f=np.array(fs),
+        sigma=np.array(sig), k_end=np.array(kend), step=np.array(step),
+        evaluations=evaluations, rejected=rejected,
+    )
