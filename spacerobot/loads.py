@@ -1,8 +1,11 @@
-"""External loads: forces and moments acting on the robot, given in the world frame.
+"""External loads: forces and moments acting on the robot, in world or body axes.
 
-A :class:`Load` is a force ``F`` and a moment ``M`` (world axes, constant or functions of
-time) applied at a point fixed to a body: a frame of the model plus an offset in that
-frame's axes, or the centre of mass of the body that carries the frame.
+A :class:`Load` is a force ``F`` and a moment ``M`` (constant, functions of time, or the
+profiles of :mod:`spacerobot.profiles`) applied at a point fixed to a body: a frame of the
+model plus an offset in that frame's axes, or the centre of mass of the body that carries
+the frame. Its components are in world axes (``expressed_in="world"``, the default) or in
+the axes of its frame, turning with the body (``expressed_in="body"``: ``F_world = R F``,
+``M_world = R M`` with ``R`` the frame's current rotation).
 
 :class:`LoadSet` is the one place where loads are converted, at the current
 configuration, to
@@ -25,24 +28,30 @@ import pinocchio as pin
 
 from ._validate import vector3
 from .errors import ScenarioError
+from .profiles import Constant
 from .robot import Robot
 
 Vector3Like = Union[Sequence[float], np.ndarray]  # noqa: UP007 (runtime alias, Python 3.10)
 Profile = Union[Vector3Like, Callable[[float], Vector3Like]]  # noqa: UP007
+#: Valid ``Load.expressed_in`` values.
+EXPRESSED_IN = ("world", "body")
 
 
 @dataclass
 class Load:
-    """A force and a moment applied at a point of a body, in world axes.
+    """A force and a moment applied at a point of a body, in world or body axes.
 
     Attributes:
         frame: Name of the frame (link, joint or operational frame) the load is attached to.
-        force: Force [N], world axes: a 3-vector or a function of time ``t`` [s].
-        moment: Free moment [N·m], world axes: a 3-vector or a function of time.
+        force: Force [N]: a 3-vector or a function of time ``t`` [s] (e.g. a
+            :class:`~spacerobot.profiles.Profile`).
+        moment: Free moment [N·m]: a 3-vector or a function of time.
         point: Application point in ``frame``'s axes [m], or ``"com"`` for the centre of
             mass of the rigid body that carries the frame (the links rigidly attached to
             it by fixed joints count as part of that body).
         name: Label used in summaries and plots.
+        expressed_in: Axes of ``force`` and ``moment``: ``"world"``, or ``"body"`` (the
+            axes of ``frame``, turning with it).
     """
 
     frame: str
@@ -50,9 +59,17 @@ class Load:
     moment: Profile = (0.0, 0.0, 0.0)
     point: Vector3Like | Literal["com"] = (0.0, 0.0, 0.0)
     name: str = ""
+    expressed_in: str = "world"
 
     def __post_init__(self) -> None:
         label = self.name or f"load on '{self.frame}'"
+        if self.expressed_in not in EXPRESSED_IN:
+            raise ScenarioError(f"{label}: expressed_in '{self.expressed_in}' unknown; "
+                                f"valid: {', '.join(EXPRESSED_IN)}")
+        for key in ("force", "moment"):  # a constant profile is a plain vector
+            value = getattr(self, key)
+            if isinstance(value, Constant):
+                setattr(self, key, value.value)
         if not callable(self.force):
             self.force = vector3(self.force, f"{label}: force")
         if not callable(self.moment):
@@ -105,10 +122,12 @@ class LoadSet:
         #: Per load: index of the joint carrying it, and the point in that joint's frame [m].
         self.joint_ids: list[int] = []
         self.points_joint: list[np.ndarray] = []
+        frame_rotations: list[np.ndarray] = []
         for k, load in enumerate(self.loads):
             where = f"{self.source}: loads[{k}].frame" if self.source else (
                 f"load {k + 1}" + (f" ('{load.name}')" if load.name else ""))
             frame = model.frames[self.robot.frame_id(load.frame, where=where)]
+            frame_rotations.append(frame.placement.rotation.copy())
             jid = frame.parentJoint
             if jid == 0:
                 raise ScenarioError(f"{where}: '{load.frame}' is fixed to the world; "
@@ -118,6 +137,12 @@ class LoadSet:
                 self.points_joint.append(model.inertias[jid].lever.copy())
             else:
                 self.points_joint.append(frame.placement.act(np.asarray(load.point)))
+        #: Per load expressed in body axes: frame axes and point in the joint frame, so that
+        #: ``X.act(Force(F, M))`` is the wrench about the joint origin in joint axes.
+        self._body: list[pin.SE3 | None] = [
+            pin.SE3(rot, p) if ld.expressed_in == "body" else None
+            for ld, rot, p in zip(self.loads, frame_rotations, self.points_joint)
+        ]
         self.constant = all(not callable(ld.force) and not callable(ld.moment) for ld in self.loads)
         self._fm: tuple[np.ndarray, np.ndarray] | None = None
         if self.constant:
@@ -142,7 +167,10 @@ class LoadSet:
         return forces, moments
 
     def _point_wrenches(self, t: float) -> list[pin.Force]:
-        """Per load, ``(F, M)`` at its application point (world axes) as a ``pin.Force``."""
+        """Per load, ``(F, M)`` at its application point as a ``pin.Force``.
+
+        World axes for world loads; for body loads, the frame's axes.
+        """
         if self._constant_wrenches is not None:
             return self._constant_wrenches
         forces, moments = self._forces_moments(t)
@@ -156,7 +184,12 @@ class LoadSet:
         total = pin.Force.Zero()
         shift = self._shift  # world-aligned frame at the application point
         oMi, points, jids = data.oMi, self.points_joint, self.joint_ids
+        body = self._body
         for k, wrench in enumerate(self._point_wrenches(t)):
+            place = body[k]
+            if place is not None:  # frame axes -> joint frame -> world origin
+                total += oMi[jids[k]].act(place.act(wrench))
+                continue
             shift.translation = oMi[jids[k]].act(points[k])
             total += shift.act(wrench)
         return total.vector
@@ -168,12 +201,16 @@ class LoadSet:
         returned vector is reused between calls: copy it to keep it.
         """
         fext = self._fext  # entries of loaded joints are overwritten by their first load
-        shift, points, first = self._shift, self.points_joint, self._first
+        shift, points, first, body = self._shift, self.points_joint, self._first, self._body
         for k, wrench in enumerate(self._point_wrenches(t)):
             jid = self.joint_ids[k]
-            pose = data.oMi[jid]
-            shift.translation = pose.act(points[k])
-            f_joint = pose.actInv(shift.act(wrench))  # point -> world origin -> joint frame
+            place = body[k]
+            if place is not None:  # frame axes at the point -> joint frame
+                f_joint = place.act(wrench)
+            else:
+                pose = data.oMi[jid]
+                shift.translation = pose.act(points[k])
+                f_joint = pose.actInv(shift.act(wrench))  # point -> world origin -> joint frame
             fext[jid] = f_joint if first[k] else fext[jid] + f_joint
         return fext
 

@@ -102,7 +102,7 @@ def run(
     loads = LoadSet(robot, scenario.loads, source=source)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
-                      source=source)
+                      source=source, redundancy=scenario.redundancy)
     q0 = initial_configuration(robot, scenario)
     plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
     if scenario.check_joint_limits:

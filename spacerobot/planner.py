@@ -12,8 +12,9 @@ eliminated exactly, ``v_b = A_b⁻¹ (h − A_m θ̇)`` (eq. 29), leaving the ge
 Jacobian ``J* = J_m − J_b A_b⁻¹ A_m`` (eqs. 30-31) for the joint rates; for two arms this
 elimination is eqs. (32)-(33). A square ``J*`` is solved exactly; a non-square one by
 least squares, damped near singular values (the momentum rows stay exact, so the base
-residual stays zero). The configuration and the momentum are integrated together with
-RKMK4 on the manifold. Accelerations are the analytic time derivative of ``v`` for
+residual stays zero), plus an optional secondary objective projected onto the null
+space (:mod:`spacerobot.redundancy`). The configuration and the momentum are integrated
+together with RKMK4 on the manifold. Accelerations are the analytic time derivative of ``v`` for
 square systems, and second-order differences of ``v`` otherwise.
 """
 
@@ -31,6 +32,7 @@ from .errors import NonFiniteError, ScenarioError, SingularityError
 from .lie import rkmk4_step
 from .loads import LoadSet
 from .momentum import about_com, momentum_matrix
+from .redundancy import Posture, null_space_rate
 from .robot import Robot
 from .tasks import EndEffectorTask
 
@@ -85,9 +87,12 @@ class Planner:
             systems; applied only to singular values below ``damping_threshold``.
         damping_threshold: Singular value below which damping starts.
         source: Where the tasks come from (a scenario file), for error messages.
+        redundancy: Secondary objective in the null space of a redundant task system
+            (:class:`~spacerobot.redundancy.Posture`); ``None``: minimum-norm joint rates.
 
     Raises:
-        ScenarioError: On an unknown momentum mode or no tasks.
+        ScenarioError: On an unknown momentum mode or no tasks, or an objective without
+            redundancy (as many task rows as joints, or more).
         FrameNotFound: On an unknown task frame.
     """
 
@@ -102,6 +107,7 @@ class Planner:
         damping: float = 1e-3,
         damping_threshold: float = 1e-2,
         source: str = "",
+        redundancy: Posture | None = None,
     ) -> None:
         if momentum not in MOMENTUM_MODES:
             raise ScenarioError(
@@ -144,6 +150,15 @@ class Planner:
         self._rhs = np.empty(6 + self.m)
         self._zero_nv = np.zeros(robot.nv)
         self._now = float("nan")  # time of the stage being evaluated, for error messages
+        self.redundancy = redundancy
+        self._source = source
+        self._posture: np.ndarray | None = None  # θ_rest of the plan being made
+        self._wrap = np.zeros(robot.nj, dtype=bool)  # joints whose angle wraps (continuous)
+        if redundancy is not None and self.m >= robot.nj:
+            raise ScenarioError(
+                f"{source + ': ' if source else ''}planner.posture: the tasks have {self.m} "
+                f"rows for {robot.nj} joints; a null-space objective needs fewer rows"
+            )
 
     # -- kinematics at one configuration -----------------------------------------------------
     def matrices(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -161,7 +176,7 @@ class Planner:
 
     def solve(
         self, a_o: np.ndarray, jac: np.ndarray, h: np.ndarray, xdot: np.ndarray,
-        t: float | None = None,
+        t: float | None = None, secondary: np.ndarray | None = None,
     ) -> np.ndarray:
         """Solve the stacked system for ``v`` (see module docstring).
 
@@ -174,6 +189,8 @@ class Planner:
             h: Momentum right-hand side (6,).
             xdot: Task right-hand side (m,).
             t: Time [s]; when given, the conditioning is checked and reported at it.
+            secondary: Joint rates ``z`` (nj,) whose null-space part is added to a
+                non-square solution (see :mod:`spacerobot.redundancy`).
 
         Raises:
             SingularityError: If ``t`` is given and the generalized Jacobian is too badly
@@ -198,6 +215,8 @@ class Planner:
                 lam2 = self.damping**2 * (1.0 - (smin / self.damping_threshold) ** 2)
             inv = s / (s * s + lam2)
         thetad = vt.T @ (inv * (u.T @ rhs))
+        if secondary is not None and not self.square:
+            thetad += null_space_rate(vt, s, secondary)
         v = np.empty(a_o.shape[1])
         v[6:] = thetad
         v[:6] = base_h - base_m @ thetad
@@ -222,7 +241,8 @@ class Planner:
         rhs[:6] = about_com(h, data.com[0])  # the centroidal map's rows need [P; L_G]
         rhs[6:] = xdot
         if not self.square:
-            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t)
+            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t,
+                              self._secondary(q))
         if t is not None:
             self._check_square(stacked, t)
         _, _, v, info = lapack.dgesv(stacked, rhs)
@@ -230,6 +250,36 @@ class Planner:
             return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot,
                               t if t is not None else self._now)
         return v
+
+    def _secondary(self, q: np.ndarray) -> np.ndarray | None:
+        """Null-space objective ``z = k (θ_rest − θ)`` at ``q`` (None without objective)."""
+        if self.redundancy is None or self._posture is None:
+            return None
+        diff = self._posture - self.robot.joints(q)
+        diff[self._wrap] = np.remainder(diff[self._wrap] + np.pi, 2.0 * np.pi) - np.pi
+        return self.redundancy.gain * diff
+
+    def set_posture(self, q0: np.ndarray) -> None:
+        """Fix ``θ_rest`` of the objective: its joints, or those of ``q0`` if it has none.
+
+        :meth:`plan` calls it with its initial configuration.
+
+        Raises:
+            ScenarioError: If the posture does not have one value per joint.
+        """
+        if self.redundancy is None:
+            return
+        model = self.robot.model
+        self._wrap = np.array([model.joints[j].nq == 2 for j in range(2, model.njoints)],
+                              dtype=bool)
+        rest = self.redundancy.joints
+        if rest is not None and len(rest) != self.robot.nj:
+            raise ScenarioError(
+                f"{self._source + ': ' if self._source else ''}"
+                f"planner.posture.joints: expected {self.robot.nj} numbers (one per joint: "
+                f"{', '.join(self.robot.joint_names)}), got {len(rest)}"
+            )
+        self._posture = self.robot.joints(q0) if rest is None else np.array(rest, float)
 
     def _check_square(self, stacked: np.ndarray, t: float) -> None:
         """Condition of the generalized Jacobian ``J_m − J_b A_b⁻¹ A_m`` (square case)."""
@@ -315,6 +365,7 @@ class Planner:
         """
         n = grid_size(duration, dt)
         t = np.arange(n) * dt
+        self.set_posture(np.asarray(q0, dtype=float))
         # references at the samples and the midpoints (index 2k and 2k+1)
         t_fine = np.arange(2 * n - 1) * (0.5 * dt)
         refs = [task.trajectory.sample(t_fine) for task in self.tasks]

@@ -21,10 +21,12 @@ import numpy as np
 
 from ._validate import vector3
 from .errors import ScenarioError, UnknownScenario
-from .loads import Load
+from .loads import EXPRESSED_IN, Load
 from .planner import MOMENTUM_MODES, grid_size
+from .profiles import Profile, Table, profile_from_table
+from .redundancy import Posture
 from .tasks import AXES, EndEffectorTask, parse_axes
-from .trajectories import Hold, Line, Trajectory
+from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory, import_function
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -90,6 +92,8 @@ class Scenario:
         check_joint_limits: Stop with :class:`JointLimitError` when the plan leaves the
             URDF's joint position limits.
         source: The TOML file it came from, if any.
+        redundancy: Null-space objective for redundant task systems
+            (:class:`~spacerobot.redundancy.Posture`), or ``None`` for minimum-norm rates.
     """
 
     name: str
@@ -105,6 +109,7 @@ class Scenario:
     max_drift: float = 1e-4
     check_joint_limits: bool = True
     source: Path | None = None
+    redundancy: Posture | None = None
 
     def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
         """Copy with another momentum mode and/or time step."""
@@ -151,18 +156,32 @@ class Scenario:
                 map(float, load.point))
             for key in ("force", "moment"):
                 value = getattr(load, key)
-                entry[key] = (f"<callable {getattr(value, '__name__', type(value).__name__)}>"
-                              if callable(value) else [float(x) for x in value])
+                entry[key] = _load_vector_table(value)
+            entry["expressed_in"] = load.expressed_in
             loads.append(entry)
         robot = str(self.robot)
+        planner: dict[str, Any] = {"max_condition": float(self.max_condition),
+                                   "max_drift": float(self.max_drift),
+                                   "check_joint_limits": bool(self.check_joint_limits)}
+        if self.redundancy is not None:
+            planner["posture"] = self.redundancy.to_dict()
         return {
             "name": self.name, "description": self.description, "robot": robot,
             "duration": float(self.duration), "dt": float(self.dt), "momentum": self.momentum,
-            "initial": initial, "tasks": tasks, "loads": loads,
-            "planner": {"max_condition": float(self.max_condition),
-                        "max_drift": float(self.max_drift),
-                        "check_joint_limits": bool(self.check_joint_limits)},
+            "initial": initial, "tasks": tasks, "loads": loads, "planner": planner,
         }
+
+
+def _load_vector_table(value: Any) -> Any:
+    """A load's force or moment as written in a scenario table."""
+    if isinstance(value, Profile):
+        try:
+            return value.to_dict()
+        except NotImplementedError:  # a table built in Python: no file to point to
+            pass
+    if callable(value):
+        return f"<callable {getattr(value, '__name__', type(value).__name__)}>"
+    return [float(x) for x in value]
 
 
 def _trajectory_table(trajectory: Trajectory) -> dict[str, Any]:
@@ -181,9 +200,13 @@ _TRAJ = {
     "line": {"type", "start", "end", "t_accel", "t_cruise", "t_decel", "t_start", "start_rpy",
              "end_rpy"},
     "hold": {"type", "position", "rpy"},
+    "spline": {"type", "waypoints"},
+    "function": {"type", "file", "module", "function", "orientation"},
 }
-_LOAD = {"name", "frame", "point", "force", "moment"}
-_PLANNER = {"max_condition", "max_drift", "check_joint_limits"}
+_WAYPOINT = {"t", "position", "rpy", "quaternion"}
+_LOAD = {"name", "frame", "point", "force", "moment", "expressed_in"}
+_PLANNER = {"max_condition", "max_drift", "check_joint_limits", "posture"}
+_POSTURE = {"gain", "joints"}
 
 
 class _Reader:
@@ -268,7 +291,7 @@ def _check_grid(duration: float, dt: float, where: str) -> None:
         raise ScenarioError(f"{where}: {exc}") from None
 
 
-def _trajectory(r: _Reader, table: Any, path: str) -> Trajectory:
+def _trajectory(r: _Reader, table: Any, path: str, base_dir: Path | None = None) -> Trajectory:
     if not isinstance(table, dict):
         raise r.fail(path, "expected a table")
     kind = r.string(table, "type", path)
@@ -276,6 +299,10 @@ def _trajectory(r: _Reader, table: Any, path: str) -> Trajectory:
         raise r.fail(f"{path}.type", f"unknown trajectory type '{kind}'; valid: {', '.join(_TRAJ)}")
     r.keys(table, _TRAJ[kind], path)
     try:
+        if kind == "spline":
+            return _spline(r, table, path)
+        if kind == "function":
+            return _function(r, table, path, base_dir)
         if kind == "line":
             for key in ("t_accel", "t_cruise", "t_decel", "t_start"):
                 if key in table and r.number(table, key, path) < 0:
@@ -297,6 +324,77 @@ def _trajectory(r: _Reader, table: Any, path: str) -> Trajectory:
         raise r.fail(path, str(exc)) from exc
 
 
+def _spline(r: _Reader, table: dict, path: str) -> Spline:
+    """``type = "spline"``: ``waypoints = [{t, position, rpy | quaternion}, ...]``."""
+    waypoints = table.get("waypoints")
+    if not isinstance(waypoints, list) or len(waypoints) < 2:
+        raise r.fail(f"{path}.waypoints", "expected a list of at least 2 tables "
+                                          "{ t = ..., position = [...] }")
+    times: list[float] = []
+    positions: list[list[float]] = []
+    rotations: list[np.ndarray | None] = []
+    for i, wp in enumerate(waypoints):
+        where = f"{path}.waypoints[{i}]"
+        r.keys(wp, _WAYPOINT, where)
+        times.append(r.number(wp, "t", where))
+        positions.append(r.vec(wp, "position", where, 3))
+        if "rpy" in wp and "quaternion" in wp:
+            raise r.fail(where, "give either 'rpy' or 'quaternion', not both")
+        if "rpy" in wp:
+            rotations.append(np.asarray(r.vec(wp, "rpy", where, 3)))
+        elif "quaternion" in wp:
+            quat = np.asarray(r.vec(wp, "quaternion", where, 4))
+            norm = float(np.linalg.norm(quat))
+            if abs(norm - 1.0) > 1e-3:
+                raise r.fail(f"{where}.quaternion", f"norm {norm:.6g}; expected a unit "
+                                                    "quaternion [qx, qy, qz, qw]")
+            import pinocchio as pin
+
+            x, y, z, w = quat / norm
+            rotations.append(pin.Quaternion(w, x, y, z).toRotationMatrix())
+        else:
+            rotations.append(None)
+    given = [rot is not None for rot in rotations]
+    if any(given) and not all(given):
+        i = given.index(not given[0])
+        raise r.fail(f"{path}.waypoints[{i}]", "give an orientation ('rpy' or 'quaternion') "
+                                               "on every waypoint or on none")
+    return Spline(times, positions, [rot for rot in rotations if rot is not None]
+                  if all(given) else None)
+
+
+def _function(r: _Reader, table: dict, path: str, base_dir: Path | None) -> FunctionTrajectory:
+    """``type = "function"``: ``file`` (or ``module``), ``function``, ``orientation``."""
+    name = r.string(table, "function", path)
+    orientation = table.get("orientation", False)
+    if not isinstance(orientation, bool):
+        raise r.fail(f"{path}.orientation", f"expected true or false, got {orientation!r}")
+    if ("file" in table) == ("module" in table):
+        raise r.fail(path, "give either 'file' (a .py path) or 'module' (an importable name)")
+    spec: dict[str, str]
+    if "file" in table:
+        file = Path(r.string(table, "file", path))
+        if not file.is_absolute():
+            file = (base_dir if base_dir is not None else Path.cwd()) / file
+        file = file.resolve()
+        func = import_function(name, file=file, where=f"{r.source}: {path}")
+        spec = {"file": str(file), "function": name}
+    else:
+        module = r.string(table, "module", path)
+        func = import_function(name, module=module, where=f"{r.source}: {path}")
+        spec = {"module": module, "function": name}
+    return FunctionTrajectory(func, orientation=orientation, name=name, spec=spec)
+
+
+def _load_vector(r: _Reader, load: dict, key: str, path: str,
+                 base_dir: Path | None) -> Any:
+    """A load's ``force`` or ``moment``: 3 numbers or a profile table."""
+    value = load.get(key)
+    if isinstance(value, dict):
+        return profile_from_table(value, f"{r.source}: {path}.{key}", base_dir)
+    return r.vec(load, key, path, 3, (0.0, 0.0, 0.0))
+
+
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
                        base_dir: Path | None = None) -> Scenario:
     """Build a :class:`Scenario` from a parsed TOML table.
@@ -304,7 +402,9 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     Args:
         data: The table.
         source: Name used in error messages (the file path).
-        base_dir: Folder that relative robot paths are resolved against.
+        base_dir: Folder that relative paths (robot, load tables, trajectory files) are
+            resolved against; relative table and trajectory paths use the current
+            directory when it is ``None``.
 
     Raises:
         ScenarioError: On any invalid key or value.
@@ -357,7 +457,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         try:
             tasks.append(EndEffectorTask(
                 frame=r.string(task, "frame", path) if "frame" in task else None,
-                trajectory=_trajectory(r, task["trajectory"], f"{path}.trajectory"),
+                trajectory=_trajectory(r, task["trajectory"], f"{path}.trajectory", base_dir),
                 axes=axes,
                 offset=r.vec(task, "offset", path, 3, (0.0, 0.0, 0.0)),
             ))
@@ -379,12 +479,25 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
                 raise r.fail(f"{path}.point", f"expected 3 numbers or 'com', got '{point}'")
         else:
             point = r.vec(load, "point", path, 3, (0.0, 0.0, 0.0))
+        expressed_in = r.string(load, "expressed_in", path, "world")
+        if expressed_in not in EXPRESSED_IN:
+            raise r.fail(f"{path}.expressed_in", f"unknown '{expressed_in}'; valid: "
+                                                 f"{', '.join(EXPRESSED_IN)}")
+        force = _load_vector(r, load, "force", path, base_dir)
+        moment = _load_vector(r, load, "moment", path, base_dir)
+        for key, value in (("force", force), ("moment", moment)):
+            if isinstance(value, Table) and not (value.times[0] <= 0.0
+                                                 and value.times[-1] >= duration):
+                raise r.fail(f"{path}.{key}.file", f"table '{value.file}' covers t = "
+                             f"{value.times[0]:g} .. {value.times[-1]:g} s; the scenario "
+                             f"needs 0 .. {duration:g} s")
         loads.append(Load(
             frame=r.string(load, "frame", path),
-            force=r.vec(load, "force", path, 3, (0.0, 0.0, 0.0)),
-            moment=r.vec(load, "moment", path, 3, (0.0, 0.0, 0.0)),
+            force=force,
+            moment=moment,
             point=point,
             name=r.string(load, "name", path, ""),
+            expressed_in=expressed_in,
         ))
 
     planner = r.keys(data.get("planner", {}), _PLANNER, "planner")
@@ -397,6 +510,13 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     max_drift = r.number(planner, "max_drift", "planner", 1e-4)
     if max_drift <= 0:
         raise r.fail("planner.max_drift", f"must be > 0, got {max_drift}")
+    redundancy = None
+    if "posture" in planner:
+        posture = r.keys(planner["posture"], _POSTURE, "planner.posture")
+        gain = r.number(posture, "gain", "planner.posture")
+        if gain <= 0:
+            raise r.fail("planner.posture.gain", f"must be > 0 [1/s], got {gain}")
+        redundancy = Posture(gain, r.vector(posture, "joints", "planner.posture", None))
     return Scenario(
         name=r.string(data, "name", "", Path(source).stem),
         robot=robot_ref,
@@ -410,6 +530,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         max_condition=max_condition,
         max_drift=max_drift,
         check_joint_limits=check_limits,
+        redundancy=redundancy,
     )
 
 

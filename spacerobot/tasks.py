@@ -76,6 +76,8 @@ class EndEffectorTask:
         where = f"task '{self.frame}'" if self.frame is not None else "task (arm tip)"
         self.rows = parse_axes(self.axes, where)
         self.offset = tuple(vector3(self.offset, f"{where}: offset").tolist())
+        if hasattr(self.trajectory, "task_label"):  # FunctionTrajectory: name the task
+            self.trajectory.task_label = where
         if any(r >= 3 for r in self.rows) and not self.trajectory.has_orientation:
             raise ScenarioError(
                 f"{where}: orientation axes are tracked but the trajectory has no orientation"

@@ -8,8 +8,9 @@ Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobians.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -242,3 +243,279 @@ class Hold(Trajectory):
         rot = None if self.rotation is None else np.repeat(self.rotation[None], n, axis=0)
         return Reference(np.repeat(self.position[None], n, axis=0), zeros, zeros.copy(), rot,
                          zeros.copy(), zeros.copy())
+
+
+def _skew_batch(w: np.ndarray) -> np.ndarray:
+    """Skew-symmetric matrices of the rows of ``w`` (N, 3) -> (N, 3, 3)."""
+    out = np.zeros(w.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
+    return out
+
+
+def _exp_axis(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotations by the angles (N,) [rad] about one unit ``axis`` (Rodrigues), (N, 3, 3)."""
+    k = _skew_batch(axis[None])[0]
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+
+
+#: Largest turn between two consecutive spline waypoints [rad]: at π the direction of the
+#: shortest turn is undefined.
+MAX_WAYPOINT_TURN = np.pi - 1e-3
+
+
+class Spline(Trajectory):
+    """A smooth path through waypoints: positions, and optionally orientations.
+
+    Both use the same time weighting: the interpolating quintic spline through the
+    waypoints with zero velocity and zero acceleration at the first and the last one
+    (``scipy.interpolate.make_interp_spline``, ``k = 5``; C⁴ in time). For two waypoints it
+    is the quintic smoothstep ``10u³ − 15u⁴ + 6u⁵``, the same as :class:`Line` without a
+    cruise. Let ``B_j(t)`` be the spline's cardinal functions (``B_j(t_i) = δ_ij``) and
+    ``s_i(t) = Σ_{j ≥ i} B_j(t)``. Then
+
+    * position ``p(t) = Σ_j B_j(t) p_j``;
+    * orientation ``R(t) = R_0 exp(s_1 δ_1) ⋯ exp(s_{n-1} δ_{n-1})`` with the turns
+      ``δ_i = log(R_{i-1}ᵀ R_i)`` (each < π): a cumulative spline on SO(3), through every
+      ``R_i`` (``s_i(t_j) = 1`` for ``i ≤ j``, else 0), the geodesic for two waypoints, the
+      plain angle spline for turns about one fixed axis; world angular velocity
+      ``ω = Σ ṡ_i a_i`` and acceleration ``α = Σ (s̈_i a_i + ṡ_i ω_{i-1} × a_i)`` with
+      ``a_i = R_0 exp(s_1 δ_1) ⋯ exp(s_{i-1} δ_{i-1}) δ_i`` and ``ω_{i-1}`` the partial sum
+      of ``ω`` up to ``i − 1``. Both analytic.
+
+    Before the first waypoint the reference holds it, after the last one it holds that.
+
+    Args:
+        times: Waypoint times [s], strictly increasing (at least two).
+        positions: Waypoint positions (n, 3) [m], world frame.
+        rotations: Optional waypoint orientations: one rotation matrix or roll-pitch-yaw
+            triple [rad] per waypoint.
+
+    Raises:
+        ScenarioError: On non-increasing or non-finite times, wrong shapes, or a turn of
+            π or more between consecutive waypoints.
+    """
+
+    def __init__(
+        self,
+        times: Sequence[float] | np.ndarray,
+        positions: Sequence[Sequence[float]] | np.ndarray,
+        rotations: Sequence[np.ndarray | Sequence[float]] | None = None,
+    ) -> None:
+        from scipy.interpolate import make_interp_spline
+
+        tw = np.asarray(times, dtype=float)
+        if tw.ndim != 1 or tw.size < 2:
+            raise ScenarioError(f"spline: needs at least 2 waypoint times, got {tw.tolist()}")
+        if not np.all(np.isfinite(tw)):
+            raise ScenarioError(f"spline: non-finite waypoint time in {tw.tolist()}")
+        bad = np.flatnonzero(np.diff(tw) <= 0)
+        if bad.size:
+            i = int(bad[0]) + 1
+            raise ScenarioError(f"spline: waypoints[{i}].t = {tw[i]:g} s is not after "
+                                f"waypoints[{i - 1}].t = {tw[i - 1]:g} s")
+        n = tw.size
+        pos = np.asarray(positions, dtype=float)
+        if pos.shape != (n, 3):
+            raise ScenarioError(f"spline: expected {n} positions of 3 numbers (one per "
+                                f"waypoint time), got shape {pos.shape}")
+        for i, p in enumerate(pos):
+            vector3(p, f"spline waypoints[{i}].position")
+        self.times, self.positions = tw, pos
+        self.rotations: np.ndarray | None = None
+        self.turns = np.zeros((n - 1, 3))
+        if rotations is not None:
+            if len(rotations) != n:
+                raise ScenarioError(f"spline: expected {n} rotations (one per waypoint), "
+                                    f"got {len(rotations)}")
+            rots = [_rotation(r, f"spline waypoints[{i}].rotation")
+                    for i, r in enumerate(rotations)]
+            self.rotations = np.array(rots)
+            for i in range(1, n):
+                self.turns[i - 1] = pin.log3(self.rotations[i - 1].T @ self.rotations[i])
+                angle = float(np.linalg.norm(self.turns[i - 1]))
+                if angle > MAX_WAYPOINT_TURN:
+                    raise ScenarioError(
+                        f"spline: waypoints[{i - 1}] to waypoints[{i}] turn by {angle:.4f} rad;"
+                        f" the turn between two waypoints must be below π (add a waypoint)"
+                    )
+        self.has_orientation = self.rotations is not None
+        zero = [(1, np.zeros(n)), (2, np.zeros(n))]
+        self._basis = make_interp_spline(tw, np.eye(n), k=5, bc_type=(zero, zero))
+
+    def to_dict(self) -> dict:
+        """The spline as a scenario-file table (orientations as roll-pitch-yaw [rad])."""
+        waypoints = []
+        for i, (t, p) in enumerate(zip(self.times, self.positions)):
+            entry: dict = {"t": float(t), "position": p.tolist()}
+            if self.rotations is not None:
+                entry["rpy"] = pin.rpy.matrixToRpy(self.rotations[i]).tolist()
+            waypoints.append(entry)
+        return {"type": "spline", "waypoints": waypoints}
+
+    def weights(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Cardinal functions ``B_j`` at ``t`` and their first two derivatives, each (N, n)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        tc = np.clip(t, self.times[0], self.times[-1])
+        inside = ((t > self.times[0]) & (t < self.times[-1]))[:, None]
+        b = self._basis(tc)
+        return b, np.where(inside, self._basis(tc, 1), 0.0), np.where(inside, self._basis(tc, 2),
+                                                                       0.0)
+
+    def sample(self, t: np.ndarray) -> Reference:
+        """Evaluate the spline at the times ``t`` [s]."""
+        b, bd, bdd = self.weights(t)
+        n = b.shape[0]
+        rot = None
+        w, dw = np.zeros((n, 3)), np.zeros((n, 3))
+        if self.rotations is not None:
+            # s_i = sum_{j >= i} B_j, i = 1 .. n-1
+            s = np.cumsum(b[:, ::-1], axis=1)[:, ::-1][:, 1:]
+            sd = np.cumsum(bd[:, ::-1], axis=1)[:, ::-1][:, 1:]
+            sdd = np.cumsum(bdd[:, ::-1], axis=1)[:, ::-1][:, 1:]
+            partial = np.repeat(self.rotations[0][None], n, axis=0)
+            for i, turn in enumerate(self.turns):
+                angle = float(np.linalg.norm(turn))
+                if angle == 0.0:
+                    continue
+                axis_world = partial @ turn  # a_i, (N, 3)
+                dw += sdd[:, i, None] * axis_world + sd[:, i, None] * np.cross(w, axis_world)
+                w += sd[:, i, None] * axis_world
+                partial = partial @ _exp_axis(turn / angle, s[:, i] * angle)
+            rot = partial
+        return Reference(b @ self.positions, bd @ self.positions, bdd @ self.positions, rot, w, dw)
+
+
+class FunctionTrajectory(Trajectory):
+    """A reference given by a Python function of time.
+
+    The function is called once per sample time ``t`` [s] (a ``float``) and returns a
+    tuple::
+
+        (position, velocity, acceleration)                          # orientation=False
+        (position, velocity, acceleration,
+         rotation, angular_velocity, angular_acceleration)          # orientation=True
+
+    with 3-vectors in the world frame [m], [m/s], [m/s²], a 3×3 rotation matrix (frame to
+    world) and the world-frame angular velocity [rad/s] and acceleration [rad/s²]. The
+    planner uses the velocities and accelerations as given: they must be the time
+    derivatives of the position and rotation (``Ṙ = [ω]× R``). Every value is checked at
+    call time (shape, finite, rotation orthonormal); an error names the task and the time.
+
+    Args:
+        function: ``t -> tuple`` as above.
+        orientation: Whether the function returns an orientation (6-tuple).
+        name: Label in error messages (default: the function's name).
+        spec: How a scenario file names the function (``{"file": ..., "function": ...}``
+            or ``{"module": ..., "function": ...}``); written back by :meth:`to_dict`.
+    """
+
+    def __init__(self, function: Callable[[float], Sequence], orientation: bool = False,
+                 name: str | None = None, spec: dict | None = None) -> None:
+        if not callable(function):
+            raise ScenarioError(f"function trajectory: {function!r} is not callable")
+        self.function = function
+        self.has_orientation = bool(orientation)
+        self.name = name or getattr(function, "__name__", type(function).__name__)
+        self.spec = dict(spec) if spec is not None else None
+        #: Set by :class:`~spacerobot.tasks.EndEffectorTask`: the task, for error messages.
+        self.task_label = ""
+
+    def to_dict(self) -> dict:
+        """The trajectory as a scenario-file table (only if it came from one)."""
+        if self.spec is None:
+            raise NotImplementedError("a function trajectory defined in Python has no table")
+        return {"type": "function", **self.spec, "orientation": self.has_orientation}
+
+    def _fail(self, t: float, message: str) -> ScenarioError:
+        where = f"{self.task_label}: " if self.task_label else ""
+        return ScenarioError(f"{where}trajectory function '{self.name}' at t = {t:.6g} s: "
+                             f"{message}")
+
+    def _vector(self, value: object, t: float, what: str) -> np.ndarray:
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise self._fail(t, f"{what}: expected 3 numbers, got {value!r}") from None
+        if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+            raise self._fail(t, f"{what}: expected 3 finite numbers, got {arr.tolist()}")
+        return arr
+
+    def sample(self, t: np.ndarray) -> Reference:
+        """Call the function at every time of ``t`` [s] and check what it returns."""
+        times = np.atleast_1d(np.asarray(t, dtype=float))
+        n = times.size
+        size = 6 if self.has_orientation else 3
+        out = np.zeros((5, n, 3))
+        rot = np.empty((n, 3, 3)) if self.has_orientation else None
+        names = ("position", "velocity", "acceleration", "rotation", "angular_velocity",
+                 "angular_acceleration")
+        for k, tk in enumerate(times.tolist()):
+            try:
+                values = self.function(tk)
+            except Exception as exc:  # the user's code: report it as an input error
+                raise self._fail(tk, f"raised {type(exc).__name__}: {exc}") from exc
+            if not isinstance(values, (tuple, list)) or len(values) != size:
+                got = len(values) if isinstance(values, (tuple, list)) else type(values).__name__
+                raise self._fail(tk, f"expected a tuple of {size} values "
+                                     f"({', '.join(names[:size])}), got {got}")
+            for i, what in ((0, "position"), (1, "velocity"), (2, "acceleration")):
+                out[i, k] = self._vector(values[i], tk, what)
+            if rot is not None:
+                try:
+                    r = np.asarray(values[3], dtype=float)
+                except (TypeError, ValueError):
+                    r = np.full(1, np.nan)
+                if r.shape != (3, 3) or not np.all(np.isfinite(r)) or not np.allclose(
+                        r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) <= 0:
+                    raise self._fail(tk, "rotation: expected a 3×3 rotation matrix, got "
+                                         f"{np.asarray(values[3]).tolist()}")
+                rot[k] = r
+                out[3, k] = self._vector(values[4], tk, "angular_velocity")
+                out[4, k] = self._vector(values[5], tk, "angular_acceleration")
+        return Reference(out[0], out[1], out[2], rot, out[3], out[4])
+
+
+def import_function(function: str, file: str | Path | None = None, module: str | None = None,
+                    where: str = "trajectory") -> Callable:
+    """The object named ``function`` in a Python file or an importable module.
+
+    Importing runs the file's code (as ``import`` does).
+
+    Raises:
+        ScenarioError: If the file is missing, the import fails, or the name is not a
+            callable of it (the message lists the callables it has).
+    """
+    import importlib
+    import importlib.util
+
+    if (file is None) == (module is None):
+        raise ScenarioError(f"{where}: give either 'file' or 'module'")
+    try:
+        if file is not None:
+            path = Path(file)
+            if not path.is_file():
+                raise ScenarioError(f"{where}: file: '{path}' not found")
+            name = f"spacerobot_user_{abs(hash(str(path.resolve())))}"
+            spec = importlib.util.spec_from_file_location(name, path)
+            if spec is None or spec.loader is None:
+                raise ScenarioError(f"{where}: file: '{path}' is not a Python file")
+            mod = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(mod)
+            origin = f"'{path}'"
+        else:
+            mod = importlib.import_module(str(module))
+            origin = f"module '{module}'"
+    except ScenarioError:
+        raise
+    except Exception as exc:  # the user's code
+        what = f"file '{file}'" if file is not None else f"module '{module}'"
+        raise ScenarioError(f"{where}: cannot import {what}: {type(exc).__name__}: "
+                            f"{str(exc).splitlines()[0] if str(exc) else ''}") from exc
+    obj = getattr(mod, function, None)
+    if not callable(obj):
+        names = sorted(k for k, v in vars(mod).items() if callable(v) and not k.startswith("_"))
+        raise ScenarioError(f"{where}: function: {origin} has no function '{function}'; "
+                            f"callables there: {', '.join(names) or '(none)'}")
+    return obj
