@@ -31,16 +31,19 @@ from .momentum import momentum as system_momentum
 from .momentum import momentum_matrix
 from .pipeline import compare, run
 from .planner import Plan, Planner
+from .profiles import Pulse, Ramp, Sine, Step, Table
+from .redundancy import Posture
 from .results import Result
 from .robot import Robot, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
 from .tasks import EndEffectorTask
-from .trajectories import Hold, Line, Trajectory
+from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
 
 __all__ = [
     "__version__",
     "EndEffectorTask",
     "FrameNotFound",
+    "FunctionTrajectory",
     "Hold",
     "InitialState",
     "InverseKinematicsError",
@@ -52,6 +55,9 @@ __all__ = [
     "NonFiniteError",
     "Plan",
     "Planner",
+    "Posture",
+    "Pulse",
+    "Ramp",
     "Result",
     "ResultError",
     "Robot",
@@ -59,6 +65,10 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SingularityError",
+    "Sine",
+    "Spline",
+    "Step",
+    "Table",
     "SpaceRobotError",
     "Trajectory",
     "UnknownScenario",

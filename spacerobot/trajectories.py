@@ -332,6 +332,10 @@ class Spline(Trajectory):
             rots = [_rotation(r, f"spline waypoints[{i}].rotation")
                     for i, r in enumerate(rotations)]
             self.rotations = np.array(rots)
+            # roll-pitch-yaw for to_dict, as given when given so (a fixed point of the
+            # table round trip)
+            self._rpy = [np.asarray(r, dtype=float).tolist() if np.shape(r) == (3,)
+                         else pin.rpy.matrixToRpy(m).tolist() for r, m in zip(rotations, rots)]
             for i in range(1, n):
                 self.turns[i - 1] = pin.log3(self.rotations[i - 1].T @ self.rotations[i])
                 angle = float(np.linalg.norm(self.turns[i - 1]))
@@ -350,7 +354,7 @@ class Spline(Trajectory):
         for i, (t, p) in enumerate(zip(self.times, self.positions)):
             entry: dict = {"t": float(t), "position": p.tolist()}
             if self.rotations is not None:
-                entry["rpy"] = pin.rpy.matrixToRpy(self.rotations[i]).tolist()
+                entry["rpy"] = list(self._rpy[i])
             waypoints.append(entry)
         return {"type": "spline", "waypoints": waypoints}
 
