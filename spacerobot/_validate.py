@@ -10,12 +10,12 @@ from .errors import ScenarioError
 
 
 def vector3(value: Sequence[float] | np.ndarray, what: str) -> np.ndarray:
-    """``value`` as a float array of 3 finite numbers.
+    """``value`` as a new float array of 3 finite numbers.
 
     Raises:
         ScenarioError: On another shape or a non-finite value (``what`` names the input).
     """
-    arr = np.asarray(value, dtype=float)
+    arr = np.array(value, dtype=float)  # a copy: never a view of the caller's (or pin's) data
     if arr.shape != (3,):
         raise ScenarioError(f"{what}: expected 3 numbers, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):

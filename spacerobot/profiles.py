@@ -207,8 +207,8 @@ class Table(Profile):
                  file: str | Path | None = None) -> None:
         self.file = None if file is None else Path(file)
         label = f"table '{self.file}'" if self.file else "table"
-        self.times = np.asarray(times, dtype=float)
-        self.values_ = np.asarray(values, dtype=float)
+        self.times = np.array(times, dtype=float)
+        self.values_ = np.array(values, dtype=float)
         if self.times.ndim != 1 or self.times.size < 2:
             raise ScenarioError(f"{label}: needs at least 2 rows")
         if self.values_.shape != (self.times.size, 3):

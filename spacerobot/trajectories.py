@@ -76,7 +76,7 @@ def _rotation(value: np.ndarray | Sequence[float] | None, what: str) -> np.ndarr
     """Accept None, a 3x3 rotation matrix, or roll-pitch-yaw angles [rad]."""
     if value is None:
         return None
-    arr = np.asarray(value, dtype=float)
+    arr = np.array(value, dtype=float)  # a copy (no view of pin data)
     if not np.all(np.isfinite(arr)):
         raise ScenarioError(f"{what}: non-finite value")
     if arr.shape == (3,):
@@ -305,7 +305,7 @@ class Spline(Trajectory):
     ) -> None:
         from scipy.interpolate import make_interp_spline
 
-        tw = np.asarray(times, dtype=float)
+        tw = np.array(times, dtype=float)
         if tw.ndim != 1 or tw.size < 2:
             raise ScenarioError(f"spline: needs at least 2 waypoint times, got {tw.tolist()}")
         if not np.all(np.isfinite(tw)):
@@ -316,7 +316,7 @@ class Spline(Trajectory):
             raise ScenarioError(f"spline: waypoints[{i}].t = {tw[i]:g} s is not after "
                                 f"waypoints[{i - 1}].t = {tw[i - 1]:g} s")
         n = tw.size
-        pos = np.asarray(positions, dtype=float)
+        pos = np.array(positions, dtype=float)
         if pos.shape != (n, 3):
             raise ScenarioError(f"spline: expected {n} positions of 3 numbers (one per "
                                 f"waypoint time), got shape {pos.shape}")

@@ -299,3 +299,21 @@ def test_toml_trajectory_errors(tmp_path, trajectory, message):
     with pytest.raises(sr.ScenarioError, match=message) as info:
         load_scenario(path)
     assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_trajectories_copy_their_inputs():
+    """Regression: a Line/Hold built from ``data.oMf[i].translation`` (a view into
+    Pinocchio's data) used to follow later forward kinematics."""
+    robot, q0, _ = _robot_and_start()
+    pose = robot.data.oMf[robot.model.getFrameId("arm6_ee")]
+    hold = sr.Hold(pose.translation, pose.rotation)
+    line = sr.Line(pose.translation, pose.translation + 0.1, 1.0, 0.0, 1.0,
+                   start_rotation=pose.rotation)
+    spline = sr.Spline([0.0, 1.0], [pose.translation, pose.translation + 0.1],
+                       [pose.rotation, pose.rotation])
+    before = [hold.sample([0.0]), line.sample([0.0]), spline.sample([0.0])]
+    pin.framesForwardKinematics(robot.model, robot.data, robot.configuration())
+    for traj, ref in zip((hold, line, spline), before):
+        after = traj.sample([0.0])
+        assert np.array_equal(after.position, ref.position)
+        assert np.array_equal(after.rotation, ref.rotation)
