@@ -16,8 +16,12 @@ sine       ``offset + amplitude · sin(2π·frequency·t + phase)``
 table      piecewise-linear through the rows ``t, x, y, z`` of a CSV file
 =========  ===============================================================================
 
-Step and pulse are discontinuous: the planner's fixed-step integration of the momentum
-sees a jump inside a step with an error of order ``dt · jump`` (see the README).
+Step and pulse are discontinuous unless given a rise time ``t_rise`` > 0: the value then
+changes as the quintic smoothstep ``σ(u) = 10u³ − 15u⁴ + 6u⁵`` of ``u = (t − t_edge) /
+t_rise`` after each edge (C² in time; a pulse keeps its impulse ``value · (t_end −
+t_start)``). A true jump costs the fixed-step integrators an error of order ``dt · jump``
+(the momentum quadrature, and the replay's cubic interpolation of the torques, which jump
+with a load on an arm); see the README for figures.
 """
 
 from __future__ import annotations
@@ -110,56 +114,85 @@ class Ramp(Profile):
                 "t_start": self.t_start, "t_end": self.t_end}
 
 
+def _edge(t: float, t_edge: float, t_rise: float) -> float:
+    """0 before ``t_edge``, 1 from ``t_edge + t_rise`` on, quintic smoothstep between."""
+    if t < t_edge:
+        return 0.0
+    if t_rise <= 0.0 or t >= t_edge + t_rise:
+        return 1.0
+    u = (t - t_edge) / t_rise
+    return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
+
+
+def _rise(t_rise: float, what: str) -> float:
+    value = _time(t_rise, what)
+    if value < 0:
+        raise ScenarioError(f"{what}: must be ≥ 0 [s], got {t_rise}")
+    return value
+
+
 class Step(Profile):
-    """``before`` until ``t_start``, ``value`` from then on.
+    """``before`` until ``t_start``, ``value`` from then on (after ``t_rise``).
 
     Args:
         value: Value from ``t_start`` on.
         t_start: Time of the step [s].
         before: Value before the step (default zero).
+        t_rise: Rise time [s] (quintic smoothstep from ``t_start``); 0 is a true jump.
     """
 
     def __init__(self, value: Sequence[float], t_start: float,
-                 before: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+                 before: Sequence[float] = (0.0, 0.0, 0.0), t_rise: float = 0.0) -> None:
         self.value = vector3(value, "step value")
         self.before = vector3(before, "step before")
         self.t_start = _time(t_start, "step t_start")
+        self.t_rise = _rise(t_rise, "step t_rise")
 
     def __call__(self, t: float) -> np.ndarray:
         """Value at ``t`` [s]."""
-        return self.value if t >= self.t_start else self.before
+        s = _edge(t, self.t_start, self.t_rise)
+        return self.before if s == 0.0 else self.value if s == 1.0 else (
+            self.before + s * (self.value - self.before))
 
     def to_dict(self) -> dict[str, Any]:
-        """``{type = "step", value, t_start, before}``."""
+        """``{type = "step", value, t_start, before, t_rise}``."""
         return {"type": "step", "value": self.value.tolist(), "t_start": self.t_start,
-                "before": self.before.tolist()}
+                "before": self.before.tolist(), "t_rise": self.t_rise}
 
 
 class Pulse(Profile):
     """``value`` in the window ``t_start ≤ t < t_end``, zero outside.
 
+    With a rise time, the value rises over ``[t_start, t_start + t_rise]`` and falls over
+    ``[t_end, t_end + t_rise]`` (same impulse as the sharp pulse).
+
     Args:
         value: Value inside the window.
         t_start: Start of the window [s].
-        t_end: End of the window [s] (> ``t_start``).
+        t_end: End of the window [s] (≥ ``t_start + t_rise``, > ``t_start``).
+        t_rise: Rise (and fall) time [s]; 0 gives true jumps.
     """
 
-    def __init__(self, value: Sequence[float], t_start: float, t_end: float) -> None:
+    def __init__(self, value: Sequence[float], t_start: float, t_end: float,
+                 t_rise: float = 0.0) -> None:
         self.value = vector3(value, "pulse value")
         self.t_start = _time(t_start, "pulse t_start")
         self.t_end = _time(t_end, "pulse t_end")
-        if not self.t_end > self.t_start:
-            raise ScenarioError(f"pulse: t_end = {t_end} s must be after t_start = {t_start} s")
+        self.t_rise = _rise(t_rise, "pulse t_rise")
+        if not (self.t_end > self.t_start and self.t_end >= self.t_start + self.t_rise):
+            raise ScenarioError(f"pulse: t_end = {t_end} s must be after t_start + t_rise = "
+                                f"{self.t_start + self.t_rise:g} s")
         self._zero = np.zeros(3)
 
     def __call__(self, t: float) -> np.ndarray:
         """Value at ``t`` [s]."""
-        return self.value if self.t_start <= t < self.t_end else self._zero
+        s = _edge(t, self.t_start, self.t_rise) - _edge(t, self.t_end, self.t_rise)
+        return self._zero if s == 0.0 else self.value if s == 1.0 else s * self.value
 
     def to_dict(self) -> dict[str, Any]:
-        """``{type = "pulse", value, t_start, t_end}``."""
+        """``{type = "pulse", value, t_start, t_end, t_rise}``."""
         return {"type": "pulse", "value": self.value.tolist(), "t_start": self.t_start,
-                "t_end": self.t_end}
+                "t_end": self.t_end, "t_rise": self.t_rise}
 
 
 class Sine(Profile):
@@ -297,8 +330,8 @@ class Table(Profile):
 _KEYS: dict[str, tuple[set[str], set[str]]] = {  # type -> (required, optional) keys
     "constant": ({"value"}, set()),
     "ramp": ({"start", "end", "t_start", "t_end"}, set()),
-    "step": ({"value", "t_start"}, {"before"}),
-    "pulse": ({"value", "t_start", "t_end"}, set()),
+    "step": ({"value", "t_start"}, {"before", "t_rise"}),
+    "pulse": ({"value", "t_start", "t_end"}, {"t_rise"}),
     "sine": ({"amplitude", "frequency"}, {"phase", "offset"}),
     "table": ({"file"}, set()),
 }
