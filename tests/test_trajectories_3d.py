@@ -287,6 +287,8 @@ def test_toml_spline_and_function_round_trip(tmp_path):
      r"traj\.py' has no function 'nope'; callables there: good"),
     ('type = "function"\nfile = "broken.py"\nfunction = "f"',
      r"cannot import file '.*broken\.py': NameError"),
+    ('type = "function"\nmodule = "json"\nfunction = "nope"',
+     r"module 'json' has no function 'nope'; callables there: .*dumps"),
     ('type = "function"\nfunction = "f"',
      r"tasks\[0\]\.trajectory: give either 'file'"),
 ])
