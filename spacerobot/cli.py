@@ -66,7 +66,89 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("info", help="show what the loader finds in a URDF")
     p.add_argument("urdf", metavar="URDF", help="URDF file or built-in model name")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="folder containing the packages of package:// mesh paths "
+                   "(repeatable; example-robot-data's is always searched)")
+    _add_mount_parser(sub)
     return parser
+
+
+def _add_mount_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "mount", help="mount arms on a satellite and write one combined URDF",
+        description="Mount arms (example-robot-data names or URDF files) on a satellite "
+        "(a box or a URDF) and write one URDF that Pinocchio and yourdfpy load.")
+    p.add_argument("--out", type=Path, metavar="FILE", help="the combined URDF to write")
+    sat = p.add_mutually_exclusive_group()
+    sat.add_argument("--box", nargs=4, type=float, metavar=("MASS", "SX", "SY", "SZ"),
+                     help="a box satellite: mass [kg] and edge lengths [m]; frame at its CoM")
+    sat.add_argument("--satellite", type=Path, metavar="URDF", help="a satellite URDF")
+    p.add_argument("--inertia", nargs="+", type=float, metavar="I",
+                   help="box inertia about its CoM: IXX IYY IZZ [IXY IXZ IYZ] [kg·m²] "
+                   "(default: solid box)")
+    p.add_argument("--arm", nargs="+", action="append", default=[],
+                   metavar="ARM X Y Z ROLL PITCH YAW [prefix=P] [tip=LINK] [fix=J1,J2]",
+                   help="one arm (repeat for more): an example-robot-data arm name or an arm "
+                   "URDF, its mounting pose in the satellite frame [m, rad], and options")
+    p.add_argument("--name", help="robot name (default: the output file's stem)")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="folder containing the packages of package:// mesh paths (repeatable)")
+    p.add_argument("--list-arms", action="store_true",
+                   help="list the arms example-robot-data ships and exit")
+
+
+def _mount_arm(values: list[str], index: int) -> object:
+    from .errors import MountError
+    from .mount import ArmMount
+
+    arm, rest = values[0], values[1:]
+    where = f"--arm {index} ({arm})"
+    numbers = [v for v in rest if "=" not in v]
+    options = [v for v in rest if "=" in v]
+    if len(numbers) != 6 or rest[:6] != numbers:
+        raise MountError(f"{where}: expected 6 numbers X Y Z ROLL PITCH YAW [m, rad] after the "
+                         f"arm, then key=value options; got {' '.join(rest) or 'nothing'}")
+    try:
+        pose = [float(v) for v in numbers]
+    except ValueError:
+        raise MountError(f"{where}: the pose X Y Z ROLL PITCH YAW must be numbers, got "
+                         f"{' '.join(numbers)}") from None
+    kwargs: dict[str, object] = {}
+    for option in options:
+        key, _, value = option.partition("=")
+        if key not in ("prefix", "tip", "fix"):
+            raise MountError(f"{where}: unknown option '{key}'; valid: prefix, tip, fix")
+        if key in kwargs:
+            raise MountError(f"{where}: option '{key}' given twice")
+        kwargs[key] = [v for v in value.split(",") if v] if key == "fix" else value
+    return ArmMount(arm, pose[:3], pose[3:], **kwargs)  # type: ignore[arg-type]
+
+
+def _cmd_mount(args: argparse.Namespace) -> int:
+    from .errors import MountError
+    from .mount import BoxSatellite, _ArmTree, available_arms, mount
+
+    if args.list_arms:
+        for name, path in available_arms().items():
+            tree = _ArmTree.read(path)
+            dof = len(tree.chain(tree.default_fixed(), name))
+            print(f"{name:28s} {dof} DOF  {path}")
+        return 0
+    if args.out is None:
+        raise MountError("--out FILE is required (the combined URDF to write)")
+    if args.box is None and args.satellite is None:
+        raise MountError("give the satellite: --box MASS SX SY SZ or --satellite URDF")
+    if args.inertia is not None and args.box is None:
+        raise MountError("--inertia applies to --box only (a URDF satellite has its own)")
+    if not args.arm:
+        raise MountError("no --arm given; mount at least one arm")
+    arms = [_mount_arm(values, i) for i, values in enumerate(args.arm, start=1)]
+    satellite = (BoxSatellite(args.box[0], args.box[1:], args.inertia)
+                 if args.box is not None else args.satellite)
+    report = mount(args.out, satellite, arms, name=args.name,  # type: ignore[arg-type]
+                   package_dirs=args.package_dir)
+    print(report.summary())
+    return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -110,12 +192,12 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 def _cmd_info(args: argparse.Namespace) -> int:
     from .robot import load_robot
 
-    print(load_robot(args.urdf).describe())
+    print(load_robot(args.urdf, args.package_dir).report())
     return 0
 
 
 _COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenarios,
-             "info": _cmd_info}
+             "info": _cmd_info, "mount": _cmd_mount}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

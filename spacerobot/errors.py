@@ -110,3 +110,24 @@ class NonFiniteError(SpaceRobotError):
 
 class ResultError(SpaceRobotError):
     """A result file is missing, incomplete or not a spacerobot result."""
+
+
+class MountError(SpaceRobotError):
+    """Arms cannot be mounted as asked (``spacerobot mount``)."""
+
+
+class UnknownArm(MountError):
+    """An arm name is not one example-robot-data ships (and not a file).
+
+    Attributes:
+        name: The name asked for.
+        arms: The arm names available.
+    """
+
+    def __init__(self, name: str, arms: Iterable[str]) -> None:
+        self.name = name
+        self.arms = list(arms)
+        super().__init__(
+            f"arm '{name}' is neither an example-robot-data arm nor a URDF file; "
+            f"available arms: {_choices(self.arms, limit=100)}"
+        )

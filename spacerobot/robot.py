@@ -88,7 +88,13 @@ class Robot:
         arms: The chains leaving the root body.
     """
 
-    def __init__(self, model: pin.Model, source: Path | None = None) -> None:
+    def __init__(self, model: pin.Model, source: Path | None = None,
+                 warnings: Sequence[str] = (),
+                 package_dirs: Sequence[Path] = ()) -> None:
+        #: Problems that do not stop the dynamics (e.g. meshes not found), one line each.
+        self.warnings: list[str] = list(warnings)
+        #: Folders searched for ``package://`` meshes (for viewers).
+        self.package_dirs: list[Path] = list(package_dirs)
         if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
             raise ModelError("model must have a free-flyer root joint (load it with load_robot)")
         model.gravity.setZero()
@@ -125,6 +131,17 @@ class Robot:
     def _check_inertia(self) -> None:
         """Every joint must move some inertia, or the dynamics are singular (NaN later)."""
         mass_matrix = pin.crba(self.model, self.data, pin.neutral(self.model))
+        mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
+        if not np.isfinite(mass_matrix).all():
+            raise ModelError(f"{self.source or 'model'}: the mass matrix is not finite "
+                             "(an inertial value is NaN or infinite)")
+        base = np.linalg.eigvalsh(mass_matrix[:6, :6])
+        if not base[0] > 1e-12 * max(1.0, base[-1]):
+            raise ModelError(
+                f"{self.source or 'model'}: the robot as a whole has no rotational inertia "
+                f"about some axis (locked-system inertia eigenvalues {base[0]:.3g} .. "
+                f"{base[-1]:.3g}); give the satellite '{self.root_link}' a full inertia tensor"
+            )
         for jid in range(2, self.model.njoints):
             iv = self.model.joints[jid].idx_v
             if not mass_matrix[iv, iv] > 1e-12 * max(1.0, self.mass):
@@ -141,14 +158,46 @@ class Robot:
                 return fid
         raise ModelError(f"joint '{self.model.names[joint_id]}' carries no body frame")
 
+    def _leaf_frames(self, joint_id: int) -> list[int]:
+        """Body frames on joint ``joint_id`` that no other frame hangs from, in model order."""
+        frames = self.model.frames
+        parents = {f.parentFrame for f in frames}
+        return [fid for fid, f in enumerate(frames)
+                if f.parentJoint == joint_id and f.type == pin.FrameType.BODY
+                and fid not in parents]
+
+    def _frame_depth(self, fid: int) -> int:
+        depth = 0
+        while fid > 0:
+            fid = self.model.frames[fid].parentFrame
+            depth += 1
+        return depth
+
     def _tip_frame(self, joint_id: int) -> str:
-        best = None
-        for frame in self.model.frames:
-            if frame.parentJoint == joint_id and frame.type == pin.FrameType.BODY:
-                best = frame.name  # frames of a joint are added proximal to distal
-        if best is None:
+        """The default end-effector of the chain that ends at joint ``joint_id``.
+
+        Among the body frames on the last joint that no other frame hangs from (the
+        candidates): the one named ``ee`` or ``*_ee`` if exactly one is (``spacerobot
+        mount`` writes one per arm); else the deepest in the frame tree if unique; else
+        the last in Pinocchio's order.
+        """
+        leaves = self._leaf_frames(joint_id)
+        if not leaves:
             raise ModelError(f"joint '{self.model.names[joint_id]}' carries no body frame")
-        return best
+        names = [self.model.frames[fid].name for fid in leaves]
+        named = [n for n in names if n == "ee" or n.endswith("_ee")]
+        if len(named) == 1:
+            return named[0]
+        depths = [self._frame_depth(fid) for fid in leaves]
+        deepest = [n for n, d in zip(names, depths) if d == max(depths)]
+        return deepest[0] if len(deepest) == 1 else names[-1]
+
+    def end_effector_candidates(self, arm: Arm) -> list[str]:
+        """Frames at the end of ``arm``: body frames on its last joints with nothing beyond."""
+        model = self.model
+        leaves = [j for j in arm.joint_ids if not any(model.parents[k] == j
+                                                      for k in arm.joint_ids)]
+        return [model.frames[fid].name for j in leaves for fid in self._leaf_frames(j)]
 
     def _find_arms(self) -> tuple[Arm, ...]:
         model = self.model
@@ -163,9 +212,11 @@ class Robot:
                 tip = self._tip_frame(leaves[0])
             else:
                 tip = ""  # branched chain: no unique default end-effector
+            bodies = [f.name for f in model.frames
+                      if f.parentJoint in subtree and f.type == pin.FrameType.BODY]
             arms.append(
                 Arm(
-                    name=_common_name(names),
+                    name=_arm_name(names, bodies),
                     joints=names,
                     joint_ids=tuple(subtree),
                     v_indices=tuple(model.joints[j].idx_v for j in subtree),
@@ -348,6 +399,63 @@ class Robot:
             )
         return "\n".join(lines)
 
+    def report(self) -> str:
+        """Everything ``spacerobot info`` shows.
+
+        That is :meth:`describe`, the end-effector candidates, the CoM, the kinematic tree
+        and every warning.
+        """
+        state = self.state(self.configuration())
+        com = state.com()
+        lines = [self.describe()]
+        lines.append("end-effector candidates (frames at the end of each arm):")
+        for arm in self.arms:
+            lines.append(f"  {arm.name}: {', '.join(self.end_effector_candidates(arm))}")
+        lines.append(f"centre of mass at zero joint angles, satellite frame: "
+                     f"[{com[0]:.6g}, {com[1]:.6g}, {com[2]:.6g}] m")
+        lines.append("tree (links and the joints between them; fixed joints are folded "
+                     "into their parent body):")
+        lines.extend("  " + line for line in self.tree_lines())
+        lines.append(f"warnings: {len(self.warnings)}")
+        lines.extend(f"  warning: {w}" for w in self.warnings)
+        return "\n".join(lines)
+
+    def tree_lines(self) -> list[str]:
+        """The link tree, one line per link, with the joint that carries it."""
+        frames = self.model.frames
+        children: dict[int, list[int]] = {}
+        root = -1
+        for fid, frame in enumerate(frames):
+            if frame.type != pin.FrameType.BODY:
+                continue
+            joint_frame = frames[frame.parentFrame]
+            if joint_frame.type == pin.FrameType.JOINT and joint_frame.parentJoint == 1:
+                root = fid  # the body on the free-flyer
+            else:
+                children.setdefault(joint_frame.parentFrame, []).append(fid)
+        out: list[str] = []
+
+        def label(fid: int) -> str:
+            joint = frames[frames[fid].parentFrame]
+            if joint.type == pin.FrameType.FIXED_JOINT:
+                kind = "fixed"
+            else:
+                kind = self.model.joints[joint.parentJoint].shortname().replace(
+                    "JointModel", "")
+            return f"{joint.name} [{kind}] -> {frames[fid].name}"
+
+        def walk(fid: int, indent: str) -> None:
+            kids = children.get(fid, [])
+            for i, kid in enumerate(kids):
+                last = i == len(kids) - 1
+                out.append(f"{indent}{'└── ' if last else '├── '}{label(kid)}")
+                walk(kid, indent + ("    " if last else "│   "))
+
+        if root >= 0:
+            out.append(f"{frames[root].name} (root, free-flyer)")
+            walk(root, "")
+        return out
+
 
 class RobotState:
     """A configuration (and velocity) of a robot with its forward kinematics done once.
@@ -415,6 +523,18 @@ class RobotState:
     def joints(self) -> np.ndarray:
         """Joint values, one per DOF [rad] or [m]."""
         return self.robot.joints(self.q)
+
+
+def _arm_name(joints: Sequence[str], bodies: Sequence[str]) -> str:
+    """Common prefix of the joint and link names of an arm (``arm1`` for ``arm1_...``).
+
+    Falls back to the joint names alone (then to the first joint's name) when the links
+    share no prefix with the joints.
+    """
+    both = _common_name([*joints, *bodies])
+    if both and both != joints[0] and all(n.startswith(both) for n in [*joints, *bodies]):
+        return both
+    return _common_name(joints)
 
 
 def _common_name(names: Sequence[str]) -> str:
@@ -496,22 +616,11 @@ def _urdfdom_message(text: str) -> str:
     return "; ".join(p.strip() for p in re.split(r"\b(?:Error|Warning):", text) if p.strip())
 
 
-def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None) -> Robot:
-    """Load a URDF as a free-floating robot (free-flyer root joint added, gravity zero).
-
-    Args:
-        urdf: Path of the URDF file, or the name of a built-in model (see
-            :func:`builtin_models`).
-        package_dirs: Folders searched for ``package://`` mesh paths (reserved for viewing).
-
-    Raises:
-        ModelError: If the file is missing, is not well-formed XML, or is not a valid URDF.
-    """
-    models = builtin_models() if not Path(urdf).suffix else {}
-    path = models[str(urdf)] if str(urdf) in models else Path(urdf)
+def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None
+                   ) -> tuple[pin.Model, list[str]]:
+    """Check a URDF file and build its Pinocchio model (free-flyer root); return warnings."""
     if not path.is_file():
-        hint = f"; built-in models: {', '.join(builtin_models())}" if not Path(urdf).suffix else ""
-        raise ModelError(f"{path}: URDF file not found{hint}")
+        raise ModelError(f"{path}: URDF file not found")
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -520,6 +629,9 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
     if root.tag != "robot":
         raise ModelError(f"{path}: not a URDF (root element is <{root.tag}>, expected <robot>)")
     _check_urdf_tree(path, root)
+    from .urdf import check_urdf
+
+    notes = check_urdf(path, package_dirs)
     try:
         with _captured_stderr() as printed:
             model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
@@ -528,4 +640,42 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
         raise ModelError(f"{path}: invalid URDF: {detail}") from exc
     if printed and printed[0].strip():  # warnings of a model that loaded: pass them on
         sys.stderr.write(printed[0])
-    return Robot(model, source=path.resolve())
+    return model, notes
+
+
+def load_robot_checks(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None
+                      ) -> list[str]:
+    """Run the checks of :func:`load_robot` on any URDF (e.g. an arm alone); return warnings.
+
+    Raises:
+        ModelError: As :func:`load_robot`, except for the space-robot checks (satellite
+            mass, arms).
+    """
+    return _checked_model(Path(urdf), package_dirs)[1]
+
+
+def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None) -> Robot:
+    """Load a URDF as a free-floating robot (free-flyer root joint added, gravity zero).
+
+    Args:
+        urdf: Path of the URDF file, or the name of a built-in model (see
+            :func:`builtin_models`).
+        package_dirs: Folders that contain the packages named by ``package://`` mesh
+            paths (example-robot-data's share folder is always searched). Meshes are for
+            viewing only: one that cannot be found is a warning (``Robot.warnings``).
+
+    Raises:
+        ModelError: If the file is missing, is not well-formed XML, is not a valid URDF,
+            or has an inertial that describes no physical body (see
+            :mod:`spacerobot.urdf`); the message names the link or joint.
+    """
+    from .urdf import package_dirs_for
+
+    models = builtin_models() if not Path(urdf).suffix else {}
+    path = models[str(urdf)] if str(urdf) in models else Path(urdf)
+    if not path.is_file():
+        hint = f"; built-in models: {', '.join(builtin_models())}" if not Path(urdf).suffix else ""
+        raise ModelError(f"{path}: URDF file not found{hint}")
+    model, notes = _checked_model(path, package_dirs)
+    return Robot(model, source=path.resolve(), warnings=notes,
+                 package_dirs=package_dirs_for(package_dirs))
