@@ -19,16 +19,19 @@ from .errors import (
     InverseKinematicsError,
     JointLimitError,
     ModelError,
+    MountError,
     NonFiniteError,
     ResultError,
     ScenarioError,
     SingularityError,
     SpaceRobotError,
+    UnknownArm,
     UnknownScenario,
 )
 from .loads import Load, LoadSet
 from .momentum import momentum as system_momentum
 from .momentum import momentum_matrix
+from .mount import ArmMount, BoxSatellite, MountReport, available_arms, mount
 from .pipeline import compare, run
 from .planner import Plan, Planner
 from .results import Result
@@ -39,6 +42,8 @@ from .trajectories import Hold, Line, Trajectory
 
 __all__ = [
     "__version__",
+    "ArmMount",
+    "BoxSatellite",
     "EndEffectorTask",
     "FrameNotFound",
     "Hold",
@@ -49,6 +54,8 @@ __all__ = [
     "Load",
     "LoadSet",
     "ModelError",
+    "MountError",
+    "MountReport",
     "NonFiniteError",
     "Plan",
     "Planner",
@@ -61,12 +68,15 @@ __all__ = [
     "SingularityError",
     "SpaceRobotError",
     "Trajectory",
+    "UnknownArm",
     "UnknownScenario",
+    "available_arms",
     "builtin_scenarios",
     "compare",
     "load_robot",
     "load_scenario",
     "momentum_matrix",
+    "mount",
     "plan_torques",
     "replay",
     "run",

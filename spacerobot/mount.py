@@ -12,7 +12,9 @@ Conventions (also in the README):
   ``arm1_``, ``arm2_``, ... in the order given). The satellite keeps its names; a box
   satellite is one link ``satellite`` whose frame is its CoM.
 * **Mounting pose**: ``xyz`` [m] and ``rpy`` [rad] place the arm's root link frame in the
-  satellite's root link frame (joint ``<prefix>mount``, fixed).
+  satellite's root link frame (joint ``<prefix>mount``, fixed). Pinocchio (urdfdom) orders
+  sibling joints by name, so the model's arms (and joints) come in the order of the
+  prefixes' names, not in the order given.
 * **Grippers**: joints whose name contains ``finger`` or ``gripper`` are made fixed at
   their zero position (their links keep their mass, folded into the hand); give ``fix``
   to choose the fixed joints yourself. After that the arm's movable joints must form one
@@ -42,7 +44,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import MountError, UnknownArm
+from .errors import ModelError, MountError, UnknownArm
+from .urdf import check_mass_inertia
 
 #: Joints with one of these words in their name are fixed by default (grippers, fingers).
 GRIPPER_WORDS = ("finger", "gripper")
@@ -148,7 +151,12 @@ class BoxSatellite:
                              f"(ixx iyy izz ixy ixz iyz) [kg·m²], got {list(self.inertia)}")
         ixx, iyy, izz = values[:3]
         ixy, ixz, iyz = values[3:] if values.size == 6 else (0.0, 0.0, 0.0)
-        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        try:
+            check_mass_inertia("satellite box: inertia", float(self.mass), tensor)
+        except ModelError as exc:
+            raise MountError(str(exc)) from None
+        return tensor
 
 
 @dataclass

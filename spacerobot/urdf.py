@@ -94,12 +94,13 @@ def _floats(text: str | None, count: int, what: str) -> np.ndarray:
     if text is None:
         raise ValueError(f"{what} missing")
     parts = text.split()
+    expected = "a number" if count == 1 else f"{count} numbers"
     try:
         values = np.array([float(p) for p in parts])
     except ValueError:
-        raise ValueError(f"{what} = '{text}' is not {count} numbers") from None
+        raise ValueError(f"{what} = '{text}' is not {expected}") from None
     if values.shape != (count,):
-        raise ValueError(f"{what} = '{text}' is not {count} numbers")
+        raise ValueError(f"{what} = '{text}' is not {expected}")
     if not np.isfinite(values).all():
         raise ValueError(f"{what} = '{text}' is not finite")
     return values
@@ -138,6 +139,16 @@ def check_inertial(where: str, inertial: Any) -> str | None:
     tensor = np.array([[values["ixx"], values["ixy"], values["ixz"]],
                        [values["ixy"], values["iyy"], values["iyz"]],
                        [values["ixz"], values["iyz"], values["izz"]]])
+    return check_mass_inertia(where, mass, tensor)
+
+
+def check_mass_inertia(where: str, mass: float, tensor: np.ndarray) -> str | None:
+    """Check a mass [kg] and inertia tensor [kg·m²] about the CoM; return a warning or ``None``.
+
+    Raises:
+        ModelError: If they describe no physical body (see the module docstring).
+    """
+    values = {"ixx": tensor[0, 0], "iyy": tensor[1, 1], "izz": tensor[2, 2]}
     if mass < 0:
         raise ModelError(f"{where}: negative mass {mass:g} kg")
     scale = float(np.abs(tensor).max())
