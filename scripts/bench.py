@@ -6,6 +6,7 @@ integrate per planner stage; FK + RNEA per torque sample; FK + ABA + integrate p
 measured at a representative state and multiplied by the number of calls.
 
 Run:  python scripts/bench.py [--scenario paper-3] [--momentum considered] [--repeat 3]
+      python scripts/bench.py --versus-dof [--dt 0.001]   # time per step vs DOF
 """
 
 from __future__ import annotations
@@ -29,13 +30,52 @@ def _per_call(fn, number: int = 20000) -> float:
     return min(timeit.repeat(fn, number=number, repeat=3)) / number
 
 
+#: Scenarios of the time-per-step versus DOF table (``--versus-dof``).
+DOF_SCENARIOS = ("paper-3", "dual-panda", "tri-arm")
+
+
+def versus_dof(dt: float, repeat: int) -> None:
+    """Time per step of plan, torques and replay for robots of growing DOF."""
+    print(f"time per step versus DOF (momentum considered, dt = {dt} s, best of {repeat}); "
+          "a shared machine: rough figures")
+    print(f"{'scenario':12s}{'joints':>7s}{'nv':>4s}{'steps':>7s}{'plan':>9s}{'torques':>9s}"
+          f"{'replay':>9s}{'total':>9s}{'total/nv':>10s}   [µs per step]")
+    for name in DOF_SCENARIOS:
+        scenario = sr.load_scenario(name).with_options("considered", dt)
+        robot = sr.load_robot(scenario.robot)
+        loads = LoadSet(robot, scenario.loads)
+        planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum)
+        q0 = initial_configuration(robot, scenario)
+        best = {"plan": np.inf, "torques": np.inf, "replay": np.inf}
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
+            t1 = time.perf_counter()
+            tau, _ = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
+            t2 = time.perf_counter()
+            replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+            t3 = time.perf_counter()
+            for key, value in (("plan", t1 - t0), ("torques", t2 - t1), ("replay", t3 - t2)):
+                best[key] = min(best[key], value)
+        steps = len(plan.t) - 1
+        per = {key: 1e6 * value / steps for key, value in best.items()}
+        total = sum(per.values())
+        print(f"{name:12s}{robot.nj:7d}{robot.nv:4d}{steps:7d}{per['plan']:9.1f}"
+              f"{per['torques']:9.1f}{per['replay']:9.1f}{total:9.1f}{total / robot.nv:10.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="paper-3")
     parser.add_argument("--momentum", default="considered", choices=("considered", "ignored"))
     parser.add_argument("--dt", type=float, default=1e-3)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--versus-dof", action="store_true",
+                        help=f"time per step for {', '.join(DOF_SCENARIOS)} (growing DOF)")
     args = parser.parse_args()
+    if args.versus_dof:
+        versus_dof(args.dt, args.repeat)
+        return
 
     scenario = sr.load_scenario(args.scenario).with_options(args.momentum, args.dt)
     robot = sr.load_robot(scenario.robot)

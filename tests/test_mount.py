@@ -205,3 +205,16 @@ def test_cli_mount(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
     assert main(["mount", "--list-arms"]) == 0
     listing = capfd.readouterr().out
     assert "panda" in listing and "7 DOF" in listing
+
+
+def test_readme_mount_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    blocks = [b for b in re.findall(r"```python\n(.*?)```", readme, re.S) if "sr.mount(" in b]
+    assert len(blocks) == 1
+    monkeypatch.chdir(tmp_path)
+    exec(compile(blocks[0], "README.md", "exec"), {"sr": sr})
+    robot = sr.load_robot(tmp_path / "out" / "duo.urdf")
+    assert [arm.dof for arm in robot.arms] == [7, 6]
+    assert {arm.tip_frame for arm in robot.arms} == {"arm1_ee", "ur_ee"}

@@ -137,3 +137,12 @@ def test_robot_script_runs(script: str) -> None:
                           text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert "considered" in done.stdout and "max |error| arm1_ee x [mm]" in done.stdout
+
+
+def test_bench_versus_dof_runs() -> None:
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--versus-dof",
+                           "--dt", "0.02", "--repeat", "1"], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    for name in ("paper-3", "dual-panda", "tri-arm"):
+        assert name in done.stdout
