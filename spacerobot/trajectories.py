@@ -86,6 +86,13 @@ def _rotation(value: np.ndarray | Sequence[float] | None, what: str) -> np.ndarr
     raise ScenarioError(f"{what}: expected roll-pitch-yaw (3 numbers) or a rotation matrix")
 
 
+def _given_rpy(value: np.ndarray | Sequence[float] | None) -> list[float] | None:
+    """The roll-pitch-yaw angles as given (so that ``to_dict`` round-trips them exactly)."""
+    if value is None or np.shape(value) != (3,):
+        return None
+    return [float(x) for x in value]
+
+
 def smoothstep_profile(
     t: np.ndarray, t_accel: float, t_cruise: float, t_decel: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -173,6 +180,8 @@ class Line(Trajectory):
         self.t_start = float(t_start)
         self.r0 = _rotation(start_rotation, "line start_rotation")
         r1 = _rotation(end_rotation, "line end_rotation")
+        self._rpy = (_given_rpy(start_rotation),
+                     _given_rpy(end_rotation if end_rotation is not None else start_rotation))
         if self.r0 is None and r1 is not None:
             raise ScenarioError("line: end_rotation given without start_rotation")
         self.has_orientation = self.r0 is not None
@@ -186,8 +195,9 @@ class Line(Trajectory):
                "t_accel": self.t_accel, "t_cruise": self.t_cruise, "t_decel": self.t_decel,
                "t_start": self.t_start}
         if self.r0 is not None:
-            out["start_rpy"] = pin.rpy.matrixToRpy(self.r0).tolist()
-            out["end_rpy"] = pin.rpy.matrixToRpy(self.r0 @ pin.exp3(self.axis_angle)).tolist()
+            out["start_rpy"] = self._rpy[0] or pin.rpy.matrixToRpy(self.r0).tolist()
+            out["end_rpy"] = self._rpy[1] or pin.rpy.matrixToRpy(
+                self.r0 @ pin.exp3(self.axis_angle)).tolist()
         return out
 
     @property
@@ -226,13 +236,14 @@ class Hold(Trajectory):
     ) -> None:
         self.position = vector3(position, "hold position")
         self.rotation = _rotation(rotation, "hold rotation")
+        self._rpy = _given_rpy(rotation)
         self.has_orientation = self.rotation is not None
 
     def to_dict(self) -> dict:
         """The hold as a scenario-file table."""
         out: dict = {"type": "hold", "position": self.position.tolist()}
         if self.rotation is not None:
-            out["rpy"] = pin.rpy.matrixToRpy(self.rotation).tolist()
+            out["rpy"] = self._rpy or pin.rpy.matrixToRpy(self.rotation).tolist()
         return out
 
     def sample(self, t: np.ndarray) -> Reference:
