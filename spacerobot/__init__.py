@@ -19,16 +19,19 @@ from .errors import (
     InverseKinematicsError,
     JointLimitError,
     ModelError,
+    MountError,
     NonFiniteError,
     ResultError,
     ScenarioError,
     SingularityError,
     SpaceRobotError,
+    UnknownArm,
     UnknownScenario,
 )
 from .loads import Load, LoadSet
 from .momentum import momentum as system_momentum
 from .momentum import momentum_matrix
+from .mount import ArmMount, BoxSatellite, MountReport, available_arms, mount
 from .pipeline import compare, run
 from .planner import Plan, Planner
 from .profiles import Pulse, Ramp, Sine, Step, Table
@@ -41,6 +44,8 @@ from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
 
 __all__ = [
     "__version__",
+    "ArmMount",
+    "BoxSatellite",
     "EndEffectorTask",
     "FrameNotFound",
     "FunctionTrajectory",
@@ -52,6 +57,8 @@ __all__ = [
     "Load",
     "LoadSet",
     "ModelError",
+    "MountError",
+    "MountReport",
     "NonFiniteError",
     "Plan",
     "Planner",
@@ -71,12 +78,15 @@ __all__ = [
     "Table",
     "SpaceRobotError",
     "Trajectory",
+    "UnknownArm",
     "UnknownScenario",
+    "available_arms",
     "builtin_scenarios",
     "compare",
     "load_robot",
     "load_scenario",
     "momentum_matrix",
+    "mount",
     "plan_torques",
     "replay",
     "run",
