@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ._version import __version__
@@ -54,6 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--dt", type=_positive_float, metavar="S", help="override the time step [s]")
     p.add_argument("--out", required=True, type=Path, metavar="DIR",
                    help="output folder for result.npz")
+    _add_output_options(p)
 
     p = sub.add_parser("compare", help="run a scenario with momentum ignored and considered")
     p.add_argument("scenario", metavar="SCENARIO", help="built-in scenario name or a TOML file")
@@ -61,6 +62,22 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="output folder (default: spacerobot-results/SCENARIO); gets "
                    "ignored/result.npz and considered/result.npz")
+    _add_output_options(p)
+
+    p = sub.add_parser("view", help="play result files in the browser (meshcat, 127.0.0.1 "
+                       "only) or write a self-contained HTML animation")
+    p.add_argument("results", nargs="+", type=Path, metavar="RESULT",
+                   help="result.npz file(s), at most one per momentum mode, or a compare folder")
+    p.add_argument("--robot", metavar="URDF",
+                   help="URDF or built-in model name (default: the one the result records)")
+    p.add_argument("--html", type=Path, metavar="FILE",
+                   help="write the animation to FILE instead of starting the live viewer")
+    p.add_argument("--speed", type=_positive_float, default=1.0, metavar="X",
+                   help="live playback speed factor (default 1)")
+    p.add_argument("--loops", type=int, default=None, metavar="N",
+                   help="stop after N loops (default: loop until Ctrl-C)")
+    p.add_argument("--planned", action="store_true",
+                   help="show the planned configurations instead of the replay")
 
     sub.add_parser("scenarios", help="list the built-in scenarios")
 
@@ -69,15 +86,71 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_output_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--html", type=Path, metavar="FILE",
+                   help="also write a self-contained HTML animation (meshcat)")
+    p.add_argument("--plots", type=Path, metavar="DIR",
+                   help="also write the paper's figures (snapshots, errors, torques, ...)")
+    p.add_argument("--plot-format", default="png", metavar="LIST",
+                   help="figure formats, comma-separated among png, svg, pdf (default png)")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Validate --html / --plots / --plot-format before a long run."""
+    if getattr(args, "html", None) is not None:
+        from .viewer import check_html_target
+
+        check_html_target(args.html)
+    if getattr(args, "plots", None) is not None:
+        from .plots import check_plot_target, parse_formats
+
+        parse_formats(args.plot_format)
+        check_plot_target(args.plots)
+
+
+def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], list[Path]]:
+    """Build the HTML page and the figures in memory (any error before a file is written);
+    the returned function writes them (atomically)."""
+    page = figs = None
+    if args.html is not None:
+        from .viewer import animation_html
+
+        page = animation_html(results)
+    if args.plots is not None:
+        from .plots import figures
+
+        figs = figures(results)
+
+    def write() -> list[Path]:
+        paths = []
+        if page is not None:
+            from .viewer import write_text_atomic
+
+            paths.append(write_text_atomic(args.html, page))
+        if figs is not None:
+            from .plots import write_figures
+
+            paths += write_figures(figs, args.plots, args.plot_format)
+        return paths
+
+    return write
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from .pipeline import run
+    from .progress import terminal_progress
     from .results import format_summary
 
     _check_out(args.out)
-    result = run(args.scenario, args.momentum, args.dt)
+    _check_outputs(args)
+    with terminal_progress() as progress:
+        result = run(args.scenario, args.momentum, args.dt, progress=progress)
+    write_outputs = _prepare_outputs(args, {result.mode: result})
     path = result.save(args.out)
     print(format_summary({result.mode: result}))
     print(f"wrote {path}")
+    for extra in write_outputs():
+        print(f"wrote {extra}")
     return 0
 
 
@@ -90,12 +163,48 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else Path("spacerobot-results") / scenario.name
     for mode in ("ignored", "considered"):
         _check_out(out / mode)
-    results = compare(scenario, args.dt)
+    _check_outputs(args)
+    from .progress import terminal_progress
+
+    with terminal_progress() as progress:
+        results = compare(scenario, args.dt, progress=progress)
+    write_outputs = _prepare_outputs(args, results)
     paths = [result.save(out / mode) for mode, result in results.items()]  # both, then print
     print(f"{scenario.name}: {scenario.description}")
     print(format_summary(results))
-    for path in paths:
+    for path in paths + write_outputs():
         print(f"wrote {path}")
+    return 0
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from .viewer import LiveViewer, ViewerError, check_html_target, load_for_view, write_html
+
+    if args.loops is not None and args.loops < 0:
+        raise ViewerError(f"--loops must be >= 0, got {args.loops}")
+    if args.html is not None:
+        check_html_target(args.html)
+    results, sources = load_for_view(args.results)
+    which = "planned" if args.planned else "simulated"
+    if args.html is not None:
+        print(f"wrote {write_html(results, args.html, args.robot, which=which, sources=sources)}")
+        return 0
+    import signal
+
+    def terminate(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # unwinds through the viewer's close()
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        with LiveViewer(results, args.robot, which=which, sources=sources) as viewer:
+            print(f"meshcat viewer (127.0.0.1 only): {viewer.url}", flush=True)
+            print("playing; Ctrl-C to stop" if args.loops is None else
+                  f"playing {args.loops} loop(s)", flush=True)
+            viewer.play(speed=args.speed, loops=args.loops)
+    except KeyboardInterrupt:
+        print("viewer stopped", file=sys.stderr)  # the normal way to end an endless loop
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
 
 
@@ -115,7 +224,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenarios,
-             "info": _cmd_info}
+             "info": _cmd_info, "view": _cmd_view}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

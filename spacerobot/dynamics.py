@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,7 +82,7 @@ class Replay:
 
 def replay(
     robot: Robot, loads: LoadSet, t: np.ndarray, q0: np.ndarray, v0: np.ndarray,
-    tau: np.ndarray | None = None,
+    tau: np.ndarray | None = None, progress: Callable[[int], None] | None = None,
 ) -> Replay:
     """Integrate the forward dynamics with the given joint torques and the external loads.
 
@@ -93,6 +94,7 @@ def replay(
         v0: Initial velocity.
         tau: Joint torques on the grid (N, nj); zero when ``None``. The satellite is free
             floating (no base actuation).
+        progress: Called with the number of samples done, every few steps.
 
     Raises:
         ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
@@ -133,6 +135,8 @@ def replay(
         qs[k], vs[k] = q, v
         if k % 100 == 99 or k == n - 1:
             _check_finite(t, vs, k, "replay")
+        if progress is not None and (k % 50 == 49 or k == n - 1):
+            progress(k + 1)
         if k + 1 < n:
             q, v = rkmk4_step(model, q, v, dt, rhs)
     return Replay(t=np.asarray(t), q=qs, v=vs)

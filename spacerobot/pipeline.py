@@ -19,7 +19,8 @@ from .errors import InverseKinematicsError, ScenarioError
 from .ik import solve_ik, task_errors
 from .loads import LoadSet
 from .momentum import momentum
-from .planner import MOMENTUM_MODES, Planner
+from .planner import MOMENTUM_MODES, Planner, grid_size
+from .progress import StageProgress, stage
 from .results import Result
 from .robot import Robot, load_robot
 from .scenario import Scenario, initial_base, load_scenario
@@ -77,6 +78,7 @@ def run(
     momentum_mode: str | None = None,
     dt: float | None = None,
     robot: Robot | None = None,
+    progress: StageProgress | None = None,
 ) -> Result:
     """Plan, compute torques and replay one scenario.
 
@@ -85,6 +87,9 @@ def run(
         momentum_mode: Override the scenario's mode (``"considered"`` or ``"ignored"``).
         dt: Override the scenario's time step [s].
         robot: A robot already loaded from the scenario's URDF (saves reloading).
+        progress: ``progress(stage, done, total)``, called every few steps of the plan and
+            of the replay (``stage`` is ``"plan"`` or ``"replay"``); see
+            :func:`spacerobot.progress.terminal_progress`.
 
     Returns:
         The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
@@ -104,11 +109,14 @@ def run(
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
                       source=source)
     q0 = initial_configuration(robot, scenario)
-    plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
+    n = grid_size(scenario.duration, scenario.dt)
+    plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt,
+                        progress=stage(progress, "plan", n))
     if scenario.check_joint_limits:
         robot.check_joint_limits(plan.q, plan.t, f"{source}: the plan")
     tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
-    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau,
+                 progress=stage(progress, "replay", len(plan.t)))
 
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
@@ -150,12 +158,23 @@ def run(
     return Result(arrays=arrays, meta=_meta(scenario, robot))
 
 
-def compare(scenario: Scenario | str | Path, dt: float | None = None) -> dict[str, Result]:
-    """Run a scenario with the momentum ignored and considered; results by mode."""
+def compare(scenario: Scenario | str | Path, dt: float | None = None,
+            progress: StageProgress | None = None) -> dict[str, Result]:
+    """Run a scenario with the momentum ignored and considered; results by mode.
+
+    ``progress(stage, done, total)`` gets stages ``"ignored plan"``, ``"ignored replay"``,
+    ``"considered plan"``, ...
+    """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     robot = load_robot(scenario.robot)
-    return {mode: run(scenario, mode, dt, robot=robot) for mode in ("ignored", "considered")}
+    def prefixed(mode: str) -> StageProgress | None:
+        if progress is None:
+            return None
+        return lambda name, done, total: progress(f"{mode} {name}", done, total)
+
+    return {mode: run(scenario, mode, dt, robot=robot, progress=prefixed(mode))
+            for mode in ("ignored", "considered")}
 
 
 def _meta(scenario: Scenario, robot: Robot) -> dict[str, Any]:

@@ -19,7 +19,7 @@ square systems, and second-order differences of ``v`` otherwise.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -300,7 +300,8 @@ class Planner:
                                drift=drift, dt=dt)
 
     # -- planning ----------------------------------------------------------------------------
-    def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float) -> Plan:
+    def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float,
+             progress: Callable[[int], None] | None = None) -> Plan:
         """Plan the motion from ``q0`` with initial momentum ``h0``.
 
         Args:
@@ -308,6 +309,7 @@ class Planner:
             h0: Initial momentum ``[P; L]`` about the world origin [kg·m/s, kg·m²/s].
             duration: Length of the plan [s].
             dt: Output (and integration) step [s].
+            progress: Called with the number of samples done, every few steps.
 
         Raises:
             SingularityError: Near a singular task.
@@ -354,6 +356,8 @@ class Planner:
                 _check_finite(t, vs, k, "plan")
             if self.square:  # self._stacked still holds the system at (q_k, t_k)
                 acc[k] = self._acceleration(q, first[0], first[1], xddot[2 * k])
+            if progress is not None and (k % 50 == 49 or k == n - 1):
+                progress(k + 1)
             if k + 1 < n:
                 q, h = rkmk4_step(model, q, h, dt, rhs, first)
         if not self.square:

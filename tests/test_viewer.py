@@ -1,0 +1,303 @@
+"""Browser playback: the self-contained HTML export, rendered in headless Chromium; the
+live meshcat server (127.0.0.1 only, no orphan process); bad inputs of ``view``."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import spacerobot as sr
+from spacerobot.cli import main
+from spacerobot.viewer import LiveViewer, Scene, animation_html, write_html
+
+DATA = Path(__file__).parent / "data"
+MESH_SCENARIO = DATA / "mesh_arm" / "mesh_arm.toml"
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
+                  "--no-first-run", "--disable-background-networking"]
+
+
+@pytest.fixture(scope="module")
+def both():
+    return sr.compare("paper-3", dt=0.01)
+
+
+@pytest.fixture(scope="module")
+def saved(both, tmp_path_factory):
+    root = tmp_path_factory.mktemp("results")
+    return {mode: res.save(root / mode) for mode, res in both.items()}
+
+
+# -- the HTML file ---------------------------------------------------------------------------
+def _decoded_commands(page: str) -> list[dict]:
+    import umsgpack
+
+    blobs = json.loads(re.search(r"var commands = (\[.*?\]);", page, re.S).group(1))
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+
+
+def test_html_is_self_contained_and_holds_the_motion(both):
+    page = animation_html(both)
+    assert not re.search(r"<(script|link|img|iframe)[^>]*\b(src|href)\s*=", page)  # all inline
+    assert not re.search(r"https?://(?!www\.w3\.org)", page)  # no URL to fetch from
+    assert "fetch(" not in page.split("var viewer = new MeshCat.Viewer")[1]
+    cmds = _decoded_commands(page)
+    anim = [c for c in cmds if c["type"] == "set_animation"]
+    assert len(anim) == 1
+    clips = {a["path"]: a["clip"] for a in anim[0]["animations"]}
+    scene = Scene(both)
+    # the satellite's animated position is the replayed base position, in both modes
+    for mode in ("ignored", "considered"):
+        clip = clips[f"/meshcat/spacerobot/{mode}/robot/satellite_0"]
+        pos = next(t for t in clip["tracks"] if t["name"] == ".position")
+        values = np.array([k["value"] for k in pos["keys"]])
+        np.testing.assert_allclose(values, both[mode].q_simulated[scene.index, :3], atol=1e-12)
+        assert [k["time"] for k in pos["keys"]] == list(range(len(scene.index)))
+        assert clip["fps"] == pytest.approx(1.0 / (scene.stride * 0.01))
+    # the ignored robot is semi-transparent, the considered one opaque
+    objs = {c["path"]: c["object"] for c in cmds if c["type"] == "set_object"}
+    ghost = objs["/meshcat/spacerobot/ignored/robot/satellite_0/shape"]["materials"][0]
+    solid = objs["/meshcat/spacerobot/considered/robot/satellite_0/shape"]["materials"][0]
+    assert ghost["transparent"] and ghost["opacity"] < 0.5
+    assert solid["opacity"] == 1.0
+    # desired paths drawn as lines with the reference points
+    line = objs["/meshcat/spacerobot/desired/arm1_ee"]
+    pts = np.frombuffer(line["geometries"][0]["data"]["attributes"]["position"]["array"].data,
+                        dtype=np.float32).reshape(-1, 3)
+    np.testing.assert_allclose(pts, both["considered"].ee_desired[:, 0], atol=1e-6)
+    # three force arrows per mode (satellite, both end-effectors), scaled by |F|
+    arrows = [p for p in clips if "/forces/" in p]
+    assert len(arrows) == 6
+    scale = next(t for t in clips[arrows[0]]["tracks"] if t["name"] == ".scale")
+    assert scale["keys"][0]["value"][0] == pytest.approx(np.hypot(1.0, 0.6) * scene.force_scale)
+    assert "1 m of arrow" in page and "semi-transparent" in page
+
+
+def test_mesh_visuals_are_embedded(tmp_path):
+    result = sr.run(sr.load_scenario(MESH_SCENARIO))
+    page = animation_html(result)
+    objs = [c["object"] for c in _decoded_commands(page) if c["type"] == "set_object"]
+    formats = sorted(g.get("format", "") for o in objs for g in o["geometries"]
+                     if g["type"].startswith("_meshfile"))
+    assert formats == ["dae", "stl"]
+    dae = next(g for o in objs for g in o["geometries"] if g.get("format") == "dae")
+    assert "<COLLADA" in dae["data"]  # the mesh itself, inline
+    assert "example-robot-data" not in page.split("var commands")[0][-2000:]
+
+
+def _chromium() -> str:
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        path = None
+    if path is None:
+        reason = "system chromium or the playwright package is missing"
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{reason}: .ci/run must install them")
+        pytest.skip(reason)
+    return path
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
+
+
+def test_html_renders_in_headless_chromium(both, tmp_path):
+    chromium = _chromium()
+    from playwright.sync_api import sync_playwright
+
+    html = write_html(both, tmp_path / "paper-3.html")
+    requests: list[str] = []
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(tmp_path / "profile"), executable_path=chromium, headless=True,
+            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
+        try:
+            page = ctx.new_page()
+            page.on("request", lambda r: requests.append(r.url))
+            page.goto(html.as_uri())
+            page.wait_for_function("window.spacerobotReady === true", timeout=60000)
+            page.evaluate("viewer.animator.pause()")
+
+            def shot(t: float, robot_visible: bool = True) -> np.ndarray:
+                page.evaluate(f"""() => {{
+                    for (const m of ["ignored", "considered"]) {{
+                        viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
+                            .set_property("visible", {str(robot_visible).lower()});
+                    }}
+                    viewer.animator.seek({t});
+                    viewer.set_dirty();
+                }}""")
+                page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
+                              "requestAnimationFrame(r)))")
+                return _pixels(page.locator("canvas").first.screenshot())
+
+            masks = []
+            for t in (0.5, 4.5):
+                shown, hidden = shot(t, True), shot(t, False)
+                assert shown.std() > 10  # not a blank or uniform canvas
+                masks.append(np.abs(shown - hidden).sum(axis=2) > 30)  # the robot's pixels
+        finally:
+            ctx.close()
+    early, late = masks
+    assert early.sum() > 2000 and late.sum() > 2000
+    moved = np.logical_xor(early, late).sum()
+    assert moved > 0.2 * early.sum()  # the arms moved between the two times
+    assert requests == [html.as_uri()]  # nothing but the page itself
+
+
+# -- the live viewer -------------------------------------------------------------------------
+def _listening(pid: int) -> list[tuple[str, int]]:
+    import psutil
+
+    return [(c.laddr.ip, c.laddr.port) for c in psutil.Process(pid).net_connections("inet")
+            if c.status == psutil.CONN_LISTEN]
+
+
+def _refused(host: str, port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.settimeout(2.0)
+        try:
+            s.connect((host, port))
+        except ConnectionRefusedError:
+            return True
+        return False
+
+
+def _check_loopback_only(server_pid: int, url: str) -> None:
+    port = int(re.search(r":(\d+)/", url).group(1))
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/static/", timeout=10) as reply:
+        assert reply.status == 200 and b"MeshCat" in reply.read()
+    sockets = _listening(server_pid)
+    assert sockets and all(ip == "127.0.0.1" for ip, _ in sockets), sockets
+    # another address of this machine: 127.0.0.2 is local too, and a server listening on
+    # all interfaces (meshcat's default) would answer there; ours must refuse it
+    assert _refused("127.0.0.2", port)
+
+
+def test_live_viewer_api_binds_loopback_and_leaves_no_process(both):
+    import psutil
+
+    with LiveViewer(both["considered"]) as viewer:
+        pid = viewer.pid
+        assert psutil.pid_exists(pid)
+        _check_loopback_only(pid, viewer.url)
+        viewer.show(2.0)
+        viewer.play(speed=50.0, loops=1)
+    assert viewer.pid is None
+    assert not psutil.pid_exists(pid)
+
+
+def _start_cli_view(result: Path) -> tuple[subprocess.Popen, int, str]:
+    import psutil
+
+    env = dict(os.environ, PYTHONPATH=str(Path(sr.__file__).parent.parent))
+    proc = subprocess.Popen([sys.executable, "-m", "spacerobot", "view", str(result)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True)
+    line = proc.stdout.readline()
+    assert "127.0.0.1" in line, line + proc.stderr.read()
+    url = line.split()[-1]
+    children = psutil.Process(proc.pid).children()
+    assert len(children) == 1
+    return proc, children[0].pid, url
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_cli_view_stops_its_server_on_signal(saved, sig):
+    import psutil
+
+    proc, server, url = _start_cli_view(saved["considered"])
+    try:
+        _check_loopback_only(server, url)
+        time.sleep(0.5)  # playing
+        proc.send_signal(sig)
+        assert proc.wait(timeout=20) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert "viewer stopped" in proc.stderr.read()
+    assert not psutil.pid_exists(server)
+
+
+def test_server_exits_when_its_viewer_is_killed(saved):
+    import psutil
+
+    proc, server, _ = _start_cli_view(saved["considered"])
+    proc.kill()  # no chance to clean up: the server notices it lost its parent
+    proc.wait(timeout=10)
+    psutil.Process(server).wait(timeout=10)
+    assert not psutil.pid_exists(server)
+
+
+# -- bad input -------------------------------------------------------------------------------
+def _view_error(argv: list[str], capsys) -> str:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and err.startswith("spacerobot: error: ")
+    return err
+
+
+def test_view_rejects_a_result_of_another_robot(saved, tmp_path, capsys):
+    target = tmp_path / "out.html"
+    err = _view_error(["view", str(saved["considered"]), "--robot",
+                       str(DATA / "mesh_arm" / "mesh_arm.urdf"), "--html", str(target)], capsys)
+    assert "made with" in err and "arm1_joint1" in err and "arm_joint1" in err
+    assert str(saved["considered"]) in err
+    assert not target.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_view_rejects_a_result_missing_a_key(saved, tmp_path, capsys):
+    with np.load(saved["considered"]) as npz:
+        arrays = {k: npz[k] for k in npz.files if k != "q_simulated"}
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, **arrays)
+    err = _view_error(["view", str(bad), "--html", str(tmp_path / "out.html")], capsys)
+    assert "missing keys: q_simulated" in err and str(bad) in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.npz"]
+
+
+def test_view_rejects_a_file_that_is_not_a_result(tmp_path, capsys):
+    bad = tmp_path / "notes.npz"
+    bad.write_text("not an archive")
+    err = _view_error(["view", str(bad), "--html", str(tmp_path / "out.html")], capsys)
+    assert "not a spacerobot result file" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.npz"]
+
+
+def test_view_rejects_two_results_of_one_mode(saved, capsys):
+    err = _view_error(["view", str(saved["ignored"]), str(saved["ignored"]), "--html",
+                       "/nonexistent-dir/x.html"], capsys)
+    assert "folder /nonexistent-dir does not exist" in err  # checked before reading
+
+
+def test_run_checks_html_target_before_running(tmp_path, capsys):
+    err = _view_error(["run", "paper-3", "--dt", "0.01", "--out", str(tmp_path / "out"),
+                       "--html", str(tmp_path / "missing" / "a.html")], capsys)
+    assert "--html" in err and "does not exist" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_view_writes_html_of_a_compare_folder(saved, tmp_path, capsys):
+    folder = saved["considered"].parent.parent
+    target = tmp_path / "both.html"
+    assert main(["view", str(folder), "--html", str(target)]) == 0
+    page = target.read_text()
+    assert "/meshcat/spacerobot/ignored/robot" in json.dumps(
+        [c.get("path") for c in _decoded_commands(page)])
+    assert [p.name for p in tmp_path.iterdir()] == ["both.html"]  # no temporary file left
