@@ -20,22 +20,26 @@ from .errors import (
     JointLimitError,
     ModelError,
     NonFiniteError,
+    PlotError,
     ResultError,
     ScenarioError,
     SingularityError,
     SpaceRobotError,
     UnknownScenario,
+    ViewerError,
 )
 from .loads import Load, LoadSet
 from .momentum import momentum as system_momentum
 from .momentum import momentum_matrix
 from .pipeline import compare, run
 from .planner import Plan, Planner
+from .plots import write_plots
 from .results import Result
 from .robot import Robot, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
 from .tasks import EndEffectorTask
 from .trajectories import Hold, Line, Trajectory
+from .viewer import LiveViewer, write_html
 
 __all__ = [
     "__version__",
@@ -47,11 +51,13 @@ __all__ = [
     "JointLimitError",
     "Line",
     "Load",
+    "LiveViewer",
     "LoadSet",
     "ModelError",
     "NonFiniteError",
     "Plan",
     "Planner",
+    "PlotError",
     "Result",
     "ResultError",
     "Robot",
@@ -62,6 +68,7 @@ __all__ = [
     "SpaceRobotError",
     "Trajectory",
     "UnknownScenario",
+    "ViewerError",
     "builtin_scenarios",
     "compare",
     "load_robot",
@@ -71,4 +78,6 @@ __all__ = [
     "replay",
     "run",
     "system_momentum",
+    "write_html",
+    "write_plots",
 ]

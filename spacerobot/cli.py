@@ -109,8 +109,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
 
 
 def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], list[Path]]:
-    """Build the HTML page and the figures in memory (any error before a file is written);
-    the returned function writes them (atomically)."""
+    """Build the HTML page and the figures in memory; return the function that writes them.
+
+    Any error shows before a file is written; the writes are atomic.
+    """
     page = figs = None
     if args.html is not None:
         from .viewer import animation_html

@@ -110,3 +110,11 @@ class NonFiniteError(SpaceRobotError):
 
 class ResultError(SpaceRobotError):
     """A result file is missing, incomplete or not a spacerobot result."""
+
+
+class ViewerError(SpaceRobotError):
+    """A result cannot be shown (bad option, HTML target, meshcat server failure)."""
+
+
+class PlotError(SpaceRobotError):
+    """Figures cannot be made or written (bad format, unwritable folder, no matplotlib)."""

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .errors import SpaceRobotError
+from .errors import PlotError, SpaceRobotError
 from .results import Result
 from .robot import Robot
 from .viewer import _as_results, check_robot, robot_for, visual_model
@@ -35,10 +35,6 @@ FORMATS = ("png", "svg", "pdf")
 FIGURES = ("snapshots", "ee_error", "torques", "joints", "momentum")
 _STYLE = {"considered": "-", "ignored": "--"}
 _AXES = ("x", "y", "z")
-
-
-class PlotError(SpaceRobotError):
-    """Figures cannot be made or written (bad format, unwritable folder)."""
 
 
 def parse_formats(text: str | Sequence[str]) -> tuple[str, ...]:
@@ -258,8 +254,13 @@ def check_plot_target(out_dir: str | Path) -> Path:
     """Fail early when ``out_dir`` cannot hold the figures.
 
     Raises:
-        PlotError: If it is a file or an existing ancestor is not a writable folder.
+        PlotError: If matplotlib is missing, ``out_dir`` is a file or an existing ancestor
+            is not a writable folder.
     """
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as exc:
+        raise PlotError("figures need matplotlib: pip install 'spacerobot[viz]'") from exc
     out_dir = Path(out_dir)
     for folder in (out_dir, *out_dir.parents):
         if folder.exists():

@@ -47,6 +47,8 @@ def terminal_progress(stream: TextIO | None = None, label: str = "",
             bar = bars[stage] = tqdm(total=total, desc=desc, unit="step", file=stream,
                                      leave=False, dynamic_ncols=True)
         bar.update(done - bar.n)
+        if done >= total:
+            bar.refresh()  # tqdm throttles redraws: show the finished stage
 
     try:
         yield progress

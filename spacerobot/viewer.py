@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .errors import ModelError, ResultError, SpaceRobotError
+from .errors import ModelError, ResultError, ViewerError
 from .loads import Load, LoadSet
 from .results import Result
 from .robot import Robot, load_robot
@@ -47,10 +47,6 @@ _TRAIL_SEGMENTS = 40
 _DESIRED_COLOR = 0x1a9e2f  # green
 _TRAIL_COLORS = {"considered": 0xd62728, "ignored": 0x9467bd}  # red, purple
 _FORCE_COLOR = 0xffd92f  # yellow
-
-
-class ViewerError(SpaceRobotError):
-    """A result cannot be shown (wrong robot, unknown mode, server failure)."""
 
 
 # -- inputs ----------------------------------------------------------------------------------
@@ -156,7 +152,7 @@ def visual_model(robot: Robot, package_dirs: Sequence[str | Path] | None = None
 
 
 # -- geometry --------------------------------------------------------------------------------
-def _color_int(rgba: Sequence[float]) -> int:
+def _color_int(rgba: Sequence[float] | np.ndarray) -> int:
     r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in rgba[:3])
     return (r << 16) + (g << 8) + b
 
@@ -182,7 +178,7 @@ def _dae_inline_images(text: str, folder: Path, where: str) -> str:
 
 
 def _shape(obj: pin.GeometryObject) -> tuple[Any, np.ndarray]:
-    """meshcat geometry of a visual and its fixed transform in the geometry frame."""
+    """Meshcat geometry of a visual and its fixed transform in the geometry frame."""
     import coal
     import meshcat.geometry as mg
 
@@ -412,7 +408,7 @@ class Scene:
             # unit arrow along +x: shaft [0, 0.8], head [0.8, 1]; scaled along x by |F|·scale
             self._add(f"{path}/shaft", mg.Cylinder(0.8, radius), material, shaft)
             self._add(f"{path}/head", mg.Cylinder(0.2, 0.0, 0.0, 2.5 * radius), material, head)
-            scales = []
+            scales: list[list[float]] = []
             track = _Track(scale=scales)
             for p, f in zip(pts, forces):
                 norm = float(np.linalg.norm(f))
@@ -437,7 +433,7 @@ class Scene:
         return f"spacerobot {name}: momentum {first.mode}"
 
     def commands(self) -> list[Any]:
-        """meshcat commands that build the static scene (objects, camera, transforms)."""
+        """Meshcat commands that build the static scene (objects, camera, transforms)."""
         import meshcat.commands as mc
         from meshcat.path import Path as MPath
 
@@ -677,7 +673,7 @@ class LiveViewer:
     def _connect(self) -> None:
         import zmq
 
-        self._socket = zmq.Context.instance().socket(zmq.REQ)
+        self._socket: Any = zmq.Context.instance().socket(zmq.REQ)
         self._socket.setsockopt(zmq.LINGER, 0)
         self._socket.setsockopt(zmq.RCVTIMEO, 10000)
         self._socket.connect(self.zmq_url)
