@@ -45,7 +45,7 @@ def terminal_progress(stream: TextIO | None = None, label: str = "",
         if bar is None:
             desc = f"{label} {stage}".strip()
             bar = bars[stage] = tqdm(total=total, desc=desc, unit="step", file=stream,
-                                     leave=False, dynamic_ncols=True)
+                                     leave=False)
         bar.update(done - bar.n)
         if done >= total:
             bar.refresh()  # tqdm throttles redraws: show the finished stage
