@@ -21,12 +21,14 @@ from .errors import (
     ModelError,
     MountError,
     NonFiniteError,
+    PlotError,
     ResultError,
     ScenarioError,
     SingularityError,
     SpaceRobotError,
     UnknownArm,
     UnknownScenario,
+    ViewerError,
 )
 from .loads import Load, LoadSet
 from .momentum import momentum as system_momentum
@@ -34,6 +36,7 @@ from .momentum import momentum_matrix
 from .mount import ArmMount, BoxSatellite, MountReport, available_arms, mount
 from .pipeline import compare, run
 from .planner import Plan, Planner
+from .plots import write_plots
 from .profiles import Pulse, Ramp, Sine, Step, Table
 from .redundancy import Posture
 from .results import Result
@@ -41,6 +44,7 @@ from .robot import Robot, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
 from .tasks import EndEffectorTask
 from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
+from .viewer import LiveViewer, write_html
 
 __all__ = [
     "__version__",
@@ -54,6 +58,7 @@ __all__ = [
     "InverseKinematicsError",
     "JointLimitError",
     "Line",
+    "LiveViewer",
     "Load",
     "LoadSet",
     "ModelError",
@@ -62,6 +67,7 @@ __all__ = [
     "NonFiniteError",
     "Plan",
     "Planner",
+    "PlotError",
     "Posture",
     "Pulse",
     "Ramp",
@@ -71,15 +77,16 @@ __all__ = [
     "RobotState",
     "Scenario",
     "ScenarioError",
-    "SingularityError",
     "Sine",
+    "SingularityError",
+    "SpaceRobotError",
     "Spline",
     "Step",
     "Table",
-    "SpaceRobotError",
     "Trajectory",
     "UnknownArm",
     "UnknownScenario",
+    "ViewerError",
     "available_arms",
     "builtin_scenarios",
     "compare",
@@ -91,4 +98,6 @@ __all__ = [
     "replay",
     "run",
     "system_momentum",
+    "write_html",
+    "write_plots",
 ]

@@ -84,7 +84,7 @@ def replay(
     robot: Robot, loads: LoadSet, t: np.ndarray, q0: np.ndarray, v0: np.ndarray,
     tau: np.ndarray | None = None, tol: float | None = None, max_step: float | None = None,
     breakpoints: Sequence[float] = (), torque: Callable[[float], np.ndarray] | None = None,
-    reach: float = 1.0,
+    reach: float = 1.0, progress: Callable[[int], None] | None = None,
 ) -> Replay:
     """Integrate the forward dynamics with the given joint torques and the external loads.
 
@@ -103,6 +103,7 @@ def replay(
         breakpoints: Times where the torques or the loads switch [s].
         torque: Joint torques as a function of time, instead of ``tau``'s interpolation.
         reach: Distance [m] that turns angle errors into end-effector errors for ``tol``.
+        progress: Called with the number of samples done, every few steps.
 
     Raises:
         ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
@@ -150,7 +151,8 @@ def replay(
     error = ErrorScale(reach=reach, y_scale=scale)
     nodes = integrate(model, q0, v0, duration, rhs, error, tol, dt,
                       max_step if max_step is not None else duration,
-                      tuple(breakpoints) + tuple(loads.breakpoints()), what="replay")
+                      tuple(breakpoints) + tuple(loads.breakpoints()), what="replay",
+                      progress=progress)
     if tol is None:
         qs, vs = nodes.q, nodes.y
     else:

@@ -143,3 +143,11 @@ class UnknownArm(MountError):
             f"arm '{name}' is neither an example-robot-data arm nor a URDF file; "
             f"available arms: {_choices(self.arms, limit=100)}"
         )
+
+
+class ViewerError(SpaceRobotError):
+    """A result cannot be shown (bad option, HTML target, meshcat server failure)."""
+
+
+class PlotError(SpaceRobotError):
+    """Figures cannot be made or written (bad format, unwritable folder, no matplotlib)."""

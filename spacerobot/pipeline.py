@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import platform
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -19,7 +20,8 @@ from .errors import InverseKinematicsError, ScenarioError
 from .ik import solve_ik, task_errors
 from .loads import LoadSet
 from .momentum import momentum
-from .planner import MOMENTUM_MODES, Plan, Planner
+from .planner import MOMENTUM_MODES, Plan, Planner, grid_size
+from .progress import StageProgress, stage
 from .results import Result
 from .robot import Robot, load_robot
 from .scenario import Scenario, initial_base, load_scenario
@@ -77,6 +79,7 @@ def run(
     momentum_mode: str | None = None,
     dt: float | None = None,
     robot: Robot | None = None,
+    progress: StageProgress | None = None,
 ) -> Result:
     """Plan, compute torques and replay one scenario.
 
@@ -85,6 +88,9 @@ def run(
         momentum_mode: Override the scenario's mode (``"considered"`` or ``"ignored"``).
         dt: Override the scenario's time step [s].
         robot: A robot already loaded from the scenario's URDF (saves reloading).
+        progress: ``progress(stage, done, total)``, called every few steps of the plan and
+            of the replay (``stage`` is ``"plan"`` or ``"replay"``); see
+            :func:`spacerobot.progress.terminal_progress`.
 
     Returns:
         The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
@@ -104,12 +110,15 @@ def run(
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
                       source=source, redundancy=scenario.redundancy)
     q0 = initial_configuration(robot, scenario)
+    n = grid_size(scenario.duration, scenario.dt)
     plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt,
-                        tol=scenario.tolerance, max_step=scenario.max_step)
+                        tol=scenario.tolerance, max_step=scenario.max_step,
+                        progress=stage(progress, "plan", n))
     if scenario.check_joint_limits:
         robot.check_joint_limits(plan.q, plan.t, f"{source}: the plan")
     tau, residual, sim = torques_and_replay(robot, loads, planner, plan, scenario.tolerance,
-                                            scenario.max_step)
+                                            scenario.max_step,
+                                            progress=stage(progress, "replay", n))
 
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
@@ -153,7 +162,7 @@ def run(
 
 def torques_and_replay(
     robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tol: float | None,
-    max_step: float | None = None,
+    max_step: float | None = None, progress: Callable[[int], None] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, Replay]:
     """Torques and base residual on the plan's grid, and the replay with those torques.
 
@@ -164,23 +173,37 @@ def torques_and_replay(
     nodes = plan.nodes
     if tol is None or nodes is None or plan.node_a is None:
         tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
-        return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+        return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau,
+                                     progress=progress)
     tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
     tau_spline = nodes.spline(tau_n)
     tau = tau_spline(plan.t)
     residual = nodes.spline(residual_n)(plan.t)
     sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
                  breakpoints=planner.breakpoints(), torque=tau_spline.at,
-                 reach=planner.error_scale(plan.q[0], float(plan.t[-1])).reach)
+                 reach=planner.error_scale(plan.q[0], float(plan.t[-1])).reach,
+                 progress=progress)
     return tau, residual, sim
 
 
-def compare(scenario: Scenario | str | Path, dt: float | None = None) -> dict[str, Result]:
-    """Run a scenario with the momentum ignored and considered; results by mode."""
+def compare(scenario: Scenario | str | Path, dt: float | None = None,
+            progress: StageProgress | None = None) -> dict[str, Result]:
+    """Run a scenario with the momentum ignored and considered; results by mode.
+
+    ``progress(stage, done, total)`` gets stages ``"ignored plan"``, ``"ignored replay"``,
+    ``"considered plan"``, ...
+    """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     robot = load_robot(scenario.robot)
-    return {mode: run(scenario, mode, dt, robot=robot) for mode in ("ignored", "considered")}
+
+    def prefixed(mode: str) -> StageProgress | None:
+        if progress is None:
+            return None
+        return lambda name, done, total: progress(f"{mode} {name}", done, total)
+
+    return {mode: run(scenario, mode, dt, robot=robot, progress=prefixed(mode))
+            for mode in ("ignored", "considered")}
 
 
 def _meta(scenario: Scenario, robot: Robot) -> dict[str, Any]:

@@ -20,7 +20,7 @@ square systems, and second-order differences of ``v`` otherwise.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -374,7 +374,8 @@ class Planner:
 
     # -- planning ----------------------------------------------------------------------------
     def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float,
-             tol: float | None = None, max_step: float | None = None) -> Plan:
+             tol: float | None = None, max_step: float | None = None,
+             progress: Callable[[int], None] | None = None) -> Plan:
         """Plan the motion from ``q0`` with initial momentum ``h0``.
 
         Args:
@@ -386,6 +387,7 @@ class Planner:
                 internal steps adapt to it (see :mod:`spacerobot.stepping`). ``None``
                 integrates with fixed steps of ``dt``.
             max_step: Largest internal step [s] (default: no limit but the duration).
+            progress: Called with the number of samples done, every few steps.
 
         Raises:
             SingularityError: Near a singular task.
@@ -434,7 +436,7 @@ class Planner:
             nodes = integrate(
                 model, q0, np.asarray(h0, dtype=float), duration, rhs, self._error, tol, dt,
                 max_step if max_step is not None else duration, self.breakpoints(), on_node,
-                what="plan")
+                what="plan", progress=progress)
         except StepSizeError as exc:  # v grows without bound: a singular task ahead
             name = self._worst_task()
             raise SingularityError(exc.time, self._largest_condition, name,

@@ -277,6 +277,7 @@ def integrate(
     breakpoints: Sequence[float] = (),
     on_node: NodeHook | None = None,
     what: str = "integration",
+    progress: Callable[[int], None] | None = None,
 ) -> Nodes:
     """Integrate from ``(q0, y0)`` over ``[0, duration]`` with RKMK4.
 
@@ -293,6 +294,8 @@ def integrate(
         breakpoints: Times where the right-hand side may change abruptly [s].
         on_node: Called on every accepted node (after its evaluation).
         what: Name for error messages.
+        progress: Called every few nodes (and at the end) with the number of output
+            samples (of step ``dt``) covered so far.
 
     Raises:
         StepSizeError: If the step size falls below a millionth of ``dt``.
@@ -398,9 +401,13 @@ def integrate(
             t = t_next
             k += 1
             push(t, t_end, q, y, v5, f5, False)
+            if progress is not None and len(ts) % 20 == 0:
+                progress(int(t / dt + 1e-9) + 1)
             if not fixed:
                 h = h_next
         step[-1] = False
+    if progress is not None:
+        progress(int(round(duration / dt)) + 1)
     return Nodes(
         t=np.array(ts), t_eval=np.array(te), q=np.array(qs), v=np.array(vs), y=np.array(ys),
         f=np.array(fs),
