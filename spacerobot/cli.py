@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ._version import __version__
+from .batch_cli import BATCH_COMMANDS, add_batch_parsers
 from .errors import ResultError, SpaceRobotError
 
 
@@ -66,6 +67,8 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("info", help="show what the loader finds in a URDF")
     p.add_argument("urdf", metavar="URDF", help="URDF file or built-in model name")
+
+    add_batch_parsers(sub)  # batch studies: batch, batch-plot
     return parser
 
 
@@ -116,6 +119,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 _COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenarios,
              "info": _cmd_info}
+_COMMANDS.update(BATCH_COMMANDS)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -110,3 +110,11 @@ class NonFiniteError(SpaceRobotError):
 
 class ResultError(SpaceRobotError):
     """A result file is missing, incomplete or not a spacerobot result."""
+
+
+class StudyError(SpaceRobotError):
+    """A study file (batch sweep over scenarios) is invalid."""
+
+
+class BatchError(SpaceRobotError):
+    """A batch study cannot be carried out (output folder, executor, records)."""
