@@ -233,10 +233,12 @@ def resolve_key_path(table: dict[str, Any], key: str) -> PathKey:
         last = n == len(parts) - 1
         if isinstance(node, dict):
             if part not in node:
-                if last:
+                allowed = _scenario_keys(table, tuple(out))
+                if last and part in allowed:  # an optional key the table does not hold
                     out.append(part)
                     return tuple(out)
-                raise ValueError(f"{where} has no key '{part}'; keys: {', '.join(sorted(node))}")
+                keys = sorted(set(node) | allowed)
+                raise ValueError(f"{where} has no key '{part}'; keys: {', '.join(keys)}")
             out.append(part)
             node = node[part]
         elif isinstance(node, list):
@@ -246,6 +248,26 @@ def resolve_key_path(table: dict[str, Any], key: str) -> PathKey:
         else:
             raise ValueError(f"{where} is a value ({node!r}), it has no '{part}'")
     return tuple(out)
+
+
+def _scenario_keys(table: dict[str, Any], path: PathKey) -> set[str]:
+    """The keys the scenario reader accepts in the table at ``path``."""
+    from . import scenario as sc
+
+    if path == ():
+        return set(sc._TOP)
+    if path == ("initial",):
+        return set(sc._INITIAL)
+    if path == ("planner",):
+        return set(sc._PLANNER)
+    if len(path) == 2 and path[0] == "tasks":
+        return set(sc._TASK)
+    if len(path) == 2 and path[0] == "loads":
+        return set(sc._LOAD)
+    if len(path) == 3 and path[0] == "tasks" and path[2] == "trajectory":
+        kind = get_path(table, path).get("type")
+        return set(sc._TRAJ.get(kind, ()))
+    return set()
 
 
 def get_path(table: Any, path: PathKey) -> Any:
@@ -351,6 +373,8 @@ class _Distribution:
             options = self.args[0]
             return options[min(int(u[0] * len(options)), len(options) - 1)]
         a, b = (np.asarray(x, float) for x in self.args)
+        if a.ndim == 0:  # a number, not a vector
+            u = u[0]
         out = a + u * (b - a) if self.kind == "uniform" else a + b * ndtri(u)
         return _plain(out)
 
