@@ -13,8 +13,10 @@ Quick start::
 """
 
 from ._version import __version__
+from .batch import BatchReport, run_chunk, run_study
 from .dynamics import plan_torques, replay
 from .errors import (
+    BatchError,
     FrameNotFound,
     InverseKinematicsError,
     JointLimitError,
@@ -24,6 +26,7 @@ from .errors import (
     ScenarioError,
     SingularityError,
     SpaceRobotError,
+    StudyError,
     UnknownScenario,
 )
 from .loads import Load, LoadSet
@@ -34,11 +37,15 @@ from .planner import Plan, Planner
 from .results import Result
 from .robot import Robot, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
+from .study import Study, load_study, study_from_dict
+from .studyplot import plot_study
 from .tasks import EndEffectorTask
 from .trajectories import Hold, Line, Trajectory
 
 __all__ = [
     "__version__",
+    "BatchError",
+    "BatchReport",
     "EndEffectorTask",
     "FrameNotFound",
     "Hold",
@@ -60,15 +67,22 @@ __all__ = [
     "ScenarioError",
     "SingularityError",
     "SpaceRobotError",
+    "Study",
+    "StudyError",
     "Trajectory",
     "UnknownScenario",
     "builtin_scenarios",
     "compare",
     "load_robot",
     "load_scenario",
+    "load_study",
     "momentum_matrix",
     "plan_torques",
+    "plot_study",
     "replay",
     "run",
+    "run_chunk",
+    "run_study",
+    "study_from_dict",
     "system_momentum",
 ]

@@ -440,3 +440,22 @@ def test_batch_plot_shows_the_summary_numbers(small, tmp_path, capsys):
     assert not (tmp_path / "no.png").exists()
     assert main(["batch-plot", str(out), "--x", "scale", "--y", "ee_err"]) == 2
     assert "--y 'ee_err' is not a column; columns: run, hash" in capsys.readouterr().err
+
+
+def test_readme_batch_example_runs(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("matplotlib")
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Batch studies", 1)[1].split("\n## ", 1)[0]
+    code = re.findall(r"```python\n(.*?)```", section, re.S)[0]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    assert capsys.readouterr().out.split() == ["6", "0", "out/study/summary.csv"]
+    assert (tmp_path / "out" / "study" / "f.png").is_file()
+    # the example study file in scripts/ is valid and has the documented shape
+    study = load_study(Path(__file__).resolve().parents[1] / "scripts" /
+                       "paper-2-force-study.toml")
+    assert len(study.runs) == 18 and study.labels == ["momentum", "force_scale"]
+    assert study.runs[-1].scenario["loads"][0]["force"] == [-0.3, 0.2, 0.0]
+    assert study.runs[-1].scenario["loads"][1]["moment"] == [0.0, 0.0, -0.3]

@@ -28,3 +28,9 @@ def test_bench():
     for stage in ("plan", "torques", "replay", "total"):
         assert stage in out
     assert "replay end-effector error" in out
+
+
+def test_bench_batch():
+    out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02")
+    assert "runs/min" in out and "speed-up with 2 workers" in out
+    assert "runner overhead per run" in out
