@@ -459,3 +459,14 @@ def test_readme_batch_example_runs(tmp_path, monkeypatch, capsys):
     assert len(study.runs) == 18 and study.labels == ["momentum", "force_scale"]
     assert study.runs[-1].scenario["loads"][0]["force"] == [-0.3, 0.2, 0.0]
     assert study.runs[-1].scenario["loads"][1]["moment"] == [0.0, 0.0, -0.3]
+
+
+def test_scheduler_without_workers_is_a_clear_error():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=0, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        with pytest.raises(BatchError, match=rf"--scheduler {address}: no worker connected "
+                           rf"within 0.5 s; start one with 'dask worker {address}'"):
+            with batch_mod.open_executor(scheduler=address, wait_for_workers=0.5):
+                pass
