@@ -23,8 +23,10 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+import numpy as np
+
 import spacerobot as sr
-from spacerobot.batch import read_records, result_metrics, run_study
+from spacerobot.batch import read_records, run_chunk, run_study
 from spacerobot.study import study_from_dict
 
 STUDY = Path(__file__).resolve().parent / "paper-2-force-study.toml"
@@ -41,19 +43,22 @@ def main() -> None:
         data.setdefault("set", {})["dt"] = args.dt
     study = study_from_dict(data, source=str(STUDY), base_dir=STUDY.parent)
     n = len(study.runs)
-    print(f"study {study.name}: {n} runs, dt = {study.base['dt']} s; "
-          f"{os.cpu_count()} cores (shared machine: rough figures)")
+    print(f"study {study.name}: {n} runs, dt = {study.base['dt']} s; {os.cpu_count()} cores, "
+          f"load average {os.getloadavg()[0]:.2f} (shared machine: rough figures)")
 
-    start = time.perf_counter()
-    scenarios = [spec.build() for spec in study.runs]
-    build = time.perf_counter() - start
-    start = time.perf_counter()
-    results = [sr.run(scenario) for scenario in scenarios]
-    bare = time.perf_counter() - start
-    start = time.perf_counter()
-    for result in results:
-        result_metrics(result)
-    metrics = time.perf_counter() - start
+    # per-run overhead: a bare spacerobot.run and the runner's run_chunk on the same run,
+    # interleaved so that the load of the (shared) machine hits both alike
+    bare, chunk = [], []
+    for spec in study.runs:
+        scenario = spec.build()
+        start = time.perf_counter()
+        sr.run(scenario)
+        bare.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        (record,) = run_chunk([spec])
+        chunk.append(time.perf_counter() - start)
+        assert record["status"] == "ok", record
+    overhead = np.array(chunk) - np.array(bare)
 
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
@@ -68,17 +73,17 @@ def main() -> None:
         pooled = time.perf_counter() - start
         assert report.ok == n, report
 
-    print(f"{'bare spacerobot.run loop':32s} {bare:8.2f} s  {60 * n / bare:8.1f} runs/min")
+    total = sum(bare)
+    print(f"{'bare spacerobot.run loop':32s} {total:8.2f} s  {60 * n / total:8.1f} runs/min")
     print(f"{'runner, serial':32s} {serial:8.2f} s  {60 * n / serial:8.1f} runs/min")
     print(f"{f'runner, {args.workers} worker processes':32s} {pooled:8.2f} s  "
           f"{60 * n / pooled:8.1f} runs/min")
     print(f"speed-up with {args.workers} workers: {serial / pooled:.2f}x "
-          f"(includes starting the pool)")
-    print(f"runner overhead per run (serial - bare, noisy): {1e3 * (serial - bare) / n:.1f} ms "
-          f"({100 * (serial - bare) / bare:.1f} % of a bare run)")
-    print(f"  of which measured directly: scenario from its table {1e3 * build / n:.2f} ms, "
-          f"summary metrics {1e3 * metrics / n:.2f} ms per run; recording and summary files "
-          f"{serial - inside:.3f} s in all (with the one-time pyarrow import)")
+          f"(includes starting the pool); load average {os.getloadavg()[0]:.2f}")
+    print(f"runner overhead per run (run_chunk - bare run, interleaved): median "
+          f"{1e3 * np.median(overhead):.2f} ms ({100 * np.median(overhead / bare):.2f} % of a "
+          f"bare run of {1e3 * np.median(bare):.0f} ms); recording and summary files "
+          f"{serial - inside:.3f} s for the whole study (with the one-time pyarrow import)")
 
 
 if __name__ == "__main__":

@@ -513,7 +513,8 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
         finally:
             client.close()
         return
-    count = workers if workers is not None else (os.cpu_count() or 1)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    count = workers if workers is not None else (cores or 1)
     if count < 1:
         raise BatchError(f"--workers must be ≥ 1, got {count}")
     if count == 1:

@@ -470,3 +470,23 @@ def test_scheduler_without_workers_is_a_clear_error():
                            rf"within 0.5 s; start one with 'dask worker {address}'"):
             with batch_mod.open_executor(scheduler=address, wait_for_workers=0.5):
                 pass
+
+
+def test_robot_paths_are_relative_to_the_study_and_hashed_by_content(tmp_path):
+    import shutil
+
+    urdf = Path(sr.__file__).resolve().parents[1] / "models" / "paper_dual_arm"
+    text = ("base = \"paper-2\"\n[set]\ndt = 0.01\n"
+            "[grid]\nrobot = [\"paper_dual_arm\", \"robots/mine.urdf\"]\n")
+    hashes = []
+    for name in ("here", "there"):  # the same study in two folders
+        folder = tmp_path / name
+        (folder / "robots").mkdir(parents=True)
+        shutil.copy(next(urdf.glob("*.urdf")), folder / "robots" / "mine.urdf")
+        study = load_study(_write(folder, text))
+        assert study.runs[1].scenario["robot"] == str((folder / "robots" / "mine.urdf").resolve())
+        hashes.append([run.hash for run in study.runs])
+    assert hashes[0] == hashes[1] and hashes[0][0] != hashes[0][1]
+    missing = _write(tmp_path, text.replace("mine.urdf", "gone.urdf"), "missing.toml")
+    with pytest.raises(StudyError, match=r"missing.toml: run 1 .*gone.urdf: URDF file not found"):
+        load_study(missing)
