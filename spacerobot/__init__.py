@@ -13,8 +13,10 @@ Quick start::
 """
 
 from ._version import __version__
+from .batch import BatchReport, run_chunk, run_study
 from .dynamics import plan_torques, replay
 from .errors import (
+    BatchError,
     FrameNotFound,
     InverseKinematicsError,
     JointLimitError,
@@ -26,6 +28,7 @@ from .errors import (
     ScenarioError,
     SingularityError,
     SpaceRobotError,
+    StudyError,
     UnknownArm,
     UnknownScenario,
     ViewerError,
@@ -42,6 +45,8 @@ from .redundancy import Posture
 from .results import Result
 from .robot import Robot, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
+from .study import Study, load_study, study_from_dict
+from .studyplot import plot_study
 from .tasks import EndEffectorTask
 from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
 from .viewer import LiveViewer, write_html
@@ -49,6 +54,8 @@ from .viewer import LiveViewer, write_html
 __all__ = [
     "__version__",
     "ArmMount",
+    "BatchError",
+    "BatchReport",
     "BoxSatellite",
     "EndEffectorTask",
     "FrameNotFound",
@@ -82,6 +89,8 @@ __all__ = [
     "SpaceRobotError",
     "Spline",
     "Step",
+    "Study",
+    "StudyError",
     "Table",
     "Trajectory",
     "UnknownArm",
@@ -92,11 +101,16 @@ __all__ = [
     "compare",
     "load_robot",
     "load_scenario",
+    "load_study",
     "momentum_matrix",
     "mount",
     "plan_torques",
+    "plot_study",
     "replay",
     "run",
+    "run_chunk",
+    "run_study",
+    "study_from_dict",
     "system_momentum",
     "write_html",
     "write_plots",

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ._version import __version__
+from .batch_cli import BATCH_COMMANDS, add_batch_parsers
 from .errors import ResultError, SpaceRobotError
 
 
@@ -87,6 +88,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="folder containing the packages of package:// mesh paths "
                    "(repeatable; example-robot-data's is always searched)")
     _add_mount_parser(sub)
+
+    add_batch_parsers(sub)  # batch studies: batch, batch-plot
     return parser
 
 
@@ -309,6 +312,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 _COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenarios,
              "info": _cmd_info, "mount": _cmd_mount, "view": _cmd_view}
+_COMMANDS.update(BATCH_COMMANDS)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -151,3 +151,11 @@ class ViewerError(SpaceRobotError):
 
 class PlotError(SpaceRobotError):
     """Figures cannot be made or written (bad format, unwritable folder, no matplotlib)."""
+
+
+class StudyError(SpaceRobotError):
+    """A study file (batch sweep over scenarios) is invalid."""
+
+
+class BatchError(SpaceRobotError):
+    """A batch study cannot be carried out (output folder, executor, records)."""
