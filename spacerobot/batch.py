@@ -54,18 +54,27 @@ def run_chunk(specs: Sequence[RunSpec], save_dir: str | None = None) -> list[dic
     """Run a chunk of runs one after the other and return one record per run.
 
     This is the unit of work sent to an executor. Each run goes through
-    :func:`spacerobot.pipeline.run`; a failing run gives a record with its error, never an
-    exception.
+    :func:`spacerobot.pipeline.run`; the runs of a process share one
+    :class:`~spacerobot.pipeline.RunCache` (each robot is loaded and each start solved once
+    per worker). A failing run gives a record with its error, never an exception.
 
     Args:
         specs: The runs.
         save_dir: When given, each successful run's ``result.npz`` is written to
             ``save_dir/runs/HASH16/`` (on the worker's file system).
     """
-    return [_run_one(spec, save_dir) for spec in specs]
+    global _CACHE
+    if _CACHE is None:
+        from .pipeline import RunCache
+
+        _CACHE = RunCache()  # this process's runs share loaded robots and solved starts
+    return [_run_one(spec, save_dir, _CACHE) for spec in specs]
 
 
-def _run_one(spec: RunSpec, save_dir: str | None) -> dict[str, Any]:
+_CACHE: Any = None
+
+
+def _run_one(spec: RunSpec, save_dir: str | None, cache: Any = None) -> dict[str, Any]:
     from .pipeline import run
 
     record: dict[str, Any] = {
@@ -74,7 +83,7 @@ def _run_one(spec: RunSpec, save_dir: str | None) -> dict[str, Any]:
     }
     start = time.perf_counter()
     try:
-        result = run(spec.build())
+        result = run(spec.build(), cache=cache)
         record["metrics"] = result_metrics(result)
         if save_dir is not None:
             relative = Path(RESULTS_DIR) / spec.hash[:16]

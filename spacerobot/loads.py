@@ -102,6 +102,13 @@ def _evaluate(profile: Profile, t: float, label: str, what: str) -> np.ndarray:
     return value
 
 
+def _profile_values(profile: Profile, t: np.ndarray, label: str, what: str) -> np.ndarray:
+    """A force or moment at the times ``t``: (3,) when constant, else (N, 3)."""
+    if not callable(profile):
+        return np.asarray(profile, dtype=float)
+    return np.array([_evaluate(profile, float(tk), label, what) for tk in t]).reshape(-1, 3)
+
+
 @dataclass
 class LoadSet:
     """Loads compiled against a robot: joint indices and points in joint frames.
@@ -207,6 +214,38 @@ class LoadSet:
             shift.translation = oMi[jids[k]].act(points[k])
             total += shift.act(wrench)
         return total.vector
+
+    @property
+    def loaded_joints(self) -> list[int]:
+        """The joints that carry a load (each once)."""
+        return sorted(set(self.joint_ids))
+
+    def wrench_origin_many(self, rotations: dict[int, np.ndarray],
+                           positions: dict[int, np.ndarray], t: np.ndarray) -> np.ndarray:
+        """:meth:`wrench_origin` at many samples at once, shape (N, 6) [N, N·m].
+
+        Args:
+            rotations: Per loaded joint (:attr:`loaded_joints`), its world rotation at each
+                sample, (N, 3, 3).
+            positions: Per loaded joint, its world position at each sample, (N, 3) [m].
+            t: Times of the samples (N,) [s].
+        """
+        t = np.asarray(t, dtype=float)
+        out = np.zeros((len(t), 6))
+        for k, load in enumerate(self.loads):
+            force = _profile_values(load.force, t, load.name or load.frame, "force")
+            moment = _profile_values(load.moment, t, load.name or load.frame, "moment")
+            jid = self.joint_ids[k]
+            rot, origin = rotations[jid], positions[jid]
+            place = self._body[k]
+            if place is not None:  # frame axes -> world axes
+                axes = rot @ place.rotation
+                force = np.einsum("nij,nj->ni", axes, np.broadcast_to(force, (len(t), 3)))
+                moment = np.einsum("nij,nj->ni", axes, np.broadcast_to(moment, (len(t), 3)))
+            point = rot @ self.points_joint[k] + origin
+            out[:, :3] += force
+            out[:, 3:] += moment + np.cross(point, force)
+        return out
 
     def f_ext(self, data: pin.Data, t: float) -> pin.StdVec_Force:
         """Pinocchio per-joint external forces, each in its joint's LOCAL frame.

@@ -19,7 +19,6 @@ from .dynamics import Replay, plan_torques, replay
 from .errors import InverseKinematicsError, ScenarioError
 from .ik import solve_ik, task_errors
 from .loads import LoadSet
-from .momentum import momentum
 from .planner import MOMENTUM_MODES, Plan, Planner, grid_size
 from .progress import StageProgress, stage
 from .results import Result
@@ -61,17 +60,74 @@ def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
     return q
 
 
-def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray) -> tuple[np.ndarray, ...]:
+def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
+                  vs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions (N, k, 3), rotations (N, k, 3, 3) of frames and the momentum (N, 6).
+
+    One pass of forward kinematics per sample (the centroidal map computes it).
+    """
     model, data = robot.model, robot.data
-    pos = np.empty((len(qs), len(frame_ids), 3))
-    rot = np.empty((len(qs), len(frame_ids), 3, 3))
-    for k, q in enumerate(qs):
-        pin.forwardKinematics(model, data, q)
+    n = len(qs)
+    pos = np.empty((n, len(frame_ids), 3))
+    rot = np.empty((n, len(frame_ids), 3, 3))
+    h_com = np.empty((n, 6))
+    com = np.empty((n, 3))
+    for k in range(n):
+        h_com[k] = pin.computeCentroidalMap(model, data, qs[k]) @ vs[k]
+        com[k] = data.com[0]
         for i, fid in enumerate(frame_ids):
-            pose = pin.updateFramePlacement(model, data, fid).homogeneous
-            pos[k, i] = pose[:3, 3]
-            rot[k, i] = pose[:3, :3]
-    return pos, rot
+            pose = pin.updateFramePlacement(model, data, fid)
+            pos[k, i] = pose.translation
+            rot[k, i] = pose.rotation
+    h_com[:, 3:] += np.cross(com, h_com[:, :3])  # about the CoM -> about the origin
+    return pos, rot, h_com
+
+
+class RunCache:
+    """What runs of one batch share: loaded robots and initial configurations.
+
+    Many scenarios of a study use the same robot and the same start (e.g. a sweep over the
+    loads): the URDF is then loaded and checked once, and the inverse kinematics solved
+    once. Every run still plans, computes torques and replays on its own, so its result is
+    the one a single :func:`run` gives.
+    """
+
+    def __init__(self) -> None:
+        self._robots: dict[str, Robot] = {}
+        self._starts: dict[tuple, np.ndarray] = {}
+
+    def robot(self, ref: str | Path) -> Robot:
+        """The robot of a scenario's ``robot`` entry (a path or a built-in name)."""
+        path = Path(ref)
+        if path.is_file():  # a file: its content may change between batches
+            stat = path.stat()
+            key = f"{path.resolve()}@{stat.st_mtime_ns}:{stat.st_size}"
+        else:
+            key = str(ref)
+        if key not in self._robots:
+            self._robots[key] = load_robot(ref)
+        return self._robots[key]
+
+    def initial_configuration(self, robot: Robot, scenario: Scenario) -> np.ndarray:
+        """:func:`initial_configuration`, solved once per robot and start."""
+        key = _start_key(robot, scenario)
+        if key not in self._starts:
+            self._starts[key] = initial_configuration(robot, scenario)
+        return self._starts[key].copy()
+
+
+def _start_key(robot: Robot, scenario: Scenario) -> tuple:
+    """What the initial configuration depends on: robot, base pose, joints/seed, task starts."""
+    init = scenario.initial
+    tasks = []
+    for task in scenario.tasks:
+        rot = task.trajectory.start_rotation()
+        tasks.append((task.frame, tuple(task.rows), tuple(task.offset),
+                      tuple(task.trajectory.start_position().tolist()),
+                      None if rot is None else tuple(rot.ravel().tolist())))
+    return (id(robot), tuple(init.base_position), tuple(init.base_rpy),
+            None if init.joints is None else tuple(init.joints),
+            None if init.ik_seed is None else tuple(init.ik_seed), tuple(tasks))
 
 
 def run(
@@ -80,6 +136,7 @@ def run(
     dt: float | None = None,
     robot: Robot | None = None,
     progress: StageProgress | None = None,
+    cache: RunCache | None = None,
 ) -> Result:
     """Plan, compute torques and replay one scenario.
 
@@ -91,6 +148,7 @@ def run(
         progress: ``progress(stage, done, total)``, called every few steps of the plan and
             of the replay (``stage`` is ``"plan"`` or ``"replay"``); see
             :func:`spacerobot.progress.terminal_progress`.
+        cache: Robots and initial configurations shared with other runs (batches).
 
     Returns:
         The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
@@ -102,29 +160,38 @@ def run(
         scenario = load_scenario(scenario)
     scenario = scenario.with_options(momentum_mode, dt)
     if robot is None:
-        robot = load_robot(scenario.robot)
+        robot = cache.robot(scenario.robot) if cache is not None else load_robot(scenario.robot)
     source = str(scenario.source or scenario.name)
     scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks, source))
     loads = LoadSet(robot, scenario.loads, source=source)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
                       source=source, redundancy=scenario.redundancy)
-    q0 = initial_configuration(robot, scenario)
+    q0 = (cache.initial_configuration(robot, scenario) if cache is not None
+          else initial_configuration(robot, scenario))
     n = grid_size(scenario.duration, scenario.dt)
+    # the tolerance bounds the replayed end-effector error. The plan's momentum error
+    # reaches the replay about doubled (measured on paper-1..3: the plan's own end-effector
+    # error stays ~100x smaller, its tasks are enforced), so the plan gets a third of it;
+    # the replay's estimate is pessimistic (its own error is ~1e-3 of its share)
+    tol = None if scenario.tolerance is None else scenario.tolerance / 3.0
     plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt,
-                        tol=scenario.tolerance, max_step=scenario.max_step,
+                        tol=tol, max_step=scenario.max_step,
                         progress=stage(progress, "plan", n))
     if scenario.check_joint_limits:
         robot.check_joint_limits(plan.q, plan.t, f"{source}: the plan")
-    tau, residual, sim = torques_and_replay(robot, loads, planner, plan, scenario.tolerance,
+    tau, residual, sim = torques_and_replay(robot, loads, planner, plan,
+                                            None if tol is None else 2.0 * tol,
                                             scenario.max_step,
                                             progress=stage(progress, "replay", n))
 
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
     desired = np.stack([ref.position for ref in refs], axis=1)
-    planned, _ = _frame_states(robot, frame_ids, plan.q)
-    simulated, sim_rot = _frame_states(robot, frame_ids, sim.q)
+    planned = plan.ee_position
+    if planned is None:
+        planned = _frame_states(robot, frame_ids, plan.q, plan.v)[0]
+    simulated, sim_rot, momentum_simulated = _frame_states(robot, frame_ids, sim.q, sim.v)
     rot_err = np.full((len(plan.t), len(refs)), np.nan)
     for i, (ref, task) in enumerate(zip(refs, scenario.tasks)):
         if ref.rotation is not None and task.tracks_full_orientation:
@@ -133,7 +200,6 @@ def run(
     axes = np.zeros((len(refs), 6), dtype=bool)
     for i, task in enumerate(scenario.tasks):
         axes[i, list(task.rows)] = True
-    model, data = robot.model, robot.data
     arrays = {
         "t": plan.t,
         "q": plan.q,
@@ -149,9 +215,7 @@ def run(
         "q_simulated": sim.q,
         "v_simulated": sim.v,
         "momentum": plan.momentum,
-        "momentum_simulated": np.array(
-            [momentum(model, data, q, v) for q, v in zip(sim.q, sim.v)]
-        ),
+        "momentum_simulated": momentum_simulated,
         "wrench": plan.wrench,
         "base_residual": residual,
         "task_axes": axes,

@@ -57,6 +57,7 @@ class Plan:
         mode: ``"considered"`` or ``"ignored"``.
         nodes: The integration's own nodes (internal steps), or ``None``.
         node_a: Accelerations at the nodes (M, nv), or ``None``.
+        ee_position: Positions of the task frames (N, tasks, 3) [m], or ``None``.
     """
 
     t: np.ndarray
@@ -68,6 +69,7 @@ class Plan:
     mode: str
     nodes: Nodes | None = None
     node_a: np.ndarray | None = None
+    ee_position: np.ndarray | None = None
 
 
 class Planner:
@@ -154,6 +156,12 @@ class Planner:
         self._zero_nv = np.zeros(robot.nv)
         self._now = float("nan")  # time of the stage being evaluated, for error messages
         self._dag_data = robot.model.createData()
+        self._ref_cache: dict[float, tuple] = {}
+        self._full_orientation = [task.tracks_full_orientation for task in self.tasks]
+        self._linear_rows = [rows[rows < 3] for rows in self.rows]
+        # references that do not move are sampled once
+        self._static_refs = [task.trajectory.sample(np.zeros(1)) if task.trajectory.static
+                             else None for task in self.tasks]
         self.redundancy = redundancy
         self._source = source
         self._posture: np.ndarray | None = None  # θ_rest of the plan being made
@@ -310,7 +318,7 @@ class Planner:
         arm = self.robot.arm_of_frame(worst)
         raise SingularityError(t, cond, worst, arm, self.max_condition)
 
-    def _drift(self, refs: list) -> tuple[float, str]:
+    def _drift(self, positions: list, rotations: list) -> tuple[float, str]:
         """Largest deviation of a tracked axis from its reference (one sample each).
 
         ``robot.data`` must hold the forward kinematics of the configuration. Returns the
@@ -318,13 +326,14 @@ class Planner:
         """
         model, data = self.robot.model, self.robot.data
         worst, worst_name = -1.0, self.frame_names[0]
-        for task, name, ref, fid, rows in zip(self.tasks, self.frame_names, refs,
-                                              self.frame_ids, self.rows):
+        for full, name, position, rotation, fid, rows, lin in zip(
+                self._full_orientation, self.frame_names, positions, rotations, self.frame_ids,
+                self.rows, self._linear_rows):
             frame = pin.updateFramePlacement(model, data, fid)
-            err = ref.position[0] - frame.translation
-            check = rows[rows < 3]
-            if task.tracks_full_orientation:  # a part of ω does not integrate to an angle
-                err = np.concatenate([err, pin.log3(ref.rotation[0] @ frame.rotation.T)])
+            err = position - frame.translation
+            check = lin
+            if full:  # a part of ω does not integrate to an angle
+                err = np.concatenate([err, pin.log3(rotation @ frame.rotation.T)])
                 check = rows
             if check.size == 0:
                 continue
@@ -333,17 +342,40 @@ class Planner:
                 worst, worst_name = drift, name
         return worst, worst_name
 
-    def _references(self, t: float) -> tuple[list, np.ndarray, np.ndarray]:
-        """References of all tasks at one time: samples, stacked rates and their rates."""
+    def _references(self, t: float) -> tuple[list, list, np.ndarray, np.ndarray]:
+        """References of all tasks at one time.
+
+        Returns positions (per task, (3,)), rotations (per task, (3, 3) or ``None``), the
+        stacked task rates ``ẋ`` (m,) and their rates ``ẍ`` (m,).
+        """
         cached = self._ref_cache.get(t)
         if cached is None:
-            times = np.array([t])
-            refs = [task.trajectory.sample(times) for task in self.tasks]
-            xdot = np.concatenate([ref.twist()[0, rows] for ref, rows in zip(refs, self.rows)])
-            xddot = np.concatenate(
-                [ref.twist_rate()[0, rows] for ref, rows in zip(refs, self.rows)])
-            cached = self._ref_cache[t] = (refs, xdot, xddot)
+            self._prefetch((t,))
+            cached = self._ref_cache[t]
         return cached
+
+    def _prefetch(self, times: Sequence[float]) -> None:
+        """Sample every moving reference once at all ``times`` [s] (one call per task)."""
+        times = [t for t in times if t not in self._ref_cache]
+        if not times:
+            return
+        grid = np.array(times)
+        n = len(times)
+        xdot = np.empty((n, self.m))
+        xddot = np.empty((n, self.m))
+        positions, rotations = [], []
+        for task, rows, sl, fixed in zip(self.tasks, self.rows, self.task_slices,
+                                         self._static_refs):
+            ref = fixed if fixed is not None else task.trajectory.sample(grid)
+            k = np.zeros(n, dtype=int) if fixed is not None else np.arange(n)
+            xdot[:, sl] = ref.twist()[k][:, rows]
+            xddot[:, sl] = ref.twist_rate()[k][:, rows]
+            positions.append(ref.position[k])
+            rotations.append(None if ref.rotation is None else ref.rotation[k])
+        for j, t in enumerate(times):
+            self._ref_cache[t] = ([p[j] for p in positions],
+                                  [None if r is None else r[j] for r in rotations],
+                                  xdot[j], xddot[j])
 
     def breakpoints(self) -> tuple[float, ...]:
         """Times [s] where a reference or a load switches (nodes of the integration)."""
@@ -404,12 +436,14 @@ class Planner:
         consider = self.mode == "considered"
         no_wrench = np.zeros(6)
         self._largest_condition = 0.0
-        self._ref_cache: dict[float, tuple] = {}
+        self._ref_cache = {}
+        if tol is None:  # fixed steps: all stage times are known, sample them at once
+            self._prefetch((np.arange(2 * n - 1) * (0.5 * dt)).tolist())
         accelerations: list[np.ndarray] = []
 
         def rhs(q_: np.ndarray, h_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
             self._now = time
-            v = self.velocity(q_, h_, self._references(time)[1])
+            v = self.velocity(q_, h_, self._references(time)[2])
             w = self.loads.wrench_origin(data, time) if consider else no_wrench
             return v, w
 
@@ -419,8 +453,8 @@ class Planner:
             if not np.isfinite(v).all():
                 raise NonFiniteError(f"non-finite state in the plan at t = {time:.4f} s")
             self._check_square(self._stacked, time)
-            refs, _, xddot = self._references(time)
-            drift, name = self._drift(refs)
+            positions, rotations, _, xddot = self._references(time)
+            drift, name = self._drift(positions, rotations)
             if not drift <= self.max_drift:
                 raise SingularityError(time, self._largest_condition, name,
                                        self.robot.arm_of_frame(name), self.max_drift,
@@ -429,14 +463,15 @@ class Planner:
                 accelerations.append(self._acceleration(q_, v, w, xddot))
             else:
                 accelerations.append(self._fd_acceleration(q_, h_, v, w, time, start))
-            self._ref_cache = {time: self._ref_cache[time]}
+            if tol is not None:  # adaptive: the next steps' times are new
+                self._ref_cache = {time: self._ref_cache[time]}
 
         self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
         try:
             nodes = integrate(
                 model, q0, np.asarray(h0, dtype=float), duration, rhs, self._error, tol, dt,
                 max_step if max_step is not None else duration, self.breakpoints(), on_node,
-                what="plan", progress=progress)
+                what="plan", progress=progress, prefetch=self._prefetch)
         except StepSizeError as exc:  # v grows without bound: a singular task ahead
             name = self._worst_task()
             raise SingularityError(exc.time, self._largest_condition, name,
@@ -451,18 +486,29 @@ class Planner:
         hs = nodes.hermite(nodes.y, nodes.f, t) if consider else np.tile(nodes.y[0], (n, 1))
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
-        ws = np.empty((n, 6))
         ag = np.empty((n, 6, model.nv))
-        h_com = np.empty((n, 6))
+        com = np.empty((n, 3))
+        joints = self.loads.loaded_joints
+        rot = {j: np.empty((n, 3, 3)) for j in joints}
+        pos = {j: np.empty((n, 3)) for j in joints}
+        oMi = data.oMi
+        frames = np.empty((n, len(self.frame_ids), 3))
         for k in range(n):
             ag[k] = pin.computeCentroidalMap(model, data, qs[k])
-            h_com[k] = about_com(hs[k], data.com[0])
-            ws[k] = self.loads.wrench_origin(data, t[k])
+            com[k] = data.com[0]
+            for j in joints:
+                rot[j][k] = oMi[j].rotation
+                pos[j][k] = oMi[j].translation
+            for i, fid in enumerate(self.frame_ids):
+                frames[k, i] = pin.updateFramePlacement(model, data, fid).translation
+        ws = self.loads.wrench_origin_many(rot, pos, t)
+        h_com = hs.copy()
+        h_com[:, 3:] -= np.cross(com, hs[:, :3])  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
         vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
         _check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
-                    nodes=nodes, node_a=node_a)
+                    nodes=nodes, node_a=node_a, ee_position=frames)
 
     def _worst_task(self) -> str:
         """Task whose rows of the last evaluated system are the worst conditioned."""
@@ -490,7 +536,7 @@ class Planner:
         rates = []
         for step in (sign * eps, 2.0 * sign * eps):
             q_s = pin.integrate(model, q, step * v)
-            rates.append(self.velocity(q_s, h + step * w, self._references(time + step)[1]))
+            rates.append(self.velocity(q_s, h + step * w, self._references(time + step)[2]))
         return sign * (-3.0 * v + 4.0 * rates[0] - rates[1]) / (2.0 * eps)
 
     def _acceleration(

@@ -34,8 +34,8 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
-#: Default target integration error at the end-effectors [m].
-DEFAULT_TOLERANCE = 1e-8
+#: Default target of the replayed end-effector error from the integration [m].
+DEFAULT_TOLERANCE = 2e-8
 #: Default largest internal step [s]: keeps the dense output between nodes (quintic
 #: configurations, cubic accelerations) well below the tolerance.
 DEFAULT_MAX_STEP = 0.02
@@ -96,8 +96,9 @@ class Scenario:
         max_drift: Largest deviation of the plan from the references [m, rad].
         check_joint_limits: Stop with :class:`JointLimitError` when the plan leaves the
             URDF's joint position limits.
-        tolerance: Target integration error at the end-effectors over the run [m]; the
-            internal steps of plan and replay adapt to it (``None``: fixed steps of ``dt``).
+        tolerance: Target of the replayed end-effector error over the run [m], half for
+            the plan and half for the replay; their internal steps adapt to it (``None``:
+            fixed steps of ``dt``).
         max_step: Largest internal step [s] (``None``: no limit but the duration).
         source: The TOML file it came from, if any.
         redundancy: Null-space objective for redundant task systems

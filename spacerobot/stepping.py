@@ -278,6 +278,7 @@ def integrate(
     on_node: NodeHook | None = None,
     what: str = "integration",
     progress: Callable[[int], None] | None = None,
+    prefetch: Callable[[Sequence[float]], None] | None = None,
 ) -> Nodes:
     """Integrate from ``(q0, y0)`` over ``[0, duration]`` with RKMK4.
 
@@ -296,6 +297,8 @@ def integrate(
         what: Name for error messages.
         progress: Called every few nodes (and at the end) with the number of output
             samples (of step ``dt``) covered so far.
+        prefetch: Called before each step with the times of its stages (midpoint, end), so
+            that time-dependent inputs can be evaluated for both at once.
 
     Raises:
         StepSizeError: If the step size falls below a millionth of ``dt``.
@@ -347,7 +350,7 @@ def integrate(
             if fixed:
                 if k == n_fixed:
                     break
-                t_next = a + (k + 1) * dt
+                t_next = (k + 1) * dt  # a = 0: the only segment
                 h = t_next - t
             else:
                 if t >= b:
@@ -360,11 +363,14 @@ def integrate(
                 t_next = b if t + h >= b else t + h
             last = t_next == b
             t_end = math.nextafter(b, a) if last and not fixed else t_next
+            if prefetch is not None and not fixed:
+                prefetch((t + 0.5 * h, t_end))
+            t_mid = (k + 0.5) * dt if fixed else t + 0.5 * h
             s2 = 0.5 * h * v1
-            v2, f2 = rhs(pin.integrate(model, q, s2), y + 0.5 * h * f1, t + 0.5 * h)
+            v2, f2 = rhs(pin.integrate(model, q, s2), y + 0.5 * h * f1, t_mid)
             k2 = dexp_inv(s2, v2)
             s3 = 0.5 * h * k2
-            v3, f3 = rhs(pin.integrate(model, q, s3), y + 0.5 * h * f2, t + 0.5 * h)
+            v3, f3 = rhs(pin.integrate(model, q, s3), y + 0.5 * h * f2, t_mid)
             k3 = dexp_inv(s3, v3)
             s4 = h * k3
             v4, f4 = rhs(pin.integrate(model, q, s4), y + h * f3, t_end)

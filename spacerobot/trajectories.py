@@ -53,6 +53,8 @@ class Trajectory(ABC):
 
     #: Whether the trajectory prescribes an orientation.
     has_orientation: bool = False
+    #: Whether the reference is the same at all times (sampled once by the planner).
+    static: bool = False
 
     @abstractmethod
     def sample(self, t: np.ndarray) -> Reference:
@@ -121,6 +123,10 @@ def smoothstep_profile(
     """
     t = np.asarray(t, dtype=float)
     speed = 1.0 / (0.5 * t_accel + t_cruise + 0.5 * t_decel)
+    if t.size <= 4:  # the integrators ask for a few times at once: plain floats are faster
+        rows = [_smoothstep_one(float(x), t_accel, t_cruise, t_decel, speed) for x in t.flat]
+        out = np.array(rows).reshape(t.shape + (3,)) if rows else np.zeros(t.shape + (3,))
+        return out[..., 0], out[..., 1], out[..., 2]
     s = np.zeros_like(t)
     sd = np.zeros_like(t)
     sdd = np.zeros_like(t)
@@ -145,6 +151,34 @@ def smoothstep_profile(
         sd[m], sdd[m] = speed * (1.0 - sm), -speed * dsm / t_decel
     s[t >= t3] = 1.0
     return s, sd, sdd
+
+
+def _smoothstep_one(t: float, t_accel: float, t_cruise: float, t_decel: float,
+                    speed: float) -> tuple[float, float, float]:
+    """:func:`smoothstep_profile` at one time (same formulas, scalar arithmetic)."""
+    t1, t2, t3 = t_accel, t_accel + t_cruise, t_accel + t_cruise + t_decel
+    if t >= t3:
+        return 1.0, 0.0, 0.0
+    if 0.0 < t < t1:
+        u = t / t_accel
+        u2 = u * u
+        u3 = u2 * u
+        u4 = u3 * u
+        return (speed * t_accel * (2.5 * u4 - 3.0 * u4 * u + u4 * u2),
+                speed * (10 * u3 - 15 * u4 + 6 * u4 * u),
+                speed * (30 * u2 - 60 * u3 + 30 * u4) / t_accel)
+    if t1 <= t < t2:
+        return speed * (0.5 * t_accel + (t - t1)), speed, 0.0
+    if t2 <= t:
+        u = (t - t2) / t_decel
+        u2 = u * u
+        u3 = u2 * u
+        u4 = u3 * u
+        i = 2.5 * u4 - 3.0 * u4 * u + u4 * u2
+        return (speed * (0.5 * t_accel + t_cruise + t_decel * (u - i)),
+                speed * (1.0 - (10 * u3 - 15 * u4 + 6 * u4 * u)),
+                -speed * (30 * u2 - 60 * u3 + 30 * u4) / t_decel)
+    return 0.0, 0.0, 0.0  # before the start
 
 
 class Line(Trajectory):
@@ -251,6 +285,7 @@ class Hold(Trajectory):
         self.rotation = _rotation(rotation, "hold rotation")
         self._rpy = _given_rpy(rotation)
         self.has_orientation = self.rotation is not None
+        self.static = True
 
     def to_dict(self) -> dict:
         """The hold as a scenario-file table."""

@@ -207,3 +207,18 @@ def test_builtin_scenarios_carry_the_papers_loads():
         assert got == loads
         assert scenario.duration == 5.0 and scenario.dt == 1e-3
         assert [t.frame for t in scenario.tasks] == ["arm1_ee", "arm2_ee"]
+
+
+@pytest.mark.parametrize("phases", [(1.5, 2.0, 1.5), (0.0, 5.0, 0.0), (0.0, 2.0, 1.0),
+                                    (1.0, 0.0, 1.0), (1.0, 2.0, 0.0), (0.0, 0.0, 1.0)])
+def test_speed_profile_same_one_time_or_many(phases):
+    """The integrators sample references a few times at once (scalar path): same values."""
+    from spacerobot.trajectories import smoothstep_profile
+
+    t = np.concatenate([np.linspace(-1.0, 6.0, 701), [0.0, phases[0], sum(phases[:2]),
+                                                       sum(phases)]])
+    many = np.array(smoothstep_profile(t, *phases))
+    one = np.array([np.array(smoothstep_profile(t[i:i + 1], *phases))[:, 0]
+                    for i in range(len(t))]).T
+    # the same formulas, evaluated in another order: equal to rounding
+    np.testing.assert_allclose(one, many, rtol=1e-13, atol=1e-13)
