@@ -6,6 +6,7 @@ calls on the same scenarios. Run by hand; the figures depend on the load of the 
 
     python scripts/bench_batch.py                 # the study as shipped (dt = 1 ms, 18 runs)
     python scripts/bench_batch.py --dt 0.01       # coarser and faster
+    python scripts/bench_batch.py --points 100 --tolerance 1e-6   # 200 runs, 1e-3 mm target
 """
 
 from __future__ import annotations
@@ -36,11 +37,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dt", type=float, help="override the study's time step [s]")
     parser.add_argument("--workers", type=int, default=2, help="pool size (default 2)")
+    parser.add_argument("--points", type=int, help="force magnitudes (default: the study's 9)")
+    parser.add_argument("--tolerance", type=float,
+                        help="override [planner] tolerance [m] (default: the scenario's)")
+    parser.add_argument("--skip-overhead", action="store_true",
+                        help="skip the per-run overhead measurement (bare vs runner)")
     args = parser.parse_args()
 
     data = tomllib.loads(STUDY.read_text(encoding="utf-8"))
     if args.dt is not None:
         data.setdefault("set", {})["dt"] = args.dt
+    if args.tolerance is not None:
+        data.setdefault("set", {})["planner.tolerance"] = args.tolerance
+    if args.points is not None:
+        for axis in data["zip"].values():
+            axis["linspace"][2] = args.points
     study = study_from_dict(data, source=str(STUDY), base_dir=STUDY.parent)
     n = len(study.runs)
     print(f"study {study.name}: {n} runs, dt = {study.base['dt']} s; {os.cpu_count()} cores, "
@@ -49,7 +60,7 @@ def main() -> None:
     # per-run overhead: a bare spacerobot.run and the runner's run_chunk on the same run,
     # interleaved so that the load of the (shared) machine hits both alike
     bare, chunk = [], []
-    for spec in study.runs:
+    for spec in [] if args.skip_overhead else study.runs:
         scenario = spec.build()
         start = time.perf_counter()
         sr.run(scenario)
@@ -59,6 +70,8 @@ def main() -> None:
         chunk.append(time.perf_counter() - start)
         assert record["status"] == "ok", record
     overhead = np.array(chunk) - np.array(bare)
+    tol = study.runs[0].build().tolerance
+    print(f"tolerance {tol} m; the runner asks for summary outputs unless results are saved")
 
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
@@ -74,12 +87,15 @@ def main() -> None:
         assert report.ok == n, report
 
     total = sum(bare)
-    print(f"{'bare spacerobot.run loop':32s} {total:8.2f} s  {60 * n / total:8.1f} runs/min")
+    if bare:
+        print(f"{'bare spacerobot.run loop':32s} {total:8.2f} s  {60 * n / total:8.1f} runs/min")
     print(f"{'runner, serial':32s} {serial:8.2f} s  {60 * n / serial:8.1f} runs/min")
     print(f"{f'runner, {args.workers} worker processes':32s} {pooled:8.2f} s  "
           f"{60 * n / pooled:8.1f} runs/min")
     print(f"speed-up with {args.workers} workers: {serial / pooled:.2f}x "
           f"(includes starting the pool); load average {os.getloadavg()[0]:.2f}")
+    if not bare:
+        return
     print(f"runner overhead per run (run_chunk - bare run, interleaved): median "
           f"{1e3 * np.median(overhead):.2f} ms ({100 * np.median(overhead / bare):.2f} % of a "
           f"bare run of {1e3 * np.median(bare):.0f} ms); recording and summary files "

@@ -83,7 +83,8 @@ def _run_one(spec: RunSpec, save_dir: str | None, cache: Any = None) -> dict[str
     }
     start = time.perf_counter()
     try:
-        result = run(spec.build(), cache=cache)
+        result = run(spec.build(), cache=cache,
+                     outputs="all" if save_dir is not None else "summary")
         record["metrics"] = result_metrics(result)
         if save_dir is not None:
             relative = Path(RESULTS_DIR) / spec.hash[:16]

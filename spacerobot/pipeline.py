@@ -61,26 +61,37 @@ def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
 
 
 def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
-                  vs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                  vs: np.ndarray | None, rotations: bool = True,
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Positions (N, k, 3), rotations (N, k, 3, 3) of frames and the momentum (N, 6).
 
-    One pass of forward kinematics per sample (the centroidal map computes it).
+    One pass of forward kinematics per sample (the centroidal map computes it when the
+    momentum is asked for, with velocities ``vs``). Without ``rotations`` they stay NaN.
     """
     model, data = robot.model, robot.data
     n = len(qs)
     pos = np.empty((n, len(frame_ids), 3))
-    rot = np.empty((n, len(frame_ids), 3, 3))
-    h_com = np.empty((n, 6))
+    rot = np.full((n, len(frame_ids), 3, 3), np.nan)
+    h_com = np.empty((n, 6)) if vs is not None else None
     com = np.empty((n, 3))
     for k in range(n):
-        h_com[k] = pin.computeCentroidalMap(model, data, qs[k]) @ vs[k]
-        com[k] = data.com[0]
+        if h_com is not None and vs is not None:
+            h_com[k] = pin.computeCentroidalMap(model, data, qs[k]) @ vs[k]
+            com[k] = data.com[0]
+        else:
+            pin.forwardKinematics(model, data, qs[k])
         for i, fid in enumerate(frame_ids):
             pose = pin.updateFramePlacement(model, data, fid)
             pos[k, i] = pose.translation
-            rot[k, i] = pose.rotation
-    h_com[:, 3:] += np.cross(com, h_com[:, :3])  # about the CoM -> about the origin
+            if rotations:
+                rot[k, i] = pose.rotation
+    if h_com is not None:
+        h_com[:, 3:] += np.cross(com, h_com[:, :3])  # about the CoM -> about the origin
     return pos, rot, h_com
+
+
+#: What :func:`run` returns: every array, or what the summary needs.
+OUTPUTS = ("all", "summary")
 
 
 class RunCache:
@@ -137,6 +148,7 @@ def run(
     robot: Robot | None = None,
     progress: StageProgress | None = None,
     cache: RunCache | None = None,
+    outputs: str = "all",
 ) -> Result:
     """Plan, compute torques and replay one scenario.
 
@@ -149,6 +161,10 @@ def run(
             of the replay (``stage`` is ``"plan"`` or ``"replay"``); see
             :func:`spacerobot.progress.terminal_progress`.
         cache: Robots and initial configurations shared with other runs (batches).
+        outputs: ``"all"`` (every array of the result file) or ``"summary"`` (only what
+            :meth:`Result.summary` needs: no planned end-effectors, wrench or momenta, and
+            ``v`` not projected onto the momentum equation; the summary numbers are the
+            same). A summary result cannot be saved.
 
     Returns:
         The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
@@ -156,6 +172,8 @@ def run(
     Raises:
         SpaceRobotError: On any invalid input, unreachable start or singular task.
     """
+    if outputs not in OUTPUTS:
+        raise ScenarioError(f"outputs '{outputs}' unknown; valid: {', '.join(OUTPUTS)}")
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     scenario = scenario.with_options(momentum_mode, dt)
@@ -176,22 +194,23 @@ def run(
     # the replay's estimate is pessimistic (its own error is ~1e-3 of its share)
     tol = None if scenario.tolerance is None else scenario.tolerance / 3.0
     plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt,
-                        tol=tol, max_step=scenario.max_step,
-                        progress=stage(progress, "plan", n))
+                        tol=tol, max_step=scenario.internal_max_step,
+                        progress=stage(progress, "plan", n), dense=outputs == "all")
     if scenario.check_joint_limits:
         robot.check_joint_limits(plan.q, plan.t, f"{source}: the plan")
     tau, residual, sim = torques_and_replay(robot, loads, planner, plan,
                                             None if tol is None else 2.0 * tol,
-                                            scenario.max_step,
+                                            scenario.internal_max_step,
                                             progress=stage(progress, "replay", n))
 
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
     desired = np.stack([ref.position for ref in refs], axis=1)
-    planned = plan.ee_position
-    if planned is None:
-        planned = _frame_states(robot, frame_ids, plan.q, plan.v)[0]
-    simulated, sim_rot, momentum_simulated = _frame_states(robot, frame_ids, sim.q, sim.v)
+    full = outputs == "all"
+    oriented = any(ref.rotation is not None and task.tracks_full_orientation
+                   for ref, task in zip(refs, scenario.tasks))
+    simulated, sim_rot, momentum_simulated = _frame_states(
+        robot, frame_ids, sim.q, sim.v if full else None, rotations=oriented or full)
     rot_err = np.full((len(plan.t), len(refs)), np.nan)
     for i, (ref, task) in enumerate(zip(refs, scenario.tasks)):
         if ref.rotation is not None and task.tracks_full_orientation:
@@ -200,6 +219,17 @@ def run(
     axes = np.zeros((len(refs), 6), dtype=bool)
     for i, task in enumerate(scenario.tasks):
         axes[i, list(task.rows)] = True
+    if not full:
+        return Result(arrays={
+            "t": plan.t, "q": plan.q, "tau": tau, "joint_names": np.array(robot.joint_names),
+            "ee_names": np.array([task.frame for task in scenario.tasks]),
+            "ee_desired": desired, "ee_simulated": simulated, "q_simulated": sim.q,
+            "base_residual": residual, "task_axes": axes, "ee_orientation_error": rot_err,
+        }, meta={**_meta(scenario, robot), "outputs": "summary"})
+    planned = plan.ee_position
+    if planned is None:
+        planned = _frame_states(robot, frame_ids, plan.q, None)[0]
+    assert plan.wrench is not None and momentum_simulated is not None  # dense outputs
     arrays = {
         "t": plan.t,
         "q": plan.q,

@@ -53,7 +53,8 @@ class Plan:
         v: Velocities (N, nv) (root twist in the LOCAL frame, then joint rates).
         a: Accelerations (N, nv), the time derivative of ``v``.
         momentum: Planned momentum ``[P; L]`` about the world origin (N, 6).
-        wrench: External wrench about the world origin along the plan (N, 6) [N, N·m].
+        wrench: External wrench about the world origin along the plan (N, 6) [N, N·m]
+            (``None`` without dense outputs).
         mode: ``"considered"`` or ``"ignored"``.
         nodes: The integration's own nodes (internal steps), or ``None``.
         node_a: Accelerations at the nodes (M, nv), or ``None``.
@@ -65,7 +66,7 @@ class Plan:
     v: np.ndarray
     a: np.ndarray
     momentum: np.ndarray
-    wrench: np.ndarray
+    wrench: np.ndarray | None
     mode: str
     nodes: Nodes | None = None
     node_a: np.ndarray | None = None
@@ -407,7 +408,7 @@ class Planner:
     # -- planning ----------------------------------------------------------------------------
     def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float,
              tol: float | None = None, max_step: float | None = None,
-             progress: Callable[[int], None] | None = None) -> Plan:
+             progress: Callable[[int], None] | None = None, dense: bool = True) -> Plan:
         """Plan the motion from ``q0`` with initial momentum ``h0``.
 
         Args:
@@ -420,6 +421,9 @@ class Planner:
                 integrates with fixed steps of ``dt``.
             max_step: Largest internal step [s] (default: no limit but the duration).
             progress: Called with the number of samples done, every few steps.
+            dense: Also the wrench, the task frames and ``v`` projected onto the momentum
+                equation at every sample (``False``: ``wrench`` and ``ee_position`` are
+                ``None``, ``v`` is the interpolated one).
 
         Raises:
             SingularityError: Near a singular task.
@@ -484,6 +488,9 @@ class Planner:
         starts = np.flatnonzero(nodes.step)
         vs = a_spline.integral(nodes.v[starts], nodes.v[starts + 1], t)  # dv/dt = a
         hs = nodes.hermite(nodes.y, nodes.f, t) if consider else np.tile(nodes.y[0], (n, 1))
+        if not dense:
+            return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=None, mode=self.mode,
+                        nodes=nodes, node_a=node_a)
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
         ag = np.empty((n, 6, model.nv))

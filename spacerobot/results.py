@@ -102,6 +102,9 @@ class Result:
     # -- files ---------------------------------------------------------------------------------
     def save(self, out_dir: str | Path) -> Path:
         """Write ``out_dir/result.npz`` atomically and return its path."""
+        if self.meta.get("outputs") == "summary":
+            raise ResultError("a summary-only result (outputs='summary') cannot be saved; "
+                              "run with outputs='all'")
         out_dir = Path(out_dir)
         if out_dir.exists() and not out_dir.is_dir():
             raise ResultError(f"{out_dir}: exists and is not a folder")

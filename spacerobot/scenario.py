@@ -36,9 +36,11 @@ else:  # pragma: no cover
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 #: Default target of the replayed end-effector error from the integration [m].
 DEFAULT_TOLERANCE = 2e-8
-#: Default largest internal step [s]: keeps the dense output between nodes (quintic
-#: configurations, cubic accelerations) well below the tolerance.
+#: Default largest internal step [s]. With longer steps the error estimate of a step is
+#: no longer a reliable bound for these motions (measured on paper-1..3 at a tolerance of
+#: 1e-6 m: replay errors 5e-8, 2.9e-7, 8.4e-7 m at 0.02, 0.03, 0.04 s).
 DEFAULT_MAX_STEP = 0.02
+
 
 
 @dataclass
@@ -99,7 +101,7 @@ class Scenario:
         tolerance: Target of the replayed end-effector error over the run [m], half for
             the plan and half for the replay; their internal steps adapt to it (``None``:
             fixed steps of ``dt``).
-        max_step: Largest internal step [s] (``None``: no limit but the duration).
+        max_step: Largest internal step [s] (``None``: :data:`DEFAULT_MAX_STEP`).
         source: The TOML file it came from, if any.
         redundancy: Null-space objective for redundant task systems
             (:class:`~spacerobot.redundancy.Posture`), or ``None`` for minimum-norm rates.
@@ -118,9 +120,16 @@ class Scenario:
     max_drift: float = 1e-4
     check_joint_limits: bool = True
     tolerance: float | None = DEFAULT_TOLERANCE
-    max_step: float | None = DEFAULT_MAX_STEP
+    max_step: float | None = None
     source: Path | None = None
     redundancy: Posture | None = None
+
+    @property
+    def internal_max_step(self) -> float | None:
+        """The largest internal step in use [s] (``None`` with fixed steps)."""
+        if self.tolerance is None:
+            return None
+        return self.max_step if self.max_step is not None else DEFAULT_MAX_STEP
 
     def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
         """Copy with another momentum mode and/or time step."""
@@ -177,8 +186,8 @@ class Scenario:
                                    "fixed_step": self.tolerance is None}
         if self.tolerance is not None:
             planner["tolerance"] = float(self.tolerance)
-        # no limit is the same as the duration
-        planner["max_step"] = float(self.max_step if self.max_step is not None else self.duration)
+        if self.max_step is not None:
+            planner["max_step"] = float(self.max_step)
         if self.redundancy is not None:
             planner["posture"] = self.redundancy.to_dict()
         return {
@@ -537,9 +546,11 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         if "tolerance" in planner:
             raise r.fail("planner.tolerance", "not used with fixed_step = true (remove one)")
         tolerance = None
-    max_step = r.number(planner, "max_step", "planner", DEFAULT_MAX_STEP)
-    if max_step <= 0:
-        raise r.fail("planner.max_step", f"must be > 0, got {max_step}")
+    max_step: float | None = None
+    if "max_step" in planner:
+        max_step = r.number(planner, "max_step", "planner")
+        if max_step <= 0:
+            raise r.fail("planner.max_step", f"must be > 0, got {max_step}")
     redundancy = None
     if "posture" in planner:
         posture = r.keys(planner["posture"], _POSTURE, "planner.posture")

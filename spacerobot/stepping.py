@@ -126,7 +126,11 @@ class Nodes:
                   + u * u * (u - 1) * hh * k1)
         else:
             a0 = acc[idx]
-            a1 = _dexp_inv_rate(sigma, k1, self.v[idx + 1], acc[idx + 1])
+            starts = np.flatnonzero(self.step)  # the end curvature, once per step
+            end_rate = np.zeros_like(self.v)
+            end_rate[starts] = _dexp_inv_rate(self.sigma[starts], self.k_end[starts],
+                                              self.v[starts + 1], acc[starts + 1])
+            a1 = end_rate[idx]
             u2, u3 = u * u, u * u * u
             w = 1 - u
             # quintic Hermite basis on [0, 1] (value, slope, curvature at both ends)
@@ -137,11 +141,7 @@ class Nodes:
             b21 = 0.5 * u3 * w * w
             xi = (b10 * hh * k0 + b20 * hh * hh * a0 + b01 * sigma + b11 * hh * k1
                   + b21 * hh * hh * a1)
-        out = np.empty((len(times), model.nq))
-        q = self.q
-        for j, (i, x) in enumerate(zip(idx, xi)):
-            out[j] = pin.integrate(model, q[i], x)
-        return out
+        return integrate_many(model, self.q[idx], xi)
 
     def hermite(self, values: np.ndarray, rates: np.ndarray, times: np.ndarray) -> np.ndarray:
         """Cubic Hermite interpolation of node ``values`` with their time ``rates``."""
@@ -206,8 +206,7 @@ class PiecewiseCubic:
         """Value at one time ``t`` [s]."""
         i = max(bisect.bisect_right(self._starts, t) - 1, 0)
         d = t - self._starts[i]
-        c = self.coef[:, i]
-        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+        return np.array((d * d * d, d * d, d, 1.0)) @ self.coef[:, i]
 
     def integral(self, start_values: np.ndarray, end_values: np.ndarray,
                  times: np.ndarray) -> np.ndarray:
@@ -235,6 +234,53 @@ class PiecewiseCubic:
         d = (times - self.starts[i])[:, None]
         c = self.coef[:, i]
         return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+
+def _flat_joints(model: pin.Model) -> bool:
+    """Whether the joints after the free-flyer root all have nq = nv = 1."""
+    return (model.joints[1].shortname() == "JointModelFreeFlyer"
+            and all(j.nq == 1 and j.nv == 1 for j in list(model.joints)[2:]))
+
+
+def integrate_many(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """``pin.integrate(model, q[k], xi[k])`` for every row, vectorised when it can be.
+
+    A free-flyer root followed by one-degree-of-freedom joints (revolute, prismatic) is
+    done with numpy: ``M · exp6(ξ)`` for the root (position, quaternion ``[x, y, z, w]``),
+    a sum for the joints. Other models call Pinocchio row by row.
+    """
+    if len(q) == 0 or not _flat_joints(model):
+        return np.array([pin.integrate(model, qk, xk) for qk, xk in zip(q, xi)]).reshape(
+            len(q), model.nq)
+    v, w = xi[:, :3], xi[:, 3:6]
+    theta2 = np.einsum("ij,ij->i", w, w)
+    theta = np.sqrt(theta2)
+    small = theta < 1e-4
+    th = np.where(small, 1.0, theta)
+    # V(ω) v = v + a ω×v + b ω×(ω×v), series near zero
+    a = np.where(small, 0.5 - theta2 / 24.0, (1.0 - np.cos(th)) / (th * th))
+    b = np.where(small, 1.0 / 6.0 - theta2 / 120.0, (th - np.sin(th)) / (th * th * th))
+    wv = np.cross(w, v)
+    trans_local = v + a[:, None] * wv + b[:, None] * np.cross(w, wv)
+    quat = q[:, 3:7]
+    x, y, z, s = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    # rotate by the quaternion: t = 2 u×p, p' = p + s t + u×t
+    u = quat[:, :3]
+    tt = 2.0 * np.cross(u, trans_local)
+    out = np.empty_like(q)
+    out[:, :3] = q[:, :3] + trans_local + s[:, None] * tt + np.cross(u, tt)
+    half = np.where(small, 0.5 - theta2 / 48.0, np.sin(0.5 * th) / th)
+    dx, dy, dz = (half[:, None] * w).T
+    dw = np.cos(0.5 * theta)
+    out[:, 3] = s * dx + x * dw + y * dz - z * dy
+    out[:, 4] = s * dy - x * dz + y * dw + z * dx
+    out[:, 5] = s * dz + x * dy - y * dx + z * dw
+    out[:, 6] = s * dw - x * dx - y * dy - z * dz
+    out[:, 3:7] /= np.linalg.norm(out[:, 3:7], axis=1)[:, None]
+    out[:, 7:] = q[:, 7:] + xi[:, 6:]
+    for k in np.flatnonzero(theta > 3.0):  # turns near π: Pinocchio's quaternion sign
+        out[k] = pin.integrate(model, q[k], xi[k])
+    return out
 
 
 def _bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:

@@ -1,0 +1,164 @@
+"""Error-controlled internal steps with dense output, against the fixed-step scheme.
+
+The fixed-step path (``[planner] fixed_step = true``: one RKMK4 step per output sample) is
+the reference: at dt = 1 ms its replay error is ~1e-12 m on the paper's situations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.integrate import simpson
+
+import spacerobot as sr
+from spacerobot.pipeline import RunCache
+from spacerobot.scenario import DEFAULT_TOLERANCE, load_scenario
+from spacerobot.stepping import PiecewiseCubic, segments
+
+SCENARIOS = ("paper-1", "paper-2", "paper-3")
+
+
+@pytest.fixture(scope="module")
+def robot() -> sr.Robot:
+    return sr.load_robot("paper_dual_arm")
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_internal_steps_agree_with_fixed_steps(robot: sr.Robot, name: str) -> None:
+    """Default (adaptive, dense output) vs fixed 1 ms steps: within the tolerance."""
+    scenario = load_scenario(name)
+    adaptive = sr.run(scenario, robot=robot)
+    fixed = sr.run(replace(scenario, tolerance=None), robot=robot)
+    tol = DEFAULT_TOLERANCE
+    assert scenario.tolerance == tol
+    for key in ("ee_simulated", "ee_planned"):
+        diff = np.abs(adaptive.arrays[key] - fixed.arrays[key])[..., :2].max()
+        assert diff < tol, f"{key}: {diff:.3g} m"
+    # the fixed path is the accurate one here: the difference is the adaptive error
+    assert np.abs(fixed.ee_simulated - fixed.ee_desired)[..., :2].max() < 1e-10
+    # torques (splines through the nodes) and the momentum of the plan agree too
+    tau_scale = np.abs(fixed.arrays["tau"]).max()
+    assert np.abs(adaptive.arrays["tau"] - fixed.arrays["tau"]).max() < 1e-6 * tau_scale
+    h_scale = max(np.abs(fixed.arrays["momentum"]).max(), 1.0)
+    assert np.abs(adaptive.arrays["momentum"] - fixed.arrays["momentum"]).max() < 1e-8 * h_scale
+
+
+def test_internal_steps_do_not_follow_the_output_grid(robot: sr.Robot) -> None:
+    """Far fewer steps than samples, and a finer output grid shows the same motion."""
+    scenario = load_scenario("paper-3")
+    planner = sr.Planner(robot, scenario.tasks, sr.LoadSet(robot, scenario.loads))
+    q0 = sr.pipeline.initial_configuration(robot, scenario)
+    plans = {dt: planner.plan(q0, np.zeros(6), scenario.duration, dt, tol=1e-8, max_step=0.02)
+             for dt in (1e-3, 5e-3)}
+    fine, coarse = plans[1e-3], plans[5e-3]
+    assert fine.nodes is not None and len(fine.nodes.t) < len(fine.t) / 5
+    common = np.arange(0, len(fine.t), 5)
+    for k_coarse, k_fine in enumerate(common):
+        dq = pin.difference(robot.model, fine.q[k_fine], coarse.q[k_coarse])
+        assert np.abs(dq).max() < 1e-8
+
+
+@pytest.mark.parametrize("tol", [1e-5, 1e-7])
+def test_tolerance_bounds_the_replay_error(robot: sr.Robot, tol: float) -> None:
+    scenario = replace(load_scenario("paper-3"), tolerance=tol)
+    result = sr.run(scenario, robot=robot)
+    err = np.abs(result.ee_simulated - result.ee_desired)[..., :2].max()
+    assert err < tol
+    assert err > 1e-3 * tol  # the steps do adapt: a looser target is cheaper and coarser
+
+
+def test_batched_runs_equal_single_runs() -> None:
+    """Runs sharing a RunCache (one robot, one IK) give the single runs' results."""
+    base = load_scenario("paper-2").with_options(dt=0.01)
+    scenarios = []
+    for scale in (0.0, 1.0, 2.0):
+        loads = [replace(load, force=scale * np.asarray(load.force)) for load in base.loads]
+        for mode in ("ignored", "considered"):
+            scenarios.append(replace(base, loads=loads, momentum=mode))
+    cache = RunCache()
+    batched = [sr.run(s, cache=cache) for s in scenarios]
+    assert len(cache._robots) == 1 and len(cache._starts) == 1
+    for scenario, together in zip(scenarios, batched):
+        alone = sr.run(scenario)
+        for key in ("q", "v", "a", "tau", "q_simulated", "ee_simulated", "momentum",
+                    "base_residual"):
+            np.testing.assert_allclose(together.arrays[key], alone.arrays[key], rtol=0,
+                                       atol=1e-9)
+
+
+def test_piecewise_cubic_one_time_and_many() -> None:
+    rng = np.random.default_rng(3)
+    t = np.sort(rng.uniform(0.0, 2.0, 12))
+    t[0] = 0.0
+    y = rng.normal(size=(12, 3))
+    spline = PiecewiseCubic.from_samples(t, y)
+    times = np.linspace(0.0, t[-1], 101)
+    many = spline(times)
+    one = np.array([spline.at(float(x)) for x in times])
+    np.testing.assert_allclose(one, many, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(spline(t), y, rtol=0, atol=1e-12)  # interpolates
+    # the primitive anchored at both ends: derivative equals the cubic, ends exact
+    start = rng.normal(size=(11, 3))
+    grids = [np.linspace(a, b, 201) for a, b in zip(t[:-1], t[1:])]
+    end = start + np.array([simpson(spline(g), x=g, axis=0) for g in grids])  # exact: cubic
+    prim = spline.integral(start, end, t[:-1])
+    np.testing.assert_allclose(prim, start, rtol=0, atol=1e-12)
+    mid = 0.5 * (t[:-1] + t[1:])
+    h = 1e-6
+    deriv = (spline.integral(start, end, mid + h) - spline.integral(start, end, mid - h)) / (2 * h)
+    np.testing.assert_allclose(deriv, spline(mid), rtol=0, atol=1e-5)
+
+
+def test_segments_split_at_breakpoints_inside() -> None:
+    assert segments(5.0, [0.0, 1.5, 3.5, 5.0, 7.0, 1.5]) == [(0.0, 1.5), (1.5, 3.5), (3.5, 5.0)]
+    assert segments(2.0, []) == [(0.0, 2.0)]
+
+
+def test_dense_configurations_match_a_fine_fixed_integration(robot: sr.Robot) -> None:
+    """Quintic Hermite in the chart of each step vs a 0.5 ms fixed-step replay (free motion)."""
+    rng = np.random.default_rng(7)
+    q0 = robot.configuration(joints=[0.4, -0.9, -0.6, 1.1])
+    v0 = 0.5 * rng.normal(size=robot.nv)
+    loads = sr.LoadSet(robot, [])
+    t = np.arange(401) * 5e-3  # 2 s
+    dense = sr.replay(robot, loads, t, q0, v0, tol=1e-9, max_step=0.05)
+    t_fine = np.arange(4001) * 5e-4
+    ref = sr.replay(robot, loads, t_fine, q0, v0)
+    for k in range(0, len(t), 7):
+        dq = pin.difference(robot.model, ref.q[10 * k], dense.q[k])
+        assert np.abs(dq).max() < 1e-8
+
+
+def test_summary_outputs_give_the_same_summary(robot: sr.Robot, tmp_path) -> None:
+    """outputs='summary' (what batches use) skips arrays, not accuracy: same summary."""
+    from spacerobot.batch import result_metrics
+    from spacerobot.errors import ResultError
+
+    scenario = load_scenario("paper-3").with_options(dt=0.01)
+    full = sr.run(scenario, robot=robot)
+    lean = sr.run(scenario, robot=robot, outputs="summary")
+    assert "wrench" not in lean.arrays and "momentum" not in lean.arrays
+    assert result_metrics(lean) == result_metrics(full)
+    assert lean.summary() == full.summary()
+    with pytest.raises(ResultError, match="summary-only"):
+        lean.save(tmp_path / "lean")
+    assert not (tmp_path / "lean").exists()
+    with pytest.raises(sr.ScenarioError, match="valid: all, summary"):
+        sr.run(scenario, robot=robot, outputs="some")
+
+
+@pytest.mark.parametrize("name", ["paper_dual_arm", "dual_panda", "tri_arm"])
+def test_vectorised_integrate_equals_pinocchio(name: str) -> None:
+    """integrate_many (numpy exp6 and quaternion product) vs pin.integrate row by row."""
+    from spacerobot.stepping import integrate_many
+
+    model = sr.load_robot(name).model
+    rng = np.random.default_rng(5)
+    q = np.array([pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+                  for _ in range(300)])
+    xi = rng.normal(size=(300, model.nv)) * np.repeat([1.0, 1e-3, 1e-7], 100)[:, None]
+    expected = np.array([pin.integrate(model, a, b) for a, b in zip(q, xi)])
+    np.testing.assert_allclose(integrate_many(model, q, xi), expected, rtol=0, atol=1e-13)
