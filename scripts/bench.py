@@ -1,19 +1,34 @@
-"""Benchmark: paper-3 at dt = 1 ms, one momentum mode — time per stage vs. the floor.
+"""Benchmark: paper-3 at output dt = 1 ms, one momentum mode — time per stage vs. the floor.
 
-The floor is the time of the bare Pinocchio and linear-algebra calls the steps need
-(centroidal map, joint Jacobians, frame Jacobians, one stacked LAPACK solve and one
-integrate per planner stage; FK + RNEA per torque sample; FK + ABA + integrate per replay stage),
-measured at a representative state and multiplied by the number of calls.
+Stages as :func:`spacerobot.run` does them: the plan (error-controlled RKMK4, dense output
+on the grid), the torques (RNEA at the plan's nodes, splines on the grid), the replay (its
+own steps, dense output). The floor is the time of the bare Pinocchio and LAPACK calls for
+the steps actually taken, measured at a representative state and multiplied by the number
+of calls: per planner evaluation the centroidal map, the joint Jacobians, one frame Jacobian
+per task, one stacked solve and one integrate; per planner node the analytic acceleration
+(FK with v, classical frame accelerations, dAg, one solve) and the conditioning (one SVD);
+per torque node FK + RNEA; per replay evaluation FK + ABA + integrate; per output sample the
+forward kinematics and frames of plan and replay.
 
-Run:  python scripts/bench.py [--scenario paper-3] [--momentum considered] [--repeat 3]
-      python scripts/bench.py --versus-dof [--dt 0.001]   # time per step vs DOF
+Run:  python scripts/bench.py [--scenario paper-3] [--momentum considered] [--repeat 5]
+      python scripts/bench.py --tolerance 1e-6          # another accuracy target [m]
+      python scripts/bench.py --fixed                   # also the fixed-step path (dt steps)
+      python scripts/bench.py --duration                # cost vs duration (5, 10, 20 s)
+      python scripts/bench.py --versus-dof              # cost vs DOF (paper, dual Panda, 3 arms)
+      python scripts/bench.py --batch [--points 100]    # runs/min of the paper-2 force sweep
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import sys
+import tempfile
 import time
 import timeit
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -23,125 +38,236 @@ import spacerobot as sr
 from spacerobot.dynamics import plan_torques, replay
 from spacerobot.loads import LoadSet
 from spacerobot.pipeline import initial_configuration
-from spacerobot.planner import Planner, task_frame_id
+from spacerobot.planner import Planner
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+STUDY = Path(__file__).resolve().parent / "paper-2-force-study.toml"
+#: Scenarios of the cost versus DOF table (``--versus-dof``).
+DOF_SCENARIOS = ("paper-3", "dual-panda", "tri-arm")
 
 
 def _per_call(fn, number: int = 20000) -> float:
     return min(timeit.repeat(fn, number=number, repeat=3)) / number
 
 
-#: Scenarios of the time-per-step versus DOF table (``--versus-dof``).
-DOF_SCENARIOS = ("paper-3", "dual-panda", "tri-arm")
-
-
-def versus_dof(dt: float, repeat: int) -> None:
-    """Time per step of plan, torques and replay for robots of growing DOF."""
-    print(f"time per step versus DOF (momentum considered, dt = {dt} s, best of {repeat}); "
-          "a shared machine: rough figures")
-    print(f"{'scenario':12s}{'joints':>7s}{'nv':>4s}{'steps':>7s}{'plan':>9s}{'torques':>9s}"
-          f"{'replay':>9s}{'total':>9s}{'total/nv':>10s}   [µs per step]")
-    for name in DOF_SCENARIOS:
-        scenario = sr.load_scenario(name).with_options("considered", dt)
-        robot = sr.load_robot(scenario.robot)
-        loads = LoadSet(robot, scenario.loads)
-        planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum)
-        q0 = initial_configuration(robot, scenario)
-        best = {"plan": np.inf, "torques": np.inf, "replay": np.inf}
-        for _ in range(repeat):
-            t0 = time.perf_counter()
-            plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
-            t1 = time.perf_counter()
+def stages(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> dict:
+    """Best-of-``repeat`` times of plan, torques and replay, as ``spacerobot.run`` runs them."""
+    loads = LoadSet(robot, scenario.loads)
+    planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum)
+    q0 = initial_configuration(robot, scenario)
+    tol = None if scenario.tolerance is None else scenario.tolerance / 3.0
+    max_step = scenario.internal_max_step
+    best = {"plan": np.inf, "torques": np.inf, "replay": np.inf}
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt,
+                            tol=tol, max_step=max_step)
+        t1 = time.perf_counter()
+        nodes = plan.nodes
+        if tol is None or nodes is None:
             tau, _ = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
             t2 = time.perf_counter()
-            replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
-            t3 = time.perf_counter()
-            for key, value in (("plan", t1 - t0), ("torques", t2 - t1), ("replay", t3 - t2)):
-                best[key] = min(best[key], value)
-        steps = len(plan.t) - 1
-        per = {key: 1e6 * value / steps for key, value in best.items()}
-        total = sum(per.values())
-        print(f"{name:12s}{robot.nj:7d}{robot.nv:4d}{steps:7d}{per['plan']:9.1f}"
-              f"{per['torques']:9.1f}{per['replay']:9.1f}{total:9.1f}{total / robot.nv:10.2f}")
+            sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
+        else:
+            tau_n, res_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v,
+                                        plan.node_a)
+            spline = nodes.spline(tau_n)
+            tau = spline(plan.t)
+            nodes.spline(res_n)(plan.t)
+            t2 = time.perf_counter()
+            sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=2.0 * tol,
+                         max_step=max_step, breakpoints=planner.breakpoints(),
+                         torque=spline.at,
+                         reach=planner.error_scale(q0, scenario.duration).reach)
+        t3 = time.perf_counter()
+        for key, value in (("plan", t1 - t0), ("torques", t2 - t1), ("replay", t3 - t2)):
+            best[key] = min(best[key], value)
+    return {"best": best, "plan": plan, "planner": planner, "loads": loads, "tau": tau,
+            "sim": sim, "q0": q0}
+
+
+def floor(robot: sr.Robot, out: dict, replay_evals: int, replay_steps: int) -> dict:
+    """Bare-call floor of each stage for the calls the run made."""
+    model, data = robot.model, robot.data
+    plan, planner, loads = out["plan"], out["planner"], out["loads"]
+    k = len(plan.t) // 2
+    q, v, a = plan.q[k], plan.v[k], plan.a[k]
+    fids = planner.frame_ids
+    system = np.vstack(planner.matrices(q))
+    rhs = np.ones(model.nv)
+    gjm = system[6:, 6:].copy()
+    fext = loads.f_ext(data, 0.0)
+    tau_full = np.concatenate([np.zeros(6), out["tau"][k]])
+    c = {
+        "computeCentroidalMap": _per_call(lambda: pin.computeCentroidalMap(model, data, q)),
+        "computeJointJacobians": _per_call(lambda: pin.computeJointJacobians(model, data)),
+        "getFrameJacobian": _per_call(lambda: pin.getFrameJacobian(model, data, fids[0], LWA)),
+        "dgesv": _per_call(lambda: lapack.dgesv(system, rhs)),
+        "dgesdd": _per_call(lambda: lapack.dgesdd(gjm, compute_uv=0)),
+        "integrate": _per_call(lambda: pin.integrate(model, q, v)),
+        "forwardKinematics": _per_call(lambda: pin.forwardKinematics(model, data, q)),
+        "forwardKinematics(q,v,a)": _per_call(
+            lambda: pin.forwardKinematics(model, data, q, v, a)),
+        "getFrameClassicalAcceleration": _per_call(
+            lambda: pin.getFrameClassicalAcceleration(model, data, fids[0], LWA)),
+        "computeCentroidalMapTimeVariation": _per_call(
+            lambda: pin.computeCentroidalMapTimeVariation(model, data, q, v)),
+        "updateFramePlacement": _per_call(lambda: pin.updateFramePlacement(model, data,
+                                                                           fids[0])),
+        "rnea(fext)": _per_call(lambda: pin.rnea(model, data, q, v, a, fext)),
+        "aba(fext)": _per_call(lambda: pin.aba(model, data, q, v, tau_full, fext)),
+    }
+    nodes = plan.nodes
+    n_out = len(plan.t)
+    evals = nodes.evaluations if nodes is not None else 4 * (n_out - 1)
+    n_nodes = len(nodes.t) if nodes is not None else n_out
+    per_eval = (c["computeCentroidalMap"] + c["computeJointJacobians"]
+                + len(fids) * c["getFrameJacobian"] + c["dgesv"] + c["integrate"])
+    per_node = (c["forwardKinematics(q,v,a)"] + len(fids) * c["getFrameClassicalAcceleration"]
+                + c["computeCentroidalMapTimeVariation"] + c["dgesv"] + c["dgesdd"])
+    per_sample = c["computeCentroidalMap"] + len(fids) * c["updateFramePlacement"]
+    dense = n_out * c["integrate"] if nodes is not None else 0.0
+    return {
+        "calls": c,
+        "plan": evals * per_eval + n_nodes * per_node + n_out * per_sample + dense,
+        "torques": n_nodes * (c["forwardKinematics"] + c["rnea(fext)"]),
+        "replay": replay_evals * (c["forwardKinematics"] + c["aba(fext)"] + c["integrate"])
+        + (n_out * c["integrate"] if replay_steps != n_out - 1 else 0.0),
+    }
+
+
+def report(scenario: sr.Scenario, robot: sr.Robot, repeat: int, label: str) -> None:
+    out = stages(scenario, robot, repeat)
+    plan = out["plan"]
+    nodes_replay = (out["sim"].evaluations, out["sim"].steps)
+    fl = floor(robot, out, *nodes_replay)
+    n = len(plan.t)
+    nodes = plan.nodes
+    result = sr.run(scenario, robot=robot)
+    err = np.abs(result.ee_simulated - result.ee_desired)[..., :2].max()
+    t_run = min(_timed(lambda: sr.run(scenario, robot=robot)) for _ in range(repeat))
+    t_summary = min(_timed(lambda: sr.run(scenario, robot=robot, outputs="summary"))
+                    for _ in range(repeat))
+    steps = f"{len(nodes.t) - 1} plan steps" if nodes is not None else f"{n - 1} steps"
+    print(f"{label}: {scenario.name}, momentum {scenario.momentum}, output dt = {scenario.dt} s "
+          f"({n} samples), tolerance {scenario.tolerance} m; {steps}, "
+          f"{nodes_replay[1]} replay steps; nv = {robot.nv}")
+    print("  bare calls [µs]: " + ", ".join(f"{k} {1e6 * t:.2f}" for k, t in fl["calls"].items()))
+    print(f"  {'stage':10s}{'time [s]':>10s}{'floor [s]':>11s}{'ratio':>8s}")
+    best = out["best"]
+    for key in ("plan", "torques", "replay"):
+        print(f"  {key:10s}{best[key]:10.3f}{fl[key]:11.3f}{best[key] / fl[key]:8.1f}")
+    total, total_floor = sum(best.values()), sum(fl[k] for k in ("plan", "torques", "replay"))
+    print(f"  {'total':10s}{total:10.3f}{total_floor:11.3f}{total / total_floor:8.1f}")
+    print(f"  spacerobot.run (incl. IK, result arrays): {t_run:.3f} s; outputs='summary': "
+          f"{t_summary:.3f} s; replay end-effector error {err * 1e3:.3g} mm")
+
+
+def _timed(fn) -> float:
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def versus_duration(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> None:
+    """Cost for the same manoeuvre done in 2.5, 5 and 10 s.
+
+    The lines' phases are stretched by ``k`` and the loads scaled by ``1/k²`` (the same
+    path and, in the satellite's frame, the same dynamics, k times slower).
+    """
+    print("cost versus duration (lines stretched by k, loads scaled by 1/k²)")
+    for k in (0.5, 1.0, 2.0):
+        tasks = []
+        for task in scenario.tasks:
+            traj = task.trajectory
+            if isinstance(traj, sr.Line):
+                traj = sr.Line(traj.start, traj.end, k * traj.t_accel, k * traj.t_cruise,
+                               k * traj.t_decel, k * traj.t_start, traj.r0,
+                               None if traj.r0 is None else traj.r0 @ pin.exp3(traj.axis_angle))
+            tasks.append(replace(task, trajectory=traj))
+        loads = [replace(load, force=np.asarray(load.force) / k**2,
+                         moment=np.asarray(load.moment) / k**2) for load in scenario.loads]
+        case = replace(scenario, tasks=tasks, loads=loads, duration=k * scenario.duration)
+        total = sum(stages(case, robot, repeat)["best"].values())
+        print(f"  {case.duration:5.1f} s: {total:.3f} s, {total / case.duration * 1e3:.1f} ms "
+              "per simulated second")
+
+
+def versus_dof(dt: float, repeat: int, tolerance: float | None) -> None:
+    """Cost per plan step and per output sample for robots of growing DOF."""
+    print(f"cost versus DOF (momentum considered, output dt = {dt} s, best of {repeat})")
+    print(f"  {'scenario':12s}{'joints':>7s}{'nv':>4s}{'steps':>7s}{'total [s]':>11s}"
+          f"{'µs/step':>9s}{'µs/step/nv':>12s}")
+    for name in DOF_SCENARIOS:
+        scenario = sr.load_scenario(name).with_options("considered", dt)
+        if tolerance is not None:
+            scenario = replace(scenario, tolerance=tolerance)
+        robot = sr.load_robot(scenario.robot)
+        out = stages(scenario, robot, repeat)
+        nodes = out["plan"].nodes
+        steps = len(nodes.t) - 1 if nodes is not None else len(out["plan"].t) - 1
+        total = sum(out["best"].values())
+        per = 1e6 * total / steps
+        print(f"  {name:12s}{robot.nj:7d}{robot.nv:4d}{steps:7d}{total:11.3f}{per:9.1f}"
+              f"{per / robot.nv:12.2f}")
+
+
+def batch(points: int, workers: int, tolerance: float | None) -> None:
+    """Runs per minute of the paper-2 force sweep (both modes), serially and with workers."""
+    data = tomllib.loads(STUDY.read_text(encoding="utf-8"))
+    for axis in data["zip"].values():
+        axis["linspace"][2] = points
+    if tolerance is not None:
+        data.setdefault("set", {})["planner.tolerance"] = tolerance
+    study = sr.study_from_dict(data, source=str(STUDY), base_dir=STUDY.parent)
+    n = len(study.runs)
+    with tempfile.TemporaryDirectory() as tmp:
+        serial = _timed(lambda: sr.run_study(study, Path(tmp) / "serial", progress=False))
+        with ProcessPoolExecutor(workers) as pool:
+            pooled = _timed(lambda: sr.run_study(study, Path(tmp) / "pool", pool,
+                                                 progress=False))
+    tol = study.runs[0].build().tolerance
+    print(f"batch: paper-2 force sweep, {n} runs, tolerance {tol} m, {os.cpu_count()} cores: "
+          f"serial {60 * n / serial:.0f} runs/min, {workers} workers "
+          f"{60 * n / pooled:.0f} runs/min (pool start included)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="paper-3")
     parser.add_argument("--momentum", default="considered", choices=("considered", "ignored"))
-    parser.add_argument("--dt", type=float, default=1e-3)
-    parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--versus-dof", action="store_true",
-                        help=f"time per step for {', '.join(DOF_SCENARIOS)} (growing DOF)")
+    parser.add_argument("--dt", type=float, default=1e-3, help="output step [s]")
+    parser.add_argument("--tolerance", type=float, help="[planner] tolerance [m]")
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--fixed", action="store_true", help="also the fixed-step path")
+    parser.add_argument("--duration", action="store_true", help="cost versus duration")
+    parser.add_argument("--versus-dof", action="store_true", help="cost versus DOF")
+    parser.add_argument("--batch", action="store_true", help="batch throughput (runs/min)")
+    parser.add_argument("--points", type=int, default=100,
+                        help="force magnitudes of the batch sweep (x 2 modes)")
+    parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    if args.versus_dof:
-        versus_dof(args.dt, args.repeat)
-        return
 
     scenario = sr.load_scenario(args.scenario).with_options(args.momentum, args.dt)
+    if args.tolerance is not None:
+        scenario = replace(scenario, tolerance=args.tolerance)
     robot = sr.load_robot(scenario.robot)
-    loads = LoadSet(robot, scenario.loads)
-    planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum)
-    q0 = initial_configuration(robot, scenario)
-
-    best = {"plan": np.inf, "torques": np.inf, "replay": np.inf}
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt)
-        t1 = time.perf_counter()
-        tau, _ = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
-        t2 = time.perf_counter()
-        replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
-        t3 = time.perf_counter()
-        best["plan"] = min(best["plan"], t1 - t0)
-        best["torques"] = min(best["torques"], t2 - t1)
-        best["replay"] = min(best["replay"], t3 - t2)
-    t_all = time.perf_counter()
-    result = sr.run(scenario, robot=robot)
-    t_run = time.perf_counter() - t_all
-
-    # the floor: bare calls at a representative state
-    model, data = robot.model, robot.data
-    q, v, a = plan.q[len(plan.t) // 2], plan.v[len(plan.t) // 2], plan.a[len(plan.t) // 2]
-    fids = [task_frame_id(robot, task) for task in scenario.tasks]
-    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    k_mat = np.vstack(planner.matrices(q))
-    rhs = np.ones(model.nv)
-    fext = loads.f_ext(data, 0.0)
-    tau_full = np.concatenate([np.zeros(6), tau[len(tau) // 2]])
-    c = {
-        "computeCentroidalMap": _per_call(lambda: pin.computeCentroidalMap(model, data, q)),
-        "computeJointJacobians": _per_call(lambda: pin.computeJointJacobians(model, data)),
-        "getFrameJacobian": _per_call(lambda: pin.getFrameJacobian(model, data, fids[0], lwa)),
-        "solve (nv x nv)": _per_call(lambda: lapack.dgesv(k_mat, rhs)),
-        "integrate": _per_call(lambda: pin.integrate(model, q, v)),
-        "forwardKinematics": _per_call(lambda: pin.forwardKinematics(model, data, q)),
-        "rnea(fext)": _per_call(lambda: pin.rnea(model, data, q, v, a, fext)),
-        "aba(fext)": _per_call(lambda: pin.aba(model, data, q, v, tau_full, fext)),
-    }
-    n = len(plan.t)
-    stages = 4 * (n - 1)
-    floor_stage_plan = (c["computeCentroidalMap"] + c["computeJointJacobians"]
-                        + len(fids) * c["getFrameJacobian"] + c["solve (nv x nv)"]
-                        + c["integrate"])
-    floor = {
-        "plan": stages * floor_stage_plan,
-        "torques": n * (c["forwardKinematics"] + c["rnea(fext)"]),
-        "replay": stages * (c["forwardKinematics"] + c["aba(fext)"] + c["integrate"]),
-    }
-    err = np.abs(result.ee_simulated - result.ee_desired)[..., :2].max()
-
-    print(f"{scenario.name}, momentum {scenario.momentum}, dt = {scenario.dt} s, "
-          f"{n - 1} steps ({stages} RK stages), nv = {model.nv}")
-    print("bare calls [µs]: " + ", ".join(f"{k} {1e6 * t:.2f}" for k, t in c.items()))
-    print(f"{'stage':10s}{'time [s]':>10s}{'per step [µs]':>15s}{'floor [s]':>11s}{'ratio':>8s}")
-    for key in ("plan", "torques", "replay"):
-        print(f"{key:10s}{best[key]:10.3f}{1e6 * best[key] / (n - 1):15.1f}"
-              f"{floor[key]:11.3f}{best[key] / floor[key]:8.1f}")
-    total, total_floor = sum(best.values()), sum(floor.values())
-    print(f"{'total':10s}{total:10.3f}{1e6 * total / (n - 1):15.1f}{total_floor:11.3f}"
-          f"{total / total_floor:8.1f}")
-    print(f"spacerobot.run (incl. IK, post-processing): {t_run:.3f} s; "
-          f"replay end-effector error {err * 1e3:.3g} mm")
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    report(scenario, robot, args.repeat, "default path")
+    if args.fixed:
+        report(replace(scenario, tolerance=None), robot, max(1, args.repeat // 2),
+               "fixed steps")
+    if args.duration:
+        versus_duration(scenario, robot, args.repeat)
+    if args.versus_dof:
+        versus_dof(args.dt, args.repeat, args.tolerance)
+    if args.batch:
+        batch(args.points, args.workers, args.tolerance)
 
 
 if __name__ == "__main__":

@@ -73,11 +73,15 @@ class Replay:
         t: Times (N,) [s].
         q: Configurations (N, nq).
         v: Velocities (N, nv).
+        steps: Internal steps taken.
+        evaluations: Forward-dynamics evaluations (accepted and rejected steps).
     """
 
     t: np.ndarray
     q: np.ndarray
     v: np.ndarray
+    steps: int = 0
+    evaluations: int = 0
 
 
 def replay(
@@ -160,4 +164,5 @@ def replay(
         vs = nodes.hermite(nodes.y, nodes.f, t)
     if not (np.isfinite(vs).all() and np.isfinite(qs).all()):
         _check_finite(t, np.hstack([qs, vs]), n - 1, "replay")
-    return Replay(t=t, q=qs, v=vs)
+    return Replay(t=t, q=qs, v=vs, steps=int(nodes.step.sum()),
+                  evaluations=nodes.evaluations)

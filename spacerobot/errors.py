@@ -78,22 +78,28 @@ class SingularityError(SpaceRobotError):
             ``drift``: the one furthest off its reference).
         arm: Name of the arm that carries it.
         drift: Distance [m] / angle [rad] of the plan from the reference, or ``None``.
+        step: With an error-controlled plan: the step size [s] the integration fell to.
     """
 
     def __init__(self, time: float, condition: float, task: str, arm: str, limit: float,
-                 drift: float | None = None, dt: float | None = None) -> None:
+                 drift: float | None = None, dt: float | None = None,
+                 step: float | None = None) -> None:
         self.time = time
         self.condition = condition
         self.task = task
         self.arm = arm
         self.drift = drift
-        if drift is None:
+        if step is not None:  # the error-controlled integration could not go on
+            detail = (f"the joint rates grow without bound (the integration step fell to "
+                      f"{step:.3g} s; largest condition number so far {condition:.3e}): "
+                      "the task passes through a singularity or leaves the workspace")
+        elif drift is None:
             detail = f"condition number {condition:.3e} exceeds {limit:.1e}"
         else:
-            step = f" or dt = {dt:g} s is too coarse" if dt is not None else ""
+            coarse = f" or dt = {dt:g} s is too coarse" if dt is not None else ""
             detail = (f"the plan is {drift:.3g} m/rad off the reference (limit {limit:.1e}; "
                       f"largest condition number so far {condition:.3e}): the task passes "
-                      f"through a singularity or leaves the workspace{step}")
+                      f"through a singularity or leaves the workspace{coarse}")
         super().__init__(
             f"task singular at t = {time:.4f} s: {detail}; closest to singular: "
             f"end-effector '{task}' (arm '{arm}')"
@@ -113,10 +119,12 @@ class StepSizeError(SpaceRobotError):
 
     Attributes:
         time: Time of the last accepted node [s].
+        step: The step size it fell to [s].
     """
 
-    def __init__(self, message: str, time: float) -> None:
+    def __init__(self, message: str, time: float, step: float) -> None:
         self.time = time
+        self.step = step
         super().__init__(message)
 
 

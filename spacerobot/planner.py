@@ -480,7 +480,7 @@ class Planner:
             name = self._worst_task()
             raise SingularityError(exc.time, self._largest_condition, name,
                                    self.robot.arm_of_frame(name), self.max_condition,
-                                   drift=float("nan"), dt=None) from exc
+                                   step=exc.step) from exc
         node_a = np.array(accelerations)
         qs = nodes.configurations(model, t, node_a)
         a_spline = nodes.spline(node_a)

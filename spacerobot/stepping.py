@@ -443,7 +443,7 @@ def integrate(
                             f"{what}: step size {h:.3g} s too small at t = {t:.4f} s "
                             f"(error {err:.3g} m vs. tolerance {allowed:.3g} m); the motion "
                             "is not smooth there (a load or reference jumps without a "
-                            "breakpoint?)", t)
+                            "breakpoint?)", t, h)
                     continue
                 ratio = _GROW if err == 0 else _SAFETY * (allowed / err) ** 0.25
                 h_next = h * min(_GROW, ratio)

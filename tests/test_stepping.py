@@ -162,3 +162,20 @@ def test_vectorised_integrate_equals_pinocchio(name: str) -> None:
     xi = rng.normal(size=(300, model.nv)) * np.repeat([1.0, 1e-3, 1e-7], 100)[:, None]
     expected = np.array([pin.integrate(model, a, b) for a, b in zip(q, xi)])
     np.testing.assert_allclose(integrate_many(model, q, xi), expected, rtol=0, atol=1e-13)
+
+
+def test_collapsing_steps_report_the_singular_arm(robot: sr.Robot) -> None:
+    """paper-3 held on for 10 s: the drifting satellite pulls arm 2 out of reach at ~9.4 s.
+
+    The error-controlled plan shrinks its steps as the joint rates blow up; it stops with a
+    one-line SingularityError at that time (the fixed-step plan stops there too, by drift).
+    """
+    scenario = replace(load_scenario("paper-3"), duration=10.0)
+    with pytest.raises(sr.SingularityError) as info:
+        sr.run(scenario, robot=robot)
+    exc = info.value
+    assert (exc.task, exc.arm) == ("arm2_ee", "arm2") and 9.3 < exc.time < 9.5
+    assert "grow without bound" in str(exc) and "\n" not in str(exc)
+    with pytest.raises(sr.SingularityError) as fixed:
+        sr.run(replace(scenario, tolerance=None), robot=robot)
+    assert abs(fixed.value.time - exc.time) < 0.01
