@@ -462,7 +462,7 @@ class Planner:
             if not drift <= self.max_drift:
                 raise SingularityError(time, self._largest_condition, name,
                                        self.robot.arm_of_frame(name), self.max_drift,
-                                       drift=drift, dt=dt)
+                                       drift=drift, dt=dt if tol is None else None)
             if self.square:
                 accelerations.append(self._acceleration(q_, v, w, xddot))
             else:
