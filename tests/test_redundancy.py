@@ -117,9 +117,9 @@ def test_redundant_plans_track_and_keep_the_momentum_equations(plans, key):
           f"{np.abs(h_motion - h_int).max() / scale:.3g}")
     np.testing.assert_allclose(a["momentum"][0], [0.02, 0.0, -0.01, 0.0, 0.03, 0.01], atol=1e-15)
     assert err < 1e-4
-    # non-square systems differentiate v by second-order differences: the residual is
-    # O(dt²) (2.5e-4 at dt = 10 ms, 6.5e-5 at 5 ms)
-    assert residual < 1e-3
+    # non-square systems: a is differentiated along the motion at the plan's nodes (was
+    # second-order differences of sampled v: 2.5e-4 at dt = 10 ms); now ~1e-7
+    assert residual < 1e-6
     assert np.abs(a["momentum"] - h_int).max() < 1e-7 * scale
     assert np.abs(h_motion - h_int).max() < 1e-7 * scale
 
