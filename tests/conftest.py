@@ -137,3 +137,16 @@ def task_singular_values(robot: sr.Robot, q: np.ndarray) -> dict[str, np.ndarray
 def robot3d() -> sr.Robot:
     """A fresh 3-D dual-arm robot (see :func:`build_3d_robot`)."""
     return build_3d_robot()
+
+
+def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
+    """Run the CLI, expect exit 2 and exactly one ``spacerobot: error: ...`` line; return it."""
+    from spacerobot.cli import main
+
+    capfd.readouterr()
+    status = main(argv)
+    err = capfd.readouterr().err
+    assert status == 2, err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("spacerobot: error: "), err
+    return lines[0]

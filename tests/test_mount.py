@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
+from conftest import cli_error
 
 import spacerobot as sr
 from spacerobot.cli import main
@@ -159,14 +160,6 @@ def test_bad_box_and_satellite(tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
-def _cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
-    capfd.readouterr()
-    status = main(argv)
-    err = capfd.readouterr().err
-    assert status == 2, err
-    lines = err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("spacerobot: error: "), err
-    return lines[0]
 
 
 def test_cli_mount(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
@@ -196,11 +189,11 @@ def test_cli_mount(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
     }
     bad_out = tmp_path / "bad" / "r.urdf"
     for part, arm_args in cases.items():
-        line = _cli_error(capfd, ["mount", "--out", str(bad_out), *box, *arm_args])
+        line = cli_error(capfd, ["mount", "--out", str(bad_out), *box, *arm_args])
         assert part in line, line
-    assert "--satellite URDF" in _cli_error(capfd, ["mount", "--out", str(bad_out), "--arm",
+    assert "--satellite URDF" in cli_error(capfd, ["mount", "--out", str(bad_out), "--arm",
                                                     "panda", "0", "0", "0", "0", "0", "0"])
-    assert "--out FILE is required" in _cli_error(capfd, ["mount", *box])
+    assert "--out FILE is required" in cli_error(capfd, ["mount", *box])
     assert not bad_out.parent.exists() or list(bad_out.parent.iterdir()) == []
     assert main(["mount", "--list-arms"]) == 0
     listing = capfd.readouterr().out

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import cli_error
 
 import spacerobot as sr
 from spacerobot.cli import main
@@ -18,14 +19,6 @@ from spacerobot.urdf import erd_share_dir, resolve_mesh
 DATA = Path(__file__).resolve().parent / "data"
 
 
-def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
-    capfd.readouterr()
-    status = main(argv)
-    err = capfd.readouterr().err
-    assert status == 2, err
-    lines = err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("spacerobot: error: "), err
-    return lines[0]
 
 
 # file -> parts the message must contain (besides the file name)
