@@ -459,6 +459,7 @@ def mount(
     out = Path(out)
     if out.suffix.lower() != ".urdf":
         raise MountError(f"--out {out}: the output must be a .urdf file")
+    check_output(out)  # before the work
     if out.exists() and out.is_dir():
         raise MountError(f"--out {out}: is a folder")
     if not arms:
@@ -531,7 +532,7 @@ def mount(
     tree = y.URDF(robot=combined, build_scene_graph=False, load_meshes=False,
                   filename_handler=y.filename_handler_null).write_xml()
     root = tree.getroot()
-    text_lines = "\n".join("  " + line.replace("--", "- -") for line in lines)
+    text_lines = "\n".join("  " + _comment_safe(line) for line in lines)
     root.insert(0, etree.Comment("\n" + text_lines + "\n"))
     text = etree.tostring(root, xml_declaration=True, pretty_print=True, encoding="utf-8")
     report.warnings = notes
@@ -552,13 +553,44 @@ def _satellite_label(satellite: BoxSatellite | str | Path) -> str:
     return f"URDF {satellite}"
 
 
+def _comment_safe(line: str) -> str:
+    """A line that an XML comment can hold (no ``--``, no trailing ``-``)."""
+    while "--" in line:
+        line = line.replace("--", "- -")
+    return line + " " if line.endswith("-") else line
+
+
+def check_output(out: str | Path) -> Path:
+    """Check that the combined URDF can be written at ``out`` (before any work).
+
+    Raises:
+        MountError: If ``out`` is a folder, or its folder is a file or cannot be created.
+    """
+    out = Path(out)
+    if out.is_dir():
+        raise MountError(f"--out {out}: is a folder; give the URDF file to write")
+    for parent in [out.parent, *out.parent.parents]:
+        if parent.exists():
+            if not parent.is_dir():
+                raise MountError(f"--out {out}: {parent} is a file, not a folder")
+            if not os.access(parent, os.W_OK):
+                raise MountError(f"--out {out}: cannot write in {parent}")
+            break
+    return out
+
+
 def _write_checked(out: Path, text: bytes, package_dirs: Sequence[str | Path] | None) -> None:
     """Write ``text`` to ``out`` atomically after Pinocchio and yourdfpy have loaded it."""
     from .errors import SpaceRobotError
     from .robot import load_robot
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{out.stem}-", suffix=".urdf", dir=out.parent)
+    check_output(out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{out.stem}-", suffix=".urdf",
+                                        dir=out.parent)
+    except OSError as exc:
+        raise MountError(f"--out {out}: cannot write there ({exc.strerror or exc})") from exc
     tmp = Path(tmp_name)
     try:
         with os.fdopen(fd, "wb") as handle:

@@ -430,7 +430,7 @@ class Planner:
             NonFiniteError: If the integration produces NaN or infinity.
         """
         n = grid_size(duration, dt)
-        t = np.arange(n) * dt
+        t = output_grid(duration, dt, n)
         if tol is not None and not (np.isfinite(tol) and tol > 0):
             raise ScenarioError(f"tolerance must be a finite number > 0, got {tol}")
         if max_step is not None and not (np.isfinite(max_step) and max_step > 0):
@@ -442,7 +442,9 @@ class Planner:
         self._largest_condition = 0.0
         self._ref_cache = {}
         if tol is None:  # fixed steps: all stage times are known, sample them at once
-            self._prefetch((np.arange(2 * n - 1) * (0.5 * dt)).tolist())
+            fine = np.arange(2 * n - 1) * (0.5 * dt)
+            fine[-1] = duration
+            self._prefetch(fine.tolist())
         accelerations: list[np.ndarray] = []
 
         def rhs(q_: np.ndarray, h_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
@@ -615,6 +617,16 @@ def _check_finite(t: np.ndarray, values: np.ndarray, k: int, what: str) -> None:
         return
     bad = max(0, k - 99) + int(np.argmin(np.isfinite(block).all(axis=1)))
     raise NonFiniteError(f"non-finite state in the {what} at t = {t[bad]:.4f} s (step {bad})")
+
+
+def output_grid(duration: float, dt: float, n: int) -> np.ndarray:
+    """The ``n`` sample times ``k · dt`` of a plan, the last one exactly ``duration`` [s].
+
+    (``k · dt`` alone can end an ulp past the duration, outside a load table's range.)
+    """
+    t = np.arange(n) * dt
+    t[-1] = duration
+    return t
 
 
 def grid_size(duration: float, dt: float) -> int:

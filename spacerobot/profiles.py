@@ -378,7 +378,7 @@ def profile_from_table(table: dict[str, Any], where: str,
         ScenarioError: On an unknown type, a missing or unknown key, a wrong value.
     """
     kind = table.get("type")
-    if kind not in _KEYS:
+    if not isinstance(kind, str) or kind not in _KEYS:
         raise ScenarioError(f"{where}.type: unknown profile type {kind!r}; "
                             f"valid: {', '.join(PROFILE_TYPES)}")
     required, optional = _KEYS[kind]

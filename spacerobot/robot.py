@@ -173,24 +173,32 @@ class Robot:
             depth += 1
         return depth
 
-    def _tip_frame(self, joint_id: int) -> str:
-        """The default end-effector of the chain that ends at joint ``joint_id``.
+    def _tip_frame(self, joint_id: int, arm: str) -> str:
+        """The default end-effector of the chain ``arm`` that ends at joint ``joint_id``.
 
         Among the body frames on the last joint that no other frame hangs from (the
-        candidates): the one named ``ee`` or ``*_ee`` if exactly one is (``spacerobot
-        mount`` writes one per arm); else the deepest in the frame tree if unique; else
-        the last in Pinocchio's order.
+        candidates): ``<arm>_ee`` (what ``spacerobot mount`` writes); else the one named
+        ``ee`` or ``*_ee`` if exactly one is; else the deepest in the frame tree if
+        unique; else the last in Pinocchio's order. A choice among several candidates
+        is reported in :attr:`warnings`.
         """
         leaves = self._leaf_frames(joint_id)
         if not leaves:
             raise ModelError(f"joint '{self.model.names[joint_id]}' carries no body frame")
         names = [self.model.frames[fid].name for fid in leaves]
+        if f"{arm}_ee" in names:
+            return f"{arm}_ee"
         named = [n for n in names if n == "ee" or n.endswith("_ee")]
         if len(named) == 1:
             return named[0]
         depths = [self._frame_depth(fid) for fid in leaves]
         deepest = [n for n, d in zip(names, depths) if d == max(depths)]
-        return deepest[0] if len(deepest) == 1 else names[-1]
+        tip = deepest[0] if len(deepest) == 1 else names[-1]
+        if len(names) > 1:
+            self.warnings.append(
+                f"arm '{arm}': end-effector candidates {', '.join(names)}; the default "
+                f"is '{tip}' (name a task's frame to track another)")
+        return tip
 
     def end_effector_candidates(self, arm: Arm) -> list[str]:
         """Frames at the end of ``arm``: body frames on its last joints with nothing beyond."""
@@ -208,15 +216,16 @@ class Robot:
             subtree = list(model.subtrees[jid])
             leaves = [j for j in subtree if not any(model.parents[k] == j for k in subtree)]
             names = tuple(model.names[j] for j in subtree)
-            if len(leaves) == 1:
-                tip = self._tip_frame(leaves[0])
-            else:
-                tip = ""  # branched chain: no unique default end-effector
             bodies = [f.name for f in model.frames
                       if f.parentJoint in subtree and f.type == pin.FrameType.BODY]
+            arm_name = _arm_name(names, bodies)
+            if len(leaves) == 1:
+                tip = self._tip_frame(leaves[0], arm_name)
+            else:
+                tip = ""  # branched chain: no unique default end-effector
             arms.append(
                 Arm(
-                    name=_arm_name(names, bodies),
+                    name=arm_name,
                     joints=names,
                     joint_ids=tuple(subtree),
                     v_indices=tuple(model.joints[j].idx_v for j in subtree),
@@ -638,8 +647,12 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None
     except (ValueError, RuntimeError) as exc:
         detail = _urdfdom_message(printed[0] if printed else "") or " ".join(str(exc).split())
         raise ModelError(f"{path}: invalid URDF: {detail}") from exc
-    if printed and printed[0].strip():  # warnings of a model that loaded: pass them on
-        sys.stderr.write(printed[0])
+    said = printed[0] if printed else ""
+    if "Could not parse" in said or "Error:" in said:  # urdfdom skipped part of the file
+        detail = _urdfdom_message(said) or " ".join(said.split())
+        raise ModelError(f"{path}: invalid URDF: {detail}")
+    if said.strip():  # warnings of a model that loaded: pass them on
+        sys.stderr.write(said)
     return model, notes
 
 

@@ -396,7 +396,7 @@ def integrate(
             if fixed:
                 if k == n_fixed:
                     break
-                t_next = (k + 1) * dt  # a = 0: the only segment
+                t_next = b if k + 1 == n_fixed else (k + 1) * dt  # a = 0: one segment
                 h = t_next - t
             else:
                 if t >= b:

@@ -517,7 +517,8 @@ class FunctionTrajectory(Trajectory):
             try:
                 values = self.function(tk)
             except Exception as exc:  # the user's code: report it as an input error
-                raise self._fail(tk, f"raised {type(exc).__name__}: {exc}") from exc
+                first = (str(exc).splitlines() or [""])[0]
+                raise self._fail(tk, f"raised {type(exc).__name__}: {first}") from exc
             if not isinstance(values, (tuple, list)) or len(values) != size:
                 got = len(values) if isinstance(values, (tuple, list)) else type(values).__name__
                 raise self._fail(tk, f"expected a tuple of {size} values "
@@ -531,8 +532,8 @@ class FunctionTrajectory(Trajectory):
                     r = np.full(1, np.nan)
                 if r.shape != (3, 3) or not np.all(np.isfinite(r)) or not np.allclose(
                         r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) <= 0:
-                    raise self._fail(tk, "rotation: expected a 3×3 rotation matrix, got "
-                                         f"{np.asarray(values[3]).tolist()}")
+                    got = " ".join(repr(values[3]).split())
+                    raise self._fail(tk, f"rotation: expected a 3×3 rotation matrix, got {got}")
                 rot[k] = r
                 out[3, k] = self._vector(values[4], tk, "angular_velocity")
                 out[4, k] = self._vector(values[5], tk, "angular_acceleration")

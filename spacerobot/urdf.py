@@ -24,6 +24,7 @@ which is always searched (see :func:`erd_share_dir`).
 from __future__ import annotations
 
 import functools
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -54,8 +55,16 @@ def erd_share_dir() -> Path | None:
 
 
 def package_dirs_for(package_dirs: Sequence[str | Path] | None) -> list[Path]:
-    """The package folders searched: the user's, in order, then example-robot-data's."""
+    """The package folders searched: the user's, in order, then example-robot-data's.
+
+    Raises:
+        ModelError: If a folder the user gave does not exist.
+    """
     dirs = [Path(p).expanduser().resolve() for p in (package_dirs or ())]
+    for given, folder in zip(package_dirs or (), dirs):
+        if not folder.is_dir():
+            raise ModelError(f"package folder {given}: not found (--package-dir / "
+                             "package_dirs: folders holding the packages of package:// paths)")
     share = erd_share_dir()
     if share is not None and share not in dirs:
         dirs.append(share)
@@ -90,11 +99,18 @@ def _where(path: Path, kind: str, name: str, element: Any) -> str:
     return f"{path}: {kind} '{name}'" + (f" (line {line})" if line else "")
 
 
+#: A number as URDF parsers read it (Python's float() also takes "1_0" or other digits).
+_NUMBER = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf|infinity)\Z",
+                     re.ASCII | re.IGNORECASE)
+
+
 def _floats(text: str | None, count: int, what: str) -> np.ndarray:
     if text is None:
         raise ValueError(f"{what} missing")
     parts = text.split()
     expected = "a number" if count == 1 else f"{count} numbers"
+    if not all(_NUMBER.match(p) for p in parts):
+        raise ValueError(f"{what} = '{text}' is not {expected}")
     try:
         values = np.array([float(p) for p in parts])
     except ValueError:
@@ -183,6 +199,32 @@ def check_mass_inertia(where: str, mass: float, tensor: np.ndarray) -> str | Non
     return None
 
 
+def check_joint(where: str, joint: Any) -> None:
+    """Check the numbers of one ``<joint>`` element (origin, axis, limits).
+
+    Raises:
+        ModelError: If one is not a number, or a moving joint's axis is zero.
+    """
+    try:
+        origin = joint.find("origin")
+        if origin is not None:
+            _floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>")
+            _floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")
+        axis = joint.find("axis")
+        if axis is not None:
+            xyz = _floats(axis.get("xyz", "1 0 0"), 3, "<axis xyz>")
+            if joint.get("type") not in ("fixed", "floating", "planar") and not xyz.any():
+                raise ValueError(f"<axis xyz> = '{axis.get('xyz')}' is zero: the joint has "
+                                 "no direction to move along")
+        limit = joint.find("limit")
+        if limit is not None:
+            for key in ("lower", "upper", "effort", "velocity"):
+                if limit.get(key) is not None:
+                    _floats(limit.get(key), 1, f"<limit {key}>")
+    except ValueError as exc:
+        raise ModelError(f"{where}: {exc}") from None
+
+
 def _yourdfpy_problems(path: Path, root: Any) -> None:
     """Run yourdfpy's validation element by element so that each problem names its element."""
     import yourdfpy
@@ -233,6 +275,8 @@ def check_urdf(path: Path, package_dirs: Sequence[str | Path] | None = None) -> 
             note = check_inertial(_where(path, "link", link.get("name"), link), inertial)
             if note:
                 warnings.append(note)
+    for joint in root.findall("joint"):
+        check_joint(_where(path, "joint", joint.get("name"), joint), joint)
     _yourdfpy_problems(path, root)
     dirs = package_dirs_for(package_dirs)
     for link in root.findall("link"):
