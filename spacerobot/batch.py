@@ -19,6 +19,7 @@ type, message and traceback: it is a bug, not a property of the scenario, and
 
 from __future__ import annotations
 
+import asyncio
 import json
 import math
 import os
@@ -505,13 +506,13 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
                              "pip install 'spacerobot[batch]'") from None
         try:
             client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as exc:
+        except (OSError, TimeoutError, asyncio.TimeoutError, ValueError) as exc:
             raise BatchError(f"--scheduler {scheduler}: cannot connect "
                              f"({' '.join(str(exc).split()) or type(exc).__name__})") from None
         try:
             try:
                 client.wait_for_workers(1, timeout=wait_for_workers)
-            except TimeoutError:
+            except (TimeoutError, asyncio.TimeoutError):  # separate classes on Python 3.10
                 raise BatchError(f"--scheduler {scheduler}: no worker connected within "
                                  f"{wait_for_workers:g} s; start one with "
                                  f"'dask worker {scheduler}'") from None
