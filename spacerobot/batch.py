@@ -409,6 +409,13 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
         raise BatchError(f"{out_dir / RUNS_FILE}: {len(foreign)} recorded runs are not in "
                          f"this study ({study.source}; the study changed?); use another --out")
     done = {h for h, rec in records.items() if rec["status"] in ("ok", "failed")}
+    if save_results:
+        unsaved = sum(rec["status"] == "ok" and not rec.get("result_file")
+                      for rec in records.values())
+        if unsaved:
+            raise BatchError(f"--out {out_dir}: {unsaved} recorded runs have no saved result "
+                             "(recorded without --save-results); resume without "
+                             "--save-results, or run into a new folder")
     todo = [spec for spec in study.runs if spec.hash not in done]
     _atomic_write(out_dir / STUDY_FILE,
                   lambda fh: fh.write(json.dumps(_study_json(study), indent=1) + "\n"))
@@ -537,6 +544,14 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
     try:
         yield pool
     except BaseException:
+        # interrupted (Ctrl-C, SIGTERM) or failed: the runs in flight are not recorded
+        # anyway; stop the workers now rather than leave them to finish (or to orphan)
+        workers_now = list(getattr(pool, "_processes", {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
+        for process in workers_now:
+            if process.is_alive():
+                process.terminate()
+        for process in workers_now:
+            process.join(timeout=5)
         raise
     pool.shutdown(wait=True)

@@ -10,6 +10,7 @@ when interrupted (finished runs stay recorded: continue with ``--resume``).
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -71,6 +72,11 @@ def _cmd_batch(args: argparse.Namespace) -> int:
         raise BatchError("batch: --out DIR is required (or --dry-run)")
     records = args.out / RUNS_FILE
     print(f"{study.name}: {len(study.runs)} runs -> {args.out}", flush=True)
+
+    def terminate(signum: int, frame: object) -> None:  # SIGTERM: stop as on Ctrl-C
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, terminate)
     try:
         with open_executor(args.workers, args.scheduler) as executor:
             report = run_study(study, args.out, executor, resume=args.resume,
@@ -79,6 +85,8 @@ def _cmd_batch(args: argparse.Namespace) -> int:
         print(f"spacerobot: interrupted; finished runs are recorded in {records}; continue "
               f"with --resume", file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     if report.dropped_partial_line:
         print(f"note: dropped an incomplete last line of {records} (a run interrupted while "
               "it was recorded); it is run again")

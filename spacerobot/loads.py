@@ -215,6 +215,11 @@ class LoadSet:
             total += shift.act(wrench)
         return total.vector
 
+    def body_axes(self, k: int) -> np.ndarray | None:
+        """Rotation from load ``k``'s frame axes to its joint's axes (body loads), else None."""
+        place = self._body[k]
+        return None if place is None else place.rotation
+
     @property
     def loaded_joints(self) -> list[int]:
         """The joints that carry a load (each once)."""

@@ -43,6 +43,7 @@ Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
 NodeHook = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool], None]
 
 _SAFETY = 0.9
+_MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before giving up
 _GROW, _SHRINK = 4.0, 0.2
 
 
@@ -367,6 +368,8 @@ def integrate(
     fixed = tol is None
     parts = [(0.0, float(duration))] if fixed else segments(duration, breakpoints)
     h = dt if fixed else min(max_step, 4.0 * dt)
+    h_min = 1e-6 * dt
+    forced, forced_next, was_forced = 0, False, False
 
     def push(t: float, t_eval: float, q_: np.ndarray, y_: np.ndarray, v: np.ndarray,
              f: np.ndarray, start: bool) -> None:
@@ -430,21 +433,35 @@ def integrate(
             if tol is not None:
                 err = error((h / 6.0) * (k4 - k5), (h / 6.0) * (f4 - f5))
                 allowed = tol * h / duration  # error per unit step
-                if not err <= allowed:  # also NaN: shrink
+                if not err <= allowed and not (forced_next and math.isfinite(err)):
                     rejected += 1
                     shrink = _SHRINK if not math.isfinite(err) else max(
                         _SHRINK, _SAFETY * (allowed / err) ** 0.25)
                     h *= shrink
-                    if h < 1e-6 * dt:
+                    if h < h_min:
                         if not math.isfinite(err):
                             raise NonFiniteError(
                                 f"non-finite state in the {what} after t = {t:.4f} s")
-                        raise StepSizeError(
-                            f"{what}: step size {h:.3g} s too small at t = {t:.4f} s "
-                            f"(error {err:.3g} m vs. tolerance {allowed:.3g} m); the motion "
-                            "is not smooth there (a load or reference jumps without a "
-                            "breakpoint?)", t, h)
+                        # a jump the breakpoints do not know (e.g. a load given as a plain
+                        # function): step over it with the smallest step, whose error is
+                        # that step times the jump. Many such steps in a row: the rates
+                        # grow without bound (a singularity), not a jump.
+                        forced += 1
+                        if forced > _MAX_FORCED:
+                            raise StepSizeError(
+                                f"{what}: step size {h_min:.3g} s too small at t = {t:.4f} s "
+                                f"(error {err:.3g} m vs. tolerance {allowed:.3g} m)", t, h_min)
+                        h, forced_next = h_min, True
+                        # the smallest step becomes a segment of its own, so that the
+                        # splines of the dense output do not run across the jump
+                        step[-1] = False
+                        push(t, te[-1], q, y, v1, f1, True)
                     continue
+                was_forced = forced_next
+                if forced_next:
+                    forced_next = False
+                else:
+                    forced = 0
                 ratio = _GROW if err == 0 else _SAFETY * (allowed / err) ** 0.25
                 h_next = h * min(_GROW, ratio)
             sig[-1] = sigma
@@ -453,6 +470,9 @@ def integrate(
             t = t_next
             k += 1
             push(t, t_end, q, y, v5, f5, False)
+            if was_forced:  # the other end of the smallest step's own segment
+                step[-1] = False
+                push(t, t_end, q, y, v5, f5, True)
             if progress is not None and len(ts) % 20 == 0:
                 progress(int(t / dt + 1e-9) + 1)
             if not fixed:

@@ -149,14 +149,32 @@ def canonical_json(data: Any) -> str:
 def scenario_hash(table: dict[str, Any]) -> str:
     """SHA-256 (hex) of a scenario table's canonical JSON.
 
-    A ``robot`` that is a file enters by the SHA-256 of its content, not its path, so the
-    hash does not depend on where the study folder lives.
+    Every file the scenario reads — the ``robot`` URDF, load ``table`` CSV files, the
+    ``file`` of function trajectories — enters by the SHA-256 of its content, not its
+    path: the hash changes when their data change and not when the study folder moves.
     """
-    data = dict(table)
-    robot = Path(str(data.get("robot", "")))
-    if robot.suffix and robot.is_file():
-        data["robot"] = "sha256:" + hashlib.sha256(robot.read_bytes()).hexdigest()
-    return hashlib.sha256(canonical_json(data).encode("utf-8")).hexdigest()
+    return hashlib.sha256(canonical_json(_with_file_contents(table)).encode("utf-8")).hexdigest()
+
+
+def _file_digest(value: Any) -> Any:
+    path = Path(str(value))
+    if path.suffix and path.is_file():
+        return "sha256:" + hashlib.sha256(path.read_bytes()).hexdigest()
+    return value
+
+
+def _with_file_contents(data: Any, key: str = "") -> Any:
+    """A copy of ``data`` with the paths of the files it reads replaced by their digests."""
+    if isinstance(data, dict):
+        out = {k: _with_file_contents(v, k) for k, v in data.items()}
+        if "robot" in out and key == "":
+            out["robot"] = _file_digest(data["robot"])
+        if data.get("type") in ("table", "function") and "file" in data:
+            out["file"] = _file_digest(data["file"])
+        return out
+    if isinstance(data, list):
+        return [_with_file_contents(v, key) for v in data]
+    return data
 
 
 # -- key paths --------------------------------------------------------------------------------
@@ -321,8 +339,12 @@ def _point_values(r: _StudyReader, where: str, spec: Any) -> tuple[list[Any], st
         raise r.fail(where, f"'{dists[0]}' draws random values: put this axis in [random]")
     unknown = [k for k in spec if k not in _VALUE_KEYS + _AXIS_OPTIONS]
     if unknown:
+        hint = ""
+        if not any(k in spec for k in _VALUE_KEYS):  # most likely an unquoted dotted key
+            hint = (f" (to sweep a nested value, quote its key path: "
+                    f"\"{where.split('.', 1)[-1]}.{unknown[0]}\" = [...])")
         raise r.fail(where, f"unknown key '{unknown[0]}'; valid: "
-                     f"{', '.join(_VALUE_KEYS + _AXIS_OPTIONS)}")
+                     f"{', '.join(_VALUE_KEYS + _AXIS_OPTIONS)}{hint}")
     given = [k for k in _VALUE_KEYS if k in spec]
     if len(given) != 1:
         raise r.fail(where, "give exactly one of 'values' or 'linspace'")
@@ -552,9 +574,23 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
     sets = data.get("set", {})
     if not isinstance(sets, dict):
         raise r.fail("set", "expected a table of key path = value")
-    for key, value in sets.items():
+
+    def apply_set(key: str, value: Any) -> None:
         path = resolve("set", key)
+        try:
+            current = get_path(base, path)
+        except (KeyError, IndexError, TypeError):
+            current = None
+        if isinstance(value, dict) and isinstance(current, dict):
+            # a table (also what unquoted dotted keys give: initial.ik_seed = ...) sets
+            # its keys one by one; the other keys of the base's table stay
+            for sub, item in value.items():
+                apply_set(f"{key}.{sub}", item)
+            return
         set_path(base, path, _robot_path(path, value, base_dir))
+
+    for key, value in sets.items():
+        apply_set(key, value)
     try:
         scenario_from_dict(copy.deepcopy(base), source=f"{source}: base after [set]")
     except ScenarioError as exc:
@@ -629,10 +665,20 @@ def _robot_path(path: PathKey, value: Any, base_dir: Path | None) -> Any:
     return value
 
 
+#: Summary columns of the runner, and prefixes of its metric columns: not axis labels.
+RESERVED_LABELS = ("run", "hash", "status", "error_type", "error", "wall_s", "result_file")
+RESERVED_PREFIXES = ("ee_err_mm.", "ee_rot_err_rad.", "tau_peak.", "final_base.",
+                     "base_residual_")
+
+
 def _check_axes(r: _StudyReader, axes: list[Axis]) -> None:
     labels: dict[str, Axis] = {}
     for axis in axes:
         where = f"{axis.section}.{_quote(axis.key)}"
+        if axis.label in RESERVED_LABELS or axis.label.startswith(RESERVED_PREFIXES):
+            raise r.fail(where, f"label '{axis.label}' is a summary column of the runner "
+                         f"(reserved: {', '.join(RESERVED_LABELS)} and the metric columns "
+                         f"{', '.join(p + '*' for p in RESERVED_PREFIXES)}); choose another")
         first = labels.get(axis.label)
         if first is not None and not (axis.section == first.section == "zip"
                                       and axis.values == first.values):

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .errors import ModelError, ResultError, ViewerError
+from .errors import ModelError, ResultError, SpaceRobotError, ViewerError
 from .loads import Load, LoadSet
 from .results import Result
 from .robot import Robot, load_robot
@@ -387,8 +387,12 @@ class Scene:
             for k, q in enumerate(sim):
                 pin.forwardKinematics(self.robot.model, data, q)
                 for j, load in enumerate(loads):
-                    pts[j, k] = data.oMi[loadset.joint_ids[j]].act(loadset.points_joint[j])
-                    forces[j, k] = load.force_at(float(self.times[k]))
+                    pose = data.oMi[loadset.joint_ids[j]]
+                    pts[j, k] = pose.act(loadset.points_joint[j])
+                    force = load.force_at(float(self.times[k]))
+                    body = loadset.body_axes(j)
+                    # a body-frame force turns with its frame: drawn in world axes
+                    forces[j, k] = force if body is None else pose.rotation @ body @ force
             for j, load in enumerate(loads):
                 label = load.name or f"load on {load.frame}"
                 arrows.append((f"{mode}/forces/{j:02d}", label, pts[j], forces[j]))
@@ -529,10 +533,16 @@ class Scene:
 
 
 def _loads_of(result: Result, notes: list[str]) -> list[Load]:
-    """The loads recorded in a result's scenario (``meta``); callables noted, not drawn."""
+    """The loads recorded in a result's scenario (``meta``); callables noted, not drawn.
+
+    Profile tables (ramp, step, ..., table files) are rebuilt with the scenario reader's
+    profile parser; one that cannot be (e.g. a table file moved away) is noted, not drawn.
+    """
+    from .profiles import profile_from_table
+
     entries = result.meta.get("scenario", {}).get("loads", []) or []
     loads = []
-    for entry in entries:
+    for i, entry in enumerate(entries):
         label = entry.get("name") or f"load on {entry.get('frame')}"
         force = entry.get("force", [0.0, 0.0, 0.0])
         if isinstance(force, str):
@@ -540,10 +550,19 @@ def _loads_of(result: Result, notes: list[str]) -> list[Load]:
             if note not in notes:
                 notes.append(note)
             continue
-        if not np.any(np.asarray(force, dtype=float)):
+        if isinstance(force, dict):
+            try:
+                force = profile_from_table(force, f"loads[{i}].force")
+            except SpaceRobotError as exc:
+                note = f"force of '{label}' cannot be rebuilt ({exc}): no arrow"
+                if note not in notes:
+                    notes.append(note)
+                continue
+        elif not np.any(np.asarray(force, dtype=float)):
             continue  # a pure moment: no force arrow
         point = entry.get("point", [0.0, 0.0, 0.0])
-        loads.append(Load(str(entry["frame"]), force=force, point=point, name=label))
+        loads.append(Load(str(entry["frame"]), force=force, point=point, name=label,
+                          expressed_in=entry.get("expressed_in", "world")))
     return loads
 
 

@@ -116,3 +116,104 @@ def test_table_covering_exactly_the_duration(tmp_path: Path) -> None:
     scenario.loads = [load]
     result = sr.run(scenario)
     assert result.arrays["t"][-1] == 0.3
+
+
+# -- viewer and batch --------------------------------------------------------------------------
+def test_html_of_a_run_with_profile_and_body_loads(tmp_path: Path) -> None:
+    """Profile forces are rebuilt from the result's scenario; body forces drawn turned."""
+    from spacerobot.viewer import _loads_of
+
+    base = load_scenario("paper-3").with_options(dt=0.05)
+    loads = list(base.loads)
+    paper = np.asarray(loads[0].force)  # the satellite's force, now as a (flat) ramp
+    loads[0] = sr.Load(loads[0].frame, force=sr.Ramp(paper, paper, 0.0, 2.0),
+                       moment=loads[0].moment, point=loads[0].point, name="ramp")
+    loads.append(sr.Load("satellite", force=[0.0, 0.001, 0.0], point="com", name="body",
+                         expressed_in="body"))
+    base.loads = loads
+    result = sr.run(base)
+    rebuilt = _loads_of(result, [])
+    assert rebuilt[0].force_at(1.0).tolist() == pytest.approx(paper.tolist())
+    assert rebuilt[-1].expressed_in == "body"
+    path = sr.write_html(result, tmp_path / "a.html")
+    assert path.stat().st_size > 10_000
+
+
+def test_study_hash_follows_table_files_not_their_folder(tmp_path: Path) -> None:
+    import shutil
+
+    scenario = Path(sr.builtin_scenarios()["paper-2"]).read_text().replace(
+        "force = [-0.15, 0.1, 0.0]", 'force = { type = "table", file = "f.csv" }')
+    assert 'file = "f.csv"' in scenario
+    study = 'base = "base.toml"\n[set]\ndt = 0.05\n[grid]\nmomentum = ["ignored", "considered"]\n'
+    first = tmp_path / "one"
+    first.mkdir()
+    (first / "base.toml").write_text(scenario)
+    (first / "f.csv").write_text("t,x,y,z\n0,-0.15,0.1,0\n5,-0.15,0.1,0\n")
+    (first / "study.toml").write_text(study)
+    hashes = [run.hash for run in sr.load_study(first / "study.toml").runs]
+    moved = tmp_path / "two"
+    shutil.copytree(first, moved)
+    assert [run.hash for run in sr.load_study(moved / "study.toml").runs] == hashes
+    (moved / "f.csv").write_text("t,x,y,z\n0,-5,3,0\n5,-5,3,0\n")
+    changed = [run.hash for run in sr.load_study(moved / "study.toml").runs]
+    assert not set(changed) & set(hashes)
+
+
+def test_set_with_a_table_sets_its_keys_only(tmp_path: Path) -> None:
+    (tmp_path / "base.toml").write_text(Path(sr.builtin_scenarios()["paper-3"]).read_text()
+                                        .replace("base_rpy = [0.0, 0.0, 0.0]",
+                                                 "base_rpy = [0.0, 0.0, 0.3]"))
+    (tmp_path / "s.toml").write_text('base = "base.toml"\n[set]\n'
+                                     'initial.ik_seed = [0.5, -1.0, -0.5, 1.0]\n'
+                                     '[grid]\nmomentum = ["ignored", "considered"]\n')
+    run = sr.load_study(tmp_path / "s.toml").runs[0]
+    assert run.scenario["initial"]["base_rpy"] == [0.0, 0.0, 0.3]
+    assert run.scenario["initial"]["ik_seed"] == [0.5, -1.0, -0.5, 1.0]
+    (tmp_path / "g.toml").write_text('base = "paper-3"\n[grid]\nplanner.max_condition = [1e5]\n')
+    with pytest.raises(sr.StudyError, match='quote its key path: "planner.max_condition"'):
+        sr.load_study(tmp_path / "g.toml")
+
+
+def test_reserved_labels_and_resume_with_save_results(tmp_path: Path) -> None:
+    (tmp_path / "bad.toml").write_text(
+        'base = "paper-2"\n[grid]\nmomentum = { values = ["ignored"], label = "status" }\n')
+    with pytest.raises(sr.StudyError, match="label 'status' is a summary column"):
+        sr.load_study(tmp_path / "bad.toml")
+    (tmp_path / "ok.toml").write_text('base = "paper-2"\n[set]\ndt = 0.05\n'
+                                      '[grid]\nmomentum = ["ignored", "considered"]\n')
+    study = sr.load_study(tmp_path / "ok.toml")
+    sr.run_study(study, tmp_path / "out", progress=False)
+    with pytest.raises(sr.BatchError, match="2 recorded runs have no saved result"):
+        sr.run_study(study, tmp_path / "out", resume=True, save_results=True, progress=False)
+
+
+def test_sigterm_stops_the_batch_and_its_workers(tmp_path: Path) -> None:
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    psutil = pytest.importorskip("psutil")
+    (tmp_path / "long.toml").write_text(
+        'base = "paper-3"\n[set]\ndt = 0.001\n'
+        '[grid]\n"initial.base_rpy[2]" = { linspace = [0.0, 0.1, 400] }\n')
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "spacerobot", "batch",
+                             str(tmp_path / "long.toml"), "--out", str(out), "--workers", "2",
+                             "--chunk-size", "2"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    records = out / "runs.jsonl"
+    deadline = time.monotonic() + 120
+    while not (records.exists() and records.read_text().count("\n") >= 2):
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.2)
+    children = psutil.Process(proc.pid).children(recursive=True)
+    assert children  # the pool's workers
+    os.kill(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "--resume" in err
+    gone, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive

@@ -167,15 +167,35 @@ def test_vectorised_integrate_equals_pinocchio(name: str) -> None:
 def test_collapsing_steps_report_the_singular_arm(robot: sr.Robot) -> None:
     """paper-3 held on for 10 s: the drifting satellite pulls arm 2 out of reach at ~9.4 s.
 
-    The error-controlled plan shrinks its steps as the joint rates blow up; it stops with a
-    one-line SingularityError at that time (the fixed-step plan stops there too, by drift).
+    The error-controlled plan shrinks its steps as the joint rates blow up, down to its
+    floor, and goes on until the condition number passes its limit: a one-line
+    SingularityError at that time (the fixed-step plan stops there too, by drift).
     """
     scenario = replace(load_scenario("paper-3"), duration=10.0)
     with pytest.raises(sr.SingularityError) as info:
         sr.run(scenario, robot=robot)
     exc = info.value
     assert (exc.task, exc.arm) == ("arm2_ee", "arm2") and 9.3 < exc.time < 9.5
-    assert "grow without bound" in str(exc) and "\n" not in str(exc)
+    assert "condition number" in str(exc) and "\n" not in str(exc)
     with pytest.raises(sr.SingularityError) as fixed:
         sr.run(replace(scenario, tolerance=None), robot=robot)
     assert abs(fixed.value.time - exc.time) < 0.01
+
+
+def test_a_jump_the_breakpoints_do_not_know_is_stepped_over(robot: sr.Robot) -> None:
+    """A load given as a plain function jumps at t = 1.234 s (no breakpoint reported).
+
+    The step size falls to its floor there and the integration steps over the jump
+    instead of stopping; the run tracks (measured 1.4e-5 m; with the edge reported as a
+    breakpoint it would be ~1e-8 m, with fixed 1 ms steps 2.9e-6 m).
+    """
+    scenario = load_scenario("paper-1")
+
+    def jump(t: float) -> np.ndarray:
+        return np.array([1.0, 0.6, 0.0]) if t < 1.234 else np.array([0.2, 0.6, 0.0])
+
+    scenario.loads = [sr.Load("satellite", force=jump, moment=[0.0, 0.0, 0.1], point="com")]
+    result = sr.run(scenario, robot=robot)
+    assert np.abs(result.ee_simulated - result.ee_desired)[..., :2].max() < 1e-4
+    px = np.where(result.t < 1.234, result.t, 1.234 + 0.2 * (result.t - 1.234))
+    assert np.abs(result.arrays["momentum"][:, 0] - px).max() < 1e-6
