@@ -97,53 +97,46 @@ def figure_ee_error(results: Mapping[str, Result]) -> Any:
     return fig
 
 
-def figure_torques(results: Mapping[str, Result]) -> Any:
-    """Planned joint torques (paper Fig. 6)."""
-    first = next(iter(results.values()))
-    joints = [str(n) for n in first.arrays["joint_names"]]
-    units = [str(u) for u in first.arrays.get("joint_units", ["N·m"] * len(joints))]
+def _per_joint(results: Mapping[str, Result], joints: list[str], title: str,
+               values: Mapping[str, np.ndarray], ylabels: list[str], kind: str) -> Any:
+    """One panel per joint, one line per mode: ``values[mode][:, k]`` against time."""
     cols = 2 if len(joints) > 1 else 1
     rows = -(-len(joints) // cols)
-    fig, axs = _figure(rows, cols, f"{_scenario(results)}: joint torques")
+    fig, axs = _figure(rows, cols, f"{_scenario(results)}: {title}")
     for k, name in enumerate(joints):
         ax = axs[k // cols][k % cols]
         for mode, res in results.items():
-            (line,) = ax.plot(res.arrays["t"], res.arrays["tau"][:, k], _STYLE.get(mode, "-"),
+            (line,) = ax.plot(res.arrays["t"], values[mode][:, k], _STYLE.get(mode, "-"),
                               label=_label(mode))
-            line.set_gid(f"torques/{name}/{mode}")
+            line.set_gid(f"{kind}/{name}/{mode}")
         ax.set_title(name)
         ax.set_xlabel("time [s]")
-        ax.set_ylabel(f"torque [{units[k]}]")
+        ax.set_ylabel(ylabels[k])
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="small")
     for k in range(len(joints), rows * cols):
         axs[k // cols][k % cols].set_visible(False)
     return fig
+
+
+def figure_torques(results: Mapping[str, Result]) -> Any:
+    """Planned joint torques (paper Fig. 6)."""
+    first = next(iter(results.values()))
+    joints = [str(n) for n in first.arrays["joint_names"]]
+    units = [str(u) for u in first.arrays.get("joint_units", ["N·m"] * len(joints))]
+    values = {mode: res.arrays["tau"] for mode, res in results.items()}
+    return _per_joint(results, joints, "joint torques", values,
+                      [f"torque [{u}]" for u in units], "torques")
 
 
 def figure_joints(results: Mapping[str, Result], robot: Robot) -> Any:
     """Planned joint positions (paper Fig. 7)."""
     joints = list(robot.joint_names)
     units = ["m" if u == "N" else "rad" for u in robot.joint_units]
-    cols = 2 if len(joints) > 1 else 1
-    rows = -(-len(joints) // cols)
-    fig, axs = _figure(rows, cols, f"{_scenario(results)}: joint positions (plan)")
     values = {mode: np.array([robot.joints(q) for q in res.arrays["q"]])
               for mode, res in results.items()}
-    for k, name in enumerate(joints):
-        ax = axs[k // cols][k % cols]
-        for mode, res in results.items():
-            (line,) = ax.plot(res.arrays["t"], values[mode][:, k], _STYLE.get(mode, "-"),
-                              label=_label(mode))
-            line.set_gid(f"joints/{name}/{mode}")
-        ax.set_title(name)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(f"position [{units[k]}]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize="small")
-    for k in range(len(joints), rows * cols):
-        axs[k // cols][k % cols].set_visible(False)
-    return fig
+    return _per_joint(results, joints, "joint positions (plan)", values,
+                      [f"position [{u}]" for u in units], "joints")
 
 
 def figure_momentum(results: Mapping[str, Result]) -> Any:

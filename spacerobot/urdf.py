@@ -122,6 +122,14 @@ def _floats(text: str | None, count: int, what: str) -> np.ndarray:
     return values
 
 
+def _check_origin(element: Any) -> None:
+    """The ``<origin xyz rpy>`` of an element are 3 finite numbers each (ValueError)."""
+    origin = element.find("origin")
+    if origin is not None:
+        _floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>")
+        _floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")
+
+
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 
 
@@ -136,10 +144,7 @@ def check_inertial(where: str, inertial: Any) -> str | None:
         ModelError: If it is incomplete, not numbers, or not a physical body.
     """
     try:
-        origin = inertial.find("origin")
-        if origin is not None:
-            _floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>")
-            _floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")
+        _check_origin(inertial)
         mass_el = inertial.find("mass")
         if mass_el is None:
             raise ValueError("<inertial> has no <mass>")
@@ -206,10 +211,7 @@ def check_joint(where: str, joint: Any) -> None:
         ModelError: If one is not a number, or a moving joint's axis is zero.
     """
     try:
-        origin = joint.find("origin")
-        if origin is not None:
-            _floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>")
-            _floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")
+        _check_origin(joint)
         axis = joint.find("axis")
         if axis is not None:
             xyz = _floats(axis.get("xyz", "1 0 0"), 3, "<axis xyz>")
