@@ -83,7 +83,7 @@ def stages(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> dict:
             sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=2.0 * tol,
                          max_step=max_step, breakpoints=planner.breakpoints(),
                          torque=spline.at,
-                         reach=planner.error_scale(q0, scenario.duration).reach)
+                         reach=plan.reach)
         t3 = time.perf_counter()
         for key, value in (("plan", t1 - t0), ("torques", t2 - t1), ("replay", t3 - t2)):
             best[key] = min(best[key], value)

@@ -1,12 +1,30 @@
-"""Input checks shared by the modules that take vectors from users."""
+"""Input checks shared by the modules that take vectors and TOML files from users."""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from .errors import ScenarioError
+from .errors import ScenarioError, SpaceRobotError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+def read_toml(path: Path, error: type[SpaceRobotError]) -> dict[str, Any]:
+    """The table of a TOML file; ``error`` (one line, naming the file) if it is not one."""
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: invalid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not a text file ({exc.reason})") from exc
 
 
 def vector3(value: Sequence[float] | np.ndarray, what: str) -> np.ndarray:

@@ -275,7 +275,7 @@ def torques_and_replay(
     residual = nodes.spline(residual_n)(plan.t)
     sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
                  breakpoints=planner.breakpoints(), torque=tau_spline.at,
-                 reach=planner.error_scale(plan.q[0], float(plan.t[-1])).reach,
+                 reach=plan.reach,
                  progress=progress)
     return tau, residual, sim
 

@@ -59,6 +59,8 @@ class Plan:
         nodes: The integration's own nodes (internal steps), or ``None``.
         node_a: Accelerations at the nodes (M, nv), or ``None``.
         ee_position: Positions of the task frames (N, tasks, 3) [m], or ``None``.
+        reach: Distance [m] the plan's error control turned angles into end-effector
+            errors with (see :meth:`Planner.error_scale`).
     """
 
     t: np.ndarray
@@ -71,6 +73,7 @@ class Plan:
     nodes: Nodes | None = None
     node_a: np.ndarray | None = None
     ee_position: np.ndarray | None = None
+    reach: float = 1.0
 
 
 class Planner:
@@ -257,7 +260,7 @@ class Planner:
             return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t,
                               self._secondary(q))
         if t is not None:
-            self._check_square(stacked, t)
+            self._check_conditioning(stacked, t)
         _, _, v, info = lapack.dgesv(stacked, rhs)
         if info != 0:  # exactly singular: let the checked path report it
             return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot,
@@ -294,8 +297,8 @@ class Planner:
             )
         self._posture = self.robot.joints(q0) if rest is None else np.array(rest, float)
 
-    def _check_square(self, stacked: np.ndarray, t: float) -> None:
-        """Condition of the generalized Jacobian ``J_m − J_b A_b⁻¹ A_m`` (square case)."""
+    def _check_conditioning(self, stacked: np.ndarray, t: float) -> None:
+        """Condition of the generalized Jacobian ``J_m − J_b A_b⁻¹ A_m`` of ``stacked``."""
         gjm = _eliminate_base(stacked[:6], stacked[6:], None, t)[2]
         sv = lapack.dgesdd(gjm, compute_uv=0)[1]
         if sv[-1] > 0:
@@ -310,12 +313,7 @@ class Planner:
         self._largest_condition = max(self._largest_condition, cond)
         if cond <= self.max_condition:
             return
-        worst, worst_cond = self.frame_names[0], -1.0
-        for name, sl in zip(self.frame_names, self.task_slices):
-            sv = np.linalg.svd(gjm[sl], compute_uv=False)
-            c = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
-            if c > worst_cond:
-                worst, worst_cond = name, c
+        worst = self._worst_task(gjm)
         arm = self.robot.arm_of_frame(worst)
         raise SingularityError(t, cond, worst, arm, self.max_condition)
 
@@ -458,7 +456,7 @@ class Planner:
             # self._stacked and robot.data hold the system and kinematics of this node
             if not np.isfinite(v).all():
                 raise NonFiniteError(f"non-finite state in the plan at t = {time:.4f} s")
-            self._check_square(self._stacked, time)
+            self._check_conditioning(self._stacked, time)
             positions, rotations, _, xddot = self._references(time)
             drift, name = self._drift(positions, rotations)
             if not drift <= self.max_drift:
@@ -492,7 +490,7 @@ class Planner:
         hs = nodes.hermite(nodes.y, nodes.f, t) if consider else np.tile(nodes.y[0], (n, 1))
         if not dense:
             return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=None, mode=self.mode,
-                        nodes=nodes, node_a=node_a)
+                        nodes=nodes, node_a=node_a, reach=self._error.reach)
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
         ag = np.empty((n, 6, model.nv))
@@ -517,11 +515,12 @@ class Planner:
         vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
         _check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
-                    nodes=nodes, node_a=node_a, ee_position=frames)
+                    nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach)
 
-    def _worst_task(self) -> str:
-        """Task whose rows of the last evaluated system are the worst conditioned."""
-        gjm = _eliminate_base(self._stacked[:6], self._stacked[6:], None, self._now)[2]
+    def _worst_task(self, gjm: np.ndarray | None = None) -> str:
+        """The task whose rows of ``gjm`` are the worst conditioned (default: last system)."""
+        if gjm is None:
+            gjm = _eliminate_base(self._stacked[:6], self._stacked[6:], None, self._now)[2]
         worst, worst_cond = self.frame_names[0], -1.0
         for name, sl in zip(self.frame_names, self.task_slices):
             sv = np.linalg.svd(gjm[sl], compute_uv=False)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import copy
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import vector3
+from ._validate import read_toml, vector3
 from .errors import ScenarioError, UnknownScenario
 from .loads import EXPRESSED_IN, Load
 from .planner import MOMENTUM_MODES, grid_size
@@ -27,11 +26,6 @@ from .profiles import Profile, Table, profile_from_table
 from .redundancy import Posture
 from .tasks import AXES, EndEffectorTask, parse_axes
 from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory, import_function
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 #: Default target of the replayed end-effector error from the integration [m].
@@ -594,12 +588,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     path = builtins.get(key, Path(name_or_path))
     if not path.is_file():
         raise UnknownScenario(key, builtins)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: invalid TOML: {exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not a text file ({exc.reason})") from exc
+    data = read_toml(path, ScenarioError)
     scenario = scenario_from_dict(data, source=str(path), base_dir=path.parent)
     scenario.source = path.resolve()
     return scenario

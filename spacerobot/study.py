@@ -36,20 +36,15 @@ import itertools
 import json
 import math
 import re
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ._validate import read_toml
 from .errors import ScenarioError, SpaceRobotError, StudyError, UnknownScenario
 from .scenario import Scenario, load_scenario, scenario_from_dict
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 #: Largest number of runs a study may expand to.
 MAX_RUNS = 100_000
@@ -774,10 +769,5 @@ def load_study(path: str | Path) -> Study:
     path = Path(path)
     if not path.is_file():
         raise StudyError(f"{path}: study file not found")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise StudyError(f"{path}: invalid TOML: {exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise StudyError(f"{path}: not a text file ({exc.reason})") from exc
+    data = read_toml(path, StudyError)
     return study_from_dict(data, source=str(path), base_dir=path.resolve().parent)
