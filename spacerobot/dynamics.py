@@ -21,7 +21,7 @@ from .errors import ScenarioError
 from .loads import LoadSet
 from .planner import _check_finite
 from .robot import Robot
-from .stepping import ErrorScale, PiecewiseCubic, integrate
+from .stepping import ErrorScale, Nodes, PiecewiseCubic, integrate
 
 
 def plan_torques(
@@ -114,6 +114,35 @@ def replay(
         NonFiniteError: If the simulation produces NaN or infinity.
     """
     model, data = robot.model, robot.data
+    t, q0, v0, torque = replay_inputs(robot, t, q0, v0, tau, tol, torque)
+    n = len(t)
+    dt = float(t[1] - t[0]) if n > 1 else 0.0
+    if n == 1:
+        return Replay(t=t, q=q0[None].copy(), v=v0[None].copy())
+    tau_full = np.zeros(model.nv)
+
+    def rhs(q_: np.ndarray, v_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
+        pin.forwardKinematics(model, data, q_)
+        tau_full[6:] = torque(time)
+        return v_, pin.aba(model, data, q_, v_, tau_full, loads.f_ext(data, time))
+
+    duration = float(t[-1])
+    nodes = integrate(model, q0, v0, duration, rhs, replay_error(duration, model.nv, reach),
+                      tol, dt, max_step if max_step is not None else duration,
+                      tuple(breakpoints) + tuple(loads.breakpoints()), what="replay",
+                      progress=progress)
+    return replay_output(robot, t, nodes, tol)
+
+
+def replay_inputs(
+    robot: Robot, t: np.ndarray, q0: np.ndarray, v0: np.ndarray, tau: np.ndarray | None,
+    tol: float | None, torque: Callable[[float], np.ndarray] | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, Callable[[float], np.ndarray]]:
+    """Checked inputs of :func:`replay`: grid, initial state and the torque function.
+
+    Raises:
+        ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
+    """
     t = np.asarray(t, dtype=float)
     n = len(t)
     dt = float(t[1] - t[0]) if n > 1 else 0.0
@@ -128,9 +157,6 @@ def replay(
         )
     q0 = np.asarray(q0, dtype=float)
     v0 = np.asarray(v0, dtype=float)
-    if n == 1:
-        return Replay(t=t, q=q0[None].copy(), v=v0[None].copy())
-    tau_full = np.zeros(model.nv)
     if torque is None:
         if tau is None:
             def torque(_: float) -> np.ndarray:
@@ -144,25 +170,23 @@ def replay(
                 return tau[k // 2] if k % 2 == 0 else tau_mid[k // 2]
         else:
             torque = PiecewiseCubic.from_samples(t, np.asarray(tau, dtype=float)).at
+    return t, q0, v0, torque
 
-    def rhs(q_: np.ndarray, v_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
-        pin.forwardKinematics(model, data, q_)
-        tau_full[6:] = torque(time)
-        return v_, pin.aba(model, data, q_, v_, tau_full, loads.f_ext(data, time))
 
-    duration = float(t[-1])
-    scale = np.concatenate([[duration] * 3, [duration * reach] * (model.nv - 3)])
-    error = ErrorScale(reach=reach, y_scale=scale)
-    nodes = integrate(model, q0, v0, duration, rhs, error, tol, dt,
-                      max_step if max_step is not None else duration,
-                      tuple(breakpoints) + tuple(loads.breakpoints()), what="replay",
-                      progress=progress)
+def replay_output(robot: Robot, t: np.ndarray, nodes: Nodes, tol: float | None) -> Replay:
+    """The replay on the grid ``t`` from the integration's nodes (dense output)."""
     if tol is None:
         qs, vs = nodes.q, nodes.y
     else:
-        qs = nodes.configurations(model, t, nodes.f)
+        qs = nodes.configurations(robot.model, t, nodes.f)
         vs = nodes.hermite(nodes.y, nodes.f, t)
     if not (np.isfinite(vs).all() and np.isfinite(qs).all()):
-        _check_finite(t, np.hstack([qs, vs]), n - 1, "replay")
+        _check_finite(t, np.hstack([qs, vs]), len(t) - 1, "replay")
     return Replay(t=t, q=qs, v=vs, steps=int(nodes.step.sum()),
                   evaluations=nodes.evaluations)
+
+
+def replay_error(duration: float, nv: int, reach: float) -> ErrorScale:
+    """End-effector size [m] of a replay step's error in ``(q, v)``."""
+    scale = np.concatenate([[duration] * 3, [duration * reach] * (nv - 3)])
+    return ErrorScale(reach=reach, y_scale=scale)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import platform
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -172,6 +172,90 @@ def run(
     Raises:
         SpaceRobotError: On any invalid input, unreachable start or singular task.
     """
+    setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
+    planner, robot = setup.planner, setup.robot
+    plan = planner.plan(setup.q0, setup.scenario.initial.momentum, setup.scenario.duration,
+                        setup.scenario.dt, tol=setup.plan_tol,
+                        max_step=setup.scenario.internal_max_step,
+                        progress=stage(progress, "plan", setup.samples),
+                        dense=outputs == "all")
+    setup.check_plan(plan)
+    tau, residual, sim = torques_and_replay(robot, setup.loads, planner, plan, setup.replay_tol,
+                                            setup.scenario.internal_max_step,
+                                            progress=stage(progress, "replay", setup.samples))
+    return setup.result(plan, tau, residual, sim)
+
+
+@dataclass
+class RunSetup:
+    """One run ready to plan: checked scenario, robot, loads, planner and start.
+
+    Attributes:
+        scenario: The scenario (mode and step applied, tasks resolved on the robot).
+        robot: The robot.
+        loads: Its loads.
+        planner: Its planner.
+        q0: Initial configuration.
+        outputs: ``"all"`` or ``"summary"`` (see :func:`run`).
+    """
+
+    scenario: Scenario
+    robot: Robot
+    loads: LoadSet
+    planner: Planner
+    q0: np.ndarray
+    outputs: str
+
+    @property
+    def samples(self) -> int:
+        """Samples of the output grid."""
+        return grid_size(self.scenario.duration, self.scenario.dt)
+
+    @property
+    def plan_tol(self) -> float | None:
+        """The plan's share of the tolerance [m] (``None``: fixed steps)."""
+        # the tolerance bounds the replayed end-effector error. The plan's momentum error
+        # reaches the replay about doubled (measured on paper-1..3: the plan's own
+        # end-effector error stays ~100x smaller, its tasks are enforced), so the plan gets
+        # a third of it; the replay's estimate is pessimistic (its own error is ~1e-3 of
+        # its share)
+        tol = self.scenario.tolerance
+        return None if tol is None else tol / 3.0
+
+    @property
+    def replay_tol(self) -> float | None:
+        """The replay's share of the tolerance [m] (``None``: fixed steps)."""
+        tol = self.scenario.tolerance
+        return None if tol is None else 2.0 * tol / 3.0
+
+    def check_plan(self, plan: Plan) -> None:
+        """Joint limits along the plan, when the scenario asks for them."""
+        if self.scenario.check_joint_limits:
+            self.robot.check_joint_limits(plan.q, plan.t, f"{_source(self.scenario)}: the plan")
+
+    def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay) -> Result:
+        """The :class:`Result` of this run from its plan, torques and replay."""
+        return _result(self.scenario, self.robot, self.planner, plan, tau, residual, sim,
+                       self.outputs)
+
+
+def _source(scenario: Scenario) -> str:
+    return str(scenario.source or scenario.name)
+
+
+def prepare(
+    scenario: Scenario | str | Path,
+    momentum_mode: str | None = None,
+    dt: float | None = None,
+    robot: Robot | None = None,
+    cache: RunCache | None = None,
+    outputs: str = "all",
+) -> RunSetup:
+    """Check one run and build its planner and start (arguments as in :func:`run`).
+
+    Raises:
+        SpaceRobotError: On any invalid input or unreachable start.
+    """
     if outputs not in OUTPUTS:
         raise ScenarioError(f"outputs '{outputs}' unknown; valid: {', '.join(OUTPUTS)}")
     if not isinstance(scenario, Scenario):
@@ -179,7 +263,7 @@ def run(
     scenario = scenario.with_options(momentum_mode, dt)
     if robot is None:
         robot = cache.robot(scenario.robot) if cache is not None else load_robot(scenario.robot)
-    source = str(scenario.source or scenario.name)
+    source = _source(scenario)
     scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks, source))
     loads = LoadSet(robot, scenario.loads, source=source)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
@@ -187,22 +271,12 @@ def run(
                       source=source, redundancy=scenario.redundancy)
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
-    n = grid_size(scenario.duration, scenario.dt)
-    # the tolerance bounds the replayed end-effector error. The plan's momentum error
-    # reaches the replay about doubled (measured on paper-1..3: the plan's own end-effector
-    # error stays ~100x smaller, its tasks are enforced), so the plan gets a third of it;
-    # the replay's estimate is pessimistic (its own error is ~1e-3 of its share)
-    tol = None if scenario.tolerance is None else scenario.tolerance / 3.0
-    plan = planner.plan(q0, scenario.initial.momentum, scenario.duration, scenario.dt,
-                        tol=tol, max_step=scenario.internal_max_step,
-                        progress=stage(progress, "plan", n), dense=outputs == "all")
-    if scenario.check_joint_limits:
-        robot.check_joint_limits(plan.q, plan.t, f"{source}: the plan")
-    tau, residual, sim = torques_and_replay(robot, loads, planner, plan,
-                                            None if tol is None else 2.0 * tol,
-                                            scenario.internal_max_step,
-                                            progress=stage(progress, "replay", n))
+    grid_size(scenario.duration, scenario.dt)
+    return RunSetup(scenario, robot, loads, planner, q0, outputs)
 
+
+def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
+            residual: np.ndarray, sim: Replay, outputs: str) -> Result:
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
     desired = np.stack([ref.position for ref in refs], axis=1)
@@ -264,20 +338,31 @@ def torques_and_replay(
     between them are cubic splines through those values (split at the breakpoints); the
     replay uses the same splines at its own steps.
     """
+    tau, residual, torque = torques(robot, loads, plan, tol)
+    if torque is None:
+        return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau,
+                                     progress=progress)
+    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
+                 breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
+                 progress=progress)
+    return tau, residual, sim
+
+
+def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
+            ) -> tuple[np.ndarray, np.ndarray, Callable[[float], np.ndarray] | None]:
+    """Torques and base residual on the plan's grid, and the torques as a function of time.
+
+    With internal steps, RNEA at the plan's nodes and cubic splines through them (the
+    function is the splines); with fixed steps, RNEA on the grid (no function: the replay
+    interpolates the samples).
+    """
     nodes = plan.nodes
     if tol is None or nodes is None or plan.node_a is None:
         tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
-        return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau,
-                                     progress=progress)
+        return tau, residual, None
     tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
     tau_spline = nodes.spline(tau_n)
-    tau = tau_spline(plan.t)
-    residual = nodes.spline(residual_n)(plan.t)
-    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
-                 breakpoints=planner.breakpoints(), torque=tau_spline.at,
-                 reach=plan.reach,
-                 progress=progress)
-    return tau, residual, sim
+    return tau_spline(plan.t), nodes.spline(residual_n)(plan.t), tau_spline.at
 
 
 def compare(scenario: Scenario | str | Path, dt: float | None = None,

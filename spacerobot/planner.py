@@ -317,13 +317,16 @@ class Planner:
         arm = self.robot.arm_of_frame(worst)
         raise SingularityError(t, cond, worst, arm, self.max_condition)
 
-    def _drift(self, positions: list, rotations: list) -> tuple[float, str]:
+    def _drift(self, positions: list, rotations: list,
+               data: pin.Data | None = None) -> tuple[float, str]:
         """Largest deviation of a tracked axis from its reference (one sample each).
 
-        ``robot.data`` must hold the forward kinematics of the configuration. Returns the
-        deviation [m or rad] (NaN propagates) and the end-effector frame name.
+        ``data`` (default ``robot.data``) must hold the forward kinematics of the
+        configuration. Returns the deviation [m or rad] (NaN propagates) and the
+        end-effector frame name.
         """
-        model, data = self.robot.model, self.robot.data
+        model = self.robot.model
+        data = self.robot.data if data is None else data
         worst, worst_name = -1.0, self.frame_names[0]
         for full, name, position, rotation, fid, rows, lin in zip(
                 self._full_orientation, self.frame_names, positions, rotations, self.frame_ids,
@@ -427,18 +430,11 @@ class Planner:
             SingularityError: Near a singular task.
             NonFiniteError: If the integration produces NaN or infinity.
         """
-        n = grid_size(duration, dt)
-        t = output_grid(duration, dt, n)
-        if tol is not None and not (np.isfinite(tol) and tol > 0):
-            raise ScenarioError(f"tolerance must be a finite number > 0, got {tol}")
-        if max_step is not None and not (np.isfinite(max_step) and max_step > 0):
-            raise ScenarioError(f"max_step must be a finite number > 0, got {max_step}")
-        self.set_posture(np.asarray(q0, dtype=float))
+        t = self.start(q0, duration, dt, tol, max_step)
+        n = len(t)
         model, data = self.robot.model, self.robot.data
         consider = self.mode == "considered"
         no_wrench = np.zeros(6)
-        self._largest_condition = 0.0
-        self._ref_cache = {}
         if tol is None:  # fixed steps: all stage times are known, sample them at once
             fine = np.arange(2 * n - 1) * (0.5 * dt)
             fine[-1] = duration
@@ -470,18 +466,23 @@ class Planner:
             if tol is not None:  # adaptive: the next steps' times are new
                 self._ref_cache = {time: self._ref_cache[time]}
 
-        self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
         try:
             nodes = integrate(
                 model, q0, np.asarray(h0, dtype=float), duration, rhs, self._error, tol, dt,
                 max_step if max_step is not None else duration, self.breakpoints(), on_node,
                 what="plan", progress=progress, prefetch=self._prefetch)
         except StepSizeError as exc:  # v grows without bound: a singular task ahead
-            name = self._worst_task()
-            raise SingularityError(exc.time, self._largest_condition, name,
-                                   self.robot.arm_of_frame(name), self.max_condition,
-                                   step=exc.step) from exc
-        node_a = np.array(accelerations)
+            raise self.step_size_error(exc) from exc
+        return self.finish(nodes, np.array(accelerations), t, dense)
+
+    def finish(self, nodes: Nodes, node_a: np.ndarray, t: np.ndarray, dense: bool) -> Plan:
+        """The plan on the output grid ``t`` from the integration's nodes (dense output).
+
+        ``node_a`` are the accelerations at the nodes (M, nv); ``dense`` as in :meth:`plan`.
+        """
+        model, data = self.robot.model, self.robot.data
+        consider = self.mode == "considered"
+        n = len(t)
         qs = nodes.configurations(model, t, node_a)
         a_spline = nodes.spline(node_a)
         acc = a_spline(t)
@@ -516,6 +517,34 @@ class Planner:
         _check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach)
+
+    def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
+              max_step: float | None) -> np.ndarray:
+        """Check the options of a plan from ``q0`` and reset the planner for it.
+
+        Returns the output grid [s].
+
+        Raises:
+            ScenarioError: On a bad duration, step, tolerance or largest step.
+        """
+        t = output_grid(duration, dt, grid_size(duration, dt))
+        if tol is not None and not (np.isfinite(tol) and tol > 0):
+            raise ScenarioError(f"tolerance must be a finite number > 0, got {tol}")
+        if max_step is not None and not (np.isfinite(max_step) and max_step > 0):
+            raise ScenarioError(f"max_step must be a finite number > 0, got {max_step}")
+        self.set_posture(np.asarray(q0, dtype=float))
+        self._largest_condition = 0.0
+        self._ref_cache = {}
+        self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
+        return t
+
+    def step_size_error(self, exc: StepSizeError, gjm: np.ndarray | None = None
+                        ) -> SingularityError:
+        """The singular task behind a collapsing step size (``v`` grows without bound)."""
+        name = self._worst_task(gjm)
+        return SingularityError(exc.time, self._largest_condition, name,
+                                self.robot.arm_of_frame(name), self.max_condition,
+                                step=exc.step)
 
     def _worst_task(self, gjm: np.ndarray | None = None) -> str:
         """The task whose rows of ``gjm`` are the worst conditioned (default: last system)."""
