@@ -52,10 +52,12 @@ _STATUS_COLUMNS = ("status", "error_type", "error", "wall_s")
 
 # -- one chunk of runs (what a worker executes) -----------------------------------------------
 def run_chunk(specs: Sequence[RunSpec], save_dir: str | None = None) -> list[dict[str, Any]]:
-    """Run a chunk of runs one after the other and return one record per run.
+    """Run a chunk of runs and return one record per run.
 
-    This is the unit of work sent to an executor. Each run goes through
-    :func:`spacerobot.pipeline.run`; the runs of a process share one
+    This is the unit of work sent to an executor. The runs go through
+    :func:`spacerobot.pipeline.run_many`: those that share a robot and tasks (a sweep over
+    loads, modes, initial momenta, ...) are advanced together in lock-step, each with the
+    result a single :func:`~spacerobot.pipeline.run` gives. The runs of a process share one
     :class:`~spacerobot.pipeline.RunCache` (each robot is loaded and each start solved once
     per worker). A failing run gives a record with its error, never an exception.
 
@@ -65,31 +67,48 @@ def run_chunk(specs: Sequence[RunSpec], save_dir: str | None = None) -> list[dic
             ``save_dir/runs/HASH16/`` (on the worker's file system).
     """
     global _CACHE
-    if _CACHE is None:
-        from .pipeline import RunCache
+    from .pipeline import RunCache, run_many
 
+    if _CACHE is None:
         _CACHE = RunCache()  # this process's runs share loaded robots and solved starts
-    return [_run_one(spec, save_dir, _CACHE) for spec in specs]
+    start = time.perf_counter()
+    built: list[Any] = []
+    for spec in specs:
+        try:
+            built.append(spec.build())
+        except Exception as exc:
+            built.append(exc)
+    todo = [k for k, b in enumerate(built) if not isinstance(b, BaseException)]
+    try:
+        results = dict(zip(todo, run_many([built[k] for k in todo], cache=_CACHE,
+                                          outputs="all" if save_dir is not None else "summary")))
+    except Exception as exc:  # a bug of the batch path: every run of the chunk records it
+        results = {k: exc for k in todo}
+    # runs advanced together share their time: each gets an equal part of the chunk's
+    wall = (time.perf_counter() - start) / max(1, len(specs))
+    records = []
+    for k, spec in enumerate(specs):
+        outcome = results.get(k, built[k])
+        records.append(_record(spec, outcome, save_dir, wall))
+    return records
 
 
 _CACHE: Any = None
 
 
-def _run_one(spec: RunSpec, save_dir: str | None, cache: Any = None) -> dict[str, Any]:
-    from .pipeline import run
-
+def _record(spec: RunSpec, outcome: Any, save_dir: str | None, wall: float) -> dict[str, Any]:
+    """The record of one run from its result or the exception that stopped it."""
     record: dict[str, Any] = {
         "run": spec.index, "hash": spec.hash, "values": spec.values, "status": "ok",
         "error_type": None, "error": None, "metrics": {}, "result_file": None,
     }
-    start = time.perf_counter()
     try:
-        result = run(spec.build(), cache=cache,
-                     outputs="all" if save_dir is not None else "summary")
-        record["metrics"] = result_metrics(result)
+        if isinstance(outcome, BaseException):
+            raise outcome
+        record["metrics"] = result_metrics(outcome)
         if save_dir is not None:
             relative = Path(RESULTS_DIR) / spec.hash[:16]
-            result.save(Path(save_dir) / relative)
+            outcome.save(Path(save_dir) / relative)
             record["result_file"] = str(relative / "result.npz")
     except SpaceRobotError as exc:
         record.update(status="failed", error_type=type(exc).__name__, error=str(exc))
@@ -97,7 +116,7 @@ def _run_one(spec: RunSpec, save_dir: str | None, cache: Any = None) -> dict[str
         record.update(status="error", error_type=type(exc).__name__,
                       error=" ".join(str(exc).split()) or type(exc).__name__,
                       traceback=traceback.format_exc())
-    record["wall_s"] = time.perf_counter() - start
+    record["wall_s"] = wall
     return record
 
 
@@ -348,9 +367,28 @@ def _chunks(specs: list[RunSpec], size: int) -> list[list[RunSpec]]:
     return [specs[i:i + size] for i in range(0, len(specs), size)]
 
 
-def default_chunk_size(n_runs: int) -> int:
-    """Runs per chunk: about 64 chunks, between 1 and 16 runs each."""
-    return max(1, min(16, math.ceil(n_runs / 64)))
+#: Most runs in one chunk (runs of a chunk that share a robot are advanced together).
+MAX_CHUNK = 64
+
+
+def default_chunk_size(n_runs: int, workers: int = 1) -> int:
+    """Runs per chunk: two chunks per worker, at most :data:`MAX_CHUNK` runs each.
+
+    Large chunks let the runs of a sweep advance together (the Python work of a step is
+    shared); two per worker keep the workers busy to the end.
+    """
+    return max(1, min(MAX_CHUNK, math.ceil(n_runs / (2 * max(1, workers)))))
+
+
+def _workers(executor: Executor) -> int:
+    """Number of workers of an executor (its pool size, else the usable cores)."""
+    count = getattr(executor, "_max_workers", None)
+    if isinstance(count, int) and count > 0:
+        return count
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover (macOS, Windows)
+        return os.cpu_count() or 1
 
 
 def _prepare(out_dir: Path, resume: bool) -> None:
@@ -392,8 +430,8 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
         resume: Continue a study in ``out_dir``: runs recorded as ``ok`` or ``failed`` are
             skipped, runs recorded as ``error`` are run again.
         save_results: Also write each run's ``result.npz``.
-        chunk_size: Runs per unit of work (default :func:`default_chunk_size`; 1 without an
-            executor).
+        chunk_size: Runs per unit of work (default :func:`default_chunk_size`); the runs of a
+            chunk that share a robot and tasks are advanced together.
         progress: Show a progress bar (tqdm) on stderr; default: when stderr is a terminal.
 
     Raises:
@@ -421,7 +459,8 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
                   lambda fh: fh.write(json.dumps(_study_json(study), indent=1) + "\n"))
     if chunk_size is not None and (chunk_size < 1 or isinstance(chunk_size, bool)):
         raise BatchError(f"chunk size must be ≥ 1, got {chunk_size}")
-    size = chunk_size or (default_chunk_size(len(todo)) if executor is not None else 1)
+    size = chunk_size or default_chunk_size(
+        len(todo), _workers(executor) if executor is not None else 1)
     chunks = _chunks(todo, size)
     save = str(out_dir.resolve()) if save_results else None
     if progress is None:

@@ -94,7 +94,12 @@ class Load:
 def _evaluate(profile: Profile, t: float, label: str, what: str) -> np.ndarray:
     if not callable(profile):
         return profile  # type: ignore[return-value]
-    value = np.asarray(profile(t), dtype=float)
+    try:
+        value = np.asarray(profile(t), dtype=float)
+    except Exception as exc:  # the user's code: report it as an input error
+        first = (str(exc).splitlines() or [""])[0]
+        raise ScenarioError(f"load '{label}': {what}({t:.6g}) raised "
+                            f"{type(exc).__name__}: {first}") from exc
     if value.shape != (3,) or not np.all(np.isfinite(value)):
         raise ScenarioError(
             f"load '{label}': {what}({t:.6g}) returned {value.tolist()}, expected 3 finite numbers"

@@ -6,7 +6,7 @@
 from __future__ import annotations
 
 import platform
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -19,6 +19,7 @@ from .dynamics import Replay, plan_torques, replay
 from .errors import InverseKinematicsError, ScenarioError
 from .ik import solve_ik, task_errors
 from .loads import LoadSet
+from .lockstep import plan_many, replay_many, trajectory_key
 from .planner import MOMENTUM_MODES, Plan, Planner, grid_size
 from .progress import StageProgress, stage
 from .results import Result
@@ -326,6 +327,104 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
         "ee_orientation_error": rot_err,
     }
     return Result(arrays=arrays, meta=_meta(scenario, robot))
+
+
+def run_many(
+    scenarios: Sequence[Scenario | str | Path],
+    cache: RunCache | None = None,
+    outputs: str = "summary",
+    batch_size: int = 64,
+) -> list[Result | BaseException]:
+    """Many runs, advanced together where they share a robot and tasks (batch studies).
+
+    The runs are grouped by robot, tracked frames and trajectories, duration, step and
+    tolerance; each group is planned and replayed in lock-step by
+    :mod:`spacerobot.lockstep` (``batch_size`` runs at a time), so that the Python work of
+    each integration step is paid once for the group. Every run's result is the one
+    :func:`run` gives it (to rounding).
+
+    Args:
+        scenarios: The runs (scenarios, built-in names or TOML paths).
+        cache: Robots and initial configurations shared with other runs.
+        outputs: As in :func:`run`.
+        batch_size: Largest number of runs advanced together.
+
+    Returns:
+        Per scenario, in order, its :class:`Result` or the exception that stopped it
+        (a :class:`SpaceRobotError` for a bad input, a singular task, ...).
+    """
+    if outputs not in OUTPUTS:
+        raise ScenarioError(f"outputs '{outputs}' unknown; valid: {', '.join(OUTPUTS)}")
+    if not (isinstance(batch_size, int) and batch_size >= 1):
+        raise ScenarioError(f"batch_size must be an integer ≥ 1, got {batch_size!r}")
+    cache = cache if cache is not None else RunCache()
+    out: list[Result | BaseException | None] = [None] * len(scenarios)
+    groups: dict[tuple, list[tuple[int, RunSetup]]] = {}
+    for k, scenario in enumerate(scenarios):
+        try:
+            setup = prepare(scenario, cache=cache, outputs=outputs)
+        except Exception as exc:
+            out[k] = exc
+            continue
+        sc, planner = setup.scenario, setup.planner
+        key = (id(setup.robot), tuple(planner.frame_ids),
+               tuple(tuple(r.tolist()) for r in planner.rows),
+               tuple(trajectory_key(task.trajectory) for task in sc.tasks),
+               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step,
+               None if sc.redundancy is None else tuple(sorted(sc.redundancy.to_dict().items(),
+                                                               key=str)))
+        groups.setdefault(key, []).append((k, setup))
+    for members in groups.values():
+        for start in range(0, len(members), batch_size):
+            part = members[start: start + batch_size]
+            for k, result in zip([k for k, _ in part],
+                                 _run_together([setup for _, setup in part])):
+                out[k] = result
+    return [r if r is not None else ScenarioError("run not done") for r in out]
+
+
+def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
+    """Plan, torques, replay and result of runs that share a robot and tasks."""
+    first = setups[0]
+    sc = first.scenario
+    plans = plan_many(
+        [s.planner for s in setups], [s.q0 for s in setups],
+        [s.scenario.initial.momentum for s in setups], sc.duration, sc.dt,
+        tol=first.plan_tol, max_step=sc.internal_max_step, dense=first.outputs == "all")
+    results: list[Result | BaseException] = [
+        p if isinstance(p, BaseException) else ScenarioError("not replayed") for p in plans]
+    ready: list[tuple[int, Plan, np.ndarray, np.ndarray, Callable[[float], np.ndarray] | None]]
+    ready = []
+    for k, (setup, plan) in enumerate(zip(setups, plans)):
+        if isinstance(plan, BaseException):
+            continue
+        try:
+            setup.check_plan(plan)
+            tau, residual, torque = torques(setup.robot, setup.loads, plan, setup.replay_tol)
+        except Exception as exc:
+            results[k] = exc
+            continue
+        ready.append((k, plan, tau, residual, torque))
+    if not ready:
+        return results
+    fixed = first.replay_tol is None
+    sims = replay_many(
+        first.robot, [setups[k].loads for k, *_ in ready], ready[0][1].t,
+        [plan.q[0] for _, plan, *_ in ready], [plan.v[0] for _, plan, *_ in ready],
+        [tau for _, _, tau, _, _ in ready], tol=first.replay_tol,
+        max_step=sc.internal_max_step,
+        breakpoints=None if fixed else [setups[k].planner.breakpoints() for k, *_ in ready],
+        torque=None if fixed else [torque for *_, torque in ready],
+        reach=None if fixed else [plan.reach for _, plan, *_ in ready])
+    for (k, plan, tau, residual, _), sim in zip(ready, sims):
+        if isinstance(sim, BaseException):
+            results[k] = sim
+            continue
+        try:
+            results[k] = setups[k].result(plan, tau, residual, sim)
+        except Exception as exc:
+            results[k] = exc
+    return results
 
 
 def torques_and_replay(

@@ -361,23 +361,31 @@ class Planner:
         times = [t for t in times if t not in self._ref_cache]
         if not times:
             return
-        grid = np.array(times)
+        positions, rotations, xdot, xddot = self.sample_references(np.array(times))
+        for j, t in enumerate(times):
+            self._ref_cache[t] = ([p[j] for p in positions],
+                                  [None if r is None else r[j] for r in rotations],
+                                  xdot[j], xddot[j])
+
+    def sample_references(self, times: np.ndarray) -> tuple[list, list, np.ndarray, np.ndarray]:
+        """References of all tasks at many times (one call per moving task).
+
+        Returns positions (per task, (n, 3)), rotations (per task, (n, 3, 3) or ``None``),
+        the stacked task rates ``ẋ`` (n, m) and their rates ``ẍ`` (n, m).
+        """
         n = len(times)
         xdot = np.empty((n, self.m))
         xddot = np.empty((n, self.m))
         positions, rotations = [], []
         for task, rows, sl, fixed in zip(self.tasks, self.rows, self.task_slices,
                                          self._static_refs):
-            ref = fixed if fixed is not None else task.trajectory.sample(grid)
+            ref = fixed if fixed is not None else task.trajectory.sample(times)
             k = np.zeros(n, dtype=int) if fixed is not None else np.arange(n)
             xdot[:, sl] = ref.twist()[k][:, rows]
             xddot[:, sl] = ref.twist_rate()[k][:, rows]
             positions.append(ref.position[k])
             rotations.append(None if ref.rotation is None else ref.rotation[k])
-        for j, t in enumerate(times):
-            self._ref_cache[t] = ([p[j] for p in positions],
-                                  [None if r is None else r[j] for r in rotations],
-                                  xdot[j], xddot[j])
+        return positions, rotations, xdot, xddot
 
     def breakpoints(self) -> tuple[float, ...]:
         """Times [s] where a reference or a load switches (nodes of the integration)."""
@@ -449,7 +457,11 @@ class Planner:
 
         def on_node(time: float, q_: np.ndarray, h_: np.ndarray, v: np.ndarray,
                     w: np.ndarray, start: bool) -> None:
-            # self._stacked and robot.data hold the system and kinematics of this node
+            # self._stacked and robot.data hold the system and kinematics of the last
+            # evaluation: this node's, except for a node that starts a segment (the
+            # smallest step over a jump starts after a rejected trial)
+            if start:
+                self.velocity(q_, h_, self._references(time)[2])
             if not np.isfinite(v).all():
                 raise NonFiniteError(f"non-finite state in the plan at t = {time:.4f} s")
             self._check_conditioning(self._stacked, time)

@@ -237,10 +237,28 @@ class PiecewiseCubic:
         return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
 
 
+_FLAT: dict[int, tuple[pin.Model, bool]] = {}
+
+
 def _flat_joints(model: pin.Model) -> bool:
     """Whether the joints after the free-flyer root all have nq = nv = 1."""
-    return (model.joints[1].shortname() == "JointModelFreeFlyer"
-            and all(j.nq == 1 and j.nv == 1 for j in list(model.joints)[2:]))
+    known = _FLAT.get(id(model))
+    if known is None or known[0] is not model:
+        flat = (model.joints[1].shortname() == "JointModelFreeFlyer"
+                and all(j.nq == 1 and j.nv == 1 for j in list(model.joints)[2:]))
+        known = _FLAT[id(model)] = (model, flat)
+    return known[1]
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (..., 3) arrays (``np.cross`` without its overhead)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def integrate_many(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
@@ -261,15 +279,15 @@ def integrate_many(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarra
     # V(ω) v = v + a ω×v + b ω×(ω×v), series near zero
     a = np.where(small, 0.5 - theta2 / 24.0, (1.0 - np.cos(th)) / (th * th))
     b = np.where(small, 1.0 / 6.0 - theta2 / 120.0, (th - np.sin(th)) / (th * th * th))
-    wv = np.cross(w, v)
-    trans_local = v + a[:, None] * wv + b[:, None] * np.cross(w, wv)
+    wv = cross(w, v)
+    trans_local = v + a[:, None] * wv + b[:, None] * cross(w, wv)
     quat = q[:, 3:7]
     x, y, z, s = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
     # rotate by the quaternion: t = 2 u×p, p' = p + s t + u×t
     u = quat[:, :3]
-    tt = 2.0 * np.cross(u, trans_local)
+    tt = 2.0 * cross(u, trans_local)
     out = np.empty_like(q)
-    out[:, :3] = q[:, :3] + trans_local + s[:, None] * tt + np.cross(u, tt)
+    out[:, :3] = q[:, :3] + trans_local + s[:, None] * tt + cross(u, tt)
     half = np.where(small, 0.5 - theta2 / 48.0, np.sin(0.5 * th) / th)
     dx, dy, dz = (half[:, None] * w).T
     dw = np.cos(0.5 * theta)

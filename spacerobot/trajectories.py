@@ -132,9 +132,13 @@ def smoothstep_profile(
     sdd = np.zeros_like(t)
 
     def step(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        # integral of smoothstep, smoothstep, its derivative
-        return (2.5 * u**4 - 3.0 * u**5 + u**6, 10 * u**3 - 15 * u**4 + 6 * u**5,
-                30 * u**2 - 60 * u**3 + 30 * u**4)
+        # integral of smoothstep, smoothstep, its derivative: the operations of
+        # _smoothstep_one in the same order (the same bits for one time or many)
+        u2 = u * u
+        u3 = u2 * u
+        u4 = u3 * u
+        return (2.5 * u4 - 3.0 * u4 * u + u4 * u2, 10 * u3 - 15 * u4 + 6 * u4 * u,
+                30 * u2 - 60 * u3 + 30 * u4)
 
     t1, t2, t3 = t_accel, t_accel + t_cruise, t_accel + t_cruise + t_decel
     m = (t > 0) & (t < t1)

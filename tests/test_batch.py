@@ -205,7 +205,11 @@ def test_bad_base_and_missing_file(tmp_path):
 
 # -- the runner ---------------------------------------------------------------------------------
 def test_serial_summary_matches_a_direct_run(small):
-    """Second route: the runner's numbers equal spacerobot.run on a hand-made scenario."""
+    """Second route: the runner's numbers equal spacerobot.run on a hand-made scenario.
+
+    The runner advances the runs of a chunk together (spacerobot.lockstep, another
+    implementation of the same steps): equal to 1e-9 in SI units (measured ~1e-14).
+    """
     _, _, out = small
     rows = _csv(out)
     assert [int(r["run"]) for r in rows] == list(range(12))
@@ -217,17 +221,22 @@ def test_serial_summary_matches_a_direct_run(small):
         load["force"] = [1.6 * f for f in load["force"]]
     result = sr.run(scenario_from_dict(table), "considered", dt=0.01)
     summary = result.summary()
+    mm = pytest.approx  # errors in mm: 1e-9 m is 1e-6 mm
     for frame in ("arm1_ee", "arm2_ee"):
         for axis in ("x", "y"):
-            assert float(row[f"ee_err_mm.{frame}.{axis}"]) == summary["ee_error_mm"][frame][axis]
-        assert float(row[f"ee_err_mm.{frame}"]) == max(summary["ee_error_mm"][frame].values())
+            assert float(row[f"ee_err_mm.{frame}.{axis}"]) == mm(
+                summary["ee_error_mm"][frame][axis], rel=0, abs=1e-6)
+        assert float(row[f"ee_err_mm.{frame}"]) == mm(
+            max(summary["ee_error_mm"][frame].values()), rel=0, abs=1e-6)
     peaks = np.abs(result.tau).max(axis=0)
     for name, peak in zip(result.joint_names, peaks):
-        assert float(row[f"tau_peak.{name}"]) == peak
+        assert float(row[f"tau_peak.{name}"]) == pytest.approx(peak, rel=0, abs=1e-9)
     for axis, value in zip(("x", "y", "z"), summary["final_base_position"]):
-        assert float(row[f"final_base.{axis}"]) == value
-    assert float(row["final_base.yaw"]) == summary["final_base_rpy"][2]
-    assert float(row["base_residual_moment_max"]) == summary["max_base_residual_moment"]
+        assert float(row[f"final_base.{axis}"]) == pytest.approx(value, rel=0, abs=1e-9)
+    assert float(row["final_base.yaw"]) == pytest.approx(summary["final_base_rpy"][2], rel=0,
+                                                          abs=1e-9)
+    assert float(row["base_residual_moment_max"]) == pytest.approx(
+        summary["max_base_residual_moment"], rel=0, abs=1e-9)
     assert float(row["wall_s"]) > 0
     # the replayed error grows with the force when the momentum is ignored
     ignored = [float(r["ee_err_mm.arm1_ee"]) for r in rows[:6]]
@@ -369,16 +378,16 @@ def test_unexpected_exception_is_recorded_as_a_bug_and_rerun_on_resume(small, tm
     _, study, serial = small
     import spacerobot.pipeline as pipeline
 
-    real_run = pipeline.run
+    real_prepare = pipeline.prepare  # each run of a chunk is set up by it (run_many)
     calls = []
 
     def flaky(scenario, *args, **kwargs):
         calls.append(scenario)
         if len(calls) == 3:
             raise TypeError("boom")
-        return real_run(scenario, *args, **kwargs)
+        return real_prepare(scenario, *args, **kwargs)
 
-    monkeypatch.setattr(pipeline, "run", flaky)
+    monkeypatch.setattr(pipeline, "prepare", flaky)
     out = tmp_path / "out"
     report = batch_mod.run_study(study, out)
     assert (report.ok, report.failed, report.errors, report.exit_status) == (11, 0, 1, 3)
@@ -386,7 +395,7 @@ def test_unexpected_exception_is_recorded_as_a_bug_and_rerun_on_resume(small, tm
     assert (bug["status"], bug["error_type"], bug["error"]) == ("error", "TypeError", "boom")
     records, _ = batch_mod.read_records(out)
     assert "TypeError: boom" in records[study.runs[2].hash]["traceback"]
-    monkeypatch.setattr(pipeline, "run", real_run)
+    monkeypatch.setattr(pipeline, "prepare", real_prepare)
     report = batch_mod.run_study(study, out, resume=True)
     assert (report.ran, report.ok, report.exit_status) == (1, 12, 0)
     assert _without_wall(_csv(out)) == _without_wall(_csv(serial))
@@ -399,7 +408,9 @@ def test_study_from_python_with_a_scenario_object(tmp_path):
     report = batch_mod.run_study(study, tmp_path / "py")
     assert report.exit_status == 0
     ignored = sr.run(base, "ignored").summary()["ee_error_mm"]["arm1_ee"]["y"]
-    assert float(_csv(tmp_path / "py")[0]["ee_err_mm.arm1_ee.y"]) == ignored
+    # the runner advances runs together (another implementation): 1e-9 m = 1e-6 mm
+    assert float(_csv(tmp_path / "py")[0]["ee_err_mm.arm1_ee.y"]) == pytest.approx(
+        ignored, rel=0, abs=1e-6)
 
 
 def test_dry_run_lists_the_runs(small, capsys):
