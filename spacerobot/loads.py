@@ -164,6 +164,7 @@ class LoadSet:
             [pin.Force(f, m) for f, m in zip(*self._fm)] if self._fm is not None else None
         )
         self._shift = pin.SE3.Identity()
+        self._to_joint = [pin.SE3(np.eye(3), p) for p in self.points_joint]
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -264,16 +265,16 @@ class LoadSet:
         returned vector is reused between calls: copy it to keep it.
         """
         fext = self._fext  # entries of loaded joints are overwritten by their first load
-        shift, points, first, body = self._shift, self.points_joint, self._first, self._body
+        first, body, to_joint, oMi = self._first, self._body, self._to_joint, data.oMi
         for k, wrench in enumerate(self._point_wrenches(t)):
             jid = self.joint_ids[k]
             place = body[k]
             if place is not None:  # frame axes at the point -> joint frame
                 f_joint = place.act(wrench)
-            else:
-                pose = data.oMi[jid]
-                shift.translation = pose.act(points[k])
-                f_joint = pose.actInv(shift.act(wrench))  # point -> world origin -> joint frame
+            else:  # world axes at the point -> joint frame: SE3(Rᵀ, point in joint frame)
+                x = to_joint[k]
+                x.rotation = oMi[jid].rotation.T
+                f_joint = x.act(wrench)
             fext[jid] = f_joint if first[k] else fext[jid] + f_joint
         return fext
 

@@ -27,7 +27,6 @@ import pinocchio as pin
 from .dynamics import Replay, replay_error, replay_inputs, replay_output
 from .errors import NonFiniteError, SingularityError, StepSizeError
 from .loads import LoadSet
-from .momentum import about_com
 from .planner import _LWA, Plan, Planner, _eliminate_base
 from .redundancy import null_space_rate
 from .robot import Robot
@@ -394,6 +393,45 @@ def _solve_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
     return x[..., 0] if vec else x
 
 
+class _LoadBank:
+    """Constant loads in world axes of many runs with one layout (joints and points).
+
+    The wrench about the origin of all rows at once, ``Σ [F; M + p × F]``, from the
+    current points ``p`` of the loads (what :meth:`LoadSet.wrench_origin` sums per run).
+    """
+
+    def __init__(self, joint_ids: list[int], points: list[np.ndarray], forces: np.ndarray,
+                 moments: np.ndarray) -> None:
+        self.joint_ids = joint_ids
+        self.points = points  # per load, the point in its joint's frame [m]
+        self.forces = forces  # (N, L, 3) [N]
+        self.moments = moments  # (N, L, 3) [N·m]
+
+    @classmethod
+    def of(cls, loadsets: Sequence[LoadSet]) -> _LoadBank | None:
+        """The bank of these load sets, or None if one is not constant or laid out otherwise."""
+        first = loadsets[0]
+        if not len(first):
+            return None
+        for ls in loadsets:
+            if not ls.constant or any(ls.body_axes(k) is not None for k in range(len(ls))):
+                return None
+            if ls.joint_ids != first.joint_ids or any(
+                    not np.array_equal(a, b) for a, b in zip(ls.points_joint, first.points_joint)):
+                return None
+        fm = [ls._forces_moments(0.0) for ls in loadsets]
+        return cls(list(first.joint_ids), [np.array(p) for p in first.points_joint],
+                   np.array([f for f, _ in fm]), np.array([m for _, m in fm]))
+
+    def wrench(self, runs: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Wrench about the origin (K, 6) of the rows of ``runs`` with load points (K, L, 3)."""
+        forces = self.forces[runs]
+        out = np.empty((len(runs), 6))
+        out[:, :3] = forces.sum(axis=1)
+        out[:, 3:] = (self.moments[runs] + cross(points, forces)).sum(axis=1)
+        return out
+
+
 class _PlanBatch:
     """The planner's right-hand side and node checks for many runs of one robot and tasks."""
 
@@ -412,6 +450,11 @@ class _PlanBatch:
         self.last_system = np.zeros((len(planners), 6 + m, nv))
         self.accelerations: list[list[np.ndarray]] = [[] for _ in planners]
         self.refs: dict[str, tuple] = {}
+        self.consider_rows = np.array(self.consider, dtype=bool)
+        self.max_drift = np.array([p.max_drift for p in planners])
+        self.position_only = not any(first._full_orientation)
+        self.load_bank = _LoadBank.of([p.loads for p in planners])
+        self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
         self.damping = np.array([p.damping for p in planners])
         self.threshold = np.array([p.damping_threshold for p in planners])
 
@@ -470,23 +513,39 @@ class _PlanBatch:
         Leaves each run's ``pin.Data`` with the kinematics of its row.
         """
         first, model = self.first, self.model
-        stacked = np.empty((len(runs), 6 + first.m, model.nv))
-        com = np.empty((len(runs), 3))
-        wrench = np.zeros((len(runs), 6))
-        jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
-        for j, i in enumerate(runs.tolist()):
+        k_rows = len(runs)
+        stacked = np.empty((k_rows, 6 + first.m, model.nv))
+        com = np.empty((k_rows, 3))
+        wrench = np.zeros((k_rows, 6))
+        jac_rows = self._jac_rows
+        bank = self.load_bank
+        points = np.zeros((k_rows, len(bank.joint_ids) if bank else 0, 3))
+        centroidal, jacobians, frame_jacobian = (
+            pin.computeCentroidalMap, pin.computeJointJacobians, pin.getFrameJacobian)
+        ids, ts = runs.tolist(), t.tolist()
+        for j in range(k_rows):
+            i = ids[j]
             data = self.datas[i]
             try:
-                stacked[j, :6] = pin.computeCentroidalMap(model, data, q[j])
-                pin.computeJointJacobians(model, data)
+                stacked[j, :6] = centroidal(model, data, q[j])
+                jacobians(model, data)
                 for fid, rows, sl in jac_rows:
-                    stacked[j, sl] = pin.getFrameJacobian(model, data, fid, _LWA)[rows]
+                    stacked[j, sl] = frame_jacobian(model, data, fid, _LWA)[rows]
                 com[j] = data.com[0]
-                if self.consider[i]:
-                    wrench[j] = self.planners[i].loads.wrench_origin(data, float(t[j]))
+                if not self.consider[i]:
+                    continue
+                if bank is None:
+                    wrench[j] = self.planners[i].loads.wrench_origin(data, ts[j])
+                else:  # the points now; the forces of all rows at once below
+                    oMi = data.oMi
+                    for n, (jid, p) in enumerate(zip(bank.joint_ids, bank.points)):
+                        points[j, n] = oMi[jid].act(p)
             except Exception as exc:  # recorded for this run only
                 self.failed.setdefault(i, exc)
                 stacked[j] = np.nan
+        if bank is not None:
+            consider = self.consider_rows[runs]
+            wrench[consider] = bank.wrench(runs[consider], points[consider])
         return stacked, com, wrench
 
     def solve(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
@@ -581,9 +640,9 @@ class _PlanBatch:
         else:
             stacked = self.last_system[runs]
         ok = self._check_conditioning(runs, stacked, te)
-        for j, i in enumerate(runs.tolist()):
-            if not ok[j]:
-                continue
+        suspects = self._drifting(runs, positions) if self.position_only else ok
+        for j in np.flatnonzero(ok & suspects):  # the planner's own check and message
+            i = int(runs[j])
             p = self.planners[i]
             drift, name = p._drift([pp[j] for pp in positions],
                                    [None if r is None else r[j] for r in rotations],
@@ -599,6 +658,27 @@ class _PlanBatch:
             acc = self._fd_accelerations(runs, q, h, v, w, te, start)
         for j, i in enumerate(runs.tolist()):
             self.accelerations[i].append(acc[j])
+
+    def _drifting(self, runs: np.ndarray, positions: list[np.ndarray]) -> np.ndarray:
+        """Rows whose tracked positions are off their references by more than the limit.
+
+        Position-only tasks (:meth:`Planner._drift` checks the others row by row); each
+        run's ``pin.Data`` holds the kinematics of its row.
+        """
+        first, model = self.first, self.model
+        frames = np.empty((len(runs), len(first.frame_ids), 3))
+        update = pin.updateFramePlacement
+        ids = runs.tolist()
+        for j in range(len(ids)):
+            data = self.datas[ids[j]]
+            for k, fid in enumerate(first.frame_ids):
+                frames[j, k] = update(model, data, fid).translation
+        drift = np.full(len(runs), -1.0)
+        for k, lin in enumerate(first._linear_rows):
+            if lin.size:
+                err = np.abs(positions[k][:, lin] - frames[:, k, lin]).max(axis=1)
+                drift = np.maximum(drift, err)  # NaN propagates
+        return ~(drift <= self.max_drift[runs])
 
     def _check_conditioning(self, runs: np.ndarray, stacked: np.ndarray,
                             te: np.ndarray) -> np.ndarray:
@@ -628,15 +708,26 @@ class _PlanBatch:
         first, model = self.first, self.model
         rhs = np.zeros((len(runs), 6 + first.m))
         acc_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
-        for j, i in enumerate(runs.tolist()):
+        dag_v = np.zeros((len(runs), 6))
+        com = np.zeros((len(runs), 3))
+        fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
+        time_variation, zero = pin.computeCentroidalMapTimeVariation, first._zero_nv
+        ids = runs.tolist()
+        for j in range(len(ids)):
             if not ok[j]:
                 continue
+            i = ids[j]
             data, dag = self.datas[i], self.dag_datas[i]
-            pin.forwardKinematics(model, data, q[j], v[j], first._zero_nv)
+            qj, vj = q[j], v[j]
+            fk(model, data, qj, vj, zero)
             for fid, rows, sl in acc_rows:
-                rhs[j, sl] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[rows]
-            pin.computeCentroidalMapTimeVariation(model, dag, q[j], v[j])
-            rhs[j, :6] = about_com(w[j], dag.com[0]) - dag.dAg @ v[j]
+                rhs[j, sl] = classical(model, data, fid, _LWA).vector[rows]
+            time_variation(model, dag, qj, vj)
+            dag_v[j] = dag.dAg @ vj
+            com[j] = dag.com[0]
+        # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
+        rhs[:, :3] = w[:, :3] - dag_v[:, :3]
+        rhs[:, 3:6] = (w[:, 3:] - cross(com, w[:, :3])) - dag_v[:, 3:]
         rhs[:, 6:] = xddot - rhs[:, 6:]
         stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
         acc = _solve_rows(stacked, rhs)
@@ -788,20 +879,26 @@ def replay_many(
                if isinstance(c, PiecewiseCubic) and getattr(f, "__name__", "") == "at"]
     bank = _CubicBank(splines) if len(splines) == n_runs else None
 
+    fk, aba = pin.forwardKinematics, pin.aba
+    f_ext = [ld.f_ext for ld in loads]
+    no_tau = np.zeros(model.nv - 6)
+
     def rhs(runs: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
             stage: str | None) -> tuple[np.ndarray, np.ndarray]:
         out = np.empty_like(v)
         tau_rows = np.zeros((len(runs), model.nv))
-        if bank is not None:  # the splines of all rows at once
-            tau_rows[:, 6:] = bank(runs, times)
-        for j, (i, tk) in enumerate(zip(runs.tolist(), times.tolist())):
+        tau_rows[:, 6:] = bank(runs, times) if bank is not None else no_tau
+        ids, ts = runs.tolist(), times.tolist()
+        for j in range(len(ids)):
+            i = ids[j]
             data = datas[i]
+            qj = q[j]
             try:
-                pin.forwardKinematics(model, data, q[j])
+                fk(model, data, qj)
                 if bank is None:
-                    tau_rows[j, 6:] = functions[i](tk)
-                out[j] = pin.aba(model, data, q[j], v[j], tau_rows[j], loads[i].f_ext(data, tk))
-            except Exception as exc:
+                    tau_rows[j, 6:] = functions[i](ts[j])
+                out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
+            except Exception as exc:  # recorded for this run only
                 failed.setdefault(i, exc)
                 out[j] = np.nan
         return v, out
