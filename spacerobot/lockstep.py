@@ -881,13 +881,31 @@ def replay_many(
 
     fk, aba = pin.forwardKinematics, pin.aba
     f_ext = [ld.f_ext for ld in loads]
+    layout = _LoadBank.of(loads)  # constant world loads laid out alike: f_ext inline
+    world = None if layout is None else [
+        [pin.Force(f, m) for f, m in zip(layout.forces[i], layout.moments[i])]
+        for i in range(n_runs)]
+    jids = layout.joint_ids if layout is not None else []
+    n_loads = len(jids)
+    to_joint = [pin.SE3(np.eye(3), p) for p in (layout.points if layout is not None else [])]
+    first_load = [jids.index(j) == n for n, j in enumerate(jids)]
+    shared = pin.StdVec_Force()  # f_ext of the row being evaluated
+    for _ in range(model.njoints):
+        shared.append(pin.Force.Zero())
     no_tau = np.zeros(model.nv - 6)
+    last: list = [None, None]  # the stage times of the last bank evaluation and its torques
 
     def rhs(runs: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
             stage: str | None) -> tuple[np.ndarray, np.ndarray]:
         out = np.empty_like(v)
         tau_rows = np.zeros((len(runs), model.nv))
-        tau_rows[:, 6:] = bank(runs, times) if bank is not None else no_tau
+        if bank is None:
+            tau_rows[:, 6:] = no_tau
+        elif times is last[0]:  # the second stage at the same times (RK4: 2-3, 4-5)
+            tau_rows[:, 6:] = last[1]
+        else:
+            last[:] = [times, bank(runs, times)]
+            tau_rows[:, 6:] = last[1]
         ids, ts = runs.tolist(), times.tolist()
         for j in range(len(ids)):
             i = ids[j]
@@ -897,7 +915,16 @@ def replay_many(
                 fk(model, data, qj)
                 if bank is None:
                     tau_rows[j, 6:] = functions[i](ts[j])
-                out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
+                if world is None:
+                    forces = f_ext[i](data, ts[j])
+                else:  # LoadSet.f_ext of constant world loads, inline
+                    oMi, wrenches, forces = data.oMi, world[i], shared
+                    for n in range(n_loads):
+                        x = to_joint[n]
+                        x.rotation = oMi[jids[n]].rotation.T
+                        f = x.act(wrenches[n])
+                        forces[jids[n]] = f if first_load[n] else forces[jids[n]] + f
+                out[j] = aba(model, data, qj, v[j], tau_rows[j], forces)
             except Exception as exc:  # recorded for this run only
                 failed.setdefault(i, exc)
                 out[j] = np.nan
