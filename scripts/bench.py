@@ -37,7 +37,7 @@ from scipy.linalg import lapack
 import spacerobot as sr
 from spacerobot.dynamics import plan_torques, replay
 from spacerobot.loads import LoadSet
-from spacerobot.pipeline import initial_configuration
+from spacerobot.pipeline import RunCache, initial_configuration
 from spacerobot.planner import Planner
 
 if sys.version_info >= (3, 11):
@@ -226,15 +226,21 @@ def batch(points: int, workers: int, tolerance: float | None) -> None:
         data.setdefault("set", {})["planner.tolerance"] = tolerance
     study = sr.study_from_dict(data, source=str(STUDY), base_dir=STUDY.parent)
     n = len(study.runs)
+    cache = RunCache()
+    scenarios = [spec.build() for spec in study.runs]
+    sr.run(scenarios[0], cache=cache, outputs="summary")  # robot and start loaded once
+    alone = _timed(lambda: [sr.run(s, cache=cache, outputs="summary") for s in scenarios])
     with tempfile.TemporaryDirectory() as tmp:
         serial = _timed(lambda: sr.run_study(study, Path(tmp) / "serial", progress=False))
         with ProcessPoolExecutor(workers) as pool:
             pooled = _timed(lambda: sr.run_study(study, Path(tmp) / "pool", pool,
                                                  progress=False))
     tol = study.runs[0].build().tolerance
-    print(f"batch: paper-2 force sweep, {n} runs, tolerance {tol} m, {os.cpu_count()} cores: "
-          f"serial {60 * n / serial:.0f} runs/min, {workers} workers "
-          f"{60 * n / pooled:.0f} runs/min (pool start included)")
+    print(f"batch: paper-2 force sweep, {n} runs, tolerance {tol} m, {os.cpu_count()} cores:")
+    print(f"  one run after the other (spacerobot.run) {60 * n / alone:7.0f} runs/min")
+    print(f"  runner, serial (runs advanced together)  {60 * n / serial:7.0f} runs/min")
+    print(f"  runner, {workers} worker processes            {60 * n / pooled:7.0f} runs/min "
+          "(pool start included)")
 
 
 def main() -> None:

@@ -37,7 +37,7 @@ from .loads import Load, LoadSet
 from .momentum import momentum as system_momentum
 from .momentum import momentum_matrix
 from .mount import ArmMount, BoxSatellite, MountReport, available_arms, mount
-from .pipeline import compare, run
+from .pipeline import compare, run, run_many
 from .planner import Plan, Planner
 from .plots import write_plots
 from .profiles import Pulse, Ramp, Sine, Step, Table
@@ -109,6 +109,7 @@ __all__ = [
     "replay",
     "run",
     "run_chunk",
+    "run_many",
     "run_study",
     "study_from_dict",
     "system_momentum",

@@ -656,8 +656,8 @@ class _PlanBatch:
             acc = self._accelerations(runs, q, v, w, xddot, stacked, ok)
         else:
             acc = self._fd_accelerations(runs, q, h, v, w, te, start)
-        for j, i in enumerate(runs.tolist()):
-            self.accelerations[i].append(acc[j])
+        for row, run in enumerate(runs.tolist()):
+            self.accelerations[run].append(acc[row])
 
     def _drifting(self, runs: np.ndarray, positions: list[np.ndarray]) -> np.ndarray:
         """Rows whose tracked positions are off their references by more than the limit.
