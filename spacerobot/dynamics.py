@@ -189,4 +189,4 @@ def replay_output(robot: Robot, t: np.ndarray, nodes: Nodes, tol: float | None) 
 def replay_error(duration: float, nv: int, reach: float) -> ErrorScale:
     """End-effector size [m] of a replay step's error in ``(q, v)``."""
     scale = np.concatenate([[duration] * 3, [duration * reach] * (nv - 3)])
-    return ErrorScale(reach=reach, y_scale=scale)
+    return ErrorScale(reach=reach, y_scale=scale, duration=duration)

@@ -190,7 +190,8 @@ def integrate_runs(
         rhs: Batched right-hand side (see :data:`BatchRhs`); it records a run's exception in
             ``failed`` instead of raising.
         reach: Per run, the distance [m] that turns angle errors into end-effector errors.
-        y_scale: Per run, metres per unit of error of ``y`` (N, ny).
+        y_scale: Per run, metres per unit of error of ``y`` (N, ny) at t = 0; it shrinks
+            with the time left (see :class:`~spacerobot.stepping.ErrorScale`).
         tol: Target error over the duration [m]; ``None`` for fixed steps of ``dt``.
         dt: Output step [s].
         max_step: Largest internal step [s].
@@ -306,8 +307,9 @@ def integrate_runs(
             err = np.abs(e_q[:, :3]).max(axis=1)
             if nv > 3:
                 err = np.maximum(err, reach * np.abs(e_q[:, 3:]).max(axis=1))
-            if e_y.shape[1]:
-                err = np.maximum(err, np.abs(e_y * y_scale).max(axis=1))
+            if e_y.shape[1]:  # a rate error acts for the rest of the run (ErrorScale)
+                left = np.maximum(0.0, duration - t_next) / duration
+                err = np.maximum(err, np.abs(e_y * y_scale).max(axis=1) * left)
             allowed = tol * hh / duration
             finite = np.isfinite(err)
             accept = (err <= allowed) | (forced_next & finite)

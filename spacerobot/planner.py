@@ -412,7 +412,7 @@ class Planner:
         inertia = float(np.linalg.eigvalsh(data.Ig.inertia).min())
         inertia = max(inertia, 1e-12 * mass)
         y_scale = np.array([duration / mass] * 3 + [duration * reach / inertia] * 3)
-        return ErrorScale(reach=reach, y_scale=y_scale)
+        return ErrorScale(reach=reach, y_scale=y_scale, duration=duration)
 
     # -- planning ----------------------------------------------------------------------------
     def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float,

@@ -60,12 +60,20 @@ class ErrorScale:
 
     reach: float
     y_scale: np.ndarray
+    duration: float | None = None
 
-    def __call__(self, e_q: np.ndarray, e_y: np.ndarray) -> float:
-        """Size [m] of an error ``e_q`` (tangent, nv) and ``e_y`` (ny)."""
+    def __call__(self, e_q: np.ndarray, e_y: np.ndarray, t: float = 0.0) -> float:
+        """Size [m] of an error ``e_q`` (tangent, nv) and ``e_y`` (ny) made before ``t`` [s].
+
+        With a ``duration``, ``y_scale`` is the factor at ``t = 0`` and shrinks with the
+        time left, ``(duration − t) / duration``: a rate error made at ``t`` can only act
+        for the rest of the run.
+        """
         lin = max(abs(e_q[0]), abs(e_q[1]), abs(e_q[2]))
         rot = float(np.abs(e_q[3:]).max()) if len(e_q) > 3 else 0.0
         ey = float(np.abs(e_y * self.y_scale).max()) if len(e_y) else 0.0
+        if self.duration is not None:
+            ey *= max(0.0, self.duration - t) / self.duration
         return max(lin, self.reach * rot, ey)
 
 
@@ -335,7 +343,7 @@ def integrate(
     y0: np.ndarray,
     duration: float,
     rhs: Rhs,
-    error: Callable[[np.ndarray, np.ndarray], float],
+    error: Callable[[np.ndarray, np.ndarray, float], float],
     tol: float | None,
     dt: float,
     max_step: float,
@@ -353,7 +361,7 @@ def integrate(
         y0: Initial vector state.
         duration: End time [s].
         rhs: ``rhs(q, y, t) -> (v, dy/dt)``.
-        error: Size [m] of a step's error ``(e_q, e_y)``.
+        error: Size [m] of a step's error ``(e_q, e_y)`` made before time ``t`` [s].
         tol: Target error over the whole duration [m]; ``None`` for fixed steps of ``dt``.
         dt: Output step [s]: the fixed step, and the first trial step otherwise.
         max_step: Largest internal step [s].
@@ -449,7 +457,7 @@ def integrate(
             evaluations += 4
             k5 = dexp_inv(sigma, v5)
             if tol is not None:
-                err = error((h / 6.0) * (k4 - k5), (h / 6.0) * (f4 - f5))
+                err = error((h / 6.0) * (k4 - k5), (h / 6.0) * (f4 - f5), t_next)
                 allowed = tol * h / duration  # error per unit step
                 if not err <= allowed and not (forced_next and math.isfinite(err)):
                     rejected += 1
