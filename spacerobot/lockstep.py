@@ -19,6 +19,7 @@ others go on.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -28,7 +29,6 @@ from .dynamics import Replay, replay_error, replay_inputs, replay_output
 from .errors import NonFiniteError, SingularityError, StepSizeError
 from .loads import LoadSet
 from .planner import _LWA, Plan, Planner, _eliminate_base
-from .redundancy import null_space_rate
 from .robot import Robot
 from .stepping import (
     _GROW,
@@ -38,8 +38,10 @@ from .stepping import (
     Nodes,
     PiecewiseCubic,
     cross,
+    ladder,
     segments,
 )
+from .trajectories import Trajectory
 
 #: Batched right-hand side: (runs, q, y, t, stage) -> (v, dy/dt), rows in the order of
 #: ``runs``; ``stage`` is "mid" or "end" for the stages of a step (all running runs, in
@@ -319,7 +321,7 @@ def integrate_runs(
             if len(rej):
                 rejected[runs[rej]] += 1
                 shrink = np.where(finite[rej], np.maximum(_SHRINK, ratio[rej]), _SHRINK)
-                hh[rej] = hh[rej] * shrink
+                hh[rej] = [ladder(x, dt) for x in (hh[rej] * shrink).tolist()]
                 low = rej[hh[rej] < h_min]
                 if len(low):
                     for r in low[~finite[low]]:
@@ -343,7 +345,9 @@ def integrate_runs(
             was_forced = accept & forced_next
             forced[accept & ~forced_next] = 0
             forced_next = forced_next & ~accept
-            h_next = np.where(accept, hh * np.minimum(_GROW, ratio), hh)
+            grown = (hh[accept] * np.minimum(_GROW, ratio[accept])).tolist()
+            h_next = hh.copy()
+            h_next[accept] = [ladder(x, dt) for x in grown]
         acc = np.flatnonzero(accept)
         if len(acc):
             ids_acc = runs[acc]
@@ -385,14 +389,30 @@ def integrate_runs(
             for i in range(n_runs)]
 
 
-def _solve_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    """``a[k] x[k] = b[k]`` for every row (K, n, n) x (K, n[, r]); None if one is singular."""
+def _solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``a[k] x[k] = b[k]`` for every row (K, n, n) x (K, n[, r]).
+
+    Returns ``x`` and the rows that could not be solved (not finite, or singular), whose
+    ``x`` is NaN. The other rows get the bits a batch without the bad ones gives (numpy
+    solves each matrix on its own), so a failing run does not disturb the others.
+    """
     vec = b.ndim == a.ndim - 1
+    bb = b[..., None] if vec else b
+    bad = ~(np.isfinite(a).all(axis=(1, 2)) & np.isfinite(bb).all(axis=(1, 2)))
+    if bad.any():
+        a = np.where(bad[:, None, None], np.eye(a.shape[1]), a)
+        bb = np.where(bad[:, None, None], 0.0, bb)
     try:
-        x = np.linalg.solve(a, b[..., None] if vec else b)
-    except np.linalg.LinAlgError:
-        return None
-    return x[..., 0] if vec else x
+        x = np.linalg.solve(a, bb)
+    except np.linalg.LinAlgError:  # one is singular: find it, matrix by matrix
+        x = np.full(bb.shape, np.nan)
+        for k in range(len(a)):
+            try:
+                x[k] = np.linalg.solve(a[k], bb[k])
+            except np.linalg.LinAlgError:
+                bad[k] = True
+    x[bad] = np.nan
+    return (x[..., 0] if vec else x), bad
 
 
 class _LoadBank:
@@ -457,8 +477,6 @@ class _PlanBatch:
         self.position_only = not any(first._full_orientation)
         self.load_bank = _LoadBank.of([p.loads for p in planners])
         self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
-        self.damping = np.array([p.damping for p in planners])
-        self.threshold = np.array([p.damping_threshold for p in planners])
 
     # -- references ---------------------------------------------------------------------------
     def prefetch(self, runs: np.ndarray, t_mid: np.ndarray, t_end: np.ndarray) -> None:
@@ -557,35 +575,16 @@ class _PlanBatch:
         h_g = h.copy()  # the centroidal map's rows need [P; L_G]
         h_g[:, 3:] -= cross(com, h[:, :3])
         if first.square:
-            v = _solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
-            if v is None:
-                v = self._per_row(runs, q, h, t, stacked, h_g, xdot)
+            v, bad = _solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
+            if bad.any():  # the planner's own solve reports the singular ones
+                rows = np.flatnonzero(bad)
+                v[rows] = self._per_row(runs[rows], q[rows], h[rows], t[rows], stacked[rows],
+                                        h_g[rows], xdot[rows])
             return v
-        base = _solve_rows(stacked[:, :6, :6], np.concatenate(
-            [h_g[:, :, None], stacked[:, :6, 6:]], axis=2))
-        if base is None:
-            return self._per_row(runs, q, h, t, stacked, h_g, xdot)
-        base_h, base_m = base[:, :, 0], base[:, :, 1:]
-        jac = stacked[:, 6:]
-        gjm = jac[:, :, 6:] - jac[:, :, :6] @ base_m
-        rhs = xdot - np.einsum("kij,kj->ki", jac[:, :, :6], base_h)
-        try:
-            u, s, vt = np.linalg.svd(gjm, full_matrices=False)
-        except np.linalg.LinAlgError:  # NaN rows (failed runs)
-            return self._per_row(runs, q, h, t, stacked, h_g, xdot)
-        smin = s[:, -1]
-        d, thr = self.damping[runs], self.threshold[runs]
-        lam2 = np.where(smin < thr, d**2 * (1.0 - (smin / thr) ** 2), 0.0)
-        inv = s / (s * s + lam2[:, None])
-        thetad = np.einsum("kji,kj->ki", vt, inv * np.einsum("kji,kj->ki", u, rhs))
-        for j, i in enumerate(runs.tolist()):
-            z = self.planners[i]._secondary(q[j])
-            if z is not None:
-                thetad[j] += null_space_rate(vt[j], s[j], z)
-        v = np.empty((len(runs), self.model.nv))
-        v[:, 6:] = thetad
-        v[:, :6] = base_h - np.einsum("kij,kj->ki", base_m, thetad)
-        return v
+        # least squares: row by row through the planner's own solve. Its accelerations are
+        # differences of velocities over 1e-5 s, which turn the last bits of another
+        # LAPACK's SVD into 1e-9 (see tests/test_lockstep.py): the same calls, the same bits
+        return self._per_row(runs, q, h, t, stacked, h_g, xdot)
 
     def _per_row(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
                  stacked: np.ndarray, h_g: np.ndarray, xdot: np.ndarray) -> np.ndarray:
@@ -686,15 +685,14 @@ class _PlanBatch:
                             te: np.ndarray) -> np.ndarray:
         """:meth:`Planner._check_conditioning` of every row; False where it failed."""
         ok = np.ones(len(runs), dtype=bool)
-        base_m = _solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
-        finite = np.isfinite(stacked).all(axis=(1, 2))
-        sv = None
-        if base_m is not None and finite.all():
-            gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
-            sv = np.linalg.svd(gjm, compute_uv=False)
+        base_m, bad = _solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
+        gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
+        bad |= ~np.isfinite(gjm).all(axis=(1, 2))
+        gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
+        sv = np.linalg.svd(gjm, compute_uv=False)
         for j, i in enumerate(runs.tolist()):
             p = self.planners[i]
-            if sv is None or not (sv[j, -1] * p.max_condition >= sv[j, 0]):
+            if bad[j] or not (sv[j, -1] * p.max_condition >= sv[j, 0]):
                 try:  # the single-run check reports it
                     p._check_conditioning(stacked[j], float(te[j]))
                 except Exception as exc:
@@ -732,16 +730,10 @@ class _PlanBatch:
         rhs[:, 3:6] = (w[:, 3:] - cross(com, w[:, :3])) - dag_v[:, 3:]
         rhs[:, 6:] = xddot - rhs[:, 6:]
         stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
-        acc = _solve_rows(stacked, rhs)
-        if acc is None:
-            acc = np.full((len(runs), self.model.nv), np.nan)
-            for j, i in enumerate(runs.tolist()):
-                x = _solve_rows(stacked[j: j + 1], rhs[j: j + 1])
-                if x is None:
-                    self.failed.setdefault(i, NonFiniteError(
-                        "singular stacked system while differentiating the plan"))
-                else:
-                    acc[j] = x[0]
+        acc, bad = _solve_rows(stacked, rhs)
+        for run in runs[bad & ok].tolist():
+            self.failed.setdefault(run, NonFiniteError(
+                "singular stacked system while differentiating the plan"))
         return acc
 
     def _fd_accelerations(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray,
@@ -815,14 +807,18 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
     return out
 
 
-def trajectory_key(trajectory: object) -> str:
-    """What makes two trajectories the same for a batch: their table, else their identity."""
-    import json
+def trajectory_key(trajectory: Trajectory) -> str:
+    """What makes two trajectories the same for a batch: class and table, else identity.
 
+    The class counts (a subclass may sample otherwise than its parent, with the same
+    table); a trajectory without a table (a Python function) is only its very self.
+    """
+    kind = f"{type(trajectory).__module__}.{type(trajectory).__qualname__}"
     try:
-        return json.dumps(trajectory.to_dict(), sort_keys=True, default=str)  # type: ignore[attr-defined]
-    except NotImplementedError:  # defined in Python: the very same object only
-        return f"object {id(trajectory)}"
+        table = trajectory.to_dict()
+    except NotImplementedError:
+        return f"{kind} object {id(trajectory)}"
+    return kind + " " + json.dumps(table, sort_keys=True, allow_nan=True)
 
 
 def check_batchable(planners: Sequence[Planner]) -> None:

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import json
 import platform
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -371,8 +372,8 @@ def run_many(
                tuple(tuple(r.tolist()) for r in planner.rows),
                tuple(trajectory_key(task.trajectory) for task in sc.tasks),
                sc.duration, sc.dt, sc.tolerance, sc.internal_max_step,
-               None if sc.redundancy is None else tuple(sorted(sc.redundancy.to_dict().items(),
-                                                               key=str)))
+               None if sc.redundancy is None else json.dumps(sc.redundancy.to_dict(),
+                                                             sort_keys=True))
         groups.setdefault(key, []).append((k, setup))
     for members in groups.values():
         for start in range(0, len(members), batch_size):

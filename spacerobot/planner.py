@@ -28,7 +28,13 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import lapack
 
-from .errors import NonFiniteError, ScenarioError, SingularityError, StepSizeError
+from .errors import (
+    NonFiniteError,
+    ScenarioError,
+    SingularityError,
+    SpaceRobotError,
+    StepSizeError,
+)
 from .loads import LoadSet
 from .momentum import about_com, momentum_matrix
 from .redundancy import Posture, null_space_rate
@@ -446,7 +452,10 @@ class Planner:
         if tol is None:  # fixed steps: all stage times are known, sample them at once
             fine = np.arange(2 * n - 1) * (0.5 * dt)
             fine[-1] = duration
-            self._prefetch(fine.tolist())
+            try:
+                self._prefetch(fine.tolist())
+            except SpaceRobotError:  # a (user) trajectory fails at some time: sample as
+                self._ref_cache = {}  # the steps go, so the first failure is reported
         accelerations: list[np.ndarray] = []
 
         def rhs(q_: np.ndarray, h_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:

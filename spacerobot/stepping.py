@@ -43,6 +43,9 @@ Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
 NodeHook = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool], None]
 
 _SAFETY = 0.9
+#: Step sizes live on the ladder dt·2^(k/_RUNGS): rounding differences in an error
+#: estimate (another BLAS, runs advanced together) then almost never change a step.
+_RUNGS = 16
 _MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before giving up
 _GROW, _SHRINK = 4.0, 0.2
 
@@ -330,6 +333,16 @@ def _dexp_inv_rate(sigma: np.ndarray, sigma_dot: np.ndarray, v: np.ndarray,
             / 12.0)
 
 
+def ladder(h: float, dt: float) -> float:
+    """The largest step ``dt · 2^(k/16)`` (k integer) not above ``h`` [s].
+
+    The error control picks its steps on this ladder, so that two computations of the same
+    run that differ only by rounding (a batch advanced together, another LAPACK) take the
+    same steps and give the same results to rounding, not to the tolerance.
+    """
+    return dt * 2.0 ** (math.floor(math.log2(h / dt) * _RUNGS) / _RUNGS)
+
+
 def segments(duration: float, breakpoints: Sequence[float]) -> list[tuple[float, float]]:
     """Split ``[0, duration]`` at the breakpoints strictly inside it."""
     inner = sorted({float(b) for b in breakpoints if 0.0 < b < duration})
@@ -463,7 +476,7 @@ def integrate(
                     rejected += 1
                     shrink = _SHRINK if not math.isfinite(err) else max(
                         _SHRINK, _SAFETY * (allowed / err) ** 0.25)
-                    h *= shrink
+                    h = ladder(h * shrink, dt)
                     if h < h_min:
                         if not math.isfinite(err):
                             raise NonFiniteError(
@@ -489,7 +502,7 @@ def integrate(
                 else:
                     forced = 0
                 ratio = _GROW if err == 0 else _SAFETY * (allowed / err) ** 0.25
-                h_next = h * min(_GROW, ratio)
+                h_next = ladder(h * min(_GROW, ratio), dt)
             sig[-1] = sigma
             kend[-1] = k5
             q, y, v1, f1 = q_new, y_new, v5, f5

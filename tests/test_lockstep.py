@@ -205,3 +205,94 @@ def test_dexp_inv_rows_equals_dexp_inv() -> None:
     sigma, v = rng.normal(size=(50, 10)), rng.normal(size=(50, 10))
     expected = np.array([dexp_inv(s, x) for s, x in zip(sigma, v)])
     np.testing.assert_allclose(dexp_inv_rows(sigma, v), expected, rtol=0, atol=1e-14)
+
+
+def test_least_squares_and_unknown_jumps_equal_single_runs() -> None:
+    """Where rounding used to be amplified: finite-difference accelerations of least-squares
+    plans (1e-5 s differences of velocities: the planner's own solve per row) and the
+    smallest steps over a jump the breakpoints do not know (steps on one ladder)."""
+    tri = load_scenario("tri-arm")
+    p3 = load_scenario("paper-3").with_options(dt=0.01)
+
+    def jump(t: float) -> np.ndarray:
+        return np.array([0.3, 0.1, 0.0]) if t < 2.345 else np.array([0.0, -0.2, 0.0])
+
+    scenarios = [_scaled(tri, 3.0),
+                 replace(p3, loads=[*p3.loads, sr.Load("satellite", force=jump, point="com")])]
+    for scenario in scenarios:
+        _assert_same(_single(scenario), run_many([scenario], outputs="all")[0])
+
+
+def _bitwise(one: sr.Result, other: sr.Result) -> None:
+    for key, value in one.arrays.items():
+        nan = value.dtype.kind == "f"  # names and flags are compared as they are
+        assert np.array_equal(value, other.arrays[key], equal_nan=nan), key
+
+
+def test_a_failing_run_does_not_change_the_others_bits() -> None:
+    """The grouping of runs does not matter, also when one of them fails mid-step."""
+    def dies(t: float) -> np.ndarray:
+        if t > 1.0:
+            raise ValueError("sensor lost")
+        return np.zeros(3)
+
+    for name, dt in (("paper-1", 0.01), ("dual-panda", 0.02)):
+        base = load_scenario(name).with_options(dt=dt)
+        other = _scaled(base, 2.0)
+        bad = replace(base, loads=[*base.loads, sr.Load("satellite", force=dies, point="com")])
+        clean = run_many([base, other])
+        mixed = run_many([other, bad, base])
+        assert isinstance(mixed[1], sr.ScenarioError) and "sensor lost" in str(mixed[1])
+        _bitwise(clean[0], mixed[2])
+        _bitwise(clean[1], mixed[0])
+
+
+def test_runs_are_grouped_by_trajectory_class_and_posture_table() -> None:
+    """A Line subclass with its own sample() is not the plain Line of the same table; a
+    posture with rest joints (a list in its table) groups like any other option."""
+    from spacerobot.trajectories import Line, Reference
+
+    class Wobble(Line):
+        def sample(self, t: np.ndarray) -> Reference:
+            r = super().sample(t)
+            t = np.atleast_1d(np.asarray(t, dtype=float))
+            w = np.pi / 5
+            pos, vel, acc = r.position.copy(), r.velocity.copy(), r.acceleration.copy()
+            pos[:, 1] += 0.01 * np.sin(w * t) ** 2
+            vel[:, 1] += 0.01 * w * np.sin(2 * w * t)
+            acc[:, 1] += 0.02 * w * w * np.cos(2 * w * t)
+            return Reference(pos, vel, acc, r.rotation, r.angular_velocity,
+                             r.angular_acceleration)
+
+    base = load_scenario("paper-1").with_options(dt=0.01)
+    line = base.tasks[0].trajectory
+    wobble = Wobble(line.start, line.end, line.t_accel, line.t_cruise, line.t_decel,
+                    line.t_start)
+    moved = replace(base, tasks=[replace(base.tasks[0], trajectory=wobble), *base.tasks[1:]])
+    for scenario, result in zip((base, moved), run_many([base, moved])):
+        _assert_same(_single(scenario, "summary"), result)
+    panda = load_scenario("dual-panda").with_options(dt=0.02)
+    rest = replace(panda, redundancy=sr.Posture(gain=1.0, joints=[0.1] * 14))
+    for scenario, result in zip((rest, _scaled(rest, 2.0)),
+                                run_many([rest, _scaled(rest, 2.0)])):
+        _assert_same(_single(scenario, "summary"), result)
+
+
+def test_fixed_steps_report_the_first_failure_in_time() -> None:
+    """A user trajectory that fails at 3 s and a condition limit broken at t = 0: both the
+    single run and the batch report the singularity at t = 0 (the single run used to
+    sample every stage time first and report the later failure)."""
+    base = replace(load_scenario("paper-1").with_options(dt=0.01), tolerance=None)
+    line = base.tasks[0].trajectory
+
+    def late(t: float) -> tuple:
+        if t > 3.0:
+            raise ValueError("no data after 3 s")
+        ref = line.sample(np.array([t]))
+        return ref.position[0], ref.twist()[0][:3], ref.twist_rate()[0][:3]
+
+    task = replace(base.tasks[0], trajectory=sr.FunctionTrajectory(late))
+    scenario = replace(base, tasks=[task, *base.tasks[1:]], max_condition=1.5)
+    alone = _single(scenario)
+    assert isinstance(alone, sr.SingularityError) and alone.time == 0.0
+    _assert_same(alone, run_many([scenario])[0])
