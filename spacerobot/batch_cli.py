@@ -42,7 +42,9 @@ def add_batch_parsers(sub: Any) -> None:
     p.add_argument("--save-results", action="store_true",
                    help="also write DIR/runs/HASH/result.npz for every run")
     p.add_argument("--chunk-size", type=_whole, metavar="N",
-                   help="runs per unit of work sent to a worker (default: automatic)")
+                   help="runs per unit of work sent to a worker; the runs of a chunk that "
+                        "share a robot and tasks are advanced together (default: two chunks "
+                        "per worker, at most 64 runs)")
     p.add_argument("--dry-run", action="store_true",
                    help="check the study and list its runs; run nothing")
 

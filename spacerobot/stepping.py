@@ -10,7 +10,11 @@ chosen by the error of each step, not by the output grid:
   rates in the chart at the step's start (``k5 = dexp⁻¹(σ) v(q_{n+1})``).
 * **Error per unit step.** A step is accepted when ``‖e‖ ≤ tol · h / T``, so the errors of
   all steps add up to about ``tol`` over the duration ``T``; ``‖e‖`` is measured by the
-  caller in metres at the end-effectors (see :class:`ErrorScale`).
+  caller in metres at the end-effectors (see :class:`ErrorScale`: a rate error counts for
+  the time left in the run).
+* **Step ladder.** Step sizes are rounded down to ``dt · 2^(k/16)`` (:func:`ladder`): the
+  same run computed twice with different rounding (runs advanced together by
+  :mod:`spacerobot.lockstep`, another LAPACK) takes the same steps.
 * **Breakpoints.** Times where a load or a reference changes phase (a step, a pulse, the
   end of an acceleration phase) end a segment: a node is placed there, the step ending
   there evaluates its last stage just before it (left limit) and the next one starts
