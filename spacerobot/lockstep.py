@@ -41,7 +41,7 @@ from .stepping import (
     ladder,
     segments,
 )
-from .trajectories import Trajectory
+from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
 
 #: Batched right-hand side: (runs, q, y, t, stage) -> (v, dy/dt), rows in the order of
 #: ``runs``; ``stage`` is "mid" or "end" for the stages of a step (all running runs, in
@@ -808,17 +808,19 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
 
 
 def trajectory_key(trajectory: Trajectory) -> str:
-    """What makes two trajectories the same for a batch: class and table, else identity.
+    """What makes two trajectories the same for a batch: a built-in's class and table.
 
-    The class counts (a subclass may sample otherwise than its parent, with the same
-    table); a trajectory without a table (a Python function) is only its very self.
+    Any other trajectory (a subclass may sample otherwise, or hold state its table does
+    not record) and one without a table (a Python function) is only its very self.
     """
-    kind = f"{type(trajectory).__module__}.{type(trajectory).__qualname__}"
+    kind = type(trajectory)
+    if kind not in (Line, Hold, Spline, FunctionTrajectory):  # its table may not say all
+        return f"{kind.__module__}.{kind.__qualname__} object {id(trajectory)}"
     try:
         table = trajectory.to_dict()
     except NotImplementedError:
-        return f"{kind} object {id(trajectory)}"
-    return kind + " " + json.dumps(table, sort_keys=True, allow_nan=True)
+        return f"{kind.__qualname__} object {id(trajectory)}"
+    return kind.__qualname__ + " " + json.dumps(table, sort_keys=True, allow_nan=True)
 
 
 def check_batchable(planners: Sequence[Planner]) -> None:

@@ -32,7 +32,6 @@ from .errors import (
     NonFiniteError,
     ScenarioError,
     SingularityError,
-    SpaceRobotError,
     StepSizeError,
 )
 from .loads import LoadSet
@@ -454,8 +453,8 @@ class Planner:
             fine[-1] = duration
             try:
                 self._prefetch(fine.tolist())
-            except SpaceRobotError:  # a (user) trajectory fails at some time: sample as
-                self._ref_cache = {}  # the steps go, so the first failure is reported
+            except Exception:  # a (user) trajectory fails at some time: sample as the
+                self._ref_cache = {}  # steps go, so that the first failure is reported
         accelerations: list[np.ndarray] = []
 
         def rhs(q_: np.ndarray, h_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:

@@ -81,7 +81,10 @@ class ErrorScale:
         ey = float(np.abs(e_y * self.y_scale).max()) if len(e_y) else 0.0
         if self.duration is not None:
             ey *= max(0.0, self.duration - t) / self.duration
-        return max(lin, self.reach * rot, ey)
+        rot *= self.reach
+        if lin != lin or rot != rot or ey != ey:  # NaN wins (as np.maximum in lockstep)
+            return math.nan
+        return max(lin, rot, ey)
 
 
 @dataclass

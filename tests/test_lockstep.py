@@ -22,6 +22,7 @@ from spacerobot.profiles import Pulse
 from spacerobot.scenario import load_scenario, scenario_from_dict
 from spacerobot.stepping import PiecewiseCubic
 from spacerobot.study import study_from_dict
+from spacerobot.trajectories import Reference
 
 
 def _scaled(scenario: sr.Scenario, scale: float, **changes: object) -> sr.Scenario:
@@ -250,26 +251,33 @@ def test_a_failing_run_does_not_change_the_others_bits() -> None:
 def test_runs_are_grouped_by_trajectory_class_and_posture_table() -> None:
     """A Line subclass with its own sample() is not the plain Line of the same table; a
     posture with rest joints (a list in its table) groups like any other option."""
-    from spacerobot.trajectories import Line, Reference
+    from spacerobot.trajectories import Line
 
-    class Wobble(Line):
+    class Wobble(Line):  # the same table as its Line, and state the table does not hold
+        amp = 0.01
+
         def sample(self, t: np.ndarray) -> Reference:
             r = super().sample(t)
             t = np.atleast_1d(np.asarray(t, dtype=float))
-            w = np.pi / 5
+            w, a = np.pi / 5, self.amp
             pos, vel, acc = r.position.copy(), r.velocity.copy(), r.acceleration.copy()
-            pos[:, 1] += 0.01 * np.sin(w * t) ** 2
-            vel[:, 1] += 0.01 * w * np.sin(2 * w * t)
-            acc[:, 1] += 0.02 * w * w * np.cos(2 * w * t)
+            pos[:, 1] += a * np.sin(w * t) ** 2
+            vel[:, 1] += a * w * np.sin(2 * w * t)
+            acc[:, 1] += 2 * a * w * w * np.cos(2 * w * t)
             return Reference(pos, vel, acc, r.rotation, r.angular_velocity,
                              r.angular_acceleration)
 
     base = load_scenario("paper-1").with_options(dt=0.01)
     line = base.tasks[0].trajectory
-    wobble = Wobble(line.start, line.end, line.t_accel, line.t_cruise, line.t_decel,
-                    line.t_start)
-    moved = replace(base, tasks=[replace(base.tasks[0], trajectory=wobble), *base.tasks[1:]])
-    for scenario, result in zip((base, moved), run_many([base, moved])):
+    moved = []
+    for amp in (0.01, 0.03):
+        wobble = Wobble(line.start, line.end, line.t_accel, line.t_cruise, line.t_decel,
+                        line.t_start)
+        wobble.amp = amp
+        moved.append(replace(base, tasks=[replace(base.tasks[0], trajectory=wobble),
+                                          *base.tasks[1:]]))
+    runs = [base, *moved]
+    for scenario, result in zip(runs, run_many(runs)):
         _assert_same(_single(scenario, "summary"), result)
     panda = load_scenario("dual-panda").with_options(dt=0.02)
     rest = replace(panda, redundancy=sr.Posture(gain=1.0, joints=[0.1] * 14))
@@ -291,8 +299,16 @@ def test_fixed_steps_report_the_first_failure_in_time() -> None:
         ref = line.sample(np.array([t]))
         return ref.position[0], ref.twist()[0][:3], ref.twist_rate()[0][:3]
 
-    task = replace(base.tasks[0], trajectory=sr.FunctionTrajectory(late))
-    scenario = replace(base, tasks=[task, *base.tasks[1:]], max_condition=1.5)
-    alone = _single(scenario)
-    assert isinstance(alone, sr.SingularityError) and alone.time == 0.0
-    _assert_same(alone, run_many([scenario])[0])
+    class Late(sr.Line):  # a trajectory of its own that raises a plain ValueError
+        def sample(self, t: np.ndarray) -> Reference:
+            if np.max(t) > 3.0:
+                raise ValueError("no data after 3 s")
+            return super().sample(t)
+
+    own = Late(line.start, line.end, line.t_accel, line.t_cruise, line.t_decel, line.t_start)
+    for trajectory in (sr.FunctionTrajectory(late), own):
+        task = replace(base.tasks[0], trajectory=trajectory)
+        scenario = replace(base, tasks=[task, *base.tasks[1:]], max_condition=1.5)
+        alone = _single(scenario)
+        assert isinstance(alone, sr.SingularityError) and alone.time == 0.0
+        _assert_same(alone, run_many([scenario])[0])
