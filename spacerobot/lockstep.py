@@ -907,10 +907,11 @@ def replay_many(
             last[:] = [times, bank(runs, times)]
             tau_rows[:, 6:] = last[1]
         ids, ts = runs.tolist(), times.tolist()
+        q_rows, v_rows, tau_list = list(q), list(v), list(tau_rows)  # row views, made once
         for j in range(len(ids)):
             i = ids[j]
             data = datas[i]
-            qj = q[j]
+            qj = q_rows[j]
             try:
                 fk(model, data, qj)
                 if bank is None:
@@ -924,7 +925,7 @@ def replay_many(
                         x.rotation = oMi[jids[n]].rotation.T
                         f = x.act(wrenches[n])
                         forces[jids[n]] = f if first_load[n] else forces[jids[n]] + f
-                out[j] = aba(model, data, qj, v[j], tau_rows[j], forces)
+                out[j] = aba(model, data, qj, v_rows[j], tau_list[j], forces)
             except Exception as exc:  # recorded for this run only
                 failed.setdefault(i, exc)
                 out[j] = np.nan
