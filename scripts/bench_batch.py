@@ -1,8 +1,9 @@
 """Benchmark of the batch runner on the example study (paper-2, force sweep, both modes).
 
-Prints runs per minute serially (in this process) and with a local process pool of 2
-workers, the speed-up, and the per-run overhead of the runner over bare ``spacerobot.run``
-calls on the same scenarios. Run by hand; the figures depend on the load of the machine.
+Prints runs per minute of the same runs one after the other through ``spacerobot.run``, of
+the runner serially (in this process; the runs of a chunk advanced together) and with a
+local process pool of 2 workers, and the speed-ups. Run by hand; the figures depend on the
+load of the machine.
 
     python scripts/bench_batch.py                 # the study as shipped (dt = 1 ms, 18 runs)
     python scripts/bench_batch.py --dt 0.01       # coarser and faster
@@ -24,10 +25,10 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-import numpy as np
 
 import spacerobot as sr
-from spacerobot.batch import read_records, run_chunk, run_study
+from spacerobot.batch import read_records, run_study
+from spacerobot.pipeline import RunCache
 from spacerobot.study import study_from_dict
 
 STUDY = Path(__file__).resolve().parent / "paper-2-force-study.toml"
@@ -41,7 +42,7 @@ def main() -> None:
     parser.add_argument("--tolerance", type=float,
                         help="override [planner] tolerance [m] (default: the scenario's)")
     parser.add_argument("--skip-overhead", action="store_true",
-                        help="skip the per-run overhead measurement (bare vs runner)")
+                        help="skip the runs one after the other through spacerobot.run")
     args = parser.parse_args()
 
     data = tomllib.loads(STUDY.read_text(encoding="utf-8"))
@@ -57,19 +58,16 @@ def main() -> None:
     print(f"study {study.name}: {n} runs, dt = {study.base['dt']} s; {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f} (shared machine: rough figures)")
 
-    # per-run overhead: a bare spacerobot.run and the runner's run_chunk on the same run,
-    # interleaved so that the load of the (shared) machine hits both alike
-    bare, chunk = [], []
-    for spec in [] if args.skip_overhead else study.runs:
-        scenario = spec.build()
+    # the same runs one after the other through spacerobot.run (the single-run path)
+    bare = []
+    cache = RunCache()
+    scenarios = [] if args.skip_overhead else [spec.build() for spec in study.runs]
+    if scenarios:
+        sr.run(scenarios[0], cache=cache, outputs="summary")  # robot and start once
+    for scenario in scenarios:
         start = time.perf_counter()
-        sr.run(scenario)
+        sr.run(scenario, cache=cache, outputs="summary")
         bare.append(time.perf_counter() - start)
-        start = time.perf_counter()
-        (record,) = run_chunk([spec])
-        chunk.append(time.perf_counter() - start)
-        assert record["status"] == "ok", record
-    overhead = np.array(chunk) - np.array(bare)
     tol = study.runs[0].build().tolerance
     print(f"tolerance {tol} m; the runner asks for summary outputs unless results are saved")
 
@@ -88,18 +86,18 @@ def main() -> None:
 
     total = sum(bare)
     if bare:
-        print(f"{'bare spacerobot.run loop':32s} {total:8.2f} s  {60 * n / total:8.1f} runs/min")
-    print(f"{'runner, serial':32s} {serial:8.2f} s  {60 * n / serial:8.1f} runs/min")
+        print(f"{'spacerobot.run, one after other':32s} {total:8.2f} s  "
+              f"{60 * n / total:8.1f} runs/min")
+    print(f"{'runner, serial':32s} {serial:8.2f} s  {60 * n / serial:8.1f} runs/min "
+          "(runs advanced together)")
     print(f"{f'runner, {args.workers} worker processes':32s} {pooled:8.2f} s  "
           f"{60 * n / pooled:8.1f} runs/min")
     print(f"speed-up with {args.workers} workers: {serial / pooled:.2f}x "
           f"(includes starting the pool); load average {os.getloadavg()[0]:.2f}")
-    if not bare:
-        return
-    print(f"runner overhead per run (run_chunk - bare run, interleaved): median "
-          f"{1e3 * np.median(overhead):.2f} ms ({100 * np.median(overhead / bare):.2f} % of a "
-          f"bare run of {1e3 * np.median(bare):.0f} ms); recording and summary files "
-          f"{serial - inside:.3f} s for the whole study (with the one-time pyarrow import)")
+    if bare:
+        print(f"runs advanced together vs one after the other: {total / serial:.2f}x; "
+              f"recording and summary files {serial - inside:.3f} s for the whole study "
+              "(with the one-time pyarrow import)")
 
 
 if __name__ == "__main__":

@@ -33,4 +33,4 @@ def test_bench():
 def test_bench_batch():
     out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02")
     assert "runs/min" in out and "speed-up with 2 workers" in out
-    assert "runner overhead per run" in out
+    assert "runs advanced together vs one after the other" in out
