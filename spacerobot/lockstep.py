@@ -542,12 +542,12 @@ class _PlanBatch:
         points = np.zeros((k_rows, len(bank.joint_ids) if bank else 0, 3))
         centroidal, jacobians, frame_jacobian = (
             pin.computeCentroidalMap, pin.computeJointJacobians, pin.getFrameJacobian)
-        ids, ts = runs.tolist(), t.tolist()
+        ids, ts, q_rows = runs.tolist(), t.tolist(), list(q)
         for j in range(k_rows):
             i = ids[j]
             data = self.datas[i]
             try:
-                stacked[j, :6] = centroidal(model, data, q[j])
+                stacked[j, :6] = centroidal(model, data, q_rows[j])
                 jacobians(model, data)
                 for fid, rows, sl in jac_rows:
                     stacked[j, sl] = frame_jacobian(model, data, fid, _LWA)[rows]

@@ -325,8 +325,8 @@ def _bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:
     out = np.zeros_like(x)
     a, w = s[:, :3], s[:, 3:6]
     b, z = x[:, :3], x[:, 3:6]
-    out[:, :3] = np.cross(w, b) + np.cross(a, z)
-    out[:, 3:6] = np.cross(w, z)
+    out[:, :3] = cross(w, b) + cross(a, z)
+    out[:, 3:6] = cross(w, z)
     return out
 
 
