@@ -6,10 +6,15 @@ steps, rejections, segments at its own breakpoints, its own errors — but all r
 lock-step: one loop iteration attempts one step of every run still going, and every
 arithmetic of the integrator (stages on the manifold, ``dexp⁻¹``, error estimates, step
 size control, node bookkeeping) is one numpy operation on the stacked runs. What stays
-per run are the Pinocchio calls (each run has its own ``pin.Data``) and the loads; the
-references are sampled once per iteration for all runs, and the linear algebra is one
-batched LAPACK call. A run's result is the one a single run gives (to rounding: the
-tests ask 1e-9); a run that fails is recorded with the error a single run raises and the
+per run are the Pinocchio calls (each run has its own ``pin.Data``); the references are
+sampled once per iteration for all runs, the square systems are solved in one batched
+LAPACK call, the torque splines and the constant loads of a sweep evaluated for all rows
+at once. Least-squares systems go row by row through :meth:`Planner.solve`: their
+finite-difference accelerations would turn another LAPACK's last bits into 1e-9.
+
+A run's result is the one a single run gives (to rounding, ~1e-13: both take the same
+steps, on the ladder of :func:`spacerobot.stepping.ladder`), whatever runs it is grouped
+with (bitwise); a run that fails is recorded with the error a single run raises and the
 others go on.
 
 :func:`plan_many` and :func:`replay_many` are the batch counterparts of
