@@ -46,3 +46,33 @@ def dexp_inv(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
     out[:6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
                 0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
     return out
+
+
+# ad(s) of free-flyer blocks s = (a, ω), row-wise: [[ω^, a^], [0, ω^]] from the entries of s
+_AD_ROWS = np.array([0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 0, 0, 1, 1, 2, 2])
+_AD_COLS = np.array([1, 2, 0, 2, 0, 1, 4, 5, 3, 5, 3, 4, 4, 5, 3, 5, 3, 4])
+_AD_SRC = np.array([5, 4, 5, 3, 4, 3, 5, 4, 5, 3, 4, 3, 2, 1, 2, 0, 1, 0])
+_AD_SIGN = np.array([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0] * 3)
+
+
+def ad_rows(s: np.ndarray) -> np.ndarray:
+    """``ad(s)`` of the free-flyer block of every row (N, ≥6) -> (N, 6, 6): ``[s, x] = ad(s) x``."""
+    ad = np.zeros((len(s), 6, 6))
+    ad[:, _AD_ROWS, _AD_COLS] = s[:, _AD_SRC] * _AD_SIGN
+    return ad
+
+
+def bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """se(3) bracket ``[s, x]`` of the free-flyer blocks, row-wise; zero on the joints."""
+    out = np.zeros_like(x)
+    out[:, :6] = (ad_rows(s) @ x[:, :6, None])[:, :, 0]
+    return out
+
+
+def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """:func:`dexp_inv` of every row: (N, nv) x (N, nv) -> (N, nv)."""
+    ad = ad_rows(sigma)
+    c = ad @ v[:, :6, None]
+    out = v.copy()
+    out[:, :6] += (0.5 * c + (ad @ c) / 12.0)[:, :, 0]
+    return out

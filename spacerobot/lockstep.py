@@ -32,6 +32,7 @@ import pinocchio as pin
 
 from .dynamics import Replay, replay_error, replay_inputs, replay_output
 from .errors import NonFiniteError, SingularityError, StepSizeError
+from .lie import dexp_inv_rows
 from .loads import LoadSet
 from .planner import _LWA, Plan, Planner, _eliminate_base
 from .robot import Robot
@@ -56,27 +57,6 @@ BatchRhs = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, "str | None
 #: Called on accepted nodes: (runs, rows, t_eval, q, y, v, f, start, stage); ``rows`` are
 #: the positions of ``runs`` among the runs of the last stage evaluation.
 BatchNodeHook = Callable[..., None]
-
-
-# ad(s) of a free-flyer block s = (a, ω): [[ω^, a^], [0, ω^]] from the entries of s
-_AD_ROWS = np.array([0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 0, 0, 1, 1, 2, 2])
-_AD_COLS = np.array([1, 2, 0, 2, 0, 1, 4, 5, 3, 5, 3, 4, 4, 5, 3, 5, 3, 4])
-_AD_SRC = np.array([5, 4, 5, 3, 4, 3, 5, 4, 5, 3, 4, 3, 2, 1, 2, 0, 1, 0])
-_AD_SIGN = np.array([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0] * 3)
-
-
-def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """:func:`spacerobot.lie.dexp_inv` row-wise: (K, nv) x (K, nv) -> (K, nv).
-
-    ``v + ½ [σ, v] + 1/12 [σ, [σ, v]]`` on the free-flyer block, with the bracket
-    ``[σ, x] = ad(σ) x``.
-    """
-    ad = np.zeros((len(sigma), 6, 6))
-    ad[:, _AD_ROWS, _AD_COLS] = sigma[:, _AD_SRC] * _AD_SIGN
-    c = (ad @ v[:, :6, None])
-    out = v.copy()
-    out[:, :6] += (0.5 * c + (ad @ c) / 12.0)[:, :, 0]
-    return out
 
 
 def _integrate_rows(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:

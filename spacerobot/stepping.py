@@ -39,7 +39,7 @@ import pinocchio as pin
 from scipy.interpolate import CubicSpline
 
 from .errors import NonFiniteError, StepSizeError
-from .lie import dexp_inv
+from .lie import bracket_rows, dexp_inv
 
 #: Right-hand side: (q, y, t) -> (velocity, dy/dt).
 Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
@@ -320,23 +320,13 @@ def integrate_many(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarra
     return out
 
 
-def _bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """se(3) bracket on the free-flyer block, row-wise: (N, nv) x (N, nv) -> (N, nv)."""
-    out = np.zeros_like(x)
-    a, w = s[:, :3], s[:, 3:6]
-    b, z = x[:, :3], x[:, 3:6]
-    out[:, :3] = cross(w, b) + cross(a, z)
-    out[:, 3:6] = cross(w, z)
-    return out
-
-
 def _dexp_inv_rate(sigma: np.ndarray, sigma_dot: np.ndarray, v: np.ndarray,
                    a: np.ndarray) -> np.ndarray:
     """``d/dt dexp⁻¹(σ) v`` for ``σ̇``, ``v̇ = a`` (row-wise, series of :func:`dexp_inv`)."""
-    sv = _bracket_rows(sigma, v)
-    return (a + 0.5 * (_bracket_rows(sigma_dot, v) + _bracket_rows(sigma, a))
-            + (_bracket_rows(sigma_dot, sv)
-               + _bracket_rows(sigma, _bracket_rows(sigma_dot, v) + _bracket_rows(sigma, a)))
+    sv = bracket_rows(sigma, v)
+    return (a + 0.5 * (bracket_rows(sigma_dot, v) + bracket_rows(sigma, a))
+            + (bracket_rows(sigma_dot, sv)
+               + bracket_rows(sigma, bracket_rows(sigma_dot, v) + bracket_rows(sigma, a)))
             / 12.0)
 
 

@@ -15,8 +15,8 @@ import pytest
 
 import spacerobot as sr
 from spacerobot.batch import result_metrics, run_chunk
-from spacerobot.lie import dexp_inv
-from spacerobot.lockstep import _CubicBank, dexp_inv_rows, plan_many
+from spacerobot.lie import dexp_inv, dexp_inv_rows
+from spacerobot.lockstep import _CubicBank, plan_many
 from spacerobot.pipeline import RunCache, prepare, run_many
 from spacerobot.profiles import Pulse
 from spacerobot.scenario import load_scenario, scenario_from_dict
