@@ -87,7 +87,8 @@ class Replay:
 def replay(
     robot: Robot, loads: LoadSet, t: np.ndarray, q0: np.ndarray, v0: np.ndarray,
     tau: np.ndarray | None = None, tol: float | None = None, max_step: float | None = None,
-    breakpoints: Sequence[float] = (), torque: Callable[[float], np.ndarray] | None = None,
+    breakpoints: Sequence[float] = (),
+    torque: PiecewiseCubic | Callable[[float], np.ndarray] | None = None,
     reach: float = 1.0, progress: Callable[[int], None] | None = None,
 ) -> Replay:
     """Integrate the forward dynamics with the given joint torques and the external loads.
@@ -105,7 +106,8 @@ def replay(
             to it. ``None``: fixed steps of the grid's spacing.
         max_step: Largest internal step [s] (default: the duration).
         breakpoints: Times where the torques or the loads switch [s].
-        torque: Joint torques as a function of time, instead of ``tau``'s interpolation.
+        torque: Joint torques as a function of time (or a :class:`PiecewiseCubic` of time),
+            instead of ``tau``'s interpolation.
         reach: Distance [m] that turns angle errors into end-effector errors for ``tol``.
         progress: Called with the number of samples done, every few steps.
 
@@ -136,7 +138,7 @@ def replay(
 
 def replay_inputs(
     robot: Robot, t: np.ndarray, q0: np.ndarray, v0: np.ndarray, tau: np.ndarray | None,
-    tol: float | None, torque: Callable[[float], np.ndarray] | None,
+    tol: float | None, torque: PiecewiseCubic | Callable[[float], np.ndarray] | None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Callable[[float], np.ndarray]]:
     """Checked inputs of :func:`replay`: grid, initial state and the torque function.
 
@@ -157,6 +159,8 @@ def replay_inputs(
         )
     q0 = np.asarray(q0, dtype=float)
     v0 = np.asarray(v0, dtype=float)
+    if isinstance(torque, PiecewiseCubic):
+        torque = torque.at
     if torque is None:
         if tau is None:
             def torque(_: float) -> np.ndarray:

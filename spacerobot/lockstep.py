@@ -238,15 +238,22 @@ def integrate_runs(
         return v_, f_
 
     v1, f1 = start_segments(np.arange(n_runs))
+
+    def keep_rows(keep: np.ndarray) -> None:
+        """Drop the rows of the runs that finished or failed from the running state."""
+        nonlocal runs, q, y, v1, f1, t, h, seg, a_seg, b_seg, forced, forced_next
+        nonlocal reach, y_scale
+        runs, q, y, v1, f1, t, h = (x[keep] for x in (runs, q, y, v1, f1, t, h))
+        seg, a_seg, b_seg = seg[keep], a_seg[keep], b_seg[keep]
+        forced, forced_next = forced[keep], forced_next[keep]
+        reach, y_scale = reach[keep], y_scale[keep]
+
     while True:
         # drop the runs that failed
         if failed:
             keep = np.array([int(r) not in failed for r in runs], dtype=bool)
             if not keep.all():
-                runs, q, y, v1, f1, t, h = (x[keep] for x in (runs, q, y, v1, f1, t, h))
-                seg, a_seg, b_seg = seg[keep], a_seg[keep], b_seg[keep]
-                forced, forced_next = forced[keep], forced_next[keep]
-                reach, y_scale = reach[keep], y_scale[keep]
+                keep_rows(keep)
         if len(runs) == 0:
             break
         hh = h.copy()
@@ -366,10 +373,7 @@ def integrate_runs(
             if len(finished):
                 keep = np.ones(len(runs), dtype=bool)
                 keep[finished] = False
-                runs, q, y, v1, f1, t, h = (x[keep] for x in (runs, q, y, v1, f1, t, h))
-                seg, a_seg, b_seg = seg[keep], a_seg[keep], b_seg[keep]
-                forced, forced_next = forced[keep], forced_next[keep]
-                reach, y_scale = reach[keep], y_scale[keep]
+                keep_rows(keep)
     return [None if i in failed else store.nodes(i, int(evaluations[i]), int(rejected[i]))
             for i in range(n_runs)]
 
@@ -829,7 +833,7 @@ def replay_many(
     robot: Robot, loads: Sequence[LoadSet], t: np.ndarray, q0: Sequence[np.ndarray],
     v0: Sequence[np.ndarray], tau: Sequence[np.ndarray | None], tol: float | None = None,
     max_step: float | None = None, breakpoints: Sequence[Sequence[float]] | None = None,
-    torque: Sequence[Callable[[float], np.ndarray] | None] | None = None,
+    torque: Sequence[PiecewiseCubic | Callable[[float], np.ndarray] | None] | None = None,
     reach: Sequence[float] | None = None,
 ) -> list[Replay | BaseException]:
     """:func:`spacerobot.dynamics.replay` of many runs of one robot at once.
@@ -859,10 +863,8 @@ def replay_many(
     duration = float(grid[-1])
     datas = [model.createData() for _ in range(n_runs)]
     functions = [inp[3] for inp in inputs]
-    cubics = [getattr(f, "__self__", None) for f in functions]
-    splines = [c for c, f in zip(cubics, functions)
-               if isinstance(c, PiecewiseCubic) and getattr(f, "__name__", "") == "at"]
-    bank = _CubicBank(splines) if len(splines) == n_runs else None
+    splines = [f for f in torque if isinstance(f, PiecewiseCubic)]
+    bank = _CubicBank(splines) if len(splines) == n_runs else None  # all rows at once
 
     fk, aba = pin.forwardKinematics, pin.aba
     f_ext = [ld.f_ext for ld in loads]

@@ -26,6 +26,7 @@ from .progress import StageProgress, stage
 from .results import Result
 from .robot import Robot, load_robot
 from .scenario import Scenario, initial_base, load_scenario
+from .stepping import PiecewiseCubic
 from .tasks import resolve_tasks
 
 
@@ -394,7 +395,7 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
         tol=first.plan_tol, max_step=sc.internal_max_step, dense=first.outputs == "all")
     results: list[Result | BaseException] = [
         p if isinstance(p, BaseException) else ScenarioError("not replayed") for p in plans]
-    ready: list[tuple[int, Plan, np.ndarray, np.ndarray, Callable[[float], np.ndarray] | None]]
+    ready: list[tuple[int, Plan, np.ndarray, np.ndarray, PiecewiseCubic | None]]
     ready = []
     for k, (setup, plan) in enumerate(zip(setups, plans)):
         if isinstance(plan, BaseException):
@@ -449,11 +450,11 @@ def torques_and_replay(
 
 
 def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
-            ) -> tuple[np.ndarray, np.ndarray, Callable[[float], np.ndarray] | None]:
+            ) -> tuple[np.ndarray, np.ndarray, PiecewiseCubic | None]:
     """Torques and base residual on the plan's grid, and the torques as a function of time.
 
-    With internal steps, RNEA at the plan's nodes and cubic splines through them (the
-    function is the splines); with fixed steps, RNEA on the grid (no function: the replay
+    With internal steps, RNEA at the plan's nodes and cubic splines through them (returned,
+    for the replay); with fixed steps, RNEA on the grid (no splines: the replay
     interpolates the samples).
     """
     nodes = plan.nodes
@@ -462,7 +463,7 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
         return tau, residual, None
     tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
     tau_spline = nodes.spline(tau_n)
-    return tau_spline(plan.t), nodes.spline(residual_n)(plan.t), tau_spline.at
+    return tau_spline(plan.t), nodes.spline(residual_n)(plan.t), tau_spline
 
 
 def compare(scenario: Scenario | str | Path, dt: float | None = None,
