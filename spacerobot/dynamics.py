@@ -132,7 +132,7 @@ def replay(
     nodes = integrate(model, q0, v0, duration, rhs, replay_error(duration, model.nv, reach),
                       tol, dt, max_step if max_step is not None else duration,
                       tuple(breakpoints) + tuple(loads.breakpoints()), what="replay",
-                      progress=progress)
+                      progress=progress, estimate="doubling")
     return replay_output(robot, t, nodes, tol)
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import pinocchio as pin
 
 
 def _bracket(s: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
@@ -45,6 +46,18 @@ def dexp_inv(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
     out = v.copy()
     out[:6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
                 0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
+    return out
+
+
+def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Tangent ``c`` with ``q ⊕ c = (q ⊕ a) ⊕ b`` (any ``q``).
+
+    Exact: the free-flyer block composes in SE(3), ``log6(exp6(a) · exp6(b))``, the
+    one-degree-of-freedom joints add. It is rounded relative to the size of the tangents,
+    unlike ``pin.difference`` of two configurations (rounded to their own size).
+    """
+    out = a + b
+    out[:6] = pin.log6(pin.exp6(a[:6]) * pin.exp6(b[:6])).vector
     return out
 
 

@@ -32,7 +32,7 @@ import pinocchio as pin
 
 from .dynamics import Replay, replay_error, replay_inputs, replay_output
 from .errors import NonFiniteError, SingularityError, StepSizeError
-from .lie import dexp_inv_rows
+from .lie import compose, dexp_inv_rows
 from .loads import LoadSet
 from .planner import _LWA, Plan, Planner, _eliminate_base
 from .robot import Robot
@@ -41,6 +41,7 @@ from .stepping import (
     _MAX_FORCED,
     _SAFETY,
     _SHRINK,
+    ESTIMATES,
     Nodes,
     PiecewiseCubic,
     cross,
@@ -64,6 +65,14 @@ def _integrate_rows(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarr
     out = np.empty_like(q)
     for k in range(len(q)):
         out[k] = pin.integrate(model, q[k], xi[k])
+    return out
+
+
+def _compose_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`spacerobot.lie.compose` row by row."""
+    out = np.empty_like(a)
+    for k in range(len(a)):
+        out[k] = compose(a[k], b[k])
     return out
 
 
@@ -166,6 +175,7 @@ def integrate_runs(
     on_nodes: BatchNodeHook | None = None,
     what: str = "integration",
     prefetch: Callable[[np.ndarray, np.ndarray, np.ndarray], None] | None = None,
+    estimate: str = "embedded",
 ) -> list[Nodes | None]:
     """:func:`spacerobot.stepping.integrate` for many runs at once, in lock-step.
 
@@ -189,12 +199,20 @@ def integrate_runs(
         what: Name for error messages.
         prefetch: Called before each step with the running runs and their stage times
             (mid, end).
+        estimate: ``"embedded"`` or ``"doubling"`` (step doubling; without ``on_nodes``
+            and ``prefetch``), as in :func:`~spacerobot.stepping.integrate`.
 
     Returns:
         Per run its :class:`Nodes`, or ``None`` if it failed.
     """
     n_runs, nv = len(q0), model.nv
     fixed = tol is None
+    if estimate not in ESTIMATES:
+        raise ValueError(f"estimate must be one of {', '.join(ESTIMATES)}, got {estimate!r}")
+    doubling = estimate == "doubling" and not fixed
+    if doubling and (on_nodes is not None or prefetch is not None):
+        raise ValueError("integrate_runs: step doubling takes no on_nodes or prefetch")
+    h_cap = 2.0 * max_step if doubling else max_step  # a doubled step is two internal steps
     parts = [[(0.0, float(duration))] if fixed else segments(duration, bp) for bp in breakpoints]
     guess = int(2 * duration / (dt if fixed else min(max_step, 4.0 * dt))) + 8
     store = _NodeStore(n_runs, model.nq, nv, y0.shape[1], min(guess, 256))
@@ -209,7 +227,7 @@ def integrate_runs(
     a_seg = np.array([p[0][0] for p in parts])
     b_seg = np.array([p[0][1] for p in parts])
     t = a_seg.copy()
-    h = np.full(n_runs, dt if fixed else min(max_step, 4.0 * dt))
+    h = np.full(n_runs, dt if fixed else min(h_cap, 4.0 * dt))
     forced = np.zeros(n_runs, dtype=int)
     forced_next = np.zeros(n_runs, dtype=bool)
     reach = np.asarray(reach, dtype=float)
@@ -248,6 +266,22 @@ def integrate_runs(
         forced, forced_next = forced[keep], forced_next[keep]
         reach, y_scale = reach[keep], y_scale[keep]
 
+    def rk4(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray,
+            h_: np.ndarray, t_mid_: np.ndarray, t_end_: np.ndarray) -> tuple:
+        """One RKMK4 step of the rows: (σ, q ⊕ σ, Δy, k4, f4)."""
+        s2 = 0.5 * h_ * v_
+        v2, f2 = rhs(ids, _integrate_rows(model, q_, s2), y_ + 0.5 * h_ * f_, t_mid_, "mid")
+        k2 = dexp_inv_rows(s2, v2)
+        s3 = 0.5 * h_ * k2
+        v3, f3 = rhs(ids, _integrate_rows(model, q_, s3), y_ + 0.5 * h_ * f2, t_mid_, "mid")
+        k3 = dexp_inv_rows(s3, v3)
+        s4 = h_ * k3
+        v4, f4 = rhs(ids, _integrate_rows(model, q_, s4), y_ + h_ * f3, t_end_, "end")
+        k4 = dexp_inv_rows(s4, v4)
+        sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
+        dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
+        return sigma_, _integrate_rows(model, q_, sigma_), dy, k4, f4
+
     while True:
         # drop the runs that failed
         if failed:
@@ -263,7 +297,7 @@ def integrate_runs(
             t_end = t_next
             t_mid = np.full(len(runs), (k_fixed + 0.5) * dt)
         else:
-            hh = np.minimum(hh, max_step)
+            hh = np.minimum(hh, h_cap)
             full = t + hh >= b_seg - 1e-9 * hh
             halve = ~full & (t + 2 * hh > b_seg)
             hh = np.where(full, b_seg - t, np.where(halve, 0.5 * (b_seg - t), hh))
@@ -275,29 +309,36 @@ def integrate_runs(
             prefetch(runs, t_mid, t_end)
         ids = runs
         hc = hh[:, None]
-        s2 = 0.5 * hc * v1
-        v2, f2 = rhs(ids, _integrate_rows(model, q, s2), y + 0.5 * hc * f1, t_mid, "mid")
-        k2 = dexp_inv_rows(s2, v2)
-        s3 = 0.5 * hc * k2
-        v3, f3 = rhs(ids, _integrate_rows(model, q, s3), y + 0.5 * hc * f2, t_mid, "mid")
-        k3 = dexp_inv_rows(s3, v3)
-        s4 = hc * k3
-        v4, f4 = rhs(ids, _integrate_rows(model, q, s4), y + hc * f3, t_end, "end")
-        k4 = dexp_inv_rows(s4, v4)
-        sigma = (hc / 6.0) * (v1 + 2.0 * k2 + 2.0 * k3 + k4)
-        q_new = _integrate_rows(model, q, sigma)
-        y_new = y + (hc / 6.0) * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-        v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
-        evaluations[ids] += 4
-        k5 = dexp_inv_rows(sigma, v5)
+        if doubling:  # as stepping.integrate: two half steps kept, the whole step compared
+            half = 0.5 * hc
+            sig_a, q_a, dy_a = rk4(ids, q, y, v1, f1, half, t + 0.25 * hh, t_mid)[:3]
+            y_a = y + dy_a
+            v_a, f_a = rhs(ids, q_a, y_a, t_mid, "end")
+            sig_w, _, dy_w = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)[:3]
+            sigma, q_new, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:3]
+            y_new = y_a + dy_b
+            v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
+            evaluations[ids] += 11
+            k5 = dexp_inv_rows(sigma, v5)
+            k_a = dexp_inv_rows(sig_a, v_a)
+        else:
+            sigma, q_new, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
+            y_new = y + dy
+            v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
+            evaluations[ids] += 4
+            k5 = dexp_inv_rows(sigma, v5)
         all_rows = np.arange(len(runs))
         if fixed:
             accept = np.ones(len(runs), dtype=bool)
             was_forced = np.zeros(len(runs), dtype=bool)
             h_next = h
         else:
-            e_q = (hc / 6.0) * (k4 - k5)
-            e_y = (hc / 6.0) * (f4 - f5)
+            if doubling:
+                e_q = (_compose_rows(sig_a, sigma) - sig_w) / 15.0
+                e_y = ((dy_a + dy_b) - dy_w) / 15.0
+            else:
+                e_q = (hc / 6.0) * (k4 - k5)
+                e_y = (hc / 6.0) * (f4 - f5)
             err = np.abs(e_q[:, :3]).max(axis=1)
             if nv > 3:
                 err = np.maximum(err, reach * np.abs(e_q[:, 3:]).max(axis=1))
@@ -343,6 +384,11 @@ def integrate_runs(
         acc = np.flatnonzero(accept)
         if len(acc):
             ids_acc = runs[acc]
+            if doubling:  # the node between the half steps
+                store.set_last("sigma", ids_acc, sig_a[acc])
+                store.set_last("k_end", ids_acc, k_a[acc])
+                push(acc, t_mid[acc], t_mid[acc], q_a[acc], y_a[acc], v_a[acc], f_a[acc],
+                     False, "end", all_rows[acc])
             store.set_last("sigma", ids_acc, sigma[acc])
             store.set_last("k_end", ids_acc, k5[acc])
             q[acc], y[acc], v1[acc], f1[acc] = q_new[acc], y_new[acc], v5[acc], f5[acc]
@@ -925,7 +971,8 @@ def replay_many(
     nodes = integrate_runs(
         model, np.array([inp[1] for inp in inputs]), np.array([inp[2] for inp in inputs]),
         duration, rhs, reaches, y_scale, tol, dt,
-        max_step if max_step is not None else duration, bps, failed, what="replay")
+        max_step if max_step is not None else duration, bps, failed, what="replay",
+        estimate="doubling")
     out: list[Replay | BaseException] = []
     for i, node in enumerate(nodes):
         if i in failed or node is None:

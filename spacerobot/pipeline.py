@@ -220,16 +220,16 @@ class RunSetup:
         # the tolerance bounds the replayed end-effector error. The plan's momentum error
         # reaches the replay about doubled (measured on paper-1..3: the plan's own
         # end-effector error stays ~100x smaller, its tasks are enforced), so the plan gets
-        # a third of it; the replay's estimate is pessimistic (its own error is ~1e-3 of
-        # its share)
+        # a quarter of it; the replay's step-doubling estimate is close to its own error
+        # (measured 0.03-0.4 of its share)
         tol = self.scenario.tolerance
-        return None if tol is None else tol / 3.0
+        return None if tol is None else tol / 4.0
 
     @property
     def replay_tol(self) -> float | None:
         """The replay's share of the tolerance [m] (``None``: fixed steps)."""
         tol = self.scenario.tolerance
-        return None if tol is None else 2.0 * tol / 3.0
+        return None if tol is None else 3.0 * tol / 4.0
 
     def check_plan(self, plan: Plan) -> None:
         """Joint limits along the plan, when the scenario asks for them."""

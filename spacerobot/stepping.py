@@ -7,7 +7,16 @@ chosen by the error of each step, not by the output grid:
 * **Error estimate.** Classical RK4 has an embedded third-order formula that uses the
   first stage of the next step (FSAL): ``ŷ = y + h (k1/6 + k2/3 + k3/3 + k5/6)``, so
   ``e = h/6 (k4 − k5)`` costs no extra evaluation. ``k4`` and ``k5`` are both tangent
-  rates in the chart at the step's start (``k5 = dexp⁻¹(σ) v(q_{n+1})``).
+  rates in the chart at the step's start (``k5 = dexp⁻¹(σ) v(q_{n+1})``). It estimates
+  the error of the third-order solution, not of the fourth-order one that is kept: on
+  the replay it overestimated the error by 100–4000× (paper-1..3). The replay uses
+  **step doubling** instead (``estimate="doubling"``): two half steps are kept (two
+  nodes) and one whole step from the same start gives Richardson's estimate of their
+  error, ``e = (Δ_½ − Δ_1)/15``, from the increments (for ``q`` the two half steps'
+  tangents composed, :func:`spacerobot.lie.compose`), so that it is rounded relative to
+  the step. That is 11 evaluations for two nodes instead of 8, and about half the
+  evaluations for the same tolerance, because the estimate is now of the error actually
+  made. ``max_step`` bounds the half steps.
 * **Error per unit step.** A step is accepted when ``‖e‖ ≤ tol · h / T``, so the errors of
   all steps add up to about ``tol`` over the duration ``T``; ``‖e‖`` is measured by the
   caller in metres at the end-effectors (see :class:`ErrorScale`: a rate error counts for
@@ -39,7 +48,7 @@ import pinocchio as pin
 from scipy.interpolate import CubicSpline
 
 from .errors import NonFiniteError, StepSizeError
-from .lie import bracket_rows, dexp_inv
+from .lie import bracket_rows, compose, dexp_inv
 
 #: Right-hand side: (q, y, t) -> (velocity, dy/dt).
 Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
@@ -47,6 +56,8 @@ Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
 NodeHook = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool], None]
 
 _SAFETY = 0.9
+#: Error estimates of :func:`integrate`: the embedded formula, or step doubling.
+ESTIMATES = ("embedded", "doubling")
 #: Step sizes live on the ladder dt·2^(k/_RUNGS): rounding differences in an error
 #: estimate (another BLAS, runs advanced together) then almost never change a step.
 _RUNGS = 16
@@ -362,6 +373,7 @@ def integrate(
     what: str = "integration",
     progress: Callable[[int], None] | None = None,
     prefetch: Callable[[Sequence[float]], None] | None = None,
+    estimate: str = "embedded",
 ) -> Nodes:
     """Integrate from ``(q0, y0)`` over ``[0, duration]`` with RKMK4.
 
@@ -374,14 +386,17 @@ def integrate(
         error: Size [m] of a step's error ``(e_q, e_y)`` made before time ``t`` [s].
         tol: Target error over the whole duration [m]; ``None`` for fixed steps of ``dt``.
         dt: Output step [s]: the fixed step, and the first trial step otherwise.
-        max_step: Largest internal step [s].
+        max_step: Largest internal step [s] (with step doubling: largest half step).
         breakpoints: Times where the right-hand side may change abruptly [s].
         on_node: Called on every accepted node (after its evaluation).
         what: Name for error messages.
         progress: Called every few nodes (and at the end) with the number of output
             samples (of step ``dt``) covered so far.
-        prefetch: Called before each step with the times of its stages (midpoint, end), so
-            that time-dependent inputs can be evaluated for both at once.
+        prefetch: Called before each step with the times of its stages (midpoint, end;
+            with step doubling quarter, midpoint, three quarters, end), so that
+            time-dependent inputs can be evaluated for all at once.
+        estimate: ``"embedded"`` (the embedded third-order formula) or ``"doubling"``
+            (step doubling, see the module's description).
 
     Raises:
         StepSizeError: If the step size falls below a millionth of ``dt``.
@@ -403,9 +418,29 @@ def integrate(
     y = np.asarray(y0, dtype=float).copy()
     fixed = tol is None
     parts = [(0.0, float(duration))] if fixed else segments(duration, breakpoints)
-    h = dt if fixed else min(max_step, 4.0 * dt)
+    if estimate not in ESTIMATES:
+        raise ValueError(f"estimate must be one of {', '.join(ESTIMATES)}, got {estimate!r}")
+    doubling = estimate == "doubling" and not fixed
+    h_cap = 2.0 * max_step if doubling else max_step  # a doubled step is two internal steps
+    h = dt if fixed else min(h_cap, 4.0 * dt)
     h_min = 1e-6 * dt
     forced, forced_next, was_forced = 0, False, False
+    shown = 0  # nodes at the last progress report
+
+    def rk4(q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, h_: float,
+            t_mid_: float, t_end_: float) -> tuple:
+        s2 = 0.5 * h_ * v_
+        v2, f2 = rhs(pin.integrate(model, q_, s2), y_ + 0.5 * h_ * f_, t_mid_)
+        k2 = dexp_inv(s2, v2)
+        s3 = 0.5 * h_ * k2
+        v3, f3 = rhs(pin.integrate(model, q_, s3), y_ + 0.5 * h_ * f2, t_mid_)
+        k3 = dexp_inv(s3, v3)
+        s4 = h_ * k3
+        v4, f4 = rhs(pin.integrate(model, q_, s4), y_ + h_ * f3, t_end_)
+        k4 = dexp_inv(s4, v4)
+        sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
+        dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
+        return sigma_, pin.integrate(model, q_, sigma_), dy, k4, f4
 
     def push(t: float, t_eval: float, q_: np.ndarray, y_: np.ndarray, v: np.ndarray,
              f: np.ndarray, start: bool) -> None:
@@ -440,7 +475,7 @@ def integrate(
             else:
                 if t >= b:
                     break
-                h = min(h, max_step)
+                h = min(h, h_cap)
                 if t + h >= b - 1e-9 * h:
                     h = b - t
                 elif t + 2 * h > b:
@@ -448,26 +483,37 @@ def integrate(
                 t_next = b if t + h >= b else t + h
             last = t_next == b
             t_end = math.nextafter(b, a) if last and not fixed else t_next
-            if prefetch is not None and not fixed:
-                prefetch((t + 0.5 * h, t_end))
             t_mid = (k + 0.5) * dt if fixed else t + 0.5 * h
-            s2 = 0.5 * h * v1
-            v2, f2 = rhs(pin.integrate(model, q, s2), y + 0.5 * h * f1, t_mid)
-            k2 = dexp_inv(s2, v2)
-            s3 = 0.5 * h * k2
-            v3, f3 = rhs(pin.integrate(model, q, s3), y + 0.5 * h * f2, t_mid)
-            k3 = dexp_inv(s3, v3)
-            s4 = h * k3
-            v4, f4 = rhs(pin.integrate(model, q, s4), y + h * f3, t_end)
-            k4 = dexp_inv(s4, v4)
-            sigma = (h / 6.0) * (v1 + 2.0 * k2 + 2.0 * k3 + k4)
-            q_new = pin.integrate(model, q, sigma)
-            y_new = y + (h / 6.0) * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
-            v5, f5 = rhs(q_new, y_new, t_end)
-            evaluations += 4
-            k5 = dexp_inv(sigma, v5)
+            if prefetch is not None and not fixed:
+                prefetch((t + 0.25 * h, t_mid, t + 0.75 * h, t_end) if doubling
+                         else (t_mid, t_end))
+            if doubling:
+                # two half steps, propagated, and the whole step for the error estimate
+                sig_a, q_a, dy_a = rk4(q, y, v1, f1, 0.5 * h, t + 0.25 * h, t_mid)[:3]
+                y_a = y + dy_a
+                v_a, f_a = rhs(q_a, y_a, t_mid)
+                sig_w, _, dy_w = rk4(q, y, v1, f1, h, t_mid, t_end)[:3]
+                sigma, q_new, dy_b = rk4(q_a, y_a, v_a, f_a, 0.5 * h, t + 0.75 * h,
+                                         t_end)[:3]
+                y_new = y_a + dy_b
+                v5, f5 = rhs(q_new, y_new, t_end)
+                evaluations += 11
+                k5 = dexp_inv(sigma, v5)
+                k_a = dexp_inv(sig_a, v_a)
+                # Richardson, (2⁴ − 1); from the increments, rounded relative to them
+                # (the states' own rounding would stop steps below ~1e-8 s)
+                e_q = (compose(sig_a, sigma) - sig_w) / 15.0
+                e_y = ((dy_a + dy_b) - dy_w) / 15.0
+            else:
+                sigma, q_new, dy, k4, f4 = rk4(q, y, v1, f1, h, t_mid, t_end)
+                y_new = y + dy
+                v5, f5 = rhs(q_new, y_new, t_end)
+                evaluations += 4
+                k5 = dexp_inv(sigma, v5)
+                e_q = (h / 6.0) * (k4 - k5)
+                e_y = (h / 6.0) * (f4 - f5)
             if tol is not None:
-                err = error((h / 6.0) * (k4 - k5), (h / 6.0) * (f4 - f5), t_next)
+                err = error(e_q, e_y, t_next)
                 allowed = tol * h / duration  # error per unit step
                 if not err <= allowed and not (forced_next and math.isfinite(err)):
                     rejected += 1
@@ -500,6 +546,10 @@ def integrate(
                     forced = 0
                 ratio = _GROW if err == 0 else _SAFETY * (allowed / err) ** 0.25
                 h_next = ladder(h * min(_GROW, ratio), dt)
+            if doubling:  # the node between the half steps
+                sig[-1] = sig_a
+                kend[-1] = k_a
+                push(t_mid, t_mid, q_a, y_a, v_a, f_a, False)
             sig[-1] = sigma
             kend[-1] = k5
             q, y, v1, f1 = q_new, y_new, v5, f5
@@ -509,7 +559,8 @@ def integrate(
             if was_forced:  # the other end of the smallest step's own segment
                 step[-1] = False
                 push(t, t_end, q, y, v5, f5, True)
-            if progress is not None and len(ts) % 20 == 0:
+            if progress is not None and len(ts) >= shown + 20:
+                shown = len(ts)
                 progress(int(t / dt + 1e-9) + 1)
             if not fixed:
                 h = h_next

@@ -16,7 +16,8 @@ from scipy.integrate import simpson
 import spacerobot as sr
 from spacerobot.pipeline import RunCache
 from spacerobot.scenario import DEFAULT_TOLERANCE, load_scenario
-from spacerobot.stepping import PiecewiseCubic, segments
+from spacerobot.lie import _bracket, compose
+from spacerobot.stepping import PiecewiseCubic, integrate, segments
 
 SCENARIOS = ("paper-1", "paper-2", "paper-3")
 
@@ -199,3 +200,68 @@ def test_a_jump_the_breakpoints_do_not_know_is_stepped_over(robot: sr.Robot) -> 
     assert np.abs(result.ee_simulated - result.ee_desired)[..., :2].max() < 1e-4
     px = np.where(result.t < 1.234, result.t, 1.234 + 0.2 * (result.t - 1.234))
     assert np.abs(result.arrays["momentum"][:, 0] - px).max() < 1e-6
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-8, 1e-10])
+def test_step_doubling_estimates_the_error_it_makes(robot: sr.Robot, tol: float) -> None:
+    """ẏ = 5t⁴ on [0, 1]: RK4 is Simpson's rule, whose error Richardson gives exactly.
+
+    The per-unit-step control then spends most of the tolerance, never more (measured
+    0.47-0.61 of it). The embedded formula sees no error here at all (``k4 = k5``).
+    """
+    zero = np.zeros(robot.nv)
+
+    def rhs(q: np.ndarray, y: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        return zero, np.array([5.0 * t ** 4])
+
+    q0 = robot.configuration(joints=[0.4, -0.9, -0.6, 1.1])
+    nodes = integrate(robot.model, q0, np.zeros(1), 1.0, rhs,
+                      lambda e_q, e_y, t: abs(float(e_y[0])), tol, 1e-3, 1.0,
+                      estimate="doubling")
+    err = abs(nodes.y[-1, 0] - 1.0)
+    assert 0.2 * tol < err <= tol
+    assert nodes.evaluations == 1 + 11 * int(nodes.step.sum()) // 2 + 11 * nodes.rejected
+
+
+@pytest.mark.parametrize("name", ["paper-2", "paper-3"])
+def test_replay_error_is_a_fair_share_of_its_tolerance(robot: sr.Robot, name: str) -> None:
+    """The replay's own error (vs a replay at 1/1000 of its tolerance) is below its share and
+    not far below it: its steps follow the error they make (measured 0.27-0.37 of the
+    share; the embedded estimate gave 2.5e-4-4e-3)."""
+    setup = sr.pipeline.prepare(load_scenario(name), robot=robot, outputs="summary")
+    sc = setup.scenario
+    plan = setup.planner.plan(setup.q0, sc.initial.momentum, sc.duration, sc.dt,
+                              tol=setup.plan_tol, max_step=sc.internal_max_step, dense=False)
+    _, _, torque = sr.pipeline.torques(robot, setup.loads, plan, setup.replay_tol)
+    share = setup.replay_tol
+    assert share is not None
+
+    def ee(tol: float) -> np.ndarray:
+        sim = sr.replay(robot, setup.loads, plan.t, plan.q[0], plan.v[0], tol=tol,
+                        max_step=sc.internal_max_step, breakpoints=setup.planner.breakpoints(),
+                        torque=torque, reach=plan.reach)
+        return sr.pipeline._frame_states(robot, setup.planner.frame_ids, sim.q, None, False)[0]
+
+    err = np.abs(ee(share) - ee(share / 1000)).max()
+    assert 0.03 * share < err < share
+
+
+def test_compose_is_two_steps_in_one_and_rounds_relative(robot: sr.Robot) -> None:
+    rng = np.random.default_rng(11)
+    q = robot.configuration(joints=[0.4, -0.9, -0.6, 1.1])
+    a, b = rng.normal(size=(2, robot.nv))
+    twice = pin.integrate(robot.model, pin.integrate(robot.model, q, a), b)
+    once = pin.integrate(robot.model, q, compose(a, b))
+    assert np.abs(pin.difference(robot.model, twice, once)).max() < 1e-12
+    # tiny tangents: second-order BCH is exact to rounding, relative to their size
+    a, b = 1e-9 * a, 1e-9 * b
+    bch = a + b
+    bch[:6] += 0.5 * np.array(_bracket(a[:6].tolist(), b[:6].tolist()))
+    assert np.abs(compose(a, b) - bch).max() < 1e-14 * np.abs(a).max()
+
+
+def test_unknown_error_estimate_is_refused(robot: sr.Robot) -> None:
+    with pytest.raises(ValueError, match="embedded, doubling"):
+        integrate(robot.model, robot.configuration(), np.zeros(1), 1.0,
+                  lambda q, y, t: (np.zeros(robot.nv), np.zeros(1)),
+                  lambda e_q, e_y, t: 0.0, 1e-8, 1e-3, 1.0, estimate="richardson")
