@@ -36,9 +36,7 @@ from scipy.linalg import lapack
 
 import spacerobot as sr
 from spacerobot.dynamics import plan_torques, replay
-from spacerobot.loads import LoadSet
-from spacerobot.pipeline import RunCache, initial_configuration
-from spacerobot.planner import Planner
+from spacerobot.pipeline import RunCache, prepare
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -57,10 +55,9 @@ def _per_call(fn, number: int = 20000) -> float:
 
 def stages(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> dict:
     """Best-of-``repeat`` times of plan, torques and replay, as ``spacerobot.run`` runs them."""
-    loads = LoadSet(robot, scenario.loads)
-    planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum)
-    q0 = initial_configuration(robot, scenario)
-    tol = None if scenario.tolerance is None else scenario.tolerance / 3.0
+    setup = prepare(scenario, robot=robot)  # the planner, start and tolerance shares of run
+    loads, planner, q0 = setup.loads, setup.planner, setup.q0
+    tol, replay_tol = setup.plan_tol, setup.replay_tol
     max_step = scenario.internal_max_step
     best = {"plan": np.inf, "torques": np.inf, "replay": np.inf}
     for _ in range(repeat):
@@ -69,7 +66,7 @@ def stages(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> dict:
                             tol=tol, max_step=max_step)
         t1 = time.perf_counter()
         nodes = plan.nodes
-        if tol is None or nodes is None:
+        if tol is None or replay_tol is None or nodes is None:
             tau, _ = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
             t2 = time.perf_counter()
             sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
@@ -80,7 +77,7 @@ def stages(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> dict:
             tau = spline(plan.t)
             nodes.spline(res_n)(plan.t)
             t2 = time.perf_counter()
-            sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=2.0 * tol,
+            sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=replay_tol,
                          max_step=max_step, breakpoints=planner.breakpoints(),
                          torque=spline.at,
                          reach=plan.reach)
