@@ -30,9 +30,9 @@ from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory, im
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 #: Default target of the replayed end-effector error from the integration [m].
 DEFAULT_TOLERANCE = 2e-8
-#: Default largest internal step [s]. With longer steps the error estimate of a step is
-#: no longer a reliable bound for these motions (measured on paper-1..3 at a tolerance of
-#: 1e-6 m: replay errors 5e-8, 2.9e-7, 8.4e-7 m at 0.02, 0.03, 0.04 s).
+#: Default largest internal step [s] (the replay's half steps). With longer steps the
+#: error approaches the tolerance while the estimates stay below it: on paper-1..3 at a
+#: tolerance of 1e-6 m, replay errors up to 5.5e-8, 2.6e-7, 5.2e-7 m at 0.02, 0.03, 0.04 s.
 DEFAULT_MAX_STEP = 0.02
 
 
