@@ -191,7 +191,7 @@ def integrate_runs(
             with the time left (see :class:`~spacerobot.stepping.ErrorScale`).
         tol: Target error over the duration [m]; ``None`` for fixed steps of ``dt``.
         dt: Output step [s].
-        max_step: Largest internal step [s].
+        max_step: Largest internal step [s] (with step doubling: largest half step).
         breakpoints: Per run, the times where its right-hand side may jump [s].
         failed: Run index -> the exception that stopped it (filled by the callbacks and by
             the integrator itself: :class:`NonFiniteError`, :class:`StepSizeError`).

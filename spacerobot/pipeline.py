@@ -221,7 +221,8 @@ class RunSetup:
         # reaches the replay about doubled (measured on paper-1..3: the plan's own
         # end-effector error stays ~100x smaller, its tasks are enforced), so the plan gets
         # a quarter of it; the replay's step-doubling estimate is close to its own error
-        # (measured 0.03-0.4 of its share)
+        # (measured 0.03-0.54 of its share at tolerances 2e-8 and 1e-10; less where
+        # max_step caps the steps)
         tol = self.scenario.tolerance
         return None if tol is None else tol / 4.0
 

@@ -92,9 +92,9 @@ class Scenario:
         max_drift: Largest deviation of the plan from the references [m, rad].
         check_joint_limits: Stop with :class:`JointLimitError` when the plan leaves the
             URDF's joint position limits.
-        tolerance: Target of the replayed end-effector error over the run [m], half for
-            the plan and half for the replay; their internal steps adapt to it (``None``:
-            fixed steps of ``dt``).
+        tolerance: Target of the replayed end-effector error over the run [m], a quarter
+            for the plan and the rest for the replay; their internal steps adapt to it
+            (``None``: fixed steps of ``dt``).
         max_step: Largest internal step [s] (``None``: :data:`DEFAULT_MAX_STEP`).
         source: The TOML file it came from, if any.
         redundancy: Null-space objective for redundant task systems

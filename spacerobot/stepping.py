@@ -132,8 +132,14 @@ class Nodes:
     rejected: int
 
     def locate(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Step index, elapsed time [s] and step length [s] of each time."""
+        """Step index, elapsed time [s] and step length [s] of each time.
+
+        Steps of zero length are skipped: a step of one ulp (a segment that ends one ulp
+        before the duration, e.g. a line of phases 1.4 + 2.8 + 0.8 s in a 5 s run) has
+        its half-step node on one of its ends.
+        """
         starts = np.flatnonzero(self.step)
+        starts = starts[self.t[starts + 1] > self.t[starts]]
         t0 = self.t[starts]
         pos = np.searchsorted(t0, times, side="right") - 1
         pos = np.clip(pos, 0, len(starts) - 1)

@@ -14,9 +14,9 @@ import pytest
 from scipy.integrate import simpson
 
 import spacerobot as sr
+from spacerobot.lie import _bracket, compose
 from spacerobot.pipeline import RunCache
 from spacerobot.scenario import DEFAULT_TOLERANCE, load_scenario
-from spacerobot.lie import _bracket, compose
 from spacerobot.stepping import PiecewiseCubic, integrate, segments
 
 SCENARIOS = ("paper-1", "paper-2", "paper-3")
@@ -265,3 +265,20 @@ def test_unknown_error_estimate_is_refused(robot: sr.Robot) -> None:
         integrate(robot.model, robot.configuration(), np.zeros(1), 1.0,
                   lambda q, y, t: (np.zeros(robot.nv), np.zeros(1)),
                   lambda e_q, e_y, t: 0.0, 1e-8, 1e-3, 1.0, estimate="richardson")
+
+
+def test_a_segment_one_ulp_before_the_end(robot: sr.Robot) -> None:
+    """Line phases 1.4 + 2.8 + 0.8 s end at 4.999999999999999 in a 5 s run: the last
+    step is one ulp long, its half-step node falls on its end (a zero-length step the
+    dense output must skip; it gave NaN at the last sample)."""
+    scenario = load_scenario("paper-2")
+    line = scenario.tasks[0].trajectory
+    short = sr.Line(line.start, line.end, t_accel=1.4, t_cruise=2.8, t_decel=0.8)
+    assert short.breakpoints()[-1] == np.nextafter(5.0, 0.0) and scenario.duration == 5.0
+    scenario.tasks[0] = replace(scenario.tasks[0], trajectory=short)
+    alone = sr.run(scenario, robot=robot, outputs="summary")
+    together = sr.run_many([scenario], outputs="summary")[0]
+    assert isinstance(together, sr.Result)
+    err = np.abs(alone.ee_simulated - alone.ee_desired)[..., :2].max()
+    assert err < DEFAULT_TOLERANCE
+    np.testing.assert_allclose(together.ee_simulated, alone.ee_simulated, rtol=0, atol=1e-9)
