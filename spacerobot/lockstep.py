@@ -268,7 +268,7 @@ def integrate_runs(
 
     def rk4(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray,
             h_: np.ndarray, t_mid_: np.ndarray, t_end_: np.ndarray) -> tuple:
-        """One RKMK4 step of the rows: (σ, q ⊕ σ, Δy, k4, f4)."""
+        """One RKMK4 step of the rows: (σ, Δy, k4, f4)."""
         s2 = 0.5 * h_ * v_
         v2, f2 = rhs(ids, _integrate_rows(model, q_, s2), y_ + 0.5 * h_ * f_, t_mid_, "mid")
         k2 = dexp_inv_rows(s2, v2)
@@ -280,7 +280,7 @@ def integrate_runs(
         k4 = dexp_inv_rows(s4, v4)
         sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
         dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
-        return sigma_, _integrate_rows(model, q_, sigma_), dy, k4, f4
+        return sigma_, dy, k4, f4
 
     while True:
         # drop the runs that failed
@@ -311,19 +311,19 @@ def integrate_runs(
         hc = hh[:, None]
         if doubling:  # as stepping.integrate: two half steps kept, the whole step compared
             half = 0.5 * hc
-            sig_a, q_a, dy_a = rk4(ids, q, y, v1, f1, half, t + 0.25 * hh, t_mid)[:3]
-            y_a = y + dy_a
+            sig_a, dy_a = rk4(ids, q, y, v1, f1, half, t + 0.25 * hh, t_mid)[:2]
+            q_a, y_a = _integrate_rows(model, q, sig_a), y + dy_a
             v_a, f_a = rhs(ids, q_a, y_a, t_mid, "end")
-            sig_w, _, dy_w = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)[:3]
-            sigma, q_new, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:3]
-            y_new = y_a + dy_b
+            sig_w, dy_w = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)[:2]  # compared only
+            sigma, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:2]
+            q_new, y_new = _integrate_rows(model, q_a, sigma), y_a + dy_b
             v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
             evaluations[ids] += 11
             k5 = dexp_inv_rows(sigma, v5)
             k_a = dexp_inv_rows(sig_a, v_a)
         else:
-            sigma, q_new, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
-            y_new = y + dy
+            sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
+            q_new, y_new = _integrate_rows(model, q, sigma), y + dy
             v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
             evaluations[ids] += 4
             k5 = dexp_inv_rows(sigma, v5)

@@ -446,7 +446,7 @@ def integrate(
         k4 = dexp_inv(s4, v4)
         sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
         dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
-        return sigma_, pin.integrate(model, q_, sigma_), dy, k4, f4
+        return sigma_, dy, k4, f4
 
     def push(t: float, t_eval: float, q_: np.ndarray, y_: np.ndarray, v: np.ndarray,
              f: np.ndarray, start: bool) -> None:
@@ -495,13 +495,12 @@ def integrate(
                          else (t_mid, t_end))
             if doubling:
                 # two half steps, propagated, and the whole step for the error estimate
-                sig_a, q_a, dy_a = rk4(q, y, v1, f1, 0.5 * h, t + 0.25 * h, t_mid)[:3]
-                y_a = y + dy_a
+                sig_a, dy_a = rk4(q, y, v1, f1, 0.5 * h, t + 0.25 * h, t_mid)[:2]
+                q_a, y_a = pin.integrate(model, q, sig_a), y + dy_a
                 v_a, f_a = rhs(q_a, y_a, t_mid)
-                sig_w, _, dy_w = rk4(q, y, v1, f1, h, t_mid, t_end)[:3]
-                sigma, q_new, dy_b = rk4(q_a, y_a, v_a, f_a, 0.5 * h, t + 0.75 * h,
-                                         t_end)[:3]
-                y_new = y_a + dy_b
+                sig_w, dy_w = rk4(q, y, v1, f1, h, t_mid, t_end)[:2]  # compared only
+                sigma, dy_b = rk4(q_a, y_a, v_a, f_a, 0.5 * h, t + 0.75 * h, t_end)[:2]
+                q_new, y_new = pin.integrate(model, q_a, sigma), y_a + dy_b
                 v5, f5 = rhs(q_new, y_new, t_end)
                 evaluations += 11
                 k5 = dexp_inv(sigma, v5)
@@ -511,8 +510,8 @@ def integrate(
                 e_q = (compose(sig_a, sigma) - sig_w) / 15.0
                 e_y = ((dy_a + dy_b) - dy_w) / 15.0
             else:
-                sigma, q_new, dy, k4, f4 = rk4(q, y, v1, f1, h, t_mid, t_end)
-                y_new = y + dy
+                sigma, dy, k4, f4 = rk4(q, y, v1, f1, h, t_mid, t_end)
+                q_new, y_new = pin.integrate(model, q, sigma), y + dy
                 v5, f5 = rhs(q_new, y_new, t_end)
                 evaluations += 4
                 k5 = dexp_inv(sigma, v5)
