@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -56,6 +57,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, type=Path, metavar="DIR",
                    help="output folder for result.npz")
     _add_output_options(p)
+    _add_robot_options(p)
 
     p = sub.add_parser("compare", help="run a scenario with momentum ignored and considered")
     p.add_argument("scenario", metavar="SCENARIO", help="built-in scenario name or a TOML file")
@@ -64,6 +66,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="output folder (default: spacerobot-results/SCENARIO); gets "
                    "ignored/result.npz and considered/result.npz")
     _add_output_options(p)
+    _add_robot_options(p)
 
     p = sub.add_parser("view", help="play result files in the browser (meshcat, 127.0.0.1 "
                        "only) or write a self-contained HTML animation")
@@ -84,9 +87,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("info", help="show what the loader finds in a URDF")
     p.add_argument("urdf", metavar="URDF", help="URDF file or built-in model name")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
-                   help="folder containing the packages of package:// mesh paths "
-                   "(repeatable; example-robot-data's is always searched)")
+    _add_robot_options(p)
     _add_mount_parser(sub)
 
     add_batch_parsers(sub)  # batch studies: batch, batch-plot
@@ -171,6 +172,47 @@ def _cmd_mount(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_robot_options(p: argparse.ArgumentParser) -> None:
+    """The options of loading a robot file (``load_robot``), shared by every subcommand."""
+    g = p.add_argument_group("robot file")
+    g.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="folder containing the packages of package:// paths (repeatable; "
+                   "then ROS_PACKAGE_PATH, then example-robot-data)")
+    g.add_argument("--base", metavar="LINK",
+                   help="the satellite link (default: the root, or the first link with mass "
+                   "below a massless root)")
+    g.add_argument("--strict", action="store_true",
+                   help="refuse the robot file instead of assuming anything about it")
+    g.add_argument("--xacro-arg", action="append", default=[], metavar="NAME:=VALUE",
+                   help="an argument of a .xacro file (repeatable)")
+
+
+def _robot_options(args: argparse.Namespace) -> object:
+    """The :class:`~spacerobot.robot.RobotOptions` the command line gives."""
+    from .robot import RobotOptions
+
+    xacro_args: dict[str, str] = {}
+    if getattr(args, "xacro_arg", None):
+        from .description import parse_xacro_args
+
+        xacro_args = parse_xacro_args(args.xacro_arg)
+    return RobotOptions(base=getattr(args, "base", None),
+                        strict=bool(getattr(args, "strict", False)),
+                        package_dirs=tuple(str(d) for d in getattr(args, "package_dir", ())),
+                        xacro_args=tuple(xacro_args.items()))
+
+
+def _scenario(args: argparse.Namespace) -> object:
+    """The scenario of ``args.scenario`` with the command line's robot options on top."""
+    from dataclasses import replace
+
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    options = scenario.robot_options.merged(_robot_options(args))  # type: ignore[arg-type]
+    return replace(scenario, robot_options=options)
+
+
 def _add_output_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--html", type=Path, metavar="FILE",
                    help="also write a self-contained HTML animation (meshcat)")
@@ -230,8 +272,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     _check_out(args.out)
     _check_outputs(args)
+    scenario = _scenario(args)
     with terminal_progress() as progress:
-        result = run(args.scenario, args.momentum, args.dt, progress=progress)
+        result = run(scenario, args.momentum, args.dt, progress=progress)  # type: ignore[arg-type]
     write_outputs = _prepare_outputs(args, {result.mode: result})
     path = result.save(args.out)
     print(format_summary({result.mode: result}))
@@ -244,9 +287,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .pipeline import compare
     from .results import format_summary
-    from .scenario import load_scenario
+    from .scenario import Scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = _scenario(args)
+    assert isinstance(scenario, Scenario)
     out = args.out if args.out is not None else Path("spacerobot-results") / scenario.name
     for mode in ("ignored", "considered"):
         _check_out(out / mode)
@@ -304,9 +348,12 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    from .robot import load_robot
+    from .errors import SpaceRobotWarning
 
-    print(load_robot(args.urdf, args.package_dir).report())
+    with warnings.catch_warnings():  # the report lists them
+        warnings.simplefilter("ignore", SpaceRobotWarning)
+        robot = _robot_options(args).load(args.urdf)  # type: ignore[attr-defined]
+    print(robot.report())
     return 0
 
 
@@ -315,14 +362,29 @@ _COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenari
 _COMMANDS.update(BATCH_COMMANDS)
 
 
+def _show_warning(message: Warning | str, category: type[Warning], filename: str,
+                  lineno: int, file: object = None, line: str | None = None) -> None:
+    """What spacerobot assumed: one ``spacerobot: warning: ...`` line on stderr."""
+    from .errors import SpaceRobotWarning
+
+    if issubclass(category, SpaceRobotWarning):
+        print(f"spacerobot: warning: {message}", file=sys.stderr, flush=True)
+    else:
+        _PREVIOUS_SHOWWARNING(message, category, filename, lineno, file, line)
+
+
+_PREVIOUS_SHOWWARNING = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``spacerobot`` command; returns the exit status."""
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        status = _COMMANDS[args.command](args)
-        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
-        return status
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            warnings.simplefilter("default")  # each distinct warning once
+            return _dispatch(args)
     except SpaceRobotError as exc:
         print(f"spacerobot: error: {exc}", file=sys.stderr)
         return 2
@@ -330,6 +392,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 1
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    status = _COMMANDS[args.command](args)
+    sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+    return status
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -21,6 +21,10 @@ def _choices(values: Iterable[str], limit: int = 30) -> str:
     return shown or "(none)"
 
 
+class SpaceRobotWarning(UserWarning):
+    """What spacerobot assumed about a robot or an input to go on (one line each)."""
+
+
 class ModelError(SpaceRobotError):
     """A robot description cannot be loaded or is not usable as a free-floating robot."""
 

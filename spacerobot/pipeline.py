@@ -24,7 +24,7 @@ from .lockstep import plan_many, replay_many, trajectory_key
 from .planner import MOMENTUM_MODES, Plan, Planner, grid_size
 from .progress import StageProgress, stage
 from .results import Result
-from .robot import Robot, load_robot
+from .robot import Robot, RobotOptions
 from .scenario import Scenario, initial_base, load_scenario
 from .stepping import PiecewiseCubic
 from .tasks import resolve_tasks
@@ -110,16 +110,18 @@ class RunCache:
         self._robots: dict[str, Robot] = {}
         self._starts: dict[tuple, np.ndarray] = {}
 
-    def robot(self, ref: str | Path) -> Robot:
+    def robot(self, ref: str | Path, options: RobotOptions | None = None) -> Robot:
         """The robot of a scenario's ``robot`` entry (a path or a built-in name)."""
+        options = options or RobotOptions()
         path = Path(ref)
         if path.is_file():  # a file: its content may change between batches
             stat = path.stat()
             key = f"{path.resolve()}@{stat.st_mtime_ns}:{stat.st_size}"
         else:
             key = str(ref)
+        key += repr(options)
         if key not in self._robots:
-            self._robots[key] = load_robot(ref)
+            self._robots[key] = options.load(ref)
         return self._robots[key]
 
     def initial_configuration(self, robot: Robot, scenario: Scenario) -> np.ndarray:
@@ -266,7 +268,8 @@ def prepare(
         scenario = load_scenario(scenario)
     scenario = scenario.with_options(momentum_mode, dt)
     if robot is None:
-        robot = cache.robot(scenario.robot) if cache is not None else load_robot(scenario.robot)
+        robot = (cache.robot(scenario.robot, scenario.robot_options) if cache is not None
+                 else scenario.robot_options.load(scenario.robot))
     source = _source(scenario)
     scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks, source))
     loads = LoadSet(robot, scenario.loads, source=source)
@@ -476,7 +479,7 @@ def compare(scenario: Scenario | str | Path, dt: float | None = None,
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    robot = load_robot(scenario.robot)
+    robot = scenario.robot_options.load(scenario.robot)
 
     def prefixed(mode: str) -> StageProgress | None:
         if progress is None:

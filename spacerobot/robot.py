@@ -12,6 +12,7 @@ import os
 import re
 import sys
 import tempfile
+import warnings as _warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, replace
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import FrameNotFound, JointLimitError, ModelError
+from .errors import FrameNotFound, JointLimitError, ModelError, SpaceRobotWarning
 
 #: Folder of the models shipped with spacerobot (top-level ``models/`` in a checkout,
 #: ``spacerobot/models`` in an installed wheel).
@@ -90,11 +91,20 @@ class Robot:
 
     def __init__(self, model: pin.Model, source: Path | None = None,
                  warnings: Sequence[str] = (),
-                 package_dirs: Sequence[Path] = ()) -> None:
-        #: Problems that do not stop the dynamics (e.g. meshes not found), one line each.
+                 package_dirs: Sequence[Path] = (),
+                 planar_links: dict[str, np.ndarray] | None = None,
+                 urdf_xml: str | None = None) -> None:
+        #: What the loader assumed or noticed (meshes not found, ...), one line each.
         self.warnings: list[str] = list(warnings)
         #: Folders searched for ``package://`` meshes (for viewers).
         self.package_dirs: list[Path] = list(package_dirs)
+        #: The URDF text the model was built from (assumptions applied), if any.
+        self.urdf_xml = urdf_xml
+        #: Per arm whose default end-effector needed choosing: what was chosen (said when
+        #: a task uses that default).
+        self.tip_notes: dict[str, str] = {}
+        #: What the loader noticed that needs no assumption (point masses), one line each.
+        self.facts: list[str] = []
         if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
             raise ModelError("model must have a free-flyer root joint (load it with load_robot)")
         model.gravity.setZero()
@@ -127,6 +137,8 @@ class Robot:
             for j in range(2, model.njoints)
         )
         self._check_inertia()
+        #: The plane of a planar robot (links with planar-only inertias), or ``None``.
+        self.plane: Plane | None = _plane(self, planar_links or {})
 
     def _check_inertia(self) -> None:
         """Every joint must move some inertia, or the dynamics are singular (NaN later)."""
@@ -194,8 +206,17 @@ class Robot:
         depths = [self._frame_depth(fid) for fid in leaves]
         deepest = [n for n, d in zip(names, depths) if d == max(depths)]
         tip = deepest[0] if len(deepest) == 1 else names[-1]
-        if len(names) > 1:
-            self.warnings.append(
+        frame = self.model.frames[leaves[names.index(tip)]]
+        at_joint = frame.placement.isIdentity() and \
+            self.model.frames[frame.parentFrame].type == pin.FrameType.JOINT
+        if at_joint:  # the link's own origin: on the last joint's axis, not a hand
+            self.tip_notes[arm] = (
+                f"arm '{arm}': no tip frame; its end-effector is the origin of link '{tip}', "
+                f"on the axis of joint '{self.model.names[joint_id]}' (give the task an "
+                f"offset = [x, y, z] [m] in '{tip}''s axes, or add a fixed tip link to the "
+                "URDF)")
+        elif len(names) > 1:
+            self.tip_notes[arm] = (
                 f"arm '{arm}': end-effector candidates {', '.join(names)}; the default "
                 f"is '{tip}' (name a task's frame to track another)")
         return tip
@@ -216,9 +237,15 @@ class Robot:
             subtree = list(model.subtrees[jid])
             leaves = [j for j in subtree if not any(model.parents[k] == j for k in subtree)]
             names = tuple(model.names[j] for j in subtree)
+            links = [model.frames[self._first_body_frame(j)].name for j in subtree]
+            serial = 1
+            while serial < len(subtree) and model.parents[subtree[serial]] == \
+                    subtree[serial - 1] and sum(model.parents[k] == subtree[serial - 1]
+                                                for k in subtree) == 1:
+                serial += 1
             bodies = [f.name for f in model.frames
                       if f.parentJoint in subtree and f.type == pin.FrameType.BODY]
-            arm_name = _arm_name(names, bodies)
+            arm_name = _arm_name(bodies, links[:serial])
             if len(leaves) == 1:
                 tip = self._tip_frame(leaves[0], arm_name)
             else:
@@ -233,8 +260,11 @@ class Robot:
                 )
             )
         arm_names = [arm.name for arm in arms]
-        if len(set(arm_names)) < len(arm_names):  # ambiguous prefixes: use first joint names
-            return tuple(replace(arm, name=arm.joints[0]) for arm in arms)
+        if len(set(arm_names)) < len(arm_names):  # ambiguous names: use the first links
+            arms = [replace(arm, name=model.frames[self._first_body_frame(arm.joint_ids[0])]
+                            .name) for arm in arms]
+            if len({arm.name for arm in arms}) < len(arms):
+                arms = [replace(arm, name=arm.joints[0]) for arm in arms]
         return tuple(arms)
 
     @property
@@ -425,8 +455,14 @@ class Robot:
         lines.append("tree (links and the joints between them; fixed joints are folded "
                      "into their parent body):")
         lines.extend("  " + line for line in self.tree_lines())
-        lines.append(f"warnings: {len(self.warnings)}")
-        lines.extend(f"  warning: {w}" for w in self.warnings)
+        if self.plane is not None:
+            lines.append(f"planar: moves in the plane normal to "
+                         f"{np.round(self.plane.normal, 6).tolist()} (satellite frame); "
+                         f"planar-only inertias on {', '.join(self.plane.links)}")
+        notes = [*self.warnings, *self.tip_notes.values()]
+        lines.append(f"warnings: {len(notes)}")
+        lines.extend(f"  warning: {w}" for w in notes)
+        lines.extend(f"  note: {w}" for w in self.facts)
         return "\n".join(lines)
 
     def tree_lines(self) -> list[str]:
@@ -534,31 +570,32 @@ class RobotState:
         return self.robot.joints(self.q)
 
 
-def _arm_name(joints: Sequence[str], bodies: Sequence[str]) -> str:
-    """Common prefix of the joint and link names of an arm (``arm1`` for ``arm1_...``).
+def _arm_name(links: Sequence[str], serial: Sequence[str]) -> str:
+    """An arm's name: the common prefix of its links (``left`` for ``left_...``).
 
-    Falls back to the joint names alone (then to the first joint's name) when the links
-    share no prefix with the joints.
+    The prefix ends at a separator (``_ - / : .``). When all the links share none, the
+    moving links of the arm's serial part (before it branches) are tried, then the first
+    moving link's name is used (without a ``_link`` ending).
     """
-    both = _common_name([*joints, *bodies])
-    if both and both != joints[0] and all(n.startswith(both) for n in [*joints, *bodies]):
-        return both
-    return _common_name(joints)
+    for group in (links, serial):
+        prefix = _separator_prefix(group)
+        if prefix:
+            return prefix
+    first = serial[0]
+    for ending in ("_link", "-link", "link"):
+        if first.endswith(ending) and len(first) > len(ending):
+            return first[: -len(ending)]
+    return first
 
 
-def _common_name(names: Sequence[str]) -> str:
-    if len(names) == 1:
-        return names[0]
-    prefix = names[0]
-    for name in names[1:]:
-        while not name.startswith(prefix):
-            prefix = prefix[:-1]
-    for sep in ("_", "-", "/", ":"):
-        if sep in prefix:
-            cut = prefix[: prefix.rindex(sep)]
-            if cut:
-                return cut
-    return prefix or names[0]
+def _separator_prefix(names: Sequence[str]) -> str:
+    """The longest common prefix of ``names`` that ends just before a separator."""
+    if len(names) < 2:
+        return ""
+    prefix = os.path.commonprefix(list(names))
+    cut = max(prefix.rfind(sep) for sep in "_-/:.")
+    prefix = prefix[:cut] if cut > 0 else ""
+    return prefix if len(prefix) >= 2 and not prefix.isdigit() else ""
 
 
 @contextlib.contextmanager
@@ -625,25 +662,52 @@ def _urdfdom_message(text: str) -> str:
     return "; ".join(p.strip() for p in re.split(r"\b(?:Error|Warning):", text) if p.strip())
 
 
-def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None
-                   ) -> tuple[pin.Model, list[str]]:
-    """Check a URDF file and build its Pinocchio model (free-flyer root); return warnings."""
-    if not path.is_file():
-        raise ModelError(f"{path}: URDF file not found")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        line, column = exc.position
-        raise ModelError(f"{path}: malformed XML at line {line}, column {column}") from exc
-    if root.tag != "robot":
-        raise ModelError(f"{path}: not a URDF (root element is <{root.tag}>, expected <robot>)")
-    _check_urdf_tree(path, root)
-    from .urdf import check_urdf
+@dataclass(frozen=True)
+class Plane:
+    """The plane a planar robot moves in (its links have planar-only inertias).
 
-    notes = check_urdf(path, package_dirs)
+    Attributes:
+        normal: Unit normal in the satellite (root) frame.
+        links: The links whose inertia is planar-only (``ixx``, ``iyy`` undefined).
+    """
+
+    normal: np.ndarray
+    links: tuple[str, ...]
+
+
+def _plane(robot: Robot, planar_links: dict[str, np.ndarray]) -> Plane | None:
+    """The plane of the links with planar-only inertias (normals at the neutral pose).
+
+    Raises:
+        ModelError: If those links' planes are not parallel.
+    """
+    if not planar_links:
+        return None
+    model = robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    normals = {}
+    for link, axis in planar_links.items():
+        if not model.existFrame(link):
+            continue
+        normals[link] = data.oMf[model.getFrameId(link)].rotation @ axis
+    if not normals:
+        return None
+    first, normal = next(iter(normals.items()))
+    for link, other in normals.items():
+        if np.linalg.norm(np.cross(normal, other)) > 1e-9:
+            raise ModelError(
+                f"{robot.source or 'model'}: links '{first}' and '{link}' have planar-only "
+                f"inertias in different planes (normals {np.round(normal, 6).tolist()} and "
+                f"{np.round(other, 6).tolist()}); give them ixx and iyy")
+    return Plane(normal / np.linalg.norm(normal), tuple(normals))
+
+
+def _build(path: Path, xml: str) -> pin.Model:
+    """Pinocchio's model of a URDF text (free-flyer root); urdfdom's complaints are errors."""
     try:
         with _captured_stderr() as printed:
-            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+            model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
     except (ValueError, RuntimeError) as exc:
         detail = _urdfdom_message(printed[0] if printed else "") or " ".join(str(exc).split())
         raise ModelError(f"{path}: invalid URDF: {detail}") from exc
@@ -653,42 +717,220 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None
         raise ModelError(f"{path}: invalid URDF: {detail}")
     if said.strip():  # warnings of a model that loaded: pass them on
         sys.stderr.write(said)
-    return model, notes
+    return model
 
 
-def load_robot_checks(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None
-                      ) -> list[str]:
+def _inert_joints(model: pin.Model) -> list[int]:
+    """Joints (1 DOF, beyond the root) whose motion moves no inertia (CRBA diagonal zero)."""
+    data = model.createData()
+    mass_matrix = pin.crba(model, data, pin.neutral(model))
+    total = float(sum(inertia.mass for inertia in model.inertias))
+    if not np.isfinite(mass_matrix).all():
+        return []  # the Robot's own check says so
+    return [jid for jid in range(2, model.njoints) if model.joints[jid].nv == 1
+            and not mass_matrix[model.joints[jid].idx_v, model.joints[jid].idx_v]
+            > 1e-12 * max(1.0, total)]
+
+
+@dataclass
+class _Loaded:
+    model: pin.Model
+    warnings: list[str]
+    facts: list[str]
+    planar: dict[str, np.ndarray]
+    xml: str
+
+
+def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict: bool = False,
+                   base: str | None = None, text: str | None = None) -> _Loaded:
+    """Review a URDF, apply what it assumes and build its Pinocchio model (free-flyer root).
+
+    Raises:
+        ModelError: Listing every problem of the file (with ``strict``: every assumption
+            too), each with its line and fix.
+    """
+    from lxml import etree
+
+    from .urdf import ASSUMED, ERROR, INFO, NOTE, Finding, problems_error, review_urdf
+
+    if text is None:
+        if not path.is_file():
+            raise ModelError(f"{path}: URDF file not found")
+        text = path.read_text(encoding="utf-8", errors="replace")
+    try:
+        tree_root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        line, column = exc.position
+        raise ModelError(f"{path}: malformed XML at line {line}, column {column}") from exc
+    if tree_root.tag != "robot":
+        raise ModelError(f"{path}: not a URDF (root element is <{tree_root.tag}>, expected "
+                         "<robot>)")
+    _check_urdf_tree(path, tree_root)
+    try:
+        root = etree.fromstring(text.encode("utf-8"), etree.XMLParser(remove_blank_text=True))
+    except etree.XMLSyntaxError as exc:  # pragma: no cover - ElementTree read it
+        raise ModelError(f"{path}: malformed XML: {exc}") from None
+    etree.strip_tags(root, etree.Comment)
+    review = review_urdf(path, root, package_dirs, base)
+    if review.of(ERROR):
+        raise problems_error(path, review.of(ERROR, ASSUMED) if strict else review.of(ERROR),
+                             strict)
+
+    def built() -> pin.Model:
+        model = _build(path, etree.tostring(root, encoding="unicode"))
+        for name, limits in review.limits.items():
+            if not model.existJointName(name):
+                continue
+            joint = model.joints[model.getJointId(name)]
+            for key, value in limits.items():
+                if key in ("lower", "upper") and joint.nq == 1:
+                    vector = (model.lowerPositionLimit if key == "lower"
+                              else model.upperPositionLimit)
+                    vector[joint.idx_q] = value
+                    setattr(model, "lowerPositionLimit" if key == "lower"
+                            else "upperPositionLimit", vector)
+                elif key in ("effort", "velocity"):
+                    vector = model.effortLimit if key == "effort" else model.velocityLimit
+                    vector[joint.idx_v] = value
+                    setattr(model, "effortLimit" if key == "effort" else "velocityLimit", vector)
+        return model
+
+    model = built()
+    inert = _inert_joints(model)
+    if inert:
+        joints = {e.get("name"): e for e in root.findall("joint")}
+        for jid in inert:
+            name = model.names[jid]
+            element = joints[name]
+            review.findings.append(Finding(
+                "joint", name, getattr(element, "sourceline", None),
+                "moves no inertia (the links beyond it have no mass or inertia)",
+                "fixed at 0, as spacerobot mount does with grippers",
+                "give the links beyond it inertial properties, or make the joint fixed",
+                ASSUMED))
+            element.set("type", "fixed")
+        model = built()
+    if strict and review.of(ASSUMED):
+        raise problems_error(path, review.of(ASSUMED), strict=True)
+    notes = [f.warning(path) for f in review.findings if f.severity in (NOTE, ASSUMED)]
+    facts = [f.warning(path) for f in review.of(INFO)]
+    return _Loaded(model, notes, facts, review.planar, etree.tostring(root, encoding="unicode"))
+
+
+def load_robot_checks(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None,
+                      strict: bool = False) -> list[str]:
     """Run the checks of :func:`load_robot` on any URDF (e.g. an arm alone); return warnings.
 
     Raises:
         ModelError: As :func:`load_robot`, except for the space-robot checks (satellite
             mass, arms).
     """
-    return _checked_model(Path(urdf), package_dirs)[1]
+    loaded = _checked_model(Path(urdf), package_dirs, strict)
+    return loaded.warnings + loaded.facts
 
 
-def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None) -> Robot:
-    """Load a URDF as a free-floating robot (free-flyer root joint added, gravity zero).
+def _warn(lines: Sequence[str]) -> None:
+    for line in lines:
+        _warnings.warn(line, SpaceRobotWarning, stacklevel=3)
 
-    Args:
-        urdf: Path of the URDF file, or the name of a built-in model (see
-            :func:`builtin_models`).
-        package_dirs: Folders that contain the packages named by ``package://`` mesh
-            paths (example-robot-data's share folder is always searched). Meshes are for
-            viewing only: one that cannot be found is a warning (``Robot.warnings``).
+
+def resolve_urdf(urdf: str | Path) -> Path:
+    """The file of a URDF path or a built-in model name.
 
     Raises:
-        ModelError: If the file is missing, is not well-formed XML, is not a valid URDF,
-            or has an inertial that describes no physical body (see
-            :mod:`spacerobot.urdf`); the message names the link or joint.
+        ModelError: If neither names a file.
     """
-    from .urdf import package_dirs_for
-
     models = builtin_models() if not Path(urdf).suffix else {}
     path = models[str(urdf)] if str(urdf) in models else Path(urdf)
     if not path.is_file():
         hint = f"; built-in models: {', '.join(builtin_models())}" if not Path(urdf).suffix else ""
         raise ModelError(f"{path}: URDF file not found{hint}")
-    model, notes = _checked_model(path, package_dirs)
-    return Robot(model, source=path.resolve(), warnings=notes,
-                 package_dirs=package_dirs_for(package_dirs))
+    return path
+
+
+def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None, *,
+               base: str | None = None, strict: bool = False,
+               xacro_args: dict[str, str] | None = None) -> Robot:
+    """Load a URDF (or xacro) file as a free-floating robot (free-flyer root, gravity zero).
+
+    What the dynamics can use is loaded, and every assumption made on the way is said once
+    as a :class:`~spacerobot.errors.SpaceRobotWarning` (and kept in ``Robot.warnings``):
+    a zero mass with an inertia tensor, a planar-only inertia (the robot is then planar),
+    a revolute or prismatic joint without ``<limit>`` bounds (unlimited), an inertia tensor
+    no rigid body has (the nearest physical one is used), a joint that moves no inertia
+    (fixed at 0), a massless root link (the satellite is the first link with mass below
+    it), a mesh that cannot be found.
+
+    Args:
+        urdf: Path of the URDF or ``.xacro`` file, or the name of a built-in model (see
+            :func:`builtin_models`).
+        package_dirs: Folders that contain the packages named by ``package://`` paths
+            (then ``ROS_PACKAGE_PATH``, then example-robot-data's share folder).
+        base: The satellite link (default: the root link, or the first link with mass
+            below a massless root). It must be joined to the root by fixed joints.
+        strict: Refuse the file instead of assuming anything (every problem listed).
+        xacro_args: Arguments of a ``.xacro`` file, ``{name: value}``.
+
+    Raises:
+        ModelError: If the file is missing, is not well-formed XML, is not a valid URDF,
+            or has a problem no assumption can fix (all listed, each with its line).
+    """
+    from .urdf import package_dirs_for
+
+    path = resolve_urdf(urdf)
+    text = None
+    if path.suffix == ".xacro" or xacro_args:
+        from .description import expand_description
+
+        text, notes = expand_description(path, xacro_args, package_dirs_for(package_dirs))
+        _warn(notes)
+    loaded = _checked_model(path, package_dirs, strict, base, text)
+    robot = Robot(loaded.model, source=path.resolve(), warnings=loaded.warnings,
+                  package_dirs=package_dirs_for(package_dirs), planar_links=loaded.planar,
+                  urdf_xml=loaded.xml)
+    robot.facts = loaded.facts
+    _warn(robot.warnings)
+    return robot
+
+
+@dataclass(frozen=True)
+class RobotOptions:
+    """How a scenario's robot file is loaded (the options of :func:`load_robot`).
+
+    Attributes:
+        base: The satellite link, or ``None`` for the default choice.
+        strict: Refuse the file rather than assume anything.
+        package_dirs: Folders holding the packages of ``package://`` paths.
+        xacro_args: Arguments of a ``.xacro`` file, as ``(name, value)`` pairs.
+    """
+
+    base: str | None = None
+    strict: bool = False
+    package_dirs: tuple[str, ...] = ()
+    xacro_args: tuple[tuple[str, str], ...] = ()
+
+    def load(self, urdf: str | Path) -> Robot:
+        """:func:`load_robot` with these options."""
+        return load_robot(urdf, list(self.package_dirs) or None, base=self.base,
+                          strict=self.strict, xacro_args=dict(self.xacro_args) or None)
+
+    def merged(self, other: RobotOptions) -> RobotOptions:
+        """These options with what ``other`` sets on top (e.g. command-line flags)."""
+        return RobotOptions(
+            base=other.base if other.base is not None else self.base,
+            strict=self.strict or other.strict,
+            package_dirs=(*other.package_dirs, *self.package_dirs),
+            xacro_args=tuple({**dict(self.xacro_args), **dict(other.xacro_args)}.items()))
+
+    def to_dict(self) -> dict[str, object]:
+        """The options as a scenario's ``[robot_options]`` table (empty when defaults)."""
+        out: dict[str, object] = {}
+        if self.base is not None:
+            out["base"] = self.base
+        if self.strict:
+            out["strict"] = True
+        if self.package_dirs:
+            out["package_dirs"] = list(self.package_dirs)
+        if self.xacro_args:
+            out["xacro_args"] = dict(self.xacro_args)
+        return out

@@ -24,6 +24,7 @@ from .loads import EXPRESSED_IN, Load
 from .planner import MOMENTUM_MODES, grid_size
 from .profiles import Profile, Table, profile_from_table
 from .redundancy import Posture
+from .robot import RobotOptions
 from .tasks import AXES, EndEffectorTask, parse_axes
 from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory, import_function
 
@@ -99,6 +100,8 @@ class Scenario:
         source: The TOML file it came from, if any.
         redundancy: Null-space objective for redundant task systems
             (:class:`~spacerobot.redundancy.Posture`), or ``None`` for minimum-norm rates.
+        robot_options: How the robot file is loaded (satellite link, strict, package
+            folders, xacro arguments).
     """
 
     name: str
@@ -117,6 +120,7 @@ class Scenario:
     max_step: float | None = None
     source: Path | None = None
     redundancy: Posture | None = None
+    robot_options: RobotOptions = field(default_factory=RobotOptions)
 
     @property
     def internal_max_step(self) -> float | None:
@@ -184,11 +188,15 @@ class Scenario:
             planner["max_step"] = float(self.max_step)
         if self.redundancy is not None:
             planner["posture"] = self.redundancy.to_dict()
-        return {
+        out = {
             "name": self.name, "description": self.description, "robot": robot,
             "duration": float(self.duration), "dt": float(self.dt), "momentum": self.momentum,
             "initial": initial, "tasks": tasks, "loads": loads, "planner": planner,
         }
+        options = self.robot_options.to_dict()
+        if options:
+            out["robot_options"] = options
+        return out
 
 
 def _load_vector_table(value: Any) -> Any:
@@ -212,7 +220,8 @@ def _trajectory_table(trajectory: Trajectory) -> dict[str, Any]:
 
 # -- the TOML reader --------------------------------------------------------------------------
 _TOP = {"name", "description", "robot", "duration", "dt", "momentum", "initial", "tasks",
-        "loads", "planner"}
+        "loads", "planner", "robot_options"}
+_ROBOT_OPTIONS = {"base", "strict", "package_dirs", "xacro_args"}
 _INITIAL = {"base_position", "base_rpy", "momentum", "joints", "ik_seed"}
 _TASK = {"frame", "axes", "offset", "trajectory"}
 _TRAJ = {
@@ -438,6 +447,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         robot_ref: str | Path = (base_dir / robot).resolve()
     else:
         robot_ref = robot
+    robot_options = _robot_options(r, data.get("robot_options", {}), base_dir)
     momentum = r.string(data, "momentum", "", "considered")
     if momentum not in MOMENTUM_MODES:
         raise r.fail("momentum", f"unknown mode '{momentum}'; valid: {', '.join(MOMENTUM_MODES)}")
@@ -568,7 +578,31 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         tolerance=tolerance,
         max_step=max_step,
         redundancy=redundancy,
+        robot_options=robot_options,
     )
+
+
+def _robot_options(r: _Reader, table: Any, base_dir: Path | None) -> RobotOptions:
+    """``[robot_options]``: ``base``, ``strict``, ``package_dirs``, ``xacro_args``."""
+    table = r.keys(table, _ROBOT_OPTIONS, "robot_options")
+    base = r.string(table, "base", "robot_options") if "base" in table else None
+    strict = table.get("strict", False)
+    if not isinstance(strict, bool):
+        raise r.fail("robot_options.strict", f"expected true or false, got {strict!r}")
+    dirs = table.get("package_dirs", [])
+    if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
+        raise r.fail("robot_options.package_dirs", f"expected a list of folders, got {dirs!r}")
+    if base_dir is not None:
+        dirs = [str((base_dir / d).resolve()) if not Path(d).is_absolute() else d
+                for d in dirs]
+    args = table.get("xacro_args", {})
+    if not isinstance(args, dict) or not all(isinstance(v, (str, int, float))
+                                             and not isinstance(v, bool)
+                                             for v in args.values()):
+        raise r.fail("robot_options.xacro_args", "expected a table of name = value "
+                                                 f"(strings or numbers), got {args!r}")
+    return RobotOptions(base=base, strict=strict, package_dirs=tuple(dirs),
+                        xacro_args=tuple((str(k), str(v)) for k, v in args.items()))
 
 
 def builtin_scenarios() -> dict[str, Path]:

@@ -693,7 +693,7 @@ def _check_axes(r: _StudyReader, axes: list[Axis]) -> None:
 def _expand(r: _StudyReader, source: str, base_dir: Path | None, base: dict[str, Any],
             base_source: str, axes: list[Axis], groups: list[list[list[Any]]],
             group_axes: list[list[int]]) -> list[RunSpec]:
-    from .robot import Robot, load_robot
+    from .robot import Robot
 
     robots: dict[str, Robot] = {}
     runs: list[RunSpec] = []
@@ -715,9 +715,9 @@ def _expand(r: _StudyReader, source: str, base_dir: Path | None, base: dict[str,
         where = f"{source}: run {index} ({_show(values)})"
         try:
             scenario = scenario_from_dict(table, source=where, base_dir=base_dir)
-            robot_key = str(scenario.robot)
+            robot_key = f"{scenario.robot}{scenario.robot_options!r}"
             if robot_key not in robots:
-                robots[robot_key] = load_robot(scenario.robot)
+                robots[robot_key] = scenario.robot_options.load(scenario.robot)
             check_scenario(scenario, robots[robot_key], where)
         except SpaceRobotError as exc:
             message = str(exc)

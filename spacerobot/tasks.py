@@ -116,5 +116,12 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
                     f"({', '.join(a.name for a in robot.arms)})"
                 )
             task = replace(task, frame=robot.default_end_effectors()[i])
+            note = robot.tip_notes.get(robot.arms[i].name)
+            if note:
+                import warnings
+
+                from .errors import SpaceRobotWarning
+
+                warnings.warn(f"{source}: tasks[{i}]: {note}", SpaceRobotWarning, stacklevel=2)
         out.append(task)
     return out
