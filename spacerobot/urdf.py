@@ -55,20 +55,16 @@ def erd_share_dir() -> Path | None:
 
 
 def package_dirs_for(package_dirs: Sequence[str | Path] | None) -> list[Path]:
-    """The package folders searched: the user's, in order, then example-robot-data's.
+    """The package folders searched: the user's, ``ROS_PACKAGE_PATH``'s, example-robot-data's.
+
+    See :func:`spacerobot.description.package_search_dirs`.
 
     Raises:
         ModelError: If a folder the user gave does not exist.
     """
-    dirs = [Path(p).expanduser().resolve() for p in (package_dirs or ())]
-    for given, folder in zip(package_dirs or (), dirs):
-        if not folder.is_dir():
-            raise ModelError(f"package folder {given}: not found (--package-dir / "
-                             "package_dirs: folders holding the packages of package:// paths)")
-    share = erd_share_dir()
-    if share is not None and share not in dirs:
-        dirs.append(share)
-    return dirs
+    from .description import package_search_dirs
+
+    return package_search_dirs(package_dirs)
 
 
 def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) -> Path | None:
@@ -77,15 +73,14 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) ->
     Args:
         filename: The ``filename`` attribute of a ``<mesh>``.
         urdf_dir: Folder of the URDF file (relative paths start there).
-        package_dirs: Folders containing package folders, for ``package://`` paths.
+        package_dirs: Package folders for ``package://`` paths (see
+            :func:`spacerobot.description.resolve_package_uri`).
     """
     if filename.startswith("package://"):
-        rest = filename[len("package://"):]
-        for folder in package_dirs:
-            candidate = folder / rest
-            if candidate.is_file():
-                return candidate
-        return None
+        from .description import resolve_package_uri
+
+        found = resolve_package_uri(filename, package_dirs)
+        return found if found is not None and found.is_file() else None
     if filename.startswith("file://"):
         filename = filename[len("file://"):]
     candidate = Path(filename)

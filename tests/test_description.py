@@ -17,7 +17,7 @@ from spacerobot.description import (
     resolve_package_uri,
 )
 from spacerobot.errors import ModelError
-from spacerobot.urdf import erd_share_dir, resolve_mesh
+from spacerobot.urdf import erd_share_dir, package_dirs_for, resolve_mesh
 
 XMLNS = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
 
@@ -289,3 +289,12 @@ def test_package_uri_via_example_robot_data() -> None:
     mesh = "package://example-robot-data/robots/panda_description/meshes/visual/link0.dae"
     assert resolve_mesh(mesh, Path("/nonexistent"), dirs) is not None
 
+
+def test_missing_user_folder_is_an_error_and_urdf_package_dirs_for_agrees(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    with pytest.raises(ModelError, match=r"package folder .*nope: not found"):
+        package_search_dirs([tmp_path / "nope"], env={})
+    make_package(tmp_path / "ros")
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "ros"))
+    assert package_dirs_for([tmp_path]) == [tmp_path.resolve(), (tmp_path / "ros").resolve(),
+                                            erd_share_dir()]
