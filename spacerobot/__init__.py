@@ -28,6 +28,7 @@ from .errors import (
     ScenarioError,
     SingularityError,
     SpaceRobotError,
+    SpaceRobotWarning,
     StudyError,
     UnknownArm,
     UnknownScenario,
@@ -43,7 +44,7 @@ from .plots import write_plots
 from .profiles import Pulse, Ramp, Sine, Step, Table
 from .redundancy import Posture
 from .results import Result
-from .robot import Robot, RobotState, load_robot
+from .robot import Robot, RobotOptions, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
 from .study import Study, load_study, study_from_dict
 from .studyplot import plot_study
@@ -81,12 +82,14 @@ __all__ = [
     "Result",
     "ResultError",
     "Robot",
+    "RobotOptions",
     "RobotState",
     "Scenario",
     "ScenarioError",
     "Sine",
     "SingularityError",
     "SpaceRobotError",
+    "SpaceRobotWarning",
     "Spline",
     "Step",
     "Study",

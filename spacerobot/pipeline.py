@@ -276,9 +276,18 @@ def prepare(
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
                       source=source, redundancy=scenario.redundancy)
+    samples = grid_size(scenario.duration, scenario.dt)
+    if robot.plane is not None:  # before the start solve: a tilted axis is the real cause
+        from .planar import check_joint_axes
+
+        check_joint_axes(robot, source)
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
-    grid_size(scenario.duration, scenario.dt)
+    if robot.plane is not None:
+        from .planar import check_run
+
+        check_run(robot, scenario.tasks, loads, q0, scenario.initial.momentum,
+                  np.linspace(0.0, scenario.duration, min(samples, 1001)), source)
     return RunSetup(scenario, robot, loads, planner, q0, outputs)
 
 

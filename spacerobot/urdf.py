@@ -481,12 +481,12 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
             if bounds:
                 what = ("unlimited" if len(bounds) == 2 else
                         "unbounded below" if bounds == ["lower"] else "unbounded above")
-                review.add(limit, "joint", name, ASSUMED,
+                review.add(joint, "joint", name, ASSUMED,
                            f"<limit> without {' and '.join(repr(b) for b in bounds)}",
                            f"treated as {what}",
                            f"add {' and '.join(b + '=' for b in bounds)} [{unit}] to the <limit>")
             if rates:
-                review.add(limit, "joint", name, ASSUMED,
+                review.add(joint, "joint", name, ASSUMED,
                            f"<limit> without {' and '.join(repr(r) for r in rates)}",
                            f"no {' or '.join(rates)} limit",
                            f"add {' and '.join(r + '=' for r in rates)} to the <limit>")

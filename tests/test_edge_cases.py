@@ -155,14 +155,18 @@ def _two_arm_urdf(names, distal_mass=1.0):
 def test_arm_names_are_unique(tmp_path):
     path = _write(tmp_path, _two_arm_urdf((("joint1", "joint2"), ("joint3", "joint4"))), "a.urdf")
     robot = sr.load_robot(path)
-    assert [arm.name for arm in robot.arms] == ["joint1", "joint3"]
+    # links a1, a2 share no prefix up to a separator ('a' is a fragment): the first link
+    assert [arm.name for arm in robot.arms] == ["a1", "b1"]
 
 
-def test_massless_distal_link_is_rejected_at_load(tmp_path):
+def test_massless_distal_link_is_fixed_with_a_warning_or_refused_when_strict(tmp_path):
     urdf = _two_arm_urdf((("a_j1", "a_j2"), ("b_j1", "b_j2")), distal_mass=0.0)
     path = _write(tmp_path, urdf, "z.urdf")
-    with pytest.raises(sr.ModelError, match="'a_j2' moves no inertia"):
-        sr.load_robot(path)
+    with pytest.raises(sr.ModelError, match="(?s)2 problems.*'a_j2'.*moves no inertia.*'b_j2'"):
+        sr.load_robot(path, strict=True)
+    with pytest.warns(sr.SpaceRobotWarning, match="'a_j2'.*moves no inertia.*fixed at 0"):
+        robot = sr.load_robot(path)
+    assert robot.joint_names == ("a_j1", "b_j1")
 
 
 def test_summary_reports_the_replayed_satellite_pose():

@@ -21,35 +21,53 @@ DATA = Path(__file__).resolve().parent / "data"
 
 
 
-# file -> parts the message must contain (besides the file name)
+# file -> parts the message must contain (besides the file name): errors in both modes
 BAD = {
     "negative_mass.urdf": ("link 'arm1_link1'", "line 17", "negative mass -2 kg"),
-    "not_positive_definite.urdf": ("link 'arm1_link1'", "line 17",
-                                   "not positive semi-definite", "-0.4"),
-    "triangle_inequality.urdf": ("link 'arm1_link1'", "triangle inequality", "0.01, 0.02, 0.1"),
-    "planar_inertia.urdf": ("link 'arm1_link1'", "triangle inequality", "planar-only",
-                            "ixx and iyy"),
-    "inertia_without_mass.urdf": ("link 'arm1_link1'", "zero mass with a nonzero inertia"),
     "not_a_number.urdf": ("link 'arm1_link1'", "<mass value> = 'two' is not a number"),
     "nan_inertia.urdf": ("link 'arm1_link1'", "<inertia ixx> = 'nan' is not finite"),
     "incomplete_inertia.urdf": ("link 'arm1_link1'", "<inertia iyy> missing"),
+}
+# quirks other tools accept: loaded with a warning, refused with strict=True
+QUIRKS = {
+    "not_positive_definite.urdf": ("link 'arm1_link1'", "line 17",
+                                   "not positive semi-definite", "-0.4"),
+    "triangle_inequality.urdf": ("link 'arm1_link1'", "triangle inequality", "0.01, 0.02, 0.1"),
+    "planar_inertia.urdf": ("link 'arm1_link1'", "planar-only inertia", "only izz",
+                            "give ixx and iyy"),
+    "inertia_without_mass.urdf": ("link 'arm1_link1'", "zero mass with a nonzero inertia"),
     "massless_arm.urdf": ("joint 'arm1_joint1'", "moves no inertia"),
-    "limit_without_upper.urdf": ("joint 'arm1_joint1'", "line 10", "'upper'",
-                                 "yourdfpy validation"),
+    "limit_without_upper.urdf": ("joint 'arm1_joint1'", "line 10", "<limit> without 'upper'"),
 }
 
 
 @pytest.mark.parametrize("name", sorted(BAD))
 def test_bad_urdf_has_its_own_message(name: str, capfd: pytest.CaptureFixture[str]) -> None:
     path = DATA / name
-    with pytest.raises(sr.ModelError) as info:
-        sr.load_robot(path)
-    message = str(info.value)
-    assert "\n" not in message
-    for part in (path.name, *BAD[name]):
-        assert part in message, f"{part!r} not in {message!r}"
+    for strict in (False, True):
+        with pytest.raises(sr.ModelError) as info:
+            sr.load_robot(path, strict=strict)
+        message = str(info.value)
+        assert "\n" not in message
+        for part in (path.name, *BAD[name]):
+            assert part in message, f"{part!r} not in {message!r}"
     line = cli_error(capfd, ["info", str(path)])
     for part in BAD[name]:
+        assert part in line
+
+
+@pytest.mark.parametrize("name", sorted(QUIRKS))
+def test_strict_refuses_each_quirk_with_its_own_message(
+        name: str, capfd: pytest.CaptureFixture[str]) -> None:
+    path = DATA / name
+    with pytest.raises(sr.ModelError) as info:
+        sr.load_robot(path, strict=True)
+    message = str(info.value)
+    assert "\n" not in message and "fix:" in message
+    for part in (path.name, *QUIRKS[name]):
+        assert part in message, f"{part!r} not in {message!r}"
+    line = cli_error(capfd, ["info", str(path), "--strict"])
+    for part in QUIRKS[name]:
         assert part in line
 
 
@@ -61,7 +79,7 @@ def test_missing_mesh_is_a_warning_and_the_dynamics_do_not_change(
     assert any("'meshes/no_such_link.stl' not found" in w and "arm1_link1" in w for w in meshes)
     assert any("package://no_such_package/meshes/link.stl" in w and "package folders" in w
                for w in meshes)
-    assert any("point mass" in w and "arm1_tool" in w for w in robot.warnings)
+    assert any("point mass" in w and "arm1_tool" in w for w in robot.facts)  # not assumed
     # the same robot without any geometry has the same dynamics
     text = (DATA / "missing_mesh.urdf").read_text()
     bare = text.replace('<visual>\n      <geometry><mesh filename="meshes/no_such_link.stl"/>'
@@ -83,7 +101,7 @@ def test_missing_mesh_is_a_warning_and_the_dynamics_do_not_change(
     # `info` lists the warnings (and exits 0)
     assert main(["info", str(DATA / "missing_mesh.urdf")]) == 0
     out = capsys.readouterr().out
-    assert "warnings: 3" in out and "no_such_link.stl" in out
+    assert "warnings: 2" in out and "no_such_link.stl" in out and "note:" in out
 
 
 def test_package_dirs_resolve_package_meshes(tmp_path: Path) -> None:
