@@ -616,44 +616,59 @@ def _captured_stderr() -> Iterator[list[str]]:
 
 
 def _check_urdf_tree(path: Path, root: ET.Element) -> None:
-    """The structural checks of urdfdom, with messages that say what is wrong and where."""
+    """The structural checks of urdfdom, with messages that say what is wrong and where.
+
+    Raises:
+        ModelError: Listing every structural problem of the file.
+    """
     links = [link.get("name") or "" for link in root.findall("link")]
     if not links:
         raise ModelError(f"{path}: not a usable URDF: no <link> element")
-    if "" in links:
-        raise ModelError(f"{path}: <link> number {links.index('') + 1} has no name")
+    problems: list[str] = []
     seen: set[str] = set()
-    for name in links:
-        if name in seen:
-            raise ModelError(f"{path}: link '{name}' is defined twice")
+    for k, name in enumerate(links):
+        if not name:
+            problems.append(f"<link> number {k + 1} has no name")
+        elif name in seen:
+            problems.append(f"link '{name}' is defined twice")
         seen.add(name)
     parent_of: dict[str, str] = {}
     joints: set[str] = set()
     for k, joint in enumerate(root.findall("joint")):
         name = joint.get("name") or ""
         if not name:
-            raise ModelError(f"{path}: <joint> number {k + 1} has no name")
+            problems.append(f"<joint> number {k + 1} has no name")
+            continue
         if name in joints:
-            raise ModelError(f"{path}: joint '{name}' is defined twice")
+            problems.append(f"joint '{name}' is defined twice")
         joints.add(name)
         ends = {}
         for tag in ("parent", "child"):
             element = joint.find(tag)
             link = element.get("link") if element is not None else None
             if not link:
-                raise ModelError(f"{path}: joint '{name}': <{tag} link=\"...\"/> missing")
-            if link not in seen:
-                raise ModelError(f"{path}: joint '{name}': {tag} link '{link}' is not defined; "
-                                 f"links: {', '.join(links)}")
-            ends[tag] = link
+                problems.append(f"joint '{name}': <{tag} link=\"...\"/> missing")
+            elif link not in seen:
+                problems.append(f"joint '{name}': {tag} link '{link}' is not defined; "
+                                f"links: {', '.join(links)}")
+            else:
+                ends[tag] = link
+        if "child" not in ends:
+            continue
         if ends["child"] in parent_of:
-            raise ModelError(f"{path}: link '{ends['child']}' is the child of two joints "
-                             f"('{parent_of[ends['child']]}' and '{name}')")
+            problems.append(f"link '{ends['child']}' is the child of two joints "
+                            f"('{parent_of[ends['child']]}' and '{name}')")
         parent_of[ends["child"]] = name
-    roots = [name for name in links if name not in parent_of]
-    if len(roots) != 1:
-        found = ", ".join(roots) if roots else "none (the joints form a loop)"
-        raise ModelError(f"{path}: a URDF needs exactly one root link; found {found}")
+    if not problems:
+        roots = [name for name in links if name not in parent_of]
+        if len(roots) != 1:
+            found = ", ".join(roots) if roots else "none (the joints form a loop)"
+            problems.append(f"a URDF needs exactly one root link; found {found}")
+    if len(problems) == 1:
+        raise ModelError(f"{path}: {problems[0]}")
+    if problems:
+        raise ModelError(f"{path}: {len(problems)} problems:\n"
+                         + "\n".join(f"  {path}: {p}" for p in problems))
 
 
 def _urdfdom_message(text: str) -> str:

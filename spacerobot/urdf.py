@@ -580,6 +580,8 @@ def _yourdfpy_problems(path: Path, root: Any, review: Review) -> None:
     try:
         robot = yourdfpy.URDF._parse_robot(xml_element=root)
     except (ValueError, TypeError, AttributeError, KeyError) as exc:
+        if review.of(ERROR):
+            return  # what it cannot read is among the problems found already
         raise ModelError(f"{path}: yourdfpy cannot read it: {exc}") from None
     checker = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
     elements = {("link", e.get("name")): e for e in root.findall("link")}
@@ -616,8 +618,7 @@ def review_urdf(path: Path, root: Any, package_dirs: Sequence[str | Path] | None
     _choose_base(path, tree, base, review)
     _review_inertials(path, tree, review)
     _review_joints(path, tree, review)
-    if not review.of(ERROR):
-        _yourdfpy_problems(path, root, review)
+    _yourdfpy_problems(path, root, review)
     dirs = package_dirs_for(package_dirs)
     for name, link in _Tree(root).links.items():
         for kind in ("visual", "collision"):

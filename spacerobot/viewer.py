@@ -37,7 +37,7 @@ import pinocchio as pin
 from .errors import ModelError, ResultError, SpaceRobotError, ViewerError
 from .loads import Load, LoadSet
 from .results import Result
-from .robot import Robot, load_robot
+from .robot import Robot, RobotOptions
 
 #: Momentum modes drawn semi-transparent when several results are shown together.
 GHOST_MODES = ("ignored",)
@@ -82,9 +82,24 @@ def robot_for(result: Result, robot: Robot | str | Path | None = None,
                               "found; pass the URDF (--robot)")
         robot = str(recorded)
     if not isinstance(robot, Robot):
-        robot = load_robot(robot)
+        robot = _recorded_options(result).load(robot)
     check_robot(result, robot, where)
     return robot
+
+
+def _recorded_options(result: Result) -> RobotOptions:
+    """The robot options the result's scenario recorded (base link, package folders...)."""
+    scenario = result.meta.get("scenario")
+    table = scenario.get("robot_options") if isinstance(scenario, dict) else None
+    if not isinstance(table, dict):
+        return RobotOptions()
+    args = table.get("xacro_args") if isinstance(table.get("xacro_args"), dict) else {}
+    dirs = table.get("package_dirs") if isinstance(table.get("package_dirs"), list) else []
+    base = table.get("base")
+    return RobotOptions(base=base if isinstance(base, str) else None,
+                        strict=table.get("strict") is True,
+                        package_dirs=tuple(str(d) for d in dirs),
+                        xacro_args=tuple((str(k), str(v)) for k, v in args.items()))
 
 
 def check_robot(result: Result, robot: Robot, where: str = "result") -> None:
@@ -142,7 +157,12 @@ def visual_model(robot: Robot, package_dirs: Sequence[str | Path] | None = None
     if robot.source is None:
         raise ModelError("robot built in code has no URDF to take visuals from")
     dirs = [str(d) for d in (package_dirs or ())] + _default_package_dirs(robot)
+    for folder in robot.package_dirs:  # Pinocchio wants the folders holding the packages
+        dirs += [str(folder), str(Path(folder).parent)]
     try:
+        if robot.urdf_xml is not None:  # the file as loaded (assumptions applied, xacro)
+            return pin.buildGeomFromUrdfString(robot.model, robot.urdf_xml,
+                                               pin.GeometryType.VISUAL, package_dirs=dirs)
         return pin.buildGeomFromUrdf(robot.model, str(robot.source), pin.GeometryType.VISUAL,
                                      package_dirs=dirs)
     except (ValueError, RuntimeError) as exc:

@@ -298,3 +298,24 @@ def test_missing_user_folder_is_an_error_and_urdf_package_dirs_for_agrees(
     monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "ros"))
     assert package_dirs_for([tmp_path]) == [tmp_path.resolve(), (tmp_path / "ros").resolve(),
                                             erd_share_dir()]
+
+
+# -- through the loader and the command line ----------------------------------------------------
+def test_load_robot_expands_xacro_with_its_args_and_package_dirs(
+        robot_xacro: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import spacerobot as sr
+    from spacerobot.cli import main
+
+    ws = robot_xacro.parent.parent / "ws"
+    robot = sr.load_robot(robot_xacro, [ws], xacro_args={"arm_length": "1.25"})
+    assert [a.name for a in robot.arms] == ["left", "right"]
+    assert tip_length(robot.model) == pytest.approx(1.25)
+    assert not [w for w in robot.warnings if " mesh '" in w]  # $(find) and package:// found
+    assert "left_ee" in (robot.urdf_xml or "")
+    assert main(["info", str(robot_xacro), "--package-dir", str(ws),
+                 "--xacro-arg", "arm_length:=0.75", "--joints", "0,0"]) == 0
+    out = capsys.readouterr().out
+    assert "left_ee" in out and "0.75" in out
+    # without the package folder the include cannot be found: one error, exit 2
+    assert main(["info", str(robot_xacro)]) == 2
+    assert "mypkg" in capsys.readouterr().err

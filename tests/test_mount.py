@@ -127,8 +127,9 @@ BAD_MOUNTS = {
                 ("tip link 'hand'", "panda_hand_tcp")),
     "bad-fix": (lambda: [ArmMount("panda", fix=["finger"])], sr.MountError,
                 ("fix: no joint named finger", "panda_joint1")),
-    "bad-inertia-arm": (lambda: [ArmMount(str(DATA / "planar_inertia.urdf"))], sr.ModelError,
-                        ("planar_inertia.urdf", "arm1_link1", "triangle inequality")),
+    # a quirk (e.g. a planar-only inertia) mounts with a warning; a negative mass cannot
+    "bad-inertia-arm": (lambda: [ArmMount(str(DATA / "negative_mass.urdf"))], sr.ModelError,
+                        ("negative_mass.urdf", "arm1_link1", "negative mass")),
 }
 
 
