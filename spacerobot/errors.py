@@ -37,9 +37,33 @@ class FrameNotFound(SpaceRobotError):
         self.name = name
         self.frames = list(frames)
         prefix = f"{where}: " if where else ""
+        close = closest_names(name, self.frames)
+        hint = f"closest: {', '.join(close)}" if close else "no close name"
         super().__init__(
-            f"{prefix}frame '{name}' is not in the model; frames: {_choices(self.frames)}"
+            f"{prefix}frame '{name}' is not in the model; {hint}; {len(self.frames)} frames "
+            "(spacerobot info URDF lists them)"
         )
+
+
+def closest_names(name: str, names: Iterable[str], limit: int = 5) -> list[str]:
+    """Up to ``limit`` of ``names`` closest to ``name``, closest first.
+
+    :func:`difflib.get_close_matches` (case-insensitive), then the names that contain
+    ``name`` or that it contains (``'sat'`` finds ``'satellite'``), shortest first.
+    """
+    import difflib
+
+    unique = list(dict.fromkeys(names))
+    lower: dict[str, list[str]] = {}
+    for n in unique:
+        lower.setdefault(n.lower(), []).append(n)
+    key = name.lower()
+    found = [n for match in difflib.get_close_matches(key, list(lower), n=limit, cutoff=0.6)
+             for n in lower[match]]
+    if key:
+        found += sorted((n for n in unique if key in n.lower() or n.lower() in key),
+                        key=lambda n: abs(len(n) - len(name)))
+    return list(dict.fromkeys(found))[:limit]
 
 
 class ScenarioError(SpaceRobotError):

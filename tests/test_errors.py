@@ -267,11 +267,11 @@ RUN_CASES: dict[str, tuple[tuple[tuple[str, str], ...], type[SpaceRobotError], t
     ),
     "unknown-task-frame": (
         (('frame = "arm1_ee"', 'frame = "arm9_ee"'),),
-        FrameNotFound, ("tasks[0].frame", "'arm9_ee'", "arm1_ee", "arm2_ee"), True,
+        FrameNotFound, ("tasks[0].frame", "'arm9_ee'", "closest: arm2_ee, arm1_ee", "frames"), True,
     ),
     "unknown-load-frame": (
         (('frame = "satellite"', 'frame = "sat"'),),
-        FrameNotFound, ("loads[0].frame", "'sat'", "satellite", "arm1_ee"), True,
+        FrameNotFound, ("loads[0].frame", "'sat'", "closest: satellite;", "frames"), True,
     ),
     "load-on-the-world": (
         (('frame = "satellite"', 'frame = "universe"'),),
