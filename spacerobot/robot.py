@@ -429,6 +429,52 @@ class Robot:
         lines.extend(f"  warning: {w}" for w in self.warnings)
         return "\n".join(lines)
 
+    def end_effector_poses(
+        self,
+        joints: Sequence[float] | np.ndarray,
+        base_position: Sequence[float] = (0.0, 0.0, 0.0),
+        base_rpy: Sequence[float] = (0.0, 0.0, 0.0),
+    ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """World pose of every default end-effector and end-effector candidate.
+
+        Args:
+            joints: One value per joint DOF [rad] or [m], in model order
+                (:attr:`joint_names`).
+            base_position: Satellite (root frame) position [m].
+            base_rpy: Satellite roll, pitch, yaw [rad].
+
+        Returns:
+            ``{frame: (position [m], rpy [rad])}``, arm by arm, each arm's default
+            end-effector first, then its other candidates.
+
+        Raises:
+            ModelError: If ``joints`` does not have one finite value per joint DOF.
+        """
+        values = np.asarray(joints, dtype=float)
+        if values.shape != (self.nj,) or not np.isfinite(values).all():
+            got = (f"{values.size} value{'s' if values.size != 1 else ''}"
+                   if values.ndim == 1 else f"shape {values.shape}")
+            if values.shape == (self.nj,):
+                got = "a value that is not finite"
+            raise ModelError(
+                f"expected {self.nj} finite joint values (one per joint DOF, in model order: "
+                f"{', '.join(self.joint_names)}), got {got}")
+        base = np.asarray(base_position, dtype=float)
+        rpy = np.asarray(base_rpy, dtype=float)
+        if base.shape != (3,) or rpy.shape != (3,) or not (
+                np.isfinite(base).all() and np.isfinite(rpy).all()):
+            raise ModelError("the base pose is 3 finite numbers [m] and 3 finite angles [rad]")
+        state = self.state(self.configuration(base, pin.rpy.rpyToMatrix(rpy), values))
+        names: list[str] = []
+        for arm in self.arms:
+            names += [n for n in ([arm.tip_frame] if arm.tip_frame else [])
+                      + self.end_effector_candidates(arm) if n not in names]
+        out = {}
+        for name in names:
+            pose = state.frame_pose(name)
+            out[name] = (pose.translation.copy(), pin.rpy.matrixToRpy(pose.rotation))
+        return out
+
     def tree_lines(self) -> list[str]:
         """The link tree, one line per link, with the joint that carries it."""
         frames = self.model.frames

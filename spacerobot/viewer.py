@@ -341,7 +341,8 @@ class Scene:
             self._add(f"desired/{name}", mg.Line(
                 mg.PointsGeometry(desired[:, i].T.astype(np.float32)),
                 mg.LineBasicMaterial(color=_DESIRED_COLOR, linewidth=2)))
-        self.legend.insert(0, (_DESIRED_COLOR, "desired end-effector paths"))
+        if ee_names:  # (a still pose, see pose_result, has none)
+            self.legend.insert(0, (_DESIRED_COLOR, "desired end-effector paths"))
         allpts = np.vstack(points)
         lo, hi = allpts.min(axis=0), allpts.max(axis=0)
         self.center = 0.5 * (lo + hi)
@@ -352,6 +353,8 @@ class Scene:
         """Replayed end-effector paths, growing with time (segments made visible in turn)."""
         import meshcat.geometry as mg
 
+        if not ee_names:
+            return
         color = _TRAIL_COLORS.get(mode, 0xd62728)
         sim = res.arrays["ee_simulated"]
         n_frames = len(self.index)
@@ -429,6 +432,8 @@ class Scene:
     def title(self) -> str:
         """Page title: scenario, modes, what is shown."""
         first = next(iter(self.results.values()))
+        if "title" in first.meta:  # a still pose (pose_result)
+            return str(first.meta["title"])
         name = first.meta.get("scenario_name", "result")
         if len(self.results) > 1:
             modes = ", ".join(f"{m} (semi-transparent)" if m in self.ghosts else m
@@ -598,6 +603,31 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 </body>
 </html>
 """
+
+
+def pose_result(robot: Robot, q: np.ndarray, fps: float = 30.0) -> Result:
+    """A still "result": the robot at configuration ``q``, for :class:`Scene`, :func:`write_html`
+    and :class:`LiveViewer` (``spacerobot view URDF``).
+
+    Two equal samples one animation frame apart; no end-effector paths, no loads.
+
+    Raises:
+        ValueError: If ``q`` is not a finite configuration of ``robot``.
+    """
+    q = np.array(robot.state(q).q)  # checks the size and finiteness
+    joints = robot.joints(q)
+    where = robot.source.name if robot.source is not None else "robot"
+    title = (f"spacerobot {where}: joints {', '.join(f'{v:.4g}' for v in joints)} "
+             f"[rad or m]")
+    qs = np.vstack([q, q])
+    empty = np.zeros((2, 0, 3))
+    return Result(
+        arrays={"t": np.array([0.0, 1.0 / fps]), "q": qs, "q_simulated": qs.copy(),
+                "joint_names": np.array(robot.joint_names), "ee_names": np.array([], dtype=str),
+                "ee_desired": empty, "ee_simulated": empty.copy()},
+        meta={"robot": str(robot.source) if robot.source is not None else "",
+              "momentum": "pose", "title": title},
+    )
 
 
 # -- files -----------------------------------------------------------------------------------
