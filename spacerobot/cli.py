@@ -7,14 +7,21 @@ Every bad input ends with a one-line ``spacerobot: error: ...`` on stderr and ex
 from __future__ import annotations
 
 import argparse
+import contextlib
+import math
 import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+
+from typing import TYPE_CHECKING
 
 from ._version import __version__
 from .batch_cli import BATCH_COMMANDS, add_batch_parsers
 from .errors import ResultError, SpaceRobotError
+
+if TYPE_CHECKING:
+    from .robot import Robot
 
 
 def _check_out(out: Path) -> None:
@@ -68,7 +75,9 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("view", help="play result files in the browser (meshcat, 127.0.0.1 "
                        "only) or write a self-contained HTML animation")
     p.add_argument("results", nargs="+", type=Path, metavar="RESULT",
-                   help="result.npz file(s), at most one per momentum mode, or a compare folder")
+                   help="result.npz file(s), at most one per momentum mode, or a compare "
+                   "folder; or one URDF (.urdf, .xacro) or built-in model name: the robot "
+                   "alone at --joints")
     p.add_argument("--robot", metavar="URDF",
                    help="URDF or built-in model name (default: the one the result records)")
     p.add_argument("--html", type=Path, metavar="FILE",
@@ -79,18 +88,87 @@ def _parser() -> argparse.ArgumentParser:
                    help="stop after N loops (default: loop until Ctrl-C)")
     p.add_argument("--planned", action="store_true",
                    help="show the planned configurations instead of the replay")
+    _add_pose_options(p, "with a URDF: the joint values to show (default: zeros)")
+    _add_robot_options(p)
 
     sub.add_parser("scenarios", help="list the built-in scenarios")
 
     p = sub.add_parser("info", help="show what the loader finds in a URDF")
     p.add_argument("urdf", metavar="URDF", help="URDF file or built-in model name")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
-                   help="folder containing the packages of package:// mesh paths "
-                   "(repeatable; example-robot-data's is always searched)")
+    _add_robot_options(p)
+    _add_pose_options(p, "also print the world pose of every end-effector (default and "
+                      "candidate) at these joint values")
+    _add_template_parser(sub)
     _add_mount_parser(sub)
 
     add_batch_parsers(sub)  # batch studies: batch, batch-plot
     return parser
+
+
+def _add_robot_options(p: argparse.ArgumentParser) -> None:
+    """Options of every subcommand that loads a robot (read by _load_robot_from_args)."""
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR",
+                   help="folder containing the packages of package:// mesh paths "
+                   "(repeatable; example-robot-data's is always searched)")
+
+
+def _load_robot_from_args(args: argparse.Namespace) -> Robot:
+    """The robot named by ``args.urdf``, loaded with the options of _add_robot_options."""
+    from .robot import load_robot
+
+    return load_robot(args.urdf, args.package_dir)
+
+
+def _add_pose_options(p: argparse.ArgumentParser, joints_help: str) -> None:
+    p.add_argument("--joints", metavar="Q1,Q2,...",
+                   help=f"{joints_help}: one value per joint DOF in model order [rad or m], "
+                   "comma-separated (write --joints=-0.5,... when the first is negative)")
+    p.add_argument("--base-pose", nargs=6, type=float, default=None,
+                   metavar=("X", "Y", "Z", "ROLL", "PITCH", "YAW"),
+                   help="satellite pose [m, rad] (default: at the origin, identity rotation)")
+
+
+def _parse_joints(text: str | None, robot: Robot) -> list[float]:
+    """The joint values of ``--joints`` (zeros when not given), one per joint DOF."""
+    from .errors import ModelError
+
+    names = robot.joint_names
+    if text is None:
+        return [0.0] * len(names)
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ModelError(f"--joints {text}: expected comma-separated numbers, one per "
+                         f"joint ({len(names)}: {', '.join(names)})") from None
+    if len(values) != len(names):
+        raise ModelError(f"--joints: expected {len(names)} values, one per joint in model "
+                         f"order ({', '.join(names)}), got {len(values)}")
+    if not all(math.isfinite(v) for v in values):
+        raise ModelError(f"--joints {text}: every value must be a finite number")
+    return values
+
+
+def _base_pose(args: argparse.Namespace) -> tuple[list[float], list[float]]:
+    """``--base-pose X Y Z ROLL PITCH YAW`` as (position [m], rpy [rad])."""
+    from .errors import ModelError
+
+    pose = args.base_pose if args.base_pose is not None else [0.0] * 6
+    if not all(math.isfinite(v) for v in pose):
+        raise ModelError(f"--base-pose {' '.join(map(str, pose))}: expected 6 finite numbers")
+    return list(pose[:3]), list(pose[3:])
+
+
+def _add_template_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "template", help="write a scenario TOML for a robot that runs as written",
+        description="Write a scenario for a URDF: joint values inside the limits, one hold "
+        "task per end-effector at its start position, a commented-out load; edit it, then "
+        "'spacerobot run FILE --out DIR'.")
+    p.add_argument("urdf", metavar="URDF", help="URDF file or built-in model name")
+    p.add_argument("--out", required=True, type=Path, metavar="FILE",
+                   help="the scenario TOML to write")
+    p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    _add_robot_options(p)
 
 
 def _add_mount_parser(sub: argparse._SubParsersAction) -> None:
@@ -269,6 +347,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     if args.loops is not None and args.loops < 0:
         raise ViewerError(f"--loops must be >= 0, got {args.loops}")
+    if any(_is_robot_argument(p) for p in args.results):
+        return _view_robot(args)
+    if args.joints is not None or args.base_pose is not None:
+        raise ViewerError("--joints and --base-pose apply to a URDF view (spacerobot view "
+                          "URDF), not to results")
     if args.html is not None:
         check_html_target(args.html)
     results, sources = load_for_view(args.results)
@@ -276,6 +359,18 @@ def _cmd_view(args: argparse.Namespace) -> int:
     if args.html is not None:
         print(f"wrote {write_html(results, args.html, args.robot, which=which, sources=sources)}")
         return 0
+    with _stopped_by_signal():
+        with LiveViewer(results, args.robot, which=which, sources=sources) as viewer:
+            print(f"meshcat viewer (127.0.0.1 only): {viewer.url}", flush=True)
+            print("playing; Ctrl-C to stop" if args.loops is None else
+                  f"playing {args.loops} loop(s)", flush=True)
+            viewer.play(speed=args.speed, loops=args.loops)
+    return 0
+
+
+@contextlib.contextmanager
+def _stopped_by_signal() -> Iterator[None]:
+    """Ctrl-C or SIGTERM ends the live viewer normally (its server is stopped)."""
     import signal
 
     def terminate(signum: int, frame: object) -> None:
@@ -283,15 +378,57 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     previous = signal.signal(signal.SIGTERM, terminate)
     try:
-        with LiveViewer(results, args.robot, which=which, sources=sources) as viewer:
-            print(f"meshcat viewer (127.0.0.1 only): {viewer.url}", flush=True)
-            print("playing; Ctrl-C to stop" if args.loops is None else
-                  f"playing {args.loops} loop(s)", flush=True)
-            viewer.play(speed=args.speed, loops=args.loops)
+        yield
     except KeyboardInterrupt:
         print("viewer stopped", file=sys.stderr)  # the normal way to end an endless loop
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def _is_robot_argument(path: Path) -> bool:
+    """A ``view`` argument that names a robot (URDF, xacro, built-in model), not results."""
+    from .robot import builtin_models
+
+    if path.suffix.lower() in (".urdf", ".xacro"):
+        return True
+    return not path.exists() and not path.suffix and str(path) in builtin_models()
+
+
+def _view_robot(args: argparse.Namespace) -> int:
+    """``spacerobot view URDF``: the robot alone at ``--joints``, live or as a page."""
+    import time
+
+    from .viewer import LiveViewer, ViewerError, check_html_target, pose_result, write_html
+
+    if len(args.results) != 1:
+        raise ViewerError(f"view a robot alone: give one URDF or model name, not "
+                          f"{len(args.results)} arguments ({' '.join(map(str, args.results))})")
+    if args.robot is not None or args.planned:
+        raise ViewerError("--robot and --planned apply to results, not to a URDF view")
+    if args.html is not None:
+        check_html_target(args.html)
+    args.urdf = str(args.results[0])
+    robot = _load_robot_from_args(args)
+    joints = _parse_joints(args.joints, robot)
+    base_position, base_rpy = _base_pose(args)
+    import numpy as np
+    import pinocchio as pin
+
+    q = robot.configuration(base_position, pin.rpy.rpyToMatrix(np.array(base_rpy)), joints)
+    pose = pose_result(robot, q)
+    if args.html is not None:
+        print(f"wrote {write_html(pose, args.html, robot, package_dirs=robot.package_dirs)}")
+        return 0
+    with _stopped_by_signal():
+        with LiveViewer(pose, robot, package_dirs=robot.package_dirs) as viewer:
+            print(f"meshcat viewer (127.0.0.1 only): {viewer.url}", flush=True)
+            if args.loops is not None:
+                print(f"showing the pose ({args.loops} loop(s))", flush=True)
+                viewer.play(loops=args.loops)
+                return 0
+            print("showing the pose; Ctrl-C to stop", flush=True)
+            while True:
+                time.sleep(3600.0)
     return 0
 
 
@@ -304,14 +441,63 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    from .robot import load_robot
-
-    print(load_robot(args.urdf, args.package_dir).report())
+    robot = _load_robot_from_args(args)
+    if args.joints is None and args.base_pose is None:
+        print(robot.report())
+        return 0
+    joints = _parse_joints(args.joints, robot)  # before printing: a bad value prints nothing
+    base_position, base_rpy = _base_pose(args)
+    poses = robot.end_effector_poses(joints, base_position, base_rpy)
+    print(robot.report())
+    print(_pose_lines(robot, joints, base_position, base_rpy, poses))
     return 0
 
 
+def _cmd_template(args: argparse.Namespace) -> int:
+    from .errors import ScenarioError
+    from .template import scenario_template
+    from .viewer import write_text_atomic
+
+    out: Path = args.out
+    if out.is_dir():
+        raise ScenarioError(f"--out {out}: is a folder, expected a file name")
+    if out.exists() and not args.force:
+        raise ScenarioError(f"--out {out}: exists; pass --force to overwrite it")
+    folder = out.parent if str(out.parent) else Path(".")
+    if not folder.is_dir():
+        raise ScenarioError(f"--out {out}: folder {folder} does not exist")
+    text = scenario_template(args.urdf, out, robot=_load_robot_from_args(args))
+    print(f"wrote {write_text_atomic(out, text)}")
+    return 0
+
+
+def _number(x: float) -> str:
+    """A coordinate to 1e-12, without trailing zeros (and without '-0')."""
+    text = f"{float(x) + 0.0:.12f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def _vector(values: Sequence[float]) -> str:
+    return "[" + ", ".join(_number(v) for v in values) + "]"
+
+
+def _pose_lines(robot: Robot, joints: Sequence[float], base_position: Sequence[float],
+                base_rpy: Sequence[float], poses: dict) -> str:
+    """The end-effector poses of ``info --joints``, arm by arm."""
+    lines = [f"end-effector poses (world) at joints {_vector(joints)} [rad or m], satellite "
+             f"at {_vector(base_position)} m, rpy {_vector(base_rpy)} rad:"]
+    for arm in robot.arms:
+        for name in [n for n in poses if robot.arm_of_frame(n) == arm.name]:
+            position, rpy = poses[name]
+            kind = "default" if name == arm.tip_frame else "candidate"
+            lines.append(f"  {arm.name}: {name} ({kind})  position {_vector(position)} m  "
+                         f"rpy {_vector(rpy)} rad")
+    return "\n".join(lines)
+
+
 _COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenarios,
-             "info": _cmd_info, "mount": _cmd_mount, "view": _cmd_view}
+             "info": _cmd_info, "mount": _cmd_mount, "view": _cmd_view,
+             "template": _cmd_template}
 _COMMANDS.update(BATCH_COMMANDS)
 
 
