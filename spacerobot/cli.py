@@ -13,7 +13,6 @@ import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 from ._version import __version__
@@ -356,11 +355,12 @@ def _cmd_view(args: argparse.Namespace) -> int:
         check_html_target(args.html)
     results, sources = load_for_view(args.results)
     which = "planned" if args.planned else "simulated"
+    options = {"which": which, "sources": sources, "package_dirs": args.package_dir or None}
     if args.html is not None:
-        print(f"wrote {write_html(results, args.html, args.robot, which=which, sources=sources)}")
+        print(f"wrote {write_html(results, args.html, args.robot, **options)}")
         return 0
     with _stopped_by_signal():
-        with LiveViewer(results, args.robot, which=which, sources=sources) as viewer:
+        with LiveViewer(results, args.robot, **options) as viewer:
             print(f"meshcat viewer (127.0.0.1 only): {viewer.url}", flush=True)
             print("playing; Ctrl-C to stop" if args.loops is None else
                   f"playing {args.loops} loop(s)", flush=True)

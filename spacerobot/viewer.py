@@ -606,10 +606,10 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 
 
 def pose_result(robot: Robot, q: np.ndarray, fps: float = 30.0) -> Result:
-    """A still "result": the robot at configuration ``q``, for :class:`Scene`, :func:`write_html`
-    and :class:`LiveViewer` (``spacerobot view URDF``).
+    """A still "result": the robot at configuration ``q`` (``spacerobot view URDF``).
 
-    Two equal samples one animation frame apart; no end-effector paths, no loads.
+    For :class:`Scene`, :func:`write_html` and :class:`LiveViewer`: two equal samples one
+    animation frame apart; no end-effector paths, no loads.
 
     Raises:
         ValueError: If ``q`` is not a finite configuration of ``robot``.
