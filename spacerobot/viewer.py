@@ -294,6 +294,9 @@ class Scene:
         self.fps = 1.0 / (self.stride * dt)
         self.times = t[self.index]
         self.visuals = visual_model(self.robot, package_dirs)
+        if not self.visuals.ngeoms:
+            raise ViewerError(f"{self.robot.source or 'robot'}: no <visual> element in the URDF: "
+                              "nothing to draw")
         self.objects: list[tuple[str, Any, Any, np.ndarray | None]] = []  # path, geom, mat, T
         self.tracks: dict[str, _Track] = {}
         self.notes: list[str] = []

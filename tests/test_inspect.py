@@ -14,8 +14,10 @@ from conftest import cli_error
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.errors import FrameNotFound
+from spacerobot.errors import FrameNotFound, closest_names
 from spacerobot.robot import builtin_models
+from spacerobot.template import scenario_template
+from spacerobot.viewer import visual_model
 
 try:
     import tomllib
@@ -152,7 +154,7 @@ def test_template_runs_as_written(which: str, mounted: Path, tmp_path: Path,
 
 def test_template_with_the_load_uncommented_runs(tmp_path: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
-    text = sr.template.scenario_template("paper_dual_arm")
+    text = scenario_template("paper_dual_arm")
     lines = [line[2:] if re.match(r"# (\[\[loads\]\]|name|frame|point|force|moment|expressed)",
                                   line) else line for line in text.splitlines()]
     toml = tmp_path / "loaded.toml"
@@ -245,7 +247,7 @@ def test_template_leaves_out_an_axis_an_arm_cannot_hold(
 
 def test_template_avoids_a_singular_start() -> None:
     """Zero joints stretch both planar arms (a singular start): another start is chosen."""
-    text = sr.template.scenario_template("paper_dual_arm")
+    text = scenario_template("paper_dual_arm")
     joints = tomllib.loads(text)["initial"]["joints"]
     assert np.abs(np.array(joints)[[1, 3]]).min() > 0.1  # both elbows bent
     assert "singular" in text
@@ -273,7 +275,7 @@ def test_view_urdf_writes_a_page_of_the_pose(tmp_path: Path,
     assert not any("/trail/" in p or "/desired/" in p for p in objects)  # a pose, no paths
     # a visual sits where Pinocchio puts it at these joints
     robot = sr.load_robot("paper_dual_arm")
-    visuals = sr.viewer.visual_model(robot)
+    visuals = visual_model(robot)
     data, gdata = robot.model.createData(), pin.GeometryData(visuals)
     pin.forwardKinematics(robot.model, data, robot.configuration(joints=joints))
     pin.updateGeometryPlacements(robot.model, data, visuals, gdata)
@@ -299,6 +301,9 @@ def test_view_urdf_rejects_bad_arguments(tmp_path: Path,
     assert "one URDF" in line
     line = cli_error(capfd, ["view", "paper_dual_arm", "--planned", "--html", html])
     assert "--planned" in line
+    bare = _branched_urdf(tmp_path / "bare.urdf")  # no <visual>
+    line = cli_error(capfd, ["view", str(bare), "--html", html])
+    assert "no <visual>" in line and str(bare) in line
     assert not (tmp_path / "x.html").exists()
 
 
@@ -318,5 +323,5 @@ def test_frame_not_found_lists_the_closest_names_first() -> None:
         robot.frame_id("sat")
     with pytest.raises(FrameNotFound, match="no close name"):
         robot.frame_id("qqqqqq")
-    assert sr.errors.closest_names("ARM2_EE", frames)[0] == "arm2_ee"
-    assert len(sr.errors.closest_names("arm", frames)) == 5
+    assert closest_names("ARM2_EE", frames)[0] == "arm2_ee"
+    assert len(closest_names("arm", frames)) == 5
