@@ -599,7 +599,13 @@ def _write_checked(out: Path, text: bytes, package_dirs: Sequence[str | Path] | 
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a model file is not
         try:
-            load_robot(tmp, package_dirs)
+            import warnings
+
+            from .errors import SpaceRobotWarning
+
+            with warnings.catch_warnings():  # said by the report, not of a temporary file
+                warnings.simplefilter("ignore", SpaceRobotWarning)
+                load_robot(tmp, package_dirs)
             again = _load_yourdfpy(tmp)
         except SpaceRobotError as exc:
             raise MountError(f"the combined URDF does not load: {exc}") from exc
