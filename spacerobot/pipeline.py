@@ -17,8 +17,8 @@ import pinocchio as pin
 
 from ._version import __version__
 from .dynamics import Replay, plan_torques, replay
-from .errors import InverseKinematicsError, ScenarioError
-from .ik import solve_ik, task_errors
+from .errors import InverseKinematicsError, JointLimitError, ScenarioError
+from .ik import joint_box, solve_ik, task_errors
 from .loads import LoadSet
 from .lockstep import plan_many, replay_many, trajectory_key
 from .planner import MOMENTUM_MODES, Plan, Planner, grid_size
@@ -33,8 +33,12 @@ from .tasks import resolve_tasks
 def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
     """The scenario's initial configuration: base pose plus joints (given or from IK).
 
+    With the scenario's ``check_joint_limits``, the start is inside the URDF joint limits:
+    IK keeps its iterates inside them, and given joints outside them are an error.
+
     Raises:
-        InverseKinematicsError: If IK cannot reach the start points.
+        InverseKinematicsError: If IK cannot reach the start points (inside the limits).
+        JointLimitError: If given joints are outside the limits.
         ScenarioError: If given joints do not put the end-effectors at their starts.
     """
     position, rotation = initial_base(scenario.initial)
@@ -48,9 +52,12 @@ def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
             )
     if init.joints is None:
         try:
-            return solve_ik(robot, scenario.tasks, q_base, seed=init.ik_seed)
+            return solve_ik(robot, scenario.tasks, q_base, seed=init.ik_seed,
+                            limits=scenario.check_joint_limits)
         except InverseKinematicsError as exc:
             raise InverseKinematicsError(f"{scenario.source or scenario.name}: {exc}") from exc
+    if scenario.check_joint_limits:
+        _check_start_joints(robot, scenario, np.asarray(init.joints, dtype=float))
     q = q_base.copy()
     robot.set_joints(q, init.joints)
     for task, err in zip(scenario.tasks, task_errors(robot, scenario.tasks, q)):
@@ -61,6 +68,24 @@ def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
                 f"{miss:.3g} from the start of its trajectory; use ik_seed instead"
             )
     return q
+
+
+def _check_start_joints(robot: Robot, scenario: Scenario, joints: np.ndarray) -> None:
+    """Raise if the scenario's ``initial.joints`` [rad, m] are outside the URDF limits."""
+    box = joint_box(robot)
+    for k in np.flatnonzero(box.outside(joints)):
+        lo, hi, value = box.lower[k], box.upper[k], joints[k]
+        turned = float(box.wrapped(joints)[k])  # the same pose, 2π turns away
+        hint = ""
+        if lo <= turned <= hi:
+            turns = round(abs(turned - value) / (2.0 * np.pi))
+            hint = (f"; {value:.6g} {'-' if turned < value else '+'} {turns}·2π = "
+                    f"{turned:.6g} is inside")
+        raise JointLimitError(
+            f"{_source(scenario)}: initial.joints: joint '{box.names[k]}' = {value:.6g} "
+            f"outside [{lo:.6g}, {hi:.6g}] (limits from the URDF){hint}; the start must be "
+            "inside the limits (or set planner.check_joint_limits = false)"
+        )
 
 
 def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
@@ -141,7 +166,8 @@ def _start_key(robot: Robot, scenario: Scenario) -> tuple:
                       None if rot is None else tuple(rot.ravel().tolist())))
     return (id(robot), tuple(init.base_position), tuple(init.base_rpy),
             None if init.joints is None else tuple(init.joints),
-            None if init.ik_seed is None else tuple(init.ik_seed), tuple(tasks))
+            None if init.ik_seed is None else tuple(init.ik_seed), tuple(tasks),
+            bool(scenario.check_joint_limits))  # the IK keeps inside the limits or not
 
 
 def run(
