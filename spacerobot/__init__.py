@@ -17,6 +17,7 @@ from .batch import BatchReport, run_chunk, run_study
 from .dynamics import plan_torques, replay
 from .errors import (
     BatchError,
+    CompareError,
     FrameNotFound,
     InverseKinematicsError,
     JointLimitError,
@@ -57,6 +58,7 @@ __all__ = [
     "BatchError",
     "BatchReport",
     "BoxSatellite",
+    "CompareError",
     "EndEffectorTask",
     "FrameNotFound",
     "FunctionTrajectory",

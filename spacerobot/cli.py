@@ -1,7 +1,9 @@
 """The ``spacerobot`` command: run, compare, list scenarios, inspect a URDF.
 
 Every bad input ends with a one-line ``spacerobot: error: ...`` on stderr and exit status
-2; result files are written only after the whole run has succeeded (atomically).
+2; result files are written only after the whole run has succeeded (atomically). When one
+momentum mode of ``compare`` fails, the other mode's result is still written and summarised,
+then the error names the failing mode (``momentum ignored: ...``).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from pathlib import Path
 
 from ._version import __version__
 from .batch_cli import BATCH_COMMANDS, add_batch_parsers
-from .errors import ResultError, SpaceRobotError
+from .errors import CompareError, ResultError, SpaceRobotError
 
 
 def _check_out(out: Path) -> None:
@@ -253,14 +255,22 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     _check_outputs(args)
     from .progress import terminal_progress
 
+    failed: CompareError | None = None
     with terminal_progress() as progress:
-        results = compare(scenario, args.dt, progress=progress)
+        try:
+            results = compare(scenario, args.dt, progress=progress)
+        except CompareError as exc:  # keep the mode that succeeded, then report the other
+            if not exc.results:
+                raise
+            failed, results = exc, exc.results
     write_outputs = _prepare_outputs(args, results)
-    paths = [result.save(out / mode) for mode, result in results.items()]  # both, then print
+    paths = [result.save(out / mode) for mode, result in results.items()]  # all, then print
     print(f"{scenario.name}: {scenario.description}")
     print(format_summary(results))
     for path in paths + write_outputs():
         print(f"wrote {path}")
+    if failed is not None:
+        raise failed  # main prints "spacerobot: error: momentum <mode>: ..." and exits 2
     return 0
 
 

@@ -106,6 +106,29 @@ class SingularityError(SpaceRobotError):
         )
 
 
+class CompareError(SpaceRobotError):
+    """A momentum mode of a comparison failed (:func:`spacerobot.compare`).
+
+    The message names the failing mode(s): ``momentum ignored: <message of the error>``.
+
+    Attributes:
+        mode: The failing mode (``"ignored"`` or ``"considered"``), or both joined by
+            ``" and "``.
+        failures: The error of each failing mode, by mode.
+        results: The results of the modes that succeeded, by mode (maybe empty).
+        cause: The error of the first failing mode.
+    """
+
+    def __init__(self, failures: dict[str, SpaceRobotError],
+                 results: dict[str, object] | None = None) -> None:
+        self.failures = dict(failures)
+        self.results = dict(results or {})
+        self.mode = " and ".join(self.failures)
+        self.cause = next(iter(self.failures.values()))
+        super().__init__("; ".join(f"momentum {mode}: {exc}"
+                                   for mode, exc in self.failures.items()))
+
+
 class JointLimitError(SpaceRobotError):
     """A planned motion leaves the joint position limits of the URDF."""
 

@@ -17,7 +17,13 @@ import pinocchio as pin
 
 from ._version import __version__
 from .dynamics import Replay, plan_torques, replay
-from .errors import InverseKinematicsError, JointLimitError, ScenarioError
+from .errors import (
+    CompareError,
+    InverseKinematicsError,
+    JointLimitError,
+    ScenarioError,
+    SpaceRobotError,
+)
 from .ik import joint_box, solve_ik, task_errors
 from .loads import LoadSet
 from .lockstep import plan_many, replay_many, trajectory_key
@@ -499,6 +505,14 @@ def compare(scenario: Scenario | str | Path, dt: float | None = None,
 
     ``progress(stage, done, total)`` gets stages ``"ignored plan"``, ``"ignored replay"``,
     ``"considered plan"``, ...
+
+    Both modes are run even when the first fails. An error of the scenario itself (the same
+    error in both modes, e.g. an unknown frame) is raised as it is.
+
+    Raises:
+        CompareError: If one mode fails (or both, with different errors): names the mode,
+            carries the successful results (``results``) and the errors (``failures``).
+        SpaceRobotError: On an invalid scenario or robot.
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
@@ -509,8 +523,20 @@ def compare(scenario: Scenario | str | Path, dt: float | None = None,
             return None
         return lambda name, done, total: progress(f"{mode} {name}", done, total)
 
-    return {mode: run(scenario, mode, dt, robot=robot, progress=prefixed(mode))
-            for mode in ("ignored", "considered")}
+    results: dict[str, Result] = {}
+    failures: dict[str, SpaceRobotError] = {}
+    for mode in ("ignored", "considered"):
+        try:
+            results[mode] = run(scenario, mode, dt, robot=robot, progress=prefixed(mode))
+        except SpaceRobotError as exc:
+            failures[mode] = exc
+    if not failures:
+        return results
+    errors = list(failures.values())
+    if not results and all(type(e) is type(errors[0]) and str(e) == str(errors[0])
+                           for e in errors):
+        raise errors[0]  # not about the mode: the scenario itself is wrong
+    raise CompareError(failures, results)
 
 
 def _meta(scenario: Scenario, robot: Robot) -> dict[str, Any]:
