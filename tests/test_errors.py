@@ -577,6 +577,8 @@ ERROR_FACTORIES: list[Callable[[], SpaceRobotError]] = [
     lambda: FrameNotFound("x", ["a", "b"], "task 'x'"),
     lambda: UnknownScenario("x", ["paper-1"]),
     lambda: SingularityError(1.25, 3e7, "arm1_ee", "arm1", 1e6),
+    lambda: spacerobot.CompareError({"ignored": SingularityError(1.25, 3e7, "arm1_ee", "arm1",
+                                                                 1e6)}),
 ]
 
 
