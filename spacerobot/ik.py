@@ -117,7 +117,6 @@ def joint_box(robot: Robot) -> JointBox:
                     np.array(revolute, dtype=bool))
 
 
-
 @dataclass
 class _Attempt:
     """One Levenberg-Marquardt solve from one seed."""
