@@ -34,3 +34,10 @@ def test_bench_batch():
     out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02")
     assert "runs/min" in out and "speed-up with 2 workers" in out
     assert "runs advanced together vs one after the other" in out
+
+
+def test_compare_commits_finds_a_commit_equal_to_itself():
+    out = _run(str(SCRIPTS / "compare_commits.py"), "HEAD", "HEAD", "--only", "paper-1",
+               "--dt", "0.05")
+    assert "paper-1-considered-batched" in out and "paper-1-ignored-single" in out
+    assert "largest: 0.000e+00 -> equal" in out
