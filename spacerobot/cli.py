@@ -516,7 +516,8 @@ def _cmd_template(args: argparse.Namespace) -> int:
     folder = out.parent if str(out.parent) else Path(".")
     if not folder.is_dir():
         raise ScenarioError(f"--out {out}: folder {folder} does not exist")
-    text = scenario_template(args.urdf, out, robot=_load_robot_from_args(args))
+    options = _robot_options(args)
+    text = scenario_template(args.urdf, out, robot=options.load(args.urdf), options=options)
     print(f"wrote {write_text_atomic(out, text)}")
     return 0
 
@@ -570,9 +571,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     try:
+        from .errors import SpaceRobotWarning
+
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning
-            warnings.simplefilter("default")  # each distinct warning once
+            warnings.simplefilter("default", SpaceRobotWarning)  # each distinct one once
             return _dispatch(args)
     except SpaceRobotError as exc:
         print(f"spacerobot: error: {exc}", file=sys.stderr)

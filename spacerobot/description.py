@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import re
 import threading
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Mapping, Sequence
@@ -275,7 +276,42 @@ def _expand_xacro(path: Path, xacro_args: Mapping[str, str], package_dirs: Seque
         finally:
             xacro.substitution_args_context["arg"] = {}  # not reset by xacro after an error
         text = doc.toprettyxml(indent="  ")
-    return text, _xacro_warnings(path, printed.getvalue())
+    notes = _xacro_warnings(path, printed.getvalue())
+    declared = _declared_args(path, package_dirs)
+    unknown = [name for name in xacro_args if name not in declared]
+    if unknown:
+        known = ", ".join(sorted(declared)) or "none"
+        notes.append(f"{path}: xacro argument{'s' if len(unknown) > 1 else ''} "
+                     f"{', '.join(repr(n) for n in unknown)} not declared by an <xacro:arg> "
+                     f"of the file or its includes (declared: {known}): ignored by xacro")
+    return text, notes
+
+
+_ARG = re.compile(r"<xacro:arg\s[^>]*?name\s*=\s*[\"']([^\"']+)[\"']")
+_INCLUDE = re.compile(r"<xacro:include\s[^>]*?filename\s*=\s*[\"']([^\"']+)[\"']")
+_FIND = re.compile(r"\$\(find\s+([^)\s]+)\)")
+
+
+def _declared_args(path: Path, package_dirs: Sequence[Path]) -> set[str]:
+    """Names of the ``<xacro:arg>`` of a xacro file and the includes that can be found."""
+    declared: set[str] = set()
+    todo, seen = [path], set()
+    while todo:
+        file = todo.pop()
+        if file in seen or not file.is_file():
+            continue
+        seen.add(file)
+        text = file.read_text(encoding="utf-8", errors="replace")
+        declared.update(_ARG.findall(text))
+        for name in _INCLUDE.findall(text):
+            name = _FIND.sub(lambda m: str(find_package(m.group(1), package_dirs) or ""), name)
+            if name.startswith("package://"):
+                found = resolve_package_uri(name, package_dirs)
+                if found is not None:
+                    todo.append(found)
+            elif "$(" not in name:
+                todo.append((file.parent / name).resolve())
+    return declared
 
 
 def expand_description(path: Path, xacro_args: Mapping[str, str] | None,

@@ -213,8 +213,8 @@ class Robot:
             self.tip_notes[arm] = (
                 f"arm '{arm}': no tip frame; its end-effector is the origin of link '{tip}', "
                 f"on the axis of joint '{self.model.names[joint_id]}' (give the task an "
-                f"offset = [x, y, z] [m] in '{tip}''s axes, or add a fixed tip link to the "
-                "URDF)")
+                f"offset = [x, y, z] [m] in the axes of '{tip}', or add a fixed tip link to "
+                "the URDF)")
         elif len(names) > 1:
             self.tip_notes[arm] = (
                 f"arm '{arm}': end-effector candidates {', '.join(names)}; the default "
@@ -640,7 +640,7 @@ def _separator_prefix(names: Sequence[str]) -> str:
         return ""
     prefix = os.path.commonprefix(list(names))
     cut = max(prefix.rfind(sep) for sep in "_-/:.")
-    prefix = prefix[:cut] if cut > 0 else ""
+    prefix = prefix[:cut].rstrip("_-/:.") if cut > 0 else ""
     return prefix if len(prefix) >= 2 and not prefix.isdigit() else ""
 
 
@@ -860,16 +860,25 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
     inert = _inert_joints(model)
     if inert:
         joints = {e.get("name"): e for e in root.findall("joint")}
+        groups: dict[int, list[int]] = {}  # by the chain that leaves the root body
         for jid in inert:
-            name = model.names[jid]
-            element = joints[name]
+            top = jid
+            while model.parents[top] > 1:
+                top = model.parents[top]
+            groups.setdefault(top, []).append(jid)
+        for members in groups.values():
+            names = [model.names[j] for j in members]
+            element = joints[names[0]]
+            more = ("" if len(names) == 1 else f", as do {len(names) - 1} more joints of its "
+                    f"chain ({', '.join(repr(n) for n in names[1:])})")
             review.findings.append(Finding(
-                "joint", name, getattr(element, "sourceline", None),
-                "moves no inertia (the links beyond it have no mass or inertia)",
+                "joint", names[0], getattr(element, "sourceline", None),
+                f"moves no inertia (the links beyond it have no mass or inertia){more}",
                 "fixed at 0, as spacerobot mount does with grippers",
                 "give the links beyond it inertial properties, or make the joint fixed",
                 ASSUMED))
-            element.set("type", "fixed")
+            for name in names:
+                joints[name].set("type", "fixed")
         model = built()
     if strict and review.of(ASSUMED):
         raise problems_error(path, review.of(ASSUMED), strict=True)
@@ -943,10 +952,11 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
     if path.suffix == ".xacro" or xacro_args:
         from .description import expand_description
 
-        text, notes = expand_description(path, xacro_args, package_dirs_for(package_dirs))
-        _warn(notes)
+        text, xacro_notes = expand_description(path, xacro_args, package_dirs_for(package_dirs))
+    else:
+        xacro_notes = []
     loaded = _checked_model(path, package_dirs, strict, base, text)
-    robot = Robot(loaded.model, source=path.resolve(), warnings=loaded.warnings,
+    robot = Robot(loaded.model, source=path.resolve(), warnings=xacro_notes + loaded.warnings,
                   package_dirs=package_dirs_for(package_dirs), planar_links=loaded.planar,
                   urdf_xml=loaded.xml)
     robot.facts = loaded.facts

@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ModelError
-from .robot import Arm, Robot, builtin_models, load_robot
+from .robot import Arm, Robot, RobotOptions, builtin_models
 
 #: Condition number of the generalized task Jacobian under which a start is taken at once
 #: (the first tried that has it); else the best tried is taken if it is under
@@ -262,20 +262,23 @@ def _joint_line(robot: Robot, j: int, value: float, last: bool) -> str:
 
 
 def scenario_template(urdf: str | Path, out: str | Path | None = None,
-                      robot: Robot | None = None) -> str:
+                      robot: Robot | None = None, options: RobotOptions | None = None) -> str:
     """The text of a scenario TOML for the robot ``urdf`` that runs as written.
 
     Args:
         urdf: URDF path or built-in model name, as the scenario should name it.
         out: Where the file will be written: a URDF path is then written relative to its
             folder (absolute without ``out``).
-        robot: The robot already loaded from ``urdf`` (default: :func:`load_robot`).
+        robot: The robot already loaded from ``urdf`` with ``options`` (default: loaded).
+        options: How the robot file loads (base link, strict, package folders, xacro
+            arguments): written as the scenario's ``[robot_options]``.
 
     Raises:
         ModelError: If the URDF does not load, or no end-effector can be held.
     """
+    options = options or RobotOptions()
     if robot is None:
-        robot = load_robot(urdf)
+        robot = options.load(urdf)
     joints, tasks, notes = choose_start(robot)
     ref, ref_note = _robot_ref(urdf, robot, Path(out) if out is not None else None)
     name = Path(out).stem if out is not None else f"{Path(str(urdf)).stem}-template"
@@ -337,4 +340,20 @@ def scenario_template(urdf: str | Path, out: str | Path | None = None,
             ('# expressed_in = "world"', 'or "body"'))),
         "",
     ]
+    table = options.to_dict()
+    if table:
+        lines += ["# How the robot file loads (the same options as when this file was written).",
+                  "[robot_options]"]
+        if "base" in table:
+            lines.append(_commented(f"base = {_string(str(table['base']))}", "satellite link"))
+        if table.get("strict"):
+            lines.append(_commented("strict = true", "refuse the file rather than assume"))
+        if "package_dirs" in table:
+            dirs = [str(Path(d).resolve()) for d in options.package_dirs]
+            lines.append(_commented(f"package_dirs = [{', '.join(_string(d) for d in dirs)}]",
+                                    "folders holding the packages of package:// paths"))
+        if "xacro_args" in table:
+            pairs = ", ".join(f"{k} = {_string(v)}" for k, v in options.xacro_args)
+            lines.append(_commented(f"xacro_args = {{ {pairs} }}", "arguments of the .xacro"))
+        lines.append("")
     return "\n".join(lines)

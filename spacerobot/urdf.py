@@ -199,6 +199,9 @@ _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 #: Negative principal moments down to this fraction of the trace are rounding of the
 #: written digits: they are clipped to zero.
 ROUNDING_RTOL = 1e-6
+#: A tensor whose entries are below ``mass · (this)²`` is a point mass (a radius of
+#: gyration under 1 µm) [m]: its rounding-level moments are taken as zero.
+POINT_MASS_GYRATION = 1e-6
 
 
 def _tensor(values: dict[str, float]) -> np.ndarray:
@@ -247,9 +250,12 @@ def review_mass_inertia(mass: float, tensor: np.ndarray, total_mass: float | Non
             issues.append((ASSUMED, f"zero mass with a nonzero inertia tensor ({shown})", "",
                            "give the link its mass, or zero the tensor (a massless link)"))
         return issues, None, None
-    if scale == 0:
-        return [(INFO, f"point mass ({mass:g} kg, zero inertia tensor)",
-                 "accepted; every joint must still move some inertia", "")], None, None
+    if scale <= POINT_MASS_GYRATION ** 2 * mass:  # e.g. a tensor of 1e-35 kg·m²
+        what = ("zero inertia tensor" if scale == 0 else
+                f"inertia tensor of at most {scale:.3g} kg·m², taken as zero")
+        return [(INFO, f"point mass ({mass:g} kg, {what})",
+                 "accepted; every joint must still move some inertia", "")], (
+                     None if scale == 0 else np.zeros((3, 3))), None
     off = np.abs(tensor - np.diag(diag)).max()
     big = np.flatnonzero(np.abs(diag) > tol)
     if off <= tol and big.size == 1 and diag[big[0]] > 0:
@@ -452,7 +458,9 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
                     if limit.get(key) is not None:
                         _floats(limit.get(key), 1, f"<limit {key}>")
         except ValueError as exc:
-            review.add(joint, "joint", name, ERROR, str(exc), fix="give it as numbers")
+            fix = ("give a nonzero axis, e.g. xyz=\"0 0 1\"" if "is zero" in str(exc)
+                   else "give it as numbers")
+            review.add(joint, "joint", name, ERROR, str(exc), fix=fix)
             continue
         if kind in ("floating", "planar") and joint.find("child").get("link") != review.base:
             review.add(joint, "joint", name, ERROR,
@@ -548,13 +556,13 @@ def _choose_base(path: Path, tree: _Tree, base: str | None, review: Review) -> N
     for joint in reversed(path_joints):
         xyz, r = _origin(joint)
         offset, rot = offset + rot @ xyz, rot @ r
-    how = "--base LINK / base = \"LINK\" choose another"
     if base is None:
         review.add(tree.links[root], "link", root, ASSUMED,
                    f"root link without mass; the satellite is '{chosen}', "
                    f"{np.linalg.norm(offset):.6g} m from it",
-                   f"the free-flyer and the reported satellite pose are '{chosen}''s frame "
-                   f"({how})", f"give the base explicitly ({how})")
+                   f"the free-flyer and the reported satellite pose are the frame of "
+                   f"'{chosen}' (choose another with base = \"LINK\")",
+                   f"name the satellite link: base = \"{chosen}\" (or make it the root)")
     robot = review.root
     for joint in path_joints:  # reverse the joints from the root down to the base
         parent_el, child_el = joint.find("parent"), joint.find("child")

@@ -144,6 +144,26 @@ def _default_package_dirs(robot: Robot) -> list[str]:
     return dirs
 
 
+def _found_meshes_only(robot: Robot) -> str:
+    """The robot's URDF text without the visuals whose mesh file cannot be found.
+
+    Loading said which (a warning each); the rest of the robot is still drawn.
+    """
+    from lxml import etree
+
+    from .urdf import resolve_mesh
+
+    assert robot.urdf_xml is not None
+    root = etree.fromstring(robot.urdf_xml.encode("utf-8"))
+    folder = Path(robot.source).parent if robot.source is not None else Path.cwd()
+    for visual in list(root.iter("visual")):
+        mesh = visual.find("geometry/mesh")
+        if mesh is not None and resolve_mesh(mesh.get("filename") or "", folder,
+                                              robot.package_dirs) is None:
+            visual.getparent().remove(visual)
+    return etree.tostring(root, encoding="unicode")
+
+
 def visual_model(robot: Robot, package_dirs: Sequence[str | Path] | None = None
                  ) -> pin.GeometryModel:
     """Pinocchio visual geometry model of ``robot`` from its URDF.
@@ -161,7 +181,7 @@ def visual_model(robot: Robot, package_dirs: Sequence[str | Path] | None = None
         dirs += [str(folder), str(Path(folder).parent)]
     try:
         if robot.urdf_xml is not None:  # the file as loaded (assumptions applied, xacro)
-            return pin.buildGeomFromUrdfString(robot.model, robot.urdf_xml,
+            return pin.buildGeomFromUrdfString(robot.model, _found_meshes_only(robot),
                                                pin.GeometryType.VISUAL, package_dirs=dirs)
         return pin.buildGeomFromUrdf(robot.model, str(robot.source), pin.GeometryType.VISUAL,
                                      package_dirs=dirs)

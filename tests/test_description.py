@@ -319,3 +319,11 @@ def test_load_robot_expands_xacro_with_its_args_and_package_dirs(
     # without the package folder the include cannot be found: one error, exit 2
     assert main(["info", str(robot_xacro)]) == 2
     assert "mypkg" in capsys.readouterr().err
+
+
+def test_an_undeclared_xacro_arg_is_said(robot_xacro: Path) -> None:
+    dirs = package_search_dirs([robot_xacro.parent.parent / "ws"], env={})
+    _, notes = expand_description(robot_xacro, {"arm_lenght": "0.9"}, dirs)
+    assert len(notes) == 1 and "'arm_lenght' not declared" in notes[0]
+    assert "declared: arm_length" in notes[0]
+    assert expand_description(robot_xacro, {"arm_length": "0.9"}, dirs)[1] == []
