@@ -179,6 +179,14 @@ class StepSizeError(SpaceRobotError):
         super().__init__(message)
 
 
+class OutputError(SpaceRobotError):
+    """An output file or folder cannot be written (a file in the way, a read-only folder).
+
+    The default error of :mod:`spacerobot.atomic`; the library functions that write files
+    raise their own class instead (:class:`ResultError`, :class:`PlotError`, ...).
+    """
+
+
 class ResultError(SpaceRobotError):
     """A result file is missing, incomplete or not a spacerobot result."""
 
