@@ -14,16 +14,16 @@ non-finite numbers, joint limits) is recorded with status ``failed``, its error 
 message, and the study goes on. Any other exception is recorded with status ``error``, its
 type, message and traceback: it is a bug, not a property of the scenario, and
 :class:`BatchReport` counts it separately (``spacerobot batch`` exits with status 3);
-``--resume`` runs such runs again.
+``resume=True`` runs such runs again.
 """
 
 from __future__ import annotations
 
 import asyncio
+import io
 import json
 import math
 import os
-import secrets
 import sys
 import time
 import traceback
@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import atomic_path, check_writable_target, write_text_atomic
 from .errors import BatchError, SpaceRobotError
 from .study import RunSpec, Study, canonical_json
 
@@ -259,23 +260,6 @@ def _cell(value: Any) -> str:
     return str(value)
 
 
-def _atomic_write(target: Path, write: Any, binary: bool = False) -> None:
-    tmp = target.with_name(f".{target.name}-{os.getpid()}-{secrets.token_hex(4)}")
-    try:
-        if binary:
-            with open(tmp, "xb") as bfh:
-                write(bfh)
-        else:
-            with open(tmp, "x", encoding="utf-8", newline="") as tfh:
-                write(tfh)
-        os.replace(tmp, target)
-    except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise BatchError(f"{target}: cannot write ({exc.strerror or exc})") from exc
-        raise
-
-
 def write_summary(out_dir: str | Path, study: Study,
                   records: dict[str, dict]) -> tuple[Path, Path | None]:
     """Write ``summary.csv`` (and ``summary.parquet`` if pyarrow is installed) atomically.
@@ -287,14 +271,13 @@ def write_summary(out_dir: str | Path, study: Study,
     out_dir = Path(out_dir)
     columns, rows = summary_rows(study, records)
 
-    def write_csv(fh: Any) -> None:
-        writer = csv.writer(fh, lineterminator="\n")
-        writer.writerow(columns)
-        for row in rows:
-            writer.writerow([_cell(row.get(c)) for c in columns])
-
-    csv_path = out_dir / SUMMARY_CSV
-    _atomic_write(csv_path, write_csv)
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([_cell(row.get(c)) for c in columns])
+    csv_path = write_text_atomic(out_dir / SUMMARY_CSV, text.getvalue(), newline="",
+                                 error=BatchError)
     try:
         import pyarrow as pa
         import pyarrow.parquet as pq
@@ -312,7 +295,8 @@ def write_summary(out_dir: str | Path, study: Study,
             table[column] = pa.array([None if v is None else _cell(v) for v in values],
                                      type=pa.string())
     parquet_path = out_dir / SUMMARY_PARQUET
-    _atomic_write(parquet_path, lambda fh: pq.write_table(pa.table(table), fh), binary=True)
+    with atomic_path(parquet_path, error=BatchError) as tmp, open(tmp, "xb") as fh:
+        pq.write_table(pa.table(table), fh)
     return csv_path, parquet_path
 
 
@@ -326,8 +310,7 @@ def load_summary(out_dir: str | Path) -> tuple[list[str], list[dict[str, str]]]:
 
     path = Path(out_dir) / SUMMARY_CSV
     if not path.is_file():
-        raise BatchError(f"{path}: no study summary here (run 'spacerobot batch STUDY --out "
-                         f"{out_dir}' first)")
+        raise BatchError(f"{path}: no study summary here (run a study into {out_dir} first)")
     with open(path, encoding="utf-8", newline="") as fh:
         reader = csv.DictReader(fh)
         rows = list(reader)
@@ -392,15 +375,14 @@ def _workers(executor: Executor) -> int:
 
 
 def _prepare(out_dir: Path, resume: bool) -> None:
-    if out_dir.exists() and not out_dir.is_dir():
-        raise BatchError(f"--out {out_dir}: exists and is not a folder")
+    check_writable_target(out_dir, kind="folder", error=BatchError)
     if (out_dir / RUNS_FILE).exists() and not resume:
-        raise BatchError(f"--out {out_dir}: already holds study results ({RUNS_FILE}); "
-                         "pass --resume to continue that study, or choose another folder")
+        raise BatchError(f"output folder {out_dir}: already holds study results ({RUNS_FILE}); "
+                         "pass resume=True to continue that study, or choose another folder")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise BatchError(f"--out {out_dir}: cannot create the folder "
+        raise BatchError(f"output folder {out_dir}: cannot create the folder "
                          f"({exc.strerror or exc})") from exc
 
 
@@ -445,18 +427,19 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
     foreign = [h for h in records if h not in known]
     if foreign:
         raise BatchError(f"{out_dir / RUNS_FILE}: {len(foreign)} recorded runs are not in "
-                         f"this study ({study.source}; the study changed?); use another --out")
+                         f"this study ({study.source}; the study changed?); use another output "
+                         "folder")
     done = {h for h, rec in records.items() if rec["status"] in ("ok", "failed")}
     if save_results:
         unsaved = sum(rec["status"] == "ok" and not rec.get("result_file")
                       for rec in records.values())
         if unsaved:
-            raise BatchError(f"--out {out_dir}: {unsaved} recorded runs have no saved result "
-                             "(recorded without --save-results); resume without "
-                             "--save-results, or run into a new folder")
+            raise BatchError(f"output folder {out_dir}: {unsaved} recorded runs have no saved "
+                             "result (recorded without save_results=True); resume without "
+                             "save_results=True, or run into a new folder")
     todo = [spec for spec in study.runs if spec.hash not in done]
-    _atomic_write(out_dir / STUDY_FILE,
-                  lambda fh: fh.write(json.dumps(_study_json(study), indent=1) + "\n"))
+    write_text_atomic(out_dir / STUDY_FILE, json.dumps(_study_json(study), indent=1) + "\n",
+                      newline="", error=BatchError)
     if chunk_size is not None and (chunk_size < 1 or isinstance(chunk_size, bool)):
         raise BatchError(f"chunk size must be ≥ 1, got {chunk_size}")
     size = chunk_size or default_chunk_size(
@@ -492,7 +475,7 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
                         raise BatchError(
                             f"the executor failed on runs {chunk[0].index}-{chunk[-1].index}: "
                             f"{type(exc).__name__}: {detail}; finished runs are recorded in "
-                            f"{out_dir / RUNS_FILE} (continue with --resume)") from exc
+                            f"{out_dir / RUNS_FILE} (continue with resume=True)") from exc
                     take(rows)
         finally:
             for future in futures:
@@ -548,18 +531,18 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
         try:
             from distributed import Client
         except ImportError:
-            raise BatchError("--scheduler needs dask.distributed: "
+            raise BatchError(f"scheduler {scheduler}: needs dask.distributed: "
                              "pip install 'spacerobot[batch]'") from None
         try:
             client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, asyncio.TimeoutError, ValueError) as exc:
-            raise BatchError(f"--scheduler {scheduler}: cannot connect "
+            raise BatchError(f"scheduler {scheduler}: cannot connect "
                              f"({' '.join(str(exc).split()) or type(exc).__name__})") from None
         try:
             try:
                 client.wait_for_workers(1, timeout=wait_for_workers)
             except (TimeoutError, asyncio.TimeoutError):  # separate classes on Python 3.10
-                raise BatchError(f"--scheduler {scheduler}: no worker connected within "
+                raise BatchError(f"scheduler {scheduler}: no worker connected within "
                                  f"{wait_for_workers:g} s; start one with "
                                  f"'dask worker {scheduler}'") from None
             executor = client.get_executor(pure=False)
@@ -573,7 +556,7 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     count = workers if workers is not None else (cores or 1)
     if count < 1:
-        raise BatchError(f"--workers must be ≥ 1, got {count}")
+        raise BatchError(f"workers must be ≥ 1, got {count}")
     if count == 1:
         yield None
         return

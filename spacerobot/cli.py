@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ._version import __version__
+from .atomic import check_writable_target, write_text_atomic
 from .batch_cli import BATCH_COMMANDS, add_batch_parsers
 from .errors import CompareError, ResultError, SpaceRobotError
 
@@ -29,13 +30,37 @@ if TYPE_CHECKING:
 
 def _check_out(out: Path) -> None:
     """Fail before the run (not after it) when ``--out`` cannot be a folder."""
-    for folder in (out, *out.parents):
-        if folder.exists():
-            if not folder.is_dir():
-                raise ResultError(f"--out {out}: {folder} exists and is not a folder")
-            if not os.access(folder, os.W_OK | os.X_OK):
-                raise ResultError(f"--out {out}: {folder} is not writable")
-            return
+    check_writable_target(out, kind="folder", label="--out", error=ResultError)
+
+
+def _in_flags(exc: SpaceRobotError, args: argparse.Namespace) -> SpaceRobotError:
+    """``exc`` reworded for the command line: its flags, not the library's parameters.
+
+    The library names an output by what it is and its path (``output folder out/x: ...``)
+    and a parameter by its Python name (``pass resume=True``); the user gave flags.
+    """
+    words = {"resume=True": "--resume", "save_results=True": "--save-results",
+             "(package_dirs:": "(--package-dir:", "to package_dirs": "with --package-dir",
+             "pass the URDF as robot": "pass the URDF (--robot)",
+             "give that key as hue": "give that key as --hue"}
+    for flag, roles in (("out", ("output folder", "output file")), ("html", ("HTML file",)),
+                        ("plots", ("figures folder",)), ("scheduler", ("scheduler",))):
+        value = getattr(args, flag, None)
+        for role in roles if value is not None else ():
+            words[f"{role} {value}:"] = f"--{flag} {value}:"
+    if getattr(args, "dir", None) is not None:  # batch-plot DIR
+        words[f"(run a study into {args.dir} first)"] = \
+            f"(run 'spacerobot batch STUDY --out {args.dir}' first)"
+    for flag in ("x", "y", "hue"):
+        value = getattr(args, flag, None)
+        if value is not None:
+            words[f": {flag} {value!r} is not a column"] = f": --{flag} {value!r} is not a column"
+    message = str(exc)
+    for old, new in words.items():
+        message = message.replace(old, new)
+    if message != str(exc):
+        exc.args = (message,)  # same class and attributes: only the words change
+    return exc
 
 
 def _positive_float(text: str) -> float:
@@ -298,14 +323,18 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
 def _check_outputs(args: argparse.Namespace) -> None:
     """Validate --html / --plots / --plot-format before a long run."""
     if getattr(args, "html", None) is not None:
-        from .viewer import check_html_target
-
-        check_html_target(args.html)
+        _check_html(args.html)
     if getattr(args, "plots", None) is not None:
         from .plots import check_plot_target, parse_formats
 
         parse_formats(args.plot_format)
-        check_plot_target(args.plots)
+        check_plot_target(args.plots)  # "figures folder DIR: ..." is said "--plots DIR: ..."
+
+
+def _check_html(path: Path) -> None:
+    from .viewer import ViewerError
+
+    check_writable_target(path, label="--html", error=ViewerError)
 
 
 def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], list[Path]]:
@@ -326,8 +355,6 @@ def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], li
     def write() -> list[Path]:
         paths = []
         if page is not None:
-            from .viewer import write_text_atomic
-
             paths.append(write_text_atomic(args.html, page))
         if figs is not None:
             from .plots import write_figures
@@ -388,7 +415,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from .viewer import LiveViewer, ViewerError, check_html_target, load_for_view, write_html
+    from .viewer import LiveViewer, ViewerError, load_for_view, write_html
 
     if args.loops is not None and args.loops < 0:
         raise ViewerError(f"--loops must be >= 0, got {args.loops}")
@@ -398,7 +425,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
         raise ViewerError("--joints and --base-pose apply to a URDF view (spacerobot view "
                           "URDF), not to results")
     if args.html is not None:
-        check_html_target(args.html)
+        _check_html(args.html)
     results, sources = load_for_view(args.results)
     which = "planned" if args.planned else "simulated"
     options = {"which": which, "sources": sources, "package_dirs": args.package_dir or None}
@@ -444,7 +471,7 @@ def _view_robot(args: argparse.Namespace) -> int:
     """``spacerobot view URDF``: the robot alone at ``--joints``, live or as a page."""
     import time
 
-    from .viewer import LiveViewer, ViewerError, check_html_target, pose_result, write_html
+    from .viewer import LiveViewer, ViewerError, pose_result, write_html
 
     if len(args.results) != 1:
         raise ViewerError(f"view a robot alone: give one URDF or model name, not "
@@ -452,7 +479,7 @@ def _view_robot(args: argparse.Namespace) -> int:
     if args.robot is not None or args.planned:
         raise ViewerError("--robot and --planned apply to results, not to a URDF view")
     if args.html is not None:
-        check_html_target(args.html)
+        _check_html(args.html)
     args.urdf = str(args.results[0])
     robot = _load_robot_from_args(args)
     joints = _parse_joints(args.joints, robot)
@@ -506,16 +533,10 @@ def _cmd_info(args: argparse.Namespace) -> int:
 def _cmd_template(args: argparse.Namespace) -> int:
     from .errors import ScenarioError
     from .template import scenario_template
-    from .viewer import write_text_atomic
 
-    out: Path = args.out
-    if out.is_dir():
-        raise ScenarioError(f"--out {out}: is a folder, expected a file name")
+    out: Path = check_writable_target(args.out, label="--out", error=ScenarioError)
     if out.exists() and not args.force:
         raise ScenarioError(f"--out {out}: exists; pass --force to overwrite it")
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise ScenarioError(f"--out {out}: folder {folder} does not exist")
     text = scenario_template(args.urdf, out, robot=_load_robot_from_args(args))
     print(f"wrote {write_text_atomic(out, text)}")
     return 0
@@ -575,7 +596,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("default")  # each distinct warning once
             return _dispatch(args)
     except SpaceRobotError as exc:
-        print(f"spacerobot: error: {exc}", file=sys.stderr)
+        print(f"spacerobot: error: {_in_flags(exc, args)}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)

@@ -93,8 +93,8 @@ def package_search_dirs(user_dirs: Sequence[str | Path] | None,
     for given in user_dirs or ():
         folder = Path(given).expanduser().resolve()
         if not folder.is_dir():
-            raise ModelError(f"package folder {given}: not found (--package-dir / "
-                             "package_dirs: folders holding the packages of package:// paths)")
+            raise ModelError(f"package folder {given}: not found (package_dirs: folders "
+                             "holding the packages of package:// paths)")
         if folder not in dirs:
             dirs.append(folder)
     for entry in env.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
@@ -194,7 +194,7 @@ def _xacro_using(xacro: Any, dirs: Sequence[Path], path: Path) -> Iterator[None]
         except Exception:  # not installed, or not a package there either
             searched = ", ".join(map(str, dirs)) or "(none)"
             raise ModelError(f"{path}: xacro $(find {pkg}): package '{pkg}' not found; "
-                             f"package folders: {searched} (add one with --package-dir "
+                             f"package folders: {searched} (add one to package_dirs "
                              "or ROS_PACKAGE_PATH)") from None
 
     def abs_filename_spec(spec: str) -> str:

@@ -36,7 +36,6 @@ import copy
 import functools
 import os
 import re
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import atomic_path, check_writable_target
 from .errors import ModelError, MountError, UnknownArm
 from .urdf import check_mass_inertia
 
@@ -458,10 +458,8 @@ def mount(
 
     out = Path(out)
     if out.suffix.lower() != ".urdf":
-        raise MountError(f"--out {out}: the output must be a .urdf file")
-    check_output(out)  # before the work
-    if out.exists() and out.is_dir():
-        raise MountError(f"--out {out}: is a folder")
+        raise MountError(f"output file {out}: must be a .urdf file")
+    check_writable_target(out, parents=True, error=MountError)  # before the work
     if not arms:
         raise MountError("no arm given; mount at least one arm")
     out_dir = out.resolve().parent
@@ -560,44 +558,20 @@ def _comment_safe(line: str) -> str:
     return line + " " if line.endswith("-") else line
 
 
-def check_output(out: str | Path) -> Path:
-    """Check that the combined URDF can be written at ``out`` (before any work).
-
-    Raises:
-        MountError: If ``out`` is a folder, or its folder is a file or cannot be created.
-    """
-    out = Path(out)
-    if out.is_dir():
-        raise MountError(f"--out {out}: is a folder; give the URDF file to write")
-    for parent in [out.parent, *out.parent.parents]:
-        if parent.exists():
-            if not parent.is_dir():
-                raise MountError(f"--out {out}: {parent} is a file, not a folder")
-            if not os.access(parent, os.W_OK):
-                raise MountError(f"--out {out}: cannot write in {parent}")
-            break
-    return out
-
-
 def _write_checked(out: Path, text: bytes, package_dirs: Sequence[str | Path] | None) -> None:
     """Write ``text`` to ``out`` atomically after Pinocchio and yourdfpy have loaded it."""
     from .errors import SpaceRobotError
     from .robot import load_robot
 
-    check_output(out)
+    check_writable_target(out, parents=True, error=MountError)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{out.stem}-", suffix=".urdf",
-                                        dir=out.parent)
     except OSError as exc:
-        raise MountError(f"--out {out}: cannot write there ({exc.strerror or exc})") from exc
-    tmp = Path(tmp_name)
-    try:
-        with os.fdopen(fd, "wb") as handle:
+        raise MountError(f"output file {out}: cannot create its folder "
+                         f"({exc.strerror or exc})") from exc
+    with atomic_path(out, error=MountError) as tmp:
+        with open(tmp, "xb") as handle:
             handle.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a model file is not
         try:
             import warnings
 
@@ -612,7 +586,3 @@ def _write_checked(out: Path, text: bytes, package_dirs: Sequence[str | Path] | 
         if not again.validate():
             raise MountError("the combined URDF does not pass yourdfpy's validation: "
                              + "; ".join(map(str, again.errors)))
-        os.replace(tmp, out)
-    finally:
-        if tmp.exists():
-            tmp.unlink()

@@ -15,8 +15,7 @@ and scripts can find it. matplotlib is imported only inside these functions.
 
 from __future__ import annotations
 
-import os
-import secrets
+import contextlib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .atomic import atomic_path, check_writable_target
 from .errors import PlotError, SpaceRobotError
 from .results import Result
 from .robot import Robot
@@ -254,15 +254,8 @@ def check_plot_target(out_dir: str | Path) -> Path:
         import matplotlib  # noqa: F401
     except ImportError as exc:
         raise PlotError("figures need matplotlib: pip install 'spacerobot[viz]'") from exc
-    out_dir = Path(out_dir)
-    for folder in (out_dir, *out_dir.parents):
-        if folder.exists():
-            if not folder.is_dir():
-                raise PlotError(f"--plots {out_dir}: {folder} exists and is not a folder")
-            if not os.access(folder, os.W_OK | os.X_OK):
-                raise PlotError(f"--plots {out_dir}: {folder} is not writable")
-            break
-    return out_dir
+    return check_writable_target(out_dir, kind="folder", label="figures folder",
+                                 error=PlotError)
 
 
 def write_plots(results: Result | Mapping[str, Result], out_dir: str | Path,
@@ -298,22 +291,9 @@ def write_figures(figs: Mapping[str, Any], out_dir: str | Path,
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise PlotError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from exc
-    tag = f"{os.getpid()}-{secrets.token_hex(4)}"
-    staged: list[tuple[Path, Path]] = []
-    try:
-        for name, fig in figs.items():
-            for fmt in fmts:
-                target = out_dir / f"{name}.{fmt}"
-                tmp = out_dir / f".{name}-{tag}.{fmt}"
-                staged.append((tmp, target))
-                fig.savefig(tmp, format=fmt, dpi=dpi)
-        for tmp, target in staged:
-            os.replace(tmp, target)
-    except BaseException as exc:
-        for tmp, _ in staged:
-            tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise PlotError(f"{out_dir}: cannot write the figures ({exc.strerror or exc})") \
-                from exc
-        raise
-    return [target for _, target in staged]
+    staged = [(name, fmt, out_dir / f"{name}.{fmt}") for name in figs for fmt in fmts]
+    with contextlib.ExitStack() as stack:  # all replaced at the end, or none
+        for name, fmt, target in staged:
+            tmp = stack.enter_context(atomic_path(target, error=PlotError))
+            figs[name].savefig(tmp, format=fmt, dpi=dpi)
+    return [target for *_, target in staged]

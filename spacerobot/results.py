@@ -10,8 +10,6 @@ a failed or interrupted save leaves no partial file behind.
 from __future__ import annotations
 
 import json
-import os
-import secrets
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import atomic_path, check_writable_target
 from .errors import ResultError
 
 #: Keys every result file has (the contract).
@@ -105,9 +104,7 @@ class Result:
         if self.meta.get("outputs") == "summary":
             raise ResultError("a summary-only result (outputs='summary') cannot be saved; "
                               "run with outputs='all'")
-        out_dir = Path(out_dir)
-        if out_dir.exists() and not out_dir.is_dir():
-            raise ResultError(f"{out_dir}: exists and is not a folder")
+        out_dir = check_writable_target(out_dir, kind="folder", error=ResultError)
         try:
             out_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -116,17 +113,8 @@ class Result:
         target = out_dir / "result.npz"
         payload = dict(self.arrays)
         payload["meta"] = np.array(json.dumps(self.meta))
-        # open(..., "xb") rather than mkstemp: the file gets the usual 0666 & ~umask mode
-        tmp = out_dir / f".result-{os.getpid()}-{secrets.token_hex(4)}.npz"
-        try:
-            with open(tmp, "xb") as fh:
-                np.savez_compressed(fh, **payload)  # type: ignore[arg-type]
-            os.replace(tmp, target)
-        except BaseException as exc:
-            tmp.unlink(missing_ok=True)
-            if isinstance(exc, OSError):
-                raise ResultError(f"{target}: cannot write ({exc.strerror or exc})") from exc
-            raise
+        with atomic_path(target, error=ResultError) as tmp, open(tmp, "xb") as fh:
+            np.savez_compressed(fh, **payload)  # type: ignore[arg-type]
         return target
 
     @classmethod

@@ -8,13 +8,12 @@ finish are left out and counted.
 from __future__ import annotations
 
 import json
-import os
 import re
-import secrets
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .atomic import atomic_path, check_writable_target
 from .batch import STUDY_FILE, load_summary
 from .errors import BatchError
 
@@ -83,7 +82,7 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> S
         raise BatchError("batch-plot needs matplotlib: pip install 'spacerobot[batch]'") from None
 
     columns, rows = load_summary(out_dir)
-    for option, column in (("--x", x), ("--y", y), ("--hue", hue)):
+    for option, column in (("x", x), ("y", y), ("hue", hue)):
         if column is not None and column not in columns:
             raise BatchError(f"{Path(out_dir) / 'summary.csv'}: {option} {column!r} is not a "
                              f"column; columns: {', '.join(columns)}")
@@ -106,7 +105,7 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> S
                 raise BatchError(
                     f"runs {a[2]['run']} and {b[2]['run']} are both at {x} = {a[0]:g}"
                     + (f", {hue} = {key}" if hue else "") + ": they differ in "
-                    f"{', '.join(differ) or 'nothing swept'}; give that key as --hue")
+                    f"{', '.join(differ) or 'nothing swept'}; give that key as hue")
         px, py = [p[0] for p in points], [p[1] for p in points]
         axes.plot(px, py, marker="o", label=f"{hue} = {key}" if hue else None)
         series.append((key, px, py))
@@ -139,17 +138,9 @@ def save_figure(figure: Any, path: str | Path) -> Path:
     formats = figure.canvas.get_supported_filetypes()
     fmt = path.suffix.lstrip(".").lower()
     if fmt not in formats:
-        raise BatchError(f"--out {path}: unknown image format '{path.suffix}'; valid: "
+        raise BatchError(f"output file {path}: unknown image format '{path.suffix}'; valid: "
                          f"{', '.join('.' + f for f in sorted(formats))}")
-    if not path.parent.is_dir():
-        raise BatchError(f"--out {path}: folder {path.parent} does not exist")
-    tmp = path.with_name(f".{path.name}-{os.getpid()}-{secrets.token_hex(4)}")
-    try:
+    check_writable_target(path, error=BatchError)
+    with atomic_path(path, error=BatchError) as tmp:
         figure.savefig(tmp, format=fmt)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise BatchError(f"--out {path}: cannot write ({exc.strerror or exc})") from exc
-        raise
     return path

@@ -22,7 +22,6 @@ import html as html_lib
 import json
 import os
 import re
-import secrets
 import subprocess
 import sys
 import time
@@ -34,6 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .atomic import check_writable_target, write_text_atomic
 from .errors import ModelError, ResultError, SpaceRobotError, ViewerError
 from .loads import Load, LoadSet
 from .results import Result
@@ -76,10 +76,10 @@ def robot_for(result: Result, robot: Robot | str | Path | None = None,
     if robot is None:
         recorded = result.meta.get("robot")
         if not recorded:
-            raise ResultError(f"{where}: meta records no robot URDF; pass the URDF (--robot)")
+            raise ResultError(f"{where}: meta records no robot URDF; pass the URDF as robot")
         if not Path(str(recorded)).is_file():
             raise ResultError(f"{where}: the robot URDF it was made with, {recorded}, is not "
-                              "found; pass the URDF (--robot)")
+                              "found; pass the URDF as robot")
         robot = str(recorded)
     if not isinstance(robot, Robot):
         robot = _recorded_options(result).load(robot)
@@ -660,38 +660,6 @@ def animation_html(results: Result | Mapping[str, Result], robot: Robot | str | 
     return Scene(results, robot, **options).html()
 
 
-def check_html_target(path: str | Path) -> Path:
-    """Fail early (before a long run) when the HTML file cannot be written at ``path``.
-
-    Raises:
-        ViewerError: If the folder is missing or not writable, or ``path`` is a folder.
-    """
-    path = Path(path)
-    if path.is_dir():
-        raise ViewerError(f"--html {path}: is a folder, expected a file name")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise ViewerError(f"--html {path}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise ViewerError(f"--html {path}: folder {folder} is not writable")
-    return path
-
-
-def write_text_atomic(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
-    tmp = path.parent / f".{path.name}-{os.getpid()}-{secrets.token_hex(4)}.tmp"
-    try:
-        with open(tmp, "x", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise ViewerError(f"{path}: cannot write ({exc.strerror or exc})") from exc
-        raise
-    return path
-
-
 def write_html(results: Result | Mapping[str, Result], path: str | Path,
                robot: Robot | str | Path | None = None, **options: Any) -> Path:
     """Write the HTML animation of ``results`` to ``path`` atomically; return the path.
@@ -700,9 +668,9 @@ def write_html(results: Result | Mapping[str, Result], path: str | Path,
         ResultError: If a result does not match the robot.
         ViewerError: If the file cannot be written.
     """
-    path = check_html_target(path)
+    path = check_writable_target(path, label="HTML file", error=ViewerError)
     page = animation_html(results, robot, **options)  # everything computed before writing
-    return write_text_atomic(path, page)
+    return write_text_atomic(path, page, error=ViewerError)
 
 
 # -- live viewer -----------------------------------------------------------------------------

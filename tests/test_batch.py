@@ -477,7 +477,7 @@ def test_scheduler_without_workers_is_a_clear_error():
     with distributed.LocalCluster(n_workers=0, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         address = cluster.scheduler_address
-        with pytest.raises(BatchError, match=rf"--scheduler {address}: no worker connected "
+        with pytest.raises(BatchError, match=rf"^scheduler {address}: no worker connected "
                            rf"within 0.5 s; start one with 'dask worker {address}'"):
             with batch_mod.open_executor(scheduler=address, wait_for_workers=0.5):
                 pass
