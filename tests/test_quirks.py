@@ -354,3 +354,53 @@ def test_tiago_loads_with_a_warning() -> None:
     assert any("base_antenna_left_link" in s and "nearest physical tensor" in s for s in said)
     with pytest.raises(sr.ModelError, match="problems \\(strict"):
         sr.load_robot(_erd("tiago"), strict=True)
+
+
+# -- what a new user met (review) ----------------------------------------------------------------
+def test_template_of_a_robot_loaded_with_options_runs_as_written(tmp_path: Path) -> None:
+    path = _write(tmp_path, quirky_urdf({"massless_root", "triangle"}))
+    out = tmp_path / "s.toml"
+    assert main(["template", str(path), "--base", "satellite", "--strict", "--out", str(out)]) \
+        == 2  # strict refuses the triangle inequality, and nothing is written
+    assert not out.exists()
+    assert main(["template", str(path), "--base", "satellite", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "[robot_options]" in text and 'base = "satellite"' in text
+    assert main(["run", str(out), "--out", str(tmp_path / "run")]) == 0
+    assert (tmp_path / "run" / "result.npz").is_file()
+
+
+def test_a_near_zero_tensor_is_a_point_mass_not_a_repair(tmp_path: Path) -> None:
+    text = quirky_urdf(set()).replace(
+        "</robot>", _link("camera", 1.3, 'ixx="0" ixy="0" ixz="2.4e-35" iyy="0" iyz="0" izz="0"')
+        + '<joint name="camera_joint" type="fixed"><parent link="satellite"/>'
+          '<child link="camera"/><origin xyz="0.1 0 0.2"/></joint></robot>')
+    robot, said = _load(_write(tmp_path, text))
+    assert said == []
+    assert any("point mass (1.3 kg" in f and "taken as zero" in f for f in robot.facts)
+    sr.load_robot(tmp_path / "quirky.urdf", strict=True)  # nothing to refuse
+
+
+def test_fingers_that_move_no_inertia_are_said_once_per_chain(tmp_path: Path) -> None:
+    fingers = "".join(
+        f'<link name="arm1_f{k}"/>' + _joint(f"arm1_finger{k}", "arm1_link2", f"arm1_f{k}",
+                                             "0.5 0 0", kind="prismatic", axis="1 0 0",
+                                             limit='<limit lower="0" upper="0.04" effort="5" '
+                                                   'velocity="1"/>')
+        for k in range(4))
+    robot, said = _load(_write(tmp_path, quirky_urdf(set()).replace("</robot>",
+                                                                    fingers + "</robot>")))
+    assert len(said) == 1 and "as do 3 more joints of its chain" in said[0]
+    assert robot.nj == 4
+
+
+def test_view_draws_a_robot_whose_meshes_are_missing(tmp_path: Path) -> None:
+    text = quirky_urdf(set()).replace(
+        '<link name="arm1_ee"/>', '<link name="arm1_ee"><visual><geometry>'
+        '<mesh filename="meshes/nothere.stl"/></geometry></visual></link>')
+    text = text.replace('<link name="satellite">', '<link name="satellite"><visual><geometry>'
+                        '<box size="0.5 0.5 0.5"/></geometry></visual>')
+    path = _write(tmp_path, text)
+    html = tmp_path / "v.html"
+    assert main(["view", str(path), "--html", str(html)]) == 0
+    assert html.is_file() and html.stat().st_size > 1000
