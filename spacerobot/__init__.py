@@ -12,9 +12,10 @@ Quick start::
     print(result.summary()["ee_error_mm"])   # replayed tracking error per end-effector [mm]
 """
 
+import sys as _sys
+import types as _types
+
 from ._version import __version__
-from .batch import BatchReport, run_chunk, run_study
-from .dynamics import plan_torques, replay
 from .errors import (
     BatchError,
     CompareError,
@@ -35,23 +36,73 @@ from .errors import (
     UnknownScenario,
     ViewerError,
 )
-from .loads import Load, LoadSet
-from .momentum import momentum as system_momentum
-from .momentum import momentum_matrix
-from .mount import ArmMount, BoxSatellite, MountReport, available_arms, mount
-from .pipeline import compare, run, run_many
-from .planner import Plan, Planner
-from .plots import write_plots
-from .profiles import Pulse, Ramp, Sine, Step, Table
-from .redundancy import Posture
-from .results import Result
-from .robot import Robot, RobotOptions, RobotState, load_robot
-from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
-from .study import Study, load_study, study_from_dict
-from .studyplot import plot_study
-from .tasks import EndEffectorTask
-from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
-from .viewer import LiveViewer, write_html
+
+# The rest is imported on first use (PEP 562): ``import spacerobot`` stays quick (no
+# Pinocchio, SciPy, yourdfpy, meshcat or matplotlib) and each name pulls in only its module.
+# public name -> (submodule, name in it)
+_LAZY: dict[str, tuple[str, str]] = {
+    **{n: ("batch", n) for n in ("BatchReport", "run_chunk", "run_study")},
+    **{n: ("dynamics", n) for n in ("plan_torques", "replay")},
+    **{n: ("loads", n) for n in ("Load", "LoadSet")},
+    "system_momentum": ("momentum", "momentum"),
+    "momentum_matrix": ("momentum", "momentum_matrix"),
+    **{n: ("mount", n) for n in ("ArmMount", "BoxSatellite", "MountReport", "available_arms",
+                                 "mount")},
+    **{n: ("pipeline", n) for n in ("compare", "run", "run_many")},
+    **{n: ("planner", n) for n in ("Plan", "Planner")},
+    "write_plots": ("plots", "write_plots"),
+    **{n: ("profiles", n) for n in ("Pulse", "Ramp", "Sine", "Step", "Table")},
+    "Posture": ("redundancy", "Posture"),
+    "Result": ("results", "Result"),
+    **{n: ("robot", n) for n in ("Robot", "RobotOptions", "RobotState", "load_robot")},
+    **{n: ("scenario", n) for n in ("InitialState", "Scenario", "builtin_scenarios",
+                                    "load_scenario")},
+    **{n: ("study", n) for n in ("Study", "load_study", "study_from_dict")},
+    "plot_study": ("studyplot", "plot_study"),
+    "EndEffectorTask": ("tasks", "EndEffectorTask"),
+    **{n: ("trajectories", n) for n in ("FunctionTrajectory", "Hold", "Line", "Spline",
+                                        "Trajectory")},
+    **{n: ("viewer", n) for n in ("LiveViewer", "write_html")},
+}
+
+
+def __getattr__(name: str) -> object:
+    from importlib import import_module
+
+    if name not in _LAZY:  # a submodule, e.g. ``spacerobot.pipeline`` (imported on use too)
+        if not name.startswith("__"):
+            try:
+                return import_module(f".{name}", __name__)
+            except ModuleNotFoundError as exc:
+                if exc.name != f"{__name__}.{name}":
+                    raise
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module, attr = _LAZY[name]
+    value = getattr(import_module(f".{module}", __name__), attr)
+    globals()[name] = value  # next time a plain attribute
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+class _Package(_types.ModuleType):
+    """The package's module: ``spacerobot.mount`` stays the function ``mount``.
+
+    Importing the submodule ``spacerobot.mount`` binds it as the package's attribute
+    ``mount``; the public name is the function of that submodule (as it was when every name
+    was imported eagerly), so bind that instead.
+    """
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if (isinstance(value, _types.ModuleType) and name in _LAZY
+                and value.__name__ == f"{__name__}.{_LAZY[name][0]}"):
+            value = getattr(value, _LAZY[name][1])
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _Package
 
 __all__ = [
     "__version__",
