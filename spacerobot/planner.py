@@ -22,11 +22,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg import lapack
 
 from .errors import (
     NonFiniteError,
@@ -46,6 +45,24 @@ MOMENTUM_MODES = ("considered", "ignored")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: Largest number of samples of a plan (memory: about 1 kB per sample for a small robot).
 MAX_SAMPLES = 5_000_000
+
+
+class _Lapack:
+    """``scipy.linalg.lapack``, imported at the first call (``import spacerobot`` stays quick).
+
+    The first attribute looked up rebinds the module global ``lapack`` to the real module,
+    so the planner's loops then call LAPACK exactly as with a module-level import.
+    """
+
+    def __getattr__(self, name: str) -> object:
+        global lapack
+        from scipy.linalg import lapack as real
+
+        lapack = real
+        return getattr(real, name)
+
+
+lapack: Any = _Lapack()
 
 
 @dataclass

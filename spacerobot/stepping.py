@@ -45,7 +45,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.interpolate import CubicSpline
 
 from .errors import NonFiniteError, StepSizeError
 from .lie import bracket_rows, compose, dexp_inv
@@ -219,6 +218,8 @@ class PiecewiseCubic:
                 c[2, 0] = (y[1] - y[0]) / (t[1] - t[0])
                 c[3, 0] = y[0]
             else:
+                from scipy.interpolate import CubicSpline
+
                 c = CubicSpline(t, y, axis=0, bc_type="not-a-knot").c
             starts.append(t[:-1])
             lengths.append(np.diff(t))
@@ -235,6 +236,8 @@ class PiecewiseCubic:
             c[2] = np.diff(values, axis=0) / np.diff(nodes_t)[:, None]
             c[3] = values[:-1]
         else:
+            from scipy.interpolate import CubicSpline
+
             c = CubicSpline(t, values, axis=0, bc_type="not-a-knot").c
         return cls(np.asarray(t[:-1], dtype=float), np.diff(t), c)
 
