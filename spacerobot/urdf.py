@@ -573,8 +573,106 @@ def _choose_base(path: Path, tree: _Tree, base: str | None, review: Review) -> N
         _set_origin(joint, -r.T @ xyz, r.T)
 
 
+_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+
+
+def _yourdfpy_finds_nothing(root: Any) -> bool:
+    """Whether yourdfpy's reading and validation of ``root`` would pass (``False``: maybe not).
+
+    The same conversions as yourdfpy 0.0.60's ``URDF._parse_robot`` (``float``, NumPy arrays;
+    origins held to exactly three numbers) and the conditions of its ``_validate_link`` /
+    ``_validate_joint``. It errs on the side of "maybe": then yourdfpy runs and says what it
+    finds. Importing yourdfpy imports trimesh (~1 s), which a plain file does not need.
+    """
+
+    def floats(text: str, count: int | None = None) -> None:
+        values = list(map(float, text.split()))
+        if count is not None and len(values) != count:
+            raise ValueError(text)
+
+    def origin(el: Any) -> None:
+        if el is not None:
+            floats(el.get("xyz", "0 0 0"), 3)
+            floats(el.get("rpy", "0 0 0"), 3)
+
+    def optional(el: Any, *keys: str) -> None:
+        for key in keys:
+            if el.get(key) is not None:
+                float(el.get(key))
+
+    def material(el: Any) -> None:
+        if el is not None and el.find("color") is not None:
+            floats(el.find("color").get("rgba", "1 1 1 1"))
+
+    def geometry(el: Any) -> None:
+        shape = el[0]  # TypeError without <geometry>, IndexError if it is empty
+        if shape.tag == "box":
+            np.array(shape.attrib["size"].replace(",", " ").split(), dtype=np.float64)
+        elif shape.tag == "cylinder":
+            float(shape.attrib["radius"]), float(shape.attrib["length"])
+        elif shape.tag == "sphere":
+            float(shape.attrib["radius"])
+        elif shape.tag == "mesh":
+            floats(shape.get("scale", "").replace(",", " "))
+        else:
+            raise ValueError(shape.tag)
+
+    try:
+        root.attrib["name"]
+        for link in root.findall("link"):
+            if not link.get("name"):
+                return False
+            inertial = link.find("inertial")
+            if inertial is not None:
+                origin(inertial.find("origin"))
+                x = inertial.find("inertia")
+                if x is not None:
+                    np.array([[x.get(k, default=d) for k, d in row] for row in (
+                        (("ixx", 1.0), ("ixy", 0.0), ("ixz", 0.0)),
+                        (("ixy", 0.0), ("iyy", 1.0), ("iyz", 0.0)),
+                        (("ixz", 0.0), ("iyz", 0.0), ("izz", 1.0)))], dtype=np.float64)
+                if inertial.find("mass") is not None:
+                    float(inertial.find("mass").get("value", 0.0))
+            for element in link.findall("visual") + link.findall("collision"):
+                geometry(element.find("geometry"))
+                origin(element.find("origin"))
+                material(element.find("material") if element.tag == "visual" else None)
+        for joint in root.findall("joint"):
+            ends = [joint.find("parent"), joint.find("child")]
+            if not joint.get("name") or joint.get("type") not in _JOINT_TYPES \
+                    or any(end is None or not end.get("link") for end in ends):
+                return False
+            origin(joint.find("origin"))
+            if joint.find("axis") is not None:
+                floats(joint.find("axis").get("xyz", "1 0 0"))
+            limit = joint.find("limit")
+            if limit is None:
+                if joint.get("type") in ("revolute", "prismatic"):
+                    return False
+            else:
+                optional(limit, "effort", "velocity", "lower", "upper")
+                needed = ["effort", "velocity"]
+                if joint.get("type") in ("revolute", "prismatic"):
+                    needed += ["lower", "upper"]
+                if any(limit.get(key) is None for key in needed):
+                    return False
+            for tag, keys in (("mimic", ("multiplier", "offset")),
+                              ("calibration", ("rising", "falling")),
+                              ("safety_controller", ("soft_lower_limit", "soft_upper_limit",
+                                                     "k_position", "k_velocity"))):
+                if joint.find(tag) is not None:
+                    optional(joint.find(tag), *keys)
+        for element in root.findall("material"):
+            material(element)
+    except (ValueError, TypeError, KeyError, IndexError, AttributeError):
+        return False
+    return True
+
+
 def _yourdfpy_problems(path: Path, root: Any, review: Review) -> None:
     """Run yourdfpy's validation element by element so that each problem names its element."""
+    if _yourdfpy_finds_nothing(root):
+        return
     import yourdfpy
 
     try:
