@@ -15,6 +15,10 @@ shows what a newcomer waits for). The child does what ``spacerobot run`` does
 "outside" is everything but plan and torques+replay, interpreter start-up included;
 "process" is the child's wall time seen from the parent. Medians over the repeats.
 
+The children run with compiled bytecode, as an installed package has it (cached in a
+temporary ``PYTHONPYCACHEPREFIX``, filled by one warm-up run; ``--source`` compiles every
+module from source each time instead, as under ``PYTHONDONTWRITEBYTECODE`` without caches).
+
 Run:  python scripts/bench_startup.py [--scenario paper-3] [--repeat 5] [--dt 0.01]
       python scripts/bench_startup.py --importtime     # also the slowest imports (one run)
 """
@@ -23,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -36,6 +41,7 @@ WORK = ("plan", "torques+replay")
 
 def child(scenario_name: str, dt: float | None, out: str) -> None:
     """One run, timed stage by stage; prints the times as JSON on the last line."""
+    sys.path.insert(0, str(ROOT))  # this checkout's spacerobot, not an installed one
     times: dict[str, float] = {}
     t = time.perf_counter()
 
@@ -48,9 +54,10 @@ def child(scenario_name: str, dt: float | None, out: str) -> None:
     import pinocchio  # noqa: F401
 
     lap("import pinocchio")
-    import spacerobot  # noqa: F401
+    import spacerobot
 
     lap("import spacerobot")
+    assert Path(spacerobot.__file__).is_relative_to(ROOT), spacerobot.__file__
     import spacerobot.cli  # noqa: F401
     from spacerobot.pipeline import prepare, torques_and_replay
     from spacerobot.progress import stage, terminal_progress
@@ -87,27 +94,36 @@ def child(scenario_name: str, dt: float | None, out: str) -> None:
     print(json.dumps(times))
 
 
-def _child_times(scenario: str, dt: float | None, out: str) -> tuple[dict[str, float], float]:
+def _env(pycache: str | None) -> dict[str, str]:
+    env = dict(os.environ)
+    if pycache is not None:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = pycache
+    return env
+
+
+def _child_times(scenario: str, dt: float | None, out: str,
+                 env: dict[str, str]) -> tuple[dict[str, float], float]:
     cmd = [sys.executable, __file__, "--child", "--scenario", scenario, "--out", out]
     if dt is not None:
         cmd += ["--dt", str(dt)]
     t0 = time.perf_counter()
-    done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=False)
+    done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=False, env=env)
     wall = time.perf_counter() - t0
     if done.returncode != 0:
         sys.exit(done.stderr)
     return json.loads(done.stdout.strip().splitlines()[-1]), wall
 
 
-def _python_startup() -> float:
+def _python_startup(env: dict[str, str]) -> float:
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "pass"], check=True, cwd=ROOT)
+    subprocess.run([sys.executable, "-c", "pass"], check=True, cwd=ROOT, env=env)
     return time.perf_counter() - t0
 
 
-def _importtime(top: int) -> None:
+def _importtime(top: int, env: dict[str, str]) -> None:
     done = subprocess.run([sys.executable, "-X", "importtime", "-c", "import spacerobot.cli"],
-                          capture_output=True, text=True, cwd=ROOT, check=True)
+                          capture_output=True, text=True, cwd=ROOT, check=True, env=env)
     rows = []
     for line in done.stderr.splitlines():
         parts = line.split("|")
@@ -124,6 +140,8 @@ def main() -> None:
     ap.add_argument("--dt", type=float, default=None, help="override the output step [s]")
     ap.add_argument("--repeat", type=int, default=5, help="fresh processes (median)")
     ap.add_argument("--importtime", action="store_true", help="also list the slowest imports")
+    ap.add_argument("--source", action="store_true",
+                    help="no bytecode: compile every module from source in each run")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--out", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -132,25 +150,29 @@ def main() -> None:
         return
     runs, walls, starts = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
+        env = _env(None if args.source else str(Path(tmp) / "pycache"))
+        if not args.source:  # warm-up: fills the bytecode cache
+            _child_times(args.scenario, args.dt, str(Path(tmp) / "warm-up"), env)
         for i in range(args.repeat):
-            starts.append(_python_startup())
-            times, wall = _child_times(args.scenario, args.dt, str(Path(tmp) / f"run{i}"))
+            starts.append(_python_startup(env))
+            times, wall = _child_times(args.scenario, args.dt, str(Path(tmp) / f"run{i}"), env)
             runs.append(times)
             walls.append(wall)
+        if args.importtime:
+            _importtime(25, env)
     med = {name: statistics.median(r[name] for r in runs) for name in runs[0]}
     python = statistics.median(starts)
     outside = [s + sum(v for k, v in r.items() if k not in WORK) for s, r in zip(starts, runs)]
     print(f"spacerobot run {args.scenario}"
           + (f" --dt {args.dt}" if args.dt is not None else "")
-          + f": median of {args.repeat} fresh processes [s]")
+          + f": median of {args.repeat} fresh processes"
+          + (" (from source)" if args.source else " (bytecode cached)") + " [s]")
     print(f"  {'python':22s} {python:7.3f}")
     for name, value in med.items():
         print(f"  {name:22s} {value:7.3f}" + ("   (work)" if name in WORK else ""))
     print(f"  {'outside plan+replay':22s} {statistics.median(outside):7.3f}"
           f"   (of which import spacerobot beyond pinocchio: {med['import spacerobot']:.3f})")
     print(f"  {'process':22s} {statistics.median(walls):7.3f}")
-    if args.importtime:
-        _importtime(25)
 
 
 if __name__ == "__main__":
