@@ -34,3 +34,9 @@ def test_bench_batch():
     out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02")
     assert "runs/min" in out and "speed-up with 2 workers" in out
     assert "runs advanced together vs one after the other" in out
+
+
+def test_bench_startup():
+    out = _run(str(SCRIPTS / "bench_startup.py"), "--dt", "0.05", "--repeat", "1", "--source")
+    for stage in ("import spacerobot", "load robot", "plan", "save", "outside plan+replay"):
+        assert stage in out
