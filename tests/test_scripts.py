@@ -41,3 +41,9 @@ def test_compare_commits_finds_a_commit_equal_to_itself():
                "--dt", "0.05")
     assert "paper-1-considered-batched" in out and "paper-1-ignored-single" in out
     assert "largest: 0.000e+00 -> equal" in out
+
+
+def test_bench_startup():
+    out = _run(str(SCRIPTS / "bench_startup.py"), "--dt", "0.05", "--repeat", "1", "--source")
+    for stage in ("import spacerobot", "load robot", "plan", "save", "outside plan+replay"):
+        assert stage in out
