@@ -31,12 +31,24 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
+from pydantic import ValidationError
 
 from ._validate import vector3
 from .errors import ScenarioError
+from .tables import (
+    PROFILES,
+    BuildContext,
+    Finite,
+    NonNegative,
+    TableModel,
+    Vec3,
+    build,
+    format_error,
+    register_profile,
+)
 
 #: The header a load table must have.
 TABLE_COLUMNS = ("t", "x", "y", "z")
@@ -49,9 +61,16 @@ class Profile(ABC):
     def __call__(self, t: float) -> np.ndarray:
         """The value at time ``t`` [s]."""
 
-    @abstractmethod
     def to_dict(self) -> dict[str, Any]:
-        """The profile as a scenario-file table."""
+        """The profile as a scenario-file table.
+
+        A registered type (:func:`~spacerobot.tables.register_profile`) writes the
+        attributes named as its table's keys; override this when they are not so.
+        """
+        kind = PROFILES.of_class(type(self))
+        if kind is None:
+            raise NotImplementedError(f"{type(self).__name__} is not a registered profile type")
+        return kind.table_of(self)
 
     def breakpoints(self) -> tuple[float, ...]:
         """Times [s] where the profile or one of its derivatives jumps.
@@ -92,6 +111,16 @@ class Constant(Profile):
         return {"type": "constant", "value": self.value.tolist()}
 
 
+class ConstantTable(TableModel):
+    """``{ type = "constant", value }``."""
+
+    label: ClassVar[str] = "a constant profile"
+    value: Vec3
+
+
+register_profile("constant", ConstantTable, cls=Constant)
+
+
 class Ramp(Profile):
     """Linear change from ``start`` (at ``t_start``) to ``end`` (at ``t_end``), constant outside.
 
@@ -124,6 +153,19 @@ class Ramp(Profile):
         """``{type = "ramp", start, end, t_start, t_end}``."""
         return {"type": "ramp", "start": self.start.tolist(), "end": self.end.tolist(),
                 "t_start": self.t_start, "t_end": self.t_end}
+
+
+class RampTable(TableModel):
+    """``{ type = "ramp", start, end, t_start, t_end }``."""
+
+    label: ClassVar[str] = "a ramp profile"
+    start: Vec3
+    end: Vec3
+    t_start: Finite
+    t_end: Finite
+
+
+register_profile("ramp", RampTable, cls=Ramp)
 
 
 def _edge(t: float, t_edge: float, t_rise: float) -> float:
@@ -176,6 +218,19 @@ class Step(Profile):
                 "before": self.before.tolist(), "t_rise": self.t_rise}
 
 
+class StepTable(TableModel):
+    """``{ type = "step", value, t_start, before, t_rise }``."""
+
+    label: ClassVar[str] = "a step profile"
+    value: Vec3
+    t_start: Finite
+    before: Vec3 = [0.0, 0.0, 0.0]
+    t_rise: NonNegative = 0.0
+
+
+register_profile("step", StepTable, cls=Step)
+
+
 class Pulse(Profile):
     """``value`` in the window ``t_start ≤ t < t_end``, zero outside.
 
@@ -215,6 +270,19 @@ class Pulse(Profile):
                 "t_end": self.t_end, "t_rise": self.t_rise}
 
 
+class PulseTable(TableModel):
+    """``{ type = "pulse", value, t_start, t_end, t_rise }``."""
+
+    label: ClassVar[str] = "a pulse profile"
+    value: Vec3
+    t_start: Finite
+    t_end: Finite
+    t_rise: NonNegative = 0.0
+
+
+register_profile("pulse", PulseTable, cls=Pulse)
+
+
 class Sine(Profile):
     """``offset + amplitude · sin(2π · frequency · t + phase)``, per component.
 
@@ -243,6 +311,19 @@ class Sine(Profile):
         """``{type = "sine", amplitude, frequency, phase, offset}``."""
         return {"type": "sine", "amplitude": self.amplitude.tolist(),
                 "frequency": self.frequency, "phase": self.phase, "offset": self.offset.tolist()}
+
+
+class SineTable(TableModel):
+    """``{ type = "sine", amplitude, frequency, phase, offset }``."""
+
+    label: ClassVar[str] = "a sine profile"
+    amplitude: Vec3
+    frequency: NonNegative
+    phase: Finite = 0.0
+    offset: Vec3 = [0.0, 0.0, 0.0]
+
+
+register_profile("sine", SineTable, cls=Sine)
 
 
 class Table(Profile):
@@ -351,17 +432,21 @@ class Table(Profile):
         return {"type": "table", "file": str(self.file)}
 
 
-_KEYS: dict[str, tuple[set[str], set[str]]] = {  # type -> (required, optional) keys
-    "constant": ({"value"}, set()),
-    "ramp": ({"start", "end", "t_start", "t_end"}, set()),
-    "step": ({"value", "t_start"}, {"before", "t_rise"}),
-    "pulse": ({"value", "t_start", "t_end"}, {"t_rise"}),
-    "sine": ({"amplitude", "frequency"}, {"phase", "offset"}),
-    "table": ({"file"}, set()),
-}
-#: Profile types a scenario file can name.
-PROFILE_TYPES = tuple(_KEYS)
-_VECTORS = {"value", "start", "end", "before", "amplitude", "offset"}
+class TableTable(TableModel):
+    """``{ type = "table", file = "..." }``: a CSV file, relative to the scenario's folder."""
+
+    label: ClassVar[str] = "a table profile"
+    file: str
+
+
+def _table(table: TableTable, context: BuildContext) -> Table:
+    try:
+        return Table.from_csv(context.path(table.file))
+    except ScenarioError as exc:
+        raise context.error(str(exc), key="file") from exc
+
+
+register_profile("table", TableTable, _table, Table)
 
 
 def profile_from_table(table: dict[str, Any], where: str,
@@ -377,43 +462,10 @@ def profile_from_table(table: dict[str, Any], where: str,
     Raises:
         ScenarioError: On an unknown type, a missing or unknown key, a wrong value.
     """
-    kind = table.get("type")
-    if not isinstance(kind, str) or kind not in _KEYS:
-        raise ScenarioError(f"{where}.type: unknown profile type {kind!r}; "
-                            f"valid: {', '.join(PROFILE_TYPES)}")
-    required, optional = _KEYS[kind]
-    for key in table:
-        if key != "type" and key not in required | optional:
-            raise ScenarioError(f"{where}.{key}: unknown key for a {kind} profile; valid keys: "
-                                f"{', '.join(sorted(required | optional | {'type'}))}")
-    for key in sorted(required):
-        if key not in table:
-            raise ScenarioError(f"{where}.{key}: missing (a {kind} profile needs "
-                                f"{', '.join(sorted(required))})")
-    args: dict[str, Any] = {}
-    for key, value in table.items():
-        if key == "type":
-            continue
-        if key in _VECTORS:
-            if not isinstance(value, list) or len(value) != 3 or any(
-                    isinstance(x, bool) or not isinstance(x, (int, float)) for x in value):
-                raise ScenarioError(f"{where}.{key}: expected 3 numbers, got {value!r}")
-        elif key == "file":
-            if not isinstance(value, str):
-                raise ScenarioError(f"{where}.file: expected a path string, got {value!r}")
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{where}.{key}: expected a number, got {value!r}")
-        args[key] = value
+    from .schema import profile_adapter
+
     try:
-        if kind == "table":
-            path = Path(args["file"])
-            if not path.is_absolute():
-                path = (base_dir if base_dir is not None else Path.cwd()) / path
-            return Table.from_csv(path.resolve(), where=f"{where}.file")
-        cls = {"constant": Constant, "ramp": Ramp, "step": Step, "pulse": Pulse,
-               "sine": Sine}[kind]
-        return cls(**args)  # type: ignore[abstract]
-    except ScenarioError as exc:
-        if str(exc).startswith(where):
-            raise
-        raise ScenarioError(f"{where}: {exc}") from exc
+        model = profile_adapter().validate_python(table)
+    except ValidationError as exc:
+        raise ScenarioError(format_error(exc, "", at=where)) from None
+    return build(PROFILES, model, BuildContext("", where, base_dir))

@@ -20,13 +20,15 @@ import numpy as np
 
 from ._validate import read_toml, vector3
 from .errors import ScenarioError, UnknownScenario
-from .loads import EXPRESSED_IN, Load
+from .loads import Load
 from .planner import MOMENTUM_MODES, grid_size
-from .profiles import Profile, Table, profile_from_table
+from .profiles import Profile, Table
 from .redundancy import Posture
 from .robot import RobotOptions
-from .tasks import AXES, EndEffectorTask, parse_axes
-from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory, import_function
+from .schema import validate_scenario
+from .tables import PROFILES, TRAJECTORIES, BuildContext, build
+from .tasks import AXES, EndEffectorTask
+from .trajectories import Trajectory
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 #: Default target of the replayed end-effector error from the integration [m].
@@ -218,94 +220,7 @@ def _trajectory_table(trajectory: Trajectory) -> dict[str, Any]:
         return {"type": f"<{type(trajectory).__name__} (Python)>"}
 
 
-# -- the TOML reader --------------------------------------------------------------------------
-_TOP = {"name", "description", "robot", "duration", "dt", "momentum", "initial", "tasks",
-        "loads", "planner", "robot_options"}
-_ROBOT_OPTIONS = {"base", "strict", "package_dirs", "xacro_args"}
-_INITIAL = {"base_position", "base_rpy", "momentum", "joints", "ik_seed"}
-_TASK = {"frame", "axes", "offset", "trajectory"}
-_TRAJ = {
-    "line": {"type", "start", "end", "t_accel", "t_cruise", "t_decel", "t_start", "start_rpy",
-             "end_rpy"},
-    "hold": {"type", "position", "rpy"},
-    "spline": {"type", "waypoints"},
-    "function": {"type", "file", "module", "function", "orientation"},
-}
-_WAYPOINT = {"t", "position", "rpy", "quaternion"}
-_LOAD = {"name", "frame", "point", "force", "moment", "expressed_in"}
-_PLANNER = {"max_condition", "max_drift", "check_joint_limits", "posture", "tolerance",
-            "fixed_step", "max_step"}
-_POSTURE = {"gain", "joints"}
-
-
-class _Reader:
-    """Typed access to a TOML table with key paths in the error messages."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, key: str, message: str) -> ScenarioError:
-        return ScenarioError(f"{self.source}: {key}: {message}")
-
-    def keys(self, table: Any, allowed: set[str], path: str) -> dict[str, Any]:
-        if not isinstance(table, dict):
-            raise self.fail(path or "(top level)", "expected a table")
-        for key in table:
-            if key not in allowed:
-                where = f"{path}.{key}" if path else key
-                raise self.fail(where, f"unknown key; valid keys: {', '.join(sorted(allowed))}")
-        return table
-
-    def number(self, table: dict, key: str, path: str, default: float | None = None) -> float:
-        where = f"{path}.{key}" if path else key
-        if key not in table:
-            if default is None:
-                raise self.fail(where, "missing")
-            return default
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(where, f"expected a number, got {value!r}")
-        if not math.isfinite(value):
-            raise self.fail(where, f"non-finite number {value}")
-        return float(value)
-
-    def vector(self, table: dict, key: str, path: str, size: int | None,
-               default: Sequence[float] | None = None) -> list[float] | None:
-        where = f"{path}.{key}" if path else key
-        if key not in table:
-            if default is None and size is not None:
-                raise self.fail(where, "missing")
-            return None if default is None else list(default)
-        value = table[key]
-        if not isinstance(value, list) or any(
-            isinstance(x, bool) or not isinstance(x, (int, float)) for x in value
-        ):
-            raise self.fail(where, f"expected a list of numbers, got {value!r}")
-        if size is not None and len(value) != size:
-            raise self.fail(where, f"expected {size} numbers, got {len(value)}")
-        if not all(math.isfinite(x) for x in value):
-            raise self.fail(where, f"non-finite number in {value}")
-        return [float(x) for x in value]
-
-    def vec(self, table: dict, key: str, path: str, size: int,
-            default: Sequence[float] | None = None) -> list[float]:
-        """A required (or defaulted) vector of ``size`` numbers."""
-        out = self.vector(table, key, path, size, default)
-        if out is None:  # pragma: no cover - vector() raises for a missing required key
-            raise self.fail(f"{path}.{key}" if path else key, "missing")
-        return out
-
-    def string(self, table: dict, key: str, path: str, default: str | None = None) -> str:
-        where = f"{path}.{key}" if path else key
-        if key not in table:
-            if default is None:
-                raise self.fail(where, "missing")
-            return default
-        if not isinstance(table[key], str):
-            raise self.fail(where, f"expected a string, got {table[key]!r}")
-        return table[key]
-
-
+# -- from a validated file to the engine's objects ---------------------------------------------
 def _positive(value: float, key: str, source: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
             or value <= 0:
@@ -320,113 +235,12 @@ def _check_grid(duration: float, dt: float, where: str) -> None:
         raise ScenarioError(f"{where}: {exc}") from None
 
 
-def _trajectory(r: _Reader, table: Any, path: str, base_dir: Path | None = None) -> Trajectory:
-    if not isinstance(table, dict):
-        raise r.fail(path, "expected a table")
-    kind = r.string(table, "type", path)
-    if kind not in _TRAJ:
-        raise r.fail(f"{path}.type", f"unknown trajectory type '{kind}'; valid: {', '.join(_TRAJ)}")
-    r.keys(table, _TRAJ[kind], path)
-    try:
-        if kind == "spline":
-            return _spline(r, table, path)
-        if kind == "function":
-            return _function(r, table, path, base_dir)
-        if kind == "line":
-            for key in ("t_accel", "t_cruise", "t_decel", "t_start"):
-                if key in table and r.number(table, key, path) < 0:
-                    raise r.fail(f"{path}.{key}", f"must be ≥ 0, got {table[key]}")
-            return Line(
-                r.vec(table, "start", path, 3), r.vec(table, "end", path, 3),
-                r.number(table, "t_accel", path), r.number(table, "t_cruise", path),
-                r.number(table, "t_decel", path), r.number(table, "t_start", path, 0.0),
-                r.vector(table, "start_rpy", path, 3, None) if "start_rpy" in table else None,
-                r.vector(table, "end_rpy", path, 3, None) if "end_rpy" in table else None,
-            )
-        return Hold(
-            r.vec(table, "position", path, 3),
-            r.vector(table, "rpy", path, 3, None) if "rpy" in table else None,
-        )
-    except ScenarioError as exc:
-        if str(exc).startswith(r.source):
-            raise
-        raise r.fail(path, str(exc)) from exc
-
-
-def _spline(r: _Reader, table: dict, path: str) -> Spline:
-    """``type = "spline"``: ``waypoints = [{t, position, rpy | quaternion}, ...]``."""
-    waypoints = table.get("waypoints")
-    if not isinstance(waypoints, list) or len(waypoints) < 2:
-        raise r.fail(f"{path}.waypoints", "expected a list of at least 2 tables "
-                                          "{ t = ..., position = [...] }")
-    times: list[float] = []
-    positions: list[list[float]] = []
-    rotations: list[np.ndarray | None] = []
-    for i, wp in enumerate(waypoints):
-        where = f"{path}.waypoints[{i}]"
-        r.keys(wp, _WAYPOINT, where)
-        times.append(r.number(wp, "t", where))
-        positions.append(r.vec(wp, "position", where, 3))
-        if "rpy" in wp and "quaternion" in wp:
-            raise r.fail(where, "give either 'rpy' or 'quaternion', not both")
-        if "rpy" in wp:
-            rotations.append(np.asarray(r.vec(wp, "rpy", where, 3)))
-        elif "quaternion" in wp:
-            quat = np.asarray(r.vec(wp, "quaternion", where, 4))
-            norm = float(np.linalg.norm(quat))
-            if abs(norm - 1.0) > 1e-3:
-                raise r.fail(f"{where}.quaternion", f"norm {norm:.6g}; expected a unit "
-                                                    "quaternion [qx, qy, qz, qw]")
-            import pinocchio as pin
-
-            x, y, z, w = quat / norm
-            rotations.append(pin.Quaternion(w, x, y, z).toRotationMatrix())
-        else:
-            rotations.append(None)
-    given = [rot is not None for rot in rotations]
-    if any(given) and not all(given):
-        i = given.index(not given[0])
-        raise r.fail(f"{path}.waypoints[{i}]", "give an orientation ('rpy' or 'quaternion') "
-                                               "on every waypoint or on none")
-    return Spline(times, positions, [rot for rot in rotations if rot is not None]
-                  if all(given) else None)
-
-
-def _function(r: _Reader, table: dict, path: str, base_dir: Path | None) -> FunctionTrajectory:
-    """``type = "function"``: ``file`` (or ``module``), ``function``, ``orientation``."""
-    name = r.string(table, "function", path)
-    orientation = table.get("orientation", False)
-    if not isinstance(orientation, bool):
-        raise r.fail(f"{path}.orientation", f"expected true or false, got {orientation!r}")
-    if ("file" in table) == ("module" in table):
-        raise r.fail(path, "give either 'file' (a .py path) or 'module' (an importable name)")
-    spec: dict[str, str]
-    if "file" in table:
-        file = Path(r.string(table, "file", path))
-        if not file.is_absolute():
-            file = (base_dir if base_dir is not None else Path.cwd()) / file
-        file = file.resolve()
-        func = import_function(name, file=file, where=f"{r.source}: {path}")
-        spec = {"file": str(file), "function": name}
-    else:
-        module = r.string(table, "module", path)
-        func = import_function(name, module=module, where=f"{r.source}: {path}")
-        spec = {"module": module, "function": name}
-    return FunctionTrajectory(func, orientation=orientation, name=name, spec=spec)
-
-
-def _load_vector(r: _Reader, load: dict, key: str, path: str,
-                 base_dir: Path | None) -> Any:
-    """A load's ``force`` or ``moment``: 3 numbers or a profile table."""
-    value = load.get(key)
-    if isinstance(value, dict):
-        return profile_from_table(value, f"{r.source}: {path}.{key}", base_dir)
-    return r.vec(load, key, path, 3, (0.0, 0.0, 0.0))
-
-
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
                        base_dir: Path | None = None) -> Scenario:
     """Build a :class:`Scenario` from a parsed TOML table.
+
+    The table is validated against :class:`spacerobot.schema.ScenarioTable`, then
+    converted once into the engine's objects.
 
     Args:
         data: The table.
@@ -438,171 +252,67 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     Raises:
         ScenarioError: On any invalid key or value.
     """
-    r = _Reader(source)
-    r.keys(data, _TOP, "")
-    robot = r.string(data, "robot", "")
-    if not robot.strip():
-        raise r.fail("robot", "empty; give a URDF path or a built-in model name")
+    table = validate_scenario(data, source)
+    robot: str | Path = table.robot
     if Path(robot).suffix and not Path(robot).is_absolute() and base_dir is not None:
-        robot_ref: str | Path = (base_dir / robot).resolve()
-    else:
-        robot_ref = robot
-    robot_options = _robot_options(r, data.get("robot_options", {}), base_dir)
-    momentum = r.string(data, "momentum", "", "considered")
-    if momentum not in MOMENTUM_MODES:
-        raise r.fail("momentum", f"unknown mode '{momentum}'; valid: {', '.join(MOMENTUM_MODES)}")
-    duration = r.number(data, "duration", "")
-    dt = r.number(data, "dt", "", 1e-3)
-    for key, value in (("duration", duration), ("dt", dt)):
-        if value <= 0:
-            raise r.fail(key, f"must be > 0, got {value}")
-    _check_grid(duration, dt, f"{source}: dt")
+        robot = (base_dir / robot).resolve()
+    _check_grid(table.duration, table.dt, f"{source}: dt")
 
-    initial_table = r.keys(data.get("initial", {}), _INITIAL, "initial")
-    initial = InitialState(
-        base_position=r.vec(initial_table, "base_position", "initial", 3, (0.0, 0.0, 0.0)),
-        base_rpy=r.vec(initial_table, "base_rpy", "initial", 3, (0.0, 0.0, 0.0)),
-        momentum=r.vec(initial_table, "momentum", "initial", 6, (0.0,) * 6),
-        joints=r.vector(initial_table, "joints", "initial", None),
-        ik_seed=r.vector(initial_table, "ik_seed", "initial", None),
-    )
-    if initial.joints is not None and initial.ik_seed is not None:
-        raise r.fail("initial", "give either 'joints' or 'ik_seed', not both")
+    def context(where: str) -> BuildContext:
+        return BuildContext(source, where, base_dir)
 
-    tasks_table = data.get("tasks")
-    if not isinstance(tasks_table, list) or not tasks_table:
-        raise r.fail("tasks", "expected at least one [[tasks]] table")
     tasks = []
-    for i, task in enumerate(tasks_table):
-        path = f"tasks[{i}]"
-        r.keys(task, _TASK, path)
-        axes = task.get("axes", ["x", "y"])
-        if isinstance(axes, str):
-            axes = [axes]
-        if not isinstance(axes, list) or not all(isinstance(a, str) for a in axes):
-            raise r.fail(f"{path}.axes", f"expected a list of axis names, got {axes!r}")
-        parse_axes(axes, f"{source}: {path}.axes")
-        if "trajectory" not in task:
-            raise r.fail(f"{path}.trajectory", "missing")
+    for i, task in enumerate(table.tasks):
+        trajectory = build(TRAJECTORIES, task.trajectory, context(f"tasks[{i}].trajectory"))
         try:
-            tasks.append(EndEffectorTask(
-                frame=r.string(task, "frame", path) if "frame" in task else None,
-                trajectory=_trajectory(r, task["trajectory"], f"{path}.trajectory", base_dir),
-                axes=axes,
-                offset=r.vec(task, "offset", path, 3, (0.0, 0.0, 0.0)),
-            ))
-        except ScenarioError as exc:
-            if str(exc).startswith(source):
-                raise
-            raise r.fail(path, str(exc)) from exc
+            tasks.append(EndEffectorTask(task.frame, trajectory, task.axes, task.offset))
+        except ScenarioError as exc:  # what the task and its trajectory say together
+            raise ScenarioError(f"{source}: tasks[{i}]: {exc}") from exc
 
     loads = []
-    loads_table = data.get("loads", [])
-    if not isinstance(loads_table, list):
-        raise r.fail("loads", "expected [[loads]] tables")
-    for i, load in enumerate(loads_table):
-        path = f"loads[{i}]"
-        r.keys(load, _LOAD, path)
-        point: Any = load.get("point", [0.0, 0.0, 0.0])
-        if isinstance(point, str):
-            if point != "com":
-                raise r.fail(f"{path}.point", f"expected 3 numbers or 'com', got '{point}'")
-        else:
-            point = r.vec(load, "point", path, 3, (0.0, 0.0, 0.0))
-        expressed_in = r.string(load, "expressed_in", path, "world")
-        if expressed_in not in EXPRESSED_IN:
-            raise r.fail(f"{path}.expressed_in", f"unknown '{expressed_in}'; valid: "
-                                                 f"{', '.join(EXPRESSED_IN)}")
-        force = _load_vector(r, load, "force", path, base_dir)
-        moment = _load_vector(r, load, "moment", path, base_dir)
-        for key, value in (("force", force), ("moment", moment)):
+    for i, load in enumerate(table.loads):
+        vectors = {}
+        for key in ("force", "moment"):
+            value = getattr(load, key)
+            if not isinstance(value, list):
+                value = build(PROFILES, value, context(f"loads[{i}].{key}"))
             if isinstance(value, Table) and not (value.times[0] <= 0.0
-                                                 and value.times[-1] >= duration):
-                raise r.fail(f"{path}.{key}.file", f"table '{value.file}' covers t = "
-                             f"{value.times[0]:g} .. {value.times[-1]:g} s; the scenario "
-                             f"needs 0 .. {duration:g} s")
-        loads.append(Load(
-            frame=r.string(load, "frame", path),
-            force=force,
-            moment=moment,
-            point=point,
-            name=r.string(load, "name", path, ""),
-            expressed_in=expressed_in,
-        ))
+                                                 and value.times[-1] >= table.duration):
+                raise ScenarioError(
+                    f"{source}: loads[{i}].{key}.file: table '{value.file}' covers t = "
+                    f"{value.times[0]:g} .. {value.times[-1]:g} s; the scenario needs "
+                    f"0 .. {table.duration:g} s")
+            vectors[key] = value
+        loads.append(Load(frame=load.frame, force=vectors["force"], moment=vectors["moment"],
+                          point=load.point, name=load.name, expressed_in=load.expressed_in))
 
-    planner = r.keys(data.get("planner", {}), _PLANNER, "planner")
-    max_condition = r.number(planner, "max_condition", "planner", 1e6)
-    if max_condition <= 1:
-        raise r.fail("planner.max_condition", f"must be > 1, got {max_condition}")
-    check_limits = planner.get("check_joint_limits", True)
-    if not isinstance(check_limits, bool):
-        raise r.fail("planner.check_joint_limits", f"expected true or false, got {check_limits!r}")
-    max_drift = r.number(planner, "max_drift", "planner", 1e-4)
-    if max_drift <= 0:
-        raise r.fail("planner.max_drift", f"must be > 0, got {max_drift}")
-    fixed = planner.get("fixed_step", False)
-    if not isinstance(fixed, bool):
-        raise r.fail("planner.fixed_step", f"expected true or false, got {fixed!r}")
-    tolerance: float | None = r.number(planner, "tolerance", "planner", DEFAULT_TOLERANCE)
-    if tolerance is not None and tolerance <= 0:
-        raise r.fail("planner.tolerance", f"must be > 0, got {tolerance}")
-    if fixed:
-        if "tolerance" in planner:
-            raise r.fail("planner.tolerance", "not used with fixed_step = true (remove one)")
-        tolerance = None
-    max_step: float | None = None
-    if "max_step" in planner:
-        max_step = r.number(planner, "max_step", "planner")
-        if max_step <= 0:
-            raise r.fail("planner.max_step", f"must be > 0, got {max_step}")
-    redundancy = None
-    if "posture" in planner:
-        posture = r.keys(planner["posture"], _POSTURE, "planner.posture")
-        gain = r.number(posture, "gain", "planner.posture")
-        if gain <= 0:
-            raise r.fail("planner.posture.gain", f"must be > 0 [1/s], got {gain}")
-        redundancy = Posture(gain, r.vector(posture, "joints", "planner.posture", None))
+    planner = table.planner
+    tolerance = None if planner.fixed_step else (
+        planner.tolerance if planner.tolerance is not None else DEFAULT_TOLERANCE)
+    posture = planner.posture
+    options = table.robot_options
+    dirs = [str((base_dir / d).resolve()) if base_dir is not None and not Path(d).is_absolute()
+            else d for d in options.package_dirs]
     return Scenario(
-        name=r.string(data, "name", "", Path(source).stem),
-        robot=robot_ref,
+        name=table.name if table.name is not None else Path(source).stem,
+        robot=robot,
         tasks=tasks,
         loads=loads,
-        duration=duration,
-        dt=dt,
-        momentum=momentum,
-        initial=initial,
-        description=r.string(data, "description", "", ""),
-        max_condition=max_condition,
-        max_drift=max_drift,
-        check_joint_limits=check_limits,
+        duration=table.duration,
+        dt=table.dt,
+        momentum=table.momentum,
+        initial=InitialState(**table.initial.model_dump()),
+        description=table.description,
+        max_condition=planner.max_condition,
+        max_drift=planner.max_drift,
+        check_joint_limits=planner.check_joint_limits,
         tolerance=tolerance,
-        max_step=max_step,
-        redundancy=redundancy,
-        robot_options=robot_options,
+        max_step=planner.max_step,
+        redundancy=None if posture is None else Posture(posture.gain, posture.joints),
+        robot_options=RobotOptions(base=options.base, strict=options.strict,
+                                   package_dirs=tuple(dirs),
+                                   xacro_args=tuple(options.xacro_args.items())),
     )
-
-
-def _robot_options(r: _Reader, table: Any, base_dir: Path | None) -> RobotOptions:
-    """``[robot_options]``: ``base``, ``strict``, ``package_dirs``, ``xacro_args``."""
-    table = r.keys(table, _ROBOT_OPTIONS, "robot_options")
-    base = r.string(table, "base", "robot_options") if "base" in table else None
-    strict = table.get("strict", False)
-    if not isinstance(strict, bool):
-        raise r.fail("robot_options.strict", f"expected true or false, got {strict!r}")
-    dirs = table.get("package_dirs", [])
-    if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
-        raise r.fail("robot_options.package_dirs", f"expected a list of folders, got {dirs!r}")
-    if base_dir is not None:
-        dirs = [str((base_dir / d).resolve()) if not Path(d).is_absolute() else d
-                for d in dirs]
-    args = table.get("xacro_args", {})
-    if not isinstance(args, dict) or not all(isinstance(v, (str, int, float))
-                                             and not isinstance(v, bool)
-                                             for v in args.values()):
-        raise r.fail("robot_options.xacro_args", "expected a table of name = value "
-                                                 f"(strings or numbers), got {args!r}")
-    return RobotOptions(base=base, strict=strict, package_dirs=tuple(dirs),
-                        xacro_args=tuple((str(k), str(v)) for k, v in args.items()))
 
 
 def builtin_scenarios() -> dict[str, Path]:

@@ -264,23 +264,10 @@ def resolve_key_path(table: dict[str, Any], key: str) -> PathKey:
 
 
 def _scenario_keys(table: dict[str, Any], path: PathKey) -> set[str]:
-    """The keys the scenario reader accepts in the table at ``path``."""
-    from . import scenario as sc
+    """The keys the scenario schema accepts in the table at ``path``."""
+    from .schema import keys_at
 
-    if path == ():
-        return set(sc._TOP)
-    if path == ("initial",):
-        return set(sc._INITIAL)
-    if path == ("planner",):
-        return set(sc._PLANNER)
-    if len(path) == 2 and path[0] == "tasks":
-        return set(sc._TASK)
-    if len(path) == 2 and path[0] == "loads":
-        return set(sc._LOAD)
-    if len(path) == 3 and path[0] == "tasks" and path[2] == "trajectory":
-        kind = get_path(table, path).get("type")
-        return set(sc._TRAJ.get(kind, ()))
-    return set()
+    return keys_at(table, path)
 
 
 def get_path(table: Any, path: PathKey) -> Any:

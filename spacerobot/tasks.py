@@ -37,20 +37,21 @@ def parse_axes(axes: Sequence[str] | str, where: str = "task") -> tuple[int, ...
         ScenarioError: On an unknown or repeated axis name, or an empty selection.
     """
     names = [axes] if isinstance(axes, str) else list(axes)
+    at = f"{where}: " if where else ""
     rows: list[int] = []
     for name in names:
         expanded = _SHORTCUTS.get(name, (name,))
         for axis in expanded:
             if axis not in AXES:
                 raise ScenarioError(
-                    f"{where}: unknown axis '{axis}'; valid: {', '.join(AXES + tuple(_SHORTCUTS))}"
+                    f"{at}unknown axis '{axis}'; valid: {', '.join(AXES + tuple(_SHORTCUTS))}"
                 )
             index = AXES.index(axis)
             if index in rows:
-                raise ScenarioError(f"{where}: axis '{axis}' given twice")
+                raise ScenarioError(f"{at}axis '{axis}' given twice")
             rows.append(index)
     if not rows:
-        raise ScenarioError(f"{where}: no axes selected")
+        raise ScenarioError(f"{at}no axes selected")
     return tuple(sorted(rows))
 
 

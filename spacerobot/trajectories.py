@@ -11,12 +11,25 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated, Any
 
 import numpy as np
 import pinocchio as pin
+from pydantic import Field, model_validator
 
 from ._validate import vector3
 from .errors import ScenarioError
+from .tables import (
+    TRAJECTORIES,
+    BuildContext,
+    Finite,
+    NonNegative,
+    TableModel,
+    Vec3,
+    Vec4,
+    problem,
+    register_trajectory,
+)
 
 
 @dataclass(frozen=True)
@@ -61,8 +74,16 @@ class Trajectory(ABC):
         """Evaluate the trajectory at the times ``t`` [s] (1-D array)."""
 
     def to_dict(self) -> dict:
-        """The trajectory as a scenario-file table."""
-        raise NotImplementedError(f"{type(self).__name__} cannot be written to a scenario file")
+        """The trajectory as a scenario-file table.
+
+        A registered type (:func:`~spacerobot.tables.register_trajectory`) writes the
+        attributes named as its table's keys; override this when they are not so.
+        """
+        kind = TRAJECTORIES.of_class(type(self))
+        if kind is None:
+            raise NotImplementedError(f"{type(self).__name__} cannot be written to a scenario "
+                                      "file (not a registered trajectory type)")
+        return kind.table_of(self)
 
     def breakpoints(self) -> tuple[float, ...]:
         """Times [s] where the reference changes phase (its derivatives may jump there).
@@ -185,6 +206,24 @@ def _smoothstep_one(t: float, t_accel: float, t_cruise: float, t_decel: float,
     return 0.0, 0.0, 0.0  # before the start
 
 
+class LineTable(TableModel):
+    """``type = "line"``: ``start``, ``end``, the three phases, ``t_start``, orientations."""
+
+    start: Vec3
+    end: Vec3
+    t_accel: NonNegative
+    t_cruise: NonNegative
+    t_decel: NonNegative
+    t_start: NonNegative = 0.0
+    start_rpy: Vec3 | None = None
+    end_rpy: Vec3 | None = None
+
+
+def _line(table: LineTable, context: BuildContext) -> Line:
+    return Line(table.start, table.end, table.t_accel, table.t_cruise, table.t_decel,
+                table.t_start, table.start_rpy, table.end_rpy)
+
+
 class Line(Trajectory):
     """Straight line from ``start`` to ``end`` with the paper's velocity profile.
 
@@ -274,6 +313,16 @@ class Line(Trajectory):
         )
 
 
+register_trajectory("line", LineTable, _line, Line)
+
+
+class HoldTable(TableModel):
+    """``type = "hold"``: ``position``, optional ``rpy``."""
+
+    position: Vec3
+    rpy: Vec3 | None = None
+
+
 class Hold(Trajectory):
     """Keep the end-effector at a fixed point (and orientation).
 
@@ -307,6 +356,10 @@ class Hold(Trajectory):
                          zeros.copy(), zeros.copy())
 
 
+register_trajectory("hold", HoldTable, lambda table, context: Hold(table.position, table.rpy),
+                    Hold)
+
+
 def _skew_batch(w: np.ndarray) -> np.ndarray:
     """Skew-symmetric matrices of the rows of ``w`` (N, 3) -> (N, 3, 3)."""
     out = np.zeros(w.shape[:-1] + (3, 3))
@@ -325,6 +378,53 @@ def _exp_axis(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
 #: Largest turn between two consecutive spline waypoints [rad]: at π the direction of the
 #: shortest turn is undefined.
 MAX_WAYPOINT_TURN = np.pi - 1e-3
+
+
+class WaypointTable(TableModel):
+    """A spline waypoint: ``t``, ``position``, and ``rpy`` or ``quaternion`` (or neither)."""
+
+    t: Finite
+    position: Vec3
+    rpy: Vec3 | None = None
+    quaternion: Vec4 | None = None
+
+    @model_validator(mode="after")
+    def _orientation(self) -> WaypointTable:
+        if self.rpy is not None and self.quaternion is not None:
+            raise problem("give either 'rpy' or 'quaternion', not both")
+        if self.quaternion is not None:
+            norm = float(np.linalg.norm(self.quaternion))
+            if abs(norm - 1.0) > 1e-3:
+                raise problem(f"norm {norm:.6g}; expected a unit quaternion [qx, qy, qz, qw]",
+                              key="quaternion")
+        return self
+
+    def rotation(self) -> np.ndarray | list[float] | None:
+        """The orientation as given: roll-pitch-yaw, a rotation matrix, or ``None``."""
+        if self.quaternion is None:
+            return self.rpy
+        x, y, z, w = np.asarray(self.quaternion) / np.linalg.norm(self.quaternion)
+        return pin.Quaternion(w, x, y, z).toRotationMatrix()
+
+
+class SplineTable(TableModel):
+    """``type = "spline"``: ``waypoints = [{ t, position, rpy | quaternion }, ...]``."""
+
+    waypoints: Annotated[list[WaypointTable], Field(min_length=2)]
+
+    @model_validator(mode="after")
+    def _all_or_none(self) -> SplineTable:
+        given = [w.rpy is not None or w.quaternion is not None for w in self.waypoints]
+        if any(given) and not all(given):
+            raise problem("give an orientation ('rpy' or 'quaternion') on every waypoint or "
+                          "on none", key=f"waypoints[{given.index(not given[0])}]")
+        return self
+
+
+def _spline(table: SplineTable, context: BuildContext) -> Spline:
+    rotations = [w.rotation() for w in table.waypoints]
+    return Spline([w.t for w in table.waypoints], [w.position for w in table.waypoints],
+                  rotations if rotations[0] is not None else None)
 
 
 class Spline(Trajectory):
@@ -453,6 +553,35 @@ class Spline(Trajectory):
         return Reference(b @ self.positions, bd @ self.positions, bdd @ self.positions, rot, w, dw)
 
 
+register_trajectory("spline", SplineTable, _spline, Spline)
+
+
+class FunctionTable(TableModel):
+    """``type = "function"``: ``function`` in a ``file`` or a ``module``; ``orientation``."""
+
+    function: str
+    file: str | None = None
+    module: str | None = None
+    orientation: bool = False
+
+    @model_validator(mode="after")
+    def _file_or_module(self) -> FunctionTable:
+        if (self.file is None) == (self.module is None):
+            raise problem("give either 'file' (a .py path) or 'module' (an importable name)")
+        return self
+
+
+def _function(table: FunctionTable, context: BuildContext) -> FunctionTrajectory:
+    spec: dict[str, Any]
+    if table.file is not None:
+        spec = {"file": str(context.path(table.file))}
+    else:
+        spec = {"module": table.module}
+    func = import_function(table.function, **spec)
+    return FunctionTrajectory(func, orientation=table.orientation, name=table.function,
+                              spec={**spec, "function": table.function})
+
+
 class FunctionTrajectory(Trajectory):
     """A reference given by a Python function of time.
 
@@ -544,8 +673,11 @@ class FunctionTrajectory(Trajectory):
         return Reference(out[0], out[1], out[2], rot, out[3], out[4])
 
 
+register_trajectory("function", FunctionTable, _function, FunctionTrajectory)
+
+
 def import_function(function: str, file: str | Path | None = None, module: str | None = None,
-                    where: str = "trajectory") -> Callable:
+                    where: str = "") -> Callable:
     """The object named ``function`` in a Python file or an importable module.
 
     Importing runs the file's code (as ``import`` does).
@@ -557,17 +689,18 @@ def import_function(function: str, file: str | Path | None = None, module: str |
     import importlib
     import importlib.util
 
+    at = f"{where}: " if where else ""
     if (file is None) == (module is None):
-        raise ScenarioError(f"{where}: give either 'file' or 'module'")
+        raise ScenarioError(f"{at}give either 'file' or 'module'")
     try:
         if file is not None:
             path = Path(file)
             if not path.is_file():
-                raise ScenarioError(f"{where}: file: '{path}' not found")
+                raise ScenarioError(f"{at}file: '{path}' not found")
             name = f"spacerobot_user_{abs(hash(str(path.resolve())))}"
             spec = importlib.util.spec_from_file_location(name, path)
             if spec is None or spec.loader is None:
-                raise ScenarioError(f"{where}: file: '{path}' is not a Python file")
+                raise ScenarioError(f"{at}file: '{path}' is not a Python file")
             mod = importlib.util.module_from_spec(spec)
             spec.loader.exec_module(mod)
             origin = f"'{path}'"
@@ -578,11 +711,11 @@ def import_function(function: str, file: str | Path | None = None, module: str |
         raise
     except Exception as exc:  # the user's code
         what = f"file '{file}'" if file is not None else f"module '{module}'"
-        raise ScenarioError(f"{where}: cannot import {what}: {type(exc).__name__}: "
+        raise ScenarioError(f"{at}cannot import {what}: {type(exc).__name__}: "
                             f"{str(exc).splitlines()[0] if str(exc) else ''}") from exc
     obj = getattr(mod, function, None)
     if not callable(obj):
         names = sorted(k for k, v in vars(mod).items() if callable(v) and not k.startswith("_"))
-        raise ScenarioError(f"{where}: function: {origin} has no function '{function}'; "
+        raise ScenarioError(f"{at}function: {origin} has no function '{function}'; "
                             f"callables there: {', '.join(names) or '(none)'}")
     return obj
