@@ -49,6 +49,7 @@ from .robot import Robot, RobotOptions, RobotState, load_robot
 from .scenario import InitialState, Scenario, builtin_scenarios, load_scenario
 from .study import Study, load_study, study_from_dict
 from .studyplot import plot_study
+from .tables import TableModel, register_profile, register_trajectory
 from .tasks import EndEffectorTask
 from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
 from .viewer import LiveViewer, write_html
@@ -97,6 +98,7 @@ __all__ = [
     "Study",
     "StudyError",
     "Table",
+    "TableModel",
     "Trajectory",
     "UnknownArm",
     "UnknownScenario",
@@ -111,6 +113,8 @@ __all__ = [
     "mount",
     "plan_torques",
     "plot_study",
+    "register_profile",
+    "register_trajectory",
     "replay",
     "run",
     "run_chunk",

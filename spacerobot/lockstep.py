@@ -48,7 +48,7 @@ from .stepping import (
     ladder,
     segments,
 )
-from .trajectories import FunctionTrajectory, Hold, Line, Spline, Trajectory
+from .trajectories import Trajectory
 
 #: Batched right-hand side: (runs, q, y, t, stage) -> (v, dy/dt), rows in the order of
 #: ``runs``; ``stage`` is "mid" or "end" for the stages of a step (all running runs, in
@@ -843,13 +843,15 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
 
 
 def trajectory_key(trajectory: Trajectory) -> str:
-    """What makes two trajectories the same for a batch: a built-in's class and table.
+    """What makes two trajectories the same for a batch: a registered type's class and table.
 
     Any other trajectory (a subclass may sample otherwise, or hold state its table does
     not record) and one without a table (a Python function) is only its very self.
     """
+    from .tables import TRAJECTORIES
+
     kind = type(trajectory)
-    if kind not in (Line, Hold, Spline, FunctionTrajectory):  # its table may not say all
+    if TRAJECTORIES.of_class(kind) is None:  # its table may not say all
         return f"{kind.__module__}.{kind.__qualname__} object {id(trajectory)}"
     try:
         table = trajectory.to_dict()
