@@ -298,6 +298,8 @@ def build(registry: Registry, table: TableModel, context: BuildContext) -> Any:
 # -- one-line errors ----------------------------------------------------------------------------
 #: What the entries of a list are, for "expected a list of at least N ..." messages.
 _ENTRIES = {"tasks": "[[tasks]] tables", "waypoints": "tables { t = ..., position = [...] }"}
+#: What a choice is, for "unknown mode 'x'; valid: ..." messages.
+_CHOICES = {"momentum": "mode "}
 
 
 def join(where: str, key: str | int | None) -> str:
@@ -359,7 +361,8 @@ def _message(error: dict[str, Any]) -> tuple[str | None, str]:
         return None, f"must be {op} {_number(ctx[bound])}, got {value!r}"
     if kind == "literal_error":
         valid = re.findall(r"'([^']*)'", str(ctx.get("expected", "")))
-        return None, f"unknown {value!r}; valid: {', '.join(valid)}"
+        noun = _CHOICES.get(str(error["loc"][-1] if error["loc"] else ""), "")
+        return None, f"unknown {noun}{value!r}; valid: {', '.join(valid)}"
     if kind == "missing":
         return None, "missing"
     if kind == "extra_forbidden":
