@@ -1,5 +1,11 @@
 """System momentum ``h = [P; L]`` about the world origin, from Pinocchio's centroidal map.
 
+Every use of the momentum map goes through this module: the map at the centre of mass
+(:func:`centroidal_map`) and about the origin (:func:`momentum_matrix`), its rate
+(:func:`centroidal_map_rate`, :func:`momentum_bias`), the shift of a momentum or a wrench
+between the centre of mass and the origin (:func:`about_com`, :func:`about_origin`, and
+their row-wise forms), and the locked inertia (:func:`locked_inertia`).
+
 ``computeCentroidalMap`` gives ``A_g`` (momentum at the centre of mass, world axes). The
 angular part is shifted to the world origin with ``L_O = L_G + c × P``, so that
 
@@ -29,6 +35,45 @@ def about_origin(h: np.ndarray, com: np.ndarray) -> np.ndarray:
     p0, p1, p2, l0, l1, l2 = h.tolist()
     return np.array((p0, p1, p2, l0 + (c1 * p2 - c2 * p1), l1 + (c2 * p0 - c0 * p2),
                      l2 + (c0 * p1 - c1 * p0)))
+
+
+def about_com_rows(h: np.ndarray, com: np.ndarray) -> np.ndarray:
+    """:func:`about_com` of many rows: ``h`` (N, 6), ``com`` (N, 3) [m]."""
+    out = np.array(h, dtype=float)
+    out[:, 3:] -= np.cross(com, h[:, :3])
+    return out
+
+
+def about_origin_rows(h: np.ndarray, com: np.ndarray) -> np.ndarray:
+    """:func:`about_origin` of many rows: ``h`` (N, 6), ``com`` (N, 3) [m]."""
+    out = np.array(h, dtype=float)
+    out[:, 3:] += np.cross(com, h[:, :3])
+    return out
+
+
+def centroidal_map(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """Pinocchio's ``A_g(q)``: momentum ``[P; L_G]`` at the CoM in world axes, (6, nv).
+
+    Side effects: ``data.com[0]`` holds the CoM [m], ``data.oMi`` the forward kinematics.
+    """
+    return pin.computeCentroidalMap(model, data, q)
+
+
+def centroidal_map_rate(model: pin.Model, data: pin.Data, q: np.ndarray,
+                        v: np.ndarray) -> np.ndarray:
+    """``dA_g/dt`` at ``(q, v)``, (6, nv) (``data.com[0]`` holds the CoM afterwards).
+
+    Use a data object of its own: Pinocchio 4.1 returns a wrong ``dAg`` on a data that
+    ``computeCentroidalMomentum`` has seen (see :func:`momentum`).
+    """
+    pin.computeCentroidalMapTimeVariation(model, data, q, v)
+    return data.dAg
+
+
+def locked_inertia(model: pin.Model, data: pin.Data, q: np.ndarray) -> pin.Inertia:
+    """The robot's locked (composite) spatial inertia at the CoM, world axes (``data.Ig``)."""
+    pin.ccrba(model, data, q, np.zeros(model.nv))
+    return data.Ig
 
 
 def _skew(c: np.ndarray) -> np.ndarray:

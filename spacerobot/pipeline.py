@@ -27,6 +27,7 @@ from .errors import (
 from .ik import joint_box, solve_ik, task_errors
 from .loads import LoadSet
 from .lockstep import plan_many, replay_many, trajectory_key
+from .momentum import about_origin_rows, centroidal_map
 from .planner import MOMENTUM_MODES, Plan, Planner, grid_size
 from .progress import StageProgress, stage
 from .results import Result
@@ -110,7 +111,7 @@ def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
     com = np.empty((n, 3))
     for k in range(n):
         if h_com is not None and vs is not None:
-            h_com[k] = pin.computeCentroidalMap(model, data, qs[k]) @ vs[k]
+            h_com[k] = centroidal_map(model, data, qs[k]) @ vs[k]
             com[k] = data.com[0]
         else:
             pin.forwardKinematics(model, data, qs[k])
@@ -120,7 +121,7 @@ def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
             if rotations:
                 rot[k, i] = pose.rotation
     if h_com is not None:
-        h_com[:, 3:] += np.cross(com, h_com[:, :3])  # about the CoM -> about the origin
+        h_com = about_origin_rows(h_com, com)  # about the CoM -> about the origin
     return pos, rot, h_com
 
 

@@ -24,6 +24,7 @@ import pinocchio as pin
 
 from .errors import ScenarioError
 from .loads import LoadSet
+from .momentum import about_com
 from .robot import Robot
 from .tasks import AXES, EndEffectorTask
 
@@ -107,7 +108,7 @@ def check_run(robot: Robot, tasks: Sequence[EndEffectorTask], loads: LoadSet, q0
     com = pin.centerOfMass(robot.model, data, q0)
 
     def out_of_plane(force: np.ndarray, moment_origin: np.ndarray) -> tuple[float, float]:
-        moment = moment_origin - np.cross(com, force)  # about the centre of mass
+        moment = about_com(np.concatenate([force, moment_origin]), com)[3:]  # about the CoM
         return (abs(float(force @ normal)),
                 float(np.linalg.norm(moment - (moment @ normal) * normal)))
 

@@ -34,7 +34,14 @@ from .errors import (
     StepSizeError,
 )
 from .loads import LoadSet
-from .momentum import about_com, momentum_matrix
+from .momentum import (
+    about_com,
+    about_com_rows,
+    centroidal_map,
+    centroidal_map_rate,
+    locked_inertia,
+    momentum_matrix,
+)
 from .redundancy import Posture, null_space_rate
 from .robot import Robot
 from .stepping import ErrorScale, Nodes, integrate
@@ -271,7 +278,7 @@ class Planner:
         """
         model, data = self.robot.model, self.robot.data
         stacked = self._stacked
-        stacked[:6] = pin.computeCentroidalMap(model, data, q)
+        stacked[:6] = centroidal_map(model, data, q)
         pin.computeJointJacobians(model, data)
         for fid, rows, sl in zip(self.frame_ids, self._row_index, self._stacked_slices):
             stacked[sl] = pin.getFrameJacobian(model, data, fid, _LWA)[rows]
@@ -429,9 +436,9 @@ class Planner:
         reach = max(
             [float(np.linalg.norm(pin.updateFramePlacement(model, data, fid).translation - root))
              for fid in self.frame_ids] + [1e-3])
-        pin.ccrba(model, data, q0, np.zeros(model.nv))
-        mass = data.Ig.mass
-        inertia = float(np.linalg.eigvalsh(data.Ig.inertia).min())
+        locked = locked_inertia(model, data, q0)
+        mass = locked.mass
+        inertia = float(np.linalg.eigvalsh(locked.inertia).min())
         inertia = max(inertia, 1e-12 * mass)
         y_scale = np.array([duration / mass] * 3 + [duration * reach / inertia] * 3)
         return ErrorScale(reach=reach, y_scale=y_scale, duration=duration)
@@ -539,7 +546,7 @@ class Planner:
         oMi = data.oMi
         frames = np.empty((n, len(self.frame_ids), 3))
         for k in range(n):
-            ag[k] = pin.computeCentroidalMap(model, data, qs[k])
+            ag[k] = centroidal_map(model, data, qs[k])
             com[k] = data.com[0]
             for j in joints:
                 rot[j][k] = oMi[j].rotation
@@ -547,8 +554,7 @@ class Planner:
             for i, fid in enumerate(self.frame_ids):
                 frames[k, i] = pin.updateFramePlacement(model, data, fid).translation
         ws = self.loads.wrench_origin_many(rot, pos, t)
-        h_com = hs.copy()
-        h_com[:, 3:] -= np.cross(com, hs[:, :3])  # [P; L_O] -> [P; L_G]
+        h_com = about_com_rows(hs, com)  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
         vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
         _check_finite(t, vs, n - 1, "plan")
@@ -633,9 +639,9 @@ class Planner:
         # a Data of its own: dAg depends on what ran before on a shared Data (Pinocchio
         # 4.1, e.g. after computeCentroidalMomentum; see spacerobot.momentum.momentum)
         dag_data = self._dag_data
-        pin.computeCentroidalMapTimeVariation(model, dag_data, q, v)
+        dag = centroidal_map_rate(model, dag_data, q, v)
         # dh_G/dt = [F; M_O - c x F] (c' is parallel to P), minus the dA_g/dt v part
-        rhs[:6] = about_com(rate, dag_data.com[0]) - dag_data.dAg @ v
+        rhs[:6] = about_com(rate, dag_data.com[0]) - dag @ v
         _, _, acc, info = lapack.dgesv(self._stacked, rhs)
         if info != 0:
             raise NonFiniteError("singular stacked system while differentiating the plan")

@@ -122,7 +122,9 @@ def _generalized_rows(robot: Robot, frame_ids: Sequence[int], q: np.ndarray) -> 
     from .planner import _eliminate_base
 
     model, data = robot.model, robot.model.createData()
-    a_g = pin.computeCentroidalMap(model, data, q)
+    from .momentum import centroidal_map
+
+    a_g = centroidal_map(model, data, q)
     pin.computeJointJacobians(model, data, q)
     jac = np.vstack([pin.getFrameJacobian(model, data, fid, _LWA)[:3] for fid in frame_ids])
     return _eliminate_base(a_g, jac, None, None)[2].reshape(len(frame_ids), 3, robot.nj)
