@@ -224,7 +224,11 @@ def _string(text: str) -> str:
 
 
 def _robot_ref(urdf: str | Path, robot: Robot, out: Path | None) -> tuple[str, str]:
-    """The scenario's ``robot =`` value and its comment."""
+    """The scenario's ``robot =`` value and its comment.
+
+    A URDF near the scenario (at most two folders up from it) is named relative to it, so
+    that the two can move together; one further away by its absolute path.
+    """
     if not Path(urdf).suffix and str(urdf) in builtin_models():
         return str(urdf), f"built-in model (models/{urdf})"
     source = Path(robot.source if robot.source is not None else urdf).resolve()
@@ -234,9 +238,9 @@ def _robot_ref(urdf: str | Path, robot: Robot, out: Path | None) -> tuple[str, s
             shared = Path(os.path.commonpath([source, folder]))
         except ValueError:  # another drive (Windows)
             shared = Path(source.anchor)
-        if shared != Path(shared.anchor):  # relative, unless only the root is shared
-            rel = os.path.relpath(source, folder)
-            return Path(rel).as_posix(), "URDF path relative to this file"
+        rel = Path(os.path.relpath(source, folder)) if shared != Path(shared.anchor) else None
+        if rel is not None and rel.parts.count("..") <= 2:  # nearby: the pair moves together
+            return rel.as_posix(), "URDF path relative to this file"
     return str(source), "URDF path"
 
 

@@ -143,7 +143,7 @@ def test_template_runs_as_written(which: str, mounted: Path, tmp_path: Path,
     if which == "mounted":  # (both under pytest's temporary folder)
         assert not Path(data["robot"]).is_absolute()
         assert (tmp_path / data["robot"]).resolve() == urdf.resolve()
-    else:  # nothing but the root in common with tmp_path
+    else:  # far from tmp_path (at most the root or /tmp in common): an absolute path
         assert data["robot"] == str(urdf.resolve())
     assert "# [[loads]]" in text and "# force = [" in text and "[N]" in text
     assert data["duration"] == 2.0 and data["dt"] == 0.01
