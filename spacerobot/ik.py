@@ -155,9 +155,13 @@ def _solve_from(robot: Robot, tasks: Sequence[EndEffectorTask], fids: Sequence[i
         ])
         free = np.ones(robot.nj, dtype=bool)
         while True:  # active set: drop the joints held at a limit the step pushes beyond
-            step = np.zeros(robot.nj)
-            jf = jac[:, free]
-            step[free] = np.linalg.solve(jf.T @ jf + mu * eye[np.ix_(free, free)], jf.T @ err)
+            if free.all():  # the whole Jacobian as it is: the same bits as without limits
+                step = np.linalg.solve(jac.T @ jac + mu * eye, jac.T @ err)
+            else:
+                step = np.zeros(robot.nj)
+                jf = jac[:, free]
+                step[free] = np.linalg.solve(jf.T @ jf + mu * eye[np.ix_(free, free)],
+                                             jf.T @ err)
             if box is None:
                 break
             pushed = free & (((theta <= box.lower) & (step < 0.0))
