@@ -25,6 +25,7 @@ others go on.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -58,6 +59,40 @@ BatchRhs = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, "str | None
 #: Called on accepted nodes: (runs, rows, t_eval, q, y, v, f, start, stage); ``rows`` are
 #: the positions of ``runs`` among the runs of the last stage evaluation.
 BatchNodeHook = Callable[..., None]
+
+
+try:  # what numpy.linalg.solve calls, without its checks and conversions
+    from numpy.linalg import _umath_linalg
+    from numpy.linalg._linalg import _raise_linalgerror_singular
+except ImportError:  # pragma: no cover - another numpy layout: the public call
+    _umath_linalg = None
+
+
+def _gesv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.linalg.solve(a, b)`` of float64 stacks (K, n, n) x (K, n, r): the same bits.
+
+    The gufunc numpy.linalg.solve ends in, called directly (the conversions and checks
+    around it cost more than the solve for a few small matrices). Raises LinAlgError on a
+    singular matrix, as numpy.linalg.solve does.
+    """
+    if _umath_linalg is None:  # pragma: no cover
+        return np.linalg.solve(a, b)
+    with np.errstate(call=_raise_linalgerror_singular, invalid="call", over="ignore",
+                     divide="ignore", under="ignore"):
+        return _umath_linalg.solve(a, b, signature="dd->d")
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`spacerobot.stepping.cross` (the same operations) of arrays of one shape."""
+    if a.shape != b.shape:
+        return cross(a, b)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(a.shape)
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def _integrate_rows(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
@@ -433,6 +468,14 @@ def _solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     vec = b.ndim == a.ndim - 1
     bb = b[..., None] if vec else b
+    if a.dtype == np.float64 and bb.dtype == np.float64 and math.isfinite(
+            a.sum() + bb.sum()):  # every entry finite (the sums of finite entries may
+        try:  # overflow: then the checks below)
+            x = _gesv(a, bb)
+        except np.linalg.LinAlgError:  # one is singular: the rows one by one below
+            pass
+        else:
+            return (x[..., 0] if vec else x), np.zeros(len(a), dtype=bool)
     bad = ~(np.isfinite(a).all(axis=(1, 2)) & np.isfinite(bb).all(axis=(1, 2)))
     if bad.any():
         a = np.where(bad[:, None, None], np.eye(a.shape[1]), a)
@@ -463,6 +506,7 @@ class _LoadBank:
         self.points = points  # per load, the point in its joint's frame [m]
         self.forces = forces  # (N, L, 3) [N]
         self.moments = moments  # (N, L, 3) [N·m]
+        self.force_sum = forces.sum(axis=1)  # (N, 3), per row as in wrench()
 
     @classmethod
     def of(cls, loadsets: Sequence[LoadSet]) -> _LoadBank | None:
@@ -484,8 +528,8 @@ class _LoadBank:
         """Wrench about the origin (K, 6) of the rows of ``runs`` with load points (K, L, 3)."""
         forces = self.forces[runs]
         out = np.empty((len(runs), 6))
-        out[:, :3] = forces.sum(axis=1)
-        out[:, 3:] = (self.moments[runs] + cross(points, forces)).sum(axis=1)
+        out[:, :3] = self.force_sum[runs]
+        out[:, 3:] = (self.moments[runs] + _cross(points, forces)).sum(axis=1)
         return out
 
 
@@ -608,7 +652,7 @@ class _PlanBatch:
         """Planned velocities of the rows (:meth:`Planner.velocity`, batched)."""
         first = self.first
         h_g = h.copy()  # the centroidal map's rows need [P; L_G]
-        h_g[:, 3:] -= cross(com, h[:, :3])
+        h_g[:, 3:] -= _cross(com, h[:, :3])
         if first.square:
             v, bad = _solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
             if bad.any():  # the planner's own solve reports the singular ones
@@ -762,7 +806,7 @@ class _PlanBatch:
             com[j] = dag.com[0]
         # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
         rhs[:, :3] = w[:, :3] - dag_v[:, :3]
-        rhs[:, 3:6] = (w[:, 3:] - cross(com, w[:, :3])) - dag_v[:, 3:]
+        rhs[:, 3:6] = (w[:, 3:] - _cross(com, w[:, :3])) - dag_v[:, 3:]
         rhs[:, 6:] = xddot - rhs[:, 6:]
         stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
         acc, bad = _solve_rows(stacked, rhs)
