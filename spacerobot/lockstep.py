@@ -63,7 +63,10 @@ BatchNodeHook = Callable[..., None]
 
 try:  # what numpy.linalg.solve calls, without its checks and conversions
     from numpy.linalg import _umath_linalg
-    from numpy.linalg._linalg import _raise_linalgerror_singular
+    from numpy.linalg._linalg import (
+        _raise_linalgerror_singular,
+        _raise_linalgerror_svd_nonconvergence,
+    )
 except ImportError:  # pragma: no cover - another numpy layout: the public call
     _umath_linalg = None
 
@@ -80,6 +83,15 @@ def _gesv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     with np.errstate(call=_raise_linalgerror_singular, invalid="call", over="ignore",
                      divide="ignore", under="ignore"):
         return _umath_linalg.solve(a, b, signature="dd->d")
+
+
+def _singular_values(a: np.ndarray) -> np.ndarray:
+    """``np.linalg.svd(a, compute_uv=False)`` of a float64 stack: the same bits (its gufunc)."""
+    if _umath_linalg is None:  # pragma: no cover
+        return np.linalg.svd(a, compute_uv=False)
+    with np.errstate(call=_raise_linalgerror_svd_nonconvergence, invalid="call",
+                     over="ignore", divide="ignore", under="ignore"):
+        return _umath_linalg.svd(a, signature="d->d")
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -274,8 +286,8 @@ def integrate_runs(
              y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
              stage: str | None, stage_rows: np.ndarray) -> None:
         ids = runs[rows]
-        bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
-        if bad.any():
+        if not math.isfinite(v_.sum() + f_.sum()):  # (a sum of finite entries may overflow)
+            bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
             for j in np.flatnonzero(bad):
                 failed.setdefault(int(ids[j]), NonFiniteError(
                     f"non-finite state in the {what} at t = {te[j]:.4f} s "
@@ -644,7 +656,10 @@ class _PlanBatch:
                 stacked[j] = np.nan
         if bank is not None:
             consider = self.consider_rows[runs]
-            wrench[consider] = bank.wrench(runs[consider], points[consider])
+            if consider.all():
+                wrench[:] = bank.wrench(runs, points)
+            elif consider.any():
+                wrench[consider] = bank.wrench(runs[consider], points[consider])
         return stacked, com, wrench
 
     def solve(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
@@ -701,10 +716,11 @@ class _PlanBatch:
     def on_nodes(self, runs: np.ndarray, rows: np.ndarray, te: np.ndarray, q: np.ndarray,
                  h: np.ndarray, v: np.ndarray, w: np.ndarray, start: bool,
                  stage: str | None) -> None:
-        keep = np.array([int(i) not in self.failed for i in runs], dtype=bool)
-        if not keep.any():
+        keep = np.array([int(i) not in self.failed for i in runs], dtype=bool) \
+            if self.failed else None
+        if keep is not None and not keep.any():
             return
-        if not keep.all():
+        if keep is not None and not keep.all():
             runs, rows, te, q, h, v, w = (x[keep] for x in (runs, rows, te, q, h, v, w))
         first = self.first
         if stage is None:
@@ -766,9 +782,12 @@ class _PlanBatch:
         ok = np.ones(len(runs), dtype=bool)
         base_m, bad = _solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
         gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
-        bad |= ~np.isfinite(gjm).all(axis=(1, 2))
-        gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
-        sv = np.linalg.svd(gjm, compute_uv=False)
+        if not math.isfinite(gjm.sum()):
+            bad |= ~np.isfinite(gjm).all(axis=(1, 2))
+        if bad.any():
+            gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
+        sv = _singular_values(gjm) if gjm.dtype == np.float64 else np.linalg.svd(
+            gjm, compute_uv=False)
         for j, i in enumerate(runs.tolist()):
             p = self.planners[i]
             if bad[j] or not (sv[j, -1] * p.max_condition >= sv[j, 0]):
@@ -808,7 +827,8 @@ class _PlanBatch:
         rhs[:, :3] = w[:, :3] - dag_v[:, :3]
         rhs[:, 3:6] = (w[:, 3:] - _cross(com, w[:, :3])) - dag_v[:, 3:]
         rhs[:, 6:] = xddot - rhs[:, 6:]
-        stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
+        if not ok.all():
+            stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
         acc, bad = _solve_rows(stacked, rhs)
         for run in runs[bad & ok].tolist():
             self.failed.setdefault(run, NonFiniteError(
