@@ -429,7 +429,25 @@ def integrate_runs(
             h_next = hh.copy()
             h_next[accept] = [ladder(x, dt) for x in grown]
         acc = np.flatnonzero(accept)
-        if len(acc):
+        if len(acc) == len(runs):  # every row: the same without fancy indexing
+            if doubling:
+                store.set_last("sigma", runs, sig_a)
+                store.set_last("k_end", runs, k_a)
+                push(all_rows, t_mid, t_mid, q_a, y_a, v_a, f_a, False, "end", all_rows)
+            store.set_last("sigma", runs, sigma)
+            store.set_last("k_end", runs, k5)
+            np.copyto(q, q_new)
+            np.copyto(y, y_new)
+            np.copyto(v1, v5)
+            np.copyto(f1, f5)
+            np.copyto(t, t_next)
+            push(all_rows, t.copy(), t_end, q.copy(), y.copy(), v5, f5, False, "end",
+                 all_rows)
+            wf = np.flatnonzero(was_forced)
+            if len(wf):  # the other end of the smallest step's own segment
+                store.set_last("step", runs[wf], False)
+                push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
+        elif len(acc):
             ids_acc = runs[acc]
             if doubling:  # the node between the half steps
                 store.set_last("sigma", ids_acc, sig_a[acc])
