@@ -98,6 +98,11 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """:func:`spacerobot.stepping.cross` (the same operations) of arrays of one shape."""
     if a.shape != b.shape:
         return cross(a, b)
+    if a.size <= 24:  # a few vectors: Python floats, the same IEEE operations, no overhead
+        rows = [(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+                for (a0, a1, a2), (b0, b1, b2) in zip(a.reshape(-1, 3).tolist(),
+                                                      b.reshape(-1, 3).tolist())]
+        return np.array(rows, dtype=float).reshape(a.shape)
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     out = np.empty(a.shape)
