@@ -24,6 +24,7 @@ others go on.
 
 from __future__ import annotations
 
+import bisect
 import json
 import math
 from collections.abc import Callable, Sequence
@@ -142,19 +143,30 @@ class _CubicBank:
         span = max(float(c.starts[-1] + c.lengths[-1]) for c in cubics)
         self.span = 2.0 * max(span, 1.0)
         self.keys = np.concatenate([i * self.span + c.starts for i, c in enumerate(cubics)])
+        self._first = self.first.tolist()
+        self._starts = [c.starts.tolist() for c in cubics]
 
     def __call__(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Values (K, d) of the cubics of ``runs`` (K,) at the times ``t`` (K,) [s]."""
+        if len(runs) <= 4:  # a few rows: the piece of each by bisection (as the cubic's at())
+            first, starts = self._first, self._starts
+            idx = np.array([first[r] + max(bisect.bisect_right(starts[r], tk) - 1, 0)
+                            for r, tk in zip(runs.tolist(), t.tolist())], dtype=int)
+        else:
+            idx = self._pieces(runs, t)
+        d = (t - self.starts[idx])[:, None]
+        c = self.coef[:, idx]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+    def _pieces(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The piece of each row, vectorised."""
         lo, hi = self.first[runs], self.first[runs + 1] - 1
         idx = np.searchsorted(self.keys, runs * self.span + t, side="right") - 1
         idx = np.clip(idx, lo, hi)
         # the key rounds at the ulp of run·span: settle the piece with exact comparisons
         idx = np.where((t < self.starts[idx]) & (idx > lo), idx - 1, idx)
         nxt = np.minimum(idx + 1, hi)
-        idx = np.where((nxt > idx) & (t >= self.starts[nxt]), nxt, idx)
-        d = (t - self.starts[idx])[:, None]
-        c = self.coef[:, idx]
-        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+        return np.where((nxt > idx) & (t >= self.starts[nxt]), nxt, idx)
 
 
 class _NodeStore:
