@@ -24,7 +24,9 @@ others go on.
 
 from __future__ import annotations
 
+import bisect
 import json
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -60,6 +62,57 @@ BatchRhs = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, "str | None
 BatchNodeHook = Callable[..., None]
 
 
+try:  # what numpy.linalg.solve calls, without its checks and conversions
+    from numpy.linalg import _umath_linalg
+    from numpy.linalg._linalg import (
+        _raise_linalgerror_singular,
+        _raise_linalgerror_svd_nonconvergence,
+    )
+except ImportError:  # pragma: no cover - another numpy layout: the public call
+    _umath_linalg = None
+
+
+def _gesv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.linalg.solve(a, b)`` of float64 stacks (K, n, n) x (K, n, r): the same bits.
+
+    The gufunc numpy.linalg.solve ends in, called directly (the conversions and checks
+    around it cost more than the solve for a few small matrices). Raises LinAlgError on a
+    singular matrix, as numpy.linalg.solve does.
+    """
+    if _umath_linalg is None:  # pragma: no cover
+        return np.linalg.solve(a, b)
+    with np.errstate(call=_raise_linalgerror_singular, invalid="call", over="ignore",
+                     divide="ignore", under="ignore"):
+        return _umath_linalg.solve(a, b, signature="dd->d")
+
+
+def _singular_values(a: np.ndarray) -> np.ndarray:
+    """``np.linalg.svd(a, compute_uv=False)`` of a float64 stack: the same bits (its gufunc)."""
+    if _umath_linalg is None:  # pragma: no cover
+        return np.linalg.svd(a, compute_uv=False)
+    with np.errstate(call=_raise_linalgerror_svd_nonconvergence, invalid="call",
+                     over="ignore", divide="ignore", under="ignore"):
+        return _umath_linalg.svd(a, signature="d->d")
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`spacerobot.stepping.cross` (the same operations) of arrays of one shape."""
+    if a.shape != b.shape:
+        return cross(a, b)
+    if a.size <= 24:  # a few vectors: Python floats, the same IEEE operations, no overhead
+        rows = [(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+                for (a0, a1, a2), (b0, b1, b2) in zip(a.reshape(-1, 3).tolist(),
+                                                      b.reshape(-1, 3).tolist())]
+        return np.array(rows, dtype=float).reshape(a.shape)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(a.shape)
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
+
+
 def _integrate_rows(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """``pin.integrate`` row by row (for the few rows of a batch, cheaper than numpy)."""
     out = np.empty_like(q)
@@ -90,19 +143,30 @@ class _CubicBank:
         span = max(float(c.starts[-1] + c.lengths[-1]) for c in cubics)
         self.span = 2.0 * max(span, 1.0)
         self.keys = np.concatenate([i * self.span + c.starts for i, c in enumerate(cubics)])
+        self._first = self.first.tolist()
+        self._starts = [c.starts.tolist() for c in cubics]
 
     def __call__(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Values (K, d) of the cubics of ``runs`` (K,) at the times ``t`` (K,) [s]."""
+        if len(runs) <= 4:  # a few rows: the piece of each by bisection (as the cubic's at())
+            first, starts = self._first, self._starts
+            idx = np.array([first[r] + max(bisect.bisect_right(starts[r], tk) - 1, 0)
+                            for r, tk in zip(runs.tolist(), t.tolist())], dtype=int)
+        else:
+            idx = self._pieces(runs, t)
+        d = (t - self.starts[idx])[:, None]
+        c = self.coef[:, idx]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+    def _pieces(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The piece of each row, vectorised."""
         lo, hi = self.first[runs], self.first[runs + 1] - 1
         idx = np.searchsorted(self.keys, runs * self.span + t, side="right") - 1
         idx = np.clip(idx, lo, hi)
         # the key rounds at the ulp of run·span: settle the piece with exact comparisons
         idx = np.where((t < self.starts[idx]) & (idx > lo), idx - 1, idx)
         nxt = np.minimum(idx + 1, hi)
-        idx = np.where((nxt > idx) & (t >= self.starts[nxt]), nxt, idx)
-        d = (t - self.starts[idx])[:, None]
-        c = self.coef[:, idx]
-        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+        return np.where((nxt > idx) & (t >= self.starts[nxt]), nxt, idx)
 
 
 class _NodeStore:
@@ -239,8 +303,8 @@ def integrate_runs(
              y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
              stage: str | None, stage_rows: np.ndarray) -> None:
         ids = runs[rows]
-        bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
-        if bad.any():
+        if not math.isfinite(v_.sum() + f_.sum()):  # (a sum of finite entries may overflow)
+            bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
             for j in np.flatnonzero(bad):
                 failed.setdefault(int(ids[j]), NonFiniteError(
                     f"non-finite state in the {what} at t = {te[j]:.4f} s "
@@ -382,7 +446,25 @@ def integrate_runs(
             h_next = hh.copy()
             h_next[accept] = [ladder(x, dt) for x in grown]
         acc = np.flatnonzero(accept)
-        if len(acc):
+        if len(acc) == len(runs):  # every row: the same without fancy indexing
+            if doubling:
+                store.set_last("sigma", runs, sig_a)
+                store.set_last("k_end", runs, k_a)
+                push(all_rows, t_mid, t_mid, q_a, y_a, v_a, f_a, False, "end", all_rows)
+            store.set_last("sigma", runs, sigma)
+            store.set_last("k_end", runs, k5)
+            np.copyto(q, q_new)
+            np.copyto(y, y_new)
+            np.copyto(v1, v5)
+            np.copyto(f1, f5)
+            np.copyto(t, t_next)
+            push(all_rows, t.copy(), t_end, q.copy(), y.copy(), v5, f5, False, "end",
+                 all_rows)
+            wf = np.flatnonzero(was_forced)
+            if len(wf):  # the other end of the smallest step's own segment
+                store.set_last("step", runs[wf], False)
+                push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
+        elif len(acc):
             ids_acc = runs[acc]
             if doubling:  # the node between the half steps
                 store.set_last("sigma", ids_acc, sig_a[acc])
@@ -433,6 +515,14 @@ def _solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     vec = b.ndim == a.ndim - 1
     bb = b[..., None] if vec else b
+    if a.dtype == np.float64 and bb.dtype == np.float64 and math.isfinite(
+            a.sum() + bb.sum()):  # every entry finite (the sums of finite entries may
+        try:  # overflow: then the checks below)
+            x = _gesv(a, bb)
+        except np.linalg.LinAlgError:  # one is singular: the rows one by one below
+            pass
+        else:
+            return (x[..., 0] if vec else x), np.zeros(len(a), dtype=bool)
     bad = ~(np.isfinite(a).all(axis=(1, 2)) & np.isfinite(bb).all(axis=(1, 2)))
     if bad.any():
         a = np.where(bad[:, None, None], np.eye(a.shape[1]), a)
@@ -463,6 +553,7 @@ class _LoadBank:
         self.points = points  # per load, the point in its joint's frame [m]
         self.forces = forces  # (N, L, 3) [N]
         self.moments = moments  # (N, L, 3) [N·m]
+        self.force_sum = forces.sum(axis=1)  # (N, 3), per row as in wrench()
 
     @classmethod
     def of(cls, loadsets: Sequence[LoadSet]) -> _LoadBank | None:
@@ -484,8 +575,8 @@ class _LoadBank:
         """Wrench about the origin (K, 6) of the rows of ``runs`` with load points (K, L, 3)."""
         forces = self.forces[runs]
         out = np.empty((len(runs), 6))
-        out[:, :3] = forces.sum(axis=1)
-        out[:, 3:] = (self.moments[runs] + cross(points, forces)).sum(axis=1)
+        out[:, :3] = self.force_sum[runs]
+        out[:, 3:] = (self.moments[runs] + _cross(points, forces)).sum(axis=1)
         return out
 
 
@@ -600,7 +691,10 @@ class _PlanBatch:
                 stacked[j] = np.nan
         if bank is not None:
             consider = self.consider_rows[runs]
-            wrench[consider] = bank.wrench(runs[consider], points[consider])
+            if consider.all():
+                wrench[:] = bank.wrench(runs, points)
+            elif consider.any():
+                wrench[consider] = bank.wrench(runs[consider], points[consider])
         return stacked, com, wrench
 
     def solve(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
@@ -608,7 +702,7 @@ class _PlanBatch:
         """Planned velocities of the rows (:meth:`Planner.velocity`, batched)."""
         first = self.first
         h_g = h.copy()  # the centroidal map's rows need [P; L_G]
-        h_g[:, 3:] -= cross(com, h[:, :3])
+        h_g[:, 3:] -= _cross(com, h[:, :3])
         if first.square:
             v, bad = _solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
             if bad.any():  # the planner's own solve reports the singular ones
@@ -657,10 +751,11 @@ class _PlanBatch:
     def on_nodes(self, runs: np.ndarray, rows: np.ndarray, te: np.ndarray, q: np.ndarray,
                  h: np.ndarray, v: np.ndarray, w: np.ndarray, start: bool,
                  stage: str | None) -> None:
-        keep = np.array([int(i) not in self.failed for i in runs], dtype=bool)
-        if not keep.any():
+        keep = np.array([int(i) not in self.failed for i in runs], dtype=bool) \
+            if self.failed else None
+        if keep is not None and not keep.any():
             return
-        if not keep.all():
+        if keep is not None and not keep.all():
             runs, rows, te, q, h, v, w = (x[keep] for x in (runs, rows, te, q, h, v, w))
         first = self.first
         if stage is None:
@@ -722,9 +817,12 @@ class _PlanBatch:
         ok = np.ones(len(runs), dtype=bool)
         base_m, bad = _solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
         gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
-        bad |= ~np.isfinite(gjm).all(axis=(1, 2))
-        gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
-        sv = np.linalg.svd(gjm, compute_uv=False)
+        if not math.isfinite(gjm.sum()):
+            bad |= ~np.isfinite(gjm).all(axis=(1, 2))
+        if bad.any():
+            gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
+        sv = _singular_values(gjm) if gjm.dtype == np.float64 else np.linalg.svd(
+            gjm, compute_uv=False)
         for j, i in enumerate(runs.tolist()):
             p = self.planners[i]
             if bad[j] or not (sv[j, -1] * p.max_condition >= sv[j, 0]):
@@ -762,9 +860,10 @@ class _PlanBatch:
             com[j] = dag.com[0]
         # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
         rhs[:, :3] = w[:, :3] - dag_v[:, :3]
-        rhs[:, 3:6] = (w[:, 3:] - cross(com, w[:, :3])) - dag_v[:, 3:]
+        rhs[:, 3:6] = (w[:, 3:] - _cross(com, w[:, :3])) - dag_v[:, 3:]
         rhs[:, 6:] = xddot - rhs[:, 6:]
-        stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
+        if not ok.all():
+            stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
         acc, bad = _solve_rows(stacked, rhs)
         for run in runs[bad & ok].tolist():
             self.failed.setdefault(run, NonFiniteError(
