@@ -166,7 +166,24 @@ def _parse_joints(text: str | None, robot: Robot) -> list[float]:
                          f"order ({', '.join(names)}), got {len(values)}")
     if not all(math.isfinite(v) for v in values):
         raise ModelError(f"--joints {text}: every value must be a finite number")
+    _say_outside_limits(robot, values)
     return values
+
+
+def _say_outside_limits(robot: Robot, values: Sequence[float]) -> None:
+    """One warning per joint value of ``--joints`` outside its URDF limits (shown anyway)."""
+    from .errors import SpaceRobotWarning
+
+    model = robot.model
+    for k, jid in enumerate(range(2, model.njoints)):
+        joint = model.joints[jid]
+        if joint.nq != 1:
+            continue
+        lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
+        if not lo <= values[k] <= hi:
+            warnings.warn(f"--joints: joint '{model.names[jid]}' = {values[k]:g} is outside "
+                          f"its limits [{lo:g}, {hi:g}] (the pose is shown all the same)",
+                          SpaceRobotWarning, stacklevel=2)
 
 
 def _base_pose(args: argparse.Namespace) -> tuple[list[float], list[float]]:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -110,11 +111,26 @@ def _task_frames(robot: Robot) -> list[tuple[Arm, str, list[str]]]:
         candidates = robot.end_effector_candidates(arm)
         if not candidates:
             raise ModelError(f"arm '{arm.name}' has no end-effector candidate frame")
-        others = f" (the others: {', '.join(candidates[1:])})" if len(candidates) > 1 else ""
-        out.append((arm, candidates[0], [
-            f"arm '{arm.name}' branches (no default end-effector): this task holds its first "
-            f"end-effector candidate{others}"]))
+        chosen = max(candidates, key=_tool_score)  # the first of the most tool-like
+        rest = [c for c in candidates if c != chosen]
+        others = f" (the others: {', '.join(rest)})" if rest else ""
+        out.append((arm, chosen, [
+            f"arm '{arm.name}' branches (no default end-effector): this task holds "
+            f"'{chosen}', the most tool-like of its end-effector candidates by name{others}"]))
     return out
+
+
+#: Words of frame names that mark a hand or tool, and a sensor (a camera is no hand).
+_TOOL_WORDS = ("tool", "tcp", "ee", "hand", "gripper", "grasp", "palm", "flange", "tip",
+               "finger")
+_SENSOR_WORDS = ("camera", "optical", "rgbd", "rgb", "depth", "laser", "lidar", "imu",
+                 "sensor", "sonar", "kinect", "stereo", "head", "ft")
+
+
+def _tool_score(frame: str) -> int:
+    words = set(re.split(r"[^a-z0-9]+", frame.lower()))
+    return (sum(w in words for w in _TOOL_WORDS)
+            - 2 * sum(w in words for w in _SENSOR_WORDS))
 
 
 def _generalized_rows(robot: Robot, frame_ids: Sequence[int], q: np.ndarray) -> np.ndarray:

@@ -228,8 +228,18 @@ def test_template_of_a_branched_arm_uses_its_first_candidate(
     assert data["robot"] == "forked.urdf"
     comments = " ".join(line[2:] for line in text.splitlines() if line.startswith("# "))
     assert "arm 'arm2' branches (no default end-effector)" in comments
-    assert "first end-effector candidate (the others: arm2_finger_b)" in comments
+    assert "most tool-like of its end-effector candidates by name (the others: " \
+           "arm2_finger_b)" in comments
     assert np.abs(result.ee_error()).max() < 1e-8
+
+
+def test_template_of_a_branched_arm_prefers_a_hand_to_a_camera() -> None:
+    from spacerobot.template import _tool_score
+
+    names = ["narrow_stereo_optical_frame", "head_camera_link", "l_gripper_tool_frame"]
+    assert max(names, key=_tool_score) == "l_gripper_tool_frame"
+    assert max(["sensor_a", "plain_b"], key=_tool_score) == "plain_b"
+    assert max(["plain_a", "plain_b"], key=_tool_score) == "plain_a"  # ties: the first
 
 
 def test_template_leaves_out_an_axis_an_arm_cannot_hold(
@@ -325,3 +335,15 @@ def test_frame_not_found_lists_the_closest_names_first() -> None:
         robot.frame_id("qqqqqq")
     assert closest_names("ARM2_EE", frames)[0] == "arm2_ee"
     assert len(closest_names("arm", frames)) == 5
+
+
+def test_info_joints_outside_the_limits_are_said(capfd: pytest.CaptureFixture[str]) -> None:
+    from spacerobot.cli import main
+
+    robot = sr.load_robot("paper_dual_arm")
+    capfd.readouterr()
+    assert main(["info", "paper_dual_arm", "--joints", "0,50,0,0"]) == 0
+    out, err = capfd.readouterr()
+    assert "end-effector poses" in out
+    lines = [line for line in err.splitlines() if line.startswith("spacerobot: warning: ")]
+    assert len(lines) == 1 and f"'{robot.joint_names[1]}' = 50 is outside" in lines[0]
