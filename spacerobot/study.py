@@ -38,23 +38,27 @@ import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, ClassVar, Literal, Optional, get_args
 
 import numpy as np
+from pydantic import (
+    AfterValidator,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    ValidationError,
+    model_validator,
+)
 
 from ._validate import read_toml
 from .errors import ScenarioError, SpaceRobotError, StudyError, UnknownScenario
 from .scenario import Scenario, load_scenario, scenario_from_dict
+from .tables import Finite, TableModel, format_error, problem
 
 #: Largest number of runs a study may expand to.
 MAX_RUNS = 100_000
-APPLY_MODES = ("set", "scale", "magnitude")
-SAMPLERS = ("random", "latin-hypercube")
 DISTRIBUTIONS = ("uniform", "normal", "choice")
-_TOP = ("name", "description", "base", "set", "grid", "zip", "random")
-_RANDOM_OPTIONS = ("samples", "seed", "sampler")
-_VALUE_KEYS = ("values", "linspace")
-_AXIS_OPTIONS = ("apply", "label")
 
 PathKey = tuple[str | int, ...]
 
@@ -286,83 +290,6 @@ def set_path(table: Any, path: PathKey, value: Any) -> None:
     node[path[-1]] = value
 
 
-# -- reading the study ------------------------------------------------------------------------
-def _is_number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
-
-
-def _numbers(x: Any) -> bool:
-    return isinstance(x, list) and len(x) > 0 and all(_is_number(v) for v in x)
-
-
-class _StudyReader:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, message: str) -> StudyError:
-        return StudyError(f"{self.source}: {where}: {message}")
-
-
-def _finite(r: _StudyReader, where: str, value: Any) -> float:
-    if not _is_number(value) or not math.isfinite(value):
-        raise r.fail(where, f"expected a finite number, got {value!r}")
-    return float(value)
-
-
-def _point_values(r: _StudyReader, where: str, spec: Any) -> tuple[list[Any], str, str | None]:
-    """Values, apply mode and label of a grid/zip axis."""
-    if isinstance(spec, list):
-        spec = {"values": spec}
-    if not isinstance(spec, dict):
-        raise r.fail(where, "expected a list of values or a table "
-                     "{ values = [...] } / { linspace = [start, stop, num] }")
-    dists = [k for k in DISTRIBUTIONS if k in spec]
-    if dists:
-        raise r.fail(where, f"'{dists[0]}' draws random values: put this axis in [random]")
-    unknown = [k for k in spec if k not in _VALUE_KEYS + _AXIS_OPTIONS]
-    if unknown:
-        hint = ""
-        if not any(k in spec for k in _VALUE_KEYS):  # most likely an unquoted dotted key
-            hint = (f" (to sweep a nested value, quote its key path: "
-                    f"\"{where.split('.', 1)[-1]}.{unknown[0]}\" = [...])")
-        raise r.fail(where, f"unknown key '{unknown[0]}'; valid: "
-                     f"{', '.join(_VALUE_KEYS + _AXIS_OPTIONS)}{hint}")
-    given = [k for k in _VALUE_KEYS if k in spec]
-    if len(given) != 1:
-        raise r.fail(where, "give exactly one of 'values' or 'linspace'")
-    if given[0] == "values":
-        values = spec["values"]
-        if not isinstance(values, list):
-            raise r.fail(f"{where}.values", f"expected a list, got {values!r}")
-    else:
-        lin = spec["linspace"]
-        if not (isinstance(lin, list) and len(lin) == 3):
-            raise r.fail(f"{where}.linspace", f"expected [start, stop, num], got {lin!r}")
-        start = _finite(r, f"{where}.linspace", lin[0])
-        stop = _finite(r, f"{where}.linspace", lin[1])
-        num = lin[2]
-        if not isinstance(num, int) or isinstance(num, bool) or num < 1:
-            raise r.fail(f"{where}.linspace", f"num must be a whole number ≥ 1, got {num!r}")
-        values = np.linspace(start, stop, num).tolist()
-    if not values:
-        raise r.fail(where, "empty sweep: no values")
-    return values, _apply_mode(r, where, spec), _label(r, where, spec)
-
-
-def _apply_mode(r: _StudyReader, where: str, spec: dict[str, Any]) -> str:
-    mode = spec.get("apply", "set")
-    if mode not in APPLY_MODES:
-        raise r.fail(f"{where}.apply", f"unknown mode {mode!r}; valid: {', '.join(APPLY_MODES)}")
-    return str(mode)
-
-
-def _label(r: _StudyReader, where: str, spec: dict[str, Any]) -> str | None:
-    label = spec.get("label")
-    if label is not None and (not isinstance(label, str) or not label.strip()):
-        raise r.fail(f"{where}.label", f"expected a non-empty string, got {label!r}")
-    return label
-
-
 @dataclass
 class _Distribution:
     kind: str
@@ -396,66 +323,250 @@ def _plain(x: np.ndarray) -> Any:
     return float(x) if np.ndim(x) == 0 else [float(v) for v in np.ravel(x)]
 
 
-def _distribution(r: _StudyReader, where: str, spec: Any) -> tuple[_Distribution, str, str | None]:
-    if not isinstance(spec, dict):
-        raise r.fail(where, "in [random] give a distribution: { uniform = [low, high] }, "
-                     "{ normal = [mean, std] } or { choice = [a, b, ...] }")
-    given = [k for k in spec if k not in _AXIS_OPTIONS]
-    if len(given) != 1 or given[0] not in DISTRIBUTIONS:
-        bad = next((k for k in given if k not in DISTRIBUTIONS), None)
-        what = f"unknown distribution '{bad}'" if bad else "no distribution"
-        if not bad and len(given) > 1:
-            what = f"more than one distribution ({', '.join(given)})"
-        raise r.fail(where, f"{what}; valid: {', '.join(DISTRIBUTIONS)} "
-                     f"(options: {', '.join(_AXIS_OPTIONS)})")
-    kind = given[0]
-    args = spec[kind]
-    at = f"{where}.{kind}"
-    if kind == "choice":
-        if not isinstance(args, list) or not args:
-            raise r.fail(at, f"expected a non-empty list of values, got {args!r}")
-        dist = _Distribution(kind, (args,), 1)
-    else:
-        names = ("low", "high") if kind == "uniform" else ("mean", "std")
-        if not (isinstance(args, list) and len(args) == 2):
-            raise r.fail(at, f"expected [{', '.join(names)}], got {args!r}")
-        parts = []
-        for name, value in zip(names, args):
-            if _is_number(value):
-                parts.append(np.array(_finite(r, f"{at} {name}", value)))
-            elif _numbers(value):
-                parts.append(np.array([_finite(r, f"{at} {name}", v) for v in value]))
-            else:
-                raise r.fail(at, f"{name} must be a number or a list of numbers, got {value!r}")
-        a, b = parts
+# -- the study file ---------------------------------------------------------------------------
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _numbers(x: Any) -> bool:
+    return isinstance(x, list) and len(x) > 0 and all(_is_number(v) for v in x)
+
+
+def _nonblank(value: str) -> str:
+    if not value.strip():
+        raise problem(f"expected a non-empty string, got {value!r}")
+    return value
+
+
+def _linspace(value: Any) -> Any:
+    if not (isinstance(value, list) and len(value) == 3):
+        raise problem(f"expected [start, stop, num], got {value!r}")
+    return tuple(value)
+
+
+def _nonempty(value: list[Any]) -> list[Any]:
+    if not value:
+        raise problem(f"expected a non-empty list of values, got {value!r}")
+    return value
+
+
+def _number_or_vector(name: str, value: Any) -> np.ndarray:
+    if not (_is_number(value) or _numbers(value)):
+        raise problem(f"{name} must be a number or a list of numbers, got {value!r}")
+    array = np.array(value, float)
+    if not np.isfinite(array).all():
+        raise problem(f"{name}: expected a finite number, got {value!r}")
+    return array
+
+
+def _pair(first: str, second: str, ok: Any, rule: str) -> PlainValidator:
+    """``[first, second]``: two numbers or two vectors of one length, ``ok(a, b)`` true."""
+    def validate(value: Any) -> list[Any]:
+        if not (isinstance(value, list) and len(value) == 2):
+            raise problem(f"expected [{first}, {second}], got {value!r}")
+        a, b = (_number_or_vector(n, v) for n, v in zip((first, second), value))
         if a.shape != b.shape:
-            raise r.fail(at, f"{names[0]} and {names[1]} have different lengths "
-                         f"({a.size} and {b.size})")
-        if kind == "uniform" and not (a < b).all():
-            raise r.fail(at, f"low must be < high, got {args!r}")
-        if kind == "normal" and not (b > 0).all():
-            raise r.fail(at, f"std must be > 0, got {args!r}")
-        dist = _Distribution(kind, (a.tolist(), b.tolist()), max(a.size, 1))
-    return dist, _apply_mode(r, where, spec), _label(r, where, spec)
+            raise problem(f"{first} and {second} have different lengths ({a.size} and {b.size})")
+        if not ok(a, b).all():
+            raise problem(f"{rule}, got {value!r}")
+        return [a.tolist(), b.tolist()]
+    return PlainValidator(validate)
 
 
-def _sample(r: _StudyReader, table: dict[str, Any],
-            dists: list[_Distribution]) -> list[list[Any]]:
-    """Draw ``samples`` points; returns one list of values per distribution."""
-    samples = table.get("samples")
-    if not isinstance(samples, int) or isinstance(samples, bool) or samples < 1:
-        raise r.fail("random.samples", f"expected a whole number ≥ 1, got {samples!r}")
+def _base(value: Any) -> Any:
+    if isinstance(value, Scenario) or (isinstance(value, str) and value.strip()):
+        return value
+    raise problem("expected a built-in scenario name or a scenario TOML file")
+
+
+def _limit(samples: int) -> int:
     if samples > MAX_RUNS:
-        raise r.fail("random.samples", f"{samples} exceeds the limit of {MAX_RUNS} runs")
-    seed = table.get("seed")
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise r.fail("random.seed", f"expected a whole number ≥ 0 (random samples need a seed "
-                     f"to be reproducible), got {seed!r}")
-    sampler = table.get("sampler", "random")
-    if sampler not in SAMPLERS:
-        raise r.fail("random.sampler", f"unknown sampler {sampler!r}; valid: {', '.join(SAMPLERS)}")
-    rng = np.random.default_rng(seed)
-    if sampler == "random":
+        raise problem(f"{samples} exceeds the limit of {MAX_RUNS} runs")
+    return samples
+
+
+#: How an axis value acts on the addressed value; the samplers of [random].
+Apply = Literal["set", "scale", "magnitude"]
+Sampler = Literal["random", "latin-hypercube"]
+APPLY_MODES: tuple[str, ...] = get_args(Apply)
+SAMPLERS: tuple[str, ...] = get_args(Sampler)
+#: ``[start, stop, num]`` of evenly spaced values.
+Linspace = Annotated[tuple[Finite, Finite, Annotated[int, Field(ge=1)]],
+                     BeforeValidator(_linspace)]
+Uniform = Annotated[Any, _pair("low", "high", np.less, "low must be < high")]
+Normal = Annotated[Any, _pair("mean", "std", lambda a, b: b > 0, "std must be > 0")]
+Choice = Annotated[list[Any], AfterValidator(_nonempty)]
+
+
+class AxisTable(TableModel):
+    """What every axis table may hold besides its values (``label`` is ``column`` here)."""
+
+    apply: Apply = "set"
+    column: Annotated[str, AfterValidator(_nonblank)] | None = Field(None, alias="label")
+
+
+class PointAxis(AxisTable):
+    """A ``[grid]`` or ``[zip]`` axis: a list of values, ``{ values = [...] }`` or
+    ``{ linspace = [start, stop, num] }``."""
+
+    values: list[Any] | None = None
+    linspace: Linspace | None = None
+
+    @classmethod
+    def check_keys(cls, data: Any) -> Any:
+        if isinstance(data, list):
+            data = {"values": data}
+        if not isinstance(data, dict):
+            raise problem("expected a list of values or a table "
+                          "{ values = [...] } / { linspace = [start, stop, num] }")
+        dist = next((k for k in DISTRIBUTIONS if k in data), None)
+        if dist is not None:
+            raise problem(f"'{dist}' draws random values: put this axis in [random]")
+        given = [k for k in ("values", "linspace") if k in data]
+        unknown = next((k for k in data if k not in ("values", "linspace", "apply", "label")),
+                       None)
+        if unknown is not None and not given:  # most likely an unquoted dotted key
+            raise problem("unknown key; valid keys: apply, label, linspace, values",
+                          key=str(unknown), nested=True)
+        data = super().check_keys(data)
+        if len(given) != 1:
+            raise problem("give exactly one of 'values' or 'linspace'")
+        return data
+
+    @model_validator(mode="after")
+    def _some(self) -> PointAxis:
+        if self.values == [] or self.linspace is None and self.values is None:
+            raise problem("empty sweep: no values")
+        return self
+
+    def points(self) -> list[Any]:
+        """The axis values."""
+        if self.linspace is not None:
+            start, stop, num = self.linspace
+            return np.linspace(start, stop, num).tolist()
+        return list(self.values or [])
+
+
+class RandomAxis(AxisTable):
+    """A ``[random]`` axis: ``{ uniform = [low, high] }``, ``{ normal = [mean, std] }``
+    (numbers or vectors) or ``{ choice = [a, b, ...] }``."""
+
+    uniform: Optional[Uniform] = None  # noqa: UP045 (an Annotated Any in a union)
+    normal: Optional[Normal] = None  # noqa: UP045
+    choice: Optional[Choice] = None  # noqa: UP045
+
+    @classmethod
+    def check_keys(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            raise problem("in [random] give a distribution: { uniform = [low, high] }, "
+                          "{ normal = [mean, std] } or { choice = [a, b, ...] }")
+        given = [k for k in data if k not in ("apply", "label")]
+        if len(given) != 1 or given[0] not in DISTRIBUTIONS:
+            bad = next((k for k in given if k not in DISTRIBUTIONS), None)
+            what = f"unknown distribution '{bad}'" if bad else "no distribution"
+            if not bad and len(given) > 1:
+                what = f"more than one distribution ({', '.join(given)})"
+            raise problem(f"{what}; valid: {', '.join(DISTRIBUTIONS)} (options: apply, label)")
+        return super().check_keys(data)
+
+    def distribution(self) -> _Distribution:
+        """The distribution the axis draws from."""
+        if self.choice is not None:
+            return _Distribution("choice", (list(self.choice),), 1)
+        kind = "uniform" if self.uniform is not None else "normal"
+        a, b = getattr(self, kind)
+        return _Distribution(kind, (a, b), max(np.asarray(a).size, 1))
+
+
+class RandomTable(TableModel):
+    """``[random]``: the draws, and the axes (the other keys)."""
+
+    model_config = ConfigDict(extra="allow")
+    hints: ClassVar[dict[str, str]] = {
+        "samples": "give the number of draws",
+        "seed": "random samples need a seed to be reproducible",
+    }
+    __pydantic_extra__: dict[str, RandomAxis] = Field(init=False)  # type: ignore[assignment]
+    samples: Annotated[int, Field(ge=1), AfterValidator(_limit)]
+    seed: Annotated[int, Field(ge=0)]
+    sampler: Sampler = "random"
+
+    @property
+    def axes(self) -> dict[str, RandomAxis]:
+        """The axes by key path, in file order."""
+        return dict(self.__pydantic_extra__ or {})
+
+    @model_validator(mode="after")
+    def _some(self) -> RandomTable:
+        if not self.axes:
+            raise problem("empty sweep: no axes")
+        return self
+
+
+Points = dict[str, PointAxis]
+
+
+class StudyTable(TableModel):
+    """A study file (``set`` and ``zip`` are ``changes`` and ``zipped`` here)."""
+
+    hints: ClassVar[dict[str, str]] = {
+        "base": "name the base scenario: a built-in name or a scenario TOML file"}
+    name: str | None = None
+    description: str = ""
+    base: Annotated[Any, PlainValidator(_base)]
+    changes: dict[str, Any] = Field({}, alias="set")
+    grid: Points | None = None
+    zipped: Points | None = Field(None, alias="zip")
+    random: RandomTable | None = None
+
+    @model_validator(mode="after")
+    def _sweeps(self) -> StudyTable:
+        for key, table in (("grid", self.grid), ("zip", self.zipped)):
+            if table == {}:
+                raise problem("empty sweep: no axes", key=key)
+        if not (self.grid or self.zipped or self.random):
+            raise problem("nothing to sweep: give a [grid], [zip] or [random] table")
+        return self
+
+    def sections(self) -> list[tuple[str, dict[str, PointAxis] | dict[str, RandomAxis]]]:
+        """``(section, axes by key path)`` of the sweep sections given, in study order."""
+        return [(name, axes) for name, axes in (
+            ("grid", self.grid), ("zip", self.zipped),
+            ("random", self.random.axes if self.random else None)) if axes]
+
+
+def validate_study(data: Any, source: str = "study") -> StudyTable:
+    """The validated study table.
+
+    Raises:
+        StudyError: ``SOURCE: key.path: message`` for the first problem (one line).
+    """
+    try:
+        return StudyTable.model_validate(data)
+    except ValidationError as exc:
+        message = format_error(exc, source)
+        first = exc.errors(include_url=False)[0]
+        if (first.get("ctx") or {}).get("nested"):
+            path = f"{first['loc'][1]}.{first['ctx']['key']}"
+            message = re.sub(r"( \(\+\d+ more errors?\))?$", lambda m: (
+                f" (to sweep a nested value, quote its key path: \"{path}\" = [...])"
+                f"{m.group(1) or ''}"), message, count=1)
+        raise StudyError(message) from None
+
+
+class _StudyReader:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, message: str) -> StudyError:
+        return StudyError(f"{self.source}: {where}: {message}")
+
+
+def _sample(random: RandomTable, dists: list[_Distribution]) -> list[list[Any]]:
+    """Draw ``samples`` points; returns one list of values per distribution."""
+    samples = random.samples
+    rng = np.random.default_rng(random.seed)
+    if random.sampler == "random":
         points = [[d.draw(rng) for d in dists] for _ in range(samples)]
     else:
         from scipy.stats import qmc
@@ -499,11 +610,9 @@ def _apply(axis: Axis, table: dict[str, Any], value: Any) -> Any:
     return [float(x) / norm * value for x in base]
 
 
-def _base_scenario(r: _StudyReader, base: Any, base_dir: Path | None) -> Scenario:
+def _base_scenario(r: _StudyReader, base: str | Scenario, base_dir: Path | None) -> Scenario:
     if isinstance(base, Scenario):
         return base
-    if not isinstance(base, str) or not base.strip():
-        raise r.fail("base", "expected a built-in scenario name or a scenario TOML file")
     from .scenario import builtin_scenarios
 
     target: str | Path = base
@@ -530,32 +639,18 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             distribution, unknown sampler) or an invalid run scenario, naming the run.
         ScenarioError: If the base scenario file itself is invalid.
     """
+    study = validate_study(data, source)
     r = _StudyReader(source)
-    if not isinstance(data, dict):
-        raise r.fail("(top level)", "expected a table")
-    for key in data:
-        if key not in _TOP:
-            raise r.fail(key, f"unknown key; valid keys: {', '.join(_TOP)}")
-    if "base" not in data:
-        raise r.fail("base", "missing: name the base scenario (built-in name or TOML file)")
-    base_scenario = _base_scenario(r, data["base"], base_dir)
+    base_scenario = _base_scenario(r, study.base, base_dir)
     base_source = str(base_scenario.source or base_scenario.name)
     base = base_scenario.to_dict()
-    name = data.get("name", Path(source).stem)
-    description = data.get("description", "")
-    for key, value in (("name", name), ("description", description)):
-        if not isinstance(value, str):
-            raise r.fail(key, f"expected a string, got {value!r}")
+    name = study.name if study.name is not None else Path(source).stem
 
     def resolve(section: str, key: str) -> PathKey:
         try:
             return resolve_key_path(base, key)
         except ValueError as exc:
             raise r.fail(f"{section}.{_quote(key)}", f"unknown key path: {exc}") from None
-
-    sets = data.get("set", {})
-    if not isinstance(sets, dict):
-        raise r.fail("set", "expected a table of key path = value")
 
     def apply_set(key: str, value: Any) -> None:
         path = resolve("set", key)
@@ -571,7 +666,7 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             return
         set_path(base, path, _robot_path(path, value, base_dir))
 
-    for key, value in sets.items():
+    for key, value in study.changes.items():
         apply_set(key, value)
     try:
         scenario_from_dict(copy.deepcopy(base), source=f"{source}: base after [set]")
@@ -581,25 +676,11 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
     axes: list[Axis] = []
     groups: list[list[list[Any]]] = []  # per group: per axis of the group: values
     group_axes: list[list[int]] = []
-    for section in ("grid", "zip", "random"):
-        table = data.get(section)
-        if table is None:
-            continue
-        if not isinstance(table, dict):
-            raise r.fail(section, "expected a table of key path = values")
-        keys = [k for k in table if not (section == "random" and k in _RANDOM_OPTIONS)]
-        if not keys:
-            raise r.fail(section, "empty sweep: no axes")
+    for section, table in study.sections():
         found: list[tuple[str, PathKey, list[Any] | _Distribution, str, str | None]] = []
-        for key in keys:
-            where = f"{section}.{_quote(key)}"
-            path = resolve(section, key)
-            if section == "random":
-                dist, mode, label = _distribution(r, where, table[key])
-                found.append((key, path, dist, mode, label))
-            else:
-                values, mode, label = _point_values(r, where, table[key])
-                found.append((key, path, values, mode, label))
+        for key, spec in table.items():
+            values = spec.distribution() if isinstance(spec, RandomAxis) else spec.points()
+            found.append((key, resolve(section, key), values, spec.apply, spec.column))
         if section == "zip":
             lengths = {k: len(v) for k, _, v, _, _ in found if isinstance(v, list)}
             if len(set(lengths.values())) > 1:
@@ -607,7 +688,8 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
                 raise r.fail("zip", f"zipped axes need the same number of values; got {shown}")
         if section == "random":
             dists = [v for _, _, v, _, _ in found if isinstance(v, _Distribution)]
-            columns = _sample(r, table, dists)
+            assert study.random is not None
+            columns = _sample(study.random, dists)
         else:
             columns = [v for _, _, v, _, _ in found if isinstance(v, list)]
         start = len(axes)
@@ -621,8 +703,6 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         else:
             groups.append(columns)
             group_axes.append(list(range(start, len(axes))))
-    if not axes:
-        raise r.fail("(top level)", "nothing to sweep: give a [grid], [zip] or [random] table")
     _check_axes(r, axes)
 
     total = math.prod(len(g[0]) for g in groups)
@@ -630,7 +710,7 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         raise r.fail("(top level)", f"the study expands to {total} runs, more than the limit "
                      f"of {MAX_RUNS}")
     runs = _expand(r, source, base_dir, base, base_source, axes, groups, group_axes)
-    return Study(name=name, description=description, source=source, base=base,
+    return Study(name=name, description=study.description, source=source, base=base,
                  axes=tuple(axes), runs=tuple(runs))
 
 

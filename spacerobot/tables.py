@@ -59,9 +59,13 @@ Vec4 = Annotated[list[Finite], Field(min_length=4, max_length=4)]
 Vec6 = Annotated[list[Finite], Field(min_length=6, max_length=6)]
 
 
-def problem(message: str, key: str | None = None) -> PydanticCustomError:
-    """A validation error of a table (at ``key`` of it, when given) with a ready message."""
-    return PydanticCustomError("problem", "{message}", {"key": key, "message": message})
+def problem(message: str, key: str | None = None, **context: Any) -> PydanticCustomError:
+    """A validation error of a table (at ``key`` of it, when given) with a ready message.
+
+    ``context`` is kept in the error's ``ctx`` (for a reader that adds to the message).
+    """
+    return PydanticCustomError("problem", "{message}",
+                               {"key": key, "message": message, **context})
 
 
 class TableModel(BaseModel):
@@ -79,15 +83,24 @@ class TableModel(BaseModel):
     @model_validator(mode="before")
     @classmethod
     def _keys(cls, data: Any) -> Any:
-        """Unknown and missing keys, with the valid ones (before the values are read)."""
         if isinstance(data, BaseModel):
             return data
+        return cls.check_keys(data)
+
+    @classmethod
+    def check_keys(cls, data: Any) -> Any:
+        """Unknown and missing keys, with the valid ones (before the values are read).
+
+        Returns the table to validate; a model may override it to accept other forms
+        (calling this one). Keys are the fields' aliases when they have one; with
+        ``extra = "allow"`` other keys are the model's to check.
+        """
         if not isinstance(data, dict):
             raise problem(f"expected a table, got {data!r}")
-        fields = cls.model_fields
+        fields = {f.alias or k: f for k, f in cls.model_fields.items()}
         kind = f" for {cls.label}" if cls.label else ""
         for key in data:
-            if key not in fields:
+            if key not in fields and cls.model_config.get("extra") != "allow":
                 raise problem(f"unknown key{kind}; valid keys: {', '.join(sorted(fields))}",
                               key=str(key))
         required = sorted(k for k, f in fields.items() if f.is_required() and k != "type")
@@ -299,7 +312,7 @@ def build(registry: Registry, table: TableModel, context: BuildContext) -> Any:
 #: What the entries of a list are, for "expected a list of at least N ..." messages.
 _ENTRIES = {"tasks": "[[tasks]] tables", "waypoints": "tables { t = ..., position = [...] }"}
 #: What a choice is, for "unknown mode 'x'; valid: ..." messages.
-_CHOICES = {"momentum": "mode "}
+_CHOICES = {"momentum": "mode ", "apply": "mode ", "sampler": "sampler "}
 
 
 def join(where: str, key: str | int | None) -> str:
@@ -310,6 +323,8 @@ def join(where: str, key: str | int | None) -> str:
         return f"{where}[{key}]"
     if key.startswith("["):
         return where + key
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", key):  # not a bare TOML key: quoted, as in a file
+        key = f'"{key}"'
     return f"{where}.{key}" if where else key
 
 
@@ -334,8 +349,10 @@ def _message(error: dict[str, Any]) -> tuple[str | None, str]:
             return "type", (f"unknown {ctx['what']} type {value['type']!r}; "
                             f"valid: {ctx['valid']}")
         return None, f"expected {ctx['expected']}, got {value!r}"
-    if kind in ("float_type", "float_parsing", "int_type", "int_parsing"):
+    if kind in ("float_type", "float_parsing"):
         return None, f"expected a number, got {value!r}"
+    if kind in ("int_type", "int_parsing", "int_from_float"):
+        return None, f"expected a whole number, got {value!r}"
     if kind == "finite_number":
         return None, f"non-finite number {value}"
     if kind == "string_type":
