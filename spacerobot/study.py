@@ -20,6 +20,10 @@ keeping its direction (``apply = "magnitude"`` [units of the vector]). The secti
 * ``[random]`` — ``samples`` draws with a ``seed`` and a ``sampler`` (``"random"``,
   ``"latin-hypercube"``) from ``uniform``, ``normal`` or ``choice`` distributions.
 
+The study file's own tables are described once by pydantic models (:class:`StudyTable`,
+:class:`PointAxis`, :class:`RandomAxis`, :class:`RandomTable`; the field types and the
+one-line errors of :mod:`spacerobot.tables`); :func:`validate_study` checks a parsed file.
+
 The runs are the cartesian product of the grid axes (file order, the last one varying
 fastest), the zipped points and the random samples. Every run's scenario is built through
 the strict scenario reader and checked against its robot (frames, loads, joint counts)
@@ -290,6 +294,7 @@ def set_path(table: Any, path: PathKey, value: Any) -> None:
     node[path[-1]] = value
 
 
+# -- the study file ---------------------------------------------------------------------------
 @dataclass
 class _Distribution:
     kind: str
@@ -323,7 +328,6 @@ def _plain(x: np.ndarray) -> Any:
     return float(x) if np.ndim(x) == 0 else [float(v) for v in np.ravel(x)]
 
 
-# -- the study file ---------------------------------------------------------------------------
 def _is_number(x: Any) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
@@ -406,14 +410,14 @@ class AxisTable(TableModel):
 
 
 class PointAxis(AxisTable):
-    """A ``[grid]`` or ``[zip]`` axis: a list of values, ``{ values = [...] }`` or
-    ``{ linspace = [start, stop, num] }``."""
+    """A ``[grid]`` or ``[zip]`` axis: ``[...]``, ``{ values = [...] }`` or ``{ linspace }``."""
 
     values: list[Any] | None = None
     linspace: Linspace | None = None
 
     @classmethod
     def check_keys(cls, data: Any) -> Any:
+        """A list is its values; distributions and unquoted dotted keys are named."""
         if isinstance(data, list):
             data = {"values": data}
         if not isinstance(data, dict):
@@ -448,8 +452,10 @@ class PointAxis(AxisTable):
 
 
 class RandomAxis(AxisTable):
-    """A ``[random]`` axis: ``{ uniform = [low, high] }``, ``{ normal = [mean, std] }``
-    (numbers or vectors) or ``{ choice = [a, b, ...] }``."""
+    """A ``[random]`` axis: ``{ uniform = [low, high] }``, ``normal`` or ``choice``.
+
+    ``low``/``high`` and ``mean``/``std`` are numbers or vectors of one length.
+    """
 
     uniform: Optional[Uniform] = None  # noqa: UP045 (an Annotated Any in a union)
     normal: Optional[Normal] = None  # noqa: UP045
@@ -457,6 +463,7 @@ class RandomAxis(AxisTable):
 
     @classmethod
     def check_keys(cls, data: Any) -> Any:
+        """Exactly one distribution (named among the valid ones otherwise)."""
         if not isinstance(data, dict):
             raise problem("in [random] give a distribution: { uniform = [low, high] }, "
                           "{ normal = [mean, std] } or { choice = [a, b, ...] }")
@@ -526,6 +533,18 @@ class StudyTable(TableModel):
                 raise problem("empty sweep: no axes", key=key)
         if not (self.grid or self.zipped or self.random):
             raise problem("nothing to sweep: give a [grid], [zip] or [random] table")
+        sizes = [len(axis.points()) for axis in (self.grid or {}).values()]
+        if self.zipped:
+            lengths = {key: len(axis.points()) for key, axis in self.zipped.items()}
+            if len(set(lengths.values())) > 1:
+                shown = ", ".join(f"{_quote(k)}: {n}" for k, n in lengths.items())
+                raise problem(f"zipped axes need the same number of values; got {shown}",
+                              key="zip")
+            sizes.append(next(iter(lengths.values())))
+        total = math.prod(sizes + ([self.random.samples] if self.random else []))
+        if total > MAX_RUNS:
+            raise problem(f"the study expands to {total} runs, more than the limit of "
+                          f"{MAX_RUNS}")
         return self
 
     def sections(self) -> list[tuple[str, dict[str, PointAxis] | dict[str, RandomAxis]]]:
@@ -681,11 +700,6 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         for key, spec in table.items():
             values = spec.distribution() if isinstance(spec, RandomAxis) else spec.points()
             found.append((key, resolve(section, key), values, spec.apply, spec.column))
-        if section == "zip":
-            lengths = {k: len(v) for k, _, v, _, _ in found if isinstance(v, list)}
-            if len(set(lengths.values())) > 1:
-                shown = ", ".join(f"{_quote(k)}: {n}" for k, n in lengths.items())
-                raise r.fail("zip", f"zipped axes need the same number of values; got {shown}")
         if section == "random":
             dists = [v for _, _, v, _, _ in found if isinstance(v, _Distribution)]
             assert study.random is not None
@@ -704,11 +718,6 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             groups.append(columns)
             group_axes.append(list(range(start, len(axes))))
     _check_axes(r, axes)
-
-    total = math.prod(len(g[0]) for g in groups)
-    if total > MAX_RUNS:
-        raise r.fail("(top level)", f"the study expands to {total} runs, more than the limit "
-                     f"of {MAX_RUNS}")
     runs = _expand(r, source, base_dir, base, base_source, axes, groups, group_axes)
     return Study(name=name, description=study.description, source=source, base=base,
                  axes=tuple(axes), runs=tuple(runs))
@@ -780,16 +789,19 @@ def _expand(r: _StudyReader, source: str, base_dir: Path | None, base: dict[str,
                     raise r.fail(f"{axis.section}.{_quote(axis.key)}",
                                  f"value {value!r} (run {index}): {exc}") from None
         where = f"{source}: run {index} ({_show(values)})"
+        # the scenario reader and check_scenario prefix their errors with ``where``;
+        # the robot loader names only its file
         try:
             scenario = scenario_from_dict(table, source=where, base_dir=base_dir)
             robot_key = f"{scenario.robot}{scenario.robot_options!r}"
             if robot_key not in robots:
-                robots[robot_key] = scenario.robot_options.load(scenario.robot)
+                try:
+                    robots[robot_key] = scenario.robot_options.load(scenario.robot)
+                except SpaceRobotError as exc:
+                    raise StudyError(f"{where}: {exc}") from exc
             check_scenario(scenario, robots[robot_key], where)
         except SpaceRobotError as exc:
-            message = str(exc)
-            raise StudyError(message if message.startswith(where) else f"{where}: {message}") \
-                from exc
+            raise StudyError(str(exc)) from exc
         full = scenario.to_dict()
         digest = scenario_hash(full)
         if digest in seen:
