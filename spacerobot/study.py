@@ -20,6 +20,11 @@ keeping its direction (``apply = "magnitude"`` [units of the vector]). The secti
 * ``[random]`` — ``samples`` draws with a ``seed`` and a ``sampler`` (``"random"``,
   ``"latin-hypercube"``) from ``uniform``, ``normal`` or ``choice`` distributions.
 
+The study file's own tables are described once by pydantic models (:class:`StudyTable`,
+:class:`PointAxis`, :class:`RandomAxis`, :class:`RandomTable` of :mod:`spacerobot.study_schema`,
+with the field types and one-line errors of :mod:`spacerobot.tables`);
+:func:`validate_study` checks a parsed file.
+
 The runs are the cartesian product of the grid axes (file order, the last one varying
 fastest), the zipped points and the random samples. Every run's scenario is built through
 the strict scenario reader and checked against its robot (frames, loads, joint counts)
@@ -45,16 +50,20 @@ import numpy as np
 from ._validate import read_toml
 from .errors import ScenarioError, SpaceRobotError, StudyError, UnknownScenario
 from .scenario import Scenario, load_scenario, scenario_from_dict
-
-#: Largest number of runs a study may expand to.
-MAX_RUNS = 100_000
-APPLY_MODES = ("set", "scale", "magnitude")
-SAMPLERS = ("random", "latin-hypercube")
-DISTRIBUTIONS = ("uniform", "normal", "choice")
-_TOP = ("name", "description", "base", "set", "grid", "zip", "random")
-_RANDOM_OPTIONS = ("samples", "seed", "sampler")
-_VALUE_KEYS = ("values", "linspace")
-_AXIS_OPTIONS = ("apply", "label")
+from .study_schema import (  # noqa: F401  (the study file's tables, importable from here)
+    APPLY_MODES,
+    DISTRIBUTIONS,
+    MAX_RUNS,
+    SAMPLERS,
+    PointAxis,
+    RandomAxis,
+    RandomTable,
+    StudyTable,
+    _is_number,
+    _numbers,
+    _quote,
+    validate_study,
+)
 
 PathKey = tuple[str | int, ...]
 
@@ -286,88 +295,21 @@ def set_path(table: Any, path: PathKey, value: Any) -> None:
     node[path[-1]] = value
 
 
-# -- reading the study ------------------------------------------------------------------------
-def _is_number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
-
-
-def _numbers(x: Any) -> bool:
-    return isinstance(x, list) and len(x) > 0 and all(_is_number(v) for v in x)
-
-
-class _StudyReader:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, message: str) -> StudyError:
-        return StudyError(f"{self.source}: {where}: {message}")
-
-
-def _finite(r: _StudyReader, where: str, value: Any) -> float:
-    if not _is_number(value) or not math.isfinite(value):
-        raise r.fail(where, f"expected a finite number, got {value!r}")
-    return float(value)
-
-
-def _point_values(r: _StudyReader, where: str, spec: Any) -> tuple[list[Any], str, str | None]:
-    """Values, apply mode and label of a grid/zip axis."""
-    if isinstance(spec, list):
-        spec = {"values": spec}
-    if not isinstance(spec, dict):
-        raise r.fail(where, "expected a list of values or a table "
-                     "{ values = [...] } / { linspace = [start, stop, num] }")
-    dists = [k for k in DISTRIBUTIONS if k in spec]
-    if dists:
-        raise r.fail(where, f"'{dists[0]}' draws random values: put this axis in [random]")
-    unknown = [k for k in spec if k not in _VALUE_KEYS + _AXIS_OPTIONS]
-    if unknown:
-        hint = ""
-        if not any(k in spec for k in _VALUE_KEYS):  # most likely an unquoted dotted key
-            hint = (f" (to sweep a nested value, quote its key path: "
-                    f"\"{where.split('.', 1)[-1]}.{unknown[0]}\" = [...])")
-        raise r.fail(where, f"unknown key '{unknown[0]}'; valid: "
-                     f"{', '.join(_VALUE_KEYS + _AXIS_OPTIONS)}{hint}")
-    given = [k for k in _VALUE_KEYS if k in spec]
-    if len(given) != 1:
-        raise r.fail(where, "give exactly one of 'values' or 'linspace'")
-    if given[0] == "values":
-        values = spec["values"]
-        if not isinstance(values, list):
-            raise r.fail(f"{where}.values", f"expected a list, got {values!r}")
-    else:
-        lin = spec["linspace"]
-        if not (isinstance(lin, list) and len(lin) == 3):
-            raise r.fail(f"{where}.linspace", f"expected [start, stop, num], got {lin!r}")
-        start = _finite(r, f"{where}.linspace", lin[0])
-        stop = _finite(r, f"{where}.linspace", lin[1])
-        num = lin[2]
-        if not isinstance(num, int) or isinstance(num, bool) or num < 1:
-            raise r.fail(f"{where}.linspace", f"num must be a whole number ≥ 1, got {num!r}")
-        values = np.linspace(start, stop, num).tolist()
-    if not values:
-        raise r.fail(where, "empty sweep: no values")
-    return values, _apply_mode(r, where, spec), _label(r, where, spec)
-
-
-def _apply_mode(r: _StudyReader, where: str, spec: dict[str, Any]) -> str:
-    mode = spec.get("apply", "set")
-    if mode not in APPLY_MODES:
-        raise r.fail(f"{where}.apply", f"unknown mode {mode!r}; valid: {', '.join(APPLY_MODES)}")
-    return str(mode)
-
-
-def _label(r: _StudyReader, where: str, spec: dict[str, Any]) -> str | None:
-    label = spec.get("label")
-    if label is not None and (not isinstance(label, str) or not label.strip()):
-        raise r.fail(f"{where}.label", f"expected a non-empty string, got {label!r}")
-    return label
-
-
+# -- the study file ---------------------------------------------------------------------------
 @dataclass
 class _Distribution:
     kind: str
     args: tuple[Any, ...]
     size: int  # number of uniform variates it takes (vector length; 1 for choice)
+
+    @classmethod
+    def of(cls, axis: RandomAxis) -> _Distribution:
+        """The distribution of a ``[random]`` axis."""
+        if axis.choice is not None:
+            return cls("choice", (list(axis.choice),), 1)
+        kind = "uniform" if axis.uniform is not None else "normal"
+        a, b = getattr(axis, kind)
+        return cls(kind, (a, b), max(np.asarray(a).size, 1))
 
     def from_unit(self, u: np.ndarray) -> Any:
         """Map unit variates (size,) to a value (latin-hypercube sampler)."""
@@ -396,66 +338,19 @@ def _plain(x: np.ndarray) -> Any:
     return float(x) if np.ndim(x) == 0 else [float(v) for v in np.ravel(x)]
 
 
-def _distribution(r: _StudyReader, where: str, spec: Any) -> tuple[_Distribution, str, str | None]:
-    if not isinstance(spec, dict):
-        raise r.fail(where, "in [random] give a distribution: { uniform = [low, high] }, "
-                     "{ normal = [mean, std] } or { choice = [a, b, ...] }")
-    given = [k for k in spec if k not in _AXIS_OPTIONS]
-    if len(given) != 1 or given[0] not in DISTRIBUTIONS:
-        bad = next((k for k in given if k not in DISTRIBUTIONS), None)
-        what = f"unknown distribution '{bad}'" if bad else "no distribution"
-        if not bad and len(given) > 1:
-            what = f"more than one distribution ({', '.join(given)})"
-        raise r.fail(where, f"{what}; valid: {', '.join(DISTRIBUTIONS)} "
-                     f"(options: {', '.join(_AXIS_OPTIONS)})")
-    kind = given[0]
-    args = spec[kind]
-    at = f"{where}.{kind}"
-    if kind == "choice":
-        if not isinstance(args, list) or not args:
-            raise r.fail(at, f"expected a non-empty list of values, got {args!r}")
-        dist = _Distribution(kind, (args,), 1)
-    else:
-        names = ("low", "high") if kind == "uniform" else ("mean", "std")
-        if not (isinstance(args, list) and len(args) == 2):
-            raise r.fail(at, f"expected [{', '.join(names)}], got {args!r}")
-        parts = []
-        for name, value in zip(names, args):
-            if _is_number(value):
-                parts.append(np.array(_finite(r, f"{at} {name}", value)))
-            elif _numbers(value):
-                parts.append(np.array([_finite(r, f"{at} {name}", v) for v in value]))
-            else:
-                raise r.fail(at, f"{name} must be a number or a list of numbers, got {value!r}")
-        a, b = parts
-        if a.shape != b.shape:
-            raise r.fail(at, f"{names[0]} and {names[1]} have different lengths "
-                         f"({a.size} and {b.size})")
-        if kind == "uniform" and not (a < b).all():
-            raise r.fail(at, f"low must be < high, got {args!r}")
-        if kind == "normal" and not (b > 0).all():
-            raise r.fail(at, f"std must be > 0, got {args!r}")
-        dist = _Distribution(kind, (a.tolist(), b.tolist()), max(a.size, 1))
-    return dist, _apply_mode(r, where, spec), _label(r, where, spec)
+class _StudyReader:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, message: str) -> StudyError:
+        return StudyError(f"{self.source}: {where}: {message}")
 
 
-def _sample(r: _StudyReader, table: dict[str, Any],
-            dists: list[_Distribution]) -> list[list[Any]]:
+def _sample(random: RandomTable, dists: list[_Distribution]) -> list[list[Any]]:
     """Draw ``samples`` points; returns one list of values per distribution."""
-    samples = table.get("samples")
-    if not isinstance(samples, int) or isinstance(samples, bool) or samples < 1:
-        raise r.fail("random.samples", f"expected a whole number ≥ 1, got {samples!r}")
-    if samples > MAX_RUNS:
-        raise r.fail("random.samples", f"{samples} exceeds the limit of {MAX_RUNS} runs")
-    seed = table.get("seed")
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise r.fail("random.seed", f"expected a whole number ≥ 0 (random samples need a seed "
-                     f"to be reproducible), got {seed!r}")
-    sampler = table.get("sampler", "random")
-    if sampler not in SAMPLERS:
-        raise r.fail("random.sampler", f"unknown sampler {sampler!r}; valid: {', '.join(SAMPLERS)}")
-    rng = np.random.default_rng(seed)
-    if sampler == "random":
+    samples = random.samples
+    rng = np.random.default_rng(random.seed)
+    if random.sampler == "random":
         points = [[d.draw(rng) for d in dists] for _ in range(samples)]
     else:
         from scipy.stats import qmc
@@ -499,11 +394,9 @@ def _apply(axis: Axis, table: dict[str, Any], value: Any) -> Any:
     return [float(x) / norm * value for x in base]
 
 
-def _base_scenario(r: _StudyReader, base: Any, base_dir: Path | None) -> Scenario:
+def _base_scenario(r: _StudyReader, base: str | Scenario, base_dir: Path | None) -> Scenario:
     if isinstance(base, Scenario):
         return base
-    if not isinstance(base, str) or not base.strip():
-        raise r.fail("base", "expected a built-in scenario name or a scenario TOML file")
     from .scenario import builtin_scenarios
 
     target: str | Path = base
@@ -530,32 +423,18 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             distribution, unknown sampler) or an invalid run scenario, naming the run.
         ScenarioError: If the base scenario file itself is invalid.
     """
+    study = validate_study(data, source)
     r = _StudyReader(source)
-    if not isinstance(data, dict):
-        raise r.fail("(top level)", "expected a table")
-    for key in data:
-        if key not in _TOP:
-            raise r.fail(key, f"unknown key; valid keys: {', '.join(_TOP)}")
-    if "base" not in data:
-        raise r.fail("base", "missing: name the base scenario (built-in name or TOML file)")
-    base_scenario = _base_scenario(r, data["base"], base_dir)
+    base_scenario = _base_scenario(r, study.base, base_dir)
     base_source = str(base_scenario.source or base_scenario.name)
     base = base_scenario.to_dict()
-    name = data.get("name", Path(source).stem)
-    description = data.get("description", "")
-    for key, value in (("name", name), ("description", description)):
-        if not isinstance(value, str):
-            raise r.fail(key, f"expected a string, got {value!r}")
+    name = study.name if study.name is not None else Path(source).stem
 
     def resolve(section: str, key: str) -> PathKey:
         try:
             return resolve_key_path(base, key)
         except ValueError as exc:
             raise r.fail(f"{section}.{_quote(key)}", f"unknown key path: {exc}") from None
-
-    sets = data.get("set", {})
-    if not isinstance(sets, dict):
-        raise r.fail("set", "expected a table of key path = value")
 
     def apply_set(key: str, value: Any) -> None:
         path = resolve("set", key)
@@ -571,7 +450,7 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             return
         set_path(base, path, _robot_path(path, value, base_dir))
 
-    for key, value in sets.items():
+    for key, value in study.changes.items():
         apply_set(key, value)
     try:
         scenario_from_dict(copy.deepcopy(base), source=f"{source}: base after [set]")
@@ -581,33 +460,15 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
     axes: list[Axis] = []
     groups: list[list[list[Any]]] = []  # per group: per axis of the group: values
     group_axes: list[list[int]] = []
-    for section in ("grid", "zip", "random"):
-        table = data.get(section)
-        if table is None:
-            continue
-        if not isinstance(table, dict):
-            raise r.fail(section, "expected a table of key path = values")
-        keys = [k for k in table if not (section == "random" and k in _RANDOM_OPTIONS)]
-        if not keys:
-            raise r.fail(section, "empty sweep: no axes")
+    for section, table in study.sections():
         found: list[tuple[str, PathKey, list[Any] | _Distribution, str, str | None]] = []
-        for key in keys:
-            where = f"{section}.{_quote(key)}"
-            path = resolve(section, key)
-            if section == "random":
-                dist, mode, label = _distribution(r, where, table[key])
-                found.append((key, path, dist, mode, label))
-            else:
-                values, mode, label = _point_values(r, where, table[key])
-                found.append((key, path, values, mode, label))
-        if section == "zip":
-            lengths = {k: len(v) for k, _, v, _, _ in found if isinstance(v, list)}
-            if len(set(lengths.values())) > 1:
-                shown = ", ".join(f"{_quote(k)}: {n}" for k, n in lengths.items())
-                raise r.fail("zip", f"zipped axes need the same number of values; got {shown}")
+        for key, spec in table.items():
+            values = _Distribution.of(spec) if isinstance(spec, RandomAxis) else spec.points()
+            found.append((key, resolve(section, key), values, spec.apply, spec.column))
         if section == "random":
             dists = [v for _, _, v, _, _ in found if isinstance(v, _Distribution)]
-            columns = _sample(r, table, dists)
+            assert study.random is not None
+            columns = _sample(study.random, dists)
         else:
             columns = [v for _, _, v, _, _ in found if isinstance(v, list)]
         start = len(axes)
@@ -621,21 +482,10 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         else:
             groups.append(columns)
             group_axes.append(list(range(start, len(axes))))
-    if not axes:
-        raise r.fail("(top level)", "nothing to sweep: give a [grid], [zip] or [random] table")
     _check_axes(r, axes)
-
-    total = math.prod(len(g[0]) for g in groups)
-    if total > MAX_RUNS:
-        raise r.fail("(top level)", f"the study expands to {total} runs, more than the limit "
-                     f"of {MAX_RUNS}")
     runs = _expand(r, source, base_dir, base, base_source, axes, groups, group_axes)
-    return Study(name=name, description=description, source=source, base=base,
+    return Study(name=name, description=study.description, source=source, base=base,
                  axes=tuple(axes), runs=tuple(runs))
-
-
-def _quote(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_]+", key) else f'"{key}"'
 
 
 def _robot_path(path: PathKey, value: Any, base_dir: Path | None) -> Any:
@@ -700,16 +550,19 @@ def _expand(r: _StudyReader, source: str, base_dir: Path | None, base: dict[str,
                     raise r.fail(f"{axis.section}.{_quote(axis.key)}",
                                  f"value {value!r} (run {index}): {exc}") from None
         where = f"{source}: run {index} ({_show(values)})"
+        # the scenario reader and check_scenario prefix their errors with ``where``;
+        # the robot loader names only its file
         try:
             scenario = scenario_from_dict(table, source=where, base_dir=base_dir)
             robot_key = f"{scenario.robot}{scenario.robot_options!r}"
             if robot_key not in robots:
-                robots[robot_key] = scenario.robot_options.load(scenario.robot)
+                try:
+                    robots[robot_key] = scenario.robot_options.load(scenario.robot)
+                except SpaceRobotError as exc:
+                    raise StudyError(f"{where}: {exc}") from exc
             check_scenario(scenario, robots[robot_key], where)
         except SpaceRobotError as exc:
-            message = str(exc)
-            raise StudyError(message if message.startswith(where) else f"{where}: {message}") \
-                from exc
+            raise StudyError(str(exc)) from exc
         full = scenario.to_dict()
         digest = scenario_hash(full)
         if digest in seen:
