@@ -315,6 +315,11 @@ _ENTRIES = {"tasks": "[[tasks]] tables", "waypoints": "tables { t = ..., positio
 _CHOICES = {"momentum": "mode ", "apply": "mode ", "sampler": "sampler "}
 
 
+#: A bare TOML key, or one with list indices (``waypoints[1]``): never quoted. A key with
+#: dots or other characters (a study's ``"loads[0].force"``) is quoted, as in the file.
+_KEY_PATH = re.compile(r"[A-Za-z0-9_-]+(\[\d+\])*")
+
+
 def join(where: str, key: str | int | None) -> str:
     """``loads[0]`` + ``force`` -> ``loads[0].force``; + 2 -> ``loads[0][2]``."""
     if key is None or key == "":
@@ -323,7 +328,7 @@ def join(where: str, key: str | int | None) -> str:
         return f"{where}[{key}]"
     if key.startswith("["):
         return where + key
-    if not re.fullmatch(r"[A-Za-z0-9_-]+", key):  # not a bare TOML key: quoted, as in a file
+    if not _KEY_PATH.fullmatch(key):  # not a bare TOML key (with [i]): quoted, as in a file
         key = f'"{key}"'
     return f"{where}.{key}" if where else key
 
