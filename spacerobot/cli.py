@@ -172,18 +172,16 @@ def _parse_joints(text: str | None, robot: Robot) -> list[float]:
 
 def _say_outside_limits(robot: Robot, values: Sequence[float]) -> None:
     """One warning per joint value of ``--joints`` outside its URDF limits (shown anyway)."""
-    from .errors import SpaceRobotWarning
+    import numpy as np
 
-    model = robot.model
-    for k, jid in enumerate(range(2, model.njoints)):
-        joint = model.joints[jid]
-        if joint.nq != 1:
-            continue
-        lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
-        if not lo <= values[k] <= hi:
-            warnings.warn(f"--joints: joint '{model.names[jid]}' = {values[k]:g} is outside "
-                          f"its limits [{lo:g}, {hi:g}] (the pose is shown all the same)",
-                          SpaceRobotWarning, stacklevel=2)
+    from .errors import SpaceRobotWarning
+    from .ik import joint_box
+
+    box = joint_box(robot)
+    for k in np.flatnonzero(box.outside(np.asarray(values, dtype=float))):
+        warnings.warn(f"--joints: joint '{box.names[k]}' = {values[k]:g} is outside its "
+                      f"limits [{box.lower[k]:g}, {box.upper[k]:g}] (the pose is shown all "
+                      "the same)", SpaceRobotWarning, stacklevel=2)
 
 
 def _base_pose(args: argparse.Namespace) -> tuple[list[float], list[float]]:

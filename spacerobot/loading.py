@@ -185,7 +185,7 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
     """
     from lxml import etree
 
-    from .urdf import ASSUMED, ERROR, INFO, NOTE, Finding, problems_error, review_urdf
+    from .urdf import ASSUMED, ERROR, INFO, NOTE, problems_error, review_urdf
 
     if text is None:
         if not path.is_file():
@@ -210,26 +210,13 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
         raise problems_error(path, review.of(ERROR, ASSUMED) if strict else review.of(ERROR),
                              strict)
 
-    def built() -> pin.Model:
-        model = _build(path, etree.tostring(root, encoding="unicode"))
-        for name, limits in review.limits.items():
-            if not model.existJointName(name):
-                continue
-            joint = model.joints[model.getJointId(name)]
-            for key, value in limits.items():
-                if key in ("lower", "upper") and joint.nq == 1:
-                    vector = (model.lowerPositionLimit if key == "lower"
-                              else model.upperPositionLimit)
-                    vector[joint.idx_q] = value
-                    setattr(model, "lowerPositionLimit" if key == "lower"
-                            else "upperPositionLimit", vector)
-                elif key in ("effort", "velocity"):
-                    vector = model.effortLimit if key == "effort" else model.velocityLimit
-                    vector[joint.idx_v] = value
-                    setattr(model, "effortLimit" if key == "effort" else "velocityLimit", vector)
-        return model
+    def built() -> tuple[pin.Model, str]:
+        text = etree.tostring(root, encoding="unicode")
+        model = _build(path, text)
+        _set_limits(model, review.limits)
+        return model, text
 
-    model = built()
+    model, text = built()
     inert = _inert_joints(model)
     if inert:
         joints = {e.get("name"): e for e in root.findall("joint")}
@@ -244,20 +231,39 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
             element = joints[names[0]]
             more = ("" if len(names) == 1 else f", as do {len(names) - 1} more joints of its "
                     f"chain ({', '.join(repr(n) for n in names[1:])})")
-            review.findings.append(Finding(
-                "joint", names[0], getattr(element, "sourceline", None),
-                f"moves no inertia (the links beyond it have no mass or inertia){more}",
-                "fixed at 0, as spacerobot mount does with grippers",
-                "give the links beyond it inertial properties, or make the joint fixed",
-                ASSUMED))
+            review.add(element, "joint", names[0], ASSUMED,
+                       f"moves no inertia (the links beyond it have no mass or inertia){more}",
+                       "fixed at 0, as spacerobot mount does with grippers",
+                       "give the links beyond it inertial properties, or make the joint fixed")
             for name in names:
                 joints[name].set("type", "fixed")
-        model = built()
+        model, text = built()
     if strict and review.of(ASSUMED):
         raise problems_error(path, review.of(ASSUMED), strict=True)
-    notes = [f.warning(path) for f in review.findings if f.severity in (NOTE, ASSUMED)]
+    notes = [f.warning(path) for f in review.of(NOTE, ASSUMED)]
     facts = [f.warning(path) for f in review.of(INFO)]
-    return _Loaded(model, notes, facts, review.planar, etree.tostring(root, encoding="unicode"))
+    return _Loaded(model, notes, facts, review.planar, text)
+
+
+#: URDF limit -> (the Pinocchio model's vector, indexed by q or by v).
+_LIMIT_VECTORS = {"lower": ("lowerPositionLimit", "q"), "upper": ("upperPositionLimit", "q"),
+                  "effort": ("effortLimit", "v"), "velocity": ("velocityLimit", "v")}
+
+
+def _set_limits(model: pin.Model, limits: dict[str, dict[str, float]]) -> None:
+    """Put the limits the review assumed (±inf for "unlimited") on the built model."""
+    vectors = {attr: getattr(model, attr).copy() for attr, _ in _LIMIT_VECTORS.values()}
+    for name, given in limits.items():
+        if not model.existJointName(name):
+            continue
+        joint = model.joints[model.getJointId(name)]
+        for key, value in given.items():
+            attr, index = _LIMIT_VECTORS[key]
+            if index == "q" and joint.nq != 1:  # a continuous joint has no position limits
+                continue
+            vectors[attr][joint.idx_q if index == "q" else joint.idx_v] = value
+    for attr, vector in vectors.items():
+        setattr(model, attr, vector)
 
 
 def load_robot_checks(urdf: str | Path, package_dirs: Sequence[str | Path] | None = None,

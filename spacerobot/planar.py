@@ -72,7 +72,9 @@ def check_joint_axes(robot: Robot, where: str) -> None:
 
 def check_run(robot: Robot, tasks: Sequence[EndEffectorTask], loads: LoadSet, q0: np.ndarray,
               momentum: Sequence[float], times: np.ndarray, where: str) -> None:
-    """Check that a run of a planar robot stays in its plane (see the module docstring).
+    """Check that a run's tasks, loads and momentum keep a planar robot in its plane.
+
+    The joint axes are :func:`check_joint_axes` (checked before the start is solved).
 
     Args:
         robot: The robot (nothing is checked when it is not planar).
@@ -90,7 +92,6 @@ def check_run(robot: Robot, tasks: Sequence[EndEffectorTask], loads: LoadSet, q0
     plane = robot.plane
     if plane is None:
         return
-    check_joint_axes(robot, where)
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q0)
     normal = data.oMi[1].rotation @ plane.normal  # world axes

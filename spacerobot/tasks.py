@@ -10,12 +10,13 @@ angle only for a rotation about a fixed axis).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 from ._validate import vector3
-from .errors import ScenarioError
+from .errors import ScenarioError, SpaceRobotWarning
 from .trajectories import Trajectory
 
 if TYPE_CHECKING:
@@ -119,10 +120,6 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
             task = replace(task, frame=robot.default_end_effectors()[i])
             note = robot.tip_notes.get(robot.arms[i].name)
             if note:
-                import warnings
-
-                from .errors import SpaceRobotWarning
-
                 warnings.warn(f"{source}: tasks[{i}]: {note}", SpaceRobotWarning, stacklevel=2)
         out.append(task)
     return out

@@ -1,26 +1,24 @@
-"""Checks of a real URDF before it becomes a robot: inertials, yourdfpy validation, meshes.
+"""The review of a real URDF before it becomes a robot: every link and joint, at once.
 
-What Pinocchio (urdfdom) accepts is not always usable for dynamics. This module reads the
-URDF a second time (with lxml, so that every message carries the line of the element)
-and
+What Pinocchio (urdfdom) accepts is not always usable for dynamics, and much that it
+refuses is usable. :func:`review_urdf` reads the file's XML (lxml, so that every finding
+carries the line of its element) and records a :class:`Finding` for each thing it finds,
+with what spacerobot does about it and how to fix the file:
 
-* rejects inertials that are not numbers, are incomplete, or describe no physical body:
-  negative or non-finite mass, an inertia tensor that is not positive semi-definite, one
-  whose principal moments violate the triangle inequality (e.g. a planar-only tensor with
-  only ``izz``), or rotational inertia without mass;
-* accepts massless links (no ``<inertial>``, or zero mass and zero tensor): Pinocchio folds
-  a link on a fixed joint into its parent body, and the robot loader rejects a joint that
-  moves no inertia; a point mass (mass, zero tensor) is accepted with a warning;
-* reports the problems yourdfpy's validation finds, naming the element;
-* resolves every mesh reference (relative to the URDF's folder, ``file://`` or absolute,
-  ``package://NAME/...`` searched in the package folders) — a mesh that cannot be found
-  is a warning (viewing needs it, the dynamics do not).
+* errors no assumption can fix: values that are not numbers, incomplete inertials, a
+  negative mass, a zero joint axis, a floating joint inside the robot, yourdfpy's
+  validation problems;
+* assumptions (warnings; ``strict`` refuses them), applied to the element tree: zero mass
+  with an inertia tensor (kept), a planar-only tensor (the robot is planar: placeholders),
+  a tensor no rigid body has (the nearest physical one), missing ``<limit>`` values
+  (unlimited), a massless root link (the satellite is chosen below it and the file
+  re-rooted there);
+* notes: a point mass (a fact, listed by ``spacerobot info``), a mesh that cannot be found
+  (viewing needs it, the dynamics do not).
 
-Package folders are folders that *contain* package folders (ROS convention): for
-``package://example-robot-data/robots/...`` that is example-robot-data's ``share`` folder,
-which is always searched (see :func:`erd_share_dir`).
+Mesh references resolve relative to the URDF's folder, as ``file://`` or absolute paths,
+or as ``package://NAME/...`` in the package folders (:func:`package_dirs_for`).
 """
-
 from __future__ import annotations
 
 import functools
@@ -157,11 +155,6 @@ def problems_error(path: Path | str, findings: Sequence[Finding], strict: bool =
 
 def _line(element: Any) -> int | None:
     return getattr(element, "sourceline", None)
-
-
-def _where(path: Path, kind: str, name: str, element: Any) -> str:
-    line = _line(element)
-    return f"{path}: {kind} '{name}'" + (f" (line {line})" if line else "")
 
 
 #: A number as URDF parsers read it (Python's float() also takes "1_0" or other digits).
@@ -740,23 +733,3 @@ def review_urdf(path: Path, root: Any, package_dirs: Sequence[str | Path] | None
                                f"{kind} mesh '{filename}' not found{searched}",
                                "viewing only: the dynamics do not use meshes")
     return review
-
-
-def check_urdf(path: Path, package_dirs: Sequence[str | Path] | None = None) -> list[str]:
-    """Check a URDF file strictly (nothing assumed); return its warnings.
-
-    Raises:
-        ModelError: Listing every problem, each with its line and fix.
-    """
-    from lxml import etree
-
-    try:
-        root = etree.parse(str(path), etree.XMLParser(remove_blank_text=True)).getroot()
-    except etree.XMLSyntaxError as exc:  # the caller's XML check normally comes first
-        raise ModelError(f"{path}: malformed XML: {exc}") from None
-    etree.strip_tags(root, etree.Comment)
-    review = review_urdf(path, root, package_dirs)
-    bad = review.of(ERROR, ASSUMED)
-    if bad:
-        raise problems_error(path, bad, strict=True)
-    return [f.warning(path) for f in review.of(INFO, NOTE)]
