@@ -176,7 +176,8 @@ class _Loaded:
 
 
 def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict: bool = False,
-                   base: str | None = None, text: str | None = None) -> _Loaded:
+                   base: str | None = None, text: str | None = None,
+                   satellite: bool = True) -> _Loaded:
     """Review a URDF, apply what it assumes and build its Pinocchio model (free-flyer root).
 
     Raises:
@@ -205,7 +206,7 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
     except etree.XMLSyntaxError as exc:  # pragma: no cover - ElementTree read it
         raise ModelError(f"{path}: malformed XML: {exc}") from None
     etree.strip_tags(root, etree.Comment)
-    review = review_urdf(path, root, package_dirs, base)
+    review = review_urdf(path, root, package_dirs, base, satellite)
     if review.of(ERROR):
         raise problems_error(path, review.of(ERROR, ASSUMED) if strict else review.of(ERROR),
                              strict)
@@ -270,11 +271,13 @@ def load_robot_checks(urdf: str | Path, package_dirs: Sequence[str | Path] | Non
                       strict: bool = False) -> list[str]:
     """Run the checks of :func:`load_robot` on any URDF (e.g. an arm alone); return warnings.
 
+    No satellite is chosen: the file's root stays its root (an arm's base is not one).
+
     Raises:
         ModelError: As :func:`load_robot`, except for the space-robot checks (satellite
             mass, arms).
     """
-    loaded = _checked_model(Path(urdf), package_dirs, strict)
+    loaded = _checked_model(Path(urdf), package_dirs, strict, satellite=False)
     return loaded.warnings + loaded.facts
 
 

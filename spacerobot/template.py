@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import re
@@ -180,19 +181,23 @@ def choose_start(robot: Robot) -> tuple[np.ndarray, list[_Task], list[str]]:
     if conditions[chosen] >= START_CONDITION:  # type: ignore[index]
         chosen = None
     if chosen is None:  # drop, per task, the axes that make the rows dependent (greedy)
-        best: tuple[int, int, list[list[int]]] | None = None
+        best: tuple[int, float, int, list[list[int]]] | None = None
         for k, g in enumerate(gjms):
             kept: list[list[int]] = [[] for _ in frames]
-            for i in range(len(frames)):
-                for a in wanted[i]:
-                    trial = [rows + [a] if j == i else rows for j, rows in enumerate(kept)]
-                    if _condition(stack(g, trial)) < START_CONDITION:
+            for i in range(len(frames)):  # the most axes, then the best conditioned of them
+                for size in range(len(wanted[i]), 0, -1):
+                    trials = [[list(axes) if j == i else rows for j, rows in enumerate(kept)]
+                              for axes in itertools.combinations(wanted[i], size)]
+                    scored = [(_condition(stack(g, t)), t) for t in trials]
+                    cond, trial = min(scored, key=lambda pair: pair[0])
+                    if cond < START_CONDITION:
                         kept = trial
-            total = sum(map(len, kept))
-            if best is None or total > best[0]:
-                best = (total, k, kept)
+                        break
+            total, cond = sum(map(len, kept)), _condition(stack(g, kept))
+            if best is None or (-total, cond) < (-best[0], best[1]):
+                best = (total, cond, k, kept)
         assert best is not None
-        _, chosen, keep = best
+        _, _, chosen, keep = best
     if chosen > 0:
         notes.append(f"the first joint values tried (0, or mid-range outside the limits) "
                      f"are a singular or badly conditioned start for these tasks "

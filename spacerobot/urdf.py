@@ -697,7 +697,7 @@ def _yourdfpy_problems(path: Path, root: Any, review: Review) -> None:
 
 
 def review_urdf(path: Path, root: Any, package_dirs: Sequence[str | Path] | None = None,
-                base: str | None = None) -> Review:
+                base: str | None = None, satellite: bool = True) -> Review:
     """Review a parsed URDF (lxml ``<robot>`` element with a sound link tree).
 
     Every link and joint is looked at; nothing stops at the first problem. The element
@@ -708,13 +708,18 @@ def review_urdf(path: Path, root: Any, package_dirs: Sequence[str | Path] | None
         root: Its ``<robot>`` element (lxml, comments stripped).
         package_dirs: Extra folders for ``package://`` meshes (see :func:`package_dirs_for`).
         base: The satellite link (default: chosen as :func:`_choose_base` says).
+        satellite: Choose the satellite and re-root there; ``False`` for a file that is
+            not a whole robot (an arm to mount): its root stays the root.
 
     Raises:
         ModelError: Only when the base cannot be used (the other problems are findings).
     """
     tree = _Tree(root)
     review = Review(root=root)
-    _choose_base(path, tree, base, review)
+    if satellite:
+        _choose_base(path, tree, base, review)
+    else:
+        review.base = tree.root
     _review_inertials(path, tree, review)
     _review_joints(path, tree, review)
     _yourdfpy_problems(path, root, review)

@@ -347,3 +347,16 @@ def test_info_joints_outside_the_limits_are_said(capfd: pytest.CaptureFixture[st
     assert "end-effector poses" in out
     lines = [line for line in err.splitlines() if line.startswith("spacerobot: warning: ")]
     assert len(lines) == 1 and f"'{robot.joint_names[1]}' = 50 is outside" in lines[0]
+
+
+def test_template_keeps_the_best_conditioned_axes(tmp_path: Path) -> None:
+    """borinot's 2-DOF arm turns in the x-z plane: of x, y, z it holds x and z, not x and y."""
+    import os
+
+    import example_robot_data as erd
+
+    loader = erd.ROBOTS["borinot"]
+    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    data, result, text = _run_template(Path(erd.getModelPath(sub), sub), tmp_path)
+    assert [t["axes"] for t in data["tasks"]] == [["x", "z"]]
+    assert "y not tracked" in text and np.abs(result.ee_error()).max() < 1e-8

@@ -404,3 +404,12 @@ def test_view_draws_a_robot_whose_meshes_are_missing(tmp_path: Path) -> None:
     html = tmp_path / "v.html"
     assert main(["view", str(path), "--html", str(html)]) == 0
     assert html.is_file() and html.stat().st_size > 1000
+
+
+def test_an_arm_checked_alone_keeps_its_root_and_says_nothing_of_a_satellite() -> None:
+    from spacerobot.loading import load_robot_checks
+
+    said = load_robot_checks(_erd("xarm7"))  # root 'world' is massless: fine for an arm
+    assert not any("root link without mass" in line for line in said)
+    _, on_its_own = _load(_erd("xarm7"))  # as a whole robot, the satellite is chosen
+    assert any("the satellite is 'link_base'" in line for line in on_its_own)
