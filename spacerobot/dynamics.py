@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import ScenarioError
-from .loads import LoadSet
-from .planner import _check_finite
+from .errors import NonFiniteError, ScenarioError
+from .loads import LoadBank, LoadSet
+from .planner import check_finite
 from .robot import Robot
-from .stepping import ErrorScale, Nodes, PiecewiseCubic, integrate
+from .stepping import CubicBank, ErrorScale, Nodes, PiecewiseCubic, integrate_runs
 
 
 def plan_torques(
@@ -115,25 +115,11 @@ def replay(
         ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
         NonFiniteError: If the simulation produces NaN or infinity.
     """
-    model, data = robot.model, robot.data
-    t, q0, v0, torque = replay_inputs(robot, t, q0, v0, tau, tol, torque)
-    n = len(t)
-    dt = float(t[1] - t[0]) if n > 1 else 0.0
-    if n == 1:
-        return Replay(t=t, q=q0[None].copy(), v=v0[None].copy())
-    tau_full = np.zeros(model.nv)
-
-    def rhs(q_: np.ndarray, v_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
-        pin.forwardKinematics(model, data, q_)
-        tau_full[6:] = torque(time)
-        return v_, pin.aba(model, data, q_, v_, tau_full, loads.f_ext(data, time))
-
-    duration = float(t[-1])
-    nodes = integrate(model, q0, v0, duration, rhs, replay_error(duration, model.nv, reach),
-                      tol, dt, max_step if max_step is not None else duration,
-                      tuple(breakpoints) + tuple(loads.breakpoints()), what="replay",
-                      progress=progress, estimate="doubling")
-    return replay_output(robot, t, nodes, tol)
+    out = replay_many(robot, [loads], t, [q0], [v0], [tau], tol, max_step, [breakpoints],
+                      [torque], [reach], progress)[0]
+    if isinstance(out, BaseException):
+        raise out
+    return out
 
 
 def replay_inputs(
@@ -185,7 +171,7 @@ def replay_output(robot: Robot, t: np.ndarray, nodes: Nodes, tol: float | None) 
         qs = nodes.configurations(robot.model, t, nodes.f)
         vs = nodes.hermite(nodes.y, nodes.f, t)
     if not (np.isfinite(vs).all() and np.isfinite(qs).all()):
-        _check_finite(t, np.hstack([qs, vs]), len(t) - 1, "replay")
+        check_finite(t, np.hstack([qs, vs]), len(t) - 1, "replay")
     return Replay(t=t, q=qs, v=vs, steps=int(nodes.step.sum()),
                   evaluations=nodes.evaluations)
 
@@ -194,3 +180,113 @@ def replay_error(duration: float, nv: int, reach: float) -> ErrorScale:
     """End-effector size [m] of a replay step's error in ``(q, v)``."""
     scale = np.concatenate([[duration] * 3, [duration * reach] * (nv - 3)])
     return ErrorScale(reach=reach, y_scale=scale, duration=duration)
+
+
+def replay_many(
+    robot: Robot, loads: Sequence[LoadSet], t: np.ndarray, q0: Sequence[np.ndarray],
+    v0: Sequence[np.ndarray], tau: Sequence[np.ndarray | None], tol: float | None = None,
+    max_step: float | None = None, breakpoints: Sequence[Sequence[float]] | None = None,
+    torque: Sequence[PiecewiseCubic | Callable[[float], np.ndarray] | None] | None = None,
+    reach: Sequence[float] | None = None, progress: Callable[[int], None] | None = None,
+) -> list[Replay | BaseException]:
+    """Forward-dynamics replays of many runs of one robot at once.
+
+    Every argument but the robot, the grid and the options is per run (loads, initial
+    states, torques or torque functions, breakpoints, reach). Returns per run its
+    :class:`Replay`, or the exception its single replay would raise.
+    """
+    n_runs = len(loads)
+    model = robot.model
+    failed: dict[int, BaseException] = {}
+    torque = list(torque) if torque is not None else [None] * n_runs
+    inputs: list = []
+    for i in range(n_runs):
+        try:
+            inputs.append(replay_inputs(robot, t, q0[i], v0[i], tau[i], tol, torque[i]))
+        except Exception as exc:
+            failed[i] = exc
+            inputs.append(None)
+    if failed:  # bad inputs are the caller's mistake for every run alike
+        raise next(iter(failed.values()))
+    grid = inputs[0][0]
+    n = len(grid)
+    if n == 1:
+        return [Replay(t=grid, q=inp[1][None].copy(), v=inp[2][None].copy()) for inp in inputs]
+    dt = float(grid[1] - grid[0])
+    duration = float(grid[-1])
+    datas = [model.createData() for _ in range(n_runs)]
+    functions = [inp[3] for inp in inputs]
+    splines = [f for f in torque if isinstance(f, PiecewiseCubic)]
+    bank = CubicBank(splines) if len(splines) == n_runs else None  # all rows at once
+
+    fk, aba = pin.forwardKinematics, pin.aba
+    f_ext = [ld.f_ext for ld in loads]
+    layout = LoadBank.of(loads)  # constant world loads laid out alike: f_ext inline
+    world = None if layout is None else [
+        [pin.Force(f, m) for f, m in zip(layout.forces[i], layout.moments[i])]
+        for i in range(n_runs)]
+    jids = layout.joint_ids if layout is not None else []
+    n_loads = len(jids)
+    to_joint = [pin.SE3(np.eye(3), p) for p in (layout.points if layout is not None else [])]
+    first_load = [jids.index(j) == n for n, j in enumerate(jids)]
+    shared = pin.StdVec_Force()  # f_ext of the row being evaluated
+    for _ in range(model.njoints):
+        shared.append(pin.Force.Zero())
+    no_tau = np.zeros(model.nv - 6)
+    last: list = [None, None]  # the stage times of the last bank evaluation and its torques
+
+    def rhs(runs: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
+            stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+        out = np.empty_like(v)
+        tau_rows = np.zeros((len(runs), model.nv))
+        if bank is None:
+            tau_rows[:, 6:] = no_tau
+        elif times is last[0]:  # the second stage at the same times (RK4: 2-3, 4-5)
+            tau_rows[:, 6:] = last[1]
+        else:
+            last[:] = [times, bank(runs, times)]
+            tau_rows[:, 6:] = last[1]
+        ids, ts = runs.tolist(), times.tolist()
+        q_rows, v_rows, tau_list = list(q), list(v), list(tau_rows)  # row views, made once
+        for j in range(len(ids)):
+            i = ids[j]
+            data = datas[i]
+            qj = q_rows[j]
+            try:
+                fk(model, data, qj)
+                if bank is None:
+                    tau_rows[j, 6:] = functions[i](ts[j])
+                if world is None:
+                    forces = f_ext[i](data, ts[j])
+                else:  # LoadSet.f_ext of constant world loads, inline
+                    oMi, wrenches, forces = data.oMi, world[i], shared
+                    for n in range(n_loads):
+                        x = to_joint[n]
+                        x.rotation = oMi[jids[n]].rotation.T
+                        f = x.act(wrenches[n])
+                        forces[jids[n]] = f if first_load[n] else forces[jids[n]] + f
+                out[j] = aba(model, data, qj, v_rows[j], tau_list[j], forces)
+            except Exception as exc:  # recorded for this run only
+                failed.setdefault(i, exc)
+                out[j] = np.nan
+        return v, out
+
+    reaches = np.ones(n_runs) if reach is None else np.asarray(reach, dtype=float)
+    errors = [replay_error(duration, model.nv, float(r)) for r in reaches]
+    bps = [tuple(breakpoints[i] if breakpoints is not None else ()) + tuple(ld.breakpoints())
+           for i, ld in enumerate(loads)]
+    nodes = integrate_runs(
+        model, np.array([inp[1] for inp in inputs]), np.array([inp[2] for inp in inputs]),
+        duration, rhs, errors, tol, dt,
+        max_step if max_step is not None else duration, bps, failed, what="replay",
+        estimate="doubling", progress=progress)
+    out: list[Replay | BaseException] = []
+    for i, node in enumerate(nodes):
+        if i in failed or node is None:
+            out.append(failed.get(i, NonFiniteError("replay failed")))
+            continue
+        try:
+            out.append(replay_output(robot, grid, node, tol))
+        except Exception as exc:
+            out.append(exc)
+    return out

@@ -61,31 +61,42 @@ def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-# ad(s) of free-flyer blocks s = (a, ω), row-wise: [[ω^, a^], [0, ω^]] from the entries of s
-_AD_ROWS = np.array([0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 0, 0, 1, 1, 2, 2])
-_AD_COLS = np.array([1, 2, 0, 2, 0, 1, 4, 5, 3, 5, 3, 4, 4, 5, 3, 5, 3, 4])
-_AD_SRC = np.array([5, 4, 5, 3, 4, 3, 5, 4, 5, 3, 4, 3, 2, 1, 2, 0, 1, 0])
-_AD_SIGN = np.array([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0] * 3)
-
-
-def ad_rows(s: np.ndarray) -> np.ndarray:
-    """``ad(s)`` of the free-flyer block of every row (N, ≥6) -> (N, 6, 6): ``[s, x] = ad(s) x``."""
-    ad = np.zeros((len(s), 6, 6))
-    ad[:, _AD_ROWS, _AD_COLS] = s[:, _AD_SRC] * _AD_SIGN
-    return ad
+def _bracket_columns(s: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, ...]:
+    """:func:`_bracket` of many rows at once: the six columns, the same operations."""
+    a0, a1, a2, w0, w1, w2 = s[:, 0], s[:, 1], s[:, 2], s[:, 3], s[:, 4], s[:, 5]
+    b0, b1, b2, x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2], x[:, 3], x[:, 4], x[:, 5]
+    return (w1 * b2 - w2 * b1 + a1 * x2 - a2 * x1,
+            w2 * b0 - w0 * b2 + a2 * x0 - a0 * x2,
+            w0 * b1 - w1 * b0 + a0 * x1 - a1 * x0,
+            w1 * x2 - w2 * x1,
+            w2 * x0 - w0 * x2,
+            w0 * x1 - w1 * x0)
 
 
 def bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:
     """se(3) bracket ``[s, x]`` of the free-flyer blocks, row-wise; zero on the joints."""
     out = np.zeros_like(x)
-    out[:, :6] = (ad_rows(s) @ x[:, :6, None])[:, :, 0]
+    out[:, :6] = np.column_stack(_bracket_columns(s, x))
     return out
 
 
+#: Up to this many rows, :func:`dexp_inv_rows` goes row by row (Python floats are cheaper
+#: than numpy calls for a few rows; both do the same operations, so the bits agree).
+_FEW = 6
+
+
 def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """:func:`dexp_inv` of every row: (N, nv) x (N, nv) -> (N, nv)."""
-    ad = ad_rows(sigma)
-    c = ad @ v[:, :6, None]
+    """:func:`dexp_inv` of every row: (N, nv) x (N, nv) -> (N, nv), the same bits per row."""
+    if len(sigma) <= _FEW:
+        out = v.copy()
+        for k, (s, x) in enumerate(zip(sigma[:, :6].tolist(), v[:, :6].tolist())):
+            c0, c1, c2, c3, c4, c5 = c = _bracket(s, x)
+            d0, d1, d2, d3, d4, d5 = _bracket(s, c)
+            out[k, :6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
+                           0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
+        return out
+    c = np.column_stack(_bracket_columns(sigma, v))
+    d = np.column_stack(_bracket_columns(sigma, c))
     out = v.copy()
-    out[:, :6] += (0.5 * c + (ad @ c) / 12.0)[:, :, 0]
+    out[:, :6] += 0.5 * c + d / 12.0
     return out

@@ -30,6 +30,7 @@ from ._validate import vector3
 from .errors import ScenarioError
 from .profiles import Constant
 from .robot import Robot
+from .rowwise import cross
 
 Vector3Like = Union[Sequence[float], np.ndarray]  # noqa: UP007 (runtime alias, Python 3.10)
 Profile = Union[Vector3Like, Callable[[float], Vector3Like]]  # noqa: UP007
@@ -290,3 +291,43 @@ class LoadSet:
             ``pin.Force`` per joint in that joint's LOCAL frame (reused between calls).
         """
         return self.wrench_origin(data, t), self.f_ext(data, t)
+
+
+class LoadBank:
+    """Constant loads in world axes of many runs with one layout (joints and points).
+
+    The wrench about the origin of all rows at once, ``Σ [F; M + p × F]``, from the
+    current points ``p`` of the loads (what :meth:`LoadSet.wrench_origin` sums per run).
+    """
+
+    def __init__(self, joint_ids: list[int], points: list[np.ndarray], forces: np.ndarray,
+                 moments: np.ndarray) -> None:
+        self.joint_ids = joint_ids
+        self.points = points  # per load, the point in its joint's frame [m]
+        self.forces = forces  # (N, L, 3) [N]
+        self.moments = moments  # (N, L, 3) [N·m]
+        self.force_sum = forces.sum(axis=1)  # (N, 3), per row as in wrench()
+
+    @classmethod
+    def of(cls, loadsets: Sequence[LoadSet]) -> LoadBank | None:
+        """The bank of these load sets, or None if one is not constant or laid out otherwise."""
+        first = loadsets[0]
+        if not len(first):
+            return None
+        for ls in loadsets:
+            if not ls.constant or any(ls.body_axes(k) is not None for k in range(len(ls))):
+                return None
+            if ls.joint_ids != first.joint_ids or any(
+                    not np.array_equal(a, b) for a, b in zip(ls.points_joint, first.points_joint)):
+                return None
+        fm = [ls._forces_moments(0.0) for ls in loadsets]
+        return cls(list(first.joint_ids), [np.array(p) for p in first.points_joint],
+                   np.array([f for f, _ in fm]), np.array([m for _, m in fm]))
+
+    def wrench(self, runs: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Wrench about the origin (K, 6) of the rows of ``runs`` with load points (K, L, 3)."""
+        forces = self.forces[runs]
+        out = np.empty((len(runs), 6))
+        out[:, :3] = self.force_sum[runs]
+        out[:, 3:] = (self.moments[runs] + cross(points, forces)).sum(axis=1)
+        return out

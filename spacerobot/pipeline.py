@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._version import __version__
-from .dynamics import Replay, plan_torques, replay
+from .dynamics import Replay, plan_torques, replay, replay_many
 from .errors import (
     CompareError,
     InverseKinematicsError,
@@ -26,14 +26,14 @@ from .errors import (
 )
 from .ik import joint_box, solve_ik, task_errors
 from .loads import LoadSet
-from .lockstep import plan_many, replay_many, trajectory_key
 from .momentum import about_origin_rows, centroidal_map
-from .planner import MOMENTUM_MODES, Plan, Planner, grid_size
+from .planner import MOMENTUM_MODES, Plan, Planner, grid_size, plan_many
 from .progress import StageProgress, stage
 from .results import Result
 from .robot import Robot, RobotOptions
 from .scenario import Scenario, initial_base, load_scenario
 from .stepping import PiecewiseCubic
+from .tables import trajectory_key
 from .tasks import resolve_tasks
 
 
@@ -387,7 +387,7 @@ def run_many(
 
     The runs are grouped by robot, tracked frames and trajectories, duration, step and
     tolerance; each group is planned and replayed in lock-step by
-    :mod:`spacerobot.lockstep` (``batch_size`` runs at a time), so that the Python work of
+    one integrator (``batch_size`` runs at a time), so that the Python work of
     each integration step is paid once for the group. Every run's result is the one
     :func:`run` gives it (to rounding).
 

@@ -20,6 +20,7 @@ square systems, and second-order differences of ``v`` otherwise.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -33,18 +34,17 @@ from .errors import (
     SingularityError,
     StepSizeError,
 )
-from .loads import LoadSet
+from .loads import LoadBank, LoadSet
 from .momentum import (
-    about_com,
     about_com_rows,
     centroidal_map,
-    centroidal_map_rate,
     locked_inertia,
     momentum_matrix,
 )
 from .redundancy import Posture, null_space_rate
 from .robot import Robot
-from .stepping import ErrorScale, Nodes, integrate
+from .rowwise import cross, integrate_rows, singular_values, solve_rows
+from .stepping import ErrorScale, Nodes, integrate_runs
 from .tasks import EndEffectorTask
 
 MomentumMode = Literal["considered", "ignored"]
@@ -189,7 +189,6 @@ class Planner:
         self._zero_nv = np.zeros(robot.nv)
         self._now = float("nan")  # time of the stage being evaluated, for error messages
         self._dag_data = robot.model.createData()
-        self._ref_cache: dict[float, tuple] = {}
         self._full_orientation = [task.tracks_full_orientation for task in self.tasks]
         self._linear_rows = [rows[rows < 3] for rows in self.rows]
         # references that do not move are sampled once
@@ -272,29 +271,25 @@ class Planner:
         """Planned velocity ``v`` at ``q`` for momentum ``h`` and task rates ``xdot``.
 
         ``h`` is about the world origin; the conditioning is checked when the time ``t``
-        [s] is given.
+        [s] is given. One row of the planner's batched right-hand side.
 
-        Side effect: ``robot.data`` holds the forward kinematics of ``q``.
+        Raises:
+            SingularityError: If ``t`` is given and the task is too badly conditioned, or
+                if the square system is exactly singular.
         """
-        model, data = self.robot.model, self.robot.data
-        stacked = self._stacked
-        stacked[:6] = centroidal_map(model, data, q)
-        pin.computeJointJacobians(model, data)
-        for fid, rows, sl in zip(self.frame_ids, self._row_index, self._stacked_slices):
-            stacked[sl] = pin.getFrameJacobian(model, data, fid, _LWA)[rows]
-        rhs = self._rhs
-        rhs[:6] = about_com(h, data.com[0])  # the centroidal map's rows need [P; L_G]
-        rhs[6:] = xdot
-        if not self.square:
-            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot, t,
-                              self._secondary(q))
+        batch = _PlanBatch([self], 1.0, None, {})
+        runs = np.zeros(1, dtype=int)
+        times = np.array([self._now if t is None else float(t)])
+        q_row = np.asarray(q, dtype=float)[None]
+        stacked, com, _ = batch.system(runs, q_row, times)
         if t is not None:
-            self._check_conditioning(stacked, t)
-        _, _, v, info = lapack.dgesv(stacked, rhs)
-        if info != 0:  # exactly singular: let the checked path report it
-            return self.solve(stacked[:6], stacked[6:], rhs[:6], xdot,
-                              t if t is not None else self._now)
-        return v
+            batch.check_conditioning(runs, stacked, times)
+        if not batch.failed:
+            v = batch.solve(runs, q_row, np.asarray(h, dtype=float)[None], times, stacked, com,
+                            np.asarray(xdot, dtype=float)[None])
+        if batch.failed:
+            raise batch.failed[0]
+        return v[0]
 
     def _secondary(self, q: np.ndarray) -> np.ndarray | None:
         """Null-space objective ``z = k (θ_rest − θ)`` at ``q`` (None without objective)."""
@@ -373,29 +368,6 @@ class Planner:
                 worst, worst_name = drift, name
         return worst, worst_name
 
-    def _references(self, t: float) -> tuple[list, list, np.ndarray, np.ndarray]:
-        """References of all tasks at one time.
-
-        Returns positions (per task, (3,)), rotations (per task, (3, 3) or ``None``), the
-        stacked task rates ``ẋ`` (m,) and their rates ``ẍ`` (m,).
-        """
-        cached = self._ref_cache.get(t)
-        if cached is None:
-            self._prefetch((t,))
-            cached = self._ref_cache[t]
-        return cached
-
-    def _prefetch(self, times: Sequence[float]) -> None:
-        """Sample every moving reference once at all ``times`` [s] (one call per task)."""
-        times = [t for t in times if t not in self._ref_cache]
-        if not times:
-            return
-        positions, rotations, xdot, xddot = self.sample_references(np.array(times))
-        for j, t in enumerate(times):
-            self._ref_cache[t] = ([p[j] for p in positions],
-                                  [None if r is None else r[j] for r in rotations],
-                                  xdot[j], xddot[j])
-
     def sample_references(self, times: np.ndarray) -> tuple[list, list, np.ndarray, np.ndarray]:
         """References of all tasks at many times (one call per moving task).
 
@@ -467,57 +439,10 @@ class Planner:
             SingularityError: Near a singular task.
             NonFiniteError: If the integration produces NaN or infinity.
         """
-        t = self.start(q0, duration, dt, tol, max_step)
-        n = len(t)
-        model, data = self.robot.model, self.robot.data
-        consider = self.mode == "considered"
-        no_wrench = np.zeros(6)
-        if tol is None:  # fixed steps: all stage times are known, sample them at once
-            fine = np.arange(2 * n - 1) * (0.5 * dt)
-            fine[-1] = duration
-            try:
-                self._prefetch(fine.tolist())
-            except Exception:  # a (user) trajectory fails at some time: sample as the
-                self._ref_cache = {}  # steps go, so that the first failure is reported
-        accelerations: list[np.ndarray] = []
-
-        def rhs(q_: np.ndarray, h_: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
-            self._now = time
-            v = self.velocity(q_, h_, self._references(time)[2])
-            w = self.loads.wrench_origin(data, time) if consider else no_wrench
-            return v, w
-
-        def on_node(time: float, q_: np.ndarray, h_: np.ndarray, v: np.ndarray,
-                    w: np.ndarray, start: bool) -> None:
-            # self._stacked and robot.data hold the system and kinematics of the last
-            # evaluation: this node's, except for a node that starts a segment (the
-            # smallest step over a jump starts after a rejected trial)
-            if start:
-                self.velocity(q_, h_, self._references(time)[2])
-            if not np.isfinite(v).all():
-                raise NonFiniteError(f"non-finite state in the plan at t = {time:.4f} s")
-            self._check_conditioning(self._stacked, time)
-            positions, rotations, _, xddot = self._references(time)
-            drift, name = self._drift(positions, rotations)
-            if not drift <= self.max_drift:
-                raise SingularityError(time, self._largest_condition, name,
-                                       self.robot.arm_of_frame(name), self.max_drift,
-                                       drift=drift, dt=dt if tol is None else None)
-            if self.square:
-                accelerations.append(self._acceleration(q_, v, w, xddot))
-            else:
-                accelerations.append(self._fd_acceleration(q_, h_, v, w, time, start))
-            if tol is not None:  # adaptive: the next steps' times are new
-                self._ref_cache = {time: self._ref_cache[time]}
-
-        try:
-            nodes = integrate(
-                model, q0, np.asarray(h0, dtype=float), duration, rhs, self._error, tol, dt,
-                max_step if max_step is not None else duration, self.breakpoints(), on_node,
-                what="plan", progress=progress, prefetch=self._prefetch)
-        except StepSizeError as exc:  # v grows without bound: a singular task ahead
-            raise self.step_size_error(exc) from exc
-        return self.finish(nodes, np.array(accelerations), t, dense)
+        out = plan_many([self], [q0], [h0], duration, dt, tol, max_step, dense, progress)[0]
+        if isinstance(out, BaseException):
+            raise out
+        return out
 
     def finish(self, nodes: Nodes, node_a: np.ndarray, t: np.ndarray, dense: bool) -> Plan:
         """The plan on the output grid ``t`` from the integration's nodes (dense output).
@@ -557,7 +482,7 @@ class Planner:
         h_com = about_com_rows(hs, com)  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
         vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
-        _check_finite(t, vs, n - 1, "plan")
+        check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach)
 
@@ -577,7 +502,6 @@ class Planner:
             raise ScenarioError(f"max_step must be a finite number > 0, got {max_step}")
         self.set_posture(np.asarray(q0, dtype=float))
         self._largest_condition = 0.0
-        self._ref_cache = {}
         self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
         return t
 
@@ -600,53 +524,6 @@ class Planner:
             if not c <= worst_cond:
                 worst, worst_cond = name, c
         return worst
-
-    def _fd_acceleration(self, q: np.ndarray, h: np.ndarray, v: np.ndarray, w: np.ndarray,
-                         time: float, forward: bool) -> np.ndarray:
-        """``a = dv/dt`` at a node from two more solves along the motion (2nd order in ε).
-
-        Used where ``v`` has no closed-form derivative (least squares). The states at
-        ``t ± ε`` are ``q ⊕ ±εv`` and ``h ± εW``: the missing ``ε²a/2`` is the same on both
-        sides and cancels. At the start of a segment the one-sided formula looks forward,
-        at its end backward, never across a breakpoint.
-        """
-        model = self.robot.model
-        eps = 1e-5 * max(1.0, abs(time))
-        sign = 1.0 if forward else -1.0
-        rates = []
-        for step in (sign * eps, 2.0 * sign * eps):
-            q_s = pin.integrate(model, q, step * v)
-            rates.append(self.velocity(q_s, h + step * w, self._references(time + step)[2]))
-        return sign * (-3.0 * v + 4.0 * rates[0] - rates[1]) / (2.0 * eps)
-
-    def _acceleration(
-        self, q: np.ndarray, v: np.ndarray, rate: np.ndarray, xddot: np.ndarray
-    ) -> np.ndarray:
-        """Analytic ``a = dv/dt`` of a square system.
-
-        From the time derivative of the stacked equations:
-        ``[A_g; J] a = [dh_G/dt − dA_g/dt·v; ẍ − J̇v]``.
-
-        ``self._stacked`` must hold ``[A_g; J]`` at ``q``; ``rate`` is ``dh_O/dt`` (the
-        external wrench about the origin, or zero when the momentum is ignored).
-        """
-        model, data = self.robot.model, self.robot.data
-        pin.forwardKinematics(model, data, q, v, self._zero_nv)
-        rhs = self._rhs
-        for fid, rows, sl in zip(self.frame_ids, self._row_index, self._stacked_slices):
-            rhs[sl] = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[rows]
-        rhs[6:] = xddot - rhs[6:]
-        # a Data of its own: dAg depends on what ran before on a shared Data (Pinocchio
-        # 4.1, e.g. after computeCentroidalMomentum; see spacerobot.momentum.momentum)
-        dag_data = self._dag_data
-        dag = centroidal_map_rate(model, dag_data, q, v)
-        # dh_G/dt = [F; M_O - c x F] (c' is parallel to P), minus the dA_g/dt v part
-        rhs[:6] = about_com(rate, dag_data.com[0]) - dag @ v
-        _, _, acc, info = lapack.dgesv(self._stacked, rhs)
-        if info != 0:
-            raise NonFiniteError("singular stacked system while differentiating the plan")
-        return acc
-
 
 def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None) -> int:
     """Frame index tracked by ``task``: its frame, or a frame added at its offset.
@@ -681,7 +558,7 @@ def _eliminate_base(
     return base_h, base_m, jac[:, 6:] - jac[:, :6] @ base_m
 
 
-def _check_finite(t: np.ndarray, values: np.ndarray, k: int, what: str) -> None:
+def check_finite(t: np.ndarray, values: np.ndarray, k: int, what: str) -> None:
     """Raise at the first non-finite sample among ``values[: k + 1]``."""
     block = values[max(0, k - 99): k + 1]
     if np.isfinite(block).all():
@@ -719,3 +596,386 @@ def grid_size(duration: float, dt: float) -> int:
     if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
         raise ScenarioError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
     return int(round(steps)) + 1
+
+
+class _PlanBatch:
+    """The planner's right-hand side and node checks for many runs of one robot and tasks."""
+
+    def __init__(self, planners: Sequence[Planner], dt: float, tol: float | None,
+                 failed: dict[int, BaseException]) -> None:
+        first = planners[0]
+        self.planners = list(planners)
+        self.first = first
+        self.model = first.robot.model
+        self.datas = [self.model.createData() for _ in planners]
+        self.dag_datas = [self.model.createData() for _ in planners]
+        self.consider = [p.mode == "considered" for p in planners]
+        self.failed = failed
+        self.dt, self.tol = dt, tol
+        nv, m = self.model.nv, first.m
+        self.last_system = np.zeros((len(planners), 6 + m, nv))
+        self.accelerations: list[list[np.ndarray]] = [[] for _ in planners]
+        self.refs: dict[str, tuple] = {}
+        self.consider_rows = np.array(self.consider, dtype=bool)
+        self.max_drift = np.array([p.max_drift for p in planners])
+        self.position_only = not any(first._full_orientation)
+        self.load_bank = LoadBank.of([p.loads for p in planners])
+        self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
+
+    # -- references ---------------------------------------------------------------------------
+    def prefetch(self, runs: np.ndarray, t_mid: np.ndarray, t_end: np.ndarray) -> None:
+        k = len(t_mid)
+        pos, rot, xdot, xddot = self.sample(np.concatenate([runs, runs]),
+                                            np.concatenate([t_mid, t_end]))
+        for name, sl in (("mid", slice(0, k)), ("end", slice(k, 2 * k))):
+            self.refs[name] = ([p[sl] for p in pos], [None if r is None else r[sl] for r in rot],
+                               xdot[sl], xddot[sl])
+
+    def sample(self, runs: np.ndarray, times: np.ndarray) -> tuple:
+        """References at ``times`` (one per row of ``runs``).
+
+        A time a (user) trajectory fails at fails that run only (its rows are NaN).
+        """
+        try:
+            return self.first.sample_references(times)
+        except Exception:
+            pass
+        out = None
+        for j, (i, tk) in enumerate(zip(runs.tolist(), times.tolist())):
+            try:
+                row = self.first.sample_references(np.array([tk]))
+            except Exception as exc:
+                self.failed.setdefault(i, exc)
+                continue
+            if out is None:
+                out = ([np.full((len(times), 3), np.nan) for _ in row[0]],
+                       [None if r is None else np.full((len(times), 3, 3), np.nan)
+                        for r in row[1]],
+                       np.full((len(times), self.first.m), np.nan),
+                       np.full((len(times), self.first.m), np.nan))
+            for dst, src in zip(out[0], row[0]):
+                dst[j] = src[0]
+            for dst_r, src_r in zip(out[1], row[1]):
+                if dst_r is not None:
+                    dst_r[j] = src_r[0]
+            out[2][j], out[3][j] = row[2][0], row[3][0]
+        if out is None:  # every row failed
+            n, m = len(times), self.first.m
+            return ([np.full((n, 3), np.nan) for _ in self.first.tasks],
+                    [None for _ in self.first.tasks], np.full((n, m), np.nan),
+                    np.full((n, m), np.nan))
+        return out
+
+    def references(self, runs: np.ndarray, t: np.ndarray, stage: str | None) -> tuple:
+        return self.refs[stage] if stage is not None else self.sample(runs, t)
+
+    # -- the stacked systems --------------------------------------------------------------------
+    def system(self, runs: np.ndarray, q: np.ndarray, t: np.ndarray,
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``[A_g; J]`` (K, 6+m, nv), the CoM (K, 3) and the wrench ``W_O`` (K, 6) per row.
+
+        Leaves each run's ``pin.Data`` with the kinematics of its row.
+        """
+        first, model = self.first, self.model
+        k_rows = len(runs)
+        stacked = np.empty((k_rows, 6 + first.m, model.nv))
+        com = np.empty((k_rows, 3))
+        wrench = np.zeros((k_rows, 6))
+        jac_rows = self._jac_rows
+        bank = self.load_bank
+        points = np.zeros((k_rows, len(bank.joint_ids) if bank else 0, 3))
+        centroidal, jacobians, frame_jacobian = (
+            pin.computeCentroidalMap, pin.computeJointJacobians, pin.getFrameJacobian)
+        ids, ts, q_rows = runs.tolist(), t.tolist(), list(q)
+        for j in range(k_rows):
+            i = ids[j]
+            data = self.datas[i]
+            try:
+                stacked[j, :6] = centroidal(model, data, q_rows[j])
+                jacobians(model, data)
+                for fid, rows, sl in jac_rows:
+                    stacked[j, sl] = frame_jacobian(model, data, fid, _LWA)[rows]
+                com[j] = data.com[0]
+                if not self.consider[i]:
+                    continue
+                if bank is None:
+                    wrench[j] = self.planners[i].loads.wrench_origin(data, ts[j])
+                else:  # the points now; the forces of all rows at once below
+                    oMi = data.oMi
+                    for n, (jid, p) in enumerate(zip(bank.joint_ids, bank.points)):
+                        points[j, n] = oMi[jid].act(p)
+            except Exception as exc:  # recorded for this run only
+                self.failed.setdefault(i, exc)
+                stacked[j] = np.nan
+        if bank is not None:
+            consider = self.consider_rows[runs]
+            if consider.all():
+                wrench[:] = bank.wrench(runs, points)
+            elif consider.any():
+                wrench[consider] = bank.wrench(runs[consider], points[consider])
+        return stacked, com, wrench
+
+    def solve(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
+              stacked: np.ndarray, com: np.ndarray, xdot: np.ndarray) -> np.ndarray:
+        """Planned velocities of the rows (:meth:`Planner.velocity`, batched)."""
+        first = self.first
+        h_g = h.copy()  # the centroidal map's rows need [P; L_G]
+        h_g[:, 3:] -= cross(com, h[:, :3])
+        if first.square:
+            v, bad = solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
+            if bad.any():  # the planner's own solve reports the singular ones
+                rows = np.flatnonzero(bad)
+                v[rows] = self._per_row(runs[rows], q[rows], h[rows], t[rows], stacked[rows],
+                                        h_g[rows], xdot[rows])
+            return v
+        # least squares: row by row through the planner's own solve. Its accelerations are
+        # differences of velocities over 1e-5 s, which turn the last bits of another
+        # LAPACK's SVD into 1e-9 (see tests/test_batched_runs.py): the same calls, the same bits
+        return self._per_row(runs, q, h, t, stacked, h_g, xdot)
+
+    def _per_row(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
+                 stacked: np.ndarray, h_g: np.ndarray, xdot: np.ndarray) -> np.ndarray:
+        """Row by row through :meth:`Planner.solve`, which reports the singular ones."""
+        v = np.full((len(runs), self.model.nv), np.nan)
+        for j, i in enumerate(runs.tolist()):
+            if i in self.failed or not np.isfinite(stacked[j]).all():
+                continue
+            p = self.planners[i]
+            try:
+                if p.square:
+                    v[j] = p.solve(stacked[j, :6], stacked[j, 6:], h_g[j], xdot[j],
+                                   float(t[j]))
+                else:
+                    v[j] = p.solve(stacked[j, :6], stacked[j, 6:], h_g[j], xdot[j], None,
+                                   p._secondary(q[j]))
+            except Exception as exc:
+                self.failed.setdefault(i, exc)
+        return v
+
+    def velocity(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
+                 xdot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Velocities, stacked systems and wrenches of the rows."""
+        stacked, com, wrench = self.system(runs, q, t)
+        return self.solve(runs, q, h, t, stacked, com, xdot), stacked, wrench
+
+    def rhs(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
+            stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+        xdot = self.references(runs, t, stage)[2]
+        v, stacked, wrench = self.velocity(runs, q, h, t, xdot)
+        self.last_system[runs] = stacked
+        return v, wrench
+
+    # -- checks and accelerations at the nodes ----------------------------------------------
+    def on_nodes(self, runs: np.ndarray, rows: np.ndarray, te: np.ndarray, q: np.ndarray,
+                 h: np.ndarray, v: np.ndarray, w: np.ndarray, start: bool,
+                 stage: str | None) -> None:
+        keep = np.array([int(i) not in self.failed for i in runs], dtype=bool) \
+            if self.failed else None
+        if keep is not None and not keep.any():
+            return
+        if keep is not None and not keep.all():
+            runs, rows, te, q, h, v, w = (x[keep] for x in (runs, rows, te, q, h, v, w))
+        first = self.first
+        if stage is None:
+            positions, rotations, _, xddot = self.sample(runs, te)
+        else:
+            positions, rotations, _, xddot = self.refs[stage]
+            positions = [p[rows] for p in positions]
+            rotations = [None if r is None else r[rows] for r in rotations]
+            xddot = xddot[rows]
+        if start:  # the last evaluation may have been a rejected trial: this node's system
+            xdot = (self.sample(runs, te) if stage is None else self.refs[stage])[2]
+            stacked = self.velocity(runs, q, h, te, xdot if stage is None else xdot[rows])[1]
+        else:
+            stacked = self.last_system[runs]
+        ok = self.check_conditioning(runs, stacked, te)
+        suspects = self._drifting(runs, positions) if self.position_only else ok
+        for j in np.flatnonzero(ok & suspects):  # the planner's own check and message
+            i = int(runs[j])
+            p = self.planners[i]
+            drift, name = p._drift([pp[j] for pp in positions],
+                                   [None if r is None else r[j] for r in rotations],
+                                   self.datas[i])
+            if not drift <= p.max_drift:
+                self.failed.setdefault(i, SingularityError(
+                    float(te[j]), p._largest_condition, name, p.robot.arm_of_frame(name),
+                    p.max_drift, drift=drift, dt=self.dt if self.tol is None else None))
+                ok[j] = False
+        if first.square:
+            acc = self._accelerations(runs, q, v, w, xddot, stacked, ok)
+        else:
+            acc = self._fd_accelerations(runs, q, h, v, w, te, start)
+        for row, run in enumerate(runs.tolist()):
+            self.accelerations[run].append(acc[row])
+
+    def _drifting(self, runs: np.ndarray, positions: list[np.ndarray]) -> np.ndarray:
+        """Rows whose tracked positions are off their references by more than the limit.
+
+        Position-only tasks (:meth:`Planner._drift` checks the others row by row); each
+        run's ``pin.Data`` holds the kinematics of its row.
+        """
+        first, model = self.first, self.model
+        frames = np.empty((len(runs), len(first.frame_ids), 3))
+        update = pin.updateFramePlacement
+        ids = runs.tolist()
+        for j in range(len(ids)):
+            data = self.datas[ids[j]]
+            for k, fid in enumerate(first.frame_ids):
+                frames[j, k] = update(model, data, fid).translation
+        drift = np.full(len(runs), -1.0)
+        for k, lin in enumerate(first._linear_rows):
+            if lin.size:
+                err = np.abs(positions[k][:, lin] - frames[:, k, lin]).max(axis=1)
+                drift = np.maximum(drift, err)  # NaN propagates
+        return ~(drift <= self.max_drift[runs])
+
+    def check_conditioning(self, runs: np.ndarray, stacked: np.ndarray,
+                            te: np.ndarray) -> np.ndarray:
+        """:meth:`Planner._check_conditioning` of every row; False where it failed."""
+        ok = np.ones(len(runs), dtype=bool)
+        base_m, bad = solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
+        gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
+        if not math.isfinite(gjm.sum()):
+            bad |= ~np.isfinite(gjm).all(axis=(1, 2))
+        if bad.any():
+            gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
+        sv = singular_values(gjm) if gjm.dtype == np.float64 else np.linalg.svd(
+            gjm, compute_uv=False)
+        for j, i in enumerate(runs.tolist()):
+            p = self.planners[i]
+            if bad[j] or not (sv[j, -1] * p.max_condition >= sv[j, 0]):
+                try:  # the single-run check reports it
+                    p._check_conditioning(stacked[j], float(te[j]))
+                except Exception as exc:
+                    self.failed.setdefault(i, exc)
+                    ok[j] = False
+            elif sv[j, -1] > 0:
+                p._largest_condition = max(p._largest_condition, float(sv[j, 0] / sv[j, -1]))
+        return ok
+
+    def _accelerations(self, runs: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray,
+                       xddot: np.ndarray, stacked: np.ndarray, ok: np.ndarray) -> np.ndarray:
+        """:meth:`Planner._acceleration` of every row (square systems)."""
+        first, model = self.first, self.model
+        rhs = np.zeros((len(runs), 6 + first.m))
+        acc_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
+        dag_v = np.zeros((len(runs), 6))
+        com = np.zeros((len(runs), 3))
+        fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
+        time_variation, zero = pin.computeCentroidalMapTimeVariation, first._zero_nv
+        ids = runs.tolist()
+        for j in range(len(ids)):
+            if not ok[j]:
+                continue
+            i = ids[j]
+            data, dag = self.datas[i], self.dag_datas[i]
+            qj, vj = q[j], v[j]
+            fk(model, data, qj, vj, zero)
+            for fid, rows, sl in acc_rows:
+                rhs[j, sl] = classical(model, data, fid, _LWA).vector[rows]
+            time_variation(model, dag, qj, vj)
+            dag_v[j] = dag.dAg @ vj
+            com[j] = dag.com[0]
+        # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
+        rhs[:, :3] = w[:, :3] - dag_v[:, :3]
+        rhs[:, 3:6] = (w[:, 3:] - cross(com, w[:, :3])) - dag_v[:, 3:]
+        rhs[:, 6:] = xddot - rhs[:, 6:]
+        if not ok.all():
+            stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
+        acc, bad = solve_rows(stacked, rhs)
+        for run in runs[bad & ok].tolist():
+            self.failed.setdefault(run, NonFiniteError(
+                "singular stacked system while differentiating the plan"))
+        return acc
+
+    def _fd_accelerations(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray,
+                          v: np.ndarray, w: np.ndarray, te: np.ndarray,
+                          start: bool) -> np.ndarray:
+        """:meth:`Planner._fd_acceleration` of every row (least-squares systems)."""
+        eps = 1e-5 * np.maximum(1.0, np.abs(te))
+        sign = 1.0 if start else -1.0
+        rates = []
+        for factor in (1.0, 2.0):
+            step = (factor * sign * eps)[:, None]
+            q_s = integrate_rows(self.model, q, step * v)
+            t_s = te + step[:, 0]
+            xdot = self.sample(runs, t_s)[2]
+            rates.append(self.velocity(runs, q_s, h + step * w, t_s, xdot)[0])
+        return sign * (-3.0 * v + 4.0 * rates[0] - rates[1]) / (2.0 * eps[:, None])
+
+
+
+def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
+              h0: Sequence[Sequence[float]], duration: float, dt: float,
+              tol: float | None = None, max_step: float | None = None,
+              dense: bool = True, progress: Callable[[int], None] | None = None,
+              ) -> list[Plan | BaseException]:
+    """:meth:`Planner.plan` of many planners at once (one robot, the same tasks).
+
+    The planners may differ in their loads, momentum mode, and limits; ``q0`` and ``h0``
+    per planner. Returns per planner its :class:`Plan`, or the exception its single plan
+    would raise.
+
+    Raises:
+        ScenarioError: If the planners do not share one robot and one set of tasks, or on
+            bad options (as :meth:`Planner.plan`).
+    """
+    if not planners:
+        return []
+    check_batchable(planners)
+    failed: dict[int, BaseException] = {}
+    grids = {}
+    for i, (p, q) in enumerate(zip(planners, q0)):
+        try:
+            grids[i] = p.start(np.asarray(q, dtype=float), duration, dt, tol, max_step)
+        except Exception as exc:
+            failed[i] = exc
+    batch = _PlanBatch(planners, dt, tol, failed)
+    model = batch.model
+    errors = [p._error if i in grids else ErrorScale(1.0, np.ones(6))
+              for i, p in enumerate(planners)]
+    nodes = integrate_runs(
+        model, np.array([np.asarray(q, dtype=float) for q in q0]),
+        np.array([np.asarray(h, dtype=float) for h in h0]), duration, batch.rhs, errors,
+        tol, dt, max_step if max_step is not None else duration,
+        [p.breakpoints() for p in planners], failed, batch.on_nodes, what="plan",
+        prefetch=batch.prefetch, progress=progress)
+    out: list[Plan | BaseException] = []
+    for i, (p, node) in enumerate(zip(planners, nodes)):
+        error = failed.get(i)
+        if isinstance(error, StepSizeError):  # v grows without bound: a singular task ahead
+            system = batch.last_system[i]
+            try:
+                gjm = _eliminate_base(system[:6], system[6:], None, error.time)[2]
+                error = p.step_size_error(error, gjm)
+            except Exception as other:
+                error = other
+        if error is not None or node is None:
+            out.append(error if error is not None else NonFiniteError("plan failed"))
+            continue
+        try:
+            out.append(p.finish(node, np.array(batch.accelerations[i]), grids[i], dense))
+        except Exception as exc:
+            out.append(exc)
+    return out
+
+
+
+def check_batchable(planners: Sequence[Planner]) -> None:
+    """Raise :class:`ScenarioError` unless the planners share a robot and their tasks."""
+    if len(planners) < 2:
+        return
+    from .tables import trajectory_key
+
+    first = planners[0]
+    keys = [trajectory_key(t.trajectory) for t in first.tasks]
+    for k, p in enumerate(planners[1:], start=1):
+        if p.robot.model is not first.robot.model:
+            raise ScenarioError(f"plan_many: planner {k} has another robot than planner 0")
+        if p.frame_ids != first.frame_ids or any(
+                not np.array_equal(a, b) for a, b in zip(p.rows, first.rows)):
+            raise ScenarioError(f"plan_many: planner {k} tracks other frames or axes than "
+                                "planner 0")
+        if [trajectory_key(t.trajectory) for t in p.tasks] != keys:
+            raise ScenarioError(f"plan_many: planner {k} has other trajectories than planner 0")
+

@@ -22,8 +22,7 @@ chosen by the error of each step, not by the output grid:
   caller in metres at the end-effectors (see :class:`ErrorScale`: a rate error counts for
   the time left in the run).
 * **Step ladder.** Step sizes are rounded down to ``dt · 2^(k/16)`` (:func:`ladder`): the
-  same run computed twice with different rounding (runs advanced together by
-  :mod:`spacerobot.lockstep`, another LAPACK) takes the same steps.
+  same run computed twice with different rounding (another LAPACK) takes the same steps.
 * **Breakpoints.** Times where a load or a reference changes phase (a step, a pulse, the
   end of an acceleration phase) end a segment: a node is placed there, the step ending
   there evaluates its last stage just before it (left limit) and the next one starts
@@ -34,6 +33,16 @@ chosen by the error of each step, not by the output grid:
   their segment: fourth order, like the steps.
 
 ``tol=None`` gives the fixed-step scheme (one step per output sample).
+
+**Many runs at once.** :func:`integrate_runs` advances any number of runs of one model
+together — a single run is a batch of one. Each run keeps its own steps, rejections,
+segments and errors, but one loop iteration attempts one step of every run still going,
+and every arithmetic of the integrator (stages on the manifold, ``dexp⁻¹``, error
+estimates, step size control, node bookkeeping) is one numpy operation on the stacked
+runs; the caller's right-hand side gets all rows at once. The kernels
+(:mod:`spacerobot.rowwise`) give each row the bits it gets alone, so a run's result does
+not depend on the runs it is grouped with. A run that fails is recorded with its error
+and the others go on.
 """
 
 from __future__ import annotations
@@ -47,12 +56,11 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import NonFiniteError, StepSizeError
-from .lie import bracket_rows, compose, dexp_inv
+from .lie import bracket_rows, dexp_inv_rows
+from .rowwise import compose_rows, cross, integrate_rows
 
 #: Right-hand side: (q, y, t) -> (velocity, dy/dt).
 Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
-#: Called on every accepted node: (t, q, y, v, f, segment_start).
-NodeHook = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool], None]
 
 _SAFETY = 0.9
 #: Error estimates of :func:`integrate`: the embedded formula, or step doubling.
@@ -92,7 +100,7 @@ class ErrorScale:
         if self.duration is not None:
             ey *= max(0.0, self.duration - t) / self.duration
         rot *= self.reach
-        if lin != lin or rot != rot or ey != ey:  # NaN wins (as np.maximum in lockstep)
+        if lin != lin or rot != rot or ey != ey:  # NaN wins (as np.maximum in integrate_runs)
             return math.nan
         return max(lin, rot, ey)
 
@@ -288,17 +296,6 @@ def _flat_joints(model: pin.Model) -> bool:
     return known[1]
 
 
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (..., 3) arrays (``np.cross`` without its overhead)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a1 * b2 - a2 * b1
-    out[..., 1] = a2 * b0 - a0 * b2
-    out[..., 2] = a0 * b1 - a1 * b0
-    return out
-
-
 def integrate_many(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """``pin.integrate(model, q[k], xi[k])`` for every row, vectorised when it can be.
 
@@ -367,217 +364,438 @@ def segments(duration: float, breakpoints: Sequence[float]) -> list[tuple[float,
     return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
 
-def integrate(
+#: Batched right-hand side: (runs, q, y, t, stage) -> (v, dy/dt), rows in the order of
+#: ``runs``; ``stage`` is "mid" or "end" for the stages of a step (all running runs, in
+#: order), None for the start of a segment (any subset).
+BatchRhs = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, "str | None"],
+                    tuple[np.ndarray, np.ndarray]]
+#: Called on accepted nodes: (runs, rows, t_eval, q, y, v, f, start, stage); ``rows`` are
+#: the positions of ``runs`` among the runs of the last stage evaluation.
+BatchNodeHook = Callable[..., None]
+
+
+class CubicBank:
+    """Many :class:`PiecewiseCubic` (one per run) evaluated at one time per row at once.
+
+    Same pieces as each cubic's :meth:`PiecewiseCubic.at` (closed on the left, the first
+    piece before the start).
+    """
+
+    def __init__(self, cubics: Sequence[PiecewiseCubic]) -> None:
+        self.first = np.cumsum([0] + [len(c.starts) for c in cubics])
+        self.starts = np.concatenate([c.starts for c in cubics])
+        self.coef = np.concatenate([c.coef for c in cubics], axis=1)  # (4, P, d)
+        span = max(float(c.starts[-1] + c.lengths[-1]) for c in cubics)
+        self.span = 2.0 * max(span, 1.0)
+        self.keys = np.concatenate([i * self.span + c.starts for i, c in enumerate(cubics)])
+        self._first = self.first.tolist()
+        self._starts = [c.starts.tolist() for c in cubics]
+
+    def __call__(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Values (K, d) of the cubics of ``runs`` (K,) at the times ``t`` (K,) [s]."""
+        if len(runs) <= 4:  # a few rows: the piece of each by bisection (as the cubic's at())
+            first, starts = self._first, self._starts
+            idx = np.array([first[r] + max(bisect.bisect_right(starts[r], tk) - 1, 0)
+                            for r, tk in zip(runs.tolist(), t.tolist())], dtype=int)
+        else:
+            idx = self._pieces(runs, t)
+        d = (t - self.starts[idx])[:, None]
+        c = self.coef[:, idx]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+    def _pieces(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The piece of each row, vectorised."""
+        lo, hi = self.first[runs], self.first[runs + 1] - 1
+        idx = np.searchsorted(self.keys, runs * self.span + t, side="right") - 1
+        idx = np.clip(idx, lo, hi)
+        # the key rounds at the ulp of run·span: settle the piece with exact comparisons
+        idx = np.where((t < self.starts[idx]) & (idx > lo), idx - 1, idx)
+        nxt = np.minimum(idx + 1, hi)
+        return np.where((nxt > idx) & (t >= self.starts[nxt]), nxt, idx)
+
+
+class _NodeStore:
+    """Nodes of many runs, one list per field and run (rows of the batch's fresh arrays)."""
+
+    _FIELDS = ("t", "t_eval", "q", "v", "y", "f", "sigma", "k_end", "step")
+
+    def __init__(self, n_runs: int, nv: int) -> None:
+        self.lists = {name: [[] for _ in range(n_runs)] for name in self._FIELDS}
+        self._zero = np.zeros(nv)
+
+    def count(self, run: int) -> int:
+        """Nodes of one run so far."""
+        return len(self.lists["t"][run])
+
+    def push(self, runs: np.ndarray, t: np.ndarray, t_eval: np.ndarray, q: np.ndarray,
+             y: np.ndarray, v: np.ndarray, f: np.ndarray) -> None:
+        """Append one node to each of ``runs`` (a step starts there until told otherwise).
+
+        The rows are kept as views: the arrays must not change afterwards.
+        """
+        L, zero = self.lists, self._zero
+        for j, (i, tj, tej) in enumerate(zip(runs.tolist(), t.tolist(), t_eval.tolist())):
+            L["t"][i].append(tj)
+            L["t_eval"][i].append(tej)
+            L["q"][i].append(q[j])
+            L["y"][i].append(y[j])
+            L["v"][i].append(v[j])
+            L["f"][i].append(f[j])
+            L["sigma"][i].append(zero)
+            L["k_end"][i].append(zero)
+            L["step"][i].append(True)
+
+    def set_last(self, name: str, runs: np.ndarray, value: np.ndarray | bool) -> None:
+        """Set a field of the last node of each of ``runs`` (rows of ``value``, or one value)."""
+        lists = self.lists[name]
+        if isinstance(value, bool):
+            for i in runs.tolist():
+                lists[i][-1] = value
+        else:
+            for j, i in enumerate(runs.tolist()):
+                lists[i][-1] = value[j]
+
+    def last(self, name: str, runs: np.ndarray) -> np.ndarray:
+        """A field of the last node of each of ``runs``."""
+        lists = self.lists[name]
+        return np.array([lists[i][-1] for i in runs.tolist()])
+
+    def nodes(self, run: int, nq: int, nv: int, ny: int, evaluations: int,
+              rejected: int) -> Nodes:
+        """The nodes of one run."""
+        L = self.lists
+        width = {"q": nq, "v": nv, "y": ny, "f": ny, "sigma": nv, "k_end": nv}
+        out = {name: np.array(L[name][run], dtype=bool if name == "step" else float)
+               for name in self._FIELDS}
+        for name, w in width.items():
+            out[name] = out[name].reshape(len(L["t"][run]), w)
+        return Nodes(**out, evaluations=evaluations, rejected=rejected)
+
+
+def integrate_runs(
     model: pin.Model,
     q0: np.ndarray,
     y0: np.ndarray,
     duration: float,
-    rhs: Rhs,
-    error: Callable[[np.ndarray, np.ndarray, float], float],
+    rhs: BatchRhs,
+    errors: Sequence[ErrorScale],
     tol: float | None,
     dt: float,
     max_step: float,
-    breakpoints: Sequence[float] = (),
-    on_node: NodeHook | None = None,
+    breakpoints: Sequence[Sequence[float]],
+    failed: dict[int, BaseException],
+    on_nodes: BatchNodeHook | None = None,
     what: str = "integration",
-    progress: Callable[[int], None] | None = None,
-    prefetch: Callable[[Sequence[float]], None] | None = None,
+    prefetch: Callable[[np.ndarray, np.ndarray, np.ndarray], None] | None = None,
     estimate: str = "embedded",
-) -> Nodes:
-    """Integrate from ``(q0, y0)`` over ``[0, duration]`` with RKMK4.
+    progress: Callable[[int], None] | None = None,
+) -> list[Nodes | None]:
+    """Integrate many runs of one model at once, in lock-step (a single run: a batch of one).
 
     Args:
-        model: Pinocchio model.
-        q0: Initial configuration.
-        y0: Initial vector state.
-        duration: End time [s].
-        rhs: ``rhs(q, y, t) -> (v, dy/dt)``.
-        error: Size [m] of a step's error ``(e_q, e_y)`` made before time ``t`` [s].
-        tol: Target error over the whole duration [m]; ``None`` for fixed steps of ``dt``.
-        dt: Output step [s]: the fixed step, and the first trial step otherwise.
+        model: Pinocchio model (shared by the runs).
+        q0: Initial configurations (N, nq).
+        y0: Initial vector states (N, ny).
+        duration: End time [s] (all runs).
+        rhs: Batched right-hand side (see :data:`BatchRhs`); it records a run's exception in
+            ``failed`` instead of raising.
+        errors: Per run, the size [m] of a step's error (:class:`ErrorScale`).
+        tol: Target error over the duration [m]; ``None`` for fixed steps of ``dt``.
+        dt: Output step [s].
         max_step: Largest internal step [s] (with step doubling: largest half step).
-        breakpoints: Times where the right-hand side may change abruptly [s].
-        on_node: Called on every accepted node (after its evaluation).
+        breakpoints: Per run, the times where its right-hand side may jump [s].
+        failed: Run index -> the exception that stopped it (filled by the callbacks and by
+            the integrator itself: :class:`NonFiniteError`, :class:`StepSizeError`).
+        on_nodes: Called on accepted nodes (see :data:`BatchNodeHook`).
         what: Name for error messages.
-        progress: Called every few nodes (and at the end) with the number of output
-            samples (of step ``dt``) covered so far.
-        prefetch: Called before each step with the times of its stages (midpoint, end;
-            with step doubling quarter, midpoint, three quarters, end), so that
-            time-dependent inputs can be evaluated for all at once.
-        estimate: ``"embedded"`` (the embedded third-order formula) or ``"doubling"``
-            (step doubling, see the module's description).
+        prefetch: Called before each step with the running runs and their stage times
+            (mid, end).
+        estimate: ``"embedded"`` or ``"doubling"`` (step doubling; without ``on_nodes``
+            and ``prefetch``), see the module's description.
+        progress: Called every few steps (and at the end) with the number of output
+            samples (of step ``dt``) the slowest run has covered.
+
+    Returns:
+        Per run its :class:`Nodes`, or ``None`` if it failed.
+    """
+    n_runs, nv = len(q0), model.nv
+    fixed = tol is None
+    if estimate not in ESTIMATES:
+        raise ValueError(f"estimate must be one of {', '.join(ESTIMATES)}, got {estimate!r}")
+    doubling = estimate == "doubling" and not fixed
+    if doubling and (on_nodes is not None or prefetch is not None):
+        raise ValueError("integrate_runs: step doubling takes no on_nodes or prefetch")
+    h_cap = 2.0 * max_step if doubling else max_step  # a doubled step is two internal steps
+    parts = [[(0.0, float(duration))] if fixed else segments(duration, bp) for bp in breakpoints]
+    store = _NodeStore(n_runs, nv)
+    evaluations = np.zeros(n_runs, dtype=int)
+    rejected = np.zeros(n_runs, dtype=int)
+    h_min = 1e-6 * dt
+    # state of the running runs (rows), run ids in `runs`
+    runs = np.arange(n_runs)
+    q = np.array(q0, dtype=float)
+    y = np.array(y0, dtype=float)
+    seg = np.zeros(n_runs, dtype=int)
+    a_seg = np.array([p[0][0] for p in parts])
+    b_seg = np.array([p[0][1] for p in parts])
+    t = a_seg.copy()
+    h = np.full(n_runs, dt if fixed else min(h_cap, 4.0 * dt))
+    forced = np.zeros(n_runs, dtype=int)
+    forced_next = np.zeros(n_runs, dtype=bool)
+    ny = y0.shape[1]
+    reach = np.array([float(e.reach) for e in errors])
+    y_scale = np.array([np.broadcast_to(np.asarray(e.y_scale, dtype=float), (ny,))
+                        for e in errors]).reshape(n_runs, ny)
+    ages = np.array([e.duration is not None for e in errors], dtype=bool)
+    horizon = np.array([float(e.duration) if e.duration is not None else 1.0 for e in errors])
+    shown = 0  # iterations at the last progress report
+    k_fixed = 0
+    n_fixed = int(round(duration / dt)) if fixed else 0
+
+    def push(rows: np.ndarray, t_: np.ndarray, te: np.ndarray, q_: np.ndarray,
+             y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
+             stage: str | None, stage_rows: np.ndarray) -> None:
+        ids = runs[rows]
+        if not math.isfinite(v_.sum() + f_.sum()):  # (a sum of finite entries may overflow)
+            bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
+            for j in np.flatnonzero(bad):
+                failed.setdefault(int(ids[j]), NonFiniteError(
+                    f"non-finite state in the {what} at t = {te[j]:.4f} s "
+                    f"(node {store.count(int(ids[j]))})"))
+        store.push(ids, t_, te, q_, y_, v_, f_)
+        if on_nodes is not None:
+            on_nodes(ids, stage_rows, te, q_, y_, v_, f_, start, stage)
+
+    def start_segments(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        v_, f_ = rhs(runs[rows], q[rows], y[rows], a_seg[rows], None)
+        evaluations[runs[rows]] += 1
+        push(rows, a_seg[rows], a_seg[rows], q[rows], y[rows], v_, f_, True, None, rows)
+        return v_, f_
+
+    v1, f1 = start_segments(np.arange(n_runs))
+
+    def keep_rows(keep: np.ndarray) -> None:
+        """Drop the rows of the runs that finished or failed from the running state."""
+        nonlocal runs, q, y, v1, f1, t, h, seg, a_seg, b_seg, forced, forced_next
+        nonlocal reach, y_scale, ages, horizon
+        runs, q, y, v1, f1, t, h = (x[keep] for x in (runs, q, y, v1, f1, t, h))
+        seg, a_seg, b_seg = seg[keep], a_seg[keep], b_seg[keep]
+        forced, forced_next = forced[keep], forced_next[keep]
+        reach, y_scale, ages, horizon = reach[keep], y_scale[keep], ages[keep], horizon[keep]
+
+    def rk4(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray,
+            h_: np.ndarray, t_mid_: np.ndarray, t_end_: np.ndarray) -> tuple:
+        """One RKMK4 step of the rows: (σ, Δy, k4, f4)."""
+        s2 = 0.5 * h_ * v_
+        v2, f2 = rhs(ids, integrate_rows(model, q_, s2), y_ + 0.5 * h_ * f_, t_mid_, "mid")
+        k2 = dexp_inv_rows(s2, v2)
+        s3 = 0.5 * h_ * k2
+        v3, f3 = rhs(ids, integrate_rows(model, q_, s3), y_ + 0.5 * h_ * f2, t_mid_, "mid")
+        k3 = dexp_inv_rows(s3, v3)
+        s4 = h_ * k3
+        v4, f4 = rhs(ids, integrate_rows(model, q_, s4), y_ + h_ * f3, t_end_, "end")
+        k4 = dexp_inv_rows(s4, v4)
+        sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
+        dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
+        return sigma_, dy, k4, f4
+
+    while True:
+        if progress is not None and len(runs):
+            shown += 1
+            if shown % 10 == 0:
+                progress(int(float(t.min()) / dt + 1e-9) + 1)
+        # drop the runs that failed
+        if failed:
+            keep = np.array([int(r) not in failed for r in runs], dtype=bool)
+            if not keep.all():
+                keep_rows(keep)
+        if len(runs) == 0:
+            break
+        hh = h.copy()
+        if fixed:
+            t_next = np.full(len(runs), duration if k_fixed + 1 == n_fixed else (k_fixed + 1) * dt)
+            hh = t_next - t
+            t_end = t_next
+            t_mid = np.full(len(runs), (k_fixed + 0.5) * dt)
+        else:
+            hh = np.minimum(hh, h_cap)
+            full = t + hh >= b_seg - 1e-9 * hh
+            halve = ~full & (t + 2 * hh > b_seg)
+            hh = np.where(full, b_seg - t, np.where(halve, 0.5 * (b_seg - t), hh))
+            t_next = np.where(t + hh >= b_seg, b_seg, t + hh)
+            last = t_next == b_seg
+            t_end = np.where(last, np.nextafter(b_seg, a_seg), t_next)
+            t_mid = t + 0.5 * hh
+        if prefetch is not None:
+            prefetch(runs, t_mid, t_end)
+        ids = runs
+        hc = hh[:, None]
+        if doubling:  # as stepping.integrate: two half steps kept, the whole step compared
+            half = 0.5 * hc
+            sig_a, dy_a = rk4(ids, q, y, v1, f1, half, t + 0.25 * hh, t_mid)[:2]
+            q_a, y_a = integrate_rows(model, q, sig_a), y + dy_a
+            v_a, f_a = rhs(ids, q_a, y_a, t_mid, "end")
+            sig_w, dy_w = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)[:2]  # compared only
+            sigma, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:2]
+            q_new, y_new = integrate_rows(model, q_a, sigma), y_a + dy_b
+            v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
+            evaluations[ids] += 11
+            k5 = dexp_inv_rows(sigma, v5)
+            k_a = dexp_inv_rows(sig_a, v_a)
+        else:
+            sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
+            q_new, y_new = integrate_rows(model, q, sigma), y + dy
+            v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
+            evaluations[ids] += 4
+            k5 = dexp_inv_rows(sigma, v5)
+        all_rows = np.arange(len(runs))
+        if fixed:
+            accept = np.ones(len(runs), dtype=bool)
+            was_forced = np.zeros(len(runs), dtype=bool)
+            h_next = h
+        else:
+            if doubling:
+                e_q = (compose_rows(sig_a, sigma) - sig_w) / 15.0
+                e_y = ((dy_a + dy_b) - dy_w) / 15.0
+            else:
+                e_q = (hc / 6.0) * (k4 - k5)
+                e_y = (hc / 6.0) * (f4 - f5)
+            err = np.abs(e_q[:, :3]).max(axis=1)
+            if nv > 3:
+                err = np.maximum(err, reach * np.abs(e_q[:, 3:]).max(axis=1))
+            if e_y.shape[1]:  # a rate error acts for the rest of the run (ErrorScale)
+                ey = np.abs(e_y * y_scale).max(axis=1)
+                if ages.all():
+                    ey = ey * (np.maximum(0.0, horizon - t_next) / horizon)
+                elif ages.any():
+                    ey = np.where(ages, ey * (np.maximum(0.0, horizon - t_next) / horizon), ey)
+                err = np.maximum(err, ey)
+            allowed = tol * hh / duration
+            finite = np.isfinite(err)
+            accept = (err <= allowed) | (forced_next & finite)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(err == 0, _GROW, _SAFETY * (allowed / err) ** 0.25)
+            rej = np.flatnonzero(~accept)
+            if len(rej):
+                rejected[runs[rej]] += 1
+                shrink = np.where(finite[rej], np.maximum(_SHRINK, ratio[rej]), _SHRINK)
+                hh[rej] = [ladder(x, dt) for x in (hh[rej] * shrink).tolist()]
+                low = rej[hh[rej] < h_min]
+                if len(low):
+                    for r in low[~finite[low]]:
+                        failed.setdefault(int(runs[r]), NonFiniteError(
+                            f"non-finite state in the {what} after t = {t[r]:.4f} s"))
+                    low = low[finite[low]]
+                    forced[low] += 1
+                    for r in low[forced[low] > _MAX_FORCED]:
+                        failed.setdefault(int(runs[r]), StepSizeError(
+                            f"{what}: step size {h_min:.3g} s too small at t = {t[r]:.4f} s "
+                            f"(error {err[r]:.3g} m vs. tolerance {allowed[r]:.3g} m)",
+                            float(t[r]), h_min))
+                    low = low[forced[low] <= _MAX_FORCED]
+                    if len(low):
+                        hh[low] = h_min
+                        forced_next[low] = True
+                        # the smallest step becomes a segment of its own
+                        store.set_last("step", runs[low], False)
+                        push(low, t[low], store.last("t_eval", runs[low]), q[low], y[low],
+                             v1[low], f1[low], True, None, low)
+            was_forced = accept & forced_next
+            forced[accept & ~forced_next] = 0
+            forced_next = forced_next & ~accept
+            grown = (hh[accept] * np.minimum(_GROW, ratio[accept])).tolist()
+            h_next = hh.copy()
+            h_next[accept] = [ladder(x, dt) for x in grown]
+        acc = np.flatnonzero(accept)
+        if len(acc) == len(runs):  # every row: the same without fancy indexing
+            if doubling:
+                store.set_last("sigma", runs, sig_a)
+                store.set_last("k_end", runs, k_a)
+                push(all_rows, t_mid, t_mid, q_a, y_a, v_a, f_a, False, "end", all_rows)
+            store.set_last("sigma", runs, sigma)
+            store.set_last("k_end", runs, k5)
+            # (rebound, never changed in place: the nodes keep views of these rows)
+            q, y, v1, f1, t = q_new, y_new, v5, f5, t_next
+            push(all_rows, t_next, t_end, q_new, y_new, v5, f5, False, "end", all_rows)
+            wf = np.flatnonzero(was_forced)
+            if len(wf):  # the other end of the smallest step's own segment
+                store.set_last("step", runs[wf], False)
+                push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
+        elif len(acc):
+            ids_acc = runs[acc]
+            if doubling:  # the node between the half steps
+                store.set_last("sigma", ids_acc, sig_a[acc])
+                store.set_last("k_end", ids_acc, k_a[acc])
+                push(acc, t_mid[acc], t_mid[acc], q_a[acc], y_a[acc], v_a[acc], f_a[acc],
+                     False, "end", all_rows[acc])
+            store.set_last("sigma", ids_acc, sigma[acc])
+            store.set_last("k_end", ids_acc, k5[acc])
+            q, y, v1, f1, t = q.copy(), y.copy(), v1.copy(), f1.copy(), t.copy()
+            q[acc], y[acc], v1[acc], f1[acc] = q_new[acc], y_new[acc], v5[acc], f5[acc]
+            t[acc] = t_next[acc]
+            push(acc, t[acc], t_end[acc], q[acc], y[acc], v5[acc], f5[acc], False, "end",
+                 all_rows[acc])
+            wf = acc[was_forced[acc]]
+            if len(wf):  # the other end of the smallest step's own segment
+                store.set_last("step", runs[wf], False)
+                push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
+        if fixed:
+            k_fixed += 1
+            done = np.full(len(runs), k_fixed == n_fixed)
+        else:
+            h = h_next
+            done = t >= b_seg
+        ended = np.flatnonzero(done)
+        if len(ended):
+            store.set_last("step", runs[ended], False)
+            seg[ended] += 1
+            more = ended[np.array([seg[r] < len(parts[runs[r]]) for r in ended], dtype=bool)]
+            if len(more):
+                a_seg[more] = [parts[runs[r]][seg[r]][0] for r in more]
+                b_seg[more] = [parts[runs[r]][seg[r]][1] for r in more]
+                t, v1, f1 = t.copy(), v1.copy(), f1.copy()
+                t[more] = a_seg[more]
+                v1[more], f1[more] = start_segments(more)
+            finished = np.setdiff1d(ended, more)
+            if len(finished):
+                keep = np.ones(len(runs), dtype=bool)
+                keep[finished] = False
+                keep_rows(keep)
+    if progress is not None:
+        progress(int(round(duration / dt)) + 1)
+    return [None if i in failed else store.nodes(i, model.nq, nv, y0.shape[1],
+                                                 int(evaluations[i]), int(rejected[i]))
+            for i in range(n_runs)]
+
+
+def integrate(
+    model: pin.Model, q0: np.ndarray, y0: np.ndarray, duration: float, rhs: Rhs,
+    error: ErrorScale, tol: float | None, dt: float, max_step: float,
+    breakpoints: Sequence[float] = (), what: str = "integration", estimate: str = "embedded",
+) -> Nodes:
+    """One run from ``(q0, y0)`` over ``[0, duration]``: :func:`integrate_runs` of one.
+
+    ``rhs(q, y, t) -> (v, dy/dt)`` of one state; the other arguments as there.
 
     Raises:
         StepSizeError: If the step size falls below a millionth of ``dt``.
         NonFiniteError: If the state becomes NaN or infinite.
     """
-    ts: list[float] = []
-    te: list[float] = []
-    qs: list[np.ndarray] = []
-    vs: list[np.ndarray] = []
-    ys: list[np.ndarray] = []
-    fs: list[np.ndarray] = []
-    sig: list[np.ndarray] = []
-    kend: list[np.ndarray] = []
-    step: list[bool] = []
-    nv = model.nv
-    zero = np.zeros(nv)
-    evaluations = rejected = 0
-    q = np.asarray(q0, dtype=float).copy()
-    y = np.asarray(y0, dtype=float).copy()
-    fixed = tol is None
-    parts = [(0.0, float(duration))] if fixed else segments(duration, breakpoints)
-    if estimate not in ESTIMATES:
-        raise ValueError(f"estimate must be one of {', '.join(ESTIMATES)}, got {estimate!r}")
-    doubling = estimate == "doubling" and not fixed
-    h_cap = 2.0 * max_step if doubling else max_step  # a doubled step is two internal steps
-    h = dt if fixed else min(h_cap, 4.0 * dt)
-    h_min = 1e-6 * dt
-    forced, forced_next, was_forced = 0, False, False
-    shown = 0  # nodes at the last progress report
+    failed: dict[int, BaseException] = {}
 
-    def rk4(q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, h_: float,
-            t_mid_: float, t_end_: float) -> tuple:
-        s2 = 0.5 * h_ * v_
-        v2, f2 = rhs(pin.integrate(model, q_, s2), y_ + 0.5 * h_ * f_, t_mid_)
-        k2 = dexp_inv(s2, v2)
-        s3 = 0.5 * h_ * k2
-        v3, f3 = rhs(pin.integrate(model, q_, s3), y_ + 0.5 * h_ * f2, t_mid_)
-        k3 = dexp_inv(s3, v3)
-        s4 = h_ * k3
-        v4, f4 = rhs(pin.integrate(model, q_, s4), y_ + h_ * f3, t_end_)
-        k4 = dexp_inv(s4, v4)
-        sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
-        dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
-        return sigma_, dy, k4, f4
+    def batch(runs: np.ndarray, q: np.ndarray, y: np.ndarray, t: np.ndarray,
+              stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+        try:
+            v, f = rhs(q[0], y[0], float(t[0]))
+        except Exception as exc:
+            failed.setdefault(0, exc)
+            return np.full((1, model.nv), np.nan), np.full((1, len(y[0])), np.nan)
+        return np.asarray(v, dtype=float)[None], np.asarray(f, dtype=float)[None]
 
-    def push(t: float, t_eval: float, q_: np.ndarray, y_: np.ndarray, v: np.ndarray,
-             f: np.ndarray, start: bool) -> None:
-        if not (np.isfinite(v).all() and np.isfinite(f).all()):
-            raise NonFiniteError(
-                f"non-finite state in the {what} at t = {t_eval:.4f} s (node {len(ts)})")
-        ts.append(t)
-        te.append(t_eval)
-        qs.append(q_)
-        ys.append(y_)
-        vs.append(v)
-        fs.append(f)
-        sig.append(zero)
-        kend.append(zero)
-        step.append(True)
-        if on_node is not None:
-            on_node(t_eval, q_, y_, v, f, start)
+    nodes = integrate_runs(model, np.asarray(q0, dtype=float)[None],
+                           np.asarray(y0, dtype=float)[None], duration, batch, [error], tol,
+                           dt, max_step, [breakpoints], failed, what=what, estimate=estimate)
+    if failed:
+        raise failed[0]
+    return nodes[0]
 
-    for a, b in parts:
-        v1, f1 = rhs(q, y, a)
-        evaluations += 1
-        push(a, a, q, y, v1, f1, True)
-        t = a
-        n_fixed = int(round((b - a) / dt)) if fixed else 0
-        k = 0
-        while True:
-            if fixed:
-                if k == n_fixed:
-                    break
-                t_next = b if k + 1 == n_fixed else (k + 1) * dt  # a = 0: one segment
-                h = t_next - t
-            else:
-                if t >= b:
-                    break
-                h = min(h, h_cap)
-                if t + h >= b - 1e-9 * h:
-                    h = b - t
-                elif t + 2 * h > b:
-                    h = 0.5 * (b - t)  # two even steps rather than a sliver
-                t_next = b if t + h >= b else t + h
-            last = t_next == b
-            t_end = math.nextafter(b, a) if last and not fixed else t_next
-            t_mid = (k + 0.5) * dt if fixed else t + 0.5 * h
-            if prefetch is not None and not fixed:
-                prefetch((t + 0.25 * h, t_mid, t + 0.75 * h, t_end) if doubling
-                         else (t_mid, t_end))
-            if doubling:
-                # two half steps, propagated, and the whole step for the error estimate
-                sig_a, dy_a = rk4(q, y, v1, f1, 0.5 * h, t + 0.25 * h, t_mid)[:2]
-                q_a, y_a = pin.integrate(model, q, sig_a), y + dy_a
-                v_a, f_a = rhs(q_a, y_a, t_mid)
-                sig_w, dy_w = rk4(q, y, v1, f1, h, t_mid, t_end)[:2]  # compared only
-                sigma, dy_b = rk4(q_a, y_a, v_a, f_a, 0.5 * h, t + 0.75 * h, t_end)[:2]
-                q_new, y_new = pin.integrate(model, q_a, sigma), y_a + dy_b
-                v5, f5 = rhs(q_new, y_new, t_end)
-                evaluations += 11
-                k5 = dexp_inv(sigma, v5)
-                k_a = dexp_inv(sig_a, v_a)
-                # Richardson, (2⁴ − 1); from the increments, rounded relative to them
-                # (the states' own rounding would stop steps below ~1e-8 s)
-                e_q = (compose(sig_a, sigma) - sig_w) / 15.0
-                e_y = ((dy_a + dy_b) - dy_w) / 15.0
-            else:
-                sigma, dy, k4, f4 = rk4(q, y, v1, f1, h, t_mid, t_end)
-                q_new, y_new = pin.integrate(model, q, sigma), y + dy
-                v5, f5 = rhs(q_new, y_new, t_end)
-                evaluations += 4
-                k5 = dexp_inv(sigma, v5)
-                e_q = (h / 6.0) * (k4 - k5)
-                e_y = (h / 6.0) * (f4 - f5)
-            if tol is not None:
-                err = error(e_q, e_y, t_next)
-                allowed = tol * h / duration  # error per unit step
-                if not err <= allowed and not (forced_next and math.isfinite(err)):
-                    rejected += 1
-                    shrink = _SHRINK if not math.isfinite(err) else max(
-                        _SHRINK, _SAFETY * (allowed / err) ** 0.25)
-                    h = ladder(h * shrink, dt)
-                    if h < h_min:
-                        if not math.isfinite(err):
-                            raise NonFiniteError(
-                                f"non-finite state in the {what} after t = {t:.4f} s")
-                        # a jump the breakpoints do not know (e.g. a load given as a plain
-                        # function): step over it with the smallest step, whose error is
-                        # that step times the jump. Many such steps in a row: the rates
-                        # grow without bound (a singularity), not a jump.
-                        forced += 1
-                        if forced > _MAX_FORCED:
-                            raise StepSizeError(
-                                f"{what}: step size {h_min:.3g} s too small at t = {t:.4f} s "
-                                f"(error {err:.3g} m vs. tolerance {allowed:.3g} m)", t, h_min)
-                        h, forced_next = h_min, True
-                        # the smallest step becomes a segment of its own, so that the
-                        # splines of the dense output do not run across the jump
-                        step[-1] = False
-                        push(t, te[-1], q, y, v1, f1, True)
-                    continue
-                was_forced = forced_next
-                if forced_next:
-                    forced_next = False
-                else:
-                    forced = 0
-                ratio = _GROW if err == 0 else _SAFETY * (allowed / err) ** 0.25
-                h_next = ladder(h * min(_GROW, ratio), dt)
-            if doubling:  # the node between the half steps
-                sig[-1] = sig_a
-                kend[-1] = k_a
-                push(t_mid, t_mid, q_a, y_a, v_a, f_a, False)
-            sig[-1] = sigma
-            kend[-1] = k5
-            q, y, v1, f1 = q_new, y_new, v5, f5
-            t = t_next
-            k += 1
-            push(t, t_end, q, y, v5, f5, False)
-            if was_forced:  # the other end of the smallest step's own segment
-                step[-1] = False
-                push(t, t_end, q, y, v5, f5, True)
-            if progress is not None and len(ts) >= shown + 20:
-                shown = len(ts)
-                progress(int(t / dt + 1e-9) + 1)
-            if not fixed:
-                h = h_next
-        step[-1] = False
-    if progress is not None:
-        progress(int(round(duration / dt)) + 1)
-    return Nodes(
-        t=np.array(ts), t_eval=np.array(te), q=np.array(qs), v=np.array(vs), y=np.array(ys),
-        f=np.array(fs),
-        sigma=np.array(sig), k_end=np.array(kend), step=np.array(step),
-        evaluations=evaluations, rejected=rejected,
-    )

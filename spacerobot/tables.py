@@ -24,6 +24,7 @@ define the types (:mod:`~spacerobot.trajectories`, :mod:`~spacerobot.profiles`) 
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -411,3 +412,18 @@ def format_error(exc: ValidationError, source: str, at: str = "") -> str:
         if len(errors) > 1 else ""
     return f"{locate(source, where or '(top level)')}{message}{more}"
 
+
+def trajectory_key(trajectory: Any) -> str:
+    """What makes two trajectories the same for a batch: a registered type's class and table.
+
+    Any other trajectory (a subclass may sample otherwise, or hold state its table does
+    not record) and one without a table (a Python function) is only its very self.
+    """
+    kind = type(trajectory)
+    if TRAJECTORIES.of_class(kind) is None:  # its table may not say all
+        return f"{kind.__module__}.{kind.__qualname__} object {id(trajectory)}"
+    try:
+        table = trajectory.to_dict()
+    except NotImplementedError:
+        return f"{kind.__qualname__} object {id(trajectory)}"
+    return kind.__qualname__ + " " + json.dumps(table, sort_keys=True, allow_nan=True)

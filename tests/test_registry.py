@@ -15,7 +15,7 @@ import pytest
 
 import spacerobot as sr
 import spacerobot.schema
-from spacerobot.lockstep import trajectory_key
+from spacerobot.tables import trajectory_key
 from spacerobot.scenario import builtin_scenarios, load_scenario, scenario_from_dict
 from spacerobot.study import scenario_hash
 from spacerobot.tables import TRAJECTORIES

@@ -17,7 +17,7 @@ import spacerobot as sr
 from spacerobot.lie import _bracket, compose
 from spacerobot.pipeline import RunCache
 from spacerobot.scenario import DEFAULT_TOLERANCE, load_scenario
-from spacerobot.stepping import PiecewiseCubic, integrate, segments
+from spacerobot.stepping import ErrorScale, PiecewiseCubic, integrate, segments
 
 SCENARIOS = ("paper-1", "paper-2", "paper-3")
 
@@ -216,7 +216,7 @@ def test_step_doubling_estimates_the_error_it_makes(robot: sr.Robot, tol: float)
 
     q0 = robot.configuration(joints=[0.4, -0.9, -0.6, 1.1])
     nodes = integrate(robot.model, q0, np.zeros(1), 1.0, rhs,
-                      lambda e_q, e_y, t: abs(float(e_y[0])), tol, 1e-3, 1.0,
+                      ErrorScale(reach=1.0, y_scale=np.ones(1)), tol, 1e-3, 1.0,
                       estimate="doubling")
     err = abs(nodes.y[-1, 0] - 1.0)
     assert 0.2 * tol < err <= tol
@@ -264,7 +264,8 @@ def test_unknown_error_estimate_is_refused(robot: sr.Robot) -> None:
     with pytest.raises(ValueError, match="embedded, doubling"):
         integrate(robot.model, robot.configuration(), np.zeros(1), 1.0,
                   lambda q, y, t: (np.zeros(robot.nv), np.zeros(1)),
-                  lambda e_q, e_y, t: 0.0, 1e-8, 1e-3, 1.0, estimate="richardson")
+                  ErrorScale(reach=1.0, y_scale=np.ones(1)), 1e-8, 1e-3, 1.0,
+                  estimate="richardson")
 
 
 def test_a_segment_one_ulp_before_the_end(robot: sr.Robot) -> None:

@@ -16,11 +16,11 @@ import pytest
 import spacerobot as sr
 from spacerobot.batch import result_metrics, run_chunk
 from spacerobot.lie import dexp_inv, dexp_inv_rows
-from spacerobot.lockstep import _CubicBank, plan_many
+from spacerobot.planner import plan_many
 from spacerobot.pipeline import RunCache, prepare, run_many
 from spacerobot.profiles import Pulse
 from spacerobot.scenario import load_scenario, scenario_from_dict
-from spacerobot.stepping import PiecewiseCubic
+from spacerobot.stepping import CubicBank, PiecewiseCubic
 from spacerobot.study import study_from_dict
 from spacerobot.trajectories import Reference
 
@@ -187,7 +187,7 @@ def test_cubic_bank_equals_each_cubic_at_breaks_and_left_limits() -> None:
     for k in range(5):
         t = np.sort(np.concatenate([[0.0, 5.0], rng.uniform(0, 5, 20 + k)]))
         cubics.append(PiecewiseCubic(t[:-1], np.diff(t), rng.normal(size=(4, len(t) - 1, 4))))
-    bank = _CubicBank(cubics)
+    bank = CubicBank(cubics)
     runs, times = [], []
     for i, c in enumerate(cubics):
         for s in c.starts:
