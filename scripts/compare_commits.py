@@ -3,7 +3,10 @@
 Checks out both commits into temporary work trees (``git worktree``), runs the same runs
 with each in a fresh Python process (``PYTHONPATH`` set to that tree), saves every result,
 and compares every array of ``result.npz`` key by key: the largest difference relative to
-the array's scale (``max |a − b| / max |a|``, absolute where the array is all zero).
+the array's scale (``max |a − b| / max |a|``, absolute where the array is all zero). An
+error array (``ee_orientation_error`` [rad]: the angle between two orientations) is
+measured against the quantities it compares, whose scale is 1 rad: relative to its own
+scale, the rounding of an error of 1e-8 rad would count as 1e-9.
 
 The runs: the built-in scenarios paper-1..3, dual-panda and tri-arm in both momentum
 modes, and the 3-D test robot of ``tests/conftest.py`` (a 3-DOF and a 6-DOF arm on lines
@@ -96,8 +99,15 @@ def _run(tree: Path, out: Path, names: list[str], dt: float | None) -> None:
                     str(tree)], check=True, env=env, cwd=tree)
 
 
-def _difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    """``(relative, absolute)`` largest difference of two arrays (inf if they do not match)."""
+#: Arrays that are errors (differences of two quantities), with the scale of those quantities.
+ERROR_SCALES = {"ee_orientation_error": 1.0}
+
+
+def _difference(a: np.ndarray, b: np.ndarray, floor: float = 0.0) -> tuple[float, float]:
+    """``(relative, absolute)`` largest difference of two arrays (inf if they do not match).
+
+    ``floor``: the smallest scale the difference is relative to.
+    """
     if a.dtype.kind not in "fc":
         same = a.shape == b.shape and np.array_equal(a, b)
         return (0.0, 0.0) if same else (np.inf, np.inf)
@@ -105,7 +115,7 @@ def _difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
         return np.inf, np.inf
     both = np.isnan(a) & np.isnan(b)
     a, b = np.where(both, 0.0, a), np.where(both, 0.0, b)
-    scale = float(np.abs(a).max()) if a.size else 0.0
+    scale = max(float(np.abs(a).max()) if a.size else 0.0, floor)
     diff = float(np.abs(a - b).max()) if a.size else 0.0
     return (diff / scale if scale > 0 else diff), diff
 
@@ -141,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
             new = root / "out-new" / old.name
             a, b = np.load(old, allow_pickle=False), np.load(new, allow_pickle=False)
             keys = sorted(set(a.files) | set(b.files))
-            diffs = {k: (_difference(a[k], b[k]) if k in a.files and k in b.files and k != "meta"
+            diffs = {k: (_difference(a[k], b[k], ERROR_SCALES.get(k, 0.0)) if k in a.files and k in b.files and k != "meta"
                          else ((0.0, 0.0) if k == "meta" else (np.inf, np.inf))) for k in keys}
             key = max(diffs, key=lambda k: diffs[k][0])
             worst = max(worst, diffs[key][0])

@@ -28,9 +28,9 @@ import pinocchio as pin
 
 from ._validate import vector3
 from .errors import ScenarioError
+from .momentum import wrench_about_origin
 from .profiles import Constant
 from .robot import Robot
-from .rowwise import cross
 
 Vector3Like = Union[Sequence[float], np.ndarray]  # noqa: UP007 (runtime alias, Python 3.10)
 Profile = Union[Vector3Like, Callable[[float], Vector3Like]]  # noqa: UP007
@@ -243,7 +243,8 @@ class LoadSet:
             t: Times of the samples (N,) [s].
         """
         t = np.asarray(t, dtype=float)
-        out = np.zeros((len(t), 6))
+        n = len(t)
+        points, forces, moments = (np.empty((n, len(self.loads), 3)) for _ in range(3))
         for k, load in enumerate(self.loads):
             force = _profile_values(load.force, t, load.name or load.frame, "force")
             moment = _profile_values(load.moment, t, load.name or load.frame, "moment")
@@ -254,10 +255,9 @@ class LoadSet:
                 axes = rot @ place.rotation
                 force = np.einsum("nij,nj->ni", axes, np.broadcast_to(force, (len(t), 3)))
                 moment = np.einsum("nij,nj->ni", axes, np.broadcast_to(moment, (len(t), 3)))
-            point = rot @ self.points_joint[k] + origin
-            out[:, :3] += force
-            out[:, 3:] += moment + np.cross(point, force)
-        return out
+            points[:, k] = rot @ self.points_joint[k] + origin
+            forces[:, k], moments[:, k] = force, moment
+        return wrench_about_origin(points, forces, moments)
 
     def f_ext(self, data: pin.Data, t: float) -> pin.StdVec_Force:
         """Pinocchio per-joint external forces, each in its joint's LOCAL frame.
@@ -326,8 +326,5 @@ class LoadBank:
 
     def wrench(self, runs: np.ndarray, points: np.ndarray) -> np.ndarray:
         """Wrench about the origin (K, 6) of the rows of ``runs`` with load points (K, L, 3)."""
-        forces = self.forces[runs]
-        out = np.empty((len(runs), 6))
-        out[:, :3] = self.force_sum[runs]
-        out[:, 3:] = (self.moments[runs] + cross(points, forces)).sum(axis=1)
-        return out
+        return wrench_about_origin(points, self.forces[runs], self.moments[runs],
+                                   self.force_sum[runs])

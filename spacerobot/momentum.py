@@ -6,6 +6,9 @@ Every use of the momentum map goes through this module: the map at the centre of
 between the centre of mass and the origin (:func:`about_com`, :func:`about_origin`, and
 their row-wise forms), and the locked inertia (:func:`locked_inertia`).
 
+The external wrench about the origin, ``W_O = Σ [F; M + p × F]`` over loads at points
+``p``, is :func:`wrench_about_origin` (row-wise).
+
 ``computeCentroidalMap`` gives ``A_g`` (momentum at the centre of mass, world axes). The
 angular part is shifted to the world origin with ``L_O = L_G + c × P``, so that
 
@@ -19,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+
+from .rowwise import cross
 
 
 def about_com(h: np.ndarray, com: np.ndarray) -> np.ndarray:
@@ -40,14 +45,27 @@ def about_origin(h: np.ndarray, com: np.ndarray) -> np.ndarray:
 def about_com_rows(h: np.ndarray, com: np.ndarray) -> np.ndarray:
     """:func:`about_com` of many rows: ``h`` (N, 6), ``com`` (N, 3) [m]."""
     out = np.array(h, dtype=float)
-    out[:, 3:] -= np.cross(com, h[:, :3])
+    out[:, 3:] -= cross(com, h[:, :3])
     return out
 
 
 def about_origin_rows(h: np.ndarray, com: np.ndarray) -> np.ndarray:
     """:func:`about_origin` of many rows: ``h`` (N, 6), ``com`` (N, 3) [m]."""
     out = np.array(h, dtype=float)
-    out[:, 3:] += np.cross(com, h[:, :3])
+    out[:, 3:] += cross(com, h[:, :3])
+    return out
+
+
+def wrench_about_origin(points: np.ndarray, forces: np.ndarray, moments: np.ndarray,
+                        force_sum: np.ndarray | None = None) -> np.ndarray:
+    """``[Σ F; Σ (M + p × F)]`` of loads at world points, row-wise: (..., L, 3) -> (..., 6).
+
+    Forces [N] and moments [N·m] in world axes, points [m]; ``force_sum`` (..., 3), if
+    known, saves summing the forces.
+    """
+    out = np.empty(points.shape[:-2] + (6,))
+    out[..., :3] = forces.sum(axis=-2) if force_sum is None else force_sum
+    out[..., 3:] = (moments + cross(points, forces)).sum(axis=-2)
     return out
 
 

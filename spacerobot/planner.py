@@ -38,12 +38,13 @@ from .loads import LoadBank, LoadSet
 from .momentum import (
     about_com_rows,
     centroidal_map,
+    centroidal_map_rate,
     locked_inertia,
     momentum_matrix,
 )
 from .redundancy import Posture, null_space_rate
 from .robot import Robot
-from .rowwise import cross, integrate_rows, singular_values, solve_rows
+from .rowwise import integrate_rows, singular_values, solve_rows
 from .stepping import ErrorScale, Nodes, integrate_runs
 from .tasks import EndEffectorTask
 
@@ -685,7 +686,7 @@ class _PlanBatch:
         bank = self.load_bank
         points = np.zeros((k_rows, len(bank.joint_ids) if bank else 0, 3))
         centroidal, jacobians, frame_jacobian = (
-            pin.computeCentroidalMap, pin.computeJointJacobians, pin.getFrameJacobian)
+            centroidal_map, pin.computeJointJacobians, pin.getFrameJacobian)
         ids, ts, q_rows = runs.tolist(), t.tolist(), list(q)
         for j in range(k_rows):
             i = ids[j]
@@ -719,8 +720,7 @@ class _PlanBatch:
               stacked: np.ndarray, com: np.ndarray, xdot: np.ndarray) -> np.ndarray:
         """Planned velocities of the rows (:meth:`Planner.velocity`, batched)."""
         first = self.first
-        h_g = h.copy()  # the centroidal map's rows need [P; L_G]
-        h_g[:, 3:] -= cross(com, h[:, :3])
+        h_g = about_com_rows(h, com)  # the centroidal map's rows need [P; L_G]
         if first.square:
             v, bad = solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
             if bad.any():  # the planner's own solve reports the singular ones
@@ -862,7 +862,7 @@ class _PlanBatch:
         dag_v = np.zeros((len(runs), 6))
         com = np.zeros((len(runs), 3))
         fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
-        time_variation, zero = pin.computeCentroidalMapTimeVariation, first._zero_nv
+        zero = first._zero_nv
         ids = runs.tolist()
         for j in range(len(ids)):
             if not ok[j]:
@@ -873,12 +873,10 @@ class _PlanBatch:
             fk(model, data, qj, vj, zero)
             for fid, rows, sl in acc_rows:
                 rhs[j, sl] = classical(model, data, fid, _LWA).vector[rows]
-            time_variation(model, dag, qj, vj)
-            dag_v[j] = dag.dAg @ vj
+            dag_v[j] = centroidal_map_rate(model, dag, qj, vj) @ vj
             com[j] = dag.com[0]
         # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
-        rhs[:, :3] = w[:, :3] - dag_v[:, :3]
-        rhs[:, 3:6] = (w[:, 3:] - cross(com, w[:, :3])) - dag_v[:, 3:]
+        rhs[:, :6] = about_com_rows(w, com) - dag_v
         rhs[:, 6:] = xddot - rhs[:, 6:]
         if not ok.all():
             stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
