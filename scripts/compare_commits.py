@@ -151,7 +151,8 @@ def main(argv: list[str] | None = None) -> int:
             new = root / "out-new" / old.name
             a, b = np.load(old, allow_pickle=False), np.load(new, allow_pickle=False)
             keys = sorted(set(a.files) | set(b.files))
-            diffs = {k: (_difference(a[k], b[k], ERROR_SCALES.get(k, 0.0)) if k in a.files and k in b.files and k != "meta"
+            diffs = {k: (_difference(a[k], b[k], ERROR_SCALES.get(k, 0.0))
+                         if k in a.files and k in b.files and k != "meta"
                          else ((0.0, 0.0) if k == "meta" else (np.inf, np.inf))) for k in keys}
             key = max(diffs, key=lambda k: diffs[k][0])
             worst = max(worst, diffs[key][0])
