@@ -16,8 +16,8 @@ import pytest
 import spacerobot as sr
 from spacerobot.batch import result_metrics, run_chunk
 from spacerobot.lie import dexp_inv, dexp_inv_rows
-from spacerobot.planner import plan_many
 from spacerobot.pipeline import RunCache, prepare, run_many
+from spacerobot.planner import plan_many
 from spacerobot.profiles import Pulse
 from spacerobot.scenario import load_scenario, scenario_from_dict
 from spacerobot.stepping import CubicBank, PiecewiseCubic

@@ -15,10 +15,9 @@ import pytest
 
 import spacerobot as sr
 import spacerobot.schema
-from spacerobot.tables import trajectory_key
 from spacerobot.scenario import builtin_scenarios, load_scenario, scenario_from_dict
 from spacerobot.study import scenario_hash
-from spacerobot.tables import TRAJECTORIES
+from spacerobot.tables import TRAJECTORIES, trajectory_key
 from spacerobot.trajectories import Reference
 
 DATA = Path(__file__).resolve().parent / "data" / "schema"
