@@ -16,11 +16,15 @@ Run:  python scripts/bench.py [--scenario paper-3] [--momentum considered] [--re
       python scripts/bench.py --duration                # cost vs duration (5, 10, 20 s)
       python scripts/bench.py --versus-dof              # cost vs DOF (paper, dual Panda, 3 arms)
       python scripts/bench.py --batch [--points 100]    # runs/min of the paper-2 force sweep
+      python scripts/bench.py --versus OLD_TREE --rounds 5  # this tree against another
+                                                # checkout (e.g. git worktree add OLD_TREE REV):
+                                                # child processes alternated, medians, new/old
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import tempfile
@@ -165,6 +169,14 @@ def report(scenario: sr.Scenario, robot: sr.Robot, repeat: int, label: str) -> N
           f"{t_summary:.3f} s; replay end-effector error {err * 1e3:.3g} mm")
 
 
+def child_json(scenario: sr.Scenario, robot: sr.Robot) -> None:
+    """One warm-up, then one timing of each stage and of ``spacerobot.run``, as JSON."""
+    stages(scenario, robot, 1)
+    best = stages(scenario, robot, 1)["best"]
+    t_run = _timed(lambda: sr.run(scenario, robot=robot))
+    print(json.dumps({**best, "total": sum(best.values()), "run": t_run}))
+
+
 def _timed(fn) -> float:
     start = time.perf_counter()
     fn()
@@ -254,12 +266,32 @@ def main() -> None:
     parser.add_argument("--points", type=int, default=100,
                         help="force magnitudes of the batch sweep (x 2 modes)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--versus", type=Path, help="another checkout to time side by side")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of --versus")
+    parser.add_argument("--child-json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.versus is not None:
+        from _versus import alternate
+        from _versus import report as report_versus
+
+        passed = ["--scenario", args.scenario, "--momentum", args.momentum, "--dt",
+                  str(args.dt)] + ([] if args.tolerance is None
+                                   else ["--tolerance", str(args.tolerance)])
+        print(f"{args.scenario} ({args.momentum}, dt = {args.dt} s): {args.versus} (old) "
+              f"vs. {Path(__file__).resolve().parent.parent} (new)")
+        results = alternate(Path(__file__).resolve(), args.versus,
+                            Path(__file__).resolve().parent.parent, passed, args.rounds)
+        report_versus(results, {"plan": "s", "torques": "s", "replay": "s", "total": "s",
+                                "run": "s"})
+        return
 
     scenario = sr.load_scenario(args.scenario).with_options(args.momentum, args.dt)
     if args.tolerance is not None:
         scenario = replace(scenario, tolerance=args.tolerance)
     robot = sr.load_robot(scenario.robot)
+    if args.child_json:
+        child_json(scenario, robot)
+        return
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     report(scenario, robot, args.repeat, "default path")
     if args.fixed:

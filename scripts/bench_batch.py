@@ -8,11 +8,13 @@ load of the machine.
     python scripts/bench_batch.py                 # the study as shipped (dt = 1 ms, 18 runs)
     python scripts/bench_batch.py --dt 0.01       # coarser and faster
     python scripts/bench_batch.py --points 100 --tolerance 1e-6   # 200 runs, 1e-3 mm target
+    python scripts/bench_batch.py --versus OLD_TREE --rounds 5    # against another checkout
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import tempfile
@@ -43,7 +45,23 @@ def main() -> None:
                         help="override [planner] tolerance [m] (default: the scenario's)")
     parser.add_argument("--skip-overhead", action="store_true",
                         help="skip the runs one after the other through spacerobot.run")
+    parser.add_argument("--versus", type=Path, help="another checkout to time side by side")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of --versus")
+    parser.add_argument("--child-json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.versus is not None:
+        from _versus import alternate, report
+
+        passed = ["--workers", str(args.workers)]
+        for flag, value in (("--dt", args.dt), ("--points", args.points),
+                            ("--tolerance", args.tolerance)):
+            if value is not None:
+                passed += [flag, str(value)]
+        print(f"{STUDY.name}: {args.versus} (old) vs. {STUDY.parent.parent} (new)")
+        results = alternate(Path(__file__).resolve(), args.versus, STUDY.parent.parent,
+                            passed, args.rounds)
+        report(results, {"serial": "runs/min", "pooled": "runs/min"})
+        return
 
     data = tomllib.loads(STUDY.read_text(encoding="utf-8"))
     if args.dt is not None:
@@ -55,6 +73,9 @@ def main() -> None:
             axis["linspace"][2] = args.points
     study = study_from_dict(data, source=str(STUDY), base_dir=STUDY.parent)
     n = len(study.runs)
+    if args.child_json:
+        print(json.dumps(_throughput(study, args.workers)))
+        return
     print(f"study {study.name}: {n} runs, dt = {study.base['dt']} s; {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f} (shared machine: rough figures)")
 
@@ -98,6 +119,24 @@ def main() -> None:
         print(f"runs advanced together vs one after the other: {total / serial:.2f}x; "
               f"recording and summary files {serial - inside:.3f} s for the whole study "
               "(with the one-time pyarrow import)")
+
+
+def _throughput(study, workers: int) -> dict:
+    """Runs/min of the runner, serially and with a pool (one warm-up run first)."""
+    n = len(study.runs)
+    sr.run(study.runs[0].build(), outputs="summary")
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        report = run_study(study, Path(tmp) / "serial", progress=False)
+        out["serial"] = 60 * n / (time.perf_counter() - start)
+        assert report.ok == n, report
+        start = time.perf_counter()
+        with ProcessPoolExecutor(workers) as pool:
+            report = run_study(study, Path(tmp) / "pool", pool, progress=False)
+        out["pooled"] = 60 * n / (time.perf_counter() - start)
+        assert report.ok == n, report
+    return out
 
 
 if __name__ == "__main__":

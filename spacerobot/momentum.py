@@ -43,7 +43,10 @@ def about_origin(h: np.ndarray, com: np.ndarray) -> np.ndarray:
 
 
 def about_com_rows(h: np.ndarray, com: np.ndarray) -> np.ndarray:
-    """:func:`about_com` of many rows: ``h`` (N, 6), ``com`` (N, 3) [m]."""
+    """:func:`about_com` of many rows: ``h`` (N, 6), ``com`` (N, 3) [m] (the same bits)."""
+    if len(h) <= 4:  # a few rows: about_com's Python floats are cheaper than numpy calls
+        return np.array([about_com(hk, ck) for hk, ck in zip(h, com)], dtype=float
+                        ).reshape(len(h), 6)
     out = np.array(h, dtype=float)
     out[:, 3:] -= cross(com, h[:, :3])
     return out
@@ -63,10 +66,28 @@ def wrench_about_origin(points: np.ndarray, forces: np.ndarray, moments: np.ndar
     Forces [N] and moments [N·m] in world axes, points [m]; ``force_sum`` (..., 3), if
     known, saves summing the forces.
     """
+    if points.size <= 24:  # a few loads: Python floats, the same operations in the same order
+        return _wrench_few(points, forces, moments)
     out = np.empty(points.shape[:-2] + (6,))
     out[..., :3] = forces.sum(axis=-2) if force_sum is None else force_sum
     out[..., 3:] = (moments + cross(points, forces)).sum(axis=-2)
     return out
+
+
+def _wrench_few(points: np.ndarray, forces: np.ndarray, moments: np.ndarray) -> np.ndarray:
+    """:func:`wrench_about_origin` row by row in Python floats (sums in the order of numpy's)."""
+    shape, n_loads = points.shape[:-2], points.shape[-2]
+    rows = []
+    for pts, fs, ms in zip(points.reshape(-1, n_loads, 3).tolist(),
+                           forces.reshape(-1, n_loads, 3).tolist(),
+                           moments.reshape(-1, n_loads, 3).tolist()):
+        total = None
+        for (p0, p1, p2), (f0, f1, f2), (m0, m1, m2) in zip(pts, fs, ms):
+            w = (f0, f1, f2, m0 + (p1 * f2 - p2 * f1), m1 + (p2 * f0 - p0 * f2),
+                 m2 + (p0 * f1 - p1 * f0))
+            total = w if total is None else tuple(a + b for a, b in zip(total, w))
+        rows.append(total)
+    return np.array(rows, dtype=float).reshape(shape + (6,))
 
 
 def centroidal_map(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:

@@ -699,7 +699,7 @@ class _PlanBatch:
                 com[j] = data.com[0]
                 if not self.consider[i]:
                     continue
-                if bank is None:
+                if bank is None or k_rows <= 4:  # (the bank's bits, per row; cheaper)
                     wrench[j] = self.planners[i].loads.wrench_origin(data, ts[j])
                 else:  # the points now; the forces of all rows at once below
                     oMi = data.oMi
@@ -708,7 +708,7 @@ class _PlanBatch:
             except Exception as exc:  # recorded for this run only
                 self.failed.setdefault(i, exc)
                 stacked[j] = np.nan
-        if bank is not None:
+        if bank is not None and k_rows > 4:
             consider = self.consider_rows[runs]
             if consider.all():
                 wrench[:] = bank.wrench(runs, points)

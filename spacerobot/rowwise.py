@@ -93,14 +93,14 @@ def solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     vec = b.ndim == a.ndim - 1
     bb = b[..., None] if vec else b
-    if a.dtype == np.float64 and bb.dtype == np.float64 and math.isfinite(
-            a.sum() + bb.sum()):  # every entry finite (the sums of finite entries may
-        try:  # overflow: then the checks below)
+    if a.dtype == np.float64 and bb.dtype == np.float64:
+        try:
             x = gesv(a, bb)
         except np.linalg.LinAlgError:  # one is singular: the rows one by one below
             pass
-        else:
-            return (x[..., 0] if vec else x), np.zeros(len(a), dtype=bool)
+        else:  # a NaN row gives NaN (quietly): every entry finite, or the checks below
+            if math.isfinite(np.add.reduce(x, None)):  # (a sum may overflow: the checks)
+                return (x[..., 0] if vec else x), np.zeros(len(a), dtype=bool)
     bad = ~(np.isfinite(a).all(axis=(1, 2)) & np.isfinite(bb).all(axis=(1, 2)))
     if bad.any():
         a = np.where(bad[:, None, None], np.eye(a.shape[1]), a)

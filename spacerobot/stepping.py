@@ -200,6 +200,72 @@ class Nodes:
         return PiecewiseCubic.through(self, values)
 
 
+def not_a_knot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Coefficients (4, n-1, d) of the not-a-knot cubic spline through ``y`` (n, d) at ``x``.
+
+    The spline of ``scipy.interpolate.CubicSpline(x, y, bc_type="not-a-knot")`` (the same
+    ``c``, to rounding), without importing scipy: the slopes at the knots solve the
+    tridiagonal continuity equations, whose first and last rows (the third derivative
+    continuous across the second and the second-to-last knot) are first folded into their
+    neighbours, so that the rest is diagonally dominant and solved without pivoting.
+    Three points give the parabola through them. ``n ≥ 3``.
+    """
+    dx = np.diff(x)
+    slope = np.diff(y, axis=0) / dx[:, None]
+    n = len(x)
+    if n == 3:  # the parabola (scipy's special case)
+        a = np.array([[1.0, 1.0, 0.0], [dx[1], 2.0 * (dx[0] + dx[1]), dx[0]],
+                      [0.0, 1.0, 1.0]])
+        b = np.stack([2.0 * slope[0], 3.0 * (dx[0] * slope[1] + dx[1] * slope[0]),
+                      2.0 * slope[1]])
+        s = np.linalg.solve(a, b)
+    else:
+        # rows i = 0..n-1: lower[i] s[i-1] + diag[i] s[i] + upper[i] s[i+1] = rhs[i]
+        diag = np.empty(n)
+        lower = np.zeros(n)
+        upper = np.zeros(n)
+        rhs = np.empty((n,) + y.shape[1:])
+        diag[1:-1] = 2.0 * (dx[:-1] + dx[1:])
+        upper[1:-1] = dx[:-1]
+        lower[1:-1] = dx[1:]
+        rhs[1:-1] = 3.0 * (dx[1:, None] * slope[:-1] + dx[:-1, None] * slope[1:])
+        d0, d1 = x[2] - x[0], x[-1] - x[-3]
+        diag[0], upper[0] = dx[1], d0
+        rhs[0] = ((dx[0] + 2.0 * d0) * dx[1] * slope[0] + dx[0] ** 2 * slope[1]) / d0
+        diag[-1], lower[-1] = dx[-2], d1
+        rhs[-1] = (dx[-1] ** 2 * slope[-2] + (2.0 * d1 + dx[-1]) * dx[-2] * slope[-1]) / d1
+        # fold row 0 into row 1 (both have s0 with coefficients diag[0], lower[1]) and row
+        # n-1 into row n-2: rows 1..n-2 then hold s1..s_{n-2} only
+        f0 = lower[1] / diag[0]
+        diag[1] -= f0 * upper[0]
+        rhs[1] = rhs[1] - f0 * rhs[0]
+        f1 = upper[-2] / diag[-1]
+        diag[-2] -= f1 * lower[-1]
+        rhs[-2] = rhs[-2] - f1 * rhs[-1]
+        s = np.empty_like(rhs)
+        # Thomas on rows 1..n-2 (lower[1] and upper[n-2] no longer used)
+        cp = np.empty(n)
+        dp = np.empty_like(rhs)
+        cp[1] = upper[1] / diag[1] if n > 3 else 0.0
+        dp[1] = rhs[1] / diag[1]
+        for i in range(2, n - 1):
+            m = diag[i] - lower[i] * cp[i - 1]
+            cp[i] = upper[i] / m
+            dp[i] = (rhs[i] - lower[i] * dp[i - 1]) / m
+        s[n - 2] = dp[n - 2]
+        for i in range(n - 3, 0, -1):
+            s[i] = dp[i] - cp[i] * s[i + 1]
+        s[0] = (rhs[0] - upper[0] * s[1]) / diag[0]
+        s[-1] = (rhs[-1] - lower[-1] * s[-2]) / diag[-1]
+    t = (s[:-1] + s[1:] - 2.0 * slope) / dx[:, None]
+    c = np.empty((4, n - 1) + y.shape[1:])
+    c[0] = t / dx[:, None]
+    c[1] = (slope - s[:-1]) / dx[:, None] - t
+    c[2] = s[:-1]
+    c[3] = y[:-1]
+    return c
+
+
 class PiecewiseCubic:
     """A piecewise cubic in time, evaluated fast at one time or vectorised at many.
 
@@ -226,9 +292,7 @@ class PiecewiseCubic:
                 c[2, 0] = (y[1] - y[0]) / (t[1] - t[0])
                 c[3, 0] = y[0]
             else:
-                from scipy.interpolate import CubicSpline
-
-                c = CubicSpline(t, y, axis=0, bc_type="not-a-knot").c
+                c = not_a_knot(t, y)
             starts.append(t[:-1])
             lengths.append(np.diff(t))
             coefs.append(c)
@@ -244,9 +308,7 @@ class PiecewiseCubic:
             c[2] = np.diff(values, axis=0) / np.diff(nodes_t)[:, None]
             c[3] = values[:-1]
         else:
-            from scipy.interpolate import CubicSpline
-
-            c = CubicSpline(t, values, axis=0, bc_type="not-a-knot").c
+            c = not_a_knot(np.asarray(t, dtype=float), np.asarray(values, dtype=float))
         return cls(np.asarray(t[:-1], dtype=float), np.diff(t), c)
 
     def at(self, t: float) -> np.ndarray:
@@ -556,7 +618,7 @@ def integrate_runs(
              y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
              stage: str | None, stage_rows: np.ndarray) -> None:
         ids = runs[rows]
-        if not math.isfinite(v_.sum() + f_.sum()):  # (a sum of finite entries may overflow)
+        if not math.isfinite(np.add.reduce(v_, None) + np.add.reduce(f_, None)):  # (or overflow)
             bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
             for j in np.flatnonzero(bad):
                 failed.setdefault(int(ids[j]), NonFiniteError(
@@ -673,8 +735,8 @@ def integrate_runs(
             allowed = tol * hh / duration
             finite = np.isfinite(err)
             accept = (err <= allowed) | (forced_next & finite)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                ratio = np.where(err == 0, _GROW, _SAFETY * (allowed / err) ** 0.25)
+            zero = err == 0  # (inf: ratio 0; NaN stays NaN, quietly)
+            ratio = np.where(zero, _GROW, _SAFETY * (allowed / np.where(zero, 1.0, err)) ** 0.25)
             rej = np.flatnonzero(~accept)
             if len(rej):
                 rejected[runs[rej]] += 1

@@ -54,6 +54,16 @@ def test_loading_a_builtin_robot_imports_no_trimesh() -> None:
     assert not imported & {"trimesh", "yourdfpy", "scipy", "meshcat", "matplotlib"}
 
 
+def test_a_run_imports_no_scipy_trimesh_or_viewer(tmp_path) -> None:
+    """A newcomer's ``spacerobot run paper-3 --out DIR`` (square tasks, no meshes) needs
+    none of the heavy libraries: scipy's import alone was 1.2 s of it (splines, LAPACK)."""
+    out = tmp_path / "out"
+    imported = _imported("from spacerobot.cli import main\n"
+                         f"main(['run', 'paper-3', '--dt', '0.05', '--out', {str(out)!r}])")
+    assert (out / "result.npz").is_file()
+    assert not imported & set(HEAVY), imported & set(HEAVY)
+
+
 def _yourdfpy_says(root) -> str:
     """What yourdfpy's reading and validation say of ``root`` ("clean" when nothing)."""
     import yourdfpy

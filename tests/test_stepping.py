@@ -283,3 +283,19 @@ def test_a_segment_one_ulp_before_the_end(robot: sr.Robot) -> None:
     err = np.abs(alone.ee_simulated - alone.ee_desired)[..., :2].max()
     assert err < DEFAULT_TOLERANCE
     np.testing.assert_allclose(together.ee_simulated, alone.ee_simulated, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 9, 400])
+def test_not_a_knot_spline_is_scipys(n: int) -> None:
+    """Our not-a-knot spline (no scipy import in a run) has scipy's coefficients."""
+    from scipy.interpolate import CubicSpline
+
+    from spacerobot.stepping import not_a_knot
+
+    rng = np.random.default_rng(n)
+    x = np.cumsum(rng.uniform(1e-3, 2e-2, size=n))
+    y = rng.normal(size=(n, 3))
+    ours, theirs = not_a_knot(x, y), CubicSpline(x, y, axis=0, bc_type="not-a-knot").c
+    scale = np.abs(theirs).max(axis=(1, 2))[:, None, None]
+    assert np.abs(ours - theirs).max() <= 1e-13 * scale.max()
+    assert (np.abs(ours - theirs) <= 1e-13 * scale).all()
