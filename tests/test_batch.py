@@ -216,7 +216,7 @@ def test_bad_base_and_missing_file(tmp_path):
 def test_serial_summary_matches_a_direct_run(small):
     """Second route: the runner's numbers equal spacerobot.run on a hand-made scenario.
 
-    The runner advances the runs of a chunk together (spacerobot.lockstep, another
+    The runner advances the runs of a chunk together (the one integrator, another
     implementation of the same steps): equal to 1e-9 in SI units (measured ~1e-14).
     """
     _, _, out = small

@@ -1,8 +1,8 @@
-"""Runs advanced together (spacerobot.lockstep, run_many) against the same runs one by one.
+"""Runs advanced together (stepping.integrate_runs, run_many) against the same runs one by one.
 
-The lock-step path is a second implementation of the integrator, the planner's right-hand
-side and node checks, and the replay, vectorised across runs with per-run step sizes: each
-run must come out as its single run (to 1e-9, measured ~1e-13), its failures with the
+A single run is a batch of one of the same integrator, planner right-hand side and replay,
+vectorised across runs with per-run step sizes: each run must come out as its single run
+(the kernels give a row the bits it gets alone; asserted to 1e-9), its failures with the
 single run's error, and the other runs of its batch untouched.
 """
 
