@@ -66,6 +66,8 @@ def wrench_about_origin(points: np.ndarray, forces: np.ndarray, moments: np.ndar
     Forces [N] and moments [N·m] in world axes, points [m]; ``force_sum`` (..., 3), if
     known, saves summing the forces.
     """
+    if points.shape[-2] == 0:  # no loads
+        return np.zeros(points.shape[:-2] + (6,))
     if points.size <= 24:  # a few loads: Python floats, the same operations in the same order
         return _wrench_few(points, forces, moments)
     out = np.empty(points.shape[:-2] + (6,))

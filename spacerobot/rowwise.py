@@ -14,13 +14,22 @@ import pinocchio as pin
 from .lie import compose
 
 try:  # what numpy.linalg.solve calls, without its checks and conversions
+    from numpy._core._ufunc_config import _extobj_contextvar
     from numpy.linalg import _umath_linalg
     from numpy.linalg._linalg import (
         _raise_linalgerror_singular,
         _raise_linalgerror_svd_nonconvergence,
     )
-except ImportError:  # pragma: no cover - another numpy layout: the public call
+except ImportError:  # pragma: no cover - another numpy layout: the public calls
     _umath_linalg = None
+else:  # the floating-point error states numpy.linalg sets around its gufuncs, made once
+    # (entering np.errstate costs as much as solving a 10 x 10 system)
+    _STATES = {}
+    for _name, _call in (("solve", _raise_linalgerror_singular),
+                         ("svd", _raise_linalgerror_svd_nonconvergence)):
+        with np.errstate(call=_call, invalid="call", over="ignore", divide="ignore",
+                         under="ignore"):
+            _STATES[_name] = _extobj_contextvar.get()
 
 
 def gesv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -32,18 +41,22 @@ def gesv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     if _umath_linalg is None:  # pragma: no cover
         return np.linalg.solve(a, b)
-    with np.errstate(call=_raise_linalgerror_singular, invalid="call", over="ignore",
-                     divide="ignore", under="ignore"):
+    token = _extobj_contextvar.set(_STATES["solve"])
+    try:
         return _umath_linalg.solve(a, b, signature="dd->d")
+    finally:
+        _extobj_contextvar.reset(token)
 
 
 def singular_values(a: np.ndarray) -> np.ndarray:
     """``np.linalg.svd(a, compute_uv=False)`` of a float64 stack: the same bits (its gufunc)."""
     if _umath_linalg is None:  # pragma: no cover
         return np.linalg.svd(a, compute_uv=False)
-    with np.errstate(call=_raise_linalgerror_svd_nonconvergence, invalid="call",
-                     over="ignore", divide="ignore", under="ignore"):
+    token = _extobj_contextvar.set(_STATES["svd"])
+    try:
         return _umath_linalg.svd(a, signature="d->d")
+    finally:
+        _extobj_contextvar.reset(token)
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
