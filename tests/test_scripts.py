@@ -23,15 +23,10 @@ def test_reproduce_paper(tmp_path):
             assert (tmp_path / name / mode / "result.npz").is_file()
 
 
-def test_bench():
-    out = _run(str(SCRIPTS / "bench.py"), "--dt", "0.01", "--repeat", "1")
-    for stage in ("plan", "torques", "replay", "total"):
-        assert stage in out
-    assert "replay end-effector error" in out
-
-
 def test_bench_batch():
-    out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02")
+    # 2 force magnitudes x 2 modes = 4 runs (the study's 9 x 2 = 18 only take longer): every
+    # path (one after the other, serial runner, 2 workers) still runs and prints its line
+    out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02", "--points", "2")
     assert "runs/min" in out and "speed-up with 2 workers" in out
     assert "runs advanced together vs one after the other" in out
 

@@ -140,9 +140,18 @@ def test_robot_script_runs(script: str) -> None:
 
 
 def test_bench_versus_dof_runs() -> None:
+    """scripts/bench.py: its default report (stages of paper-3) and the cost-versus-DOF table.
+
+    One run of the script checks both (it prints the default report before the table; a
+    separate smoke test of the default report alone would run it a second time).
+    """
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--versus-dof",
                            "--dt", "0.02", "--repeat", "1"], capture_output=True, text=True,
                           timeout=300)
     assert done.returncode == 0, done.stderr
+    report, table = done.stdout.split("cost versus DOF", 1)
+    for stage in ("plan", "torques", "replay", "total"):
+        assert stage in report
+    assert "replay end-effector error" in report
     for name in ("paper-3", "dual-panda", "tri-arm"):
-        assert name in done.stdout
+        assert name in table
