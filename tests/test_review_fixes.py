@@ -196,8 +196,10 @@ def test_sigterm_stops_the_batch_and_its_workers(tmp_path: Path) -> None:
     import time
 
     psutil = pytest.importorskip("psutil")
+    # 400 runs: far from done when the signal comes (dt = 10 ms: the first records, which
+    # the signal waits for, come sooner than at 1 ms)
     (tmp_path / "long.toml").write_text(
-        'base = "paper-3"\n[set]\ndt = 0.001\n'
+        'base = "paper-3"\n[set]\ndt = 0.01\n'
         '[grid]\n"initial.base_rpy[2]" = { linspace = [0.0, 0.1, 400] }\n')
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "spacerobot", "batch",

@@ -194,7 +194,9 @@ def _check_loopback_only(server_pid: int, url: str) -> None:
 def test_live_viewer_api_binds_loopback_and_leaves_no_process(both):
     import psutil
 
-    with LiveViewer(both["considered"]) as viewer:
+    # 5 frames/s: each frame of play() is one request per animated node to the server; the
+    # default 30 frames/s only sends 6 times as many of the same requests
+    with LiveViewer(both["considered"], fps=5.0) as viewer:
         pid = viewer.pid
         assert psutil.pid_exists(pid)
         _check_loopback_only(pid, viewer.url)
