@@ -133,6 +133,16 @@ def task_singular_values(robot: sr.Robot, q: np.ndarray) -> dict[str, np.ndarray
     return out
 
 
+@pytest.fixture(scope="session")
+def paper3_compared() -> dict[str, sr.Result]:
+    """``sr.compare("paper-3", dt=0.01)``, computed once per test process.
+
+    Read by the viewer, plot and edge-case tests (which only read it: do not modify the
+    results or their arrays).
+    """
+    return sr.compare("paper-3", dt=0.01)
+
+
 @pytest.fixture
 def robot3d() -> sr.Robot:
     """A fresh 3-D dual-arm robot (see :func:`build_3d_robot`)."""

@@ -169,8 +169,8 @@ def test_massless_distal_link_is_fixed_with_a_warning_or_refused_when_strict(tmp
     assert robot.joint_names == ("a_j1", "b_j1")
 
 
-def test_summary_reports_the_replayed_satellite_pose():
-    result = sr.run("paper-3", "ignored", dt=1e-2)
+def test_summary_reports_the_replayed_satellite_pose(paper3_compared):
+    result = paper3_compared["ignored"]  # sr.run("paper-3", "ignored", dt=1e-2)
     summary = result.summary()
     assert np.allclose(summary["final_base_position"], result.q_simulated[-1, :3])
     assert np.allclose(summary["final_base_position_planned"], result.q[-1, :3])

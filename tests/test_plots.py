@@ -12,8 +12,8 @@ from spacerobot.plots import FIGURES, PlotError, figures, parse_formats, write_p
 
 
 @pytest.fixture(scope="module")
-def both():
-    return sr.compare("paper-3", dt=0.01)
+def both(paper3_compared):
+    return paper3_compared  # sr.compare("paper-3", dt=0.01), shared (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")

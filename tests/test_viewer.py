@@ -31,8 +31,8 @@ CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--enable-unsaf
 
 
 @pytest.fixture(scope="module")
-def both():
-    return sr.compare("paper-3", dt=0.01)
+def both(paper3_compared):
+    return paper3_compared  # sr.compare("paper-3", dt=0.01), shared (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")
