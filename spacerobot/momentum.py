@@ -44,9 +44,8 @@ def about_origin(h: np.ndarray, com: np.ndarray) -> np.ndarray:
 
 def about_com_rows(h: np.ndarray, com: np.ndarray) -> np.ndarray:
     """:func:`about_com` of many rows: ``h`` (N, 6), ``com`` (N, 3) [m] (the same bits)."""
-    if len(h) <= 4:  # a few rows: about_com's Python floats are cheaper than numpy calls
-        return np.array([about_com(hk, ck) for hk, ck in zip(h, com)], dtype=float
-                        ).reshape(len(h), 6)
+    if len(h) == 1:  # one row: about_com's Python floats are cheaper than numpy calls
+        return about_com(h[0], com[0])[None]
     out = np.array(h, dtype=float)
     out[:, 3:] -= cross(com, h[:, :3])
     return out
