@@ -207,20 +207,24 @@ class LoadSet:
     def wrench_origin(self, data: pin.Data, t: float) -> np.ndarray:
         """Total external wrench about the world origin ``[F; M + p × F]`` [N, N·m].
 
-        ``data.oMi`` must hold the forward kinematics of the current configuration.
+        ``data.oMi`` must hold the forward kinematics of the current configuration. The
+        loads in world axes at their world points, summed by
+        :func:`spacerobot.momentum.wrench_about_origin` (as for many runs at once).
         """
-        total = pin.Force.Zero()
-        shift = self._shift  # world-aligned frame at the application point
-        oMi, points, jids = data.oMi, self.points_joint, self.joint_ids
-        body = self._body
-        for k, wrench in enumerate(self._point_wrenches(t)):
+        oMi, jids, body = data.oMi, self.joint_ids, self._body
+        forces, moments = self._forces_moments(t)
+        n = len(jids)
+        points = np.empty((1, n, 3))
+        if any(place is not None for place in body):
+            forces, moments = forces.copy(), moments.copy()
+        for k in range(n):
+            joint = oMi[jids[k]]
+            points[0, k] = joint.act(self.points_joint[k])
             place = body[k]
-            if place is not None:  # frame axes -> joint frame -> world origin
-                total += oMi[jids[k]].act(place.act(wrench))
-                continue
-            shift.translation = oMi[jids[k]].act(points[k])
-            total += shift.act(wrench)
-        return total.vector
+            if place is not None:  # frame axes -> world axes
+                axes = joint.rotation @ place.rotation
+                forces[k], moments[k] = axes @ forces[k], axes @ moments[k]
+        return wrench_about_origin(points, forces[None], moments[None])[0]
 
     def body_axes(self, k: int) -> np.ndarray | None:
         """Rotation from load ``k``'s frame axes to its joint's axes (body loads), else None."""
