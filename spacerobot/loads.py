@@ -28,7 +28,7 @@ import pinocchio as pin
 
 from ._validate import vector3
 from .errors import ScenarioError
-from .momentum import wrench_about_origin
+from .momentum import wrench_about_origin, wrench_of_loads
 from .profiles import Constant
 from .robot import Robot
 
@@ -209,22 +209,19 @@ class LoadSet:
 
         ``data.oMi`` must hold the forward kinematics of the current configuration. The
         loads in world axes at their world points, summed by
-        :func:`spacerobot.momentum.wrench_about_origin` (as for many runs at once).
+        :func:`spacerobot.momentum.wrench_of_loads` (the bits of many runs at once).
         """
         oMi, jids, body = data.oMi, self.joint_ids, self._body
         forces, moments = self._forces_moments(t)
-        n = len(jids)
-        points = np.empty((1, n, 3))
-        if any(place is not None for place in body):
-            forces, moments = forces.copy(), moments.copy()
-        for k in range(n):
+        points, fs, ms = [], forces.tolist(), moments.tolist()
+        for k in range(len(jids)):
             joint = oMi[jids[k]]
-            points[0, k] = joint.act(self.points_joint[k])
+            points.append(joint.act(self.points_joint[k]).tolist())
             place = body[k]
             if place is not None:  # frame axes -> world axes
                 axes = joint.rotation @ place.rotation
-                forces[k], moments[k] = axes @ forces[k], axes @ moments[k]
-        return wrench_about_origin(points, forces[None], moments[None])[0]
+                fs[k], ms[k] = (axes @ forces[k]).tolist(), (axes @ moments[k]).tolist()
+        return np.array(wrench_of_loads(points, fs, ms))
 
     def body_axes(self, k: int) -> np.ndarray | None:
         """Rotation from load ``k``'s frame axes to its joint's axes (body loads), else None."""

@@ -78,17 +78,32 @@ def wrench_about_origin(points: np.ndarray, forces: np.ndarray, moments: np.ndar
 def _wrench_few(points: np.ndarray, forces: np.ndarray, moments: np.ndarray) -> np.ndarray:
     """:func:`wrench_about_origin` row by row in Python floats (sums in the order of numpy's)."""
     shape, n_loads = points.shape[:-2], points.shape[-2]
-    rows = []
-    for pts, fs, ms in zip(points.reshape(-1, n_loads, 3).tolist(),
-                           forces.reshape(-1, n_loads, 3).tolist(),
-                           moments.reshape(-1, n_loads, 3).tolist()):
-        total = None
-        for (p0, p1, p2), (f0, f1, f2), (m0, m1, m2) in zip(pts, fs, ms):
-            w = (f0, f1, f2, m0 + (p1 * f2 - p2 * f1), m1 + (p2 * f0 - p0 * f2),
-                 m2 + (p0 * f1 - p1 * f0))
-            total = w if total is None else tuple(a + b for a, b in zip(total, w))
-        rows.append(total)
+    rows = [wrench_of_loads(pts, fs, ms)
+            for pts, fs, ms in zip(points.reshape(-1, n_loads, 3).tolist(),
+                                   forces.reshape(-1, n_loads, 3).tolist(),
+                                   moments.reshape(-1, n_loads, 3).tolist())]
     return np.array(rows, dtype=float).reshape(shape + (6,))
+
+
+def wrench_of_loads(points: list, forces: list, moments: list) -> tuple[float, ...]:
+    """``[Σ F; Σ (M + p × F)]`` of one configuration's loads, as six Python floats.
+
+    ``points``, ``forces``, ``moments``: per load a 3-sequence (world axes) [m, N, N·m];
+    the operations of :func:`wrench_about_origin`, in its order (the same bits).
+    """
+    F0 = F1 = F2 = M0 = M1 = M2 = 0.0
+    first = True
+    for (p0, p1, p2), (f0, f1, f2), (m0, m1, m2) in zip(points, forces, moments):
+        t0 = m0 + (p1 * f2 - p2 * f1)
+        t1 = m1 + (p2 * f0 - p0 * f2)
+        t2 = m2 + (p0 * f1 - p1 * f0)
+        if first:
+            F0, F1, F2, M0, M1, M2 = f0, f1, f2, t0, t1, t2
+            first = False
+        else:
+            F0, F1, F2 = F0 + f0, F1 + f1, F2 + f2
+            M0, M1, M2 = M0 + t0, M1 + t1, M2 + t2
+    return F0, F1, F2, M0, M1, M2
 
 
 def centroidal_map(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
