@@ -91,7 +91,8 @@ def child(scenario_name: str, dt: float | None, out: str) -> None:
     print(format_summary({result.mode: result}))
     print(f"wrote {path}")
     lap("summary")
-    print(json.dumps(times))
+    heavy = sorted({m.split(".")[0] for m in sys.modules} & set(HEAVY))
+    print(json.dumps({**times, "heavy": heavy}))
 
 
 def _env(pycache: str | None) -> dict[str, str]:
@@ -121,17 +122,8 @@ def _python_startup(env: dict[str, str]) -> float:
     return time.perf_counter() - t0
 
 
-#: Imported at first use inside the work stages (LAPACK in the plan, splines in the torques).
-LAZY_IN_WORK = "scipy.linalg, scipy.interpolate"
-
-
-def _lazy_import_time(env: dict[str, str]) -> float:
-    """Time of the imports the work stages make, after NumPy and Pinocchio (one process)."""
-    code = ("import time, numpy, pinocchio; t = time.perf_counter(); "
-            f"import {LAZY_IN_WORK}; print(time.perf_counter() - t)")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          cwd=ROOT, check=True, env=env)
-    return float(done.stdout)
+#: Libraries a plain run should not need (imported only where used).
+HEAVY = ("scipy", "yourdfpy", "trimesh", "meshcat", "matplotlib", "dask")
 
 
 def _importtime(top: int, env: dict[str, str]) -> None:
@@ -161,7 +153,7 @@ def main() -> None:
     if args.child:
         child(args.scenario, args.dt, args.out)
         return
-    runs, walls, starts, lazy = [], [], [], []
+    runs, walls, starts, heavy = [], [], [], set()
     with tempfile.TemporaryDirectory() as tmp:
         env = _env(None if args.source else str(Path(tmp) / "pycache"))
         if not args.source:  # warm-up: fills the bytecode cache
@@ -169,9 +161,9 @@ def main() -> None:
         for i in range(args.repeat):
             starts.append(_python_startup(env))
             times, wall = _child_times(args.scenario, args.dt, str(Path(tmp) / f"run{i}"), env)
+            heavy.update(times.pop("heavy"))
             runs.append(times)
             walls.append(wall)
-            lazy.append(_lazy_import_time(env))
         if args.importtime:
             _importtime(25, env)
     med = {name: statistics.median(r[name] for r in runs) for name in runs[0]}
@@ -187,8 +179,8 @@ def main() -> None:
     print(f"  {'outside plan+replay':22s} {statistics.median(outside):7.3f}"
           f"   (of which import spacerobot beyond pinocchio: {med['import spacerobot']:.3f})")
     print(f"  {'process':22s} {statistics.median(walls):7.3f}")
-    print(f"  (plan and torques+replay include importing {LAZY_IN_WORK}: "
-          f"{statistics.median(lazy):.3f} s, measured apart)")
+    print(f"  heavy libraries the run imported: {', '.join(sorted(heavy)) or 'none'} "
+          f"(of {', '.join(HEAVY)})")
 
 
 if __name__ == "__main__":
