@@ -61,28 +61,33 @@ def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def _bracket_columns(s: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, ...]:
-    """:func:`_bracket` of many rows at once: the six columns, the same operations."""
-    a0, a1, a2, w0, w1, w2 = s[:, 0], s[:, 1], s[:, 2], s[:, 3], s[:, 4], s[:, 5]
-    b0, b1, b2, x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2], x[:, 3], x[:, 4], x[:, 5]
-    return (w1 * b2 - w2 * b1 + a1 * x2 - a2 * x1,
-            w2 * b0 - w0 * b2 + a2 * x0 - a0 * x2,
-            w0 * b1 - w1 * b0 + a0 * x1 - a1 * x0,
-            w1 * x2 - w2 * x1,
-            w2 * x0 - w0 * x2,
-            w0 * x1 - w1 * x0)
+def _bracket_columns(s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """:func:`_bracket` of many rows at once, transposed: (6, N) from (6, N) ``s`` and ``x``.
+
+    The same operations in the same order as :func:`_bracket` (so the same bits per row).
+    """
+    a0, a1, a2, w0, w1, w2 = s
+    b0, b1, b2, x0, x1, x2 = x
+    out = np.empty((6, s.shape[1]))
+    out[0] = w1 * b2 - w2 * b1 + a1 * x2 - a2 * x1
+    out[1] = w2 * b0 - w0 * b2 + a2 * x0 - a0 * x2
+    out[2] = w0 * b1 - w1 * b0 + a0 * x1 - a1 * x0
+    out[3] = w1 * x2 - w2 * x1
+    out[4] = w2 * x0 - w0 * x2
+    out[5] = w0 * x1 - w1 * x0
+    return out
 
 
 def bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:
     """se(3) bracket ``[s, x]`` of the free-flyer blocks, row-wise; zero on the joints."""
     out = np.zeros_like(x)
-    out[:, :6] = np.column_stack(_bracket_columns(s, x))
+    out[:, :6] = _bracket_columns(s[:, :6].T, x[:, :6].T).T
     return out
 
 
 #: Up to this many rows, :func:`dexp_inv_rows` goes row by row (Python floats are cheaper
 #: than numpy calls for a few rows; both do the same operations, so the bits agree).
-_FEW = 6
+_FEW = 16
 
 
 def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -95,8 +100,9 @@ def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
             out[k, :6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
                            0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
         return out
-    c = np.column_stack(_bracket_columns(sigma, v))
-    d = np.column_stack(_bracket_columns(sigma, c))
+    st = sigma[:, :6].T
+    c = _bracket_columns(st, v[:, :6].T)
+    d = _bracket_columns(st, c)
     out = v.copy()
-    out[:, :6] += 0.5 * c + d / 12.0
+    out[:, :6] += (0.5 * c + d / 12.0).T
     return out

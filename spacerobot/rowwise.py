@@ -67,7 +67,7 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     if a.shape != b.shape:
         a, b = np.broadcast_arrays(a, b)
-    if a.size <= 24:  # a few vectors: Python floats, the same IEEE operations, no overhead
+    if a.size <= 48:  # a few vectors: Python floats, the same IEEE operations, no overhead
         rows = [(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
                 for (a0, a1, a2), (b0, b1, b2) in zip(a.reshape(-1, 3).tolist(),
                                                       b.reshape(-1, 3).tolist())]
