@@ -12,9 +12,6 @@ Quick start::
     print(result.summary()["ee_error_mm"])   # replayed tracking error per end-effector [mm]
 """
 
-import sys as _sys
-import types as _types
-
 from ._version import __version__
 from .errors import (
     BatchError,
@@ -40,38 +37,41 @@ from .errors import (
 
 # The rest is imported on first use (PEP 562): ``import spacerobot`` stays quick (no
 # Pinocchio, SciPy, yourdfpy, meshcat or matplotlib) and each name pulls in only its module.
-# public name -> (submodule, name in it)
+# public name -> (module under spacerobot, name in it). No public name is the name of a
+# top-level subpackage, so importing a module never rebinds one: ``spacerobot.mount`` stays
+# the function (the module is ``spacerobot.model.mount``).
 _LAZY: dict[str, tuple[str, str]] = {
-    **{n: ("batch", n) for n in ("BatchReport", "run_chunk", "run_study")},
-    **{n: ("dynamics", n) for n in ("plan_torques", "replay")},
-    **{n: ("loads", n) for n in ("Load", "LoadSet")},
-    "system_momentum": ("momentum", "momentum"),
-    "momentum_matrix": ("momentum", "momentum_matrix"),
-    **{n: ("mount", n) for n in ("ArmMount", "BoxSatellite", "MountReport", "available_arms",
-                                 "mount")},
-    **{n: ("pipeline", n) for n in ("compare", "run", "run_many")},
-    **{n: ("planner", n) for n in ("Plan", "Planner")},
-    "write_plots": ("plots", "write_plots"),
-    **{n: ("profiles", n) for n in ("Pulse", "Ramp", "Sine", "Step", "Table")},
-    "Posture": ("redundancy", "Posture"),
-    "Result": ("results", "Result"),
-    **{n: ("robot", n) for n in ("Robot", "RobotOptions", "RobotState", "load_robot")},
-    **{n: ("scenario", n) for n in ("InitialState", "Scenario", "builtin_scenarios",
-                                    "load_scenario")},
-    **{n: ("study", n) for n in ("Study", "load_study", "study_from_dict")},
-    "plot_study": ("studyplot", "plot_study"),
-    **{n: ("tables", n) for n in ("TableModel", "register_profile", "register_trajectory")},
-    "EndEffectorTask": ("tasks", "EndEffectorTask"),
-    **{n: ("trajectories", n) for n in ("FunctionTrajectory", "Hold", "Line", "Spline",
-                                        "Trajectory")},
-    **{n: ("viewer", n) for n in ("LiveViewer", "write_html")},
+    **{n: ("runs.batch", n) for n in ("BatchReport", "run_chunk", "run_study")},
+    **{n: ("physics.dynamics", n) for n in ("plan_torques", "replay")},
+    **{n: ("motion.loads", n) for n in ("Load", "LoadSet")},
+    "system_momentum": ("physics.momentum", "momentum"),
+    "momentum_matrix": ("physics.momentum", "momentum_matrix"),
+    **{n: ("model.mount", n) for n in ("ArmMount", "BoxSatellite", "MountReport",
+                                       "available_arms", "mount")},
+    **{n: ("runs.pipeline", n) for n in ("compare", "run", "run_many")},
+    **{n: ("planning.planner", n) for n in ("Plan", "Planner")},
+    "write_plots": ("viz.plots", "write_plots"),
+    **{n: ("motion.profiles", n) for n in ("Pulse", "Ramp", "Sine", "Step", "Table")},
+    "Posture": ("planning.redundancy", "Posture"),
+    "Result": ("runs.results", "Result"),
+    **{n: ("model.robot", n) for n in ("Robot", "RobotOptions", "RobotState", "load_robot")},
+    **{n: ("inputs.scenario", n) for n in ("InitialState", "Scenario", "builtin_scenarios",
+                                           "load_scenario")},
+    **{n: ("runs.study", n) for n in ("Study", "load_study", "study_from_dict")},
+    "plot_study": ("viz.studyplot", "plot_study"),
+    **{n: ("inputs.tables", n) for n in ("TableModel", "register_profile",
+                                         "register_trajectory")},
+    "EndEffectorTask": ("motion.tasks", "EndEffectorTask"),
+    **{n: ("motion.trajectories", n) for n in ("FunctionTrajectory", "Hold", "Line",
+                                               "Spline", "Trajectory")},
+    **{n: ("viz.viewer", n) for n in ("LiveViewer", "write_html")},
 }
 
 
 def __getattr__(name: str) -> object:
     from importlib import import_module
 
-    if name not in _LAZY:  # a submodule, e.g. ``spacerobot.pipeline`` (imported on use too)
+    if name not in _LAZY:  # a subpackage, e.g. ``spacerobot.runs`` (imported on use too)
         if not name.startswith("__"):
             try:
                 return import_module(f".{name}", __name__)
@@ -88,23 +88,6 @@ def __getattr__(name: str) -> object:
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
-
-class _Package(_types.ModuleType):
-    """The package's module: ``spacerobot.mount`` stays the function ``mount``.
-
-    Importing the submodule ``spacerobot.mount`` binds it as the package's attribute
-    ``mount``; the public name is the function of that submodule (as it was when every name
-    was imported eagerly), so bind that instead.
-    """
-
-    def __setattr__(self, name: str, value: object) -> None:
-        if (isinstance(value, _types.ModuleType) and name in _LAZY
-                and value.__name__ == f"{__name__}.{_LAZY[name][0]}"):
-            value = getattr(value, _LAZY[name][1])
-        super().__setattr__(name, value)
-
-
-_sys.modules[__name__].__class__ = _Package
 
 __all__ = [
     "__version__",

@@ -182,7 +182,7 @@ class StepSizeError(SpaceRobotError):
 class OutputError(SpaceRobotError):
     """An output file or folder cannot be written (a file in the way, a read-only folder).
 
-    The default error of :mod:`spacerobot.atomic`; the library functions that write files
+    The default error of :mod:`spacerobot.runs.atomic`; the library functions that write files
     raise their own class instead (:class:`ResultError`, :class:`PlotError`, ...).
     """
 

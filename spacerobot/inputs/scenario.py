@@ -1,0 +1,347 @@
+"""Scenarios: robot, tasks, loads, time grid, momentum mode and initial state.
+
+A scenario is a TOML file (see ``spacerobot/scenarios/*.toml`` and the README for the
+format) or a :class:`Scenario` built in Python. Built-in scenarios are the TOML files
+shipped in the package (``paper-1``, ``paper-2``, ``paper-3``). Every key is checked:
+an unknown key, a wrong type, a vector of the wrong length or a non-finite number is a
+:class:`ScenarioError` naming the file and the key.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._validate import read_toml, vector3
+from ..errors import ScenarioError, UnknownScenario
+from ..model.robot import RobotOptions
+from ..motion.loads import Load
+from ..motion.profiles import Profile, Table
+from ..motion.tasks import AXES, EndEffectorTask
+from ..motion.trajectories import Trajectory
+from ..planning.planner import MOMENTUM_MODES, grid_size
+from ..planning.redundancy import Posture
+from .schema import validate_scenario
+from .tables import PROFILES, TRAJECTORIES, BuildContext, build
+
+SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+#: Default target of the replayed end-effector error from the integration [m].
+DEFAULT_TOLERANCE = 2e-8
+#: Default largest internal step [s] (the replay's half steps). With longer steps the
+#: error approaches the tolerance while the estimates stay below it: on paper-1..3 at a
+#: tolerance of 1e-6 m, replay errors up to 5.5e-8, 2.6e-7, 5.2e-7 m at 0.02, 0.03, 0.04 s.
+DEFAULT_MAX_STEP = 0.02
+
+
+
+@dataclass
+class InitialState:
+    """Initial state of a scenario.
+
+    Attributes:
+        base_position: Satellite position [m].
+        base_rpy: Satellite roll, pitch, yaw [rad].
+        momentum: Initial system momentum ``[P; L]`` about the world origin
+            [kg·m/s, kg·m²/s]; the initial velocities follow from it and the tasks.
+        joints: Initial joint values [rad]; when ``None`` they come from inverse kinematics.
+        ik_seed: Seed of the inverse kinematics (chooses the branch, e.g. elbow up/down).
+    """
+
+    base_position: Sequence[float] = (0.0, 0.0, 0.0)
+    base_rpy: Sequence[float] = (0.0, 0.0, 0.0)
+    momentum: Sequence[float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    joints: Sequence[float] | None = None
+    ik_seed: Sequence[float] | None = None
+
+    def __post_init__(self) -> None:
+        self.base_position = tuple(vector3(self.base_position, "initial.base_position"))
+        self.base_rpy = tuple(vector3(self.base_rpy, "initial.base_rpy"))
+        h0 = np.asarray(self.momentum, dtype=float)
+        if h0.shape != (6,) or not np.isfinite(h0).all():
+            raise ScenarioError(
+                f"initial.momentum: expected 6 finite numbers [P; L], got {list(self.momentum)}"
+            )
+        self.momentum = tuple(h0.tolist())
+        for key in ("joints", "ik_seed"):
+            value = getattr(self, key)
+            if value is not None:
+                arr = np.asarray(value, dtype=float)
+                if arr.ndim != 1 or not np.isfinite(arr).all():
+                    raise ScenarioError(f"initial.{key}: expected finite numbers, got {value}")
+                setattr(self, key, tuple(arr.tolist()))
+
+
+@dataclass
+class Scenario:
+    """Everything a run needs.
+
+    Attributes:
+        name: Short name.
+        robot: URDF path or built-in model name.
+        tasks: End-effector tasks.
+        loads: External loads.
+        duration: Length of the manoeuvre [s].
+        dt: Time step of the output grid [s].
+        momentum: ``"considered"`` or ``"ignored"``.
+        initial: Initial state.
+        description: One line of text.
+        max_condition: Singularity threshold of the planner.
+        max_drift: Largest deviation of the plan from the references [m, rad].
+        check_joint_limits: Stop with :class:`JointLimitError` when the plan leaves the
+            URDF's joint position limits.
+        tolerance: Target of the replayed end-effector error over the run [m], a quarter
+            for the plan and the rest for the replay; their internal steps adapt to it
+            (``None``: fixed steps of ``dt``).
+        max_step: Largest internal step [s] (``None``: :data:`DEFAULT_MAX_STEP`).
+        source: The TOML file it came from, if any.
+        redundancy: Null-space objective for redundant task systems
+            (:class:`~spacerobot.planning.redundancy.Posture`), or ``None`` for minimum-norm rates.
+        robot_options: How the robot file is loaded (satellite link, strict, package
+            folders, xacro arguments).
+    """
+
+    name: str
+    robot: str | Path
+    tasks: list[EndEffectorTask]
+    loads: list[Load] = field(default_factory=list)
+    duration: float = 5.0
+    dt: float = 1e-3
+    momentum: str = "considered"
+    initial: InitialState = field(default_factory=InitialState)
+    description: str = ""
+    max_condition: float = 1e6
+    max_drift: float = 1e-4
+    check_joint_limits: bool = True
+    tolerance: float | None = DEFAULT_TOLERANCE
+    max_step: float | None = None
+    source: Path | None = None
+    redundancy: Posture | None = None
+    robot_options: RobotOptions = field(default_factory=RobotOptions)
+
+    @property
+    def internal_max_step(self) -> float | None:
+        """The largest internal step in use [s] (``None`` with fixed steps)."""
+        if self.tolerance is None:
+            return None
+        return self.max_step if self.max_step is not None else DEFAULT_MAX_STEP
+
+    def with_options(self, momentum: str | None = None, dt: float | None = None) -> Scenario:
+        """Copy with another momentum mode and/or time step."""
+        out = copy.copy(self)
+        if momentum is not None:
+            if momentum not in MOMENTUM_MODES:
+                raise ScenarioError(
+                    f"momentum mode '{momentum}' unknown; valid: {', '.join(MOMENTUM_MODES)}"
+                )
+            out.momentum = momentum
+        if dt is not None:
+            out.dt = _positive(dt, "dt", "options")
+            _check_grid(out.duration, out.dt, f"{self.source or self.name}: dt (option)")
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as a TOML-like table (what :func:`scenario_from_dict` reads).
+
+        Time-dependent loads given as Python callables are recorded by name only.
+        """
+        initial: dict[str, Any] = {
+            "base_position": [float(x) for x in self.initial.base_position],
+            "base_rpy": [float(x) for x in self.initial.base_rpy],
+            "momentum": [float(x) for x in self.initial.momentum],
+        }
+        for key in ("joints", "ik_seed"):
+            value = getattr(self.initial, key)
+            if value is not None:
+                initial[key] = [float(x) for x in value]
+        tasks = []
+        for task in self.tasks:
+            entry: dict[str, Any] = {
+                "axes": [AXES[r] for r in task.rows],
+                "offset": list(task.offset),
+                "trajectory": _trajectory_table(task.trajectory),
+            }
+            if task.frame is not None:
+                entry["frame"] = task.frame
+            tasks.append(entry)
+        loads = []
+        for load in self.loads:
+            entry = {"name": load.name, "frame": load.frame}
+            entry["point"] = load.point if isinstance(load.point, str) else list(
+                map(float, load.point))
+            for key in ("force", "moment"):
+                value = getattr(load, key)
+                entry[key] = _load_vector_table(value)
+            entry["expressed_in"] = load.expressed_in
+            loads.append(entry)
+        robot = str(self.robot)
+        planner: dict[str, Any] = {"max_condition": float(self.max_condition),
+                                   "max_drift": float(self.max_drift),
+                                   "check_joint_limits": bool(self.check_joint_limits),
+                                   "fixed_step": self.tolerance is None}
+        if self.tolerance is not None:
+            planner["tolerance"] = float(self.tolerance)
+        if self.max_step is not None:
+            planner["max_step"] = float(self.max_step)
+        if self.redundancy is not None:
+            planner["posture"] = self.redundancy.to_dict()
+        out = {
+            "name": self.name, "description": self.description, "robot": robot,
+            "duration": float(self.duration), "dt": float(self.dt), "momentum": self.momentum,
+            "initial": initial, "tasks": tasks, "loads": loads, "planner": planner,
+        }
+        options = self.robot_options.to_dict()
+        if options:
+            out["robot_options"] = options
+        return out
+
+
+def _load_vector_table(value: Any) -> Any:
+    """A load's force or moment as written in a scenario table."""
+    if isinstance(value, Profile):
+        try:
+            return value.to_dict()
+        except NotImplementedError:  # a table built in Python: no file to point to
+            pass
+    if callable(value):
+        return f"<callable {getattr(value, '__name__', type(value).__name__)}>"
+    return [float(x) for x in value]
+
+
+def _trajectory_table(trajectory: Trajectory) -> dict[str, Any]:
+    try:
+        return trajectory.to_dict()
+    except NotImplementedError:  # a user's own Trajectory subclass: recorded by name
+        return {"type": f"<{type(trajectory).__name__} (Python)>"}
+
+
+# -- from a validated file to the engine's objects ---------------------------------------------
+def _positive(value: float, key: str, source: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or value <= 0:
+        raise ScenarioError(f"{source}: {key}: must be a finite number > 0, got {value!r}")
+    return float(value)
+
+
+def _check_grid(duration: float, dt: float, where: str) -> None:
+    try:
+        grid_size(duration, dt)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{where}: {exc}") from None
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
+                       base_dir: Path | None = None) -> Scenario:
+    """Build a :class:`Scenario` from a parsed TOML table.
+
+    The table is validated against :class:`spacerobot.inputs.schema.ScenarioTable`, then
+    converted once into the engine's objects.
+
+    Args:
+        data: The table.
+        source: Name used in error messages (the file path).
+        base_dir: Folder that relative paths (robot, load tables, trajectory files) are
+            resolved against; relative table and trajectory paths use the current
+            directory when it is ``None``.
+
+    Raises:
+        ScenarioError: On any invalid key or value.
+    """
+    table = validate_scenario(data, source)
+    robot: str | Path = table.robot
+    if Path(robot).suffix and not Path(robot).is_absolute() and base_dir is not None:
+        robot = (base_dir / robot).resolve()
+    _check_grid(table.duration, table.dt, f"{source}: dt")
+
+    def context(where: str) -> BuildContext:
+        return BuildContext(source, where, base_dir)
+
+    tasks = []
+    for i, task in enumerate(table.tasks):
+        trajectory = build(TRAJECTORIES, task.trajectory, context(f"tasks[{i}].trajectory"))
+        try:
+            tasks.append(EndEffectorTask(task.frame, trajectory, task.axes, task.offset))
+        except ScenarioError as exc:  # what the task and its trajectory say together
+            raise ScenarioError(f"{source}: tasks[{i}]: {exc}") from exc
+
+    loads = []
+    for i, load in enumerate(table.loads):
+        vectors = {}
+        for key in ("force", "moment"):
+            value = getattr(load, key)
+            if not isinstance(value, list):
+                value = build(PROFILES, value, context(f"loads[{i}].{key}"))
+            if isinstance(value, Table) and not (value.times[0] <= 0.0
+                                                 and value.times[-1] >= table.duration):
+                raise ScenarioError(
+                    f"{source}: loads[{i}].{key}.file: table '{value.file}' covers t = "
+                    f"{value.times[0]:g} .. {value.times[-1]:g} s; the scenario needs "
+                    f"0 .. {table.duration:g} s")
+            vectors[key] = value
+        loads.append(Load(frame=load.frame, force=vectors["force"], moment=vectors["moment"],
+                          point=load.point, name=load.name, expressed_in=load.expressed_in))
+
+    planner = table.planner
+    tolerance = None if planner.fixed_step else (
+        planner.tolerance if planner.tolerance is not None else DEFAULT_TOLERANCE)
+    posture = planner.posture
+    options = table.robot_options
+    dirs = [str((base_dir / d).resolve()) if base_dir is not None and not Path(d).is_absolute()
+            else d for d in options.package_dirs]
+    return Scenario(
+        name=table.name if table.name is not None else Path(source).stem,
+        robot=robot,
+        tasks=tasks,
+        loads=loads,
+        duration=table.duration,
+        dt=table.dt,
+        momentum=table.momentum,
+        initial=InitialState(**table.initial.model_dump()),
+        description=table.description,
+        max_condition=planner.max_condition,
+        max_drift=planner.max_drift,
+        check_joint_limits=planner.check_joint_limits,
+        tolerance=tolerance,
+        max_step=planner.max_step,
+        redundancy=None if posture is None else Posture(posture.gain, posture.joints),
+        robot_options=RobotOptions(base=options.base, strict=options.strict,
+                                   package_dirs=tuple(dirs),
+                                   xacro_args=tuple(options.xacro_args.items())),
+    )
+
+
+def builtin_scenarios() -> dict[str, Path]:
+    """Built-in scenario names and their TOML files."""
+    return {p.stem: p for p in sorted(SCENARIO_DIR.glob("*.toml"))}
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a built-in scenario by name, or a scenario TOML file.
+
+    Raises:
+        UnknownScenario: If it is neither a built-in name nor an existing file.
+        ScenarioError: If the file is not valid TOML or not a valid scenario.
+    """
+    builtins = builtin_scenarios()
+    key = str(name_or_path)
+    path = builtins.get(key, Path(name_or_path))
+    if not path.is_file():
+        raise UnknownScenario(key, builtins)
+    data = read_toml(path, ScenarioError)
+    scenario = scenario_from_dict(data, source=str(path), base_dir=path.parent)
+    scenario.source = path.resolve()
+    return scenario
+
+
+def initial_base(initial: InitialState) -> tuple[np.ndarray, np.ndarray]:
+    """Base position [m] and rotation matrix of an initial state."""
+    import pinocchio as pin
+
+    return np.asarray(initial.base_position, float), pin.rpy.rpyToMatrix(
+        np.asarray(initial.base_rpy, float)
+    )

@@ -1,0 +1,102 @@
+"""Lie-group pieces of Runge-Kutta-Munthe-Kaas (RKMK4) on the configuration manifold.
+
+The configuration ``q`` of a free-floating robot lives on SE(3) × R^n; its velocity ``v``
+is the body twist of the root (LOCAL frame) followed by the joint rates. An RKMK4 step
+(:func:`spacerobot.integrate.stepping.integrate`) writes the stages as ``q_k ⊕ σ``
+(``pin.integrate``) and integrates ``σ`` in the tangent space with ``σ̇ = dexp⁻¹(σ) v``,
+where, for the free-flyer block (Pinocchio's right trivialisation ``q ⊕ σ = q · exp(σ)``),
+
+    dexp⁻¹(σ) v = v + ½ [σ, v] + 1/12 [σ, [σ, v]] + O(|σ|⁴),
+
+which is exact enough for order 4. Joints with one degree of freedom (revolute, unbounded
+revolute, prismatic) live on abelian groups and need no correction. Vector-valued states
+(momentum ``h``, velocity ``v``) are carried along with the classical RK4 weights.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+
+def _bracket(s: Sequence[float], x: Sequence[float]) -> tuple[float, ...]:
+    """se(3) bracket ``[(a, α), (b, β)] = (α × b + a × β, α × β)`` on 6-tuples."""
+    a0, a1, a2, w0, w1, w2 = s
+    b0, b1, b2, x0, x1, x2 = x
+    return (w1 * b2 - w2 * b1 + a1 * x2 - a2 * x1,
+            w2 * b0 - w0 * b2 + a2 * x0 - a0 * x2,
+            w0 * b1 - w1 * b0 + a0 * x1 - a1 * x0,
+            w1 * x2 - w2 * x1,
+            w2 * x0 - w0 * x2,
+            w0 * x1 - w1 * x0)
+
+
+def dexp_inv(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Tangent-space rate ``σ̇`` that produces velocity ``v`` at ``q ⊕ σ``.
+
+    The series is truncated after the |σ|² term (error O(|σ|⁴) relative to ``v``).
+    Only the free-flyer block (first six components, ``[linear; angular]``) is corrected:
+    ``v + ½ [σ, v] + 1/12 [σ, [σ, v]]``.
+    """
+    s = sigma[:6].tolist()
+    c0, c1, c2, c3, c4, c5 = c = _bracket(s, v[:6].tolist())
+    d0, d1, d2, d3, d4, d5 = _bracket(s, c)
+    out = v.copy()
+    out[:6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
+                0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
+    return out
+
+
+def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Tangent ``c`` with ``q ⊕ c = (q ⊕ a) ⊕ b`` (any ``q``).
+
+    Exact: the free-flyer block composes in SE(3), ``log6(exp6(a) · exp6(b))``, the
+    one-degree-of-freedom joints add. It is rounded relative to the size of the tangents,
+    unlike ``pin.difference`` of two configurations (rounded to their own size).
+    """
+    out = a + b
+    out[:6] = pin.log6(pin.exp6(a[:6]) * pin.exp6(b[:6])).vector
+    return out
+
+
+def _bracket_columns(s: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, ...]:
+    """:func:`_bracket` of many rows at once: the six columns, the same operations."""
+    a0, a1, a2, w0, w1, w2 = s[:, 0], s[:, 1], s[:, 2], s[:, 3], s[:, 4], s[:, 5]
+    b0, b1, b2, x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2], x[:, 3], x[:, 4], x[:, 5]
+    return (w1 * b2 - w2 * b1 + a1 * x2 - a2 * x1,
+            w2 * b0 - w0 * b2 + a2 * x0 - a0 * x2,
+            w0 * b1 - w1 * b0 + a0 * x1 - a1 * x0,
+            w1 * x2 - w2 * x1,
+            w2 * x0 - w0 * x2,
+            w0 * x1 - w1 * x0)
+
+
+def bracket_rows(s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """se(3) bracket ``[s, x]`` of the free-flyer blocks, row-wise; zero on the joints."""
+    out = np.zeros_like(x)
+    out[:, :6] = np.column_stack(_bracket_columns(s, x))
+    return out
+
+
+#: Up to this many rows, :func:`dexp_inv_rows` goes row by row (Python floats are cheaper
+#: than numpy calls for a few rows; both do the same operations, so the bits agree).
+_FEW = 6
+
+
+def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """:func:`dexp_inv` of every row: (N, nv) x (N, nv) -> (N, nv), the same bits per row."""
+    if len(sigma) <= _FEW:
+        out = v.copy()
+        for k, (s, x) in enumerate(zip(sigma[:, :6].tolist(), v[:, :6].tolist())):
+            c0, c1, c2, c3, c4, c5 = c = _bracket(s, x)
+            d0, d1, d2, d3, d4, d5 = _bracket(s, c)
+            out[k, :6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
+                           0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
+        return out
+    c = np.column_stack(_bracket_columns(sigma, v))
+    d = np.column_stack(_bracket_columns(sigma, c))
+    out = v.copy()
+    out[:, :6] += 0.5 * c + d / 12.0
+    return out

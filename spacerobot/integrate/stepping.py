@@ -1,0 +1,863 @@
+"""Error-controlled RKMK4 on the configuration manifold, with dense output on any grid.
+
+The planner and the replay integrate ``q̇ = v(q, y, t)`` (on SE(3) × R^n) together with a
+vector state ``ẏ = f(q, y, t)`` (the momentum, or the velocity). The internal steps are
+chosen by the error of each step, not by the output grid:
+
+* **Error estimate.** Classical RK4 has an embedded third-order formula that uses the
+  first stage of the next step (FSAL): ``ŷ = y + h (k1/6 + k2/3 + k3/3 + k5/6)``, so
+  ``e = h/6 (k4 − k5)`` costs no extra evaluation. ``k4`` and ``k5`` are both tangent
+  rates in the chart at the step's start (``k5 = dexp⁻¹(σ) v(q_{n+1})``). It estimates
+  the error of the third-order solution, not of the fourth-order one that is kept: on
+  the replay it overestimated the error by 100–4000× (paper-1..3). The replay uses
+  **step doubling** instead (``estimate="doubling"``): two half steps are kept (two
+  nodes) and one whole step from the same start gives Richardson's estimate of their
+  error, ``e = (Δ_½ − Δ_1)/15``, from the increments (for ``q`` the two half steps'
+  tangents composed, :func:`spacerobot.integrate.lie.compose`), so that it is rounded relative to
+  the step. That is 11 evaluations for two nodes instead of 8, and about half the
+  evaluations for the same tolerance, because the estimate is now of the error actually
+  made. ``max_step`` bounds the half steps.
+* **Error per unit step.** A step is accepted when ``‖e‖ ≤ tol · h / T``, so the errors of
+  all steps add up to about ``tol`` over the duration ``T``; ``‖e‖`` is measured by the
+  caller in metres at the end-effectors (see :class:`ErrorScale`: a rate error counts for
+  the time left in the run).
+* **Step ladder.** Step sizes are rounded down to ``dt · 2^(k/16)`` (:func:`ladder`): the
+  same run computed twice with different rounding (another LAPACK) takes the same steps.
+* **Breakpoints.** Times where a load or a reference changes phase (a step, a pulse, the
+  end of an acceleration phase) end a segment: a node is placed there, the step ending
+  there evaluates its last stage just before it (left limit) and the next one starts
+  with the value just after it. No step jumps over a short pulse.
+* **Dense output.** Between nodes, ``q`` is a cubic Hermite curve in the chart at the
+  step's start (matching ``q`` and ``v`` at both ends) and vector quantities are cubic
+  Hermite curves (value and rate at both ends) or cubic splines through the nodes of
+  their segment: fourth order, like the steps.
+
+``tol=None`` gives the fixed-step scheme (one step per output sample).
+
+**Many runs at once.** :func:`integrate_runs` advances any number of runs of one model
+together — a single run is a batch of one. Each run keeps its own steps, rejections,
+segments and errors, but one loop iteration attempts one step of every run still going,
+and every arithmetic of the integrator (stages on the manifold, ``dexp⁻¹``, error
+estimates, step size control, node bookkeeping) is one numpy operation on the stacked
+runs; the caller's right-hand side gets all rows at once. The kernels
+(:mod:`spacerobot.integrate.rowwise`) give each row the bits it gets alone, so a run's result does
+not depend on the runs it is grouped with. A run that fails is recorded with its error
+and the others go on.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import NonFiniteError, StepSizeError
+from .lie import bracket_rows, dexp_inv_rows
+from .rowwise import compose_rows, cross, integrate_rows
+
+#: Right-hand side: (q, y, t) -> (velocity, dy/dt).
+Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
+
+_SAFETY = 0.9
+#: Error estimates of :func:`integrate`: the embedded formula, or step doubling.
+ESTIMATES = ("embedded", "doubling")
+#: Step sizes live on the ladder dt·2^(k/_RUNGS): rounding differences in an error
+#: estimate (another BLAS, runs advanced together) then almost never change a step.
+_RUNGS = 16
+_MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before giving up
+_GROW, _SHRINK = 4.0, 0.2
+
+
+@dataclass
+class ErrorScale:
+    """Turns a step's error in ``(q, y)`` into an end-effector distance [m].
+
+    Attributes:
+        reach: Largest distance from the root to a tracked point [m]: angles [rad] are
+            multiplied by it.
+        y_scale: Per component of ``y``: metres per unit of error (e.g. the remaining
+            duration [s] for a velocity error [m/s]), shape (ny,).
+    """
+
+    reach: float
+    y_scale: np.ndarray
+    duration: float | None = None
+
+    def __call__(self, e_q: np.ndarray, e_y: np.ndarray, t: float = 0.0) -> float:
+        """Size [m] of an error ``e_q`` (tangent, nv) and ``e_y`` (ny) made before ``t`` [s].
+
+        With a ``duration``, ``y_scale`` is the factor at ``t = 0`` and shrinks with the
+        time left, ``(duration − t) / duration``: a rate error made at ``t`` can only act
+        for the rest of the run.
+        """
+        lin = max(abs(e_q[0]), abs(e_q[1]), abs(e_q[2]))
+        rot = float(np.abs(e_q[3:]).max()) if len(e_q) > 3 else 0.0
+        ey = float(np.abs(e_y * self.y_scale).max()) if len(e_y) else 0.0
+        if self.duration is not None:
+            ey *= max(0.0, self.duration - t) / self.duration
+        rot *= self.reach
+        if lin != lin or rot != rot or ey != ey:  # NaN wins (as np.maximum in integrate_runs)
+            return math.nan
+        return max(lin, rot, ey)
+
+
+@dataclass
+class Nodes:
+    """Accepted nodes of an integration.
+
+    Attributes:
+        t: Node times (M,) [s]; a breakpoint appears twice (end of one segment, start of
+            the next).
+        t_eval: Times the node was evaluated at (M,) [s]: ``t``, except at the end of a
+            segment, evaluated just before its breakpoint (the left limit).
+        q: Configurations (M, nq).
+        v: Velocities (M, nv).
+        y: Vector states (M, ny).
+        f: Rates ``dy/dt`` (M, ny).
+        sigma: Tangent step from node i to node i+1 in the chart at node i (M, nv); zero
+            for the last node of a segment.
+        k_end: ``dexp⁻¹(σ_i) v_{i+1}``, the rate at the step's end in that chart (M, nv).
+        step: True where a step starts at the node (False at the end of a segment).
+        evaluations: Right-hand-side evaluations spent, accepted or not.
+        rejected: Rejected steps.
+    """
+
+    t: np.ndarray
+    t_eval: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    y: np.ndarray
+    f: np.ndarray
+    sigma: np.ndarray
+    k_end: np.ndarray
+    step: np.ndarray
+    evaluations: int
+    rejected: int
+
+    def locate(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Step index, elapsed time [s] and step length [s] of each time.
+
+        Steps of zero length are skipped: a step of one ulp (a segment that ends one ulp
+        before the duration, e.g. a line of phases 1.4 + 2.8 + 0.8 s in a 5 s run) has
+        its half-step node on one of its ends.
+        """
+        starts = np.flatnonzero(self.step)
+        starts = starts[self.t[starts + 1] > self.t[starts]]
+        t0 = self.t[starts]
+        pos = np.searchsorted(t0, times, side="right") - 1
+        pos = np.clip(pos, 0, len(starts) - 1)
+        idx = starts[pos]
+        return idx, times - self.t[idx], self.t[idx + 1] - self.t[idx]
+
+    def configurations(self, model: pin.Model, times: np.ndarray,
+                       acc: np.ndarray | None = None) -> np.ndarray:
+        """Dense configurations at ``times``: Hermite curves in the chart of each step.
+
+        Cubic (``q`` and ``v`` at both ends); quintic when the accelerations at the nodes
+        ``acc`` (M, nv) are given (then also ``dv/dt`` matches at both ends).
+        """
+        idx, s, h = self.locate(times)
+        u = (s / h)[:, None]
+        hh = h[:, None]
+        sigma, k1, k0 = self.sigma[idx], self.k_end[idx], self.v[idx]
+        if acc is None:
+            xi = (u * (1 - u) ** 2 * hh * k0 + u * u * (3 - 2 * u) * sigma
+                  + u * u * (u - 1) * hh * k1)
+        else:
+            a0 = acc[idx]
+            starts = np.flatnonzero(self.step)  # the end curvature, once per step
+            end_rate = np.zeros_like(self.v)
+            end_rate[starts] = _dexp_inv_rate(self.sigma[starts], self.k_end[starts],
+                                              self.v[starts + 1], acc[starts + 1])
+            a1 = end_rate[idx]
+            u2, u3 = u * u, u * u * u
+            w = 1 - u
+            # quintic Hermite basis on [0, 1] (value, slope, curvature at both ends)
+            b10 = u * w ** 3 * (1 + 3 * u)
+            b20 = 0.5 * u2 * w ** 3
+            b01 = u3 * (10 - 15 * u + 6 * u2)
+            b11 = u3 * w * (3 * u - 4)
+            b21 = 0.5 * u3 * w * w
+            xi = (b10 * hh * k0 + b20 * hh * hh * a0 + b01 * sigma + b11 * hh * k1
+                  + b21 * hh * hh * a1)
+        return integrate_many(model, self.q[idx], xi)
+
+    def hermite(self, values: np.ndarray, rates: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Cubic Hermite interpolation of node ``values`` with their time ``rates``."""
+        idx, s, h = self.locate(times)
+        u = (s / h)[:, None]
+        hh = h[:, None]
+        y0, y1, d0, d1 = values[idx], values[idx + 1], rates[idx], rates[idx + 1]
+        return ((1 + 2 * u) * (1 - u) ** 2 * y0 + u * (1 - u) ** 2 * hh * d0
+                + u * u * (3 - 2 * u) * y1 + u * u * (u - 1) * hh * d1)
+
+    def spline(self, values: np.ndarray) -> PiecewiseCubic:
+        """Cubic splines (not-a-knot) of node ``values`` (M, d), one per segment."""
+        return PiecewiseCubic.through(self, values)
+
+
+def not_a_knot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Coefficients (4, n-1, d) of the not-a-knot cubic spline through ``y`` (n, d) at ``x``.
+
+    The spline of ``scipy.interpolate.CubicSpline(x, y, bc_type="not-a-knot")`` (the same
+    ``c``, to rounding), without importing scipy: the slopes at the knots solve the
+    tridiagonal continuity equations, whose first and last rows (the third derivative
+    continuous across the second and the second-to-last knot) are first folded into their
+    neighbours, so that the rest is diagonally dominant and solved without pivoting.
+    Three points give the parabola through them. ``n ≥ 3``.
+    """
+    dx = np.diff(x)
+    slope = np.diff(y, axis=0) / dx[:, None]
+    n = len(x)
+    if n == 3:  # the parabola (scipy's special case)
+        a = np.array([[1.0, 1.0, 0.0], [dx[1], 2.0 * (dx[0] + dx[1]), dx[0]],
+                      [0.0, 1.0, 1.0]])
+        b = np.stack([2.0 * slope[0], 3.0 * (dx[0] * slope[1] + dx[1] * slope[0]),
+                      2.0 * slope[1]])
+        s = np.linalg.solve(a, b)
+    else:
+        # rows i = 0..n-1: lower[i] s[i-1] + diag[i] s[i] + upper[i] s[i+1] = rhs[i]
+        diag = np.empty(n)
+        lower = np.zeros(n)
+        upper = np.zeros(n)
+        rhs = np.empty((n,) + y.shape[1:])
+        diag[1:-1] = 2.0 * (dx[:-1] + dx[1:])
+        upper[1:-1] = dx[:-1]
+        lower[1:-1] = dx[1:]
+        rhs[1:-1] = 3.0 * (dx[1:, None] * slope[:-1] + dx[:-1, None] * slope[1:])
+        d0, d1 = x[2] - x[0], x[-1] - x[-3]
+        diag[0], upper[0] = dx[1], d0
+        rhs[0] = ((dx[0] + 2.0 * d0) * dx[1] * slope[0] + dx[0] ** 2 * slope[1]) / d0
+        diag[-1], lower[-1] = dx[-2], d1
+        rhs[-1] = (dx[-1] ** 2 * slope[-2] + (2.0 * d1 + dx[-1]) * dx[-2] * slope[-1]) / d1
+        # fold row 0 into row 1 (both have s0 with coefficients diag[0], lower[1]) and row
+        # n-1 into row n-2: rows 1..n-2 then hold s1..s_{n-2} only
+        f0 = lower[1] / diag[0]
+        diag[1] -= f0 * upper[0]
+        rhs[1] = rhs[1] - f0 * rhs[0]
+        f1 = upper[-2] / diag[-1]
+        diag[-2] -= f1 * lower[-1]
+        rhs[-2] = rhs[-2] - f1 * rhs[-1]
+        s = np.empty_like(rhs)
+        # Thomas on rows 1..n-2 (lower[1] and upper[n-2] no longer used)
+        cp = np.empty(n)
+        dp = np.empty_like(rhs)
+        cp[1] = upper[1] / diag[1] if n > 3 else 0.0
+        dp[1] = rhs[1] / diag[1]
+        for i in range(2, n - 1):
+            m = diag[i] - lower[i] * cp[i - 1]
+            cp[i] = upper[i] / m
+            dp[i] = (rhs[i] - lower[i] * dp[i - 1]) / m
+        s[n - 2] = dp[n - 2]
+        for i in range(n - 3, 0, -1):
+            s[i] = dp[i] - cp[i] * s[i + 1]
+        s[0] = (rhs[0] - upper[0] * s[1]) / diag[0]
+        s[-1] = (rhs[-1] - lower[-1] * s[-2]) / diag[-1]
+    t = (s[:-1] + s[1:] - 2.0 * slope) / dx[:, None]
+    c = np.empty((4, n - 1) + y.shape[1:])
+    c[0] = t / dx[:, None]
+    c[1] = (slope - s[:-1]) / dx[:, None] - t
+    c[2] = s[:-1]
+    c[3] = y[:-1]
+    return c
+
+
+class PiecewiseCubic:
+    """A piecewise cubic in time, evaluated fast at one time or vectorised at many.
+
+    Pieces are closed on the left: at a segment break the later segment's piece is used,
+    just before it the earlier one's.
+    """
+
+    def __init__(self, starts: np.ndarray, lengths: np.ndarray, coef: np.ndarray) -> None:
+        self.starts = starts  # (P,) start time of each piece [s]
+        self.lengths = lengths  # (P,) length of each piece [s]
+        self.coef = coef  # (4, P, d) cubic coefficients, highest power first
+        self._starts = starts.tolist()
+
+    @classmethod
+    def through(cls, nodes: Nodes, values: np.ndarray) -> PiecewiseCubic:
+        """Cubic splines through ``values`` at the nodes, one per segment."""
+        starts, lengths, coefs = [], [], []
+        first = 0
+        for last in np.flatnonzero(~nodes.step):
+            t = nodes.t[first: last + 1]
+            y = values[first: last + 1]
+            if len(t) == 2:  # one step: a straight line
+                c = np.zeros((4, 1, values.shape[1]))
+                c[2, 0] = (y[1] - y[0]) / (t[1] - t[0])
+                c[3, 0] = y[0]
+            else:
+                c = not_a_knot(t, y)
+            starts.append(t[:-1])
+            lengths.append(np.diff(t))
+            coefs.append(c)
+            first = last + 1
+        return cls(np.concatenate(starts), np.concatenate(lengths), np.concatenate(coefs, axis=1))
+
+    @classmethod
+    def from_samples(cls, t: np.ndarray, values: np.ndarray) -> PiecewiseCubic:
+        """One cubic spline (not-a-knot) through samples ``values`` (N, d) at times ``t``."""
+        if len(t) < 3:
+            nodes_t = np.asarray(t, dtype=float)
+            c = np.zeros((4, len(t) - 1, values.shape[1]))
+            c[2] = np.diff(values, axis=0) / np.diff(nodes_t)[:, None]
+            c[3] = values[:-1]
+        else:
+            c = not_a_knot(np.asarray(t, dtype=float), np.asarray(values, dtype=float))
+        return cls(np.asarray(t[:-1], dtype=float), np.diff(t), c)
+
+    def at(self, t: float) -> np.ndarray:
+        """Value at one time ``t`` [s]."""
+        i = max(bisect.bisect_right(self._starts, t) - 1, 0)
+        d = t - self._starts[i]
+        return np.array((d * d * d, d * d, d, 1.0)) @ self.coef[:, i]
+
+    def integral(self, start_values: np.ndarray, end_values: np.ndarray,
+                 times: np.ndarray) -> np.ndarray:
+        """Piece-wise antiderivative that takes the given values at both ends of each piece.
+
+        ``y(t) = y_s + ∫_s^t c + (t − s)/L · (y_e − y_s − ∫_s^e c)`` on a piece ``[s, e]``
+        of length ``L``, with ``start_values``/``end_values`` (P, d): continuous, and its
+        derivative is this cubic up to the (small) mismatch of the ends divided by ``L``
+        (e.g. velocities consistent with accelerations).
+        """
+        i = np.maximum(np.searchsorted(self.starts, times, side="right") - 1, 0)
+        c = self.coef[:, i]
+
+        def primitive(d: np.ndarray) -> np.ndarray:
+            return (((c[0] * d / 4 + c[1] / 3) * d + c[2] / 2) * d + c[3]) * d
+
+        d = (times - self.starts[i])[:, None]
+        length = self.lengths[i][:, None]
+        y0 = start_values[i]
+        return y0 + primitive(d) + (d / length) * (end_values[i] - y0 - primitive(length))
+
+    def __call__(self, times: np.ndarray) -> np.ndarray:
+        """Values at many times (N,) -> (N, d)."""
+        i = np.maximum(np.searchsorted(self.starts, times, side="right") - 1, 0)
+        d = (times - self.starts[i])[:, None]
+        c = self.coef[:, i]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+
+_FLAT: dict[int, tuple[pin.Model, bool]] = {}
+
+
+def _flat_joints(model: pin.Model) -> bool:
+    """Whether the joints after the free-flyer root all have nq = nv = 1."""
+    known = _FLAT.get(id(model))
+    if known is None or known[0] is not model:
+        flat = (model.joints[1].shortname() == "JointModelFreeFlyer"
+                and all(j.nq == 1 and j.nv == 1 for j in list(model.joints)[2:]))
+        known = _FLAT[id(model)] = (model, flat)
+    return known[1]
+
+
+def integrate_many(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """``pin.integrate(model, q[k], xi[k])`` for every row, vectorised when it can be.
+
+    A free-flyer root followed by one-degree-of-freedom joints (revolute, prismatic) is
+    done with numpy: ``M · exp6(ξ)`` for the root (position, quaternion ``[x, y, z, w]``),
+    a sum for the joints. Other models call Pinocchio row by row.
+    """
+    if len(q) == 0 or not _flat_joints(model):
+        return np.array([pin.integrate(model, qk, xk) for qk, xk in zip(q, xi)]).reshape(
+            len(q), model.nq)
+    v, w = xi[:, :3], xi[:, 3:6]
+    theta2 = np.einsum("ij,ij->i", w, w)
+    theta = np.sqrt(theta2)
+    small = theta < 1e-4
+    th = np.where(small, 1.0, theta)
+    # V(ω) v = v + a ω×v + b ω×(ω×v), series near zero
+    a = np.where(small, 0.5 - theta2 / 24.0, (1.0 - np.cos(th)) / (th * th))
+    b = np.where(small, 1.0 / 6.0 - theta2 / 120.0, (th - np.sin(th)) / (th * th * th))
+    wv = cross(w, v)
+    trans_local = v + a[:, None] * wv + b[:, None] * cross(w, wv)
+    quat = q[:, 3:7]
+    x, y, z, s = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    # rotate by the quaternion: t = 2 u×p, p' = p + s t + u×t
+    u = quat[:, :3]
+    tt = 2.0 * cross(u, trans_local)
+    out = np.empty_like(q)
+    out[:, :3] = q[:, :3] + trans_local + s[:, None] * tt + cross(u, tt)
+    half = np.where(small, 0.5 - theta2 / 48.0, np.sin(0.5 * th) / th)
+    dx, dy, dz = (half[:, None] * w).T
+    dw = np.cos(0.5 * theta)
+    out[:, 3] = s * dx + x * dw + y * dz - z * dy
+    out[:, 4] = s * dy - x * dz + y * dw + z * dx
+    out[:, 5] = s * dz + x * dy - y * dx + z * dw
+    out[:, 6] = s * dw - x * dx - y * dy - z * dz
+    out[:, 3:7] /= np.linalg.norm(out[:, 3:7], axis=1)[:, None]
+    out[:, 7:] = q[:, 7:] + xi[:, 6:]
+    for k in np.flatnonzero(theta > 3.0):  # turns near π: Pinocchio's quaternion sign
+        out[k] = pin.integrate(model, q[k], xi[k])
+    return out
+
+
+def _dexp_inv_rate(sigma: np.ndarray, sigma_dot: np.ndarray, v: np.ndarray,
+                   a: np.ndarray) -> np.ndarray:
+    """``d/dt dexp⁻¹(σ) v`` for ``σ̇``, ``v̇ = a`` (row-wise, series of :func:`dexp_inv`)."""
+    sv = bracket_rows(sigma, v)
+    return (a + 0.5 * (bracket_rows(sigma_dot, v) + bracket_rows(sigma, a))
+            + (bracket_rows(sigma_dot, sv)
+               + bracket_rows(sigma, bracket_rows(sigma_dot, v) + bracket_rows(sigma, a)))
+            / 12.0)
+
+
+def ladder(h: float, dt: float) -> float:
+    """The largest step ``dt · 2^(k/16)`` (k integer) not above ``h`` [s].
+
+    The error control picks its steps on this ladder, so that two computations of the same
+    run that differ only by rounding (a batch advanced together, another LAPACK) take the
+    same steps and give the same results to rounding, not to the tolerance.
+    """
+    return dt * 2.0 ** (math.floor(math.log2(h / dt) * _RUNGS) / _RUNGS)
+
+
+def segments(duration: float, breakpoints: Sequence[float]) -> list[tuple[float, float]]:
+    """Split ``[0, duration]`` at the breakpoints strictly inside it."""
+    inner = sorted({float(b) for b in breakpoints if 0.0 < b < duration})
+    edges = [0.0, *inner, float(duration)]
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+#: Batched right-hand side: (runs, q, y, t, stage) -> (v, dy/dt), rows in the order of
+#: ``runs``; ``stage`` is "mid" or "end" for the stages of a step (all running runs, in
+#: order), None for the start of a segment (any subset).
+BatchRhs = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, "str | None"],
+                    tuple[np.ndarray, np.ndarray]]
+#: Called on accepted nodes: (runs, rows, t_eval, q, y, v, f, start, stage); ``rows`` are
+#: the positions of ``runs`` among the runs of the last stage evaluation.
+BatchNodeHook = Callable[..., None]
+
+
+class CubicBank:
+    """Many :class:`PiecewiseCubic` (one per run) evaluated at one time per row at once.
+
+    Same pieces as each cubic's :meth:`PiecewiseCubic.at` (closed on the left, the first
+    piece before the start).
+    """
+
+    def __init__(self, cubics: Sequence[PiecewiseCubic]) -> None:
+        self.first = np.cumsum([0] + [len(c.starts) for c in cubics])
+        self.starts = np.concatenate([c.starts for c in cubics])
+        self.coef = np.concatenate([c.coef for c in cubics], axis=1)  # (4, P, d)
+        span = max(float(c.starts[-1] + c.lengths[-1]) for c in cubics)
+        self.span = 2.0 * max(span, 1.0)
+        self.keys = np.concatenate([i * self.span + c.starts for i, c in enumerate(cubics)])
+        self._first = self.first.tolist()
+        self._starts = [c.starts.tolist() for c in cubics]
+
+    def __call__(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Values (K, d) of the cubics of ``runs`` (K,) at the times ``t`` (K,) [s]."""
+        if len(runs) <= 4:  # a few rows: the piece of each by bisection (as the cubic's at())
+            first, starts = self._first, self._starts
+            idx = np.array([first[r] + max(bisect.bisect_right(starts[r], tk) - 1, 0)
+                            for r, tk in zip(runs.tolist(), t.tolist())], dtype=int)
+        else:
+            idx = self._pieces(runs, t)
+        d = (t - self.starts[idx])[:, None]
+        c = self.coef[:, idx]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+    def _pieces(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The piece of each row, vectorised."""
+        lo, hi = self.first[runs], self.first[runs + 1] - 1
+        idx = np.searchsorted(self.keys, runs * self.span + t, side="right") - 1
+        idx = np.clip(idx, lo, hi)
+        # the key rounds at the ulp of run·span: settle the piece with exact comparisons
+        idx = np.where((t < self.starts[idx]) & (idx > lo), idx - 1, idx)
+        nxt = np.minimum(idx + 1, hi)
+        return np.where((nxt > idx) & (t >= self.starts[nxt]), nxt, idx)
+
+
+class _NodeStore:
+    """Nodes of many runs, one list per field and run (rows of the batch's fresh arrays)."""
+
+    _FIELDS = ("t", "t_eval", "q", "v", "y", "f", "sigma", "k_end", "step")
+
+    def __init__(self, n_runs: int, nv: int) -> None:
+        self.lists = {name: [[] for _ in range(n_runs)] for name in self._FIELDS}
+        self._zero = np.zeros(nv)
+
+    def count(self, run: int) -> int:
+        """Nodes of one run so far."""
+        return len(self.lists["t"][run])
+
+    def push(self, runs: np.ndarray, t: np.ndarray, t_eval: np.ndarray, q: np.ndarray,
+             y: np.ndarray, v: np.ndarray, f: np.ndarray) -> None:
+        """Append one node to each of ``runs`` (a step starts there until told otherwise).
+
+        The rows are kept as views: the arrays must not change afterwards.
+        """
+        L, zero = self.lists, self._zero
+        for j, (i, tj, tej) in enumerate(zip(runs.tolist(), t.tolist(), t_eval.tolist())):
+            L["t"][i].append(tj)
+            L["t_eval"][i].append(tej)
+            L["q"][i].append(q[j])
+            L["y"][i].append(y[j])
+            L["v"][i].append(v[j])
+            L["f"][i].append(f[j])
+            L["sigma"][i].append(zero)
+            L["k_end"][i].append(zero)
+            L["step"][i].append(True)
+
+    def set_last(self, name: str, runs: np.ndarray, value: np.ndarray | bool) -> None:
+        """Set a field of the last node of each of ``runs`` (rows of ``value``, or one value)."""
+        lists = self.lists[name]
+        if isinstance(value, bool):
+            for i in runs.tolist():
+                lists[i][-1] = value
+        else:
+            for j, i in enumerate(runs.tolist()):
+                lists[i][-1] = value[j]
+
+    def last(self, name: str, runs: np.ndarray) -> np.ndarray:
+        """A field of the last node of each of ``runs``."""
+        lists = self.lists[name]
+        return np.array([lists[i][-1] for i in runs.tolist()])
+
+    def nodes(self, run: int, nq: int, nv: int, ny: int, evaluations: int,
+              rejected: int) -> Nodes:
+        """The nodes of one run."""
+        L = self.lists
+        width = {"q": nq, "v": nv, "y": ny, "f": ny, "sigma": nv, "k_end": nv}
+        out = {name: np.array(L[name][run], dtype=bool if name == "step" else float)
+               for name in self._FIELDS}
+        for name, w in width.items():
+            out[name] = out[name].reshape(len(L["t"][run]), w)
+        return Nodes(**out, evaluations=evaluations, rejected=rejected)
+
+
+def integrate_runs(
+    model: pin.Model,
+    q0: np.ndarray,
+    y0: np.ndarray,
+    duration: float,
+    rhs: BatchRhs,
+    errors: Sequence[ErrorScale],
+    tol: float | None,
+    dt: float,
+    max_step: float,
+    breakpoints: Sequence[Sequence[float]],
+    failed: dict[int, BaseException],
+    on_nodes: BatchNodeHook | None = None,
+    what: str = "integration",
+    prefetch: Callable[[np.ndarray, np.ndarray, np.ndarray], None] | None = None,
+    estimate: str = "embedded",
+    progress: Callable[[int], None] | None = None,
+) -> list[Nodes | None]:
+    """Integrate many runs of one model at once, in lock-step (a single run: a batch of one).
+
+    Args:
+        model: Pinocchio model (shared by the runs).
+        q0: Initial configurations (N, nq).
+        y0: Initial vector states (N, ny).
+        duration: End time [s] (all runs).
+        rhs: Batched right-hand side (see :data:`BatchRhs`); it records a run's exception in
+            ``failed`` instead of raising.
+        errors: Per run, the size [m] of a step's error (:class:`ErrorScale`).
+        tol: Target error over the duration [m]; ``None`` for fixed steps of ``dt``.
+        dt: Output step [s].
+        max_step: Largest internal step [s] (with step doubling: largest half step).
+        breakpoints: Per run, the times where its right-hand side may jump [s].
+        failed: Run index -> the exception that stopped it (filled by the callbacks and by
+            the integrator itself: :class:`NonFiniteError`, :class:`StepSizeError`).
+        on_nodes: Called on accepted nodes (see :data:`BatchNodeHook`).
+        what: Name for error messages.
+        prefetch: Called before each step with the running runs and their stage times
+            (mid, end).
+        estimate: ``"embedded"`` or ``"doubling"`` (step doubling; without ``on_nodes``
+            and ``prefetch``), see the module's description.
+        progress: Called every few steps (and at the end) with the number of output
+            samples (of step ``dt``) the slowest run has covered.
+
+    Returns:
+        Per run its :class:`Nodes`, or ``None`` if it failed.
+    """
+    n_runs, nv = len(q0), model.nv
+    fixed = tol is None
+    if estimate not in ESTIMATES:
+        raise ValueError(f"estimate must be one of {', '.join(ESTIMATES)}, got {estimate!r}")
+    doubling = estimate == "doubling" and not fixed
+    if doubling and (on_nodes is not None or prefetch is not None):
+        raise ValueError("integrate_runs: step doubling takes no on_nodes or prefetch")
+    h_cap = 2.0 * max_step if doubling else max_step  # a doubled step is two internal steps
+    parts = [[(0.0, float(duration))] if fixed else segments(duration, bp) for bp in breakpoints]
+    store = _NodeStore(n_runs, nv)
+    evaluations = np.zeros(n_runs, dtype=int)
+    rejected = np.zeros(n_runs, dtype=int)
+    h_min = 1e-6 * dt
+    # state of the running runs (rows), run ids in `runs`
+    runs = np.arange(n_runs)
+    q = np.array(q0, dtype=float)
+    y = np.array(y0, dtype=float)
+    seg = np.zeros(n_runs, dtype=int)
+    a_seg = np.array([p[0][0] for p in parts])
+    b_seg = np.array([p[0][1] for p in parts])
+    t = a_seg.copy()
+    h = np.full(n_runs, dt if fixed else min(h_cap, 4.0 * dt))
+    forced = np.zeros(n_runs, dtype=int)
+    forced_next = np.zeros(n_runs, dtype=bool)
+    ny = y0.shape[1]
+    reach = np.array([float(e.reach) for e in errors])
+    y_scale = np.array([np.broadcast_to(np.asarray(e.y_scale, dtype=float), (ny,))
+                        for e in errors]).reshape(n_runs, ny)
+    ages = np.array([e.duration is not None for e in errors], dtype=bool)
+    horizon = np.array([float(e.duration) if e.duration is not None else 1.0 for e in errors])
+    shown = 0  # iterations at the last progress report
+    k_fixed = 0
+    n_fixed = int(round(duration / dt)) if fixed else 0
+
+    def push(rows: np.ndarray, t_: np.ndarray, te: np.ndarray, q_: np.ndarray,
+             y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
+             stage: str | None, stage_rows: np.ndarray) -> None:
+        ids = runs[rows]
+        if not math.isfinite(np.add.reduce(v_, None) + np.add.reduce(f_, None)):  # (or overflow)
+            bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
+            for j in np.flatnonzero(bad):
+                failed.setdefault(int(ids[j]), NonFiniteError(
+                    f"non-finite state in the {what} at t = {te[j]:.4f} s "
+                    f"(node {store.count(int(ids[j]))})"))
+        store.push(ids, t_, te, q_, y_, v_, f_)
+        if on_nodes is not None:
+            on_nodes(ids, stage_rows, te, q_, y_, v_, f_, start, stage)
+
+    def start_segments(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        v_, f_ = rhs(runs[rows], q[rows], y[rows], a_seg[rows], None)
+        evaluations[runs[rows]] += 1
+        push(rows, a_seg[rows], a_seg[rows], q[rows], y[rows], v_, f_, True, None, rows)
+        return v_, f_
+
+    v1, f1 = start_segments(np.arange(n_runs))
+
+    def keep_rows(keep: np.ndarray) -> None:
+        """Drop the rows of the runs that finished or failed from the running state."""
+        nonlocal runs, q, y, v1, f1, t, h, seg, a_seg, b_seg, forced, forced_next
+        nonlocal reach, y_scale, ages, horizon
+        runs, q, y, v1, f1, t, h = (x[keep] for x in (runs, q, y, v1, f1, t, h))
+        seg, a_seg, b_seg = seg[keep], a_seg[keep], b_seg[keep]
+        forced, forced_next = forced[keep], forced_next[keep]
+        reach, y_scale, ages, horizon = reach[keep], y_scale[keep], ages[keep], horizon[keep]
+
+    def rk4(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray,
+            h_: np.ndarray, t_mid_: np.ndarray, t_end_: np.ndarray) -> tuple:
+        """One RKMK4 step of the rows: (σ, Δy, k4, f4)."""
+        s2 = 0.5 * h_ * v_
+        v2, f2 = rhs(ids, integrate_rows(model, q_, s2), y_ + 0.5 * h_ * f_, t_mid_, "mid")
+        k2 = dexp_inv_rows(s2, v2)
+        s3 = 0.5 * h_ * k2
+        v3, f3 = rhs(ids, integrate_rows(model, q_, s3), y_ + 0.5 * h_ * f2, t_mid_, "mid")
+        k3 = dexp_inv_rows(s3, v3)
+        s4 = h_ * k3
+        v4, f4 = rhs(ids, integrate_rows(model, q_, s4), y_ + h_ * f3, t_end_, "end")
+        k4 = dexp_inv_rows(s4, v4)
+        sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
+        dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
+        return sigma_, dy, k4, f4
+
+    while True:
+        if progress is not None and len(runs):
+            shown += 1
+            if shown % 10 == 0:
+                progress(int(float(t.min()) / dt + 1e-9) + 1)
+        # drop the runs that failed
+        if failed:
+            keep = np.array([int(r) not in failed for r in runs], dtype=bool)
+            if not keep.all():
+                keep_rows(keep)
+        if len(runs) == 0:
+            break
+        hh = h.copy()
+        if fixed:
+            t_next = np.full(len(runs), duration if k_fixed + 1 == n_fixed else (k_fixed + 1) * dt)
+            hh = t_next - t
+            t_end = t_next
+            t_mid = np.full(len(runs), (k_fixed + 0.5) * dt)
+        else:
+            hh = np.minimum(hh, h_cap)
+            full = t + hh >= b_seg - 1e-9 * hh
+            halve = ~full & (t + 2 * hh > b_seg)
+            hh = np.where(full, b_seg - t, np.where(halve, 0.5 * (b_seg - t), hh))
+            t_next = np.where(t + hh >= b_seg, b_seg, t + hh)
+            last = t_next == b_seg
+            t_end = np.where(last, np.nextafter(b_seg, a_seg), t_next)
+            t_mid = t + 0.5 * hh
+        if prefetch is not None:
+            prefetch(runs, t_mid, t_end)
+        ids = runs
+        hc = hh[:, None]
+        if doubling:  # as stepping.integrate: two half steps kept, the whole step compared
+            half = 0.5 * hc
+            sig_a, dy_a = rk4(ids, q, y, v1, f1, half, t + 0.25 * hh, t_mid)[:2]
+            q_a, y_a = integrate_rows(model, q, sig_a), y + dy_a
+            v_a, f_a = rhs(ids, q_a, y_a, t_mid, "end")
+            sig_w, dy_w = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)[:2]  # compared only
+            sigma, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:2]
+            q_new, y_new = integrate_rows(model, q_a, sigma), y_a + dy_b
+            v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
+            evaluations[ids] += 11
+            k5 = dexp_inv_rows(sigma, v5)
+            k_a = dexp_inv_rows(sig_a, v_a)
+        else:
+            sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
+            q_new, y_new = integrate_rows(model, q, sigma), y + dy
+            v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
+            evaluations[ids] += 4
+            k5 = dexp_inv_rows(sigma, v5)
+        all_rows = np.arange(len(runs))
+        if fixed:
+            accept = np.ones(len(runs), dtype=bool)
+            was_forced = np.zeros(len(runs), dtype=bool)
+            h_next = h
+        else:
+            if doubling:
+                e_q = (compose_rows(sig_a, sigma) - sig_w) / 15.0
+                e_y = ((dy_a + dy_b) - dy_w) / 15.0
+            else:
+                e_q = (hc / 6.0) * (k4 - k5)
+                e_y = (hc / 6.0) * (f4 - f5)
+            err = np.abs(e_q[:, :3]).max(axis=1)
+            if nv > 3:
+                err = np.maximum(err, reach * np.abs(e_q[:, 3:]).max(axis=1))
+            if e_y.shape[1]:  # a rate error acts for the rest of the run (ErrorScale)
+                ey = np.abs(e_y * y_scale).max(axis=1)
+                if ages.all():
+                    ey = ey * (np.maximum(0.0, horizon - t_next) / horizon)
+                elif ages.any():
+                    ey = np.where(ages, ey * (np.maximum(0.0, horizon - t_next) / horizon), ey)
+                err = np.maximum(err, ey)
+            allowed = tol * hh / duration
+            finite = np.isfinite(err)
+            accept = (err <= allowed) | (forced_next & finite)
+            zero = err == 0  # (inf: ratio 0; NaN stays NaN, quietly)
+            ratio = np.where(zero, _GROW, _SAFETY * (allowed / np.where(zero, 1.0, err)) ** 0.25)
+            rej = np.flatnonzero(~accept)
+            if len(rej):
+                rejected[runs[rej]] += 1
+                shrink = np.where(finite[rej], np.maximum(_SHRINK, ratio[rej]), _SHRINK)
+                hh[rej] = [ladder(x, dt) for x in (hh[rej] * shrink).tolist()]
+                low = rej[hh[rej] < h_min]
+                if len(low):
+                    for r in low[~finite[low]]:
+                        failed.setdefault(int(runs[r]), NonFiniteError(
+                            f"non-finite state in the {what} after t = {t[r]:.4f} s"))
+                    low = low[finite[low]]
+                    forced[low] += 1
+                    for r in low[forced[low] > _MAX_FORCED]:
+                        failed.setdefault(int(runs[r]), StepSizeError(
+                            f"{what}: step size {h_min:.3g} s too small at t = {t[r]:.4f} s "
+                            f"(error {err[r]:.3g} m vs. tolerance {allowed[r]:.3g} m)",
+                            float(t[r]), h_min))
+                    low = low[forced[low] <= _MAX_FORCED]
+                    if len(low):
+                        hh[low] = h_min
+                        forced_next[low] = True
+                        # the smallest step becomes a segment of its own
+                        store.set_last("step", runs[low], False)
+                        push(low, t[low], store.last("t_eval", runs[low]), q[low], y[low],
+                             v1[low], f1[low], True, None, low)
+            was_forced = accept & forced_next
+            forced[accept & ~forced_next] = 0
+            forced_next = forced_next & ~accept
+            grown = (hh[accept] * np.minimum(_GROW, ratio[accept])).tolist()
+            h_next = hh.copy()
+            h_next[accept] = [ladder(x, dt) for x in grown]
+        acc = np.flatnonzero(accept)
+        if len(acc) == len(runs):  # every row: the same without fancy indexing
+            if doubling:
+                store.set_last("sigma", runs, sig_a)
+                store.set_last("k_end", runs, k_a)
+                push(all_rows, t_mid, t_mid, q_a, y_a, v_a, f_a, False, "end", all_rows)
+            store.set_last("sigma", runs, sigma)
+            store.set_last("k_end", runs, k5)
+            # (rebound, never changed in place: the nodes keep views of these rows)
+            q, y, v1, f1, t = q_new, y_new, v5, f5, t_next
+            push(all_rows, t_next, t_end, q_new, y_new, v5, f5, False, "end", all_rows)
+            wf = np.flatnonzero(was_forced)
+            if len(wf):  # the other end of the smallest step's own segment
+                store.set_last("step", runs[wf], False)
+                push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
+        elif len(acc):
+            ids_acc = runs[acc]
+            if doubling:  # the node between the half steps
+                store.set_last("sigma", ids_acc, sig_a[acc])
+                store.set_last("k_end", ids_acc, k_a[acc])
+                push(acc, t_mid[acc], t_mid[acc], q_a[acc], y_a[acc], v_a[acc], f_a[acc],
+                     False, "end", all_rows[acc])
+            store.set_last("sigma", ids_acc, sigma[acc])
+            store.set_last("k_end", ids_acc, k5[acc])
+            q, y, v1, f1, t = q.copy(), y.copy(), v1.copy(), f1.copy(), t.copy()
+            q[acc], y[acc], v1[acc], f1[acc] = q_new[acc], y_new[acc], v5[acc], f5[acc]
+            t[acc] = t_next[acc]
+            push(acc, t[acc], t_end[acc], q[acc], y[acc], v5[acc], f5[acc], False, "end",
+                 all_rows[acc])
+            wf = acc[was_forced[acc]]
+            if len(wf):  # the other end of the smallest step's own segment
+                store.set_last("step", runs[wf], False)
+                push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
+        if fixed:
+            k_fixed += 1
+            done = np.full(len(runs), k_fixed == n_fixed)
+        else:
+            h = h_next
+            done = t >= b_seg
+        ended = np.flatnonzero(done)
+        if len(ended):
+            store.set_last("step", runs[ended], False)
+            seg[ended] += 1
+            more = ended[np.array([seg[r] < len(parts[runs[r]]) for r in ended], dtype=bool)]
+            if len(more):
+                a_seg[more] = [parts[runs[r]][seg[r]][0] for r in more]
+                b_seg[more] = [parts[runs[r]][seg[r]][1] for r in more]
+                t, v1, f1 = t.copy(), v1.copy(), f1.copy()
+                t[more] = a_seg[more]
+                v1[more], f1[more] = start_segments(more)
+            finished = np.setdiff1d(ended, more)
+            if len(finished):
+                keep = np.ones(len(runs), dtype=bool)
+                keep[finished] = False
+                keep_rows(keep)
+    if progress is not None:
+        progress(int(round(duration / dt)) + 1)
+    return [None if i in failed else store.nodes(i, model.nq, nv, y0.shape[1],
+                                                 int(evaluations[i]), int(rejected[i]))
+            for i in range(n_runs)]
+
+
+def integrate(
+    model: pin.Model, q0: np.ndarray, y0: np.ndarray, duration: float, rhs: Rhs,
+    error: ErrorScale, tol: float | None, dt: float, max_step: float,
+    breakpoints: Sequence[float] = (), what: str = "integration", estimate: str = "embedded",
+) -> Nodes:
+    """One run from ``(q0, y0)`` over ``[0, duration]``: :func:`integrate_runs` of one.
+
+    ``rhs(q, y, t) -> (v, dy/dt)`` of one state; the other arguments as there.
+
+    Raises:
+        StepSizeError: If the step size falls below a millionth of ``dt``.
+        NonFiniteError: If the state becomes NaN or infinite.
+    """
+    failed: dict[int, BaseException] = {}
+
+    def batch(runs: np.ndarray, q: np.ndarray, y: np.ndarray, t: np.ndarray,
+              stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+        try:
+            v, f = rhs(q[0], y[0], float(t[0]))
+        except Exception as exc:
+            failed.setdefault(0, exc)
+            return np.full((1, model.nv), np.nan), np.full((1, len(y[0])), np.nan)
+        return np.asarray(v, dtype=float)[None], np.asarray(f, dtype=float)[None]
+
+    nodes = integrate_runs(model, np.asarray(q0, dtype=float)[None],
+                           np.asarray(y0, dtype=float)[None], duration, batch, [error], tol,
+                           dt, max_step, [breakpoints], failed, what=what, estimate=estimate)
+    if failed:
+        raise failed[0]
+    return nodes[0]
+

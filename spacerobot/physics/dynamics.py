@@ -1,0 +1,292 @@
+"""Inverse dynamics along a plan (joint torques, base residual) and forward-dynamics replay.
+
+* :func:`plan_torques` runs RNEA with the external loads along the plan. Its joint rows are
+  the arm torques (the principle of virtual work is in ``f_ext``); its base rows are the
+  wrench the satellite's thrusters would have to add for the plan to happen, ≈ 0 when the
+  momentum is considered.
+* :func:`replay` integrates ABA with the true loads (applied at the current points) and
+  the planned torques, interpolated between samples with a cubic, from the plan's initial
+  state, with RKMK4 on the manifold.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import NonFiniteError, ScenarioError
+from ..integrate.stepping import CubicBank, ErrorScale, Nodes, PiecewiseCubic, integrate_runs
+from ..model.robot import Robot
+from ..motion.loads import LoadBank, LoadSet
+from ..planning.planner import check_finite
+
+
+def plan_torques(
+    robot: Robot, loads: LoadSet, t: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Joint torques and base residual along a plan.
+
+    Args:
+        robot: The robot.
+        loads: External loads.
+        t: Times (N,) [s].
+        q: Configurations (N, nq).
+        v: Velocities (N, nv).
+        a: Accelerations (N, nv).
+
+    Returns:
+        ``(tau, base_residual)``: (N, nj) [N·m or N] and (N, 6), the base rows of RNEA
+        (force [N] and moment [N·m] in the satellite's LOCAL frame).
+    """
+    model, data = robot.model, robot.data
+    out = np.empty((len(t), model.nv))
+    for k in range(len(t)):
+        pin.forwardKinematics(model, data, q[k])
+        fext = loads.f_ext(data, t[k])
+        out[k] = pin.rnea(model, data, q[k], v[k], a[k], fext)
+    return out[:, 6:].copy(), out[:, :6].copy()
+
+
+def midpoint_values(y: np.ndarray) -> np.ndarray:
+    """Cubic (4-point Lagrange) interpolation of samples ``y`` (N, ...) at the midpoints.
+
+    Returns an (N-1, ...) array; fourth-order accurate for smooth data (linear if N < 4).
+    """
+    n = len(y)
+    if n < 4:
+        return 0.5 * (y[:-1] + y[1:])
+    mid = np.empty((n - 1,) + y.shape[1:])
+    mid[1:-1] = (-y[:-3] + 9.0 * y[1:-2] + 9.0 * y[2:-1] - y[3:]) / 16.0
+    mid[0] = 0.3125 * y[0] + 0.9375 * y[1] - 0.3125 * y[2] + 0.0625 * y[3]
+    mid[-1] = 0.0625 * y[-4] - 0.3125 * y[-3] + 0.9375 * y[-2] + 0.3125 * y[-1]
+    return mid
+
+
+@dataclass
+class Replay:
+    """A forward-dynamics simulation sampled on the plan's grid.
+
+    Attributes:
+        t: Times (N,) [s].
+        q: Configurations (N, nq).
+        v: Velocities (N, nv).
+        steps: Internal steps taken.
+        evaluations: Forward-dynamics evaluations (accepted and rejected steps).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    steps: int = 0
+    evaluations: int = 0
+
+
+def replay(
+    robot: Robot, loads: LoadSet, t: np.ndarray, q0: np.ndarray, v0: np.ndarray,
+    tau: np.ndarray | None = None, tol: float | None = None, max_step: float | None = None,
+    breakpoints: Sequence[float] = (),
+    torque: PiecewiseCubic | Callable[[float], np.ndarray] | None = None,
+    reach: float = 1.0, progress: Callable[[int], None] | None = None,
+) -> Replay:
+    """Integrate the forward dynamics with the given joint torques and the external loads.
+
+    Args:
+        robot: The robot.
+        loads: External loads (evaluated at the current configuration).
+        t: Uniform output grid (N,) [s].
+        q0: Initial configuration.
+        v0: Initial velocity.
+        tau: Joint torques on the grid (N, nj); zero when ``None``. Between samples they
+            are interpolated with cubics. The satellite is free floating (no base
+            actuation).
+        tol: Target integration error at the end-effectors [m]; the internal steps adapt
+            to it. ``None``: fixed steps of the grid's spacing.
+        max_step: Largest internal step [s] (default: the duration).
+        breakpoints: Times where the torques or the loads switch [s].
+        torque: Joint torques as a function of time (or a :class:`PiecewiseCubic` of time),
+            instead of ``tau``'s interpolation.
+        reach: Distance [m] that turns angle errors into end-effector errors for ``tol``.
+        progress: Called with the number of samples done, every few steps.
+
+    Raises:
+        ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
+        NonFiniteError: If the simulation produces NaN or infinity.
+    """
+    out = replay_many(robot, [loads], t, [q0], [v0], [tau], tol, max_step, [breakpoints],
+                      [torque], [reach], progress)[0]
+    if isinstance(out, BaseException):
+        raise out
+    return out
+
+
+def replay_inputs(
+    robot: Robot, t: np.ndarray, q0: np.ndarray, v0: np.ndarray, tau: np.ndarray | None,
+    tol: float | None, torque: PiecewiseCubic | Callable[[float], np.ndarray] | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, Callable[[float], np.ndarray]]:
+    """Checked inputs of :func:`replay`: grid, initial state and the torque function.
+
+    Raises:
+        ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
+    """
+    t = np.asarray(t, dtype=float)
+    n = len(t)
+    dt = float(t[1] - t[0]) if n > 1 else 0.0
+    if t.ndim != 1 or (n > 1 and not (dt > 0 and np.allclose(np.diff(t), dt, rtol=1e-9, atol=0))):
+        raise ScenarioError("replay: t must be a uniform, increasing 1-D time grid")
+    if t[0] != 0.0:
+        raise ScenarioError(f"replay: the time grid must start at 0, got {t[0]}")
+    if tau is not None and np.shape(tau) != (n, robot.nj):
+        raise ScenarioError(
+            f"replay: tau must have shape ({n}, {robot.nj}) (samples, joints), "
+            f"got {np.shape(tau)}"
+        )
+    q0 = np.asarray(q0, dtype=float)
+    v0 = np.asarray(v0, dtype=float)
+    if isinstance(torque, PiecewiseCubic):
+        torque = torque.at
+    if torque is None:
+        if tau is None:
+            def torque(_: float) -> np.ndarray:
+                return np.zeros(robot.nj)
+        elif tol is None:  # fixed steps: samples and 4-point cubic midpoints
+            tau_mid = midpoint_values(np.asarray(tau, dtype=float))
+            half = 0.5 * dt
+
+            def torque(time: float) -> np.ndarray:
+                k = int(round(time / half))
+                return tau[k // 2] if k % 2 == 0 else tau_mid[k // 2]
+        else:
+            torque = PiecewiseCubic.from_samples(t, np.asarray(tau, dtype=float)).at
+    return t, q0, v0, torque
+
+
+def replay_output(robot: Robot, t: np.ndarray, nodes: Nodes, tol: float | None) -> Replay:
+    """The replay on the grid ``t`` from the integration's nodes (dense output)."""
+    if tol is None:
+        qs, vs = nodes.q, nodes.y
+    else:
+        qs = nodes.configurations(robot.model, t, nodes.f)
+        vs = nodes.hermite(nodes.y, nodes.f, t)
+    if not (np.isfinite(vs).all() and np.isfinite(qs).all()):
+        check_finite(t, np.hstack([qs, vs]), len(t) - 1, "replay")
+    return Replay(t=t, q=qs, v=vs, steps=int(nodes.step.sum()),
+                  evaluations=nodes.evaluations)
+
+
+def replay_error(duration: float, nv: int, reach: float) -> ErrorScale:
+    """End-effector size [m] of a replay step's error in ``(q, v)``."""
+    scale = np.concatenate([[duration] * 3, [duration * reach] * (nv - 3)])
+    return ErrorScale(reach=reach, y_scale=scale, duration=duration)
+
+
+def replay_many(
+    robot: Robot, loads: Sequence[LoadSet], t: np.ndarray, q0: Sequence[np.ndarray],
+    v0: Sequence[np.ndarray], tau: Sequence[np.ndarray | None], tol: float | None = None,
+    max_step: float | None = None, breakpoints: Sequence[Sequence[float]] | None = None,
+    torque: Sequence[PiecewiseCubic | Callable[[float], np.ndarray] | None] | None = None,
+    reach: Sequence[float] | None = None, progress: Callable[[int], None] | None = None,
+) -> list[Replay | BaseException]:
+    """Forward-dynamics replays of many runs of one robot at once.
+
+    Every argument but the robot, the grid and the options is per run (loads, initial
+    states, torques or torque functions, breakpoints, reach). Returns per run its
+    :class:`Replay`, or the exception its single replay would raise.
+    """
+    n_runs = len(loads)
+    model = robot.model
+    failed: dict[int, BaseException] = {}
+    torque = list(torque) if torque is not None else [None] * n_runs
+    inputs: list = []
+    for i in range(n_runs):
+        try:
+            inputs.append(replay_inputs(robot, t, q0[i], v0[i], tau[i], tol, torque[i]))
+        except Exception as exc:
+            failed[i] = exc
+            inputs.append(None)
+    if failed:  # bad inputs are the caller's mistake for every run alike
+        raise next(iter(failed.values()))
+    grid = inputs[0][0]
+    n = len(grid)
+    if n == 1:
+        return [Replay(t=grid, q=inp[1][None].copy(), v=inp[2][None].copy()) for inp in inputs]
+    dt = float(grid[1] - grid[0])
+    duration = float(grid[-1])
+    datas = [model.createData() for _ in range(n_runs)]
+    functions = [inp[3] for inp in inputs]
+    splines = [f for f in torque if isinstance(f, PiecewiseCubic)]
+    bank = CubicBank(splines) if len(splines) == n_runs else None  # all rows at once
+
+    fk, aba = pin.forwardKinematics, pin.aba
+    f_ext = [ld.f_ext for ld in loads]
+    layout = LoadBank.of(loads)  # constant world loads laid out alike: f_ext inline
+    world = None if layout is None else [
+        [pin.Force(f, m) for f, m in zip(layout.forces[i], layout.moments[i])]
+        for i in range(n_runs)]
+    jids = layout.joint_ids if layout is not None else []
+    n_loads = len(jids)
+    to_joint = [pin.SE3(np.eye(3), p) for p in (layout.points if layout is not None else [])]
+    first_load = [jids.index(j) == n for n, j in enumerate(jids)]
+    shared = pin.StdVec_Force()  # f_ext of the row being evaluated
+    for _ in range(model.njoints):
+        shared.append(pin.Force.Zero())
+    no_tau = np.zeros(model.nv - 6)
+    last: list = [None, None]  # the stage times of the last bank evaluation and its torques
+
+    def rhs(runs: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
+            stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+        out = np.empty_like(v)
+        tau_rows = np.zeros((len(runs), model.nv))
+        if bank is None:
+            tau_rows[:, 6:] = no_tau
+        elif times is last[0]:  # the second stage at the same times (RK4: 2-3, 4-5)
+            tau_rows[:, 6:] = last[1]
+        else:
+            last[:] = [times, bank(runs, times)]
+            tau_rows[:, 6:] = last[1]
+        ids, ts = runs.tolist(), times.tolist()
+        q_rows, v_rows, tau_list = list(q), list(v), list(tau_rows)  # row views, made once
+        for j in range(len(ids)):
+            i = ids[j]
+            data = datas[i]
+            qj = q_rows[j]
+            try:
+                fk(model, data, qj)
+                if bank is None:
+                    tau_rows[j, 6:] = functions[i](ts[j])
+                if world is None:
+                    forces = f_ext[i](data, ts[j])
+                else:  # LoadSet.f_ext of constant world loads, inline
+                    oMi, wrenches, forces = data.oMi, world[i], shared
+                    for n in range(n_loads):
+                        x = to_joint[n]
+                        x.rotation = oMi[jids[n]].rotation.T
+                        f = x.act(wrenches[n])
+                        forces[jids[n]] = f if first_load[n] else forces[jids[n]] + f
+                out[j] = aba(model, data, qj, v_rows[j], tau_list[j], forces)
+            except Exception as exc:  # recorded for this run only
+                failed.setdefault(i, exc)
+                out[j] = np.nan
+        return v, out
+
+    reaches = np.ones(n_runs) if reach is None else np.asarray(reach, dtype=float)
+    errors = [replay_error(duration, model.nv, float(r)) for r in reaches]
+    bps = [tuple(breakpoints[i] if breakpoints is not None else ()) + tuple(ld.breakpoints())
+           for i, ld in enumerate(loads)]
+    nodes = integrate_runs(
+        model, np.array([inp[1] for inp in inputs]), np.array([inp[2] for inp in inputs]),
+        duration, rhs, errors, tol, dt,
+        max_step if max_step is not None else duration, bps, failed, what="replay",
+        estimate="doubling", progress=progress)
+    out: list[Replay | BaseException] = []
+    for i, node in enumerate(nodes):
+        if i in failed or node is None:
+            out.append(failed.get(i, NonFiniteError("replay failed")))
+            continue
+        try:
+            out.append(replay_output(robot, grid, node, tol))
+        except Exception as exc:
+            out.append(exc)
+    return out

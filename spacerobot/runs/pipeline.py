@@ -1,0 +1,571 @@
+"""One run: load the robot, find the start, plan, compute torques, replay, collect.
+
+:func:`run` is what ``spacerobot run`` calls; :func:`compare` runs both momentum modes.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._version import __version__
+from ..errors import (
+    CompareError,
+    InverseKinematicsError,
+    JointLimitError,
+    ScenarioError,
+    SpaceRobotError,
+)
+from ..inputs.scenario import Scenario, initial_base, load_scenario
+from ..inputs.tables import trajectory_key
+from ..integrate.stepping import PiecewiseCubic
+from ..model.robot import Robot, RobotOptions
+from ..motion.loads import LoadSet
+from ..motion.tasks import resolve_tasks
+from ..physics.dynamics import Replay, plan_torques, replay, replay_many
+from ..physics.momentum import about_origin_rows, centroidal_map
+from ..planning.ik import joint_box, solve_ik, task_errors
+from ..planning.planner import MOMENTUM_MODES, Plan, Planner, grid_size, plan_many
+from .progress import StageProgress, stage
+from .results import Result
+
+
+def initial_configuration(robot: Robot, scenario: Scenario) -> np.ndarray:
+    """The scenario's initial configuration: base pose plus joints (given or from IK).
+
+    With the scenario's ``check_joint_limits``, the start is inside the URDF joint limits:
+    IK keeps its iterates inside them, and given joints outside them are an error.
+
+    Raises:
+        InverseKinematicsError: If IK cannot reach the start points (inside the limits).
+        JointLimitError: If given joints are outside the limits.
+        ScenarioError: If given joints do not put the end-effectors at their starts.
+    """
+    position, rotation = initial_base(scenario.initial)
+    q_base = robot.configuration(position, rotation)
+    init = scenario.initial
+    for key, value in (("joints", init.joints), ("ik_seed", init.ik_seed)):
+        if value is not None and len(value) != robot.nj:
+            raise ScenarioError(
+                f"{scenario.source or scenario.name}: initial.{key}: expected {robot.nj} "
+                f"numbers (one per joint: {', '.join(robot.joint_names)}), got {len(value)}"
+            )
+    if init.joints is None:
+        try:
+            return solve_ik(robot, scenario.tasks, q_base, seed=init.ik_seed,
+                            limits=scenario.check_joint_limits)
+        except InverseKinematicsError as exc:
+            raise InverseKinematicsError(f"{scenario.source or scenario.name}: {exc}") from exc
+    if scenario.check_joint_limits:
+        _check_start_joints(robot, scenario, np.asarray(init.joints, dtype=float))
+    q = q_base.copy()
+    robot.set_joints(q, init.joints)
+    for task, err in zip(scenario.tasks, task_errors(robot, scenario.tasks, q)):
+        miss = float(np.linalg.norm(err[list(task.rows)]))
+        if miss > 1e-6:
+            raise ScenarioError(
+                f"{scenario.source or scenario.name}: initial.joints put '{task.frame}' "
+                f"{miss:.3g} from the start of its trajectory; use ik_seed instead"
+            )
+    return q
+
+
+def _check_start_joints(robot: Robot, scenario: Scenario, joints: np.ndarray) -> None:
+    """Raise if the scenario's ``initial.joints`` [rad, m] are outside the URDF limits."""
+    box = joint_box(robot)
+    for k in np.flatnonzero(box.outside(joints)):
+        lo, hi, value = box.lower[k], box.upper[k], joints[k]
+        turned = float(box.wrapped(joints)[k])  # the same pose, 2π turns away
+        hint = ""
+        if lo <= turned <= hi:
+            turns = round(abs(turned - value) / (2.0 * np.pi))
+            hint = (f"; {value:.6g} {'-' if turned < value else '+'} {turns}·2π = "
+                    f"{turned:.6g} is inside")
+        raise JointLimitError(
+            f"{_source(scenario)}: initial.joints: joint '{box.names[k]}' = {value:.6g} "
+            f"outside [{lo:.6g}, {hi:.6g}] (limits from the URDF){hint}; the start must be "
+            "inside the limits (or set planner.check_joint_limits = false)"
+        )
+
+
+def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
+                  vs: np.ndarray | None, rotations: bool = True,
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Positions (N, k, 3), rotations (N, k, 3, 3) of frames and the momentum (N, 6).
+
+    One pass of forward kinematics per sample (the centroidal map computes it when the
+    momentum is asked for, with velocities ``vs``). Without ``rotations`` they stay NaN.
+    """
+    model, data = robot.model, robot.data
+    n = len(qs)
+    pos = np.empty((n, len(frame_ids), 3))
+    rot = np.full((n, len(frame_ids), 3, 3), np.nan)
+    h_com = np.empty((n, 6)) if vs is not None else None
+    com = np.empty((n, 3))
+    for k in range(n):
+        if h_com is not None and vs is not None:
+            h_com[k] = centroidal_map(model, data, qs[k]) @ vs[k]
+            com[k] = data.com[0]
+        else:
+            pin.forwardKinematics(model, data, qs[k])
+        for i, fid in enumerate(frame_ids):
+            pose = pin.updateFramePlacement(model, data, fid)
+            pos[k, i] = pose.translation
+            if rotations:
+                rot[k, i] = pose.rotation
+    if h_com is not None:
+        h_com = about_origin_rows(h_com, com)  # about the CoM -> about the origin
+    return pos, rot, h_com
+
+
+#: What :func:`run` returns: every array, or what the summary needs.
+OUTPUTS = ("all", "summary")
+
+
+class RunCache:
+    """What runs of one batch share: loaded robots and initial configurations.
+
+    Many scenarios of a study use the same robot and the same start (e.g. a sweep over the
+    loads): the URDF is then loaded and checked once, and the inverse kinematics solved
+    once. Every run still plans, computes torques and replays on its own, so its result is
+    the one a single :func:`run` gives.
+    """
+
+    def __init__(self) -> None:
+        self._robots: dict[str, Robot] = {}
+        self._starts: dict[tuple, np.ndarray] = {}
+
+    def robot(self, ref: str | Path, options: RobotOptions | None = None) -> Robot:
+        """The robot of a scenario's ``robot`` entry (a path or a built-in name)."""
+        options = options or RobotOptions()
+        path = Path(ref)
+        if path.is_file():  # a file: its content may change between batches
+            stat = path.stat()
+            key = f"{path.resolve()}@{stat.st_mtime_ns}:{stat.st_size}"
+        else:
+            key = str(ref)
+        key += repr(options)
+        if key not in self._robots:
+            self._robots[key] = options.load(ref)
+        return self._robots[key]
+
+    def initial_configuration(self, robot: Robot, scenario: Scenario) -> np.ndarray:
+        """:func:`initial_configuration`, solved once per robot and start."""
+        key = _start_key(robot, scenario)
+        if key not in self._starts:
+            self._starts[key] = initial_configuration(robot, scenario)
+        return self._starts[key].copy()
+
+
+def _start_key(robot: Robot, scenario: Scenario) -> tuple:
+    """What the initial configuration depends on: robot, base pose, joints/seed, task starts."""
+    init = scenario.initial
+    tasks = []
+    for task in scenario.tasks:
+        rot = task.trajectory.start_rotation()
+        tasks.append((task.frame, tuple(task.rows), tuple(task.offset),
+                      tuple(task.trajectory.start_position().tolist()),
+                      None if rot is None else tuple(rot.ravel().tolist())))
+    return (id(robot), tuple(init.base_position), tuple(init.base_rpy),
+            None if init.joints is None else tuple(init.joints),
+            None if init.ik_seed is None else tuple(init.ik_seed), tuple(tasks),
+            bool(scenario.check_joint_limits))  # the IK keeps inside the limits or not
+
+
+def run(
+    scenario: Scenario | str | Path,
+    momentum_mode: str | None = None,
+    dt: float | None = None,
+    robot: Robot | None = None,
+    progress: StageProgress | None = None,
+    cache: RunCache | None = None,
+    outputs: str = "all",
+) -> Result:
+    """Plan, compute torques and replay one scenario.
+
+    Args:
+        scenario: A :class:`Scenario`, a built-in scenario name or a TOML path.
+        momentum_mode: Override the scenario's mode (``"considered"`` or ``"ignored"``).
+        dt: Override the scenario's time step [s].
+        robot: A robot already loaded from the scenario's URDF (saves reloading).
+        progress: ``progress(stage, done, total)``, called every few steps of the plan and
+            of the replay (``stage`` is ``"plan"`` or ``"replay"``); see
+            :func:`spacerobot.runs.progress.terminal_progress`.
+        cache: Robots and initial configurations shared with other runs (batches).
+        outputs: ``"all"`` (every array of the result file) or ``"summary"`` (only what
+            :meth:`Result.summary` needs: no planned end-effectors, wrench or momenta, and
+            ``v`` not projected onto the momentum equation; the summary numbers are the
+            same). A summary result cannot be saved.
+
+    Returns:
+        The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
+
+    Raises:
+        SpaceRobotError: On any invalid input, unreachable start or singular task.
+    """
+    setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
+    planner, robot = setup.planner, setup.robot
+    plan = planner.plan(setup.q0, setup.scenario.initial.momentum, setup.scenario.duration,
+                        setup.scenario.dt, tol=setup.plan_tol,
+                        max_step=setup.scenario.internal_max_step,
+                        progress=stage(progress, "plan", setup.samples),
+                        dense=outputs == "all")
+    setup.check_plan(plan)
+    tau, residual, sim = torques_and_replay(robot, setup.loads, planner, plan, setup.replay_tol,
+                                            setup.scenario.internal_max_step,
+                                            progress=stage(progress, "replay", setup.samples))
+    return setup.result(plan, tau, residual, sim)
+
+
+@dataclass
+class RunSetup:
+    """One run ready to plan: checked scenario, robot, loads, planner and start.
+
+    Attributes:
+        scenario: The scenario (mode and step applied, tasks resolved on the robot).
+        robot: The robot.
+        loads: Its loads.
+        planner: Its planner.
+        q0: Initial configuration.
+        outputs: ``"all"`` or ``"summary"`` (see :func:`run`).
+    """
+
+    scenario: Scenario
+    robot: Robot
+    loads: LoadSet
+    planner: Planner
+    q0: np.ndarray
+    outputs: str
+
+    @property
+    def samples(self) -> int:
+        """Samples of the output grid."""
+        return grid_size(self.scenario.duration, self.scenario.dt)
+
+    @property
+    def plan_tol(self) -> float | None:
+        """The plan's share of the tolerance [m] (``None``: fixed steps)."""
+        # the tolerance bounds the replayed end-effector error. The plan's momentum error
+        # reaches the replay about doubled (measured on paper-1..3: the plan's own
+        # end-effector error stays ~100x smaller, its tasks are enforced), so the plan gets
+        # a quarter of it; the replay's step-doubling estimate is close to its own error
+        # (measured 0.03-0.54 of its share at tolerances 2e-8 and 1e-10; less where
+        # max_step caps the steps)
+        tol = self.scenario.tolerance
+        return None if tol is None else tol / 4.0
+
+    @property
+    def replay_tol(self) -> float | None:
+        """The replay's share of the tolerance [m] (``None``: fixed steps)."""
+        tol = self.scenario.tolerance
+        return None if tol is None else 3.0 * tol / 4.0
+
+    def check_plan(self, plan: Plan) -> None:
+        """Joint limits along the plan, when the scenario asks for them."""
+        if self.scenario.check_joint_limits:
+            self.robot.check_joint_limits(plan.q, plan.t, f"{_source(self.scenario)}: the plan")
+
+    def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay) -> Result:
+        """The :class:`Result` of this run from its plan, torques and replay."""
+        return _result(self.scenario, self.robot, self.planner, plan, tau, residual, sim,
+                       self.outputs)
+
+
+def _source(scenario: Scenario) -> str:
+    return str(scenario.source or scenario.name)
+
+
+def prepare(
+    scenario: Scenario | str | Path,
+    momentum_mode: str | None = None,
+    dt: float | None = None,
+    robot: Robot | None = None,
+    cache: RunCache | None = None,
+    outputs: str = "all",
+) -> RunSetup:
+    """Check one run and build its planner and start (arguments as in :func:`run`).
+
+    Raises:
+        SpaceRobotError: On any invalid input or unreachable start.
+    """
+    if outputs not in OUTPUTS:
+        raise ScenarioError(f"outputs '{outputs}' unknown; valid: {', '.join(OUTPUTS)}")
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    scenario = scenario.with_options(momentum_mode, dt)
+    if robot is None:
+        robot = (cache.robot(scenario.robot, scenario.robot_options) if cache is not None
+                 else scenario.robot_options.load(scenario.robot))
+    source = _source(scenario)
+    scenario = replace(scenario, tasks=resolve_tasks(robot, scenario.tasks, source))
+    loads = LoadSet(robot, scenario.loads, source=source)
+    planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
+                      max_condition=scenario.max_condition, max_drift=scenario.max_drift,
+                      source=source, redundancy=scenario.redundancy)
+    samples = grid_size(scenario.duration, scenario.dt)
+    if robot.plane is not None:  # before the start solve: a tilted axis is the real cause
+        from ..model.planar import check_joint_axes
+
+        check_joint_axes(robot, source)
+    q0 = (cache.initial_configuration(robot, scenario) if cache is not None
+          else initial_configuration(robot, scenario))
+    if robot.plane is not None:
+        from ..model.planar import check_run
+
+        check_run(robot, scenario.tasks, loads, q0, scenario.initial.momentum,
+                  np.linspace(0.0, scenario.duration, min(samples, 1001)), source)
+    return RunSetup(scenario, robot, loads, planner, q0, outputs)
+
+
+def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
+            residual: np.ndarray, sim: Replay, outputs: str) -> Result:
+    frame_ids = planner.frame_ids
+    refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
+    desired = np.stack([ref.position for ref in refs], axis=1)
+    full = outputs == "all"
+    oriented = any(ref.rotation is not None and task.tracks_full_orientation
+                   for ref, task in zip(refs, scenario.tasks))
+    simulated, sim_rot, momentum_simulated = _frame_states(
+        robot, frame_ids, sim.q, sim.v if full else None, rotations=oriented or full)
+    rot_err = np.full((len(plan.t), len(refs)), np.nan)
+    for i, (ref, task) in enumerate(zip(refs, scenario.tasks)):
+        if ref.rotation is not None and task.tracks_full_orientation:
+            rel = np.einsum("nji,njk->nik", ref.rotation, sim_rot[:, i])
+            rot_err[:, i] = [np.linalg.norm(pin.log3(r)) for r in rel]
+    axes = np.zeros((len(refs), 6), dtype=bool)
+    for i, task in enumerate(scenario.tasks):
+        axes[i, list(task.rows)] = True
+    if not full:
+        return Result(arrays={
+            "t": plan.t, "q": plan.q, "tau": tau, "joint_names": np.array(robot.joint_names),
+            "ee_names": np.array([task.frame for task in scenario.tasks]),
+            "ee_desired": desired, "ee_simulated": simulated, "q_simulated": sim.q,
+            "base_residual": residual, "task_axes": axes, "ee_orientation_error": rot_err,
+        }, meta={**_meta(scenario, robot), "outputs": "summary"})
+    planned = plan.ee_position
+    if planned is None:
+        planned = _frame_states(robot, frame_ids, plan.q, None)[0]
+    assert plan.wrench is not None and momentum_simulated is not None  # dense outputs
+    arrays = {
+        "t": plan.t,
+        "q": plan.q,
+        "v": plan.v,
+        "a": plan.a,
+        "tau": tau,
+        "joint_names": np.array(robot.joint_names),
+        "joint_units": np.array(robot.joint_units),
+        "ee_names": np.array([task.frame for task in scenario.tasks]),
+        "ee_desired": desired,
+        "ee_planned": planned,
+        "ee_simulated": simulated,
+        "q_simulated": sim.q,
+        "v_simulated": sim.v,
+        "momentum": plan.momentum,
+        "momentum_simulated": momentum_simulated,
+        "wrench": plan.wrench,
+        "base_residual": residual,
+        "task_axes": axes,
+        "ee_orientation_error": rot_err,
+    }
+    return Result(arrays=arrays, meta=_meta(scenario, robot))
+
+
+def run_many(
+    scenarios: Sequence[Scenario | str | Path],
+    cache: RunCache | None = None,
+    outputs: str = "summary",
+    batch_size: int = 64,
+) -> list[Result | BaseException]:
+    """Many runs, advanced together where they share a robot and tasks (batch studies).
+
+    The runs are grouped by robot, tracked frames and trajectories, duration, step and
+    tolerance; each group is planned and replayed in lock-step by
+    one integrator (``batch_size`` runs at a time), so that the Python work of
+    each integration step is paid once for the group. Every run's result is the one
+    :func:`run` gives it (to rounding).
+
+    Args:
+        scenarios: The runs (scenarios, built-in names or TOML paths).
+        cache: Robots and initial configurations shared with other runs.
+        outputs: As in :func:`run`.
+        batch_size: Largest number of runs advanced together.
+
+    Returns:
+        Per scenario, in order, its :class:`Result` or the exception that stopped it
+        (a :class:`SpaceRobotError` for a bad input, a singular task, ...).
+    """
+    if outputs not in OUTPUTS:
+        raise ScenarioError(f"outputs '{outputs}' unknown; valid: {', '.join(OUTPUTS)}")
+    if not (isinstance(batch_size, int) and batch_size >= 1):
+        raise ScenarioError(f"batch_size must be an integer ≥ 1, got {batch_size!r}")
+    cache = cache if cache is not None else RunCache()
+    out: list[Result | BaseException | None] = [None] * len(scenarios)
+    groups: dict[tuple, list[tuple[int, RunSetup]]] = {}
+    for k, scenario in enumerate(scenarios):
+        try:
+            setup = prepare(scenario, cache=cache, outputs=outputs)
+        except Exception as exc:
+            out[k] = exc
+            continue
+        sc, planner = setup.scenario, setup.planner
+        key = (id(setup.robot), tuple(planner.frame_ids),
+               tuple(tuple(r.tolist()) for r in planner.rows),
+               tuple(trajectory_key(task.trajectory) for task in sc.tasks),
+               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step,
+               None if sc.redundancy is None else json.dumps(sc.redundancy.to_dict(),
+                                                             sort_keys=True))
+        groups.setdefault(key, []).append((k, setup))
+    for members in groups.values():
+        for start in range(0, len(members), batch_size):
+            part = members[start: start + batch_size]
+            for k, result in zip([k for k, _ in part],
+                                 _run_together([setup for _, setup in part])):
+                out[k] = result
+    return [r if r is not None else ScenarioError("run not done") for r in out]
+
+
+def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
+    """Plan, torques, replay and result of runs that share a robot and tasks."""
+    first = setups[0]
+    sc = first.scenario
+    plans = plan_many(
+        [s.planner for s in setups], [s.q0 for s in setups],
+        [s.scenario.initial.momentum for s in setups], sc.duration, sc.dt,
+        tol=first.plan_tol, max_step=sc.internal_max_step, dense=first.outputs == "all")
+    results: list[Result | BaseException] = [
+        p if isinstance(p, BaseException) else ScenarioError("not replayed") for p in plans]
+    ready: list[tuple[int, Plan, np.ndarray, np.ndarray, PiecewiseCubic | None]]
+    ready = []
+    for k, (setup, plan) in enumerate(zip(setups, plans)):
+        if isinstance(plan, BaseException):
+            continue
+        try:
+            setup.check_plan(plan)
+            tau, residual, torque = torques(setup.robot, setup.loads, plan, setup.replay_tol)
+        except Exception as exc:
+            results[k] = exc
+            continue
+        ready.append((k, plan, tau, residual, torque))
+    if not ready:
+        return results
+    fixed = first.replay_tol is None
+    sims = replay_many(
+        first.robot, [setups[k].loads for k, *_ in ready], ready[0][1].t,
+        [plan.q[0] for _, plan, *_ in ready], [plan.v[0] for _, plan, *_ in ready],
+        [tau for _, _, tau, _, _ in ready], tol=first.replay_tol,
+        max_step=sc.internal_max_step,
+        breakpoints=None if fixed else [setups[k].planner.breakpoints() for k, *_ in ready],
+        torque=None if fixed else [torque for *_, torque in ready],
+        reach=None if fixed else [plan.reach for _, plan, *_ in ready])
+    for (k, plan, tau, residual, _), sim in zip(ready, sims):
+        if isinstance(sim, BaseException):
+            results[k] = sim
+            continue
+        try:
+            results[k] = setups[k].result(plan, tau, residual, sim)
+        except Exception as exc:
+            results[k] = exc
+    return results
+
+
+def torques_and_replay(
+    robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tol: float | None,
+    max_step: float | None = None, progress: Callable[[int], None] | None = None,
+) -> tuple[np.ndarray, np.ndarray, Replay]:
+    """Torques and base residual on the plan's grid, and the replay with those torques.
+
+    With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and the torques
+    between them are cubic splines through those values (split at the breakpoints); the
+    replay uses the same splines at its own steps.
+    """
+    tau, residual, torque = torques(robot, loads, plan, tol)
+    if torque is None:
+        return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau,
+                                     progress=progress)
+    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
+                 breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
+                 progress=progress)
+    return tau, residual, sim
+
+
+def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
+            ) -> tuple[np.ndarray, np.ndarray, PiecewiseCubic | None]:
+    """Torques and base residual on the plan's grid, and the torques as a function of time.
+
+    With internal steps, RNEA at the plan's nodes and cubic splines through them (returned,
+    for the replay); with fixed steps, RNEA on the grid (no splines: the replay
+    interpolates the samples).
+    """
+    nodes = plan.nodes
+    if tol is None or nodes is None or plan.node_a is None:
+        tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
+        return tau, residual, None
+    tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
+    tau_spline = nodes.spline(tau_n)
+    return tau_spline(plan.t), nodes.spline(residual_n)(plan.t), tau_spline
+
+
+def compare(scenario: Scenario | str | Path, dt: float | None = None,
+            progress: StageProgress | None = None) -> dict[str, Result]:
+    """Run a scenario with the momentum ignored and considered; results by mode.
+
+    ``progress(stage, done, total)`` gets stages ``"ignored plan"``, ``"ignored replay"``,
+    ``"considered plan"``, ...
+
+    Both modes are run even when the first fails. An error of the scenario itself (the same
+    error in both modes, e.g. an unknown frame) is raised as it is.
+
+    Raises:
+        CompareError: If one mode fails (or both, with different errors): names the mode,
+            carries the successful results (``results``) and the errors (``failures``).
+        SpaceRobotError: On an invalid scenario or robot.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    robot = scenario.robot_options.load(scenario.robot)
+
+    def prefixed(mode: str) -> StageProgress | None:
+        if progress is None:
+            return None
+        return lambda name, done, total: progress(f"{mode} {name}", done, total)
+
+    results: dict[str, Result] = {}
+    failures: dict[str, SpaceRobotError] = {}
+    for mode in ("ignored", "considered"):
+        try:
+            results[mode] = run(scenario, mode, dt, robot=robot, progress=prefixed(mode))
+        except SpaceRobotError as exc:
+            failures[mode] = exc
+    if not failures:
+        return results
+    errors = list(failures.values())
+    if not results and all(type(e) is type(errors[0]) and str(e) == str(errors[0])
+                           for e in errors):
+        raise errors[0]  # not about the mode: the scenario itself is wrong
+    raise CompareError(failures, results)
+
+
+def _meta(scenario: Scenario, robot: Robot) -> dict[str, Any]:
+    return {
+        "scenario": scenario.to_dict(),
+        "scenario_name": scenario.name,
+        "scenario_file": str(scenario.source) if scenario.source else None,
+        "robot": str(robot.source) if robot.source else None,
+        "momentum": scenario.momentum,
+        "dt": scenario.dt,
+        "duration": scenario.duration,
+        "versions": {
+            "spacerobot": __version__,
+            "pinocchio": pin.__version__,
+            "numpy": np.__version__,
+            "python": platform.python_version(),
+        },
+        "modes": list(MOMENTUM_MODES),
+    }

@@ -1,0 +1,199 @@
+"""Results of a run: the arrays of the result-file contract, saving, loading, summaries.
+
+``result.npz`` (a public contract, see the README) holds at least ``t, q, v, a, tau,
+joint_names, ee_names, ee_desired, ee_planned, ee_simulated, q_simulated, momentum,
+base_residual, meta``; spacerobot adds ``v_simulated``, ``momentum_simulated``,
+``wrench``, ``task_axes``, ``ee_orientation_error`` and ``joint_units``. Saving is atomic:
+a failed or interrupted save leaves no partial file behind.
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ResultError
+from .atomic import atomic_path, check_writable_target
+
+#: Keys every result file has (the contract).
+REQUIRED_KEYS = (
+    "t", "q", "v", "a", "tau", "joint_names", "ee_names", "ee_desired", "ee_planned",
+    "ee_simulated", "q_simulated", "momentum", "base_residual", "meta",
+)
+_AXIS_NAMES = ("x", "y", "z")
+
+
+@dataclass
+class Result:
+    """One planned and replayed manoeuvre.
+
+    Attributes:
+        arrays: The result-file arrays by key (see module docstring).
+        meta: Metadata: scenario, momentum mode, dt, versions.
+    """
+
+    arrays: dict[str, np.ndarray]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        arrays = self.__dict__.get("arrays", {})
+        if name in arrays:
+            return arrays[name]
+        raise AttributeError(name)
+
+    @property
+    def mode(self) -> str:
+        """Momentum mode of the plan."""
+        return str(self.meta.get("momentum", "?"))
+
+    # -- metrics -------------------------------------------------------------------------------
+    def ee_error(self, which: str = "simulated") -> np.ndarray:
+        """End-effector position error vs. the reference, (N, k, 3) [m].
+
+        Args:
+            which: ``"simulated"`` (the replay) or ``"planned"``.
+        """
+        return self.arrays[f"ee_{which}"] - self.arrays["ee_desired"]
+
+    def max_ee_error(self, which: str = "simulated") -> np.ndarray:
+        """Largest absolute error per end-effector and tracked linear axis, (k, 3) [m].
+
+        Untracked axes are NaN.
+        """
+        err = np.abs(self.ee_error(which)).max(axis=0)
+        axes = self.arrays["task_axes"]
+        return np.where(axes[:, :3], err, np.nan)
+
+    def summary(self) -> dict[str, Any]:
+        """Key figures: tracking errors [mm], torques at start/end, final pose, residual."""
+        names = [str(n) for n in self.arrays["ee_names"]]
+        err = self.max_ee_error()
+        rot = self.arrays["ee_orientation_error"]
+        q_end = self.arrays["q"][-1]
+        q_sim_end = self.arrays["q_simulated"][-1]
+        out: dict[str, Any] = {
+            "momentum": self.mode,
+            "ee_error_mm": {
+                name: {ax: float(err[i, j] * 1e3) for j, ax in enumerate(_AXIS_NAMES)
+                       if np.isfinite(err[i, j])}
+                for i, name in enumerate(names)
+            },
+            "ee_orientation_error_rad": {
+                name: float(np.nanmax(rot[:, i])) for i, name in enumerate(names)
+                if np.isfinite(rot[:, i]).any()
+            },
+            "tau_start": self.arrays["tau"][0].tolist(),
+            "tau_end": self.arrays["tau"][-1].tolist(),
+            "final_base_position": q_sim_end[:3].tolist(),
+            "final_base_rpy": _rpy(q_sim_end[3:7]).tolist(),
+            "final_base_position_planned": q_end[:3].tolist(),
+            "final_base_rpy_planned": _rpy(q_end[3:7]).tolist(),
+            "max_base_residual_force": float(np.abs(self.arrays["base_residual"][:, :3]).max()),
+            "max_base_residual_moment": float(np.abs(self.arrays["base_residual"][:, 3:]).max()),
+        }
+        return out
+
+    # -- files ---------------------------------------------------------------------------------
+    def save(self, out_dir: str | Path) -> Path:
+        """Write ``out_dir/result.npz`` atomically and return its path."""
+        if self.meta.get("outputs") == "summary":
+            raise ResultError("a summary-only result (outputs='summary') cannot be saved; "
+                              "run with outputs='all'")
+        out_dir = check_writable_target(out_dir, kind="folder", error=ResultError)
+        try:
+            out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ResultError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") \
+                from exc
+        target = out_dir / "result.npz"
+        payload = dict(self.arrays)
+        payload["meta"] = np.array(json.dumps(self.meta))
+        with atomic_path(target, error=ResultError) as tmp, open(tmp, "xb") as fh:
+            np.savez_compressed(fh, **payload)  # type: ignore[arg-type]
+        return target
+
+    @classmethod
+    def load(cls, path: str | Path) -> Result:
+        """Read a result file written by :meth:`save`.
+
+        Raises:
+            ResultError: If the file is missing, is not an npz archive, or lacks a key.
+        """
+        path = Path(path)
+        if path.is_dir():
+            path = path / "result.npz"
+        if not path.is_file():
+            raise ResultError(f"{path}: result file not found")
+        try:
+            npz = np.load(path, allow_pickle=False)
+            if not isinstance(npz, np.lib.npyio.NpzFile):
+                raise ResultError(f"{path}: not a spacerobot result file (a single array, "
+                                  "not an .npz archive)")
+            with npz:
+                arrays = {k: npz[k] for k in npz.files}
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+            detail = " ".join(str(exc).split()) or type(exc).__name__
+            raise ResultError(f"{path}: not a spacerobot result file ({detail})") from exc
+        missing = [k for k in REQUIRED_KEYS if k not in arrays]
+        if missing:
+            raise ResultError(
+                f"{path}: not a spacerobot result, missing keys: {', '.join(missing)}"
+            )
+        try:
+            meta = json.loads(str(arrays.pop("meta")))
+        except json.JSONDecodeError as exc:
+            raise ResultError(f"{path}: key 'meta' is not JSON ({exc})") from exc
+        if not isinstance(meta, dict):
+            raise ResultError(f"{path}: key 'meta' is not a JSON object")
+        return cls(arrays=arrays, meta=meta)
+
+
+def _rpy(quat_xyzw: np.ndarray) -> np.ndarray:
+    import pinocchio as pin
+
+    return pin.rpy.matrixToRpy(pin.Quaternion(np.asarray(quat_xyzw, float)).matrix())
+
+
+def format_summary(results: dict[str, Result]) -> str:
+    """A plain-text table comparing results (e.g. the two momentum modes)."""
+    modes = list(results)
+    first = results[modes[0]]
+    sums = {m: r.summary() for m, r in results.items()}
+    col = 16
+    lines = []
+    header = f"{'':38s}" + "".join(f"{m:>{col}s}" for m in modes)
+    lines.append(header)
+    lines.append("-" * len(header))
+
+    def row(label: str, values: list[str]) -> None:
+        lines.append(f"{label:38s}" + "".join(f"{v:>{col}s}" for v in values))
+
+    for name in [str(n) for n in first.arrays["ee_names"]]:
+        for ax in _AXIS_NAMES:
+            if ax in sums[modes[0]]["ee_error_mm"].get(name, {}):
+                row(f"max |error| {name} {ax} [mm]",
+                    [f"{sums[m]['ee_error_mm'][name][ax]:.4g}" for m in modes])
+        if name in sums[modes[0]]["ee_orientation_error_rad"]:
+            row(f"max orientation error {name} [rad]",
+                [f"{sums[m]['ee_orientation_error_rad'][name]:.3g}" for m in modes])
+    joint_names = [str(n) for n in first.arrays["joint_names"]]
+    units = [str(u) for u in first.arrays.get("joint_units", ["N·m"] * len(joint_names))]
+    for when in ("start", "end"):
+        for j, jn in enumerate(joint_names):
+            row(f"tau {when} {jn} [{units[j]}]",
+                [f"{sums[m][f'tau_{when}'][j]:.5f}" for m in modes])
+    for j, ax in enumerate(("x", "y", "z")):
+        row(f"final satellite {ax} (replay) [m]",
+            [f"{sums[m]['final_base_position'][j]:.5f}" for m in modes])
+    for j, ax in enumerate(("roll", "pitch", "yaw")):
+        row(f"final satellite {ax} (replay) [rad]",
+            [f"{sums[m]['final_base_rpy'][j]:.5f}" for m in modes])
+    row("max base residual force [N]", [f"{sums[m]['max_base_residual_force']:.3g}" for m in modes])
+    row("max base residual moment [N·m]",
+        [f"{sums[m]['max_base_residual_moment']:.3g}" for m in modes])
+    return "\n".join(lines)

@@ -1,0 +1,146 @@
+"""Study plots: a metric against a swept value, one line per value of another key.
+
+:func:`plot_study` reads a study's ``summary.csv`` and draws the common "metric vs swept
+value per mode" figure with matplotlib (no pyplot, no display needed); runs that did not
+finish are left out and counted.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import BatchError
+from ..runs.atomic import atomic_path, check_writable_target
+from ..runs.batch import STUDY_FILE, load_summary
+
+
+@dataclass
+class StudyPlot:
+    """A study figure and what it shows.
+
+    Attributes:
+        figure: The matplotlib figure.
+        series: Per line: its hue value (``None`` without ``hue``), x and y values.
+        not_ok: Runs of the summary left out because they failed.
+    """
+
+    figure: Any
+    series: list[tuple[str | None, list[float], list[float]]]
+    not_ok: int
+
+
+def _numeric(rows: list[dict[str, str]], column: str, columns: list[str]) -> list[float]:
+    out = []
+    for row in rows:
+        cell = row[column]
+        try:
+            out.append(float(cell))
+        except ValueError:
+            numeric = [c for c in columns if _is_numeric_column(rows, c)]
+            raise BatchError(f"column '{column}' is not numeric (run {row['run']}: {cell!r}); "
+                             f"numeric columns: {', '.join(numeric)}") from None
+    return out
+
+
+def _is_numeric_column(rows: list[dict[str, str]], column: str) -> bool:
+    try:
+        [float(row[column]) for row in rows]
+    except ValueError:
+        return False
+    return True
+
+
+def _swept(out_dir: str | Path) -> list[str]:
+    """The swept columns recorded in ``study.json`` (empty if it is missing)."""
+    try:
+        swept = json.loads((Path(out_dir) / STUDY_FILE).read_text(encoding="utf-8"))["swept"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    return [str(c) for c in swept] if isinstance(swept, list) else []
+
+
+def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> StudyPlot:
+    """Plot column ``y`` of a study summary against column ``x``, one line per ``hue``.
+
+    Args:
+        out_dir: The study's output folder (``spacerobot batch --out``).
+        x: A numeric column, e.g. a swept value (``force_scale``).
+        y: A numeric metric column (``ee_err_mm.arm1_ee``, ``tau_peak.arm1_joint1``...).
+        hue: A column whose values get one line each (``momentum``).
+
+    Raises:
+        BatchError: On an unknown or non-numeric column, no finished run, or several runs
+            at one (hue, x) point (another swept key varies: give it as ``hue``).
+    """
+    try:
+        from matplotlib.figure import Figure
+    except ImportError:
+        raise BatchError("batch-plot needs matplotlib: pip install 'spacerobot[batch]'") from None
+
+    columns, rows = load_summary(out_dir)
+    for option, column in (("x", x), ("y", y), ("hue", hue)):
+        if column is not None and column not in columns:
+            raise BatchError(f"{Path(out_dir) / 'summary.csv'}: {option} {column!r} is not a "
+                             f"column; columns: {', '.join(columns)}")
+    ok = [row for row in rows if row["status"] == "ok"]
+    if not ok:
+        raise BatchError(f"{out_dir}: no run of the summary finished (all {len(rows)} failed)")
+    xs, ys = _numeric(ok, x, columns), _numeric(ok, y, columns)
+    groups: dict[str | None, list[tuple[float, float, dict[str, str]]]] = {}
+    for row, xv, yv in zip(ok, xs, ys):
+        groups.setdefault(row[hue] if hue else None, []).append((xv, yv, row))
+    figure = Figure(figsize=(6.4, 4.2), layout="constrained")
+    axes = figure.add_subplot()
+    series = []
+    for key, points in groups.items():
+        points.sort(key=lambda p: p[0])
+        for a, b in zip(points, points[1:]):
+            if a[0] == b[0]:
+                differ = [c for c in _swept(out_dir) if c not in (x, hue) and c in columns
+                          and a[2][c] != b[2][c]]
+                raise BatchError(
+                    f"runs {a[2]['run']} and {b[2]['run']} are both at {x} = {a[0]:g}"
+                    + (f", {hue} = {key}" if hue else "") + ": they differ in "
+                    f"{', '.join(differ) or 'nothing swept'}; give that key as hue")
+        px, py = [p[0] for p in points], [p[1] for p in points]
+        axes.plot(px, py, marker="o", label=f"{hue} = {key}" if hue else None)
+        series.append((key, px, py))
+    axes.set_xlabel(x)
+    axes.set_ylabel(y)
+    axes.grid(True, alpha=0.3)
+    if hue:
+        axes.legend()
+    not_ok = len(rows) - len(ok)
+    if not_ok:
+        axes.set_title(f"{not_ok} failed runs not shown", fontsize="small")
+    return StudyPlot(figure=figure, series=series, not_ok=not_ok)
+
+
+def default_plot_path(out_dir: str | Path, x: str, y: str) -> Path:
+    """``out_dir/plot-Y-vs-X.png`` with the column names made file-name safe."""
+    def safe(text: str) -> str:
+        return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_")
+
+    return Path(out_dir) / f"plot-{safe(y)}-vs-{safe(x)}.png"
+
+
+def save_figure(figure: Any, path: str | Path) -> Path:
+    """Write a figure atomically; the format follows the file suffix.
+
+    Raises:
+        BatchError: On an unsupported suffix or an unwritable path.
+    """
+    path = Path(path)
+    formats = figure.canvas.get_supported_filetypes()
+    fmt = path.suffix.lstrip(".").lower()
+    if fmt not in formats:
+        raise BatchError(f"output file {path}: unknown image format '{path.suffix}'; valid: "
+                         f"{', '.join('.' + f for f in sorted(formats))}")
+    check_writable_target(path, error=BatchError)
+    with atomic_path(path, error=BatchError) as tmp:
+        figure.savefig(tmp, format=fmt)
+    return path
