@@ -39,8 +39,13 @@ import pinocchio as pin
 from scipy.linalg import lapack
 
 import spacerobot as sr
-from spacerobot.dynamics import plan_torques, replay
-from spacerobot.pipeline import RunCache, prepare
+
+try:
+    from spacerobot.physics.dynamics import plan_torques, replay
+    from spacerobot.runs.pipeline import RunCache, prepare
+except ModuleNotFoundError:  # --versus a checkout from before the subpackages (flat modules)
+    from spacerobot.dynamics import plan_torques, replay
+    from spacerobot.pipeline import RunCache, prepare
 
 if sys.version_info >= (3, 11):
     import tomllib

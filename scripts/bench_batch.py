@@ -29,9 +29,15 @@ else:  # pragma: no cover
 
 
 import spacerobot as sr
-from spacerobot.batch import read_records, run_study
-from spacerobot.pipeline import RunCache
-from spacerobot.study import study_from_dict
+
+try:
+    from spacerobot.runs.batch import read_records, run_study
+    from spacerobot.runs.pipeline import RunCache
+    from spacerobot.runs.study import study_from_dict
+except ModuleNotFoundError:  # --versus a checkout from before the subpackages (flat modules)
+    from spacerobot.batch import read_records, run_study
+    from spacerobot.pipeline import RunCache
+    from spacerobot.study import study_from_dict
 
 STUDY = Path(__file__).resolve().parent / "paper-2-force-study.toml"
 

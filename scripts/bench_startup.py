@@ -2,7 +2,7 @@
 
 Each repeat is a fresh interpreter (imports are cached within a process, so only a new one
 shows what a newcomer waits for). The child does what ``spacerobot run`` does
-(:func:`spacerobot.cli._cmd_run` calling :func:`spacerobot.pipeline.run`), stage by stage:
+(:func:`spacerobot.cli._cmd_run` calling :func:`spacerobot.runs.pipeline.run`), stage by stage:
 
 - ``python``: interpreter start-up alone (``python -c pass``, measured separately);
 - ``import pinocchio``, then ``import spacerobot`` (beyond Pinocchio) and the CLI with the
@@ -59,10 +59,10 @@ def child(scenario_name: str, dt: float | None, out: str) -> None:
     lap("import spacerobot")
     assert Path(spacerobot.__file__).is_relative_to(ROOT), spacerobot.__file__
     import spacerobot.cli  # noqa: F401
-    from spacerobot.pipeline import prepare, torques_and_replay
-    from spacerobot.progress import stage, terminal_progress
-    from spacerobot.results import format_summary
-    from spacerobot.scenario import load_scenario
+    from spacerobot.inputs.scenario import load_scenario
+    from spacerobot.runs.pipeline import prepare, torques_and_replay
+    from spacerobot.runs.progress import stage, terminal_progress
+    from spacerobot.runs.results import format_summary
 
     lap("import cli+pipeline")
     scenario = load_scenario(scenario_name).with_options(None, dt)

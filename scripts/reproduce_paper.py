@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 import spacerobot as sr
-from spacerobot.results import format_summary
+from spacerobot.runs.results import format_summary
 
 
 def main() -> None:

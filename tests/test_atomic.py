@@ -1,4 +1,4 @@
-"""spacerobot.atomic: the one atomic write and the one writable-target check."""
+"""spacerobot.runs.atomic: the one atomic write and the one writable-target check."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from spacerobot.atomic import atomic_path, check_writable_target, write_text_atomic
 from spacerobot.cli import _in_flags
 from spacerobot.errors import BatchError, OutputError, PlotError
+from spacerobot.runs.atomic import atomic_path, check_writable_target, write_text_atomic
 
 
 def test_write_is_atomic_with_a_normal_mode(tmp_path: Path) -> None:

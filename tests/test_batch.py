@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 
 import spacerobot as sr
-from spacerobot import batch as batch_mod
 from spacerobot.cli import main
 from spacerobot.errors import BatchError, StudyError
-from spacerobot.scenario import load_scenario, scenario_from_dict
-from spacerobot.study import load_study, study_from_dict
+from spacerobot.inputs.scenario import load_scenario, scenario_from_dict
+from spacerobot.runs import batch as batch_mod
+from spacerobot.runs.study import load_study, study_from_dict
 
 SCALES = [0.0, 0.4, 0.8, 1.2, 1.6, 2.0]
 # 2 modes x 6 force factors (both end-effector forces together) = 12 runs, dt = 10 ms.
@@ -88,7 +88,7 @@ def test_study_expands_grid_times_zip_with_values_applied(small):
 
 def test_run_hashes_are_the_same_in_another_process(small):
     path, study, _ = small
-    code = ("import sys; from spacerobot.study import load_study; "
+    code = ("import sys; from spacerobot.runs.study import load_study; "
             "print(' '.join(r.hash for r in load_study(sys.argv[1]).runs))")
     done = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
                           text=True, timeout=120, cwd="/")
@@ -385,7 +385,7 @@ def test_infeasible_runs_are_recorded_and_the_rest_finishes(tmp_path, capsys):
 def test_unexpected_exception_is_recorded_as_a_bug_and_rerun_on_resume(small, tmp_path,
                                                                         monkeypatch):
     _, study, serial = small
-    import spacerobot.pipeline as pipeline
+    import spacerobot.runs.pipeline as pipeline
 
     real_prepare = pipeline.prepare  # each run of a chunk is set up by it (run_many)
     calls = []
@@ -433,7 +433,7 @@ def test_dry_run_lists_the_runs(small, capsys):
 # -- plots --------------------------------------------------------------------------------------
 def test_batch_plot_shows_the_summary_numbers(small, tmp_path, capsys):
     pytest.importorskip("matplotlib")
-    from spacerobot.studyplot import plot_study
+    from spacerobot.viz.studyplot import plot_study
 
     _, _, out = small
     rows = _csv(out)

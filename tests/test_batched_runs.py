@@ -14,15 +14,15 @@ import numpy as np
 import pytest
 
 import spacerobot as sr
-from spacerobot.batch import result_metrics, run_chunk
-from spacerobot.lie import dexp_inv, dexp_inv_rows
-from spacerobot.pipeline import RunCache, prepare, run_many
-from spacerobot.planner import plan_many
-from spacerobot.profiles import Pulse
-from spacerobot.scenario import load_scenario, scenario_from_dict
-from spacerobot.stepping import CubicBank, PiecewiseCubic
-from spacerobot.study import study_from_dict
-from spacerobot.trajectories import Reference
+from spacerobot.inputs.scenario import load_scenario, scenario_from_dict
+from spacerobot.integrate.lie import dexp_inv, dexp_inv_rows
+from spacerobot.integrate.stepping import CubicBank, PiecewiseCubic
+from spacerobot.motion.profiles import Pulse
+from spacerobot.motion.trajectories import Reference
+from spacerobot.planning.planner import plan_many
+from spacerobot.runs.batch import result_metrics, run_chunk
+from spacerobot.runs.pipeline import RunCache, prepare, run_many
+from spacerobot.runs.study import study_from_dict
 
 
 def _scaled(scenario: sr.Scenario, scale: float, **changes: object) -> sr.Scenario:
@@ -251,7 +251,7 @@ def test_a_failing_run_does_not_change_the_others_bits() -> None:
 def test_runs_are_grouped_by_trajectory_class_and_posture_table() -> None:
     """A Line subclass with its own sample() is not the plain Line of the same table; a
     posture with rest joints (a list in its table) groups like any other option."""
-    from spacerobot.trajectories import Line
+    from spacerobot.motion.trajectories import Line
 
     class Wobble(Line):  # the same table as its Line, and state the table does not hold
         amp = 0.01

@@ -22,7 +22,7 @@ import pytest
 import spacerobot
 from spacerobot import Result, ResultError, SpaceRobotError
 from spacerobot.cli import main
-from spacerobot.results import REQUIRED_KEYS
+from spacerobot.runs.results import REQUIRED_KEYS
 
 DT = 0.01
 N = 501  # 5 s at 0.01 s, both ends included

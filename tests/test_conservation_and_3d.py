@@ -1,6 +1,6 @@
 """Conservation laws of the replay, and a full 3-D plan through the paper's code path.
 
-1. Load-free, torque-free replay (:func:`spacerobot.dynamics.replay`, RKMK4 on ABA) of the
+1. Load-free, torque-free replay (:func:`spacerobot.physics.dynamics.replay`, RKMK4 on ABA) of the
    paper's robot and of the 3-D robot of ``conftest.py`` from a random configuration with
    a random nonzero velocity, ``dt = 1 ms`` over 5 s: the momentum about the origin and the
    kinetic energy ``½ vᵀ M v`` (CRBA, symmetrised) stay at their initial values to a
@@ -30,8 +30,8 @@ import pytest
 from conftest import Q3D_JOINTS, build_3d_robot, q3d_start, task_singular_values
 
 import spacerobot as sr
-from spacerobot.dynamics import replay
-from spacerobot.momentum import momentum
+from spacerobot.physics.dynamics import replay
+from spacerobot.physics.momentum import momentum
 
 DT = 1e-3
 T_CONSERVATION = 5.0

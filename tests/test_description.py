@@ -9,15 +9,15 @@ from pathlib import Path
 import pinocchio as pin
 import pytest
 
-from spacerobot.description import (
+from spacerobot.errors import ModelError
+from spacerobot.model.description import (
     expand_description,
     find_package,
     package_search_dirs,
     parse_xacro_args,
     resolve_package_uri,
 )
-from spacerobot.errors import ModelError
-from spacerobot.urdf import erd_share_dir, package_dirs_for, resolve_mesh
+from spacerobot.model.urdf import erd_share_dir, package_dirs_for, resolve_mesh
 
 XMLNS = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
 

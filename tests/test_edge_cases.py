@@ -13,9 +13,10 @@ from conftest import Q3D_JOINTS, build_3d_robot
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.pipeline import initial_configuration
-from spacerobot.planner import Planner, task_frame_id
-from spacerobot.scenario import load_scenario
+from spacerobot.inputs.scenario import load_scenario
+from spacerobot.motion.trajectories import Reference
+from spacerobot.planning.planner import Planner, task_frame_id
+from spacerobot.runs.pipeline import initial_configuration
 
 
 def _partial_rotation_tasks(robot):
@@ -85,7 +86,7 @@ class Circle(sr.Trajectory):
         vel = self.r * self.w * np.stack([-sin, cos, zeros], 1)
         acc = -self.r * self.w**2 * np.stack([cos, sin, zeros], 1)
         z3 = np.zeros((t.size, 3))
-        return sr.trajectories.Reference(pos, vel, acc, None, z3, z3.copy())
+        return Reference(pos, vel, acc, None, z3, z3.copy())
 
 
 def test_user_trajectory_subclass_runs_and_is_recorded():

@@ -31,6 +31,7 @@ from spacerobot import (
     UnknownScenario,
 )
 from spacerobot.cli import main
+from spacerobot.model.robot import builtin_models
 
 SCENARIO_DIR = Path(spacerobot.__file__).resolve().parent / "scenarios"
 PAPER1 = (SCENARIO_DIR / "paper-1.toml").read_text(encoding="utf-8")
@@ -589,7 +590,7 @@ def test_error_messages_are_one_line(factory: Callable[[], SpaceRobotError]) -> 
 
 def _tight_limit_urdf(tmp_path: Path) -> Path:
     """The paper robot with arm1_joint1 limited to [-0.2, 1.2] rad (the plan goes to -0.42)."""
-    source = spacerobot.robot.builtin_models()["paper_dual_arm"].read_text(encoding="utf-8")
+    source = builtin_models()["paper_dual_arm"].read_text(encoding="utf-8")
     head, rest = source.split('<joint name="arm1_joint1"', 1)
     joint, tail = rest.split("</joint>", 1)
     joint = re.sub(r'lower="[^"]+"', 'lower="-0.2"', joint, count=1)

@@ -27,8 +27,9 @@ from spacerobot import (
     SingularityError,
 )
 from spacerobot.cli import main
-from spacerobot.ik import solve_ik, task_errors
-from spacerobot.pipeline import initial_configuration
+from spacerobot.model.robot import builtin_models
+from spacerobot.planning.ik import solve_ik, task_errors
+from spacerobot.runs.pipeline import initial_configuration
 
 #: The start of the tests [rad]: inside j1 ∈ [-1, 2], j2 ∈ [-2.5, 2.5].
 START = np.array([1.8, 0.6])
@@ -243,7 +244,7 @@ def tight_paper_scenario(tmp_path: Path) -> Path:
     The considered plan takes that joint to about -0.42 rad; the ignored one stays above
     -0.04 rad.
     """
-    source = sr.robot.builtin_models()["paper_dual_arm"].read_text(encoding="utf-8")
+    source = builtin_models()["paper_dual_arm"].read_text(encoding="utf-8")
     head, rest = source.split('<joint name="arm1_joint1"', 1)
     joint, tail = rest.split("</joint>", 1)
     joint = re.sub(r'lower="[^"]+"', 'lower="-0.2"', joint, count=1)
@@ -292,7 +293,7 @@ def test_compare_keeps_the_mode_that_succeeded(tmp_path: Path,
 
 def test_compare_names_both_failing_modes(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                           capfd: pytest.CaptureFixture[str]) -> None:
-    import spacerobot.pipeline as pipeline
+    import spacerobot.runs.pipeline as pipeline
 
     def failing_run(scenario: object, mode: str | None = None, *args: object,
                     **kwargs: object) -> sr.Result:

@@ -15,9 +15,9 @@ from conftest import cli_error
 import spacerobot as sr
 from spacerobot.cli import main
 from spacerobot.errors import FrameNotFound, closest_names
-from spacerobot.robot import builtin_models
-from spacerobot.template import scenario_template
-from spacerobot.viewer import visual_model
+from spacerobot.model.robot import builtin_models
+from spacerobot.model.template import scenario_template
+from spacerobot.viz.viewer import visual_model
 
 try:
     import tomllib
@@ -234,7 +234,7 @@ def test_template_of_a_branched_arm_uses_its_first_candidate(
 
 
 def test_template_of_a_branched_arm_prefers_a_hand_to_a_camera() -> None:
-    from spacerobot.template import _tool_score
+    from spacerobot.model.template import _tool_score
 
     names = ["narrow_stereo_optical_frame", "head_camera_link", "l_gripper_tool_frame"]
     assert max(names, key=_tool_score) == "l_gripper_tool_frame"

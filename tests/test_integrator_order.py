@@ -11,9 +11,10 @@ import numpy as np
 import pinocchio as pin
 
 import spacerobot as sr
-from spacerobot.dynamics import replay
-from spacerobot.planner import Planner
-from spacerobot.scenario import load_scenario
+from spacerobot.inputs.scenario import load_scenario
+from spacerobot.physics.dynamics import replay
+from spacerobot.planning.planner import Planner
+from spacerobot.runs.pipeline import initial_configuration
 
 
 def _free_replay_end(robot, q0, v0, dt, duration=1.0):
@@ -37,7 +38,7 @@ def test_plan_converges_with_order_4():
     robot = sr.load_robot("paper_dual_arm")
     scenario = load_scenario("paper-3")
     planner = Planner(robot, scenario.tasks, sr.LoadSet(robot, scenario.loads))
-    q0 = sr.pipeline.initial_configuration(robot, scenario)
+    q0 = initial_configuration(robot, scenario)
 
     def end(dt):
         plan = planner.plan(q0, np.zeros(6), 5.0, dt)

@@ -26,9 +26,9 @@ from conftest import Q3D_JOINTS, build_3d_robot, q3d_start
 from test_conservation_and_3d import cumulative_simpson
 
 import spacerobot as sr
-from spacerobot.momentum import momentum
-from spacerobot.profiles import profile_from_table
-from spacerobot.scenario import load_scenario, scenario_from_dict
+from spacerobot.inputs.scenario import load_scenario, scenario_from_dict
+from spacerobot.motion.profiles import profile_from_table
+from spacerobot.physics.momentum import momentum
 
 RNG = np.random.default_rng(4242)
 T = np.concatenate([np.linspace(-0.5, 3.0, 71), [0.5, 1.0, 1.5, 2.0, 2.5]])

@@ -35,8 +35,8 @@ import pytest
 from conftest import build_3d_robot
 
 import spacerobot as sr
-from spacerobot.lie import dexp_inv
-from spacerobot.momentum import momentum, momentum_bias, momentum_matrix
+from spacerobot.integrate.lie import dexp_inv
+from spacerobot.physics.momentum import momentum, momentum_bias, momentum_matrix
 
 EPS = 1e-6
 FD_RTOL = 1e-7

@@ -12,8 +12,8 @@ from conftest import cli_error
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.mount import ArmMount, BoxSatellite, available_arms, mount
-from spacerobot.urdf import resolve_mesh
+from spacerobot.model.mount import ArmMount, BoxSatellite, available_arms, mount
+from spacerobot.model.urdf import resolve_mesh
 
 DATA = Path(__file__).resolve().parent / "data"
 MODELS = Path(__file__).resolve().parents[1] / "models"

@@ -10,8 +10,8 @@ import pinocchio as pin
 import pytest
 
 import spacerobot as sr
-from spacerobot.planner import Planner
-from spacerobot.scenario import load_scenario
+from spacerobot.inputs.scenario import load_scenario
+from spacerobot.planning.planner import Planner
 
 SCENARIOS = ("paper-1", "paper-2", "paper-3")
 MODES = ("considered", "ignored")
@@ -213,7 +213,7 @@ def test_builtin_scenarios_carry_the_papers_loads():
                                     (1.0, 0.0, 1.0), (1.0, 2.0, 0.0), (0.0, 0.0, 1.0)])
 def test_speed_profile_same_one_time_or_many(phases):
     """The integrators sample references a few times at once (scalar path): same values."""
-    from spacerobot.trajectories import smoothstep_profile
+    from spacerobot.motion.trajectories import smoothstep_profile
 
     t = np.concatenate([np.linspace(-1.0, 6.0, 701), [0.0, phases[0], sum(phases[:2]),
                                                        sum(phases)]])

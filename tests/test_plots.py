@@ -8,7 +8,7 @@ import pytest
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.plots import FIGURES, PlotError, figures, parse_formats, write_plots
+from spacerobot.viz.plots import FIGURES, PlotError, figures, parse_formats, write_plots
 
 
 @pytest.fixture(scope="module")

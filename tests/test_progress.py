@@ -7,7 +7,7 @@ import io
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.progress import terminal_progress
+from spacerobot.runs.progress import terminal_progress
 
 
 def test_run_reports_plan_and_replay_up_to_the_last_step():

@@ -14,7 +14,7 @@ import pytest
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.scenario import DEFAULT_TOLERANCE
+from spacerobot.inputs.scenario import DEFAULT_TOLERANCE
 
 # -- a planar dual-arm robot with switchable quirks --------------------------------------------
 _FULL = 'ixx="{a}" ixy="0" ixz="0" iyy="{a}" iyz="0" izz="{a}"'
@@ -407,7 +407,7 @@ def test_view_draws_a_robot_whose_meshes_are_missing(tmp_path: Path) -> None:
 
 
 def test_an_arm_checked_alone_keeps_its_root_and_says_nothing_of_a_satellite() -> None:
-    from spacerobot.loading import load_robot_checks
+    from spacerobot.model.loading import load_robot_checks
 
     said = load_robot_checks(_erd("xarm7"))  # root 'world' is massless: fine for an arm
     assert not any("root link without mass" in line for line in said)

@@ -1,4 +1,4 @@
-"""Redundant task systems: the null-space posture objective (spacerobot.redundancy).
+"""Redundant task systems: the null-space posture objective (spacerobot.planning.redundancy).
 
 The 3-D robot of ``conftest.py`` tracks the positions of both end-effectors: 6 task rows
 for 9 joints (the 6-DOF arm is redundant by 3). Checked:
@@ -21,8 +21,8 @@ from conftest import Q3D_JOINTS, build_3d_robot, q3d_start
 from test_conservation_and_3d import cumulative_simpson
 
 import spacerobot as sr
-from spacerobot.momentum import momentum
-from spacerobot.scenario import scenario_from_dict
+from spacerobot.inputs.scenario import scenario_from_dict
+from spacerobot.physics.momentum import momentum
 
 DT = 0.01
 BASE = dict(base_position=(0.1, -0.05, 0.02), base_rpy=(0.05, -0.08, 0.12))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import spacerobot as sr
-from spacerobot.scenario import load_scenario
+from spacerobot.inputs.scenario import load_scenario
 
 
 def _paper3(**changes) -> sr.Scenario:

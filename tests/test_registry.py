@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 
 import spacerobot as sr
-import spacerobot.schema
-from spacerobot.scenario import builtin_scenarios, load_scenario, scenario_from_dict
-from spacerobot.study import scenario_hash
-from spacerobot.tables import TRAJECTORIES, trajectory_key
-from spacerobot.trajectories import Reference
+from spacerobot.inputs import schema
+from spacerobot.inputs.scenario import builtin_scenarios, load_scenario, scenario_from_dict
+from spacerobot.inputs.tables import TRAJECTORIES, trajectory_key
+from spacerobot.motion.trajectories import Reference
+from spacerobot.runs.study import scenario_hash
 
 DATA = Path(__file__).resolve().parent / "data" / "schema"
 TABLES = json.loads((DATA / "tables.json").read_text(encoding="utf-8"))
@@ -38,9 +38,9 @@ def test_scenario_tables_unchanged(name: str) -> None:
 class CircleTable(sr.TableModel):
     """``{ type = "circle", center, radius, period }``: a circle in the x-y plane."""
 
-    center: sr.schema.Vec3
-    radius: sr.schema.Positive
-    period: sr.schema.Positive
+    center: schema.Vec3
+    radius: schema.Positive
+    period: schema.Positive
 
 
 class Circle(sr.Trajectory):

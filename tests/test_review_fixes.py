@@ -10,7 +10,7 @@ from conftest import cli_error
 
 import spacerobot as sr
 from spacerobot.errors import ModelError, MountError, ScenarioError
-from spacerobot.scenario import load_scenario
+from spacerobot.inputs.scenario import load_scenario
 
 ARM = """<?xml version="1.0"?>
 <robot name="r">
@@ -121,7 +121,7 @@ def test_table_covering_exactly_the_duration(tmp_path: Path) -> None:
 # -- viewer and batch --------------------------------------------------------------------------
 def test_html_of_a_run_with_profile_and_body_loads(tmp_path: Path) -> None:
     """Profile forces are rebuilt from the result's scenario; body forces drawn turned."""
-    from spacerobot.viewer import _loads_of
+    from spacerobot.viz.viewer import _loads_of
 
     base = load_scenario("paper-3").with_options(dt=0.05)
     loads = list(base.loads)

@@ -9,8 +9,8 @@ import pytest
 import yourdfpy
 
 import spacerobot as sr
-from spacerobot.robot import builtin_models
-from spacerobot.scenario import builtin_scenarios, load_scenario, scenario_from_dict
+from spacerobot.inputs.scenario import builtin_scenarios, load_scenario, scenario_from_dict
+from spacerobot.model.robot import builtin_models
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 

@@ -17,7 +17,7 @@ import yourdfpy
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.robot import builtin_models
+from spacerobot.model.robot import builtin_models
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "models"

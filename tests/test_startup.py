@@ -82,7 +82,7 @@ def _yourdfpy_says(root) -> str:
 
 
 def _urdfs() -> list[Path]:
-    from spacerobot.robot import builtin_models
+    from spacerobot.model.robot import builtin_models
 
     files = sorted((ROOT / "tests" / "data").rglob("*.urdf")) + list(builtin_models().values())
     import example_robot_data
@@ -94,7 +94,7 @@ def _urdfs() -> list[Path]:
 def test_pre_scan_skips_yourdfpy_only_when_it_would_find_nothing() -> None:
     from lxml import etree
 
-    from spacerobot.urdf import _yourdfpy_finds_nothing
+    from spacerobot.model.urdf import _yourdfpy_finds_nothing
 
     roots = []
     for path in _urdfs():

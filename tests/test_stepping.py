@@ -14,10 +14,11 @@ import pytest
 from scipy.integrate import simpson
 
 import spacerobot as sr
-from spacerobot.lie import _bracket, compose
-from spacerobot.pipeline import RunCache
-from spacerobot.scenario import DEFAULT_TOLERANCE, load_scenario
-from spacerobot.stepping import ErrorScale, PiecewiseCubic, integrate, segments
+from spacerobot.inputs.scenario import DEFAULT_TOLERANCE, load_scenario
+from spacerobot.integrate.lie import _bracket, compose
+from spacerobot.integrate.stepping import ErrorScale, PiecewiseCubic, integrate, segments
+from spacerobot.runs import pipeline
+from spacerobot.runs.pipeline import RunCache
 
 SCENARIOS = ("paper-1", "paper-2", "paper-3")
 
@@ -51,7 +52,7 @@ def test_internal_steps_do_not_follow_the_output_grid(robot: sr.Robot) -> None:
     """Far fewer steps than samples, and a finer output grid shows the same motion."""
     scenario = load_scenario("paper-3")
     planner = sr.Planner(robot, scenario.tasks, sr.LoadSet(robot, scenario.loads))
-    q0 = sr.pipeline.initial_configuration(robot, scenario)
+    q0 = pipeline.initial_configuration(robot, scenario)
     plans = {dt: planner.plan(q0, np.zeros(6), scenario.duration, dt, tol=1e-8, max_step=0.02)
              for dt in (1e-3, 5e-3)}
     fine, coarse = plans[1e-3], plans[5e-3]
@@ -135,8 +136,8 @@ def test_dense_configurations_match_a_fine_fixed_integration(robot: sr.Robot) ->
 
 def test_summary_outputs_give_the_same_summary(robot: sr.Robot, tmp_path) -> None:
     """outputs='summary' (what batches use) skips arrays, not accuracy: same summary."""
-    from spacerobot.batch import result_metrics
     from spacerobot.errors import ResultError
+    from spacerobot.runs.batch import result_metrics
 
     scenario = load_scenario("paper-3").with_options(dt=0.01)
     full = sr.run(scenario, robot=robot)
@@ -154,7 +155,7 @@ def test_summary_outputs_give_the_same_summary(robot: sr.Robot, tmp_path) -> Non
 @pytest.mark.parametrize("name", ["paper_dual_arm", "dual_panda", "tri_arm"])
 def test_vectorised_integrate_equals_pinocchio(name: str) -> None:
     """integrate_many (numpy exp6 and quaternion product) vs pin.integrate row by row."""
-    from spacerobot.stepping import integrate_many
+    from spacerobot.integrate.stepping import integrate_many
 
     model = sr.load_robot(name).model
     rng = np.random.default_rng(5)
@@ -228,11 +229,11 @@ def test_replay_error_is_a_fair_share_of_its_tolerance(robot: sr.Robot, name: st
     """The replay's own error (vs a replay at 1/1000 of its tolerance) is below its share and
     not far below it: its steps follow the error they make (measured 0.27-0.37 of the
     share; the embedded estimate gave 2.5e-4-4e-3)."""
-    setup = sr.pipeline.prepare(load_scenario(name), robot=robot, outputs="summary")
+    setup = pipeline.prepare(load_scenario(name), robot=robot, outputs="summary")
     sc = setup.scenario
     plan = setup.planner.plan(setup.q0, sc.initial.momentum, sc.duration, sc.dt,
                               tol=setup.plan_tol, max_step=sc.internal_max_step, dense=False)
-    _, _, torque = sr.pipeline.torques(robot, setup.loads, plan, setup.replay_tol)
+    _, _, torque = pipeline.torques(robot, setup.loads, plan, setup.replay_tol)
     share = setup.replay_tol
     assert share is not None
 
@@ -240,7 +241,7 @@ def test_replay_error_is_a_fair_share_of_its_tolerance(robot: sr.Robot, name: st
         sim = sr.replay(robot, setup.loads, plan.t, plan.q[0], plan.v[0], tol=tol,
                         max_step=sc.internal_max_step, breakpoints=setup.planner.breakpoints(),
                         torque=torque, reach=plan.reach)
-        return sr.pipeline._frame_states(robot, setup.planner.frame_ids, sim.q, None, False)[0]
+        return pipeline._frame_states(robot, setup.planner.frame_ids, sim.q, None, False)[0]
 
     err = np.abs(ee(share) - ee(share / 1000)).max()
     assert 0.03 * share < err < share
@@ -290,7 +291,7 @@ def test_not_a_knot_spline_is_scipys(n: int) -> None:
     """Our not-a-knot spline (no scipy import in a run) has scipy's coefficients."""
     from scipy.interpolate import CubicSpline
 
-    from spacerobot.stepping import not_a_knot
+    from spacerobot.integrate.stepping import not_a_knot
 
     rng = np.random.default_rng(n)
     x = np.cumsum(rng.uniform(1e-3, 2e-2, size=n))

@@ -19,7 +19,7 @@ import pytest
 from conftest import Q3D_JOINTS, build_3d_robot, q3d_start
 
 import spacerobot as sr
-from spacerobot.scenario import load_scenario, scenario_from_dict
+from spacerobot.inputs.scenario import load_scenario, scenario_from_dict
 
 RNG = np.random.default_rng(20261213)
 

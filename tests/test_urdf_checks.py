@@ -14,7 +14,7 @@ from conftest import cli_error
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.urdf import erd_share_dir, resolve_mesh
+from spacerobot.model.urdf import erd_share_dir, resolve_mesh
 
 DATA = Path(__file__).resolve().parent / "data"
 

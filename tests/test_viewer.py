@@ -22,7 +22,7 @@ import pytest
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.viewer import LiveViewer, Scene, animation_html, write_html
+from spacerobot.viz.viewer import LiveViewer, Scene, animation_html, write_html
 
 DATA = Path(__file__).parent / "data"
 MESH_SCENARIO = DATA / "mesh_arm" / "mesh_arm.toml"
