@@ -18,7 +18,8 @@ wrapped as :class:`spacerobot.Robot` (free-flyer at joint 1, gravity set to zero
 pitch away from 0, tips off the shoulder axes); :func:`task_singular_values` gives the
 singular values of the fixed-base task Jacobians there (condition numbers ≈ 3.3 for the
 3-DOF position task and ≈ 9.6 for the 6-DOF pose task; asserted in
-``test_conservation_and_3d.py``).
+``physics/test_conservation_and_3d.py``); :func:`cumulative_simpson` integrates
+samples for the momentum balance checks.
 """
 
 from __future__ import annotations
@@ -130,6 +131,19 @@ def task_singular_values(robot: sr.Robot, q: np.ndarray) -> dict[str, np.ndarray
         info = next(a for a in robot.arms if a.name == arm)
         jac = pin.getFrameJacobian(model, data, model.getFrameId(f"{arm}_ee"), lwa)
         out[arm] = np.linalg.svd(jac[rows][:, list(info.v_indices)], compute_uv=False)
+    return out
+
+
+def cumulative_simpson(y: np.ndarray, dt: float) -> np.ndarray:
+    """∫_0^{t_k} y dt at every sample: Simpson at even k, plus a quadratic last panel at odd k."""
+    out = np.zeros_like(y)
+    for k in range(1, len(y)):
+        if k % 2 == 0:
+            out[k] = out[k - 2] + dt / 3.0 * (y[k - 2] + 4.0 * y[k - 1] + y[k])
+        elif k == 1:
+            out[k] = dt / 12.0 * (5.0 * y[0] + 8.0 * y[1] - y[2])
+        else:
+            out[k] = out[k - 1] + dt / 12.0 * (-y[k - 2] + 8.0 * y[k - 1] + 5.0 * y[k])
     return out
 
 

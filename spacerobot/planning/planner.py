@@ -732,7 +732,8 @@ class _PlanBatch:
             return v
         # least squares: row by row through the planner's own solve. Its accelerations are
         # differences of velocities over 1e-5 s, which turn the last bits of another
-        # LAPACK's SVD into 1e-9 (see tests/test_batched_runs.py): the same calls, the same bits
+        # LAPACK's SVD into 1e-9 (see tests/integrate/test_batched_runs.py): the same calls,
+        # the same bits
         return self._per_row(runs, q, h, t, stacked, h_g, xdot)
 
     def _per_row(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: the inertia of arm1_link1 misses iyy. -->
+<!-- Bad input for tests/model/test_urdf_checks.py: the inertia of arm1_link1 misses iyy. -->
 <robot name="incomplete_inertia">
   <link name="satellite">
     <inertial>

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: arm1_link1 has zero mass but a nonzero inertia tensor. -->
+<!-- Bad input for tests/model/test_urdf_checks.py: arm1_link1 has zero mass but a nonzero inertia tensor. -->
 <robot name="inertia_without_mass">
   <link name="satellite">
     <inertial>

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: the revolute joint arm1_joint1 has a <limit> without 'upper' (yourdfpy's validation catches it). -->
+<!-- Bad input for tests/model/test_urdf_checks.py: the revolute joint arm1_joint1 has a <limit> without 'upper' (yourdfpy's validation catches it). -->
 <robot name="limit_without_upper">
   <link name="satellite">
     <inertial>

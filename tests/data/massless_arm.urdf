@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: arm1_joint1 moves only a massless link (zero mass, zero tensor). -->
+<!-- Bad input for tests/model/test_urdf_checks.py: arm1_joint1 moves only a massless link (zero mass, zero tensor). -->
 <robot name="massless_arm">
   <link name="satellite">
     <inertial>

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- For tests/test_urdf_checks.py: a valid space robot whose arm link references meshes that
+<!-- For tests/model/test_urdf_checks.py: a valid space robot whose arm link references meshes that
      do not exist (a relative path and a package:// path) — a warning, not an error — and a
      point-mass tool on a fixed joint (folded into the link; accepted with a warning). -->
 <robot name="missing_mesh">

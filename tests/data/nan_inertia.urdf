@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: an inertia value of arm1_link1 is NaN. -->
+<!-- Bad input for tests/model/test_urdf_checks.py: an inertia value of arm1_link1 is NaN. -->
 <robot name="nan_inertia">
   <link name="satellite">
     <inertial>

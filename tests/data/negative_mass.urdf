@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: link arm1_link1 has a negative mass. -->
+<!-- Bad input for tests/model/test_urdf_checks.py: link arm1_link1 has a negative mass. -->
 <robot name="negative_mass">
   <link name="satellite">
     <inertial>

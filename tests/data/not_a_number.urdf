@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: the mass of arm1_link1 is not a number. -->
+<!-- Bad input for tests/model/test_urdf_checks.py: the mass of arm1_link1 is not a number. -->
 <robot name="not_a_number">
   <link name="satellite">
     <inertial>

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: the inertia tensor of arm1_link1 has a negative principal moment (ixy too large). -->
+<!-- Bad input for tests/model/test_urdf_checks.py: the inertia tensor of arm1_link1 has a negative principal moment (ixy too large). -->
 <robot name="not_positive_definite">
   <link name="satellite">
     <inertial>

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: arm1_link1 has a planar-only inertia (only izz, as a 2-D model gives it). -->
+<!-- Bad input for tests/model/test_urdf_checks.py: arm1_link1 has a planar-only inertia (only izz, as a 2-D model gives it). -->
 <robot name="planar_inertia">
   <link name="satellite">
     <inertial>

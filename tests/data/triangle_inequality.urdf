@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Bad input for tests/test_urdf_checks.py: the principal moments of arm1_link1 violate the triangle inequality (izz > ixx + iyy). -->
+<!-- Bad input for tests/model/test_urdf_checks.py: the principal moments of arm1_link1 violate the triangle inequality (izz > ixx + iyy). -->
 <robot name="triangle_inequality">
   <link name="satellite">
     <inertial>

@@ -19,7 +19,7 @@ import pinocchio as pin
 import pytest
 
 URDF_PATH = (
-    Path(__file__).resolve().parents[1] / "models" / "paper_dual_arm" / "paper_dual_arm.urdf"
+    Path(__file__).resolve().parents[2] / "models" / "paper_dual_arm" / "paper_dual_arm.urdf"
 )
 
 # Paper, Table 1 (satellite), Table 2 (links), Table 3 (mounting points). SI units.

@@ -27,7 +27,13 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import Q3D_JOINTS, build_3d_robot, q3d_start, task_singular_values
+from conftest import (
+    Q3D_JOINTS,
+    build_3d_robot,
+    cumulative_simpson,
+    q3d_start,
+    task_singular_values,
+)
 
 import spacerobot as sr
 from spacerobot.physics.dynamics import replay
@@ -156,19 +162,6 @@ def wrench_from_definitions(model: pin.Model, q: np.ndarray, t: float) -> np.nda
         f, m = _value(force, t), _value(moment, t)
         w += np.concatenate([f, m + np.cross(p, f)])
     return w
-
-
-def cumulative_simpson(y: np.ndarray, dt: float) -> np.ndarray:
-    """∫_0^{t_k} y dt at every sample: Simpson at even k, plus a quadratic last panel at odd k."""
-    out = np.zeros_like(y)
-    for k in range(1, len(y)):
-        if k % 2 == 0:
-            out[k] = out[k - 2] + dt / 3.0 * (y[k - 2] + 4.0 * y[k - 1] + y[k])
-        elif k == 1:
-            out[k] = dt / 12.0 * (5.0 * y[0] + 8.0 * y[1] - y[2])
-        else:
-            out[k] = out[k - 1] + dt / 12.0 * (-y[k - 2] + 8.0 * y[k - 1] + 5.0 * y[k])
-    return out
 
 
 def _own_fk(model: pin.Model, qs: np.ndarray, name: str) -> tuple[np.ndarray, np.ndarray]:

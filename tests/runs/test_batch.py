@@ -466,7 +466,7 @@ def test_readme_batch_example_runs(tmp_path, monkeypatch, capsys):
     pytest.importorskip("matplotlib")
     import re
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     section = readme.split("## Batch studies", 1)[1].split("\n## ", 1)[0]
     code = re.findall(r"```python\n(.*?)```", section, re.S)[0]
     monkeypatch.chdir(tmp_path)
@@ -474,7 +474,7 @@ def test_readme_batch_example_runs(tmp_path, monkeypatch, capsys):
     assert capsys.readouterr().out.split() == ["6", "0", "out/study/summary.csv"]
     assert (tmp_path / "out" / "study" / "f.png").is_file()
     # the example study file in scripts/ is valid and has the documented shape
-    study = load_study(Path(__file__).resolve().parents[1] / "scripts" /
+    study = load_study(Path(__file__).resolve().parents[2] / "scripts" /
                        "paper-2-force-study.toml")
     assert len(study.runs) == 18 and study.labels == ["momentum", "force_scale"]
     assert study.runs[-1].scenario["loads"][0]["force"] == [-0.3, 0.2, 0.0]

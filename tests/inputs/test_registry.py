@@ -20,7 +20,7 @@ from spacerobot.inputs.tables import TRAJECTORIES, trajectory_key
 from spacerobot.motion.trajectories import Reference
 from spacerobot.runs.study import scenario_hash
 
-DATA = Path(__file__).resolve().parent / "data" / "schema"
+DATA = Path(__file__).resolve().parents[1] / "data" / "schema"
 TABLES = json.loads((DATA / "tables.json").read_text(encoding="utf-8"))
 FILES = {**builtin_scenarios(), "rich": DATA / "rich.toml", "fixed": DATA / "fixed.toml"}
 

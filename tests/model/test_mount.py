@@ -15,8 +15,8 @@ from spacerobot.cli import main
 from spacerobot.model.mount import ArmMount, BoxSatellite, available_arms, mount
 from spacerobot.model.urdf import resolve_mesh
 
-DATA = Path(__file__).resolve().parent / "data"
-MODELS = Path(__file__).resolve().parents[1] / "models"
+DATA = Path(__file__).resolve().parents[1] / "data"
+MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
 def _yourdfpy(path: Path) -> yourdfpy.URDF:
@@ -204,7 +204,7 @@ def test_cli_mount(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
 def test_readme_mount_example_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import re
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     blocks = [b for b in re.findall(r"```python\n(.*?)```", readme, re.S) if "sr.mount(" in b]
     assert len(blocks) == 1
     monkeypatch.chdir(tmp_path)

@@ -12,7 +12,7 @@ import spacerobot as sr
 from spacerobot.inputs.scenario import builtin_scenarios, load_scenario, scenario_from_dict
 from spacerobot.model.robot import builtin_models
 
-MODELS = Path(__file__).resolve().parents[1] / "models"
+MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
 @pytest.mark.parametrize("name", sorted(builtin_scenarios()))

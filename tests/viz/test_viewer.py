@@ -24,7 +24,7 @@ import spacerobot as sr
 from spacerobot.cli import main
 from spacerobot.viz.viewer import LiveViewer, Scene, animation_html, write_html
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 MESH_SCENARIO = DATA / "mesh_arm" / "mesh_arm.toml"
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
                   "--no-first-run", "--disable-background-networking"]

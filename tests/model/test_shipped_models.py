@@ -19,7 +19,7 @@ import spacerobot as sr
 from spacerobot.cli import main
 from spacerobot.model.robot import builtin_models
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MODELS = ROOT / "models"
 SHIPPED = {"dual_panda": "dual-panda", "tri_arm": "tri-arm"}  # model -> its scenario
 

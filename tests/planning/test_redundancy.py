@@ -17,8 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import Q3D_JOINTS, build_3d_robot, q3d_start
-from test_conservation_and_3d import cumulative_simpson
+from conftest import Q3D_JOINTS, build_3d_robot, cumulative_simpson, q3d_start
 
 import spacerobot as sr
 from spacerobot.inputs.scenario import scenario_from_dict

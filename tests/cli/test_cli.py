@@ -88,7 +88,7 @@ def test_info_builtin_model(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_info_urdf_path(capsys: pytest.CaptureFixture[str]) -> None:
-    urdf = Path(__file__).resolve().parents[1] / "models" / "paper_dual_arm" / "paper_dual_arm.urdf"
+    urdf = Path(__file__).resolve().parents[2] / "models" / "paper_dual_arm" / "paper_dual_arm.urdf"
     assert main(["info", str(urdf)]) == 0
     out = capsys.readouterr().out
     assert str(urdf) in out

@@ -16,7 +16,7 @@ import spacerobot as sr
 from spacerobot.cli import main
 from spacerobot.model.urdf import erd_share_dir, resolve_mesh
 
-DATA = Path(__file__).resolve().parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 
