@@ -40,10 +40,13 @@ from scipy.linalg import lapack
 
 import spacerobot as sr
 
-try:
+# --versus a checkout from before the subpackages (flat modules). Decided by where
+# spacerobot lives: an editable install of another checkout would otherwise supply the
+# subpackage modules that this one lacks (its import finder maps them).
+if (Path(sr.__file__).parent / "runs").is_dir():
     from spacerobot.physics.dynamics import plan_torques, replay
     from spacerobot.runs.pipeline import RunCache, prepare
-except ModuleNotFoundError:  # --versus a checkout from before the subpackages (flat modules)
+else:  # pragma: no cover
     from spacerobot.dynamics import plan_torques, replay
     from spacerobot.pipeline import RunCache, prepare
 

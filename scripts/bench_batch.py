@@ -30,11 +30,14 @@ else:  # pragma: no cover
 
 import spacerobot as sr
 
-try:
+# --versus a checkout from before the subpackages (flat modules). Decided by where
+# spacerobot lives: an editable install of another checkout would otherwise supply the
+# subpackage modules that this one lacks (its import finder maps them).
+if (Path(sr.__file__).parent / "runs").is_dir():
     from spacerobot.runs.batch import read_records, run_study
     from spacerobot.runs.pipeline import RunCache
     from spacerobot.runs.study import study_from_dict
-except ModuleNotFoundError:  # --versus a checkout from before the subpackages (flat modules)
+else:  # pragma: no cover
     from spacerobot.batch import read_records, run_study
     from spacerobot.pipeline import RunCache
     from spacerobot.study import study_from_dict

@@ -534,6 +534,32 @@ class _NodeStore:
         return Nodes(**out, evaluations=evaluations, rejected=rejected)
 
 
+def _step_errors(e_q: list, e_y: list, reach: list, y_scale: list, ages: list,
+                 horizon: list, t_next: list) -> list[float]:
+    """Per row, the size [m] of a step's error (:class:`ErrorScale`), NaN if any part is NaN.
+
+    Rows of Python floats; the same operations as ErrorScale's (a rate error counts for the
+    time left when the row ``ages``).
+    """
+    out = []
+    for j, eq in enumerate(e_q):
+        a = [abs(x) for x in eq]
+        err = max(a[0], a[1], a[2])
+        total = sum(a)
+        if len(a) > 3:
+            err = max(err, reach[j] * max(a[3:]))
+        ey = e_y[j]
+        if ey:
+            rate = [abs(x * s) for x, s in zip(ey, y_scale[j])]
+            total += sum(rate)
+            worst = max(rate)
+            if ages[j]:
+                worst = worst * (max(0.0, horizon[j] - t_next[j]) / horizon[j])
+            err = max(err, worst)
+        out.append(err if total == total else math.nan)  # NaN wins (as numpy's max)
+    return out
+
+
 def integrate_runs(
     model: pin.Model,
     q0: np.ndarray,
@@ -722,52 +748,61 @@ def integrate_runs(
             else:
                 e_q = (hc / 6.0) * (k4 - k5)
                 e_y = (hc / 6.0) * (f4 - f5)
-            err = np.abs(e_q[:, :3]).max(axis=1)
-            if nv > 3:
-                err = np.maximum(err, reach * np.abs(e_q[:, 3:]).max(axis=1))
-            if e_y.shape[1]:  # a rate error acts for the rest of the run (ErrorScale)
-                ey = np.abs(e_y * y_scale).max(axis=1)
-                if ages.all():
-                    ey = ey * (np.maximum(0.0, horizon - t_next) / horizon)
-                elif ages.any():
-                    ey = np.where(ages, ey * (np.maximum(0.0, horizon - t_next) / horizon), ey)
-                err = np.maximum(err, ey)
-            allowed = tol * hh / duration
-            finite = np.isfinite(err)
-            accept = (err <= allowed) | (forced_next & finite)
-            zero = err == 0  # (inf: ratio 0; NaN stays NaN, quietly)
-            ratio = np.where(zero, _GROW, _SAFETY * (allowed / np.where(zero, 1.0, err)) ** 0.25)
-            rej = np.flatnonzero(~accept)
-            if len(rej):
-                rejected[runs[rej]] += 1
-                shrink = np.where(finite[rej], np.maximum(_SHRINK, ratio[rej]), _SHRINK)
-                hh[rej] = [ladder(x, dt) for x in (hh[rej] * shrink).tolist()]
-                low = rej[hh[rej] < h_min]
-                if len(low):
-                    for r in low[~finite[low]]:
-                        failed.setdefault(int(runs[r]), NonFiniteError(
-                            f"non-finite state in the {what} after t = {t[r]:.4f} s"))
-                    low = low[finite[low]]
-                    forced[low] += 1
-                    for r in low[forced[low] > _MAX_FORCED]:
-                        failed.setdefault(int(runs[r]), StepSizeError(
-                            f"{what}: step size {h_min:.3g} s too small at t = {t[r]:.4f} s "
-                            f"(error {err[r]:.3g} m vs. tolerance {allowed[r]:.3g} m)",
-                            float(t[r]), h_min))
-                    low = low[forced[low] <= _MAX_FORCED]
-                    if len(low):
-                        hh[low] = h_min
-                        forced_next[low] = True
-                        # the smallest step becomes a segment of its own
-                        store.set_last("step", runs[low], False)
-                        push(low, t[low], store.last("t_eval", runs[low]), q[low], y[low],
-                             v1[low], f1[low], True, None, low)
-            was_forced = accept & forced_next
-            forced[accept & ~forced_next] = 0
-            forced_next = forced_next & ~accept
-            grown = (hh[accept] * np.minimum(_GROW, ratio[accept])).tolist()
-            h_next = hh.copy()
-            h_next[accept] = [ladder(x, dt) for x in grown]
+            # the step size control, row by row in Python floats (a few numpy calls per row
+            # cost more than the arithmetic; for 64 rows it is ~5 % of an iteration)
+            errs = _step_errors(e_q.tolist(), e_y.tolist(), reach.tolist(),
+                                y_scale.tolist(), ages.tolist(), horizon.tolist(),
+                                t_next.tolist())
+            hh_l, forced_l, fn_l = hh.tolist(), forced.tolist(), forced_next.tolist()
+            accept_l, was_l, h_next_l, low = [], [], [], []
+            for j, err in enumerate(errs):
+                h_j = hh_l[j]
+                allowed = tol * h_j / duration  # error per unit step
+                finite = math.isfinite(err)
+                ratio = _GROW if err == 0 else _SAFETY * (allowed / err) ** 0.25
+                if err <= allowed or (fn_l[j] and finite):
+                    accept_l.append(True)
+                    was_l.append(fn_l[j])
+                    if not fn_l[j]:
+                        forced_l[j] = 0
+                    fn_l[j] = False
+                    h_next_l.append(ladder(h_j * min(_GROW, ratio), dt))
+                    continue
+                accept_l.append(False)
+                was_l.append(False)
+                rejected[runs[j]] += 1
+                h_j = ladder(h_j * (max(_SHRINK, ratio) if finite else _SHRINK), dt)
+                if h_j < h_min:
+                    if not finite:
+                        failed.setdefault(int(runs[j]), NonFiniteError(
+                            f"non-finite state in the {what} after t = {t[j]:.4f} s"))
+                    else:
+                        # a jump the breakpoints do not know (e.g. a load given as a plain
+                        # function): step over it with the smallest step, whose error is
+                        # that step times the jump. Many such steps in a row: the rates
+                        # grow without bound (a singularity), not a jump.
+                        forced_l[j] += 1
+                        if forced_l[j] > _MAX_FORCED:
+                            failed.setdefault(int(runs[j]), StepSizeError(
+                                f"{what}: step size {h_min:.3g} s too small at t = "
+                                f"{t[j]:.4f} s (error {err:.3g} m vs. tolerance "
+                                f"{allowed:.3g} m)", float(t[j]), h_min))
+                        else:
+                            h_j = h_min
+                            fn_l[j] = True
+                            low.append(j)
+                h_next_l.append(h_j)
+                hh_l[j] = h_j
+            accept = np.array(accept_l, dtype=bool)
+            was_forced = np.array(was_l, dtype=bool)
+            forced = np.array(forced_l, dtype=int)
+            forced_next = np.array(fn_l, dtype=bool)
+            h_next = np.array(h_next_l)
+            if low:  # the smallest step becomes a segment of its own
+                low_rows = np.array(low)
+                store.set_last("step", runs[low_rows], False)
+                push(low_rows, t[low_rows], store.last("t_eval", runs[low_rows]), q[low_rows],
+                     y[low_rows], v1[low_rows], f1[low_rows], True, None, low_rows)
         acc = np.flatnonzero(accept)
         if len(acc) == len(runs):  # every row: the same without fancy indexing
             if doubling:
