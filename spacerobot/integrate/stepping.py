@@ -242,19 +242,29 @@ def not_a_knot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         f1 = upper[-2] / diag[-1]
         diag[-2] -= f1 * lower[-1]
         rhs[-2] = rhs[-2] - f1 * rhs[-1]
-        s = np.empty_like(rhs)
-        # Thomas on rows 1..n-2 (lower[1] and upper[n-2] no longer used)
-        cp = np.empty(n)
-        dp = np.empty_like(rhs)
-        cp[1] = upper[1] / diag[1] if n > 3 else 0.0
-        dp[1] = rhs[1] / diag[1]
+        # Thomas on rows 1..n-2 (lower[1] and upper[n-2] no longer used), in Python floats
+        # per column: numpy calls on rows of a few values cost more than the arithmetic
+        # (the same operations, so the same bits)
+        dg, lo, up = diag.tolist(), lower.tolist(), upper.tolist()
+        columns = rhs.reshape(n, -1).T.tolist()
+        cp = [0.0] * n
+        cp[1] = up[1] / dg[1] if n > 3 else 0.0
+        ms = [0.0] * n
         for i in range(2, n - 1):
-            m = diag[i] - lower[i] * cp[i - 1]
-            cp[i] = upper[i] / m
-            dp[i] = (rhs[i] - lower[i] * dp[i - 1]) / m
-        s[n - 2] = dp[n - 2]
-        for i in range(n - 3, 0, -1):
-            s[i] = dp[i] - cp[i] * s[i + 1]
+            ms[i] = dg[i] - lo[i] * cp[i - 1]
+            cp[i] = up[i] / ms[i]
+        solved = []
+        for col in columns:
+            dp = [0.0] * n
+            dp[1] = col[1] / dg[1]
+            for i in range(2, n - 1):
+                dp[i] = (col[i] - lo[i] * dp[i - 1]) / ms[i]
+            sol = [0.0] * n
+            sol[n - 2] = dp[n - 2]
+            for i in range(n - 3, 0, -1):
+                sol[i] = dp[i] - cp[i] * sol[i + 1]
+            solved.append(sol)
+        s = np.array(solved).T.reshape(rhs.shape)
         s[0] = (rhs[0] - upper[0] * s[1]) / diag[0]
         s[-1] = (rhs[-1] - lower[-1] * s[-2]) / diag[-1]
     t = (s[:-1] + s[1:] - 2.0 * slope) / dx[:, None]
