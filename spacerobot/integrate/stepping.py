@@ -37,9 +37,10 @@ chosen by the error of each step, not by the output grid:
 **Many runs at once.** :func:`integrate_runs` advances any number of runs of one model
 together — a single run is a batch of one. Each run keeps its own steps, rejections,
 segments and errors, but one loop iteration attempts one step of every run still going,
-and every arithmetic of the integrator (stages on the manifold, ``dexp⁻¹``, error
-estimates, step size control, node bookkeeping) is one numpy operation on the stacked
-runs; the caller's right-hand side gets all rows at once. The kernels
+and the stages on the manifold, ``dexp⁻¹`` and the error estimates are numpy operations
+on the stacked runs; the caller's right-hand side gets all rows at once. The step size
+control is a loop over the rows in Python floats (numpy calls on a few values cost more
+than the arithmetic). The kernels
 (:mod:`spacerobot.integrate.rowwise`) give each row the bits it gets alone, so a run's result does
 not depend on the runs it is grouped with. A run that fails is recorded with its error
 and the others go on.
@@ -81,28 +82,37 @@ class ErrorScale:
             multiplied by it.
         y_scale: Per component of ``y``: metres per unit of error (e.g. the remaining
             duration [s] for a velocity error [m/s]), shape (ny,).
+        duration: If given [s], ``y_scale`` is the factor at ``t = 0`` and shrinks with the
+            time left, ``(duration − t) / duration``: a rate error made at ``t`` can only
+            act for the rest of the run.
     """
 
     reach: float
     y_scale: np.ndarray
     duration: float | None = None
 
-    def __call__(self, e_q: np.ndarray, e_y: np.ndarray, t: float = 0.0) -> float:
+    def __post_init__(self) -> None:
+        self._y = [float(s) for s in np.ravel(self.y_scale)]
+
+    def __call__(self, e_q: Sequence[float], e_y: Sequence[float], t: float = 0.0) -> float:
         """Size [m] of an error ``e_q`` (tangent, nv) and ``e_y`` (ny) made before ``t`` [s].
 
-        With a ``duration``, ``y_scale`` is the factor at ``t = 0`` and shrinks with the
-        time left, ``(duration − t) / duration``: a rate error made at ``t`` can only act
-        for the rest of the run.
+        NaN if any component is NaN. Python floats (the integrator calls it once per row
+        and step, where numpy calls would cost more than the arithmetic).
         """
-        lin = max(abs(e_q[0]), abs(e_q[1]), abs(e_q[2]))
-        rot = float(np.abs(e_q[3:]).max()) if len(e_q) > 3 else 0.0
-        ey = float(np.abs(e_y * self.y_scale).max()) if len(e_y) else 0.0
-        if self.duration is not None:
-            ey *= max(0.0, self.duration - t) / self.duration
-        rot *= self.reach
-        if lin != lin or rot != rot or ey != ey:  # NaN wins (as np.maximum in integrate_runs)
-            return math.nan
-        return max(lin, rot, ey)
+        a = [abs(x) for x in e_q]
+        err = max(a[0], a[1], a[2])
+        total = sum(a)
+        if len(a) > 3:
+            err = max(err, self.reach * max(a[3:]))
+        if len(e_y):
+            rate = [abs(x * s) for x, s in zip(e_y, self._y)]
+            total += sum(rate)
+            worst = max(rate)
+            if self.duration is not None:
+                worst = worst * (max(0.0, self.duration - t) / self.duration)
+            err = max(err, worst)
+        return err if total == total else math.nan  # NaN wins (Python's max may drop it)
 
 
 @dataclass
@@ -544,32 +554,6 @@ class _NodeStore:
         return Nodes(**out, evaluations=evaluations, rejected=rejected)
 
 
-def _step_errors(e_q: list, e_y: list, reach: list, y_scale: list, ages: list,
-                 horizon: list, t_next: list) -> list[float]:
-    """Per row, the size [m] of a step's error (:class:`ErrorScale`), NaN if any part is NaN.
-
-    Rows of Python floats; the same operations as ErrorScale's (a rate error counts for the
-    time left when the row ``ages``).
-    """
-    out = []
-    for j, eq in enumerate(e_q):
-        a = [abs(x) for x in eq]
-        err = max(a[0], a[1], a[2])
-        total = sum(a)
-        if len(a) > 3:
-            err = max(err, reach[j] * max(a[3:]))
-        ey = e_y[j]
-        if ey:
-            rate = [abs(x * s) for x, s in zip(ey, y_scale[j])]
-            total += sum(rate)
-            worst = max(rate)
-            if ages[j]:
-                worst = worst * (max(0.0, horizon[j] - t_next[j]) / horizon[j])
-            err = max(err, worst)
-        out.append(err if total == total else math.nan)  # NaN wins (as numpy's max)
-    return out
-
-
 def integrate_runs(
     model: pin.Model,
     q0: np.ndarray,
@@ -640,12 +624,11 @@ def integrate_runs(
     h = np.full(n_runs, dt if fixed else min(h_cap, 4.0 * dt))
     forced = np.zeros(n_runs, dtype=int)
     forced_next = np.zeros(n_runs, dtype=bool)
-    ny = y0.shape[1]
-    reach = np.array([float(e.reach) for e in errors])
-    y_scale = np.array([np.broadcast_to(np.asarray(e.y_scale, dtype=float), (ny,))
-                        for e in errors]).reshape(n_runs, ny)
-    ages = np.array([e.duration is not None for e in errors], dtype=bool)
-    horizon = np.array([float(e.duration) if e.duration is not None else 1.0 for e in errors])
+    scales = list(errors)  # of the running rows
+    for scale in scales:
+        if len(scale._y) != y0.shape[1]:
+            raise ValueError(f"ErrorScale.y_scale has {len(scale._y)} entries for a state "
+                             f"of {y0.shape[1]}")
     shown = 0  # iterations at the last progress report
     k_fixed = 0
     n_fixed = int(round(duration / dt)) if fixed else 0
@@ -674,12 +657,11 @@ def integrate_runs(
 
     def keep_rows(keep: np.ndarray) -> None:
         """Drop the rows of the runs that finished or failed from the running state."""
-        nonlocal runs, q, y, v1, f1, t, h, seg, a_seg, b_seg, forced, forced_next
-        nonlocal reach, y_scale, ages, horizon
+        nonlocal runs, q, y, v1, f1, t, h, seg, a_seg, b_seg, forced, forced_next, scales
         runs, q, y, v1, f1, t, h = (x[keep] for x in (runs, q, y, v1, f1, t, h))
         seg, a_seg, b_seg = seg[keep], a_seg[keep], b_seg[keep]
         forced, forced_next = forced[keep], forced_next[keep]
-        reach, y_scale, ages, horizon = reach[keep], y_scale[keep], ages[keep], horizon[keep]
+        scales = [scales[k] for k in np.flatnonzero(keep).tolist()]
 
     def rk4(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray,
             h_: np.ndarray, t_mid_: np.ndarray, t_end_: np.ndarray) -> tuple:
@@ -728,7 +710,7 @@ def integrate_runs(
             prefetch(runs, t_mid, t_end)
         ids = runs
         hc = hh[:, None]
-        if doubling:  # as stepping.integrate: two half steps kept, the whole step compared
+        if doubling:  # two half steps kept, the whole step compared
             half = 0.5 * hc
             sig_a, dy_a = rk4(ids, q, y, v1, f1, half, t + 0.25 * hh, t_mid)[:2]
             q_a, y_a = integrate_rows(model, q, sig_a), y + dy_a
@@ -760,9 +742,8 @@ def integrate_runs(
                 e_y = (hc / 6.0) * (f4 - f5)
             # the step size control, row by row in Python floats (a few numpy calls per row
             # cost more than the arithmetic; for 64 rows it is ~5 % of an iteration)
-            errs = _step_errors(e_q.tolist(), e_y.tolist(), reach.tolist(),
-                                y_scale.tolist(), ages.tolist(), horizon.tolist(),
-                                t_next.tolist())
+            errs = [scale(eq, ey, tn) for scale, eq, ey, tn in
+                    zip(scales, e_q.tolist(), e_y.tolist(), t_next.tolist())]
             hh_l, forced_l, fn_l = hh.tolist(), forced.tolist(), forced_next.tolist()
             accept_l, was_l, h_next_l, low = [], [], [], []
             for j, err in enumerate(errs):

@@ -20,7 +20,7 @@ import pinocchio as pin
 from ..errors import NonFiniteError, ScenarioError
 from ..integrate.stepping import CubicBank, ErrorScale, Nodes, PiecewiseCubic, integrate_runs
 from ..model.robot import Robot
-from ..motion.loads import LoadBank, LoadSet
+from ..motion.loads import LoadSet
 from ..planning.planner import check_finite
 
 
@@ -221,17 +221,6 @@ def replay_many(
 
     fk, aba = pin.forwardKinematics, pin.aba
     f_ext = [ld.f_ext for ld in loads]
-    layout = LoadBank.of(loads)  # constant world loads laid out alike: f_ext inline
-    world = None if layout is None else [
-        [pin.Force(f, m) for f, m in zip(layout.forces[i], layout.moments[i])]
-        for i in range(n_runs)]
-    jids = layout.joint_ids if layout is not None else []
-    n_loads = len(jids)
-    to_joint = [pin.SE3(np.eye(3), p) for p in (layout.points if layout is not None else [])]
-    first_load = [jids.index(j) == n for n, j in enumerate(jids)]
-    shared = pin.StdVec_Force()  # f_ext of the row being evaluated
-    for _ in range(model.njoints):
-        shared.append(pin.Force.Zero())
     no_tau = np.zeros(model.nv - 6)
     last: list = [None, None]  # the stage times of the last bank evaluation and its torques
 
@@ -256,16 +245,7 @@ def replay_many(
                 fk(model, data, qj)
                 if bank is None:
                     tau_rows[j, 6:] = functions[i](ts[j])
-                if world is None:
-                    forces = f_ext[i](data, ts[j])
-                else:  # LoadSet.f_ext of constant world loads, inline
-                    oMi, wrenches, forces = data.oMi, world[i], shared
-                    for n in range(n_loads):
-                        x = to_joint[n]
-                        x.rotation = oMi[jids[n]].rotation.T
-                        f = x.act(wrenches[n])
-                        forces[jids[n]] = f if first_load[n] else forces[jids[n]] + f
-                out[j] = aba(model, data, qj, v_rows[j], tau_list[j], forces)
+                out[j] = aba(model, data, qj, v_rows[j], tau_list[j], f_ext[i](data, ts[j]))
             except Exception as exc:  # recorded for this run only
                 failed.setdefault(i, exc)
                 out[j] = np.nan

@@ -186,11 +186,7 @@ class Planner:
         self._row_index = [
             slice(int(r[0]), int(r[-1]) + 1) if np.all(np.diff(r) == 1) else r for r in self.rows
         ]
-        self._stacked = np.empty((6 + self.m, robot.nv))
-        self._rhs = np.empty(6 + self.m)
         self._zero_nv = np.zeros(robot.nv)
-        self._now = float("nan")  # time of the stage being evaluated, for error messages
-        self._dag_data = robot.model.createData()
         self._full_orientation = [task.tracks_full_orientation for task in self.tasks]
         self._linear_rows = [rows[rows < 3] for rows in self.rows]
         # references that do not move are sampled once
@@ -246,7 +242,7 @@ class Planner:
             _, _, v, info = lapack.dgesv(np.vstack([a_o, jac]), np.concatenate([h, xdot]))
             if info == 0:
                 return v
-            t = self._now  # exactly singular: report it through the checked path
+            t = math.nan  # exactly singular: report it through the checked path (no time)
         base_h, base_m, gjm = _eliminate_base(a_o, jac, h, t)
         rhs = xdot - jac[:, :6] @ base_h
         u, s, vt, _ = lapack.dgesdd(gjm, full_matrices=0)
@@ -281,7 +277,7 @@ class Planner:
         """
         batch = _PlanBatch([self], 1.0, None, {})
         runs = np.zeros(1, dtype=int)
-        times = np.array([self._now if t is None else float(t)])
+        times = np.array([math.nan if t is None else float(t)])
         q_row = np.asarray(q, dtype=float)[None]
         stacked, com, _ = batch.system(runs, q_row, times)
         if t is not None:
@@ -507,18 +503,18 @@ class Planner:
         self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
         return t
 
-    def step_size_error(self, exc: StepSizeError, gjm: np.ndarray | None = None
-                        ) -> SingularityError:
-        """The singular task behind a collapsing step size (``v`` grows without bound)."""
+    def step_size_error(self, exc: StepSizeError, gjm: np.ndarray) -> SingularityError:
+        """The singular task behind a collapsing step size (``v`` grows without bound).
+
+        ``gjm``: the generalized Jacobian of the last evaluated system.
+        """
         name = self._worst_task(gjm)
         return SingularityError(exc.time, self._largest_condition, name,
                                 self.robot.arm_of_frame(name), self.max_condition,
                                 step=exc.step)
 
-    def _worst_task(self, gjm: np.ndarray | None = None) -> str:
-        """The task whose rows of ``gjm`` are the worst conditioned (default: last system)."""
-        if gjm is None:
-            gjm = _eliminate_base(self._stacked[:6], self._stacked[6:], None, self._now)[2]
+    def _worst_task(self, gjm: np.ndarray) -> str:
+        """The task whose rows of the generalized Jacobian ``gjm`` are the worst conditioned."""
         worst, worst_cond = self.frame_names[0], -1.0
         for name, sl in zip(self.frame_names, self.task_slices):
             sv = np.linalg.svd(gjm[sl], compute_uv=False)
@@ -685,8 +681,8 @@ class _PlanBatch:
         com = np.empty((k_rows, 3))
         wrench = np.zeros((k_rows, 6))
         jac_rows = self._jac_rows
-        bank = self.load_bank
-        points = np.zeros((k_rows, len(bank.joint_ids) if bank else 0, 3))
+        bank = self.load_bank if k_rows > 4 else None  # a few rows: each its own sum (same bits)
+        points = np.zeros((k_rows, len(bank.joint_ids), 3)) if bank is not None else None
         centroidal, jacobians, frame_jacobian = (
             centroidal_map, pin.computeJointJacobians, pin.getFrameJacobian)
         ids, ts, q_rows = runs.tolist(), t.tolist(), list(q)
@@ -701,7 +697,7 @@ class _PlanBatch:
                 com[j] = data.com[0]
                 if not self.consider[i]:
                     continue
-                if bank is None or k_rows <= 4:  # (the bank's bits, per row; cheaper)
+                if bank is None:
                     wrench[j] = self.planners[i].loads.wrench_origin(data, ts[j])
                 else:  # the points now; the forces of all rows at once below
                     oMi = data.oMi
@@ -710,7 +706,7 @@ class _PlanBatch:
             except Exception as exc:  # recorded for this run only
                 self.failed.setdefault(i, exc)
                 stacked[j] = np.nan
-        if bank is not None and k_rows > 4:
+        if bank is not None:
             consider = self.consider_rows[runs]
             if consider.all():
                 wrench[:] = bank.wrench(runs, points)
