@@ -32,22 +32,6 @@ else:  # the floating-point error states numpy.linalg sets around its gufuncs, m
             _STATES[_name] = _extobj_contextvar.get()
 
 
-def gesv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.linalg.solve(a, b)`` of float64 stacks (K, n, n) x (K, n, r): the same bits.
-
-    The gufunc numpy.linalg.solve ends in, called directly (the conversions and checks
-    around it cost more than the solve for a few small matrices). Raises LinAlgError on a
-    singular matrix, as numpy.linalg.solve does.
-    """
-    if _umath_linalg is None:  # pragma: no cover
-        return np.linalg.solve(a, b)
-    token = _extobj_contextvar.set(_STATES["solve"])
-    try:
-        return _umath_linalg.solve(a, b, signature="dd->d")
-    finally:
-        _extobj_contextvar.reset(token)
-
-
 def singular_values(a: np.ndarray) -> np.ndarray:
     """``np.linalg.svd(a, compute_uv=False)`` of a float64 stack: the same bits (its gufunc)."""
     if _umath_linalg is None:  # pragma: no cover
@@ -97,23 +81,28 @@ def compose_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """``a[k] x[k] = b[k]`` for every row (K, n, n) x (K, n[, r]).
 
     Returns ``x`` and the rows that could not be solved (not finite, or singular), whose
-    ``x`` is NaN. The other rows get the bits a batch without the bad ones gives (numpy
-    solves each matrix on its own), so a failing run does not disturb the others.
+    ``x`` is NaN; ``None`` instead of the rows when every row was solved (the common case,
+    checked with one sum). The other rows get the bits a batch without the bad ones gives
+    (numpy solves each matrix on its own), so a failing run does not disturb the others.
     """
     vec = b.ndim == a.ndim - 1
-    bb = b[..., None] if vec else b
-    if a.dtype == np.float64 and bb.dtype == np.float64:
-        try:
-            x = gesv(a, bb)
+    if _umath_linalg is not None and a.dtype == np.float64 and b.dtype == np.float64:
+        token = _extobj_contextvar.set(_STATES["solve"])
+        try:  # the gufunc of numpy.linalg.solve (solve1: one right-hand side per matrix)
+            x = (_umath_linalg.solve1 if vec else _umath_linalg.solve)(a, b, signature="dd->d")
         except np.linalg.LinAlgError:  # one is singular: the rows one by one below
             pass
         else:  # a NaN row gives NaN (quietly): every entry finite, or the checks below
-            if math.isfinite(np.add.reduce(x, None)):  # (a sum may overflow: the checks)
-                return (x[..., 0] if vec else x), np.zeros(len(a), dtype=bool)
+            total = sum(x.ravel().tolist()) if x.size <= 256 else np.add.reduce(x, None)
+            if math.isfinite(total):  # (a sum may overflow: then the checks)
+                return x, None
+        finally:
+            _extobj_contextvar.reset(token)
+    bb = b[..., None] if vec else b
     bad = ~(np.isfinite(a).all(axis=(1, 2)) & np.isfinite(bb).all(axis=(1, 2)))
     if bad.any():
         a = np.where(bad[:, None, None], np.eye(a.shape[1]), a)
@@ -129,4 +118,3 @@ def solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
                 bad[k] = True
     x[bad] = np.nan
     return (x[..., 0] if vec else x), bad
-

@@ -612,7 +612,11 @@ class _PlanBatch:
         self.failed = failed
         self.dt, self.tol = dt, tol
         nv, m = self.model.nv, first.m
-        self.last_system = np.zeros((len(planners), 6 + m, nv))
+        # the stacked systems of the last right-hand side (its rows: last_runs), and of each
+        # failed run the last one it had (plan_many names the singular task from it)
+        self.last_system = np.zeros((0, 6 + m, nv))
+        self.last_runs = np.zeros(0, dtype=int)
+        self._final_systems: dict[int, np.ndarray] = {}
         self.accelerations: list[list[np.ndarray]] = [[] for _ in planners]
         self.refs: dict[str, tuple] = {}
         self.consider_rows = np.array(self.consider, dtype=bool)
@@ -721,7 +725,7 @@ class _PlanBatch:
         h_g = about_com_rows(h, com)  # the centroidal map's rows need [P; L_G]
         if first.square:
             v, bad = solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
-            if bad.any():  # the planner's own solve reports the singular ones
+            if bad is not None and bad.any():  # the planner's own solve reports them
                 rows = np.flatnonzero(bad)
                 v[rows] = self._per_row(runs[rows], q[rows], h[rows], t[rows], stacked[rows],
                                         h_g[rows], xdot[rows])
@@ -761,8 +765,17 @@ class _PlanBatch:
             stage: str | None) -> tuple[np.ndarray, np.ndarray]:
         xdot = self.references(runs, t, stage)[2]
         v, stacked, wrench = self.velocity(runs, q, h, t, xdot)
-        self.last_system[runs] = stacked
+        if self.failed:
+            self.final_system(-1)  # keep those of runs that failed since the last call
+        self.last_system, self.last_runs = stacked, runs  # (on_nodes indexes these rows)
         return v, wrench
+
+    def final_system(self, run: int) -> np.ndarray | None:
+        """The last stacked system of a failed ``run`` (None if it had none)."""
+        for j, i in enumerate(self.last_runs.tolist()):
+            if i in self.failed and i not in self._final_systems:
+                self._final_systems[i] = self.last_system[j]
+        return self._final_systems.get(run)
 
     # -- checks and accelerations at the nodes ----------------------------------------------
     def on_nodes(self, runs: np.ndarray, rows: np.ndarray, te: np.ndarray, q: np.ndarray,
@@ -785,8 +798,10 @@ class _PlanBatch:
         if start:  # the last evaluation may have been a rejected trial: this node's system
             xdot = (self.sample(runs, te) if stage is None else self.refs[stage])[2]
             stacked = self.velocity(runs, q, h, te, xdot if stage is None else xdot[rows])[1]
-        else:
-            stacked = self.last_system[runs]
+        else:  # the systems of the last evaluation, whose rows ``rows`` are these nodes
+            stacked = self.last_system
+            if len(rows) != len(stacked):
+                stacked = stacked[rows]
         ok = self.check_conditioning(runs, stacked, te)
         suspects = self._drifting(runs, positions) if self.position_only else ok
         for j in np.flatnonzero(ok & suspects):  # the planner's own check and message
@@ -835,21 +850,23 @@ class _PlanBatch:
         base_m, bad = solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
         gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
         if not math.isfinite(gjm.sum()):
-            bad |= ~np.isfinite(gjm).all(axis=(1, 2))
-        if bad.any():
+            bad = ~np.isfinite(gjm).all(axis=(1, 2)) | (False if bad is None else bad)
+        if bad is not None and bad.any():
             gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
+        bad_rows = [False] * len(runs) if bad is None else bad.tolist()
         sv = singular_values(gjm) if gjm.dtype == np.float64 else np.linalg.svd(
             gjm, compute_uv=False)
+        largest, smallest = sv[:, 0].tolist(), sv[:, -1].tolist()
         for j, i in enumerate(runs.tolist()):
             p = self.planners[i]
-            if bad[j] or not (sv[j, -1] * p.max_condition >= sv[j, 0]):
+            if bad_rows[j] or not (smallest[j] * p.max_condition >= largest[j]):
                 try:  # the single-run check reports it
                     p._check_conditioning(stacked[j], float(te[j]))
                 except Exception as exc:
                     self.failed.setdefault(i, exc)
                     ok[j] = False
-            elif sv[j, -1] > 0:
-                p._largest_condition = max(p._largest_condition, float(sv[j, 0] / sv[j, -1]))
+            elif smallest[j] > 0:
+                p._largest_condition = max(p._largest_condition, largest[j] / smallest[j])
         return ok
 
     def _accelerations(self, runs: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray,
@@ -880,7 +897,7 @@ class _PlanBatch:
         if not ok.all():
             stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
         acc, bad = solve_rows(stacked, rhs)
-        for run in runs[bad & ok].tolist():
+        for run in ([] if bad is None else runs[bad & ok].tolist()):
             self.failed.setdefault(run, NonFiniteError(
                 "singular stacked system while differentiating the plan"))
         return acc
@@ -941,7 +958,7 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
     for i, (p, node) in enumerate(zip(planners, nodes)):
         error = failed.get(i)
         if isinstance(error, StepSizeError):  # v grows without bound: a singular task ahead
-            system = batch.last_system[i]
+            system = batch.final_system(i)
             try:
                 gjm = _eliminate_base(system[:6], system[6:], None, error.time)[2]
                 error = p.step_size_error(error, gjm)
