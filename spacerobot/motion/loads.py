@@ -164,7 +164,11 @@ class LoadSet:
         self._constant_wrenches = (
             [pin.Force(f, m) for f, m in zip(*self._fm)] if self._fm is not None else None
         )
-        self._shift = pin.SE3.Identity()
+        # constant loads in world axes: the lists wrench_origin sums, made once
+        world = all(b is None for b in self._body)
+        self._fm_lists = (self._fm[0].tolist(), self._fm[1].tolist()) \
+            if self._fm is not None and world else None
+        self._placed = list(zip(self.joint_ids, self.points_joint, self._body))
         self._to_joint = [pin.SE3(np.eye(3), p) for p in self.points_joint]
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
@@ -211,14 +215,17 @@ class LoadSet:
         loads in world axes at their world points, summed by
         :func:`spacerobot.momentum.wrench_of_loads` (the bits of many runs at once).
         """
-        oMi, jids, body = data.oMi, self.joint_ids, self._body
+        oMi = data.oMi
         forces, moments = self._forces_moments(t)
-        points, fs, ms = [], forces.tolist(), moments.tolist()
-        for k in range(len(jids)):
-            joint = oMi[jids[k]]
-            points.append(joint.act(self.points_joint[k]).tolist())
-            place = body[k]
-            if place is not None:  # frame axes -> world axes
+        if self._fm_lists is not None:  # constant loads: their lists made once
+            fs, ms = self._fm_lists
+        else:
+            fs, ms = forces.tolist(), moments.tolist()
+        points = []
+        for k, (jid, point, place) in enumerate(self._placed):
+            joint = oMi[jid]
+            points.append(joint.act(point).tolist())
+            if place is not None:  # frame axes -> world axes (then no cached lists)
                 axes = joint.rotation @ place.rotation
                 fs[k], ms[k] = (axes @ forces[k]).tolist(), (axes @ moments[k]).tolist()
         return np.array(wrench_of_loads(points, fs, ms))

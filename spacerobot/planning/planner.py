@@ -464,19 +464,21 @@ class Planner:
         ag = np.empty((n, 6, model.nv))
         com = np.empty((n, 3))
         joints = self.loads.loaded_joints
-        rot = {j: np.empty((n, 3, 3)) for j in joints}
-        pos = {j: np.empty((n, 3)) for j in joints}
-        oMi = data.oMi
-        frames = np.empty((n, len(self.frame_ids), 3))
+        placements = np.empty((n, len(joints), 4, 4))  # of the loaded joints
+        oMi, update = data.oMi, pin.updateFramePlacement
+        frame_ids = list(enumerate(self.frame_ids))
+        loaded = list(enumerate(joints))
+        frames = np.empty((n, len(frame_ids), 3))
         for k in range(n):
             ag[k] = centroidal_map(model, data, qs[k])
             com[k] = data.com[0]
-            for j in joints:
-                rot[j][k] = oMi[j].rotation
-                pos[j][k] = oMi[j].translation
-            for i, fid in enumerate(self.frame_ids):
-                frames[k, i] = pin.updateFramePlacement(model, data, fid).translation
-        ws = self.loads.wrench_origin_many(rot, pos, t)
+            for i, j in loaded:
+                placements[k, i] = oMi[j].homogeneous
+            for i, fid in frame_ids:
+                frames[k, i] = update(model, data, fid).translation
+        ws = self.loads.wrench_origin_many(
+            {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
+            {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
         h_com = about_com_rows(hs, com)  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
         vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
