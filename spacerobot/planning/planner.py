@@ -378,12 +378,18 @@ class Planner:
         positions, rotations = [], []
         for task, rows, sl, fixed in zip(self.tasks, self.rows, self.task_slices,
                                          self._static_refs):
-            ref = fixed if fixed is not None else task.trajectory.sample(times)
-            k = np.zeros(n, dtype=int) if fixed is not None else np.arange(n)
-            xdot[:, sl] = ref.twist()[k][:, rows]
-            xddot[:, sl] = ref.twist_rate()[k][:, rows]
-            positions.append(ref.position[k])
-            rotations.append(None if ref.rotation is None else ref.rotation[k])
+            if fixed is None:
+                ref = task.trajectory.sample(times)
+                xdot[:, sl] = ref.twist()[:, rows]
+                xddot[:, sl] = ref.twist_rate()[:, rows]
+                positions.append(ref.position)
+                rotations.append(ref.rotation)
+                continue
+            k = np.zeros(n, dtype=int)  # the one sample, at every time
+            xdot[:, sl] = fixed.twist()[k][:, rows]
+            xddot[:, sl] = fixed.twist_rate()[k][:, rows]
+            positions.append(fixed.position[k])
+            rotations.append(None if fixed.rotation is None else fixed.rotation[k])
         return positions, rotations, xdot, xddot
 
     def breakpoints(self) -> tuple[float, ...]:
@@ -831,19 +837,18 @@ class _PlanBatch:
         run's ``pin.Data`` holds the kinematics of its row.
         """
         first, model = self.first, self.model
-        frames = np.empty((len(runs), len(first.frame_ids), 3))
         update = pin.updateFramePlacement
-        ids = runs.tolist()
-        for j in range(len(ids)):
-            data = self.datas[ids[j]]
-            for k, fid in enumerate(first.frame_ids):
-                frames[j, k] = update(model, data, fid).translation
-        drift = np.full(len(runs), -1.0)
-        for k, lin in enumerate(first._linear_rows):
-            if lin.size:
-                err = np.abs(positions[k][:, lin] - frames[:, k, lin]).max(axis=1)
-                drift = np.maximum(drift, err)  # NaN propagates
-        return ~(drift <= self.max_drift[runs])
+        tasks = [(fid, lin.tolist(), pos) for fid, lin, pos
+                 in zip(first.frame_ids, first._linear_rows, positions)]
+        out = np.zeros(len(runs), dtype=bool)
+        for j, i in enumerate(runs.tolist()):
+            data, limit = self.datas[i], self.planners[i].max_drift
+            for fid, lin, pos in tasks:  # Python floats: (not |e| <= limit) also for NaN
+                frame = update(model, data, fid).translation.tolist()
+                ref = pos[j].tolist()
+                if any(not abs(ref[a] - frame[a]) <= limit for a in lin):
+                    out[j] = True
+        return out
 
     def check_conditioning(self, runs: np.ndarray, stacked: np.ndarray,
                             te: np.ndarray) -> np.ndarray:
