@@ -697,15 +697,22 @@ def integrate_runs(
             hh = t_next - t
             t_end = t_next
             t_mid = np.full(len(runs), (k_fixed + 0.5) * dt)
-        else:
-            hh = np.minimum(hh, h_cap)
-            full = t + hh >= b_seg - 1e-9 * hh
-            halve = ~full & (t + 2 * hh > b_seg)
-            hh = np.where(full, b_seg - t, np.where(halve, 0.5 * (b_seg - t), hh))
-            t_next = np.where(t + hh >= b_seg, b_seg, t + hh)
-            last = t_next == b_seg
-            t_end = np.where(last, np.nextafter(b_seg, a_seg), t_next)
-            t_mid = t + 0.5 * hh
+        else:  # row by row in Python floats (the same operations as numpy's, fewer calls)
+            rows_h, rows_next, rows_end, rows_mid = [], [], [], []
+            for h_j, t_j, a_j, b_j in zip(hh.tolist(), t.tolist(), a_seg.tolist(),
+                                          b_seg.tolist()):
+                h_j = min(h_j, h_cap)
+                if t_j + h_j >= b_j - 1e-9 * h_j:  # the segment's end is within reach
+                    h_j = b_j - t_j
+                elif t_j + 2.0 * h_j > b_j:  # two halves instead of a step and a sliver
+                    h_j = 0.5 * (b_j - t_j)
+                t_n = b_j if t_j + h_j >= b_j else t_j + h_j
+                rows_h.append(h_j)
+                rows_next.append(t_n)
+                rows_end.append(math.nextafter(b_j, a_j) if t_n == b_j else t_n)
+                rows_mid.append(t_j + 0.5 * h_j)
+            hh, t_next = np.array(rows_h), np.array(rows_next)
+            t_end, t_mid = np.array(rows_end), np.array(rows_mid)
         if prefetch is not None:
             prefetch(runs, t_mid, t_end)
         ids = runs
@@ -794,8 +801,9 @@ def integrate_runs(
                 store.set_last("step", runs[low_rows], False)
                 push(low_rows, t[low_rows], store.last("t_eval", runs[low_rows]), q[low_rows],
                      y[low_rows], v1[low_rows], f1[low_rows], True, None, low_rows)
-        acc = np.flatnonzero(accept)
-        if len(acc) == len(runs):  # every row: the same without fancy indexing
+        every = fixed or all(accept_l)
+        acc = all_rows if every else np.flatnonzero(accept)
+        if every:  # every row: the same without fancy indexing
             if doubling:
                 store.set_last("sigma", runs, sig_a)
                 store.set_last("k_end", runs, k_a)
@@ -805,7 +813,7 @@ def integrate_runs(
             # (rebound, never changed in place: the nodes keep views of these rows)
             q, y, v1, f1, t = q_new, y_new, v5, f5, t_next
             push(all_rows, t_next, t_end, q_new, y_new, v5, f5, False, "end", all_rows)
-            wf = np.flatnonzero(was_forced)
+            wf = np.flatnonzero(was_forced) if not fixed and any(was_l) else ()
             if len(wf):  # the other end of the smallest step's own segment
                 store.set_last("step", runs[wf], False)
                 push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
@@ -833,7 +841,7 @@ def integrate_runs(
         else:
             h = h_next
             done = t >= b_seg
-        ended = np.flatnonzero(done)
+        ended = np.flatnonzero(done) if done.any() else ()
         if len(ended):
             store.set_last("step", runs[ended], False)
             seg[ended] += 1
