@@ -34,10 +34,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..errors import BatchError, SpaceRobotError
 from .atomic import atomic_path, check_writable_target, write_text_atomic
+from .metrics import result_metrics
 from .study import RunSpec, Study, canonical_json
 
 RUNS_FILE = "runs.jsonl"
@@ -119,36 +118,6 @@ def _record(spec: RunSpec, outcome: Any, save_dir: str | None, wall: float) -> d
                       traceback=traceback.format_exc())
     record["wall_s"] = wall
     return record
-
-
-def result_metrics(result: Any) -> dict[str, float]:
-    """The summary metrics of one result, by column name.
-
-    ``ee_err_mm.FRAME`` (largest replayed error over the tracked axes [mm]) and
-    ``ee_err_mm.FRAME.AXIS``, ``ee_rot_err_rad.FRAME`` (when the full orientation is tracked),
-    ``tau_peak.JOINT`` (largest |τ| [N·m] or [N]), ``final_base.{x,y,z}`` [m] and
-    ``final_base.{roll,pitch,yaw}`` [rad] (replayed), ``base_residual_force_max`` [N],
-    ``base_residual_moment_max`` [N·m].
-    """
-    summary = result.summary()
-    out: dict[str, float] = {}
-    for frame, axes in summary["ee_error_mm"].items():
-        if axes:
-            out[f"ee_err_mm.{frame}"] = max(axes.values())
-        for axis, value in axes.items():
-            out[f"ee_err_mm.{frame}.{axis}"] = value
-    for frame, value in summary["ee_orientation_error_rad"].items():
-        out[f"ee_rot_err_rad.{frame}"] = value
-    peaks = np.abs(result.arrays["tau"]).max(axis=0)
-    for name, value in zip(result.arrays["joint_names"], peaks):
-        out[f"tau_peak.{name}"] = float(value)
-    for axis, value in zip(("x", "y", "z"), summary["final_base_position"]):
-        out[f"final_base.{axis}"] = float(value)
-    for axis, value in zip(("roll", "pitch", "yaw"), summary["final_base_rpy"]):
-        out[f"final_base.{axis}"] = float(value)
-    out["base_residual_force_max"] = summary["max_base_residual_force"]
-    out["base_residual_moment_max"] = summary["max_base_residual_moment"]
-    return out
 
 
 # -- records and summary ----------------------------------------------------------------------

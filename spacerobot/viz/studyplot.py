@@ -109,8 +109,8 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> S
         px, py = [p[0] for p in points], [p[1] for p in points]
         axes.plot(px, py, marker="o", label=f"{hue} = {key}" if hue else None)
         series.append((key, px, py))
-    axes.set_xlabel(x)
-    axes.set_ylabel(y)
+    axes.set_xlabel(_label(x))
+    axes.set_ylabel(_label(y))
     axes.grid(True, alpha=0.3)
     if hue:
         axes.legend()
@@ -118,6 +118,14 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> S
     if not_ok:
         axes.set_title(f"{not_ok} failed runs not shown", fontsize="small")
     return StudyPlot(figure=figure, series=series, not_ok=not_ok)
+
+
+def _label(column: str) -> str:
+    """Axis label of a summary column: the metric registry's name and unit, else the key."""
+    from ..runs.metrics import metric_of
+
+    metric = metric_of(column)
+    return column if metric is None else metric.axis_label(column)
 
 
 def default_plot_path(out_dir: str | Path, x: str, y: str) -> Path:

@@ -1,0 +1,130 @@
+"""Batch metrics: the columns a run contributes to a study's summary, one registry.
+
+A metric is one function of a :class:`~spacerobot.runs.results.Result` plus one
+:func:`register_metric` call; the batch records, the summary table and ``batch-plot``'s
+axis labels find it there. A metric returns a number (one column, its name) or a table of
+numbers (columns ``NAME.KEY``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+MetricValue = float | dict[str, float]
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A registered batch metric.
+
+    Attributes:
+        name: Column name, or the prefix of its columns (``NAME.KEY``).
+        compute: ``compute(result)`` -> a number or ``{KEY: number}``.
+        unit: Unit of its values (``"mm"``, ``"N·m"``; ``""`` for a ratio).
+        label: What it is, for axis labels (default: the name).
+    """
+
+    name: str
+    compute: Callable[[Any], MetricValue]
+    unit: str = ""
+    label: str = ""
+
+    def axis_label(self, column: str) -> str:
+        """``label KEY [unit]`` of one of its columns."""
+        key = column[len(self.name) + 1:] if column != self.name else ""
+        text = " ".join(part for part in (self.label or self.name, key) if part)
+        return f"{text} [{self.unit}]" if self.unit else text
+
+
+#: The metrics by name, in the order of the summary's columns.
+METRICS: dict[str, Metric] = {}
+
+
+def register_metric(name: str, compute: Callable[[Any], MetricValue], unit: str = "",
+                    label: str = "") -> Metric:
+    """Register (or replace) a batch metric; returns it.
+
+    Raises:
+        ValueError: If ``name`` is empty or holds a comma or a newline (a CSV column).
+    """
+    if not name or any(c in name for c in ",\n\r\""):
+        raise ValueError(f"metric name {name!r}: give a non-empty name without commas, "
+                         "quotes or line breaks")
+    metric = Metric(name, compute, unit, label)
+    METRICS[name] = metric
+    return metric
+
+
+class _Summarised:
+    """A result whose :meth:`summary` is computed once (for all the metrics of a run)."""
+
+    def __init__(self, result: Any) -> None:
+        self._result, self._summary = result, None
+
+    def summary(self) -> dict[str, Any]:
+        if self._summary is None:
+            self._summary = self._result.summary()
+        return self._summary
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._result, name)
+
+
+def result_metrics(result: Any) -> dict[str, float]:
+    """Every registered metric of one result, by column name."""
+    out: dict[str, float] = {}
+    result = _Summarised(result)
+    for metric in METRICS.values():
+        value = metric.compute(result)
+        if isinstance(value, dict):
+            out.update({f"{metric.name}.{key}": float(v) for key, v in value.items()})
+        elif value is not None:
+            out[metric.name] = float(value)
+    return out
+
+
+def metric_of(column: str) -> Metric | None:
+    """The metric a summary column comes from (``None`` for a study key or another column)."""
+    best = None
+    for name, metric in METRICS.items():
+        if (column == name or column.startswith(name + ".")) and (
+                best is None or len(name) > len(best.name)):
+            best = metric
+    return best
+
+
+# -- the built-in metrics ---------------------------------------------------------------------
+def _ee_error(result: Any) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for frame, axes in result.summary()["ee_error_mm"].items():
+        if axes:
+            out[frame] = max(axes.values())
+        for axis, value in axes.items():
+            out[f"{frame}.{axis}"] = value
+    return out
+
+
+def _final_base(result: Any) -> dict[str, float]:
+    summary = result.summary()
+    out = dict(zip(("x", "y", "z"), map(float, summary["final_base_position"])))
+    out.update(zip(("roll", "pitch", "yaw"), map(float, summary["final_base_rpy"])))
+    return out
+
+
+register_metric("ee_err_mm", _ee_error, "mm", "largest replayed end-effector error")
+register_metric("ee_rot_err_rad",
+                lambda r: dict(r.summary()["ee_orientation_error_rad"]), "rad",
+                "largest replayed orientation error")
+register_metric("tau_peak", lambda r: {
+    str(name): float(value) for name, value in zip(r.arrays["joint_names"],
+                                                   np.abs(r.arrays["tau"]).max(axis=0))},
+    "N·m or N", "peak |τ|")
+register_metric("final_base", _final_base, "m or rad", "final satellite pose (replay)")
+register_metric("base_residual_force_max", lambda r: r.summary()["max_base_residual_force"],
+                "N", "largest base residual force")
+register_metric("base_residual_moment_max", lambda r: r.summary()["max_base_residual_moment"],
+                "N·m", "largest base residual moment")
