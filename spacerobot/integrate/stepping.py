@@ -666,17 +666,18 @@ def integrate_runs(
     def rk4(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray,
             h_: np.ndarray, t_mid_: np.ndarray, t_end_: np.ndarray) -> tuple:
         """One RKMK4 step of the rows: (σ, Δy, k4, f4)."""
-        s2 = 0.5 * h_ * v_
-        v2, f2 = rhs(ids, integrate_rows(model, q_, s2), y_ + 0.5 * h_ * f_, t_mid_, "mid")
+        half, sixth = 0.5 * h_, h_ / 6.0  # (0.5 * h * v is (0.5 * h) * v: the same bits)
+        s2 = half * v_
+        v2, f2 = rhs(ids, integrate_rows(model, q_, s2), y_ + half * f_, t_mid_, "mid")
         k2 = dexp_inv_rows(s2, v2)
-        s3 = 0.5 * h_ * k2
-        v3, f3 = rhs(ids, integrate_rows(model, q_, s3), y_ + 0.5 * h_ * f2, t_mid_, "mid")
+        s3 = half * k2
+        v3, f3 = rhs(ids, integrate_rows(model, q_, s3), y_ + half * f2, t_mid_, "mid")
         k3 = dexp_inv_rows(s3, v3)
         s4 = h_ * k3
         v4, f4 = rhs(ids, integrate_rows(model, q_, s4), y_ + h_ * f3, t_end_, "end")
         k4 = dexp_inv_rows(s4, v4)
-        sigma_ = (h_ / 6.0) * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
-        dy = (h_ / 6.0) * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
+        sigma_ = sixth * (v_ + 2.0 * k2 + 2.0 * k3 + k4)
+        dy = sixth * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
         return sigma_, dy, k4, f4
 
     while True:
