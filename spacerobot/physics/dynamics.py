@@ -221,31 +221,26 @@ def replay_many(
 
     fk, aba = pin.forwardKinematics, pin.aba
     f_ext = [ld.f_ext for ld in loads]
-    no_tau = np.zeros(model.nv - 6)
     last: list = [None, None]  # the stage times of the last bank evaluation and its torques
 
     def rhs(runs: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
             stage: str | None) -> tuple[np.ndarray, np.ndarray]:
         out = np.empty_like(v)
-        tau_rows = np.zeros((len(runs), model.nv))
-        if bank is None:
-            tau_rows[:, 6:] = no_tau
-        elif times is last[0]:  # the second stage at the same times (RK4: 2-3, 4-5)
-            tau_rows[:, 6:] = last[1]
-        else:
-            last[:] = [times, bank(runs, times)]
+        tau_rows = np.zeros((len(runs), model.nv))  # (the base's six stay zero)
+        if bank is not None:
+            if times is not last[0]:  # (else the second stage at the same times: RK4 2-3)
+                last[:] = [times, bank(runs, times)]
             tau_rows[:, 6:] = last[1]
         ids, ts = runs.tolist(), times.tolist()
-        q_rows, v_rows, tau_list = list(q), list(v), list(tau_rows)  # row views, made once
         for j in range(len(ids)):
             i = ids[j]
             data = datas[i]
-            qj = q_rows[j]
+            qj = q[j]
             try:
                 fk(model, data, qj)
                 if bank is None:
                     tau_rows[j, 6:] = functions[i](ts[j])
-                out[j] = aba(model, data, qj, v_rows[j], tau_list[j], f_ext[i](data, ts[j]))
+                out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
             except Exception as exc:  # recorded for this run only
                 failed.setdefault(i, exc)
                 out[j] = np.nan
