@@ -67,6 +67,8 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def integrate_rows(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """``pin.integrate`` row by row (for the few rows of a batch, cheaper than numpy)."""
+    if len(q) == 1:  # (a single run: its one row, without the copy)
+        return pin.integrate(model, q[0], xi[0])[None]
     out = np.empty_like(q)
     for k in range(len(q)):
         out[k] = pin.integrate(model, q[k], xi[k])
