@@ -10,7 +10,7 @@ through the package folders of :func:`package_search_dirs`, in this order:
 
 1. the user's folders (``--package-dir`` / ``package_dirs``);
 2. the entries of the ``ROS_PACKAGE_PATH`` environment variable (colon-separated);
-3. example-robot-data's ``share`` folder (see :func:`spacerobot.model.urdf.erd_share_dir`).
+3. example-robot-data's ``share`` folder (see :func:`erd_share_dir`).
 
 Each folder is either a package folder itself (it holds a ``package.xml``; its package
 name is the ``<name>`` of that file or the folder's name) or a folder that contains
@@ -22,6 +22,7 @@ duration of the expansion (and falls back to ROS 2's ament index when that is in
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import os
 import re
@@ -71,6 +72,23 @@ def parse_xacro_args(items: Sequence[str]) -> dict[str, str]:
     return args
 
 
+@functools.lru_cache(maxsize=1)
+def erd_share_dir() -> Path | None:
+    """The folder holding example-robot-data's ``example-robot-data`` package (or ``None``).
+
+    ``package://example-robot-data/robots/...`` paths resolve under it.
+    """
+    try:
+        import example_robot_data
+    except ImportError:  # pragma: no cover - a runtime dependency
+        return None
+    try:
+        robots = Path(example_robot_data.getModelPath("panda_description")).resolve()
+    except OSError:  # pragma: no cover
+        return None
+    return robots.parent.parent  # .../share/example-robot-data/robots -> .../share
+
+
 def package_search_dirs(user_dirs: Sequence[str | Path] | None,
                         env: Mapping[str, str] = os.environ) -> list[Path]:
     """The folders searched for ROS packages, in order (see the module docstring).
@@ -88,8 +106,6 @@ def package_search_dirs(user_dirs: Sequence[str | Path] | None,
     Raises:
         ModelError: If a folder the user gave does not exist.
     """
-    from .urdf import erd_share_dir  # urdf uses this module: import when called
-
     dirs: list[Path] = []
     for given in user_dirs or ():
         folder = Path(given).expanduser().resolve()
@@ -120,25 +136,30 @@ def _manifest_name(folder: Path) -> str | None:
     return name.strip() if name else None
 
 
+def _package_roots(name: str, folder: Path) -> Iterator[Path]:
+    """Where package ``name`` may be in the package folder ``folder``, in order.
+
+    ``folder`` itself if it holds a ``package.xml`` and its folder name or its manifest's
+    ``<name>`` is ``name``; then ``folder/name``.
+    """
+    if (folder / "package.xml").is_file() and name in (folder.name, _manifest_name(folder)):
+        yield folder
+    yield folder / name
+
+
 def find_package(name: str, dirs: Sequence[Path]) -> Path | None:
     """The folder of package ``name`` in the package folders ``dirs`` (first match), or ``None``.
 
-    A folder of ``dirs`` that holds a ``package.xml`` is the package ``name`` if its
-    folder name or its manifest's ``<name>`` is ``name``; otherwise ``dirs/name`` is the
-    package if it is a folder.
+    See :func:`_package_roots` for what a folder of ``dirs`` may be.
     """
-    for folder in dirs:
-        if (folder / "package.xml").is_file() and name in (folder.name, _manifest_name(folder)):
-            return folder
-        if (folder / name).is_dir():
-            return folder / name
-    return None
+    return next((root for folder in dirs for root in _package_roots(name, folder)
+                 if root.is_dir()), None)
 
 
 def resolve_package_uri(uri: str, dirs: Sequence[Path]) -> Path | None:
     """The existing file or folder that ``package://NAME/REST`` names, or ``None``.
 
-    The package folders ``dirs`` are tried in order (see :func:`find_package` for what a
+    The package folders ``dirs`` are tried in order (see :func:`_package_roots` for what a
     folder may be); the first one that holds ``REST`` in package ``NAME`` wins, so a
     package that is found in several folders can still supply a file the first lacks.
 
@@ -155,11 +176,7 @@ def resolve_package_uri(uri: str, dirs: Sequence[Path]) -> Path | None:
     if not name:
         return None
     for folder in dirs:
-        roots = []
-        if (folder / "package.xml").is_file() and name in (folder.name, _manifest_name(folder)):
-            roots.append(folder)
-        roots.append(folder / name)
-        for root in roots:
+        for root in _package_roots(name, folder):
             candidate = root / rest if rest else root
             if candidate.exists():
                 return candidate

@@ -23,6 +23,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelError, SpaceRobotWarning
+from .description import expand_description, package_search_dirs
+from .urdf import ASSUMED, ERROR, INFO, NOTE, problems_error, review_urdf
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -124,11 +126,8 @@ def _check_urdf_tree(path: Path, root: ET.Element) -> None:
         if len(roots) != 1:
             found = ", ".join(roots) if roots else "none (the joints form a loop)"
             problems.append(f"a URDF needs exactly one root link; found {found}")
-    if len(problems) == 1:
-        raise ModelError(f"{path}: {problems[0]}")
     if problems:
-        raise ModelError(f"{path}: {len(problems)} problems:\n"
-                         + "\n".join(f"  {path}: {p}" for p in problems))
+        raise problems_error(path, [f"{path}: {p}" for p in problems])
 
 
 def _urdfdom_message(text: str) -> str:
@@ -185,8 +184,6 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
             too), each with its line and fix.
     """
     from lxml import etree
-
-    from .urdf import ASSUMED, ERROR, INFO, NOTE, problems_error, review_urdf
 
     if text is None:
         if not path.is_file():
@@ -327,21 +324,15 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
         ModelError: If the file is missing, is not well-formed XML, is not a valid URDF,
             or has a problem no assumption can fix (all listed, each with its line).
     """
-    from .urdf import package_dirs_for
-
-    path = resolve_urdf(urdf)
-    text = None
-    if path.suffix == ".xacro" or xacro_args:
-        from .description import expand_description
-
-        text, xacro_notes = expand_description(path, xacro_args, package_dirs_for(package_dirs))
-    else:
-        xacro_notes = []
-    loaded = _checked_model(path, package_dirs, strict, base, text)
     from .robot import Robot
 
+    path = resolve_urdf(urdf)
+    text, xacro_notes = None, []
+    if path.suffix == ".xacro" or xacro_args:
+        text, xacro_notes = expand_description(path, xacro_args, package_search_dirs(package_dirs))
+    loaded = _checked_model(path, package_dirs, strict, base, text)
     robot = Robot(loaded.model, source=path.resolve(), warnings=xacro_notes + loaded.warnings,
-                  package_dirs=package_dirs_for(package_dirs), planar_links=loaded.planar,
+                  package_dirs=package_search_dirs(package_dirs), planar_links=loaded.planar,
                   urdf_xml=loaded.xml)
     robot.facts = loaded.facts
     _warn(robot.warnings)

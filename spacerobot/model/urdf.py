@@ -21,7 +21,6 @@ or as ``package://NAME/...`` in the package folders (:func:`package_dirs_for`).
 """
 from __future__ import annotations
 
-import functools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -31,39 +30,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import ModelError
+from .description import erd_share_dir, resolve_package_uri  # noqa: F401 (erd_share_dir: here too)
+from .description import package_search_dirs as package_dirs_for
 
 #: Relative tolerance of the triangle inequality and positive semi-definiteness checks.
 INERTIA_RTOL = 1e-9
-
-
-@functools.lru_cache(maxsize=1)
-def erd_share_dir() -> Path | None:
-    """The folder holding example-robot-data's ``example-robot-data`` package (or ``None``).
-
-    ``package://example-robot-data/robots/...`` paths resolve under it.
-    """
-    try:
-        import example_robot_data
-    except ImportError:  # pragma: no cover - a runtime dependency
-        return None
-    try:
-        robots = Path(example_robot_data.getModelPath("panda_description")).resolve()
-    except OSError:  # pragma: no cover
-        return None
-    return robots.parent.parent  # .../share/example-robot-data/robots -> .../share
-
-
-def package_dirs_for(package_dirs: Sequence[str | Path] | None) -> list[Path]:
-    """The package folders searched: the user's, ``ROS_PACKAGE_PATH``'s, example-robot-data's.
-
-    See :func:`spacerobot.model.description.package_search_dirs`.
-
-    Raises:
-        ModelError: If a folder the user gave does not exist.
-    """
-    from .description import package_search_dirs
-
-    return package_search_dirs(package_dirs)
 
 
 def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) -> Path | None:
@@ -76,8 +47,6 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) ->
             :func:`spacerobot.model.description.resolve_package_uri`).
     """
     if filename.startswith("package://"):
-        from .description import resolve_package_uri
-
         found = resolve_package_uri(filename, package_dirs)
         return found if found is not None and found.is_file() else None
     if filename.startswith("file://"):
@@ -136,13 +105,14 @@ class Finding:
         return f"{self.where(path)}: {self.found}" + (f"; fix: {self.fix}" if self.fix else "")
 
 
-def problems_error(path: Path | str, findings: Sequence[Finding], strict: bool = False
+def problems_error(path: Path | str, findings: Sequence[Finding | str], strict: bool = False
                    ) -> ModelError:
     """One :class:`ModelError` listing every problem (one line each, with its fix).
 
-    A single problem is one line; several come as a count, then one line each.
+    A single problem is one line; several come as a count, then one line each. A problem
+    given as text is its line.
     """
-    lines = [f.problem(path) for f in findings]
+    lines = [f if isinstance(f, str) else f.problem(path) for f in findings]
     if len(lines) == 1:
         error = ModelError(lines[0])
     else:
