@@ -64,10 +64,11 @@ class Profile(ABC):
     def to_dict(self) -> dict[str, Any]:
         """The profile as a scenario-file table.
 
-        A registered type (:func:`~spacerobot.inputs.tables.register_profile`) writes the
-        attributes named as its table's keys; override this when they are not so.
+        A registered type (:func:`~spacerobot.inputs.tables.register_profile`), or a subclass
+        of one, writes the attributes named as its table's keys; override this when they are
+        not so.
         """
-        kind = PROFILES.of_class(type(self))
+        kind = next(filter(None, map(PROFILES.of_class, type(self).__mro__)), None)
         if kind is None:
             raise NotImplementedError(f"{type(self).__name__} is not a registered profile type")
         return kind.table_of(self)
@@ -105,10 +106,6 @@ class Constant(Profile):
     def __call__(self, t: float) -> np.ndarray:
         """``value``."""
         return self.value
-
-    def to_dict(self) -> dict[str, Any]:
-        """``{type = "constant", value}``."""
-        return {"type": "constant", "value": self.value.tolist()}
 
 
 class ConstantTable(TableModel):
@@ -148,11 +145,6 @@ class Ramp(Profile):
     def breakpoints(self) -> tuple[float, ...]:
         """Start and end of the ramp [s]."""
         return (self.t_start, self.t_end)
-
-    def to_dict(self) -> dict[str, Any]:
-        """``{type = "ramp", start, end, t_start, t_end}``."""
-        return {"type": "ramp", "start": self.start.tolist(), "end": self.end.tolist(),
-                "t_start": self.t_start, "t_end": self.t_end}
 
 
 class RampTable(TableModel):
@@ -212,11 +204,6 @@ class Step(Profile):
         """The edge and the end of the rise [s]."""
         return (self.t_start, self.t_start + self.t_rise)
 
-    def to_dict(self) -> dict[str, Any]:
-        """``{type = "step", value, t_start, before, t_rise}``."""
-        return {"type": "step", "value": self.value.tolist(), "t_start": self.t_start,
-                "before": self.before.tolist(), "t_rise": self.t_rise}
-
 
 class StepTable(TableModel):
     """``{ type = "step", value, t_start, before, t_rise }``."""
@@ -264,11 +251,6 @@ class Pulse(Profile):
         """Both edges and the ends of their rises [s]."""
         return (self.t_start, self.t_start + self.t_rise, self.t_end, self.t_end + self.t_rise)
 
-    def to_dict(self) -> dict[str, Any]:
-        """``{type = "pulse", value, t_start, t_end, t_rise}``."""
-        return {"type": "pulse", "value": self.value.tolist(), "t_start": self.t_start,
-                "t_end": self.t_end, "t_rise": self.t_rise}
-
 
 class PulseTable(TableModel):
     """``{ type = "pulse", value, t_start, t_end, t_rise }``."""
@@ -306,11 +288,6 @@ class Sine(Profile):
         """Value at ``t`` [s]."""
         return self.offset + self.amplitude * math.sin(2.0 * math.pi * self.frequency * t
                                                        + self.phase)
-
-    def to_dict(self) -> dict[str, Any]:
-        """``{type = "sine", amplitude, frequency, phase, offset}``."""
-        return {"type": "sine", "amplitude": self.amplitude.tolist(),
-                "frequency": self.frequency, "phase": self.phase, "offset": self.offset.tolist()}
 
 
 class SineTable(TableModel):

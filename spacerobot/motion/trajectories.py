@@ -360,17 +360,9 @@ register_trajectory("hold", HoldTable, lambda table, context: Hold(table.positio
                     Hold)
 
 
-def _skew_batch(w: np.ndarray) -> np.ndarray:
-    """Skew-symmetric matrices of the rows of ``w`` (N, 3) -> (N, 3, 3)."""
-    out = np.zeros(w.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
-    return out
-
-
 def _exp_axis(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rotations by the angles (N,) [rad] about one unit ``axis`` (Rodrigues), (N, 3, 3)."""
-    k = _skew_batch(axis[None])[0]
+    k = pin.skew(axis)
     s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
     return np.eye(3) + s * k + (1.0 - c) * (k @ k)
 
