@@ -346,10 +346,6 @@ class _Recorder:
         self.fh.close()
 
 
-def _chunks(specs: list[RunSpec], size: int) -> list[list[RunSpec]]:
-    return [specs[i:i + size] for i in range(0, len(specs), size)]
-
-
 #: Most runs in one chunk (runs of a chunk that share a robot are advanced together).
 MAX_CHUNK = 64
 
@@ -363,15 +359,18 @@ def default_chunk_size(n_runs: int, workers: int = 1) -> int:
     return max(1, min(MAX_CHUNK, math.ceil(n_runs / (2 * max(1, workers)))))
 
 
-def _workers(executor: Executor) -> int:
-    """Number of workers of an executor (its pool size, else the usable cores)."""
-    count = getattr(executor, "_max_workers", None)
-    if isinstance(count, int) and count > 0:
-        return count
+def _cores() -> int:
+    """The usable cores of this process."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover (macOS, Windows)
         return os.cpu_count() or 1
+
+
+def _workers(executor: Executor) -> int:
+    """Number of workers of an executor (its pool size, else the usable cores)."""
+    count = getattr(executor, "_max_workers", None)
+    return count if isinstance(count, int) and count > 0 else _cores()
 
 
 def _prepare(out_dir: Path, resume: bool) -> None:
@@ -444,13 +443,16 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
         raise BatchError(f"chunk size must be ≥ 1, got {chunk_size}")
     size = chunk_size or default_chunk_size(
         len(todo), _workers(executor) if executor is not None else 1)
-    chunks = _chunks(todo, size)
+    chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
     save = str(out_dir.resolve()) if save_results else None
     if progress is None:
         progress = sys.stderr.isatty()
+    from tqdm import tqdm
+
     recorder = _Recorder(out_dir, study, records)
     failures = 0
-    with _progress(len(todo), study.name, progress) as bar:
+    with tqdm(total=len(todo), desc=study.name, unit="run", file=sys.stderr,
+              dynamic_ncols=True, disable=not progress) as bar:
         def take(rows: list[dict]) -> None:
             nonlocal failures
             recorder.add(rows)
@@ -488,28 +490,6 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
                        ok=statuses.count("ok"), failed=statuses.count("failed"),
                        errors=statuses.count("error"), dropped_partial_line=partial,
                        summary=csv_path, parquet=parquet_path)
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def set_postfix_str(self, text: str) -> None:
-        pass
-
-
-@contextmanager
-def _progress(total: int, name: str, enabled: bool) -> Iterator[Any]:
-    if not enabled:
-        yield _NoBar()
-        return
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, desc=name, unit="run", file=sys.stderr, dynamic_ncols=True)
-    try:
-        yield bar
-    finally:
-        bar.close()
 
 
 @contextmanager
@@ -553,8 +533,7 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
         finally:
             client.close()
         return
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    count = workers if workers is not None else (cores or 1)
+    count = workers if workers is not None else _cores()
     if count < 1:
         raise BatchError(f"workers must be ≥ 1, got {count}")
     if count == 1:

@@ -51,15 +51,10 @@ import numpy as np
 from .._validate import read_toml
 from ..errors import ScenarioError, SpaceRobotError, StudyError, UnknownScenario
 from ..inputs.scenario import Scenario, load_scenario, scenario_from_dict
-from ..inputs.study_schema import (  # noqa: F401  (the study file's tables, importable from here)
-    APPLY_MODES,
-    DISTRIBUTIONS,
-    MAX_RUNS,
-    SAMPLERS,
-    PointAxis,
+from ..inputs.schema import keys_at
+from ..inputs.study_schema import (
     RandomAxis,
     RandomTable,
-    StudyTable,
     _is_number,
     _numbers,
     _quote,
@@ -256,7 +251,7 @@ def resolve_key_path(table: dict[str, Any], key: str) -> PathKey:
         last = n == len(parts) - 1
         if isinstance(node, dict):
             if part not in node:
-                allowed = _scenario_keys(table, tuple(out))
+                allowed = keys_at(table, tuple(out))
                 if last and part in allowed:  # an optional key the table does not hold
                     out.append(part)
                     return tuple(out)
@@ -271,13 +266,6 @@ def resolve_key_path(table: dict[str, Any], key: str) -> PathKey:
         else:
             raise ValueError(f"{where} is a value ({node!r}), it has no '{part}'")
     return tuple(out)
-
-
-def _scenario_keys(table: dict[str, Any], path: PathKey) -> set[str]:
-    """The keys the scenario schema accepts in the table at ``path``."""
-    from ..inputs.schema import keys_at
-
-    return keys_at(table, path)
 
 
 def get_path(table: Any, path: PathKey) -> Any:
@@ -339,12 +327,8 @@ def _plain(x: np.ndarray) -> Any:
     return float(x) if np.ndim(x) == 0 else [float(v) for v in np.ravel(x)]
 
 
-class _StudyReader:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, message: str) -> StudyError:
-        return StudyError(f"{self.source}: {where}: {message}")
+def _fail(source: str, where: str, message: str) -> StudyError:
+    return StudyError(f"{source}: {where}: {message}")
 
 
 def _sample(random: RandomTable, dists: list[_Distribution]) -> list[list[Any]]:
@@ -395,7 +379,7 @@ def _apply(axis: Axis, table: dict[str, Any], value: Any) -> Any:
     return [float(x) / norm * value for x in base]
 
 
-def _base_scenario(r: _StudyReader, base: str | Scenario, base_dir: Path | None) -> Scenario:
+def _base_scenario(source: str, base: str | Scenario, base_dir: Path | None) -> Scenario:
     if isinstance(base, Scenario):
         return base
     from ..inputs.scenario import builtin_scenarios
@@ -406,7 +390,7 @@ def _base_scenario(r: _StudyReader, base: str | Scenario, base_dir: Path | None)
     try:
         return load_scenario(target)
     except UnknownScenario as exc:
-        raise r.fail("base", str(exc)) from exc
+        raise _fail(source, "base", str(exc)) from exc
 
 
 def study_from_dict(data: dict[str, Any], source: str = "study",
@@ -425,8 +409,7 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         ScenarioError: If the base scenario file itself is invalid.
     """
     study = validate_study(data, source)
-    r = _StudyReader(source)
-    base_scenario = _base_scenario(r, study.base, base_dir)
+    base_scenario = _base_scenario(source, study.base, base_dir)
     base_source = str(base_scenario.source or base_scenario.name)
     base = base_scenario.to_dict()
     name = study.name if study.name is not None else Path(source).stem
@@ -435,7 +418,7 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         try:
             return resolve_key_path(base, key)
         except ValueError as exc:
-            raise r.fail(f"{section}.{_quote(key)}", f"unknown key path: {exc}") from None
+            raise _fail(source, f"{section}.{_quote(key)}", f"unknown key path: {exc}") from None
 
     def apply_set(key: str, value: Any) -> None:
         path = resolve("set", key)
@@ -483,8 +466,8 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         else:
             groups.append(columns)
             group_axes.append(list(range(start, len(axes))))
-    _check_axes(r, axes)
-    runs = _expand(r, source, base_dir, base, base_source, axes, groups, group_axes)
+    _check_axes(source, axes)
+    runs = _expand(source, base_dir, base, base_source, axes, groups, group_axes)
     return Study(name=name, description=study.description, source=source, base=base,
                  axes=tuple(axes), runs=tuple(runs))
 
@@ -504,31 +487,31 @@ RESERVED_PREFIXES = ("ee_err_mm.", "ee_rot_err_rad.", "tau_peak.", "final_base."
                      "base_residual_")
 
 
-def _check_axes(r: _StudyReader, axes: list[Axis]) -> None:
+def _check_axes(source: str, axes: list[Axis]) -> None:
     labels: dict[str, Axis] = {}
     for axis in axes:
         where = f"{axis.section}.{_quote(axis.key)}"
         if axis.label in RESERVED_LABELS or axis.label.startswith(RESERVED_PREFIXES):
-            raise r.fail(where, f"label '{axis.label}' is a summary column of the runner "
-                         f"(reserved: {', '.join(RESERVED_LABELS)} and the metric columns "
-                         f"{', '.join(p + '*' for p in RESERVED_PREFIXES)}); choose another")
+            raise _fail(source, where, f"label '{axis.label}' is a summary column of the "
+                        f"runner (reserved: {', '.join(RESERVED_LABELS)} and the metric columns "
+                        f"{', '.join(p + '*' for p in RESERVED_PREFIXES)}); choose another")
         first = labels.get(axis.label)
         if first is not None and not (axis.section == first.section == "zip"
                                       and axis.values == first.values):
-            raise r.fail(where, f"label '{axis.label}' is used twice; give each axis its own "
-                         "label = \"...\" (zipped axes with equal values may share one)")
+            raise _fail(source, where, f"label '{axis.label}' is used twice; give each axis "
+                        "its own label = \"...\" (zipped axes with equal values may share one)")
         labels.setdefault(axis.label, axis)
         for other in axes:
             if other is axis:
                 continue
             n = min(len(other.path), len(axis.path))
             if other.path[:n] == axis.path[:n] and axes.index(other) < axes.index(axis):
-                raise r.fail(where, f"addresses {format_path(axis.path)}, which "
-                             f"{other.section}.{_quote(other.key)} sweeps too "
-                             f"({format_path(other.path)}); sweep each value once")
+                raise _fail(source, where, f"addresses {format_path(axis.path)}, which "
+                            f"{other.section}.{_quote(other.key)} sweeps too "
+                            f"({format_path(other.path)}); sweep each value once")
 
 
-def _expand(r: _StudyReader, source: str, base_dir: Path | None, base: dict[str, Any],
+def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
             base_source: str, axes: list[Axis], groups: list[list[list[Any]]],
             group_axes: list[list[int]]) -> list[RunSpec]:
     from ..model.robot import Robot
@@ -548,8 +531,8 @@ def _expand(r: _StudyReader, source: str, base_dir: Path | None, base: dict[str,
                     set_path(table, axis.path,
                              _robot_path(axis.path, _apply(axis, table, value), base_dir))
                 except ValueError as exc:
-                    raise r.fail(f"{axis.section}.{_quote(axis.key)}",
-                                 f"value {value!r} (run {index}): {exc}") from None
+                    raise _fail(source, f"{axis.section}.{_quote(axis.key)}",
+                                f"value {value!r} (run {index}): {exc}") from None
         where = f"{source}: run {index} ({_show(values)})"
         # the scenario reader and check_scenario prefix their errors with ``where``;
         # the robot loader names only its file
@@ -568,7 +551,7 @@ def _expand(r: _StudyReader, source: str, base_dir: Path | None, base: dict[str,
         digest = scenario_hash(full)
         if digest in seen:
             other = runs[seen[digest]]
-            raise r.fail("(runs)", f"runs {other.index} ({_show(other.values)}) and {index} "
+            raise _fail(source, "(runs)", f"runs {other.index} ({_show(other.values)}) and {index} "
                          f"({_show(values)}) are the same scenario; remove the repeated values")
         seen[digest] = index
         runs.append(RunSpec(index, digest, values, full, base_source))
