@@ -65,6 +65,15 @@ def _figure(rows: int, cols: int, title: str, width: float = 5.0, height: float 
     return fig, axes
 
 
+def _decorate(ax: Any, title: str, xlabel: str, ylabel: str, **legend: Any) -> None:
+    """A panel's title, axis labels, grid and legend."""
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small", **legend)
+
+
 def _scenario(results: Mapping[str, Result]) -> str:
     first = next(iter(results.values()))
     return str(first.meta.get("scenario_name", "result"))
@@ -89,11 +98,8 @@ def figure_ee_error(results: Mapping[str, Result]) -> Any:
                                   label=_label(mode))
                 line.set_gid(f"ee_error/{name}/{_AXES[j]}/{mode}")
             tracked = axes_mask is None or bool(axes_mask[i, j])
-            ax.set_title(f"{name}: {_AXES[j]}" + ("" if tracked else " (not tracked)"))
-            ax.set_xlabel("time [s]")
-            ax.set_ylabel(f"error {_AXES[j]} [mm]")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize="small")
+            _decorate(ax, f"{name}: {_AXES[j]}" + ("" if tracked else " (not tracked)"),
+                      "time [s]", f"error {_AXES[j]} [mm]")
     return fig
 
 
@@ -109,11 +115,7 @@ def _per_joint(results: Mapping[str, Result], joints: list[str], title: str,
             (line,) = ax.plot(res.arrays["t"], values[mode][:, k], _STYLE.get(mode, "-"),
                               label=_label(mode))
             line.set_gid(f"{kind}/{name}/{mode}")
-        ax.set_title(name)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(ylabels[k])
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize="small")
+        _decorate(ax, name, "time [s]", ylabels[k])
     for k in range(len(joints), rows * cols):
         axs[k // cols][k % cols].set_visible(False)
     return fig
@@ -156,11 +158,7 @@ def figure_momentum(results: Mapping[str, Result]) -> Any:
                                       res.arrays["momentum_simulated"][:, off + j], "--",
                                       color=f"C{j}", label=f"{part[-1]}{axis} replay")
                     line.set_gid(f"momentum/{mode}/{part[-1]}{axis}/simulated")
-            ax.set_title(f"{part} ({_label(mode)})")
-            ax.set_xlabel("time [s]")
-            ax.set_ylabel(f"{part} [{unit}]")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize="small", ncol=2)
+            _decorate(ax, f"{part} ({_label(mode)})", "time [s]", f"{part} [{unit}]", ncol=2)
     return fig
 
 
@@ -213,12 +211,8 @@ def figure_snapshots(results: Mapping[str, Result], robot: Robot, count: int = 6
             (line,) = ax.plot(sim[:, 0], sim[:, 1], "--", color="C3", lw=1.5,
                               label="replayed" if i == 0 else None)
             line.set_gid(f"snapshots/{mode}/{name}/simulated")
-        ax.set_title(_label(mode))
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
         ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize="small")
+        _decorate(ax, _label(mode), "x [m]", "y [m]")
     return fig
 
 

@@ -130,18 +130,14 @@ def check_robot(result: Result, robot: Robot, where: str = "result") -> None:
 
 
 def _default_package_dirs(robot: Robot) -> list[str]:
+    from ..model.description import erd_share_dir
+
     dirs: list[str] = []
     if robot.source is not None:
         here = Path(robot.source).resolve().parent
         dirs += [str(here), str(here.parent), str(here.parent.parent)]
-    try:  # meshes of example-robot-data ("package://example-robot-data/robots/...")
-        import example_robot_data
-
-        robots = Path(example_robot_data.getModelPath("ur_description/urdf/ur5_robot.urdf"))
-        dirs.append(str(robots.resolve().parent.parent))
-    except (ImportError, OSError, AttributeError):
-        pass
-    return dirs
+    share = erd_share_dir()  # meshes of example-robot-data ("package://example-robot-data/...")
+    return dirs + ([str(share)] if share is not None else [])
 
 
 def _found_meshes_only(robot: Robot) -> str:
