@@ -36,6 +36,7 @@ import copy
 import functools
 import os
 import re
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ModelError, MountError, UnknownArm
+from ..errors import ModelError, MountError, SpaceRobotError, SpaceRobotWarning, UnknownArm
 from ..runs.atomic import atomic_path, check_writable_target
 from .urdf import check_mass_inertia
 
@@ -253,13 +254,11 @@ class _ArmTree:
             if joint["type"] not in ("revolute", "continuous", "prismatic"):
                 raise MountError(
                     f"arm '{label}' ({self.path}): joint '{joint['name']}' is {joint['type']}; "
-                    "arm joints must be revolute, continuous or prismatic (or fixed with fix=)"
-                )
+                    "arm joints must be revolute, continuous or prismatic (or fixed with fix=)")
             if joint["mimic"]:
-                raise MountError(
-                    f"arm '{label}' ({self.path}): joint '{joint['name']}' mimics another "
-                    "joint, which the combined URDF cannot keep; fix it (fix=...)"
-                )
+                raise MountError(f"arm '{label}' ({self.path}): joint '{joint['name']}' mimics "
+                                 "another joint, which the combined URDF cannot keep; fix it "
+                                 "(fix=...)")
         names = {j["name"] for j in movable}
         depth = {j["name"]: sum(a["name"] in names for a in self.ancestors(j["child"])) - 1
                  for j in movable}
@@ -272,8 +271,7 @@ class _ArmTree:
                 raise MountError(
                     f"arm '{label}' ({self.path}): its movable joints branch after {after} "
                     f"into {', '.join(rivals)}; a mounted arm must be one serial chain: fix the "
-                    "joints of the other branches (fix=...) or choose another arm"
-                )
+                    "joints of the other branches (fix=...) or choose another arm")
         return ordered
 
 
@@ -356,8 +354,7 @@ def _box_robot(box: BoxSatellite) -> Any:
                           geometry=y.Geometry(box=y.Box(size=size)),
                           material=y.Material(name=material.name))],
         collisions=[y.Collision(name=f"{box.name}_box", origin=np.eye(4),
-                                geometry=y.Geometry(box=y.Box(size=size)))],
-    )
+                                geometry=y.Geometry(box=y.Box(size=size)))])
     return y.Robot(name="satellite", links=[link], joints=[], materials=[material])
 
 
@@ -424,14 +421,9 @@ def _prefixed_arm(spec: ArmMount, prefix: str, index: int, out_dir: Path,
     return robot, info, notes
 
 
-def mount(
-    out: str | Path,
-    satellite: BoxSatellite | str | Path,
-    arms: Sequence[ArmMount],
-    name: str | None = None,
-    package_dirs: Sequence[str | Path] | None = None,
-    comment: str | None = None,
-) -> MountReport:
+def mount(out: str | Path, satellite: BoxSatellite | str | Path, arms: Sequence[ArmMount],
+          name: str | None = None, package_dirs: Sequence[str | Path] | None = None,
+          comment: str | None = None) -> MountReport:
     """Mount arms on a satellite and write the combined URDF to ``out``.
 
     Args:
@@ -560,7 +552,6 @@ def _comment_safe(line: str) -> str:
 
 def _write_checked(out: Path, text: bytes, package_dirs: Sequence[str | Path] | None) -> None:
     """Write ``text`` to ``out`` atomically after Pinocchio and yourdfpy have loaded it."""
-    from ..errors import SpaceRobotError
     from .robot import load_robot
 
     check_writable_target(out, parents=True, error=MountError)
@@ -573,10 +564,6 @@ def _write_checked(out: Path, text: bytes, package_dirs: Sequence[str | Path] | 
         with open(tmp, "xb") as handle:
             handle.write(text)
         try:
-            import warnings
-
-            from ..errors import SpaceRobotWarning
-
             with warnings.catch_warnings():  # said by the report, not of a temporary file
                 warnings.simplefilter("ignore", SpaceRobotWarning)
                 load_robot(tmp, package_dirs)

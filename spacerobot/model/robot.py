@@ -77,30 +77,24 @@ class Robot:
         self.data = model.createData()
         self.source = source
         self.root_link = model.frames[self._first_body_frame(1)].name
+        where = source or "model"
         if model.inertias[1].mass <= 0.0:
-            raise ModelError(
-                f"{source or 'model'}: root link '{self.root_link}' has no mass; a free-floating "
-                "robot needs a satellite body with positive mass and inertia"
-            )
+            raise ModelError(f"{where}: root link '{self.root_link}' has no mass; a free-floating "
+                             "robot needs a satellite body with positive mass and inertia")
         for jid in range(2, model.njoints):
-            kind = model.joints[jid].shortname()
             if model.joints[jid].nv != 1:
-                raise ModelError(
-                    f"{source or 'model'}: joint '{model.names[jid]}' is a {kind}; arm joints must "
-                    "have one degree of freedom (revolute, continuous or prismatic)"
-                )
+                raise ModelError(f"{where}: joint '{model.names[jid]}' is a "
+                                 f"{model.joints[jid].shortname()}; arm joints must have one "
+                                 "degree of freedom (revolute, continuous or prismatic)")
         self.arms = self._find_arms()
         if not self.arms:
-            raise ModelError(
-                f"{source or 'model'}: the root link '{self.root_link}' carries no joints; "
-                "a space robot needs at least one arm"
-            )
+            raise ModelError(f"{where}: the root link '{self.root_link}' carries no joints; a "
+                             "space robot needs at least one arm")
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in range(2, model.njoints))
         #: Unit of each joint's effort: "N·m" (revolute) or "N" (prismatic).
         self.joint_units: tuple[str, ...] = tuple(
             "N" if model.joints[j].shortname().startswith("JointModelP") else "N·m"
-            for j in range(2, model.njoints)
-        )
+            for j in range(2, model.njoints))
         self._check_inertia()
         #: The plane of a planar robot (links with planar-only inertias), or ``None``.
         self.plane: Plane | None = _plane(self, planar_links or {})
@@ -109,24 +103,22 @@ class Robot:
         """Every joint must move some inertia, or the dynamics are singular (NaN later)."""
         mass_matrix = pin.crba(self.model, self.data, pin.neutral(self.model))
         mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
+        where = self.source or "model"
         if not np.isfinite(mass_matrix).all():
-            raise ModelError(f"{self.source or 'model'}: the mass matrix is not finite "
+            raise ModelError(f"{where}: the mass matrix is not finite "
                              "(an inertial value is NaN or infinite)")
         base = np.linalg.eigvalsh(mass_matrix[:6, :6])
         if not base[0] > 1e-12 * max(1.0, base[-1]):
             raise ModelError(
-                f"{self.source or 'model'}: the robot as a whole has no rotational inertia "
-                f"about some axis (locked-system inertia eigenvalues {base[0]:.3g} .. "
-                f"{base[-1]:.3g}); give the satellite '{self.root_link}' a full inertia tensor"
-            )
+                f"{where}: the robot as a whole has no rotational inertia about some axis "
+                f"(locked-system inertia eigenvalues {base[0]:.3g} .. {base[-1]:.3g}); give the "
+                f"satellite '{self.root_link}' a full inertia tensor")
         for jid in range(2, self.model.njoints):
             iv = self.model.joints[jid].idx_v
             if not mass_matrix[iv, iv] > 1e-12 * max(1.0, self.mass):
-                raise ModelError(
-                    f"{self.source or 'model'}: joint '{self.model.names[jid]}' moves no "
-                    "inertia (the links beyond it have zero mass and inertia); give them "
-                    "inertial properties or make the joint fixed"
-                )
+                raise ModelError(f"{where}: joint '{self.model.names[jid]}' moves no inertia "
+                                 "(the links beyond it have zero mass and inertia); give them "
+                                 "inertial properties or make the joint fixed")
 
     # -- structure ---------------------------------------------------------------------
     def _first_body_frame(self, joint_id: int) -> int:
@@ -211,19 +203,11 @@ class Robot:
             bodies = [f.name for f in model.frames
                       if f.parentJoint in subtree and f.type == pin.FrameType.BODY]
             arm_name = _arm_name(bodies, links[:serial])
-            if len(leaves) == 1:
-                tip = self._tip_frame(leaves[0], arm_name)
-            else:
-                tip = ""  # branched chain: no unique default end-effector
-            arms.append(
-                Arm(
-                    name=arm_name,
-                    joints=names,
-                    joint_ids=tuple(subtree),
-                    v_indices=tuple(model.joints[j].idx_v for j in subtree),
-                    tip_frame=tip,
-                )
-            )
+            # a branched chain has no unique default end-effector
+            tip = self._tip_frame(leaves[0], arm_name) if len(leaves) == 1 else ""
+            arms.append(Arm(name=arm_name, joints=names, joint_ids=tuple(subtree),
+                            v_indices=tuple(model.joints[j].idx_v for j in subtree),
+                            tip_frame=tip))
         arm_names = [arm.name for arm in arms]
         if len(set(arm_names)) < len(arm_names):  # ambiguous names: use the first links
             arms = [replace(arm, name=model.frames[self._first_body_frame(arm.joint_ids[0])]
@@ -273,14 +257,11 @@ class Robot:
         Raises:
             ModelError: If an arm branches, so that its tip is not unique.
         """
-        tips = []
         for arm in self.arms:
             if not arm.tip_frame:
-                raise ModelError(
-                    f"arm '{arm.name}' branches; name its end-effector frame explicitly"
-                )
-            tips.append(arm.tip_frame)
-        return tips
+                raise ModelError(f"arm '{arm.name}' branches; name its end-effector frame "
+                                 "explicitly")
+        return [arm.tip_frame for arm in self.arms]
 
     def add_point_frame(self, name: str, parent: str, offset: Sequence[float]) -> int:
         """Add a frame at ``offset`` [m] in frame ``parent``'s axes; return its index.
@@ -296,9 +277,8 @@ class Robot:
         pid = self.frame_id(parent)
         pf = self.model.frames[pid]
         placement = pf.placement * pin.SE3(np.eye(3), np.asarray(offset, dtype=float))
-        fid = self.model.addFrame(
-            pin.Frame(name, pf.parentJoint, pid, placement, pin.FrameType.OP_FRAME)
-        )
+        fid = self.model.addFrame(pin.Frame(name, pf.parentJoint, pid, placement,
+                                            pin.FrameType.OP_FRAME))
         self.data = self.model.createData()
         return fid
 
@@ -311,12 +291,9 @@ class Robot:
         return self.root_link
 
     # -- configurations ----------------------------------------------------------------
-    def configuration(
-        self,
-        base_position: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
-        base_rotation: np.ndarray | None = None,
-        joints: Sequence[float] | None = None,
-    ) -> np.ndarray:
+    def configuration(self, base_position: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
+                      base_rotation: np.ndarray | None = None,
+                      joints: Sequence[float] | None = None) -> np.ndarray:
         """Build a Pinocchio configuration.
 
         Args:
@@ -382,8 +359,7 @@ class Robot:
                 k = int(bad[0])
                 raise JointLimitError(
                     f"{what} leaves the limits of joint '{model.names[jid]}' at t = {t[k]:.4f} s: "
-                    f"{values[k]:.6g} outside [{lo:.6g}, {hi:.6g}] (limits from the URDF)"
-                )
+                    f"{values[k]:.6g} outside [{lo:.6g}, {hi:.6g}] (limits from the URDF)")
 
     def describe(self) -> str:
         """Human-readable summary: root, arms, end-effectors, masses and DOF."""
@@ -393,14 +369,12 @@ class Robot:
             f"root link (satellite): {self.root_link}  mass {model.inertias[1].mass:.6g} kg",
             f"total mass: {self.mass:.6g} kg   DOF: 6 (free-flyer) + {self.nj} joints   "
             f"nq = {self.nq}, nv = {self.nv}",
-            f"arms: {len(self.arms)}",
-        ]
+            f"arms: {len(self.arms)}"]
         for arm in self.arms:
             masses = sum(model.inertias[j].mass for j in arm.joint_ids)
-            lines.append(
-                f"  {arm.name}: {arm.dof} DOF, mass {masses:.6g} kg, joints "
-                f"{', '.join(arm.joints)}; end-effector (tip) {arm.tip_frame or '(branched)'}"
-            )
+            lines.append(f"  {arm.name}: {arm.dof} DOF, mass {masses:.6g} kg, joints "
+                         f"{', '.join(arm.joints)}; end-effector (tip) "
+                         f"{arm.tip_frame or '(branched)'}")
         return "\n".join(lines)
 
     def report(self) -> str:
@@ -430,12 +404,10 @@ class Robot:
         lines.extend(f"  note: {w}" for w in self.facts)
         return "\n".join(lines)
 
-    def end_effector_poses(
-        self,
-        joints: Sequence[float] | np.ndarray,
-        base_position: Sequence[float] = (0.0, 0.0, 0.0),
-        base_rpy: Sequence[float] = (0.0, 0.0, 0.0),
-    ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    def end_effector_poses(self, joints: Sequence[float] | np.ndarray,
+                           base_position: Sequence[float] = (0.0, 0.0, 0.0),
+                           base_rpy: Sequence[float] = (0.0, 0.0, 0.0),
+                           ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """World pose of every default end-effector and end-effector candidate.
 
         Args:

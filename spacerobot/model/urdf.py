@@ -150,14 +150,6 @@ def _floats(text: str | None, count: int, what: str) -> np.ndarray:
     return values
 
 
-def _check_origin(element: Any) -> None:
-    """The ``<origin xyz rpy>`` of an element are 3 finite numbers each (ValueError)."""
-    origin = element.find("origin")
-    if origin is not None:
-        _floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>")
-        _floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")
-
-
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 #: Negative principal moments down to this fraction of the trace are rounding of the
 #: written digits: they are clipped to zero.
@@ -316,7 +308,11 @@ def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
 
 
 def _origin(element: Any) -> tuple[np.ndarray, np.ndarray]:
-    """``(xyz, rotation)`` of an element's ``<origin>`` (identity without one)."""
+    """``(xyz, rotation)`` of an element's ``<origin>`` (identity without one).
+
+    Raises:
+        ValueError: If ``xyz`` or ``rpy`` is not 3 finite numbers.
+    """
     origin = element.find("origin") if element is not None else None
     if origin is None:
         return np.zeros(3), np.eye(3)
@@ -369,7 +365,7 @@ def _review_inertials(path: Path, tree: _Tree, review: Review) -> None:
         if inertial is None:
             continue
         try:
-            _check_origin(inertial)
+            _origin(inertial)
             mass_el = inertial.find("mass")
             if mass_el is None:
                 raise ValueError("<inertial> has no <mass>")
@@ -408,7 +404,7 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
     for name, joint in tree.joints.items():
         kind = joint.get("type")
         try:
-            _check_origin(joint)
+            _origin(joint)
             axis = joint.find("axis")
             if axis is not None:
                 xyz = _floats(axis.get("xyz", "1 0 0"), 3, "<axis xyz>")
