@@ -77,9 +77,8 @@ class Load:
             self.moment = vector3(self.moment, f"{label}: moment")
         if isinstance(self.point, str):
             if self.point != "com":
-                raise ScenarioError(
-                    f"{label}: point must be 3 numbers or 'com', got '{self.point}'"
-                )
+                raise ScenarioError(f"{label}: point must be 3 numbers or 'com', got "
+                                    f"'{self.point}'")
         else:
             self.point = vector3(self.point, f"{label}: point")
 
@@ -102,9 +101,8 @@ def _evaluate(profile: Profile, t: float, label: str, what: str) -> np.ndarray:
         raise ScenarioError(f"load '{label}': {what}({t:.6g}) raised "
                             f"{type(exc).__name__}: {first}") from exc
     if value.shape != (3,) or not np.all(np.isfinite(value)):
-        raise ScenarioError(
-            f"load '{label}': {what}({t:.6g}) returned {value.tolist()}, expected 3 finite numbers"
-        )
+        raise ScenarioError(f"load '{label}': {what}({t:.6g}) returned {value.tolist()}, "
+                            "expected 3 finite numbers")
     return value
 
 
@@ -154,17 +152,14 @@ class LoadSet:
         #: ``X.act(Force(F, M))`` is the wrench about the joint origin in joint axes.
         self._body: list[pin.SE3 | None] = [
             pin.SE3(rot, p) if ld.expressed_in == "body" else None
-            for ld, rot, p in zip(self.loads, frame_rotations, self.points_joint)
-        ]
+            for ld, rot, p in zip(self.loads, frame_rotations, self.points_joint)]
         self.constant = all(not callable(ld.force) and not callable(ld.moment) for ld in self.loads)
         self._fm: tuple[np.ndarray, np.ndarray] | None = None
+        self._constant_wrenches: list[pin.Force] | None = None
         if self.constant:
             self._fm = self._forces_moments(0.0)
+            self._constant_wrenches = [pin.Force(f, m) for f, m in zip(*self._fm)]
         self._first = [self.joint_ids.index(j) == k for k, j in enumerate(self.joint_ids)]
-        self._constant_wrenches = (
-            [pin.Force(f, m) for f, m in zip(*self._fm)] if self._fm is not None else None
-        )
-        self._shift = pin.SE3.Identity()
         self._to_joint = [pin.SE3(np.eye(3), p) for p in self.points_joint]
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):

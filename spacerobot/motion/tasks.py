@@ -44,9 +44,8 @@ def parse_axes(axes: Sequence[str] | str, where: str = "task") -> tuple[int, ...
         expanded = _SHORTCUTS.get(name, (name,))
         for axis in expanded:
             if axis not in AXES:
-                raise ScenarioError(
-                    f"{at}unknown axis '{axis}'; valid: {', '.join(AXES + tuple(_SHORTCUTS))}"
-                )
+                raise ScenarioError(f"{at}unknown axis '{axis}'; valid: "
+                                    f"{', '.join(AXES + tuple(_SHORTCUTS))}")
             index = AXES.index(axis)
             if index in rows:
                 raise ScenarioError(f"{at}axis '{axis}' given twice")
@@ -80,10 +79,9 @@ class EndEffectorTask:
         self.offset = tuple(vector3(self.offset, f"{where}: offset").tolist())
         if hasattr(self.trajectory, "task_label"):  # FunctionTrajectory: name the task
             self.trajectory.task_label = where
-        if any(r >= 3 for r in self.rows) and not self.trajectory.has_orientation:
-            raise ScenarioError(
-                f"{where}: orientation axes are tracked but the trajectory has no orientation"
-            )
+        if self.tracks_orientation and not self.trajectory.has_orientation:
+            raise ScenarioError(f"{where}: orientation axes are tracked but the trajectory has "
+                                "no orientation")
 
     @property
     def tracks_orientation(self) -> bool:
@@ -112,11 +110,9 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
     for i, task in enumerate(tasks):
         if task.frame is None:
             if i >= len(robot.arms):
-                raise ScenarioError(
-                    f"{source}: tasks[{i}].frame: not given and the robot has only "
-                    f"{len(robot.arms)} arms "
-                    f"({', '.join(a.name for a in robot.arms)})"
-                )
+                raise ScenarioError(f"{source}: tasks[{i}].frame: not given and the robot has "
+                                    f"only {len(robot.arms)} arms "
+                                    f"({', '.join(a.name for a in robot.arms)})")
             task = replace(task, frame=robot.default_end_effectors()[i])
             note = robot.tip_notes.get(robot.arms[i].name)
             if note:

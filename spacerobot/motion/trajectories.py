@@ -124,9 +124,8 @@ def _given_rpy(value: np.ndarray | Sequence[float] | None) -> list[float] | None
     return [float(x) for x in value]
 
 
-def smoothstep_profile(
-    t: np.ndarray, t_accel: float, t_cruise: float, t_decel: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def smoothstep_profile(t: np.ndarray, t_accel: float, t_cruise: float, t_decel: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Normalised path coordinate ``σ(t)`` in [0, 1] and its first two time derivatives.
 
     The speed rises over ``t_accel`` as the quintic smoothstep ``10u³ − 15u⁴ + 6u⁵``
@@ -242,17 +241,10 @@ class Line(Trajectory):
         end_rotation: Orientation at the end (defaults to ``start_rotation``).
     """
 
-    def __init__(
-        self,
-        start: Sequence[float],
-        end: Sequence[float],
-        t_accel: float,
-        t_cruise: float,
-        t_decel: float,
-        t_start: float = 0.0,
-        start_rotation: np.ndarray | Sequence[float] | None = None,
-        end_rotation: np.ndarray | Sequence[float] | None = None,
-    ) -> None:
+    def __init__(self, start: Sequence[float], end: Sequence[float], t_accel: float,
+                 t_cruise: float, t_decel: float, t_start: float = 0.0,
+                 start_rotation: np.ndarray | Sequence[float] | None = None,
+                 end_rotation: np.ndarray | Sequence[float] | None = None) -> None:
         self.start = vector3(start, "line start")
         self.end = vector3(end, "line end")
         for name, value in (("t_accel", t_accel), ("t_cruise", t_cruise), ("t_decel", t_decel),
@@ -271,8 +263,7 @@ class Line(Trajectory):
             raise ScenarioError("line: end_rotation given without start_rotation")
         self.has_orientation = self.r0 is not None
         self.axis_angle = (
-            pin.log3(self.r0.T @ r1) if (self.r0 is not None and r1 is not None) else np.zeros(3)
-        )
+            pin.log3(self.r0.T @ r1) if (self.r0 is not None and r1 is not None) else np.zeros(3))
 
     def to_dict(self) -> dict:
         """The line as a scenario-file table (orientations as roll-pitch-yaw [rad])."""
@@ -308,9 +299,8 @@ class Line(Trajectory):
             axis_world = self.r0 @ self.axis_angle
             w = sd[:, None] * axis_world
             dw = sdd[:, None] * axis_world
-        return Reference(
-            self.start + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d, rot, w, dw
-        )
+        return Reference(self.start + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d, rot, w,
+                         dw)
 
 
 register_trajectory("line", LineTable, _line, Line)
@@ -331,9 +321,8 @@ class Hold(Trajectory):
         rotation: Orientation to hold (rotation matrix or roll-pitch-yaw [rad]), optional.
     """
 
-    def __init__(
-        self, position: Sequence[float], rotation: np.ndarray | Sequence[float] | None = None
-    ) -> None:
+    def __init__(self, position: Sequence[float],
+                 rotation: np.ndarray | Sequence[float] | None = None) -> None:
         self.position = vector3(position, "hold position")
         self.rotation = _rotation(rotation, "hold rotation")
         self._rpy = _given_rpy(rotation)
@@ -451,12 +440,9 @@ class Spline(Trajectory):
             π or more between consecutive waypoints.
     """
 
-    def __init__(
-        self,
-        times: Sequence[float] | np.ndarray,
-        positions: Sequence[Sequence[float]] | np.ndarray,
-        rotations: Sequence[np.ndarray | Sequence[float]] | None = None,
-    ) -> None:
+    def __init__(self, times: Sequence[float] | np.ndarray,
+                 positions: Sequence[Sequence[float]] | np.ndarray,
+                 rotations: Sequence[np.ndarray | Sequence[float]] | None = None) -> None:
         from scipy.interpolate import make_interp_spline
 
         tw = np.array(times, dtype=float)
@@ -496,8 +482,7 @@ class Spline(Trajectory):
                 if angle > MAX_WAYPOINT_TURN:
                     raise ScenarioError(
                         f"spline: waypoints[{i - 1}] to waypoints[{i}] turn by {angle:.4f} rad;"
-                        f" the turn between two waypoints must be below π (add a waypoint)"
-                    )
+                        f" the turn between two waypoints must be below π (add a waypoint)")
         self.has_orientation = self.rotations is not None
         zero = [(1, np.zeros(n)), (2, np.zeros(n))]
         self._basis = make_interp_spline(tw, np.eye(n), k=5, bc_type=(zero, zero))

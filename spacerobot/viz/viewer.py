@@ -113,14 +113,12 @@ def check_robot(result: Result, robot: Robot, where: str = "result") -> None:
         raise ResultError(
             f"{where}: made with {made_with} (joints {', '.join(names) or '(none)'}, "
             f"nq = {result.arrays['q'].shape[1]}), not with {robot.source or 'this robot'} "
-            f"(joints {', '.join(robot.joint_names)}, nq = {robot.nq})"
-        )
+            f"(joints {', '.join(robot.joint_names)}, nq = {robot.nq})")
     for name in (str(n) for n in result.arrays["ee_names"]):
         if not robot.model.existFrame(name):
             raise ResultError(
                 f"{where}: end-effector frame '{name}' is not in {robot.source or 'the robot'}; "
-                f"frames: {', '.join(f for f in robot.frame_names if f != 'universe')}"
-            )
+                f"frames: {', '.join(f for f in robot.frame_names if f != 'universe')}")
     for key in ("q", "q_simulated", "ee_desired", "ee_simulated", "t"):
         if len(result.arrays[key]) != len(result.arrays["t"]):
             raise ResultError(f"{where}: key '{key}' has {len(result.arrays[key])} samples, "
@@ -297,16 +295,11 @@ class Scene:
         ViewerError: On an unknown ``which`` or a bad ``fps``.
     """
 
-    def __init__(
-        self,
-        results: Result | Mapping[str, Result],
-        robot: Robot | str | Path | None = None,
-        which: str = "simulated",
-        fps: float = 30.0,
-        force_scale: float | None = None,
-        package_dirs: Sequence[str | Path] | None = None,
-        sources: Mapping[str, str] | None = None,
-    ) -> None:
+    def __init__(self, results: Result | Mapping[str, Result],
+                 robot: Robot | str | Path | None = None, which: str = "simulated",
+                 fps: float = 30.0, force_scale: float | None = None,
+                 package_dirs: Sequence[str | Path] | None = None,
+                 sources: Mapping[str, str] | None = None) -> None:
         if which not in ("simulated", "planned"):
             raise ViewerError(f"which = '{which}' unknown; valid: simulated, planned")
         if not (fps > 0 and np.isfinite(fps)):
@@ -570,10 +563,8 @@ class Scene:
         legend += "".join(f"<div>{html_lib.escape(note)}</div>" for note in self.notes)
         legend += ("<div>time controls: Open Controls &rarr; Animations (play, pause, time, "
                    "timeScale)</div>")
-        return _PAGE.format(
-            title=html_lib.escape(self.title), script=script, legend=legend,
-            commands=json.dumps(blobs), duration=float(self.times[-1]),
-        )
+        return _PAGE.format(title=html_lib.escape(self.title), script=script, legend=legend,
+                            commands=json.dumps(blobs), duration=float(self.times[-1]))
 
 
 def _loads_of(result: Result, notes: list[str]) -> list[Load]:
@@ -665,8 +656,7 @@ def pose_result(robot: Robot, q: np.ndarray, fps: float = 30.0) -> Result:
                 "joint_names": np.array(robot.joint_names), "ee_names": np.array([], dtype=str),
                 "ee_desired": empty, "ee_simulated": empty.copy()},
         meta={"robot": str(robot.source) if robot.source is not None else "",
-              "momentum": "pose", "title": title},
-    )
+              "momentum": "pose", "title": title})
 
 
 # -- files -----------------------------------------------------------------------------------
@@ -819,8 +809,7 @@ def start_server(timeout: float = 20.0) -> tuple[subprocess.Popen[bytes], str, s
         [sys.executable, "-u", "-m", "spacerobot.viz._meshcat_server",
          "--parent", str(os.getpid())],
         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
-        start_new_session=True,  # a Ctrl-C in the terminal reaches the parent, which stops it
-    )
+        start_new_session=True)  # a Ctrl-C in the terminal reaches the parent, which stops it
     assert proc.stdout is not None
     urls: dict[str, str] = {}
     deadline = time.monotonic() + timeout
