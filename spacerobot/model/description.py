@@ -202,6 +202,7 @@ def _xacro_using(xacro: Any, dirs: Sequence[Path], path: Path) -> Iterator[None]
     original_find = substitution_args._eval_find
     original_eval_find = substitution_args._eval_dict.get("find")
     original_abs = xacro.abs_filename_spec
+    searched = ", ".join(map(str, dirs)) or "(none)"
 
     def find(pkg: str) -> str:
         folder = find_package(pkg, dirs)
@@ -210,7 +211,6 @@ def _xacro_using(xacro: Any, dirs: Sequence[Path], path: Path) -> Iterator[None]
         try:  # a ROS 2 installation: its ament index
             return str(original_find(pkg))
         except Exception:  # not installed, or not a package there either
-            searched = ", ".join(map(str, dirs)) or "(none)"
             raise ModelError(f"{path}: xacro $(find {pkg}): package '{pkg}' not found; "
                              f"package folders: {searched} (add one to package_dirs "
                              "or ROS_PACKAGE_PATH)") from None
@@ -219,7 +219,6 @@ def _xacro_using(xacro: Any, dirs: Sequence[Path], path: Path) -> Iterator[None]
         if spec.startswith(_PACKAGE_SCHEME):
             found = resolve_package_uri(spec, dirs)
             if found is None:
-                searched = ", ".join(map(str, dirs)) or "(none)"
                 raise ModelError(f"{path}: xacro file '{spec}' not found; package folders: "
                                  f"{searched}")
             return str(found)

@@ -150,31 +150,34 @@ def smoothstep_profile(t: np.ndarray, t_accel: float, t_cruise: float, t_decel: 
     s = np.zeros_like(t)
     sd = np.zeros_like(t)
     sdd = np.zeros_like(t)
-
-    def step(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        # integral of smoothstep, smoothstep, its derivative: the operations of
-        # _smoothstep_one in the same order (the same bits for one time or many)
-        u2 = u * u
-        u3 = u2 * u
-        u4 = u3 * u
-        return (2.5 * u4 - 3.0 * u4 * u + u4 * u2, 10 * u3 - 15 * u4 + 6 * u4 * u,
-                30 * u2 - 60 * u3 + 30 * u4)
-
     t1, t2, t3 = t_accel, t_accel + t_cruise, t_accel + t_cruise + t_decel
     m = (t > 0) & (t < t1)
     if m.any():
-        i, sm, dsm = step(t[m] / t_accel)
+        i, sm, dsm = _smoothstep_terms(t[m] / t_accel)
         s[m], sd[m], sdd[m] = speed * t_accel * i, speed * sm, speed * dsm / t_accel
     m = (t >= t1) & (t < t2)
     s[m], sd[m] = speed * (0.5 * t_accel + (t[m] - t1)), speed
     m = (t >= t2) & (t < t3)
     if m.any():
         u = (t[m] - t2) / t_decel
-        i, sm, dsm = step(u)
+        i, sm, dsm = _smoothstep_terms(u)
         s[m] = speed * (0.5 * t_accel + t_cruise + t_decel * (u - i))
         sd[m], sdd[m] = speed * (1.0 - sm), -speed * dsm / t_decel
     s[t >= t3] = 1.0
     return s, sd, sdd
+
+
+def _smoothstep_terms(u: Any) -> tuple[Any, Any, Any]:
+    """The integral of the smoothstep, the smoothstep and its derivative at ``u`` in [0, 1].
+
+    The same operations in the same order for a float and an array (the same bits for one
+    time or many).
+    """
+    u2 = u * u
+    u3 = u2 * u
+    u4 = u3 * u
+    return (2.5 * u4 - 3.0 * u4 * u + u4 * u2, 10 * u3 - 15 * u4 + 6 * u4 * u,
+            30 * u2 - 60 * u3 + 30 * u4)
 
 
 def _smoothstep_one(t: float, t_accel: float, t_cruise: float, t_decel: float,
@@ -184,24 +187,15 @@ def _smoothstep_one(t: float, t_accel: float, t_cruise: float, t_decel: float,
     if t >= t3:
         return 1.0, 0.0, 0.0
     if 0.0 < t < t1:
-        u = t / t_accel
-        u2 = u * u
-        u3 = u2 * u
-        u4 = u3 * u
-        return (speed * t_accel * (2.5 * u4 - 3.0 * u4 * u + u4 * u2),
-                speed * (10 * u3 - 15 * u4 + 6 * u4 * u),
-                speed * (30 * u2 - 60 * u3 + 30 * u4) / t_accel)
+        i, sm, dsm = _smoothstep_terms(t / t_accel)
+        return speed * t_accel * i, speed * sm, speed * dsm / t_accel
     if t1 <= t < t2:
         return speed * (0.5 * t_accel + (t - t1)), speed, 0.0
     if t2 <= t:
         u = (t - t2) / t_decel
-        u2 = u * u
-        u3 = u2 * u
-        u4 = u3 * u
-        i = 2.5 * u4 - 3.0 * u4 * u + u4 * u2
-        return (speed * (0.5 * t_accel + t_cruise + t_decel * (u - i)),
-                speed * (1.0 - (10 * u3 - 15 * u4 + 6 * u4 * u)),
-                -speed * (30 * u2 - 60 * u3 + 30 * u4) / t_decel)
+        i, sm, dsm = _smoothstep_terms(u)
+        return (speed * (0.5 * t_accel + t_cruise + t_decel * (u - i)), speed * (1.0 - sm),
+                -speed * dsm / t_decel)
     return 0.0, 0.0, 0.0  # before the start
 
 
