@@ -278,11 +278,6 @@ def load_robot_checks(urdf: str | Path, package_dirs: Sequence[str | Path] | Non
     return loaded.warnings + loaded.facts
 
 
-def _warn(lines: Sequence[str]) -> None:
-    for line in lines:
-        _warnings.warn(line, SpaceRobotWarning, stacklevel=3)
-
-
 def resolve_urdf(urdf: str | Path) -> Path:
     """The file of a URDF path or a built-in model name.
 
@@ -335,7 +330,8 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
                   package_dirs=package_search_dirs(package_dirs), planar_links=loaded.planar,
                   urdf_xml=loaded.xml)
     robot.facts = loaded.facts
-    _warn(robot.warnings)
+    for line in robot.warnings:
+        _warnings.warn(line, SpaceRobotWarning, stacklevel=2)
     return robot
 
 

@@ -63,16 +63,9 @@ def start_joint_candidates(robot: Robot) -> list[np.ndarray]:
     range; the others move every joint by a different amount, kept inside its limits.
     """
     model = robot.model
-    lows, highs = [], []
-    for jid in range(2, model.njoints):
-        joint = model.joints[jid]
-        if joint.nq == 1:
-            lows.append(float(model.lowerPositionLimit[joint.idx_q]))
-            highs.append(float(model.upperPositionLimit[joint.idx_q]))
-        else:  # unbounded revolute
-            lows.append(-np.inf)
-            highs.append(np.inf)
-    lo, hi = np.array(lows), np.array(highs)
+    joints = [model.joints[jid] for jid in range(2, model.njoints)]  # nq 2: unbounded revolute
+    lo = np.array([model.lowerPositionLimit[j.idx_q] if j.nq == 1 else -np.inf for j in joints])
+    hi = np.array([model.upperPositionLimit[j.idx_q] if j.nq == 1 else np.inf for j in joints])
     first = np.zeros(robot.nj)
     for j in range(robot.nj):
         if not lo[j] < 0.0 < hi[j]:

@@ -222,9 +222,7 @@ def review_mass_inertia(mass: float, tensor: np.ndarray, total_mass: float | Non
                        f"inertial {'xyz'[axis]} axis; {others} (which never enter a planar "
                        f"motion) are set to {diag[axis] / 2:g} kg·m² each",
                        f"give {others} (e.g. {diag[axis] / 2:g} kg·m² each for a thin plate)"))
-        repaired = np.zeros((3, 3))
-        for k in range(3):
-            repaired[k, k] = diag[axis] if k == axis else diag[axis] / 2.0
+        repaired = np.diag([diag[axis] if k == axis else diag[axis] / 2.0 for k in range(3)])
         return issues, repaired, axis
     moments = np.linalg.eigvalsh(tensor)
     bad_psd = moments[0] < -tol
@@ -301,23 +299,19 @@ class Review:
         return [f for f in self.findings if f.severity in severities]
 
 
-def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
-    import pinocchio as pin
-
-    return pin.rpy.rpyToMatrix(np.asarray(rpy, dtype=float))
-
-
 def _origin(element: Any) -> tuple[np.ndarray, np.ndarray]:
     """``(xyz, rotation)`` of an element's ``<origin>`` (identity without one).
 
     Raises:
         ValueError: If ``xyz`` or ``rpy`` is not 3 finite numbers.
     """
+    import pinocchio as pin
+
     origin = element.find("origin") if element is not None else None
     if origin is None:
         return np.zeros(3), np.eye(3)
     return (_floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>"),
-            _rpy_matrix(_floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")))
+            pin.rpy.rpyToMatrix(_floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")))
 
 
 def _set_origin(element: Any, xyz: np.ndarray, rot: np.ndarray) -> None:
