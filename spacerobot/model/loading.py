@@ -366,14 +366,8 @@ class RobotOptions:
 
     def to_dict(self) -> dict[str, object]:
         """The options as a scenario's ``[robot_options]`` table (empty when defaults)."""
-        out: dict[str, object] = {}
-        if self.base is not None:
-            out["base"] = self.base
-        if self.strict:
-            out["strict"] = True
-        if self.package_dirs:
-            out["package_dirs"] = list(self.package_dirs)
-        if self.xacro_args:
-            out["xacro_args"] = dict(self.xacro_args)
-        return out
+        out = {"base": self.base, "strict": True if self.strict else None,
+               "package_dirs": list(self.package_dirs) or None,
+               "xacro_args": dict(self.xacro_args) or None}
+        return {key: value for key, value in out.items() if value is not None}
 

@@ -622,7 +622,6 @@ def _plane(robot: Robot, planar_links: dict[str, np.ndarray]) -> Plane | None:
     return Plane(normal / np.linalg.norm(normal), tuple(normals))
 
 
-
 # the loader's names, where they were before it had a module of its own
 from .loading import (  # noqa: E402
     RobotOptions,

@@ -18,7 +18,6 @@ from typing import Any, TextIO
 StageProgress = Callable[[str, int, int], None]
 
 
-
 @contextlib.contextmanager
 def terminal_progress(stream: TextIO | None = None, label: str = "",
                       force: bool = False) -> Iterator[StageProgress | None]:
