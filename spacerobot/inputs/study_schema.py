@@ -102,8 +102,7 @@ Sampler = Literal["random", "latin-hypercube"]
 APPLY_MODES: tuple[str, ...] = get_args(Apply)
 SAMPLERS: tuple[str, ...] = get_args(Sampler)
 #: ``[start, stop, num]`` of evenly spaced values.
-Linspace = Annotated[tuple[Finite, Finite, Annotated[int, Field(ge=1)]],
-                     BeforeValidator(_linspace)]
+Linspace = Annotated[tuple[Finite, Finite, Annotated[int, Field(ge=1)]], BeforeValidator(_linspace)]
 Uniform = Annotated[Any, _pair("low", "high", np.less, "low must be < high")]
 Normal = Annotated[Any, _pair("mean", "std", lambda a, b: b > 0, "std must be > 0")]
 Choice = Annotated[list[Any], AfterValidator(_nonempty)]
@@ -134,8 +133,7 @@ class PointAxis(AxisTable):
         if dist is not None:
             raise problem(f"'{dist}' draws random values: put this axis in [random]")
         given = [k for k in ("values", "linspace") if k in data]
-        unknown = next((k for k in data if k not in ("values", "linspace", "apply", "label")),
-                       None)
+        unknown = next((k for k in data if k not in ("values", "linspace", "apply", "label")), None)
         if unknown is not None and not given:  # most likely an unquoted dotted key
             raise problem("unknown key; valid keys: apply, label, linspace, values",
                           key=str(unknown), nested=True)
@@ -237,13 +235,11 @@ class StudyTable(TableModel):
             lengths = {key: len(axis.points()) for key, axis in self.zipped.items()}
             if len(set(lengths.values())) > 1:
                 shown = ", ".join(f"{_quote(k)}: {n}" for k, n in lengths.items())
-                raise problem(f"zipped axes need the same number of values; got {shown}",
-                              key="zip")
+                raise problem(f"zipped axes need the same number of values; got {shown}", key="zip")
             sizes.append(next(iter(lengths.values())))
         total = math.prod(sizes + ([self.random.samples] if self.random else []))
         if total > MAX_RUNS:
-            raise problem(f"the study expands to {total} runs, more than the limit of "
-                          f"{MAX_RUNS}")
+            raise problem(f"the study expands to {total} runs, more than the limit of {MAX_RUNS}")
         return self
 
     def sections(self) -> list[tuple[str, dict[str, PointAxis] | dict[str, RandomAxis]]]:

@@ -283,8 +283,7 @@ def _expand_xacro(path: Path, xacro_args: Mapping[str, str], package_dirs: Seque
         raise ModelError(f"{path}: xacro files need the Python package xacro "
                          "(pip install xacro)") from None
     printed = io.StringIO()
-    with _XACRO_LOCK, _xacro_using(xacro, package_dirs, path), \
-            contextlib.redirect_stderr(printed):
+    with _XACRO_LOCK, _xacro_using(xacro, package_dirs, path), contextlib.redirect_stderr(printed):
         try:
             doc = xacro.process_file(str(path), mappings=dict(xacro_args))
         except Exception as exc:  # xacro raises many kinds; all become one line

@@ -181,8 +181,7 @@ class Robot:
     def end_effector_candidates(self, arm: Arm) -> list[str]:
         """Frames at the end of ``arm``: body frames on its last joints with nothing beyond."""
         model = self.model
-        leaves = [j for j in arm.joint_ids if not any(model.parents[k] == j
-                                                      for k in arm.joint_ids)]
+        leaves = [j for j in arm.joint_ids if not any(model.parents[k] == j for k in arm.joint_ids)]
         return [model.frames[fid].name for j in leaves for fid in self._leaf_frames(j)]
 
     def _find_arms(self) -> tuple[Arm, ...]:
@@ -468,8 +467,7 @@ class Robot:
             if joint.type == pin.FrameType.FIXED_JOINT:
                 kind = "fixed"
             else:
-                kind = self.model.joints[joint.parentJoint].shortname().replace(
-                    "JointModel", "")
+                kind = self.model.joints[joint.parentJoint].shortname().replace("JointModel", "")
             return f"{joint.name} [{kind}] -> {frames[fid].name}"
 
         def walk(fid: int, indent: str) -> None:

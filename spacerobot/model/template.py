@@ -115,16 +115,14 @@ def _task_frames(robot: Robot) -> list[tuple[Arm, str, list[str]]]:
 
 
 #: Words of frame names that mark a hand or tool, and a sensor (a camera is no hand).
-_TOOL_WORDS = ("tool", "tcp", "ee", "hand", "gripper", "grasp", "palm", "flange", "tip",
-               "finger")
+_TOOL_WORDS = ("tool", "tcp", "ee", "hand", "gripper", "grasp", "palm", "flange", "tip", "finger")
 _SENSOR_WORDS = ("camera", "optical", "rgbd", "rgb", "depth", "laser", "lidar", "imu",
                  "sensor", "sonar", "kinect", "stereo", "head", "ft")
 
 
 def _tool_score(frame: str) -> int:
     words = set(re.split(r"[^a-z0-9]+", frame.lower()))
-    return (sum(w in words for w in _TOOL_WORDS)
-            - 2 * sum(w in words for w in _SENSOR_WORDS))
+    return sum(w in words for w in _TOOL_WORDS) - 2 * sum(w in words for w in _SENSOR_WORDS)
 
 
 def _generalized_rows(robot: Robot, frame_ids: Sequence[int], q: np.ndarray) -> np.ndarray:

@@ -381,8 +381,7 @@ def _review_inertials(path: Path, tree: _Tree, review: Review) -> None:
                           "kept as given (a rotational inertia without mass, like a rotor)")
             review.add(link, "link", name, severity, found, action, fix)
         if repaired is not None:
-            for key, (i, j) in zip(_INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2),
-                                                   (2, 2))):
+            for key, (i, j) in zip(_INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
                 tensor_el.set(key, repr(float(repaired[i, j])))
         if planar_axis is not None:
             rot = _origin(inertial)[1]
@@ -433,8 +432,7 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
                        f"[{unit}, N·m or N, {unit}/s]")
             missing = ["lower", "upper", "effort", "velocity"]
         else:
-            missing = [k for k in ("lower", "upper", "effort", "velocity")
-                       if limit.get(k) is None]
+            missing = [k for k in ("lower", "upper", "effort", "velocity") if limit.get(k) is None]
             if kind == "continuous":
                 missing = [k for k in missing if k in ("effort", "velocity")]
             bounds = [k for k in missing if k in ("lower", "upper")]
@@ -520,8 +518,7 @@ def _choose_base(path: Path, tree: _Tree, base: str | None, review: Review) -> N
     for joint in path_joints:  # reverse the joints from the root down to the base
         parent_el, child_el = joint.find("parent"), joint.find("child")
         parent, child = parent_el.get("link"), child_el.get("link")
-        if parent == root and len(tree.children.get(root, ())) == 1 \
-                and not len(tree.links[root]):
+        if parent == root and len(tree.children.get(root, ())) == 1 and not len(tree.links[root]):
             robot.remove(joint)  # a bare root link on its own: dropped with its joint
             robot.remove(tree.links[root])
             continue

@@ -426,8 +426,7 @@ def _table(table: TableTable, context: BuildContext) -> Table:
 register_profile("table", TableTable, _table, Table)
 
 
-def profile_from_table(table: dict[str, Any], where: str,
-                       base_dir: Path | None = None) -> Profile:
+def profile_from_table(table: dict[str, Any], where: str, base_dir: Path | None = None) -> Profile:
     """A profile from its scenario-file table.
 
     Args:

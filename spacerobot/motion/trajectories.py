@@ -293,8 +293,7 @@ class Line(Trajectory):
             axis_world = self.r0 @ self.axis_angle
             w = sd[:, None] * axis_world
             dw = sdd[:, None] * axis_world
-        return Reference(self.start + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d, rot, w,
-                         dw)
+        return Reference(self.start + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d, rot, w, dw)
 
 
 register_trajectory("line", LineTable, _line, Line)
@@ -339,8 +338,7 @@ class Hold(Trajectory):
                          zeros.copy(), zeros.copy())
 
 
-register_trajectory("hold", HoldTable, lambda table, context: Hold(table.position, table.rpy),
-                    Hold)
+register_trajectory("hold", HoldTable, lambda table, context: Hold(table.position, table.rpy), Hold)
 
 
 def _exp_axis(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:

@@ -43,8 +43,7 @@ def terminal_progress(stream: TextIO | None = None, label: str = "",
         bar = bars.get(stage)
         if bar is None:
             desc = f"{label} {stage}".strip()
-            bar = bars[stage] = tqdm(total=total, desc=desc, unit="step", file=stream,
-                                     leave=False)
+            bar = bars[stage] = tqdm(total=total, desc=desc, unit="step", file=stream, leave=False)
         bar.update(done - bar.n)
         if done >= total:
             bar.refresh()  # tqdm throttles redraws: show the finished stage

@@ -483,8 +483,7 @@ def _robot_path(path: PathKey, value: Any, base_dir: Path | None) -> Any:
 
 #: Summary columns of the runner, and prefixes of its metric columns: not axis labels.
 RESERVED_LABELS = ("run", "hash", "status", "error_type", "error", "wall_s", "result_file")
-RESERVED_PREFIXES = ("ee_err_mm.", "ee_rot_err_rad.", "tau_peak.", "final_base.",
-                     "base_residual_")
+RESERVED_PREFIXES = ("ee_err_mm.", "ee_rot_err_rad.", "tau_peak.", "final_base.", "base_residual_")
 
 
 def _check_axes(source: str, axes: list[Axis]) -> None:

@@ -248,8 +248,7 @@ def check_plot_target(out_dir: str | Path) -> Path:
         import matplotlib  # noqa: F401
     except ImportError as exc:
         raise PlotError("figures need matplotlib: pip install 'spacerobot[viz]'") from exc
-    return check_writable_target(out_dir, kind="folder", label="figures folder",
-                                 error=PlotError)
+    return check_writable_target(out_dir, kind="folder", label="figures folder", error=PlotError)
 
 
 def write_plots(results: Result | Mapping[str, Result], out_dir: str | Path,

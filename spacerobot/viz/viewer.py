@@ -647,8 +647,7 @@ def pose_result(robot: Robot, q: np.ndarray, fps: float = 30.0) -> Result:
     q = np.array(robot.state(q).q)  # checks the size and finiteness
     joints = robot.joints(q)
     where = robot.source.name if robot.source is not None else "robot"
-    title = (f"spacerobot {where}: joints {', '.join(f'{v:.4g}' for v in joints)} "
-             f"[rad or m]")
+    title = f"spacerobot {where}: joints {', '.join(f'{v:.4g}' for v in joints)} [rad or m]"
     qs = np.vstack([q, q])
     empty = np.zeros((2, 0, 3))
     return Result(
