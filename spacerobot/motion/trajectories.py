@@ -124,9 +124,8 @@ def _given_rpy(value: np.ndarray | Sequence[float] | None) -> list[float] | None
     return [float(x) for x in value]
 
 
-def smoothstep_profile(
-    t: np.ndarray, t_accel: float, t_cruise: float, t_decel: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def smoothstep_profile(t: np.ndarray, t_accel: float, t_cruise: float, t_decel: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Normalised path coordinate ``σ(t)`` in [0, 1] and its first two time derivatives.
 
     The speed rises over ``t_accel`` as the quintic smoothstep ``10u³ − 15u⁴ + 6u⁵``
@@ -151,31 +150,34 @@ def smoothstep_profile(
     s = np.zeros_like(t)
     sd = np.zeros_like(t)
     sdd = np.zeros_like(t)
-
-    def step(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        # integral of smoothstep, smoothstep, its derivative: the operations of
-        # _smoothstep_one in the same order (the same bits for one time or many)
-        u2 = u * u
-        u3 = u2 * u
-        u4 = u3 * u
-        return (2.5 * u4 - 3.0 * u4 * u + u4 * u2, 10 * u3 - 15 * u4 + 6 * u4 * u,
-                30 * u2 - 60 * u3 + 30 * u4)
-
     t1, t2, t3 = t_accel, t_accel + t_cruise, t_accel + t_cruise + t_decel
     m = (t > 0) & (t < t1)
     if m.any():
-        i, sm, dsm = step(t[m] / t_accel)
+        i, sm, dsm = _smoothstep_terms(t[m] / t_accel)
         s[m], sd[m], sdd[m] = speed * t_accel * i, speed * sm, speed * dsm / t_accel
     m = (t >= t1) & (t < t2)
     s[m], sd[m] = speed * (0.5 * t_accel + (t[m] - t1)), speed
     m = (t >= t2) & (t < t3)
     if m.any():
         u = (t[m] - t2) / t_decel
-        i, sm, dsm = step(u)
+        i, sm, dsm = _smoothstep_terms(u)
         s[m] = speed * (0.5 * t_accel + t_cruise + t_decel * (u - i))
         sd[m], sdd[m] = speed * (1.0 - sm), -speed * dsm / t_decel
     s[t >= t3] = 1.0
     return s, sd, sdd
+
+
+def _smoothstep_terms(u: Any) -> tuple[Any, Any, Any]:
+    """The integral of the smoothstep, the smoothstep and its derivative at ``u`` in [0, 1].
+
+    The same operations in the same order for a float and an array (the same bits for one
+    time or many).
+    """
+    u2 = u * u
+    u3 = u2 * u
+    u4 = u3 * u
+    return (2.5 * u4 - 3.0 * u4 * u + u4 * u2, 10 * u3 - 15 * u4 + 6 * u4 * u,
+            30 * u2 - 60 * u3 + 30 * u4)
 
 
 def _smoothstep_one(t: float, t_accel: float, t_cruise: float, t_decel: float,
@@ -185,24 +187,15 @@ def _smoothstep_one(t: float, t_accel: float, t_cruise: float, t_decel: float,
     if t >= t3:
         return 1.0, 0.0, 0.0
     if 0.0 < t < t1:
-        u = t / t_accel
-        u2 = u * u
-        u3 = u2 * u
-        u4 = u3 * u
-        return (speed * t_accel * (2.5 * u4 - 3.0 * u4 * u + u4 * u2),
-                speed * (10 * u3 - 15 * u4 + 6 * u4 * u),
-                speed * (30 * u2 - 60 * u3 + 30 * u4) / t_accel)
+        i, sm, dsm = _smoothstep_terms(t / t_accel)
+        return speed * t_accel * i, speed * sm, speed * dsm / t_accel
     if t1 <= t < t2:
         return speed * (0.5 * t_accel + (t - t1)), speed, 0.0
     if t2 <= t:
         u = (t - t2) / t_decel
-        u2 = u * u
-        u3 = u2 * u
-        u4 = u3 * u
-        i = 2.5 * u4 - 3.0 * u4 * u + u4 * u2
-        return (speed * (0.5 * t_accel + t_cruise + t_decel * (u - i)),
-                speed * (1.0 - (10 * u3 - 15 * u4 + 6 * u4 * u)),
-                -speed * (30 * u2 - 60 * u3 + 30 * u4) / t_decel)
+        i, sm, dsm = _smoothstep_terms(u)
+        return (speed * (0.5 * t_accel + t_cruise + t_decel * (u - i)), speed * (1.0 - sm),
+                -speed * dsm / t_decel)
     return 0.0, 0.0, 0.0  # before the start
 
 
@@ -242,17 +235,10 @@ class Line(Trajectory):
         end_rotation: Orientation at the end (defaults to ``start_rotation``).
     """
 
-    def __init__(
-        self,
-        start: Sequence[float],
-        end: Sequence[float],
-        t_accel: float,
-        t_cruise: float,
-        t_decel: float,
-        t_start: float = 0.0,
-        start_rotation: np.ndarray | Sequence[float] | None = None,
-        end_rotation: np.ndarray | Sequence[float] | None = None,
-    ) -> None:
+    def __init__(self, start: Sequence[float], end: Sequence[float], t_accel: float,
+                 t_cruise: float, t_decel: float, t_start: float = 0.0,
+                 start_rotation: np.ndarray | Sequence[float] | None = None,
+                 end_rotation: np.ndarray | Sequence[float] | None = None) -> None:
         self.start = vector3(start, "line start")
         self.end = vector3(end, "line end")
         for name, value in (("t_accel", t_accel), ("t_cruise", t_cruise), ("t_decel", t_decel),
@@ -271,8 +257,7 @@ class Line(Trajectory):
             raise ScenarioError("line: end_rotation given without start_rotation")
         self.has_orientation = self.r0 is not None
         self.axis_angle = (
-            pin.log3(self.r0.T @ r1) if (self.r0 is not None and r1 is not None) else np.zeros(3)
-        )
+            pin.log3(self.r0.T @ r1) if (self.r0 is not None and r1 is not None) else np.zeros(3))
 
     def to_dict(self) -> dict:
         """The line as a scenario-file table (orientations as roll-pitch-yaw [rad])."""
@@ -308,9 +293,7 @@ class Line(Trajectory):
             axis_world = self.r0 @ self.axis_angle
             w = sd[:, None] * axis_world
             dw = sdd[:, None] * axis_world
-        return Reference(
-            self.start + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d, rot, w, dw
-        )
+        return Reference(self.start + s[:, None] * d, sd[:, None] * d, sdd[:, None] * d, rot, w, dw)
 
 
 register_trajectory("line", LineTable, _line, Line)
@@ -331,9 +314,8 @@ class Hold(Trajectory):
         rotation: Orientation to hold (rotation matrix or roll-pitch-yaw [rad]), optional.
     """
 
-    def __init__(
-        self, position: Sequence[float], rotation: np.ndarray | Sequence[float] | None = None
-    ) -> None:
+    def __init__(self, position: Sequence[float],
+                 rotation: np.ndarray | Sequence[float] | None = None) -> None:
         self.position = vector3(position, "hold position")
         self.rotation = _rotation(rotation, "hold rotation")
         self._rpy = _given_rpy(rotation)
@@ -356,21 +338,12 @@ class Hold(Trajectory):
                          zeros.copy(), zeros.copy())
 
 
-register_trajectory("hold", HoldTable, lambda table, context: Hold(table.position, table.rpy),
-                    Hold)
-
-
-def _skew_batch(w: np.ndarray) -> np.ndarray:
-    """Skew-symmetric matrices of the rows of ``w`` (N, 3) -> (N, 3, 3)."""
-    out = np.zeros(w.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
-    return out
+register_trajectory("hold", HoldTable, lambda table, context: Hold(table.position, table.rpy), Hold)
 
 
 def _exp_axis(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rotations by the angles (N,) [rad] about one unit ``axis`` (Rodrigues), (N, 3, 3)."""
-    k = _skew_batch(axis[None])[0]
+    k = pin.skew(axis)
     s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
     return np.eye(3) + s * k + (1.0 - c) * (k @ k)
 
@@ -459,12 +432,9 @@ class Spline(Trajectory):
             π or more between consecutive waypoints.
     """
 
-    def __init__(
-        self,
-        times: Sequence[float] | np.ndarray,
-        positions: Sequence[Sequence[float]] | np.ndarray,
-        rotations: Sequence[np.ndarray | Sequence[float]] | None = None,
-    ) -> None:
+    def __init__(self, times: Sequence[float] | np.ndarray,
+                 positions: Sequence[Sequence[float]] | np.ndarray,
+                 rotations: Sequence[np.ndarray | Sequence[float]] | None = None) -> None:
         from scipy.interpolate import make_interp_spline
 
         tw = np.array(times, dtype=float)
@@ -504,8 +474,7 @@ class Spline(Trajectory):
                 if angle > MAX_WAYPOINT_TURN:
                     raise ScenarioError(
                         f"spline: waypoints[{i - 1}] to waypoints[{i}] turn by {angle:.4f} rad;"
-                        f" the turn between two waypoints must be below π (add a waypoint)"
-                    )
+                        f" the turn between two waypoints must be below π (add a waypoint)")
         self.has_orientation = self.rotations is not None
         zero = [(1, np.zeros(n)), (2, np.zeros(n))]
         self._basis = make_interp_spline(tw, np.eye(n), k=5, bc_type=(zero, zero))
