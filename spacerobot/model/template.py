@@ -128,13 +128,13 @@ def _tool_score(frame: str) -> int:
 def _generalized_rows(robot: Robot, frame_ids: Sequence[int], q: np.ndarray) -> np.ndarray:
     """Linear rows of the generalized Jacobian of each frame, (frames, 3, nj), at ``q``."""
     from ..physics.momentum import centroidal_map
-    from ..planning.planner import _eliminate_base
+    from ..planning.planner import eliminate_base
 
     model, data = robot.model, robot.model.createData()
     a_g = centroidal_map(model, data, q)
     pin.computeJointJacobians(model, data, q)
     jac = np.vstack([pin.getFrameJacobian(model, data, fid, _LWA)[:3] for fid in frame_ids])
-    return _eliminate_base(a_g, jac, None, None)[2].reshape(len(frame_ids), 3, robot.nj)
+    return eliminate_base(a_g, jac, None, None)[2].reshape(len(frame_ids), 3, robot.nj)
 
 
 def _condition(rows: np.ndarray) -> float:

@@ -243,7 +243,7 @@ class Planner:
             if info == 0:
                 return v
             t = math.nan  # exactly singular: report it through the checked path (no time)
-        base_h, base_m, gjm = _eliminate_base(a_o, jac, h, t)
+        base_h, base_m, gjm = eliminate_base(a_o, jac, h, t)
         rhs = xdot - jac[:, :6] @ base_h
         u, s, vt, _ = lapack.dgesdd(gjm, full_matrices=0)
         if t is not None:
@@ -321,7 +321,7 @@ class Planner:
 
     def _check_conditioning(self, stacked: np.ndarray, t: float) -> None:
         """Condition of the generalized Jacobian ``J_m − J_b A_b⁻¹ A_m`` of ``stacked``."""
-        gjm = _eliminate_base(stacked[:6], stacked[6:], None, t)[2]
+        gjm = eliminate_base(stacked[:6], stacked[6:], None, t)[2]
         sv = lapack.dgesdd(gjm, compute_uv=0)[1]
         if sv[-1] > 0:
             self._largest_condition = max(self._largest_condition, float(sv[0] / sv[-1]))
@@ -548,7 +548,7 @@ def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None)
     return robot.add_point_frame(name, task.frame, task.offset)
 
 
-def _eliminate_base(
+def eliminate_base(
     a: np.ndarray, jac: np.ndarray, h: np.ndarray | None, t: float | None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eliminate the base velocity from the momentum rows (eq. 29).
@@ -967,7 +967,7 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
         if isinstance(error, StepSizeError):  # v grows without bound: a singular task ahead
             system = batch.final_system(i)
             try:
-                gjm = _eliminate_base(system[:6], system[6:], None, error.time)[2]
+                gjm = eliminate_base(system[:6], system[6:], None, error.time)[2]
                 error = p.step_size_error(error, gjm)
             except Exception as other:
                 error = other

@@ -27,7 +27,7 @@ from ..errors import PlotError, SpaceRobotError
 from ..model.robot import Robot
 from ..runs.atomic import atomic_path, check_writable_target
 from ..runs.results import Result
-from .viewer import _as_results, check_robot, robot_for, visual_model
+from .viewer import as_results, check_robot, robot_for, visual_model
 
 #: File formats of :func:`write_plots`.
 FORMATS = ("png", "svg", "pdf")
@@ -223,7 +223,7 @@ def figures(results: Result | Mapping[str, Result], robot: Robot | str | Path | 
     Raises:
         ResultError: If a result does not match the robot.
     """
-    res = _as_results(results)
+    res = as_results(results)
     first_mode = next(iter(res))
     rob = robot_for(res[first_mode], robot, f"result '{first_mode}'")
     for mode, r in res.items():

@@ -50,7 +50,8 @@ _FORCE_COLOR = 0xffd92f  # yellow
 
 
 # -- inputs ----------------------------------------------------------------------------------
-def _as_results(results: Result | Mapping[str, Result]) -> dict[str, Result]:
+def as_results(results: Result | Mapping[str, Result]) -> dict[str, Result]:
+    """Results by mode: one result alone is the table of its own mode."""
     if isinstance(results, Result):
         return {results.mode: results}
     out = dict(results)
@@ -304,7 +305,7 @@ class Scene:
             raise ViewerError(f"which = '{which}' unknown; valid: simulated, planned")
         if not (fps > 0 and np.isfinite(fps)):
             raise ViewerError(f"fps must be a finite number > 0, got {fps}")
-        self.results = _as_results(results)
+        self.results = as_results(results)
         sources = dict(sources or {})
         first_mode = next(iter(self.results))
         first = self.results[first_mode]
