@@ -285,8 +285,15 @@ def write_figures(figs: Mapping[str, Any], out_dir: str | Path,
     except OSError as exc:
         raise PlotError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from exc
     staged = [(name, fmt, out_dir / f"{name}.{fmt}") for name in figs for fmt in fmts]
+    laid_out: set[str] = set()
     with contextlib.ExitStack() as stack:  # all replaced at the end, or none
         for name, fmt, target in staged:
             tmp = stack.enter_context(atomic_path(target, error=PlotError))
-            figs[name].savefig(tmp, format=fmt, dpi=dpi)
+            figure = figs[name]
+            figure.savefig(tmp, format=fmt, dpi=dpi)
+            if name not in laid_out and len(fmts) > 1:
+                # the constrained layout is found while drawing, in figure units (half the
+                # time of a save): the other formats keep the one of the first
+                figure.set_layout_engine("none")
+                laid_out.add(name)
     return [target for *_, target in staged]
