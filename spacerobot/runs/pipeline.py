@@ -95,6 +95,10 @@ def _check_start_joints(robot: Robot, scenario: Scenario, joints: np.ndarray) ->
         )
 
 
+#: Samples whose centroidal maps :func:`_frame_states` holds at once (6 x nv floats each).
+_CHUNK = 1024
+
+
 def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
                   vs: np.ndarray | None, rotations: bool = True,
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
@@ -102,27 +106,41 @@ def _frame_states(robot: Robot, frame_ids: list[int], qs: np.ndarray,
 
     One pass of forward kinematics per sample (the centroidal map computes it when the
     momentum is asked for, with velocities ``vs``). Without ``rotations`` they stay NaN.
+    The momenta are one stacked product per chunk of samples (the same ``A_g v`` products
+    as one per sample, bit for bit: each is the same matrix-vector call).
     """
     model, data = robot.model, robot.data
     n = len(qs)
     pos = np.empty((n, len(frame_ids), 3))
     rot = np.full((n, len(frame_ids), 3, 3), np.nan)
-    h_com = np.empty((n, 6)) if vs is not None else None
-    com = np.empty((n, 3))
-    for k in range(n):
-        if h_com is not None and vs is not None:
-            h_com[k] = centroidal_map(model, data, qs[k]) @ vs[k]
-            com[k] = data.com[0]
-        else:
-            pin.forwardKinematics(model, data, qs[k])
-        for i, fid in enumerate(frame_ids):
-            pose = pin.updateFramePlacement(model, data, fid)
+    update = pin.updateFramePlacement
+    frames = list(enumerate(frame_ids))
+
+    def place(k: int) -> None:
+        for i, fid in frames:
+            pose = update(model, data, fid)
             pos[k, i] = pose.translation
             if rotations:
                 rot[k, i] = pose.rotation
-    if h_com is not None:
-        h_com = about_origin_rows(h_com, com)  # about the CoM -> about the origin
-    return pos, rot, h_com
+
+    if vs is None:
+        kinematics = pin.forwardKinematics
+        for k in range(n):
+            kinematics(model, data, qs[k])
+            place(k)
+        return pos, rot, None
+    h_com = np.empty((n, 6))
+    com = np.empty((n, 3))
+    ag = np.empty((min(n, _CHUNK), 6, model.nv))
+    centres = data.com  # the data's own vector (updated in place): one lookup, not one a sample
+    for start in range(0, n, _CHUNK):
+        stop = min(start + _CHUNK, n)
+        for k in range(start, stop):
+            ag[k - start] = centroidal_map(model, data, qs[k])
+            com[k] = centres[0]
+            place(k)
+        h_com[start:stop] = np.matmul(ag[:stop - start], vs[start:stop, :, None])[:, :, 0]
+    return pos, rot, about_origin_rows(h_com, com)  # about the CoM -> about the origin
 
 
 #: What :func:`run` returns: every array, or what the summary needs.
@@ -333,7 +351,7 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
     oriented = any(ref.rotation is not None and task.tracks_full_orientation
                    for ref, task in zip(refs, scenario.tasks))
     simulated, sim_rot, momentum_simulated = _frame_states(
-        robot, frame_ids, sim.q, sim.v if full else None, rotations=oriented or full)
+        robot, frame_ids, sim.q, sim.v if full else None, rotations=oriented)
     rot_err = np.full((len(plan.t), len(refs)), np.nan)
     for i, (ref, task) in enumerate(zip(refs, scenario.tasks)):
         if ref.rotation is not None and task.tracks_full_orientation:
@@ -351,7 +369,7 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
         }, meta={**_meta(scenario, robot), "outputs": "summary"})
     planned = plan.ee_position
     if planned is None:
-        planned = _frame_states(robot, frame_ids, plan.q, None)[0]
+        planned = _frame_states(robot, frame_ids, plan.q, None, rotations=False)[0]
     assert plan.wrench is not None and momentum_simulated is not None  # dense outputs
     arrays = {
         "t": plan.t,
