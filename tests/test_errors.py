@@ -560,13 +560,13 @@ def test_out_below_a_file(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> 
 def test_failed_save_leaves_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                     capfd: pytest.CaptureFixture[str]) -> None:
     """A save that fails half-way removes its temporary file (atomic save)."""
-    import numpy as np
+    from spacerobot.runs import results
 
     def broken(file: object, **arrays: object) -> None:
         file.write(b"PK\x03\x04 partial")  # type: ignore[attr-defined]
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(np, "savez_compressed", broken)
+    monkeypatch.setattr(results, "write_npz", broken)  # the writer of result.npz
     out = tmp_path / "out"
     path = write(tmp_path, scenario_text())
     line = cli_error(capfd, ["run", str(path), "--out", str(out)], out)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import secrets
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -34,7 +33,8 @@ def atomic_path(path: str | Path, *, error: ErrorClass = OutputError) -> Iterato
     removal is ignored) and an ``OSError`` is raised again as ``error``.
     """
     path = Path(path)
-    tmp = path.with_name(f".{path.stem}-{os.getpid()}-{secrets.token_hex(4)}{path.suffix}")
+    # os.urandom(4).hex() is secrets.token_hex(4), without importing secrets (hashlib, random)
+    tmp = path.with_name(f".{path.stem}-{os.getpid()}-{os.urandom(4).hex()}{path.suffix}")
     try:
         yield tmp
         os.replace(tmp, path)

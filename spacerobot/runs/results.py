@@ -5,12 +5,18 @@ joint_names, ee_names, ee_desired, ee_planned, ee_simulated, q_simulated, moment
 base_residual, meta``; spacerobot adds ``v_simulated``, ``momentum_simulated``,
 ``wrench``, ``task_axes``, ``ee_orientation_error`` and ``joint_units``. Saving is atomic:
 a failed or interrupted save leaves no partial file behind.
+
+The file is the archive ``np.savez_compressed`` writes (one ``KEY.npy`` member per array,
+``np.load`` reads it), but only the members that compress well are deflated, at level 1
+(:func:`write_npz`): the floats of a trajectory barely shrink (to ~2/3) and deflating them
+took most of a run's saving time.
 """
 
 from __future__ import annotations
 
 import json
 import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,6 +32,35 @@ REQUIRED_KEYS = (
     "ee_simulated", "q_simulated", "momentum", "base_residual", "meta",
 )
 _AXIS_NAMES = ("x", "y", "z")
+#: A member is deflated when the first :data:`_PROBE` bytes of its data deflate to at most
+#: this fraction (constant or smooth arrays: ~0.01-0.4); it is stored otherwise (~0.65).
+_DEFLATE_BELOW = 0.5
+_PROBE = 16384
+
+
+def write_npz(file: Any, **arrays: Any) -> None:
+    """Write ``arrays`` to ``file`` (a path or a binary file) as an ``.npz`` archive.
+
+    The archive of ``np.savez_compressed(file, **arrays)`` (``KEY.npy`` members, zip64),
+    each member deflated at level 1 if it compresses well (see :data:`_DEFLATE_BELOW`),
+    stored otherwise: ``np.load`` reads either.
+    """
+    with zipfile.ZipFile(file, mode="w", allowZip64=True) as archive:
+        archive.compresslevel = 1
+        for key, value in arrays.items():
+            value = np.asanyarray(value)
+            archive.compression = (zipfile.ZIP_DEFLATED if _compressible(value)
+                                   else zipfile.ZIP_STORED)
+            with archive.open(f"{key}.npy", mode="w", force_zip64=True) as member:
+                np.lib.format.write_array(member, value, allow_pickle=True)
+
+
+def _compressible(value: np.ndarray) -> bool:
+    """Whether deflating ``value`` pays: a small array, or a sample that shrinks enough."""
+    if value.dtype.hasobject or value.nbytes <= _PROBE:
+        return True
+    sample = value.reshape(-1)[: _PROBE // value.itemsize].tobytes()
+    return len(zlib.compress(sample, 1)) <= _DEFLATE_BELOW * len(sample)
 
 
 @dataclass
@@ -114,7 +149,7 @@ class Result:
         payload = dict(self.arrays)
         payload["meta"] = np.array(json.dumps(self.meta))
         with atomic_path(target, error=ResultError) as tmp, open(tmp, "xb") as fh:
-            np.savez_compressed(fh, **payload)  # type: ignore[arg-type]
+            write_npz(fh, **payload)
         return target
 
     @classmethod
