@@ -290,6 +290,8 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     tolerance = None if planner.fixed_step else (
         planner.tolerance if planner.tolerance is not None else DEFAULT_TOLERANCE)
     posture = planner.posture
+    # the table's values as model_dump() gives them, without building its serializer
+    initial = {key: getattr(table.initial, key) for key in type(table.initial).model_fields}
     options = table.robot_options
     dirs = [str((base_dir / d).resolve()) if base_dir is not None and not Path(d).is_absolute()
             else d for d in options.package_dirs]
@@ -301,7 +303,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         duration=table.duration,
         dt=table.dt,
         momentum=table.momentum,
-        initial=InitialState(**table.initial.model_dump()),
+        initial=InitialState(**initial),
         description=table.description,
         max_condition=planner.max_condition,
         max_drift=planner.max_drift,

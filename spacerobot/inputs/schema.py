@@ -192,6 +192,17 @@ class RobotOptionsTable(TableModel):
     xacro_args: dict[str, Annotated[str, PlainValidator(_xacro_value)]] = {}
 
 
+def _absent(model: type[TableModel]) -> Any:
+    """The default of a table a file leaves out: ``model()``, its defaults.
+
+    Made with ``model_construct`` (what validating ``{}`` gives: the defaults, no key set),
+    so that a file without the table does not build the table's own validator.
+    """
+    def default() -> TableModel:
+        return model.model_construct()
+    return default
+
+
 class ScenarioTable(TableModel):
     """A scenario file."""
 
@@ -206,11 +217,11 @@ class ScenarioTable(TableModel):
     duration: Positive
     dt: Positive = 1e-3
     momentum: Literal[MOMENTUM_MODES] = "considered"  # type: ignore[valid-type]
-    initial: InitialTable = Field(default_factory=InitialTable)
+    initial: InitialTable = Field(default_factory=_absent(InitialTable))
     tasks: Annotated[list[TaskTable], Field(min_length=1)]
     loads: list[LoadTable] = []
-    planner: PlannerTable = Field(default_factory=PlannerTable)
-    robot_options: RobotOptionsTable = Field(default_factory=RobotOptionsTable)
+    planner: PlannerTable = Field(default_factory=_absent(PlannerTable))
+    robot_options: RobotOptionsTable = Field(default_factory=_absent(RobotOptionsTable))
 
 
 _BUILT = {"versions": (TRAJECTORIES.version, PROFILES.version)}

@@ -78,7 +78,7 @@ class TableModel(BaseModel):
         hints: Per required key, what to give when it is missing.
     """
 
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, defer_build=True)
     label: ClassVar[str] = ""
     hints: ClassVar[dict[str, str]] = {}
 
