@@ -10,9 +10,12 @@ shows what a newcomer waits for). The child does what ``spacerobot run`` does
 - ``load scenario``, ``load robot`` (URDF checks, Pinocchio model), ``prepare`` (tasks,
   loads, planner, start solve);
 - ``plan``, ``torques+replay`` (the work itself), then ``check plan``, ``result``,
-  ``save`` (``result.npz``) and ``summary`` (formatted and printed).
+  ``save`` (``result.npz``) and ``summary`` (formatted and printed);
+- ``exit``: from the child's last line to the end of its process (the interpreter's
+  shutdown), as the parent sees it; the child sets up the exit as ``spacerobot``'s
+  ``main`` does.
 
-"outside" is everything but plan and torques+replay, interpreter start-up included;
+"outside" is everything but plan and torques+replay, interpreter start-up and exit included;
 "process" is the child's wall time seen from the parent. Medians over the repeats, of the
 wall time and of the CPU time (``time.process_time``: less sensitive to other processes on
 a busy machine; the children's own, from ``getrusage``, for the start-up and the process).
@@ -64,12 +67,13 @@ def child(scenario_name: str, dt: float | None, out: str, root: Path = ROOT) -> 
 
     lap("import spacerobot")
     assert Path(spacerobot.__file__).is_relative_to(root), spacerobot.__file__
-    import spacerobot.cli  # noqa: F401
+    import spacerobot.cli
     from spacerobot.inputs.scenario import load_scenario
     from spacerobot.runs.pipeline import prepare, torques_and_replay
     from spacerobot.runs.progress import stage, terminal_progress
     from spacerobot.runs.results import format_summary
 
+    getattr(spacerobot.cli, "_freeze_at_exit", lambda: None)()  # as main() (if it does)
     lap("import cli+pipeline")
     scenario = load_scenario(scenario_name).with_options(None, dt)
     lap("load scenario")
@@ -98,7 +102,8 @@ def child(scenario_name: str, dt: float | None, out: str, root: Path = ROOT) -> 
     print(f"wrote {path}")
     lap("summary")
     heavy = sorted({m.split(".")[0] for m in sys.modules} & set(HEAVY))
-    print(json.dumps({**times, "heavy": heavy, "cpu": cpu}))
+    print(json.dumps({**times, "heavy": heavy, "cpu": cpu, "end": time.monotonic(),
+                      "end cpu": time.process_time()}), flush=True)
 
 
 def _env(pycache: str | None) -> dict[str, str]:
@@ -121,10 +126,12 @@ def _child_times(scenario: str, dt: float | None, out: str, env: dict[str, str],
     env = {**env, "PYTHONPATH": str(root)}
     t0, c0 = time.perf_counter(), _children_cpu()
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=root, check=False, env=env)
-    wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
+    wall, cpu, end = time.perf_counter() - t0, _children_cpu() - c0, time.monotonic()
     if done.returncode != 0:
         sys.exit(done.stderr)
     times = json.loads(done.stdout.strip().splitlines()[-1])
+    times["exit"] = end - times.pop("end")  # CLOCK_MONOTONIC: the same clock in both
+    times["cpu"]["exit"] = cpu - times.pop("end cpu")
     if flags:
         times["stderr"] = done.stderr
     return times, wall, cpu

@@ -9,7 +9,9 @@ then the error names the failing mode (``momentum ignored: ...``).
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
+import gc
 import math
 import os
 import sys
@@ -600,10 +602,28 @@ def _show_warning(message: Warning | str, category: type[Warning], filename: str
 
 
 _PREVIOUS_SHOWWARNING = warnings.showwarning
+_FREEZE_AT_EXIT: list[bool] = []  # registered once per process
+
+
+def _freeze_at_exit() -> None:
+    """At interpreter exit, keep the collector off the objects of the command.
+
+    Tearing the modules down, CPython's cyclic collector walks every object still alive,
+    several times: after a run some 45,000 (Pinocchio's, pydantic's validators, numpy's),
+    ~0.1 s of CPU between the last line printed and the end of the process. ``gc.freeze()``
+    in an exit handler puts them out of its reach; their memory goes back to the system
+    with the process. Exit handlers registered before this one still run (after it), and
+    files are closed and flushed as before (the command writes and closes its files;
+    Python flushes stdout and stderr itself).
+    """
+    if not _FREEZE_AT_EXIT:
+        atexit.register(gc.freeze)
+        _FREEZE_AT_EXIT.append(True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``spacerobot`` command; returns the exit status."""
+    _freeze_at_exit()
     parser = _parser()
     args = parser.parse_args(argv)
     try:
