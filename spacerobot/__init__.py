@@ -14,6 +14,7 @@ Quick start::
 
 from ._version import __version__
 from .errors import (
+    AccuracyError,
     BatchError,
     CompareError,
     FrameNotFound,
@@ -91,6 +92,7 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "__version__",
+    "AccuracyError",
     "ArmMount",
     "BatchError",
     "BatchReport",

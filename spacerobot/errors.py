@@ -157,6 +157,10 @@ class CompareError(SpaceRobotError):
                                    for mode, exc in self.failures.items()))
 
 
+class AccuracyError(SpaceRobotError):
+    """A run missed its tolerance and the scenario asks for ``strict_accuracy``."""
+
+
 class JointLimitError(SpaceRobotError):
     """A planned motion leaves the joint position limits of the URDF."""
 

@@ -98,7 +98,11 @@ class Scenario:
         tolerance: Target of the replayed end-effector error over the run [m], a quarter
             for the plan and the rest for the replay; their internal steps adapt to it
             (``None``: fixed steps of ``dt``).
-        max_step: Largest internal step [s] (``None``: :data:`DEFAULT_MAX_STEP`).
+        max_step: Largest internal step [s] (``None``: :data:`DEFAULT_MAX_STEP`; a run that
+            misses its tolerance with it is re-run once with smaller steps).
+        damping: Damping of least-squares (redundant) solves: a number [m/s per rad/s],
+            or ``"auto"`` (reduced where it would cost the tolerance).
+        strict_accuracy: A run that misses its tolerance is an error, not a warning.
         source: The TOML file it came from, if any.
         redundancy: Null-space objective for redundant task systems
             (:class:`~spacerobot.planning.redundancy.Posture`), or ``None`` for minimum-norm rates.
@@ -120,6 +124,8 @@ class Scenario:
     check_joint_limits: bool = True
     tolerance: float | None = DEFAULT_TOLERANCE
     max_step: float | None = None
+    damping: float | str = "auto"
+    strict_accuracy: bool = False
     source: Path | None = None
     redundancy: Posture | None = None
     robot_options: RobotOptions = field(default_factory=RobotOptions)
@@ -188,6 +194,10 @@ class Scenario:
             planner["tolerance"] = float(self.tolerance)
         if self.max_step is not None:
             planner["max_step"] = float(self.max_step)
+        if self.damping != "auto":  # (the defaults are left out: the same run hashes)
+            planner["damping"] = float(self.damping)
+        if self.strict_accuracy:
+            planner["strict_accuracy"] = True
         if self.redundancy is not None:
             planner["posture"] = self.redundancy.to_dict()
         out = {
@@ -308,6 +318,8 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         check_joint_limits=planner.check_joint_limits,
         tolerance=tolerance,
         max_step=planner.max_step,
+        damping=planner.damping,
+        strict_accuracy=planner.strict_accuracy,
         redundancy=None if posture is None else Posture(posture.gain, posture.joints),
         robot_options=RobotOptions(base=options.base, strict=options.strict,
                                    package_dirs=tuple(dirs),

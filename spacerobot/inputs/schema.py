@@ -174,6 +174,8 @@ class PlannerTable(TableModel):
     fixed_step: bool = False
     tolerance: Positive | None = None
     max_step: Positive | None = None
+    damping: NonNegative | Literal["auto"] = "auto"
+    strict_accuracy: bool = False
     posture: PostureTable | None = None
 
     @model_validator(mode="after")

@@ -51,6 +51,8 @@ from .redundancy import Posture, null_space_rate
 MomentumMode = Literal["considered", "ignored"]
 MOMENTUM_MODES = ("considered", "ignored")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: The damping [m/s per rad/s] of least-squares solves at a singular value of zero.
+AUTO_DAMPING = 1e-3
 #: Largest number of samples of a plan (memory: about 1 kB per sample for a small robot).
 MAX_SAMPLES = 5_000_000
 
@@ -91,6 +93,8 @@ class Plan:
         ee_position: Positions of the task frames (N, tasks, 3) [m], or ``None``.
         reach: Distance [m] the plan's error control turned angles into end-effector
             errors with (see :meth:`Planner.error_scale`).
+        deviation: Largest deviation of a tracked axis from its reference at the
+            integration's nodes [m] (angles times ``reach``).
     """
 
     t: np.ndarray
@@ -104,6 +108,7 @@ class Plan:
     node_a: np.ndarray | None = None
     ee_position: np.ndarray | None = None
     reach: float = 1.0
+    deviation: float = 0.0
 
 
 class Planner:
@@ -123,7 +128,9 @@ class Planner:
             that crosses a singularity between two samples (e.g. leaves the workspace):
             the integration then steps past it and no longer follows the task.
         damping: Largest damping [same units as the singular values] for non-square
-            systems; applied only to singular values below ``damping_threshold``.
+            systems, applied only to singular values below ``damping_threshold``; or
+            ``"auto"``: :data:`AUTO_DAMPING`, reduced where it would cost more than the
+            tolerance's share of the task rates (see :meth:`_damping2`).
         damping_threshold: Singular value below which damping starts.
         source: Where the tasks come from (a scenario file), for error messages.
         redundancy: Secondary objective in the null space of a redundant task system
@@ -143,7 +150,7 @@ class Planner:
         momentum: MomentumMode | str = "considered",
         max_condition: float = 1e6,
         max_drift: float = 1e-4,
-        damping: float = 1e-3,
+        damping: float | str = "auto",
         damping_threshold: float = 1e-2,
         source: str = "",
         redundancy: Posture | None = None,
@@ -165,8 +172,17 @@ class Planner:
         self.max_condition = float(max_condition)
         self.max_drift = float(max_drift)
         self._largest_condition = 0.0
-        self.damping = float(damping)
+        if damping != "auto" and not (isinstance(damping, (int, float))
+                                      and not isinstance(damping, bool)
+                                      and math.isfinite(damping) and damping >= 0):
+            raise ScenarioError(f"{source + ': ' if source else ''}planner.damping: expected "
+                                f"a number >= 0 or \"auto\", got {damping!r}")
+        #: ``"auto"``: the damping of :data:`AUTO_DAMPING`, reduced so that the damped rows
+        #: miss their rates by at most the tolerance's share per second; or a fixed number.
+        self.damping = damping if damping == "auto" else float(damping)
         self.damping_threshold = float(damping_threshold)
+        self._rate_share: float | None = None  # [m/s], set by start()
+        self._largest_deviation = 0.0
         if any(task.frame is None for task in self.tasks):
             raise ScenarioError(
                 "every task needs a frame (see spacerobot.motion.tasks.resolve_tasks)")
@@ -251,11 +267,7 @@ class Planner:
         if self.square:
             inv = 1.0 / s
         else:
-            smin = s[-1]
-            lam2 = 0.0
-            if smin < self.damping_threshold:
-                lam2 = self.damping**2 * (1.0 - (smin / self.damping_threshold) ** 2)
-            inv = s / (s * s + lam2)
+            inv = s / (s * s + self._damping2(s, u.T @ rhs))
         thetad = vt.T @ (inv * (u.T @ rhs))
         if secondary is not None and not self.square:
             thetad += null_space_rate(vt, s, secondary)
@@ -288,6 +300,36 @@ class Planner:
         if batch.failed:
             raise batch.failed[0]
         return v[0]
+
+    def _damping2(self, s: np.ndarray, c: np.ndarray) -> float:
+        """The squared damping ``λ²`` of a least-squares solve with singular values ``s``.
+
+        ``c = Uᵀ ẋ*``: the task rates along the left singular vectors. Damping starts
+        below ``damping_threshold`` and grows to ``damping²`` at a singular value of zero.
+        With ``"auto"`` it is reduced until the damped rows' rate error
+        ``‖λ²/(s² + λ²) c‖`` stays within the tolerance's share per second (damping only
+        where the undamped rates would be needed beyond that share, i.e. at a singularity).
+        """
+        smin, threshold = float(s[-1]), self.damping_threshold
+        if not smin < threshold:
+            return 0.0
+        fixed = self.damping != "auto"
+        lam = AUTO_DAMPING if not fixed else float(self.damping)
+        lam2 = lam * lam * (1.0 - (smin / threshold) ** 2)
+        share = self._rate_share
+        if fixed or share is None:
+            return lam2
+
+        def miss(x: float) -> float:  # rate error of the damped rows [m/s]
+            return float(np.linalg.norm(x / (s * s + x) * c))
+
+        if miss(lam2) <= share:
+            return lam2
+        lo, hi = 0.0, lam2  # the largest damping within the share (miss grows with λ²)
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if miss(mid) <= share else (lo, mid)
+        return lo
 
     def _secondary(self, q: np.ndarray) -> np.ndarray | None:
         """Null-space objective ``z = k (θ_rest − θ)`` at ``q`` (None without objective)."""
@@ -345,11 +387,13 @@ class Planner:
 
         ``data`` (default ``robot.data``) must hold the forward kinematics of the
         configuration. Returns the deviation [m or rad] (NaN propagates) and the
-        end-effector frame name.
+        end-effector frame name, and records the deviation in metres (angles times the
+        reach) for :attr:`Plan.deviation`.
         """
         model = self.robot.model
         data = self.robot.data if data is None else data
         worst, worst_name = -1.0, self.frame_names[0]
+        reach = self._error.reach if hasattr(self, "_error") else 1.0
         for full, name, position, rotation, fid, rows, lin in zip(
                 self._full_orientation, self.frame_names, positions, rotations, self.frame_ids,
                 self.rows, self._linear_rows):
@@ -361,9 +405,13 @@ class Planner:
                 check = rows
             if check.size == 0:
                 continue
-            drift = float(np.abs(err[check]).max())
+            size = np.abs(err[check])
+            drift = float(size.max())
             if not drift <= worst:  # NaN wins
                 worst, worst_name = drift, name
+            metres = float((size * np.where(check < 3, 1.0, reach)).max())
+            if not metres <= self._largest_deviation:
+                self._largest_deviation = metres
         return worst, worst_name
 
     def sample_references(self, times: np.ndarray) -> tuple[list, list, np.ndarray, np.ndarray]:
@@ -464,7 +512,8 @@ class Planner:
         hs = nodes.hermite(nodes.y, nodes.f, t) if consider else np.tile(nodes.y[0], (n, 1))
         if not dense:
             return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=None, mode=self.mode,
-                        nodes=nodes, node_a=node_a, reach=self._error.reach)
+                        nodes=nodes, node_a=node_a, reach=self._error.reach,
+                        deviation=self._largest_deviation)
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
         ag = np.empty((n, 6, model.nv))
@@ -490,7 +539,8 @@ class Planner:
         vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
         check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
-                    nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach)
+                    nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach,
+                    deviation=self._largest_deviation)
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
               max_step: float | None) -> np.ndarray:
@@ -508,7 +558,9 @@ class Planner:
             raise ScenarioError(f"max_step must be a finite number > 0, got {max_step}")
         self.set_posture(np.asarray(q0, dtype=float))
         self._largest_condition = 0.0
+        self._largest_deviation = 0.0
         self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
+        self._rate_share = None if tol is None else tol / duration
         return t
 
     def step_size_error(self, exc: StepSizeError, gjm: np.ndarray) -> SingularityError:
@@ -842,12 +894,18 @@ class _PlanBatch:
                  in zip(first.frame_ids, first._linear_rows, positions)]
         out = np.zeros(len(runs), dtype=bool)
         for j, i in enumerate(runs.tolist()):
-            data, limit = self.datas[i], self.planners[i].max_drift
+            p = self.planners[i]
+            data, limit, largest = self.datas[i], p.max_drift, p._largest_deviation
             for fid, lin, pos in tasks:  # Python floats: (not |e| <= limit) also for NaN
                 frame = update(model, data, fid).translation.tolist()
                 ref = pos[j].tolist()
-                if any(not abs(ref[a] - frame[a]) <= limit for a in lin):
-                    out[j] = True
+                for a in lin:
+                    e = abs(ref[a] - frame[a])
+                    if not e <= limit:
+                        out[j] = True
+                    if not e <= largest:  # (NaN wins)
+                        largest = e
+            p._largest_deviation = largest
         return out
 
     def check_conditioning(self, runs: np.ndarray, stacked: np.ndarray,

@@ -6,7 +6,9 @@
 from __future__ import annotations
 
 import json
+import math
 import platform
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -17,11 +19,13 @@ import pinocchio as pin
 
 from .._version import __version__
 from ..errors import (
+    AccuracyError,
     CompareError,
     InverseKinematicsError,
     JointLimitError,
     ScenarioError,
     SpaceRobotError,
+    SpaceRobotWarning,
 )
 from ..inputs.scenario import Scenario, initial_base, load_scenario
 from ..inputs.tables import trajectory_key
@@ -211,12 +215,24 @@ def run(
         SpaceRobotError: On any invalid input, unreachable start or singular task.
     """
     setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
+    result = _run_one(setup, progress)
+    new_step = refined_step(setup.scenario, result)
+    if new_step is not None:  # the tolerance missed with the default steps: smaller ones
+        again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
+                        cache=cache, outputs=outputs)
+        result = _refined(_run_one(again, progress), setup.scenario)
+    check_accuracy(setup.scenario, result, warn=True)
+    return result
+
+
+def _run_one(setup: RunSetup, progress: StageProgress | None) -> Result:
+    """Plan, torques, replay and result of one prepared run."""
     planner, robot = setup.planner, setup.robot
     plan = planner.plan(setup.q0, setup.scenario.initial.momentum, setup.scenario.duration,
                         setup.scenario.dt, tol=setup.plan_tol,
                         max_step=setup.scenario.internal_max_step,
                         progress=stage(progress, "plan", setup.samples),
-                        dense=outputs == "all")
+                        dense=setup.outputs == "all")
     setup.check_plan(plan)
     tau, residual, sim = torques_and_replay(robot, setup.loads, planner, plan, setup.replay_tol,
                                             setup.scenario.internal_max_step,
@@ -308,7 +324,7 @@ def prepare(
     loads = LoadSet(robot, scenario.loads, source=source)
     planner = Planner(robot, scenario.tasks, loads, momentum=scenario.momentum,
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
-                      source=source, redundancy=scenario.redundancy)
+                      damping=scenario.damping, source=source, redundancy=scenario.redundancy)
     samples = grid_size(scenario.duration, scenario.dt)
     if robot.plane is not None:  # before the start solve: a tilted axis is the real cause
         from ..model.planar import check_joint_axes
@@ -342,13 +358,14 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
     axes = np.zeros((len(refs), 6), dtype=bool)
     for i, task in enumerate(scenario.tasks):
         axes[i, list(task.rows)] = True
+    accuracy = _accuracy(scenario, plan, simulated, desired, axes, rot_err)
     if not full:
         return Result(arrays={
             "t": plan.t, "q": plan.q, "tau": tau, "joint_names": np.array(robot.joint_names),
             "ee_names": np.array([task.frame for task in scenario.tasks]),
             "ee_desired": desired, "ee_simulated": simulated, "q_simulated": sim.q,
             "base_residual": residual, "task_axes": axes, "ee_orientation_error": rot_err,
-        }, meta={**_meta(scenario, robot), "outputs": "summary"})
+        }, meta={**_meta(scenario, robot), "outputs": "summary", "accuracy": accuracy})
     planned = plan.ee_position
     if planned is None:
         planned = _frame_states(robot, frame_ids, plan.q, None)[0]
@@ -374,7 +391,84 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
         "task_axes": axes,
         "ee_orientation_error": rot_err,
     }
-    return Result(arrays=arrays, meta=_meta(scenario, robot))
+    return Result(arrays=arrays, meta={**_meta(scenario, robot),
+                                       "accuracy": accuracy})
+
+
+def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np.ndarray,
+              axes: np.ndarray, rot_err: np.ndarray) -> dict[str, Any]:
+    """Whether the run kept its tolerance: the figures of ``meta["accuracy"]``.
+
+    The plan's largest deviation from its references at its nodes, and (momentum
+    considered: the replay should track) the replay's largest end-effector error on the
+    tracked axes, angles times the plan's reach [m].
+    """
+    tol = scenario.tolerance
+    out: dict[str, Any] = {"tolerance": tol, "plan_deviation": float(plan.deviation),
+                           "replay_error": None, "max_step": scenario.internal_max_step}
+    if scenario.momentum == "considered":
+        lin = np.abs(simulated - desired)[:, axes[:, :3]]
+        worst = float(lin.max()) if lin.size else 0.0
+        if np.isfinite(rot_err).any():
+            worst = max(worst, float(np.nanmax(rot_err)) * plan.reach)
+        out["replay_error"] = worst
+    if tol is None:
+        out["status"], out["exceeded_by"] = "unchecked (fixed steps)", None
+        return out
+    worst = max(v for v in (out["plan_deviation"], out["replay_error"]) if v is not None)
+    met = worst <= tol
+    out["status"] = "met" if met else "exceeded"
+    out["exceeded_by"] = None if met else (worst / tol if math.isfinite(worst) else math.inf)
+    return out
+
+
+def refined_step(scenario: Scenario, result: Result) -> float | None:
+    """A smaller ``max_step`` [s] for a run that missed its tolerance, or ``None``.
+
+    Only with the default ``max_step`` (one the user gave is kept): the error of the
+    torques between the plan's nodes falls as about the cube of the step or faster, so
+    the step shrinks by ``(0.5 / exceeded_by)^(1/3)``, to between 1/8 and 1/2.
+    """
+    acc = result.meta.get("accuracy") or {}
+    if acc.get("status") != "exceeded" or scenario.max_step is not None \
+            or scenario.tolerance is None:
+        return None
+    ratio = acc["exceeded_by"]
+    factor = 0.125 if not math.isfinite(ratio) else min(0.5, max(0.125, (0.5 / ratio) ** (1 / 3)))
+    return float(scenario.internal_max_step) * factor
+
+
+def _refined(result: Result, first: Scenario) -> Result:
+    """``result`` of a re-run with smaller steps, saying so in its meta."""
+    result.meta["accuracy"]["refined_from"] = first.internal_max_step
+    return result
+
+
+def accuracy_message(scenario: Scenario, result: Result) -> str | None:
+    """One line on a missed tolerance (``None`` if it was kept or not checked)."""
+    acc = result.meta.get("accuracy") or {}
+    if acc.get("status") != "exceeded":
+        return None
+    figures = [f"plan deviation {acc['plan_deviation']:.3g} m"]
+    if acc.get("replay_error") is not None:
+        figures.append(f"replay error {acc['replay_error']:.3g} m")
+    tried = (f" (also with max_step = {acc['max_step']:.3g} s)"
+             if acc.get("refined_from") is not None else "")
+    return (f"{_source(scenario)}: momentum {scenario.momentum}: accuracy exceeded by "
+            f"{acc['exceeded_by']:.3g}x: {', '.join(figures)} vs. tolerance "
+            f"{acc['tolerance']:.3g} m{tried}; set [planner] max_step smaller or the "
+            "tolerance larger")
+
+
+def check_accuracy(scenario: Scenario, result: Result, warn: bool) -> None:
+    """Raise :class:`AccuracyError` (``strict_accuracy``) or warn on a missed tolerance."""
+    message = accuracy_message(scenario, result)
+    if message is None:
+        return
+    if scenario.strict_accuracy:
+        raise AccuracyError(message + " (strict_accuracy = true)")
+    if warn:
+        warnings.warn(message, SpaceRobotWarning, stacklevel=3)
 
 
 def run_many(
@@ -382,6 +476,7 @@ def run_many(
     cache: RunCache | None = None,
     outputs: str = "summary",
     batch_size: int = 64,
+    refine: bool = True,
 ) -> list[Result | BaseException]:
     """Many runs, advanced together where they share a robot and tasks (batch studies).
 
@@ -396,6 +491,8 @@ def run_many(
         cache: Robots and initial configurations shared with other runs.
         outputs: As in :func:`run`.
         batch_size: Largest number of runs advanced together.
+        refine: Re-run with smaller steps the runs that missed their tolerance with the
+            default ``max_step`` (as :func:`run` does).
 
     Returns:
         Per scenario, in order, its :class:`Result` or the exception that stopped it
@@ -408,12 +505,14 @@ def run_many(
     cache = cache if cache is not None else RunCache()
     out: list[Result | BaseException | None] = [None] * len(scenarios)
     groups: dict[tuple, list[tuple[int, RunSetup]]] = {}
+    setups: dict[int, RunSetup] = {}
     for k, scenario in enumerate(scenarios):
         try:
             setup = prepare(scenario, cache=cache, outputs=outputs)
         except Exception as exc:
             out[k] = exc
             continue
+        setups[k] = setup
         sc, planner = setup.scenario, setup.planner
         key = (id(setup.robot), tuple(planner.frame_ids),
                tuple(tuple(r.tolist()) for r in planner.rows),
@@ -428,6 +527,21 @@ def run_many(
             for k, result in zip([k for k, _ in part],
                                  _run_together([setup for _, setup in part])):
                 out[k] = result
+    if refine:  # runs that missed the tolerance with the default steps: smaller ones
+        again = {k: refined_step(setups[k].scenario, r) for k, r in enumerate(out)
+                 if isinstance(r, Result)}
+        todo = [k for k, step in again.items() if step is not None]
+        redone = run_many([replace(setups[k].scenario, max_step=again[k]) for k in todo],
+                          cache, outputs, batch_size, refine=False) if todo else []
+        for k, result in zip(todo, redone):
+            out[k] = _refined(result, setups[k].scenario) if isinstance(result, Result) \
+                else result
+        for k, result in enumerate(out):
+            if isinstance(result, Result):
+                try:
+                    check_accuracy(setups[k].scenario, result, warn=False)
+                except AccuracyError as exc:
+                    out[k] = exc
     return [r if r is not None else ScenarioError("run not done") for r in out]
 
 

@@ -95,6 +95,7 @@ class Result:
             "final_base_rpy_planned": _rpy(q_end[3:7]).tolist(),
             "max_base_residual_force": float(np.abs(self.arrays["base_residual"][:, :3]).max()),
             "max_base_residual_moment": float(np.abs(self.arrays["base_residual"][:, 3:]).max()),
+            "accuracy": dict(self.meta.get("accuracy") or {}),
         }
         return out
 
@@ -196,4 +197,27 @@ def format_summary(results: dict[str, Result]) -> str:
     row("max base residual force [N]", [f"{sums[m]['max_base_residual_force']:.3g}" for m in modes])
     row("max base residual moment [N·m]",
         [f"{sums[m]['max_base_residual_moment']:.3g}" for m in modes])
+    accuracy = {m: sums[m]["accuracy"] for m in modes}
+    if any(accuracy.values()):  # (results saved before the check have none)
+        row("plan deviation [m]", [_figure(accuracy[m].get("plan_deviation")) for m in modes])
+        row("replay error (tracked axes) [m]",
+            [_figure(accuracy[m].get("replay_error")) for m in modes])
+        row("tolerance [m]", [_figure(accuracy[m].get("tolerance")) for m in modes])
+        row("accuracy", [_status(accuracy[m]) for m in modes])
+        for m in modes:
+            if accuracy[m].get("status") == "exceeded":
+                lines.append(f"warning: momentum {m}: the tolerance is exceeded by "
+                             f"{accuracy[m]['exceeded_by']:.3g}x")
     return "\n".join(lines)
+
+
+def _figure(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3g}"
+
+
+def _status(acc: dict) -> str:
+    """``met``, ``exceeded 2.7x`` or ``unchecked`` (with ``*`` after smaller steps)."""
+    status = str(acc.get("status", "-")).split(" ")[0]
+    if status == "exceeded":
+        status = f"exceeded {acc['exceeded_by']:.3g}x"
+    return status + ("*" if acc.get("refined_from") is not None else "")
