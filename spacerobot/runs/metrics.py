@@ -128,3 +128,19 @@ register_metric("base_residual_force_max", lambda r: r.summary()["max_base_resid
                 "N", "largest base residual force")
 register_metric("base_residual_moment_max", lambda r: r.summary()["max_base_residual_moment"],
                 "N·m", "largest base residual moment")
+
+
+def _accuracy(result: Any) -> dict[str, float]:
+    acc = result.summary().get("accuracy") or {}
+    return {key: acc[key] for key in ("plan_deviation", "replay_error")
+            if acc.get(key) is not None}
+
+
+def _accuracy_ratio(result: Any) -> float | None:
+    acc = result.summary().get("accuracy") or {}
+    figures = list(_accuracy(result).values())
+    return max(figures) / acc["tolerance"] if acc.get("tolerance") and figures else None
+
+
+register_metric("accuracy", _accuracy, "m", "achieved accuracy")
+register_metric("accuracy_ratio", _accuracy_ratio, "", "achieved error / tolerance (≤ 1: met)")

@@ -205,6 +205,10 @@ def format_summary(results: dict[str, Result]) -> str:
         row("tolerance [m]", [_figure(accuracy[m].get("tolerance")) for m in modes])
         row("accuracy", [_status(accuracy[m]) for m in modes])
         for m in modes:
+            if accuracy[m].get("refined_from") is not None:
+                lines.append(f"* momentum {m}: re-run with max_step = "
+                             f"{accuracy[m]['max_step']:.3g} s (the tolerance was missed with "
+                             f"{accuracy[m]['refined_from']:.3g} s)")
             if accuracy[m].get("status") == "exceeded":
                 lines.append(f"warning: momentum {m}: the tolerance is exceeded by "
                              f"{accuracy[m]['exceeded_by']:.3g}x")
