@@ -208,10 +208,15 @@ def run(
             ``v`` not projected onto the momentum equation; the summary numbers are the
             same). A summary result cannot be saved.
 
+    The result's ``meta["accuracy"]`` says whether the run kept its tolerance. A run that
+    misses it with the default ``max_step`` is re-run once with smaller steps; one that
+    still misses warns (:class:`SpaceRobotWarning`), or raises with ``strict_accuracy``.
+
     Returns:
         The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
 
     Raises:
+        AccuracyError: With ``strict_accuracy``, if the tolerance was missed.
         SpaceRobotError: On any invalid input, unreachable start or singular task.
     """
     setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
