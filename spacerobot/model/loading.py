@@ -23,6 +23,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelError, SpaceRobotWarning
+from .description import expand_description, package_search_dirs
+from .urdf import ASSUMED, ERROR, INFO, NOTE, problems_error, review_urdf
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -124,11 +126,8 @@ def _check_urdf_tree(path: Path, root: ET.Element) -> None:
         if len(roots) != 1:
             found = ", ".join(roots) if roots else "none (the joints form a loop)"
             problems.append(f"a URDF needs exactly one root link; found {found}")
-    if len(problems) == 1:
-        raise ModelError(f"{path}: {problems[0]}")
     if problems:
-        raise ModelError(f"{path}: {len(problems)} problems:\n"
-                         + "\n".join(f"  {path}: {p}" for p in problems))
+        raise problems_error(path, [f"{path}: {p}" for p in problems])
 
 
 def _urdfdom_message(text: str) -> str:
@@ -185,8 +184,6 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
             too), each with its line and fix.
     """
     from lxml import etree
-
-    from .urdf import ASSUMED, ERROR, INFO, NOTE, problems_error, review_urdf
 
     if text is None:
         if not path.is_file():
@@ -281,11 +278,6 @@ def load_robot_checks(urdf: str | Path, package_dirs: Sequence[str | Path] | Non
     return loaded.warnings + loaded.facts
 
 
-def _warn(lines: Sequence[str]) -> None:
-    for line in lines:
-        _warnings.warn(line, SpaceRobotWarning, stacklevel=3)
-
-
 def resolve_urdf(urdf: str | Path) -> Path:
     """The file of a URDF path or a built-in model name.
 
@@ -327,24 +319,19 @@ def load_robot(urdf: str | Path, package_dirs: Sequence[str | Path] | None = Non
         ModelError: If the file is missing, is not well-formed XML, is not a valid URDF,
             or has a problem no assumption can fix (all listed, each with its line).
     """
-    from .urdf import package_dirs_for
-
-    path = resolve_urdf(urdf)
-    text = None
-    if path.suffix == ".xacro" or xacro_args:
-        from .description import expand_description
-
-        text, xacro_notes = expand_description(path, xacro_args, package_dirs_for(package_dirs))
-    else:
-        xacro_notes = []
-    loaded = _checked_model(path, package_dirs, strict, base, text)
     from .robot import Robot
 
+    path = resolve_urdf(urdf)
+    text, xacro_notes = None, []
+    if path.suffix == ".xacro" or xacro_args:
+        text, xacro_notes = expand_description(path, xacro_args, package_search_dirs(package_dirs))
+    loaded = _checked_model(path, package_dirs, strict, base, text)
     robot = Robot(loaded.model, source=path.resolve(), warnings=xacro_notes + loaded.warnings,
-                  package_dirs=package_dirs_for(package_dirs), planar_links=loaded.planar,
+                  package_dirs=package_search_dirs(package_dirs), planar_links=loaded.planar,
                   urdf_xml=loaded.xml)
     robot.facts = loaded.facts
-    _warn(robot.warnings)
+    for line in robot.warnings:
+        _warnings.warn(line, SpaceRobotWarning, stacklevel=2)
     return robot
 
 
@@ -379,14 +366,8 @@ class RobotOptions:
 
     def to_dict(self) -> dict[str, object]:
         """The options as a scenario's ``[robot_options]`` table (empty when defaults)."""
-        out: dict[str, object] = {}
-        if self.base is not None:
-            out["base"] = self.base
-        if self.strict:
-            out["strict"] = True
-        if self.package_dirs:
-            out["package_dirs"] = list(self.package_dirs)
-        if self.xacro_args:
-            out["xacro_args"] = dict(self.xacro_args)
-        return out
+        out = {"base": self.base, "strict": True if self.strict else None,
+               "package_dirs": list(self.package_dirs) or None,
+               "xacro_args": dict(self.xacro_args) or None}
+        return {key: value for key, value in out.items() if value is not None}
 

@@ -63,16 +63,9 @@ def start_joint_candidates(robot: Robot) -> list[np.ndarray]:
     range; the others move every joint by a different amount, kept inside its limits.
     """
     model = robot.model
-    lows, highs = [], []
-    for jid in range(2, model.njoints):
-        joint = model.joints[jid]
-        if joint.nq == 1:
-            lows.append(float(model.lowerPositionLimit[joint.idx_q]))
-            highs.append(float(model.upperPositionLimit[joint.idx_q]))
-        else:  # unbounded revolute
-            lows.append(-np.inf)
-            highs.append(np.inf)
-    lo, hi = np.array(lows), np.array(highs)
+    joints = [model.joints[jid] for jid in range(2, model.njoints)]  # nq 2: unbounded revolute
+    lo = np.array([model.lowerPositionLimit[j.idx_q] if j.nq == 1 else -np.inf for j in joints])
+    hi = np.array([model.upperPositionLimit[j.idx_q] if j.nq == 1 else np.inf for j in joints])
     first = np.zeros(robot.nj)
     for j in range(robot.nj):
         if not lo[j] < 0.0 < hi[j]:
@@ -122,29 +115,26 @@ def _task_frames(robot: Robot) -> list[tuple[Arm, str, list[str]]]:
 
 
 #: Words of frame names that mark a hand or tool, and a sensor (a camera is no hand).
-_TOOL_WORDS = ("tool", "tcp", "ee", "hand", "gripper", "grasp", "palm", "flange", "tip",
-               "finger")
+_TOOL_WORDS = ("tool", "tcp", "ee", "hand", "gripper", "grasp", "palm", "flange", "tip", "finger")
 _SENSOR_WORDS = ("camera", "optical", "rgbd", "rgb", "depth", "laser", "lidar", "imu",
                  "sensor", "sonar", "kinect", "stereo", "head", "ft")
 
 
 def _tool_score(frame: str) -> int:
     words = set(re.split(r"[^a-z0-9]+", frame.lower()))
-    return (sum(w in words for w in _TOOL_WORDS)
-            - 2 * sum(w in words for w in _SENSOR_WORDS))
+    return sum(w in words for w in _TOOL_WORDS) - 2 * sum(w in words for w in _SENSOR_WORDS)
 
 
 def _generalized_rows(robot: Robot, frame_ids: Sequence[int], q: np.ndarray) -> np.ndarray:
     """Linear rows of the generalized Jacobian of each frame, (frames, 3, nj), at ``q``."""
-    from ..planning.planner import _eliminate_base
+    from ..physics.momentum import centroidal_map
+    from ..planning.planner import eliminate_base
 
     model, data = robot.model, robot.model.createData()
-    from ..physics.momentum import centroidal_map
-
     a_g = centroidal_map(model, data, q)
     pin.computeJointJacobians(model, data, q)
     jac = np.vstack([pin.getFrameJacobian(model, data, fid, _LWA)[:3] for fid in frame_ids])
-    return _eliminate_base(a_g, jac, None, None)[2].reshape(len(frame_ids), 3, robot.nj)
+    return eliminate_base(a_g, jac, None, None)[2].reshape(len(frame_ids), 3, robot.nj)
 
 
 def _condition(rows: np.ndarray) -> float:

@@ -21,7 +21,6 @@ or as ``package://NAME/...`` in the package folders (:func:`package_dirs_for`).
 """
 from __future__ import annotations
 
-import functools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -31,39 +30,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import ModelError
+from .description import erd_share_dir, resolve_package_uri  # noqa: F401 (erd_share_dir: here too)
+from .description import package_search_dirs as package_dirs_for
 
 #: Relative tolerance of the triangle inequality and positive semi-definiteness checks.
 INERTIA_RTOL = 1e-9
-
-
-@functools.lru_cache(maxsize=1)
-def erd_share_dir() -> Path | None:
-    """The folder holding example-robot-data's ``example-robot-data`` package (or ``None``).
-
-    ``package://example-robot-data/robots/...`` paths resolve under it.
-    """
-    try:
-        import example_robot_data
-    except ImportError:  # pragma: no cover - a runtime dependency
-        return None
-    try:
-        robots = Path(example_robot_data.getModelPath("panda_description")).resolve()
-    except OSError:  # pragma: no cover
-        return None
-    return robots.parent.parent  # .../share/example-robot-data/robots -> .../share
-
-
-def package_dirs_for(package_dirs: Sequence[str | Path] | None) -> list[Path]:
-    """The package folders searched: the user's, ``ROS_PACKAGE_PATH``'s, example-robot-data's.
-
-    See :func:`spacerobot.model.description.package_search_dirs`.
-
-    Raises:
-        ModelError: If a folder the user gave does not exist.
-    """
-    from .description import package_search_dirs
-
-    return package_search_dirs(package_dirs)
 
 
 def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) -> Path | None:
@@ -76,8 +47,6 @@ def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) ->
             :func:`spacerobot.model.description.resolve_package_uri`).
     """
     if filename.startswith("package://"):
-        from .description import resolve_package_uri
-
         found = resolve_package_uri(filename, package_dirs)
         return found if found is not None and found.is_file() else None
     if filename.startswith("file://"):
@@ -136,13 +105,14 @@ class Finding:
         return f"{self.where(path)}: {self.found}" + (f"; fix: {self.fix}" if self.fix else "")
 
 
-def problems_error(path: Path | str, findings: Sequence[Finding], strict: bool = False
+def problems_error(path: Path | str, findings: Sequence[Finding | str], strict: bool = False
                    ) -> ModelError:
     """One :class:`ModelError` listing every problem (one line each, with its fix).
 
-    A single problem is one line; several come as a count, then one line each.
+    A single problem is one line; several come as a count, then one line each. A problem
+    given as text is its line.
     """
-    lines = [f.problem(path) for f in findings]
+    lines = [f if isinstance(f, str) else f.problem(path) for f in findings]
     if len(lines) == 1:
         error = ModelError(lines[0])
     else:
@@ -178,14 +148,6 @@ def _floats(text: str | None, count: int, what: str) -> np.ndarray:
     if not np.isfinite(values).all():
         raise ValueError(f"{what} = '{text}' is not finite")
     return values
-
-
-def _check_origin(element: Any) -> None:
-    """The ``<origin xyz rpy>`` of an element are 3 finite numbers each (ValueError)."""
-    origin = element.find("origin")
-    if origin is not None:
-        _floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>")
-        _floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")
 
 
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
@@ -260,9 +222,7 @@ def review_mass_inertia(mass: float, tensor: np.ndarray, total_mass: float | Non
                        f"inertial {'xyz'[axis]} axis; {others} (which never enter a planar "
                        f"motion) are set to {diag[axis] / 2:g} kg·m² each",
                        f"give {others} (e.g. {diag[axis] / 2:g} kg·m² each for a thin plate)"))
-        repaired = np.zeros((3, 3))
-        for k in range(3):
-            repaired[k, k] = diag[axis] if k == axis else diag[axis] / 2.0
+        repaired = np.diag([diag[axis] if k == axis else diag[axis] / 2.0 for k in range(3)])
         return issues, repaired, axis
     moments = np.linalg.eigvalsh(tensor)
     bad_psd = moments[0] < -tol
@@ -339,19 +299,19 @@ class Review:
         return [f for f in self.findings if f.severity in severities]
 
 
-def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
+def _origin(element: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(xyz, rotation)`` of an element's ``<origin>`` (identity without one).
+
+    Raises:
+        ValueError: If ``xyz`` or ``rpy`` is not 3 finite numbers.
+    """
     import pinocchio as pin
 
-    return pin.rpy.rpyToMatrix(np.asarray(rpy, dtype=float))
-
-
-def _origin(element: Any) -> tuple[np.ndarray, np.ndarray]:
-    """``(xyz, rotation)`` of an element's ``<origin>`` (identity without one)."""
     origin = element.find("origin") if element is not None else None
     if origin is None:
         return np.zeros(3), np.eye(3)
     return (_floats(origin.get("xyz", "0 0 0"), 3, "<origin xyz>"),
-            _rpy_matrix(_floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")))
+            pin.rpy.rpyToMatrix(_floats(origin.get("rpy", "0 0 0"), 3, "<origin rpy>")))
 
 
 def _set_origin(element: Any, xyz: np.ndarray, rot: np.ndarray) -> None:
@@ -399,7 +359,7 @@ def _review_inertials(path: Path, tree: _Tree, review: Review) -> None:
         if inertial is None:
             continue
         try:
-            _check_origin(inertial)
+            _origin(inertial)
             mass_el = inertial.find("mass")
             if mass_el is None:
                 raise ValueError("<inertial> has no <mass>")
@@ -421,8 +381,7 @@ def _review_inertials(path: Path, tree: _Tree, review: Review) -> None:
                           "kept as given (a rotational inertia without mass, like a rotor)")
             review.add(link, "link", name, severity, found, action, fix)
         if repaired is not None:
-            for key, (i, j) in zip(_INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2),
-                                                   (2, 2))):
+            for key, (i, j) in zip(_INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
                 tensor_el.set(key, repr(float(repaired[i, j])))
         if planar_axis is not None:
             rot = _origin(inertial)[1]
@@ -438,7 +397,7 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
     for name, joint in tree.joints.items():
         kind = joint.get("type")
         try:
-            _check_origin(joint)
+            _origin(joint)
             axis = joint.find("axis")
             if axis is not None:
                 xyz = _floats(axis.get("xyz", "1 0 0"), 3, "<axis xyz>")
@@ -473,8 +432,7 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
                        f"[{unit}, N·m or N, {unit}/s]")
             missing = ["lower", "upper", "effort", "velocity"]
         else:
-            missing = [k for k in ("lower", "upper", "effort", "velocity")
-                       if limit.get(k) is None]
+            missing = [k for k in ("lower", "upper", "effort", "velocity") if limit.get(k) is None]
             if kind == "continuous":
                 missing = [k for k in missing if k in ("effort", "velocity")]
             bounds = [k for k in missing if k in ("lower", "upper")]
@@ -560,8 +518,7 @@ def _choose_base(path: Path, tree: _Tree, base: str | None, review: Review) -> N
     for joint in path_joints:  # reverse the joints from the root down to the base
         parent_el, child_el = joint.find("parent"), joint.find("child")
         parent, child = parent_el.get("link"), child_el.get("link")
-        if parent == root and len(tree.children.get(root, ())) == 1 \
-                and not len(tree.links[root]):
+        if parent == root and len(tree.children.get(root, ())) == 1 and not len(tree.links[root]):
             robot.remove(joint)  # a bare root link on its own: dropped with its joint
             robot.remove(tree.links[root])
             continue
