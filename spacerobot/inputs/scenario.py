@@ -103,6 +103,8 @@ class Scenario:
         damping: Damping of least-squares (redundant) solves: a number [m/s per rad/s],
             or ``"auto"`` (reduced where it would cost the tolerance).
         strict_accuracy: A run that misses its tolerance is an error, not a warning.
+        warn_condition: A plan whose generalized Jacobian's condition number passes this
+            warns (near a singularity).
         source: The TOML file it came from, if any.
         redundancy: Null-space objective for redundant task systems
             (:class:`~spacerobot.planning.redundancy.Posture`), or ``None`` for minimum-norm rates.
@@ -126,6 +128,7 @@ class Scenario:
     max_step: float | None = None
     damping: float | str = "auto"
     strict_accuracy: bool = False
+    warn_condition: float = 1e3
     source: Path | None = None
     redundancy: Posture | None = None
     robot_options: RobotOptions = field(default_factory=RobotOptions)
@@ -198,6 +201,8 @@ class Scenario:
             planner["damping"] = float(self.damping)
         if self.strict_accuracy:
             planner["strict_accuracy"] = True
+        if self.warn_condition != 1e3:
+            planner["warn_condition"] = float(self.warn_condition)
         if self.redundancy is not None:
             planner["posture"] = self.redundancy.to_dict()
         out = {
@@ -320,6 +325,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         max_step=planner.max_step,
         damping=planner.damping,
         strict_accuracy=planner.strict_accuracy,
+        warn_condition=planner.warn_condition,
         redundancy=None if posture is None else Posture(posture.gain, posture.joints),
         robot_options=RobotOptions(base=options.base, strict=options.strict,
                                    package_dirs=tuple(dirs),

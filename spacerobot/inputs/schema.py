@@ -176,6 +176,7 @@ class PlannerTable(TableModel):
     max_step: Positive | None = None
     damping: NonNegative | Literal["auto"] = "auto"
     strict_accuracy: bool = False
+    warn_condition: Annotated[Finite, Field(gt=1)] = 1e3
     posture: PostureTable | None = None
 
     @model_validator(mode="after")

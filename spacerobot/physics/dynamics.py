@@ -75,6 +75,7 @@ class Replay:
         v: Velocities (N, nv).
         steps: Internal steps taken.
         evaluations: Forward-dynamics evaluations (accepted and rejected steps).
+        rejected: Rejected steps.
     """
 
     t: np.ndarray
@@ -82,6 +83,7 @@ class Replay:
     v: np.ndarray
     steps: int = 0
     evaluations: int = 0
+    rejected: int = 0
 
 
 def replay(
@@ -173,7 +175,7 @@ def replay_output(robot: Robot, t: np.ndarray, nodes: Nodes, tol: float | None) 
     if not (np.isfinite(vs).all() and np.isfinite(qs).all()):
         check_finite(t, np.hstack([qs, vs]), len(t) - 1, "replay")
     return Replay(t=t, q=qs, v=vs, steps=int(nodes.step.sum()),
-                  evaluations=nodes.evaluations)
+                  evaluations=nodes.evaluations, rejected=nodes.rejected)
 
 
 def replay_error(duration: float, nv: int, reach: float) -> ErrorScale:

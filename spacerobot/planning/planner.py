@@ -183,6 +183,7 @@ class Planner:
         self.damping_threshold = float(damping_threshold)
         self._rate_share: float | None = None  # [m/s], set by start()
         self._largest_deviation = 0.0
+        self._condition_at: tuple[float, np.ndarray] | None = None
         if any(task.frame is None for task in self.tasks):
             raise ScenarioError(
                 "every task needs a frame (see spacerobot.motion.tasks.resolve_tasks)")
@@ -366,9 +367,22 @@ class Planner:
         gjm = eliminate_base(stacked[:6], stacked[6:], None, t)[2]
         sv = lapack.dgesdd(gjm, compute_uv=0)[1]
         if sv[-1] > 0:
-            self._largest_condition = max(self._largest_condition, float(sv[0] / sv[-1]))
+            self._note_condition(float(sv[0] / sv[-1]), t, stacked)
         if not (sv[-1] * self.max_condition >= sv[0]):  # also catches NaN
             self._check_condition(gjm, sv, t)
+
+    def _note_condition(self, cond: float, t: float, stacked: np.ndarray) -> None:
+        """Keep the largest condition number so far, its time [s] and its system."""
+        if cond > self._largest_condition:
+            self._largest_condition, self._condition_at = cond, (t, stacked)
+
+    def worst_condition(self) -> tuple[float, float, str]:
+        """The largest condition number of the last plan, its time [s] and closest task."""
+        if self._condition_at is None:
+            return self._largest_condition, math.nan, ""
+        t, stacked = self._condition_at
+        gjm = eliminate_base(stacked[:6], stacked[6:], None, t)[2]
+        return self._largest_condition, t, self._worst_task(gjm)
 
     def _check_condition(self, gjm: np.ndarray, s: np.ndarray, t: float) -> None:
         cond = s[0] / s[-1] if s[-1] > 0 else np.inf
@@ -558,6 +572,7 @@ class Planner:
             raise ScenarioError(f"max_step must be a finite number > 0, got {max_step}")
         self.set_posture(np.asarray(q0, dtype=float))
         self._largest_condition = 0.0
+        self._condition_at: tuple[float, np.ndarray] | None = None
         self._largest_deviation = 0.0
         self._error = self.error_scale(np.asarray(q0, dtype=float), duration)
         self._rate_share = None if tol is None else tol / duration
@@ -930,8 +945,8 @@ class _PlanBatch:
                 except Exception as exc:
                     self.failed.setdefault(i, exc)
                     ok[j] = False
-            elif smallest[j] > 0:
-                p._largest_condition = max(p._largest_condition, largest[j] / smallest[j])
+            elif smallest[j] > 0 and largest[j] > p._largest_condition * smallest[j]:
+                p._note_condition(largest[j] / smallest[j], float(te[j]), stacked[j])
         return ok
 
     def _accelerations(self, runs: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray,

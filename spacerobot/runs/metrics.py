@@ -144,3 +144,9 @@ def _accuracy_ratio(result: Any) -> float | None:
 
 register_metric("accuracy", _accuracy, "m", "achieved accuracy")
 register_metric("accuracy_ratio", _accuracy_ratio, "", "achieved error / tolerance (≤ 1: met)")
+register_metric("condition_max",
+                lambda r: (r.summary().get("diagnostics") or {}).get("condition_max"), "",
+                "largest condition number of the generalized Jacobian")
+register_metric("steps", lambda r: {
+    key: float(value) for key, value in (r.summary().get("diagnostics") or {}).items()
+    if key.endswith(("_steps", "_rejected"))}, "", "internal steps")

@@ -227,6 +227,7 @@ def run(
                         cache=cache, outputs=outputs)
         result = _refined(_run_one(again, progress), setup.scenario)
     check_accuracy(setup.scenario, result, warn=True)
+    check_conditioning(setup.scenario, result)
     return result
 
 
@@ -364,13 +365,15 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
     for i, task in enumerate(scenario.tasks):
         axes[i, list(task.rows)] = True
     accuracy = _accuracy(scenario, plan, simulated, desired, axes, rot_err)
+    diagnostics = _diagnostics(robot, planner, plan, tau, sim)
     if not full:
         return Result(arrays={
             "t": plan.t, "q": plan.q, "tau": tau, "joint_names": np.array(robot.joint_names),
             "ee_names": np.array([task.frame for task in scenario.tasks]),
             "ee_desired": desired, "ee_simulated": simulated, "q_simulated": sim.q,
             "base_residual": residual, "task_axes": axes, "ee_orientation_error": rot_err,
-        }, meta={**_meta(scenario, robot), "outputs": "summary", "accuracy": accuracy})
+        }, meta={**_meta(scenario, robot), "outputs": "summary", "accuracy": accuracy,
+                 "diagnostics": diagnostics})
     planned = plan.ee_position
     if planned is None:
         planned = _frame_states(robot, frame_ids, plan.q, None)[0]
@@ -396,8 +399,8 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
         "task_axes": axes,
         "ee_orientation_error": rot_err,
     }
-    return Result(arrays=arrays, meta={**_meta(scenario, robot),
-                                       "accuracy": accuracy})
+    return Result(arrays=arrays, meta={**_meta(scenario, robot), "accuracy": accuracy,
+                                       "diagnostics": diagnostics})
 
 
 def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np.ndarray,
@@ -425,6 +428,45 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
     out["status"] = "met" if met else "exceeded"
     out["exceeded_by"] = None if met else (worst / tol if math.isfinite(worst) else math.inf)
     return out
+
+
+def _diagnostics(robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
+                 sim: Replay) -> dict[str, Any]:
+    """Where a run came near trouble: ``meta["diagnostics"]``.
+
+    The largest condition number of the generalized Jacobian at the plan's nodes, its time
+    [s] and closest task; the internal and rejected steps of plan and replay; per joint
+    the peak |τ| [N·m or N] and its time [s].
+    """
+    cond, when, task = planner.worst_condition()
+    nodes = plan.nodes
+    peaks = np.abs(tau).max(axis=0) if len(tau) else np.zeros(robot.nj)
+    at = np.abs(tau).argmax(axis=0) if len(tau) else np.zeros(robot.nj, dtype=int)
+    return {
+        "condition_max": float(cond), "condition_time": None if math.isnan(when) else when,
+        "condition_task": task or None,
+        "condition_arm": robot.arm_of_frame(task) if task else None,
+        "plan_steps": int(nodes.step.sum()) if nodes is not None else len(plan.t) - 1,
+        "plan_rejected": int(nodes.rejected) if nodes is not None else 0,
+        "replay_steps": int(sim.steps), "replay_rejected": int(sim.rejected),
+        "tau_peak": {name: [float(peaks[j]), float(plan.t[at[j]])]
+                     for j, name in enumerate(robot.joint_names)},
+    }
+
+
+def check_conditioning(scenario: Scenario, result: Result) -> None:
+    """Warn when the plan passed near a singularity (``warn_condition``)."""
+    diag = result.meta.get("diagnostics") or {}
+    cond = diag.get("condition_max", 0.0)
+    if not cond > scenario.warn_condition:
+        return
+    name, (peak, when) = max(diag["tau_peak"].items(), key=lambda kv: kv[1][0])
+    warnings.warn(
+        f"{_source(scenario)}: momentum {scenario.momentum}: near a singularity: condition "
+        f"number {cond:.3g} at t = {diag['condition_time']:.4g} s (closest: end-effector "
+        f"'{diag['condition_task']}' of arm '{diag['condition_arm']}'; warn_condition = "
+        f"{scenario.warn_condition:g}); peak |tau| {peak:.3g} at t = {when:.4g} s "
+        f"({name})", SpaceRobotWarning, stacklevel=3)
 
 
 def refined_step(scenario: Scenario, result: Result) -> float | None:

@@ -96,6 +96,7 @@ class Result:
             "max_base_residual_force": float(np.abs(self.arrays["base_residual"][:, :3]).max()),
             "max_base_residual_moment": float(np.abs(self.arrays["base_residual"][:, 3:]).max()),
             "accuracy": dict(self.meta.get("accuracy") or {}),
+            "diagnostics": dict(self.meta.get("diagnostics") or {}),
         }
         return out
 
@@ -188,6 +189,20 @@ def format_summary(results: dict[str, Result]) -> str:
         for j, jn in enumerate(joint_names):
             row(f"tau {when} {jn} [{units[j]}]",
                 [f"{sums[m][f'tau_{when}'][j]:.5f}" for m in modes])
+    diagnostics = {m: sums[m]["diagnostics"] for m in modes}
+    if all(diagnostics.values()):  # (results saved before these figures have none)
+        for j, jn in enumerate(joint_names):
+            row(f"peak |tau| {jn} [{units[j]}] at t [s]",
+                [f"{diagnostics[m]['tau_peak'][jn][0]:.4g} @ "
+                 f"{diagnostics[m]['tau_peak'][jn][1]:.4g}" for m in modes])
+        row("largest condition number", [f"{diagnostics[m]['condition_max']:.4g}"
+                                         for m in modes])
+        row("  at t [s]", [_figure(diagnostics[m]["condition_time"]) for m in modes])
+        row("  closest end-effector", [str(diagnostics[m]["condition_task"]) for m in modes])
+        for what in ("plan", "replay"):
+            row(f"{what} steps (rejected)",
+                [f"{diagnostics[m][f'{what}_steps']} ({diagnostics[m][f'{what}_rejected']})"
+                 for m in modes])
     for j, ax in enumerate(("x", "y", "z")):
         row(f"final satellite {ax} (replay) [m]",
             [f"{sums[m]['final_base_position'][j]:.5f}" for m in modes])
