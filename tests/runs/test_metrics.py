@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import spacerobot as sr
+from spacerobot.inputs.scenario import scenario_from_dict
 from spacerobot.runs import batch as batch_mod
 from spacerobot.runs.metrics import METRICS, metric_of, result_metrics
-from spacerobot.inputs.scenario import scenario_from_dict
 from spacerobot.runs.study import study_from_dict
 
 STUDY = {"name": "metrics", "base": "paper-1", "set": {"dt": 0.05, "duration": 1.0},
