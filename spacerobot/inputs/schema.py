@@ -174,6 +174,9 @@ class PlannerTable(TableModel):
     fixed_step: bool = False
     tolerance: Positive | None = None
     max_step: Positive | None = None
+    damping: NonNegative | Literal["auto"] = "auto"
+    strict_accuracy: bool = False
+    warn_condition: Annotated[Finite, Field(gt=1)] = 1e3
     posture: PostureTable | None = None
 
     @model_validator(mode="after")

@@ -130,6 +130,8 @@ class Result:
             "final_base_rpy_planned": _rpy(q_end[3:7]).tolist(),
             "max_base_residual_force": float(np.abs(self.arrays["base_residual"][:, :3]).max()),
             "max_base_residual_moment": float(np.abs(self.arrays["base_residual"][:, 3:]).max()),
+            "accuracy": dict(self.meta.get("accuracy") or {}),
+            "diagnostics": dict(self.meta.get("diagnostics") or {}),
         }
         return out
 
@@ -222,6 +224,20 @@ def format_summary(results: dict[str, Result]) -> str:
         for j, jn in enumerate(joint_names):
             row(f"tau {when} {jn} [{units[j]}]",
                 [f"{sums[m][f'tau_{when}'][j]:.5f}" for m in modes])
+    diagnostics = {m: sums[m]["diagnostics"] for m in modes}
+    if all(diagnostics.values()):  # (results saved before these figures have none)
+        for j, jn in enumerate(joint_names):
+            row(f"peak |tau| {jn} [{units[j]}] at t [s]",
+                [f"{diagnostics[m]['tau_peak'][jn][0]:.4g} @ "
+                 f"{diagnostics[m]['tau_peak'][jn][1]:.4g}" for m in modes])
+        row("largest condition number", [f"{diagnostics[m]['condition_max']:.4g}"
+                                         for m in modes])
+        row("  at t [s]", [_figure(diagnostics[m]["condition_time"]) for m in modes])
+        row("  closest end-effector", [str(diagnostics[m]["condition_task"]) for m in modes])
+        for what in ("plan", "replay"):
+            row(f"{what} steps (rejected)",
+                [f"{diagnostics[m][f'{what}_steps']} ({diagnostics[m][f'{what}_rejected']})"
+                 for m in modes])
     for j, ax in enumerate(("x", "y", "z")):
         row(f"final satellite {ax} (replay) [m]",
             [f"{sums[m]['final_base_position'][j]:.5f}" for m in modes])
@@ -231,4 +247,31 @@ def format_summary(results: dict[str, Result]) -> str:
     row("max base residual force [N]", [f"{sums[m]['max_base_residual_force']:.3g}" for m in modes])
     row("max base residual moment [N·m]",
         [f"{sums[m]['max_base_residual_moment']:.3g}" for m in modes])
+    accuracy = {m: sums[m]["accuracy"] for m in modes}
+    if any(accuracy.values()):  # (results saved before the check have none)
+        row("plan deviation [m]", [_figure(accuracy[m].get("plan_deviation")) for m in modes])
+        row("replay error (tracked axes) [m]",
+            [_figure(accuracy[m].get("replay_error")) for m in modes])
+        row("tolerance [m]", [_figure(accuracy[m].get("tolerance")) for m in modes])
+        row("accuracy", [_status(accuracy[m]) for m in modes])
+        for m in modes:
+            if accuracy[m].get("refined_from") is not None:
+                lines.append(f"* momentum {m}: re-run with max_step = "
+                             f"{accuracy[m]['max_step']:.3g} s (the tolerance was missed with "
+                             f"{accuracy[m]['refined_from']:.3g} s)")
+            if accuracy[m].get("status") == "exceeded":
+                lines.append(f"warning: momentum {m}: the tolerance is exceeded by "
+                             f"{accuracy[m]['exceeded_by']:.3g}x")
     return "\n".join(lines)
+
+
+def _figure(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3g}"
+
+
+def _status(acc: dict) -> str:
+    """``met``, ``exceeded 2.7x`` or ``unchecked`` (with ``*`` after smaller steps)."""
+    status = str(acc.get("status", "-")).split(" ")[0]
+    if status == "exceeded":
+        status = f"exceeded {acc['exceeded_by']:.3g}x"
+    return status + ("*" if acc.get("refined_from") is not None else "")
