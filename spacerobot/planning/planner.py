@@ -381,7 +381,8 @@ class Planner:
         if self._condition_at is None:
             return self._largest_condition, math.nan, ""
         t, stacked = self._condition_at
-        gjm = eliminate_base(stacked[:6], stacked[6:], None, t)[2]
+        base = np.linalg.solve(stacked[:6, :6], stacked[:6, 6:])  # (numpy: a run needs no scipy)
+        gjm = stacked[6:, 6:] - stacked[6:, :6] @ base
         return self._largest_condition, t, self._worst_task(gjm)
 
     def _check_condition(self, gjm: np.ndarray, s: np.ndarray, t: float) -> None:

@@ -40,7 +40,10 @@ def test_built_in_columns_keep_their_names_and_order() -> None:
     columns = list(result_metrics(result))
     frames = [str(n) for n in result.arrays["ee_names"]]
     assert columns[0] == f"ee_err_mm.{frames[0]}"
-    assert columns[-2:] == ["base_residual_force_max", "base_residual_moment_max"]
+    residual = columns.index("base_residual_force_max")
+    assert columns[residual:residual + 2] == ["base_residual_force_max",
+                                              "base_residual_moment_max"]
+    assert columns[residual - 1] == "final_base.yaw"  # the columns before the new ones
     assert [c for c in columns if c.startswith("final_base.")] == [
         f"final_base.{a}" for a in ("x", "y", "z", "roll", "pitch", "yaw")]
     peaks = np.abs(result.arrays["tau"]).max(axis=0)
