@@ -99,7 +99,7 @@ class Scenario:
             for the plan and the rest for the replay; their internal steps adapt to it
             (``None``: fixed steps of ``dt``).
         max_step: Largest internal step [s] (``None``: :data:`DEFAULT_MAX_STEP`; a run that
-            misses its tolerance with it is re-run once with smaller steps).
+            misses its tolerance with it is re-run with smaller steps).
         damping: Damping of least-squares (redundant) solves: a number [m/s per rad/s],
             or ``"auto"`` (reduced where it would cost the tolerance).
         strict_accuracy: A run that misses its tolerance is an error, not a warning.

@@ -227,8 +227,9 @@ def run(
             same). A summary result cannot be saved.
 
     The result's ``meta["accuracy"]`` says whether the run kept its tolerance. A run that
-    misses it with the default ``max_step`` is re-run once with smaller steps; one that
-    still misses warns (:class:`SpaceRobotWarning`), or raises with ``strict_accuracy``.
+    misses it with the default ``max_step`` is re-run with smaller steps (up to 3 times);
+    one that still misses warns (:class:`SpaceRobotWarning`), or raises with
+    ``strict_accuracy``.
 
     Returns:
         The :class:`Result` (call ``.save(dir)`` to write ``result.npz``).
@@ -239,8 +240,10 @@ def run(
     """
     setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
     result = _run_one(setup, progress)
-    new_step = refined_step(setup.scenario, result)
-    if new_step is not None:  # the tolerance missed with the default steps: smaller ones
+    for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller ones
+        new_step = refined_step(setup.scenario, result)
+        if new_step is None:
+            break
         again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
                         cache=cache, outputs=outputs)
         result = _refined(_run_one(again, progress), setup.scenario)
@@ -487,12 +490,17 @@ def check_conditioning(scenario: Scenario, result: Result) -> None:
         f"({name})", SpaceRobotWarning, stacklevel=3)
 
 
-def refined_step(scenario: Scenario, result: Result) -> float | None:
-    """A smaller ``max_step`` [s] for a run that missed its tolerance, or ``None``.
+#: How many times a run that misses its tolerance is re-run with smaller steps.
+REFINEMENTS = 3
 
-    Only with the default ``max_step`` (one the user gave is kept): the error of the
-    torques between the plan's nodes falls as about the cube of the step or faster, so
-    the step shrinks by ``(0.5 / exceeded_by)^(1/3)``, to between 1/8 and 1/2.
+
+def refined_step(scenario: Scenario, result: Result) -> float | None:
+    """A smaller ``max_step`` [s] for a run of ``scenario`` that missed its tolerance.
+
+    ``None`` if it was kept, or if the user gave the ``max_step`` (it is kept). The error
+    of the torques between the plan's nodes falls as about the cube of the step or faster,
+    so the step of ``result`` shrinks by ``(0.5 / exceeded_by)^(1/3)``, to between 1/8
+    and 1/2 of it.
     """
     acc = result.meta.get("accuracy") or {}
     if acc.get("status") != "exceeded" or scenario.max_step is not None \
@@ -500,7 +508,7 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
         return None
     ratio = acc["exceeded_by"]
     factor = 0.125 if not math.isfinite(ratio) else min(0.5, max(0.125, (0.5 / ratio) ** (1 / 3)))
-    return float(scenario.internal_max_step) * factor
+    return float(acc["max_step"]) * factor
 
 
 def _refined(result: Result, first: Scenario) -> Result:
@@ -593,14 +601,19 @@ def run_many(
                                  _run_together([setup for _, setup in part])):
                 out[k] = result
     if refine:  # runs that missed the tolerance with the default steps: smaller ones
-        again = {k: refined_step(setups[k].scenario, r) for k, r in enumerate(out)
-                 if isinstance(r, Result)}
-        todo = [k for k, step in again.items() if step is not None]
-        redone = run_many([replace(setups[k].scenario, max_step=again[k]) for k in todo],
-                          cache, outputs, batch_size, refine=False) if todo else []
-        for k, result in zip(todo, redone):
-            out[k] = _refined(result, setups[k].scenario) if isinstance(result, Result) \
-                else result
+        current = {k: r for k, r in enumerate(out) if isinstance(r, Result)}
+        for _ in range(REFINEMENTS):
+            steps = {k: refined_step(setups[k].scenario, r) for k, r in current.items()}
+            todo = [k for k, step in steps.items() if step is not None]
+            if not todo:
+                break
+            redone = run_many([replace(setups[k].scenario, max_step=steps[k]) for k in todo],
+                              cache, outputs, batch_size, refine=False)
+            current = {}
+            for k, result in zip(todo, redone):
+                out[k] = result
+                if isinstance(result, Result):
+                    current[k] = out[k] = _refined(result, setups[k].scenario)
         for k, result in enumerate(out):
             if isinstance(result, Result):
                 try:
