@@ -24,6 +24,8 @@ samples for the momentum balance checks.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -134,6 +136,17 @@ def task_singular_values(robot: sr.Robot, q: np.ndarray) -> dict[str, np.ndarray
     return out
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, bit for bit (the same products and differences).
+
+    For the per-sample loops of the tests: ``np.cross`` costs ~50-130 µs a call on NumPy 2
+    (its general axis handling), this ~5 µs.
+    """
+    a0, a1, a2 = np.asarray(a, dtype=float).tolist()
+    b0, b1, b2 = np.asarray(b, dtype=float).tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def cumulative_simpson(y: np.ndarray, dt: float) -> np.ndarray:
     """∫_0^{t_k} y dt at every sample: Simpson at even k, plus a quadratic last panel at odd k."""
     out = np.zeros_like(y)
@@ -157,6 +170,35 @@ def paper3_compared() -> dict[str, sr.Result]:
     return sr.compare("paper-3", dt=0.01)
 
 
+class _PaperRuns:
+    """``sr.run(name, mode, dt=1e-3)`` of the built-in paper scenarios, each run on first use.
+
+    ``runs[name, mode]``; one robot per scenario name (as each test built it before).
+    """
+
+    def __init__(self) -> None:
+        self._robots: dict[str, sr.Robot] = {}
+        self._results: dict[tuple[str, str], sr.Result] = {}
+
+    def __getitem__(self, key: tuple[str, str]) -> sr.Result:
+        if key not in self._results:
+            name, mode = key
+            if name not in self._robots:
+                self._robots[name] = sr.load_robot("paper_dual_arm")
+            self._results[key] = sr.run(name, mode, dt=1e-3, robot=self._robots[name])
+        return self._results[key]
+
+
+@pytest.fixture(scope="session")
+def paper_runs_1ms() -> _PaperRuns:
+    """The paper scenarios at their own dt = 1 ms, shared by ``runs/test_paper_scenarios.py``
+    and the adaptive side of ``integrate/test_stepping.py`` (the same ``sr.run``; computed
+    once per test process: the tests that use it are in the xdist group ``paper-1ms``, so
+    that they run in one process). Read only: do not modify the results or their arrays.
+    """
+    return _PaperRuns()
+
+
 @pytest.fixture
 def robot3d() -> sr.Robot:
     """A fresh 3-D dual-arm robot (see :func:`build_3d_robot`)."""
@@ -174,3 +216,96 @@ def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("spacerobot: error: "), err
     return lines[0]
+
+
+# -- scheduling over pytest-xdist workers ---------------------------------------------------
+#: CPU seconds of the heaviest tests (per test, parametrised ones per case), measured on the
+#: 2-core test machine. Only a hint for the order in which the work units go to the xdist
+#: workers (heaviest first, so that no worker is left alone with a long test at the end); a
+#: stale or missing entry costs some balance, never a test.
+_COST = {
+    "integrate/test_batched_runs.py::test_failing_runs_fail_alone_with_their_single_error": 39,
+    "integrate/test_stepping.py::test_collapsing_steps_report_the_singular_arm": 29,
+    "runs/test_batch.py::test_process_pool_and_dask_give_the_same_summary": 20,
+    "viz/test_plots.py::test_write_plots_writes_every_figure_in_every_format": 21,
+    "integrate/test_batched_runs.py::test_runs_are_grouped_by_trajectory_class_and_posture_"
+    "table": 20,
+    "integrate/test_batched_runs.py::test_batched_runs_equal_single_runs_paper_2": 19,
+    "integrate/test_batched_runs.py::test_run_chunk_records_equal_single_runs": 19,
+    "integrate/test_batched_runs.py::test_batched_redundant_arms_with_posture_equal_single_"
+    "runs": 17,
+    "integrate/test_stepping.py::test_batched_runs_equal_single_runs": 16,
+    "test_scripts.py::test_bench_batch": 15,
+    "runs/test_batch.py::test_cli_scheduler_runs_on_a_dask_cluster": 10,
+    "model/test_shipped_models.py::test_bench_versus_dof_runs": 14,
+    "integrate/test_stepping.py::test_internal_steps_agree_with_fixed_steps": 14,
+    "test_scripts.py::test_compare_commits_finds_a_commit_equal_to_itself": 11,
+    "integrate/test_batched_runs.py::test_a_failing_run_does_not_change_the_others_bits": 11,
+    "test_review_fixes.py::test_sigterm_stops_the_batch_and_its_workers": 11,
+    "test_edge_cases.py::test_partial_rotation_rows_track_the_angular_velocity_component": 11,
+    "integrate/test_batched_runs.py::test_least_squares_and_unknown_jumps_equal_single_runs": 11,
+    "integrate/test_batched_runs.py::test_run_many_groups_runs_by_robot_and_tasks": 10,
+    "runs/test_batch.py::test_infeasible_runs_are_recorded_and_the_rest_finishes": 10,
+    "physics/test_conservation_and_3d.py::test_3d_plan_considered_tracks_pose_and_momentum": 9,
+    "viz/test_plots.py::test_cli_run_writes_plots_and_rejects_a_bad_format_before_running": 8,
+    "test_scripts.py::test_reproduce_paper": 8,
+    "runs/test_batch.py::test_resume_after_the_runner_is_killed": 8,
+    "runs/test_batch.py::test_unexpected_exception_is_recorded_as_a_bug_and_rerun_on_resume": 7,
+    "planning/test_redundancy.py::test_posture_objective_keeps_the_joints_near_the_rest_"
+    "posture": 7,
+    "test_errors.py::test_singular_line_out_of_reach": 7,
+    "integrate/test_batched_runs.py::test_batched_fixed_steps_equal_single_runs": 7,
+    "runs/test_batch.py::test_study_expands_grid_times_zip_with_values_applied": 6,
+    "motion/test_loads_profiles.py::test_step_loads_at_coarse_dt": 6,
+    "runs/test_batch.py::test_incomplete_last_record_is_dropped_and_rerun": 6,
+    "model/test_shipped_models.py::test_robot_script_runs": 6,
+    "viz/test_viewer.py::test_html_renders_in_headless_chromium": 5,
+    "planning/test_ik_limits.py::test_compare_keeps_the_mode_that_succeeded": 5,
+    "viz/test_viewer.py::test_cli_view_stops_its_server_on_signal": 5,
+    "cli/test_cli.py::test_compare_into_a_closed_pipe_keeps_both_results": 5,
+    "runs/test_batch.py::test_readme_batch_example_runs": 5,
+    "test_errors.py::test_singular_line_out_of_reach_any_dt": 4,
+    "integrate/test_stepping.py::test_replay_error_is_a_fair_share_of_its_tolerance": 4,
+    "model/test_shipped_models.py::test_momentum_considered_tracks": 4,
+    "runs/test_paper_scenarios.py::test_base_residual_vanishes_when_momentum_considered": 4,
+    "runs/test_paper_scenarios.py::test_considered_replay_tracks_to_0_01_mm": 3,
+    "test_errors.py::test_plan_leaving_joint_limits": 3,
+    "integrate/test_stepping.py::test_a_segment_one_ulp_before_the_end": 3,
+    "test_scripts.py::test_bench_startup": 3,
+    "test_edge_cases.py::test_robot_reused_between_scenarios_gives_the_same_results": 3,
+    "integrate/test_stepping.py::test_a_jump_the_breakpoints_do_not_know_is_stepped_over": 3,
+    "physics/test_conservation_and_3d.py::test_free_replay_conserves_momentum_and_energy": 3,
+    "motion/test_trajectories_3d.py::test_spline_pose_and_function_position_are_tracked_by_"
+    "the_replay": 3,
+    "integrate/test_stepping.py::test_dense_configurations_match_a_fine_fixed_integration": 3,
+    "test_startup.py::test_a_run_imports_no_scipy_trimesh_or_viewer": 3,
+}
+_DEFAULT_COST = 0.3  # most tests take well under a second
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """In an xdist worker: the work units heaviest first (an ``xdist_group`` is one unit, any
+    other test a unit of its own; the order inside a unit is kept).
+
+    ``--dist loadgroup --no-loadscope-reorder`` (pyproject.toml) hands the units out in this
+    order, a few at a time, to whichever worker is free: the long ones start early and the
+    short ones fill the gaps at the end. Every worker collects the same order (it depends
+    on the collected items only).
+    """
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return  # one process: the order does not matter
+    root = config.rootpath / "tests"
+    units: dict[tuple[str, str], list[float]] = {}  # unit -> [cost, first position]
+    unit_of = []
+    for k, item in enumerate(items):
+        mark = item.get_closest_marker("xdist_group")
+        unit = ("group", str(mark.args[0])) if mark and mark.args else ("test", item.nodeid)
+        try:
+            name = f"{item.path.relative_to(root).as_posix()}::{item.originalname}"
+        except (AttributeError, ValueError):  # not a test function under tests/
+            name = item.nodeid
+        units.setdefault(unit, [0.0, float(k)])[0] += _COST.get(name, _DEFAULT_COST)
+        unit_of.append(unit)
+    order = sorted(range(len(items)), key=lambda k: (-units[unit_of[k]][0],
+                                                     units[unit_of[k]][1], k))
+    items[:] = [items[k] for k in order]

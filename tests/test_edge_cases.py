@@ -170,6 +170,7 @@ def test_massless_distal_link_is_fixed_with_a_warning_or_refused_when_strict(tmp
     assert robot.joint_names == ("a_j1", "b_j1")
 
 
+@pytest.mark.xdist_group("paper-3-compared")  # shares paper3_compared with the viz tests
 def test_summary_reports_the_replayed_satellite_pose(paper3_compared):
     result = paper3_compared["ignored"]  # sr.run("paper-3", "ignored", dt=1e-2)
     summary = result.summary()

@@ -29,6 +29,9 @@ N = 501  # 5 s at 0.01 s, both ends included
 JOINTS = ["arm1_joint1", "arm1_joint2", "arm2_joint1", "arm2_joint2"]
 EES = ["arm1_ee", "arm2_ee"]
 
+# one process for the module: its result files (module fixtures) are made once
+pytestmark = pytest.mark.xdist_group("cli-results")
+
 
 def _main(argv: list[str]) -> tuple[int, str, str]:
     out, err = io.StringIO(), io.StringIO()

@@ -28,11 +28,16 @@ def robot() -> sr.Robot:
     return sr.load_robot("paper_dual_arm")
 
 
+@pytest.mark.xdist_group("paper-1ms")  # with runs/test_paper_scenarios.py (shared runs)
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_internal_steps_agree_with_fixed_steps(robot: sr.Robot, name: str) -> None:
+def test_internal_steps_agree_with_fixed_steps(robot: sr.Robot, name: str,
+                                               paper_runs_1ms) -> None:
     """Default (adaptive, dense output) vs fixed 1 ms steps: within the tolerance."""
     scenario = load_scenario(name)
-    adaptive = sr.run(scenario, robot=robot)
+    # the default run is sr.run(name, "considered", dt=1e-3): computed once for this test
+    # and runs/test_paper_scenarios.py (tests/conftest.py)
+    assert (scenario.momentum, scenario.dt) == ("considered", 1e-3)
+    adaptive = paper_runs_1ms[name, "considered"]
     fixed = sr.run(replace(scenario, tolerance=None), robot=robot)
     tol = DEFAULT_TOLERANCE
     assert scenario.tolerance == tol

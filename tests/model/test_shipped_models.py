@@ -23,6 +23,9 @@ ROOT = Path(__file__).resolve().parents[2]
 MODELS = ROOT / "models"
 SHIPPED = {"dual_panda": "dual-panda", "tri_arm": "tri-arm"}  # model -> its scenario
 
+# one process for the module: each model's compare (module fixture) is run once
+pytestmark = pytest.mark.xdist_group("shipped-models")
+
 
 @pytest.fixture(scope="module", params=sorted(SHIPPED))
 def compared(request: pytest.FixtureRequest) -> tuple[str, dict[str, sr.Result]]:

@@ -22,7 +22,7 @@ import textwrap
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import Q3D_JOINTS, build_3d_robot, cumulative_simpson, q3d_start
+from conftest import Q3D_JOINTS, build_3d_robot, cross3, cumulative_simpson, q3d_start
 
 import spacerobot as sr
 from spacerobot.inputs.scenario import load_scenario, scenario_from_dict
@@ -31,6 +31,9 @@ from spacerobot.physics.momentum import momentum
 
 RNG = np.random.default_rng(4242)
 T = np.concatenate([np.linspace(-0.5, 3.0, 71), [0.5, 1.0, 1.5, 2.0, 2.5]])
+
+# one process for the module: the tumbling run (module fixture) is made once
+pytestmark = pytest.mark.xdist_group("tumbling")
 
 
 def _smoothstep(u):
@@ -227,10 +230,13 @@ def _vec(profile, t):
     return np.asarray(profile(t) if callable(profile) else profile, dtype=float)
 
 
-def wrench_by_hand(model: pin.Model, q: np.ndarray, t: float, specs) -> tuple[np.ndarray, list]:
+def wrench_by_hand(model: pin.Model, q: np.ndarray, t: float, specs,
+                   data: pin.Data | None = None) -> tuple[np.ndarray, list]:
     """Σ [F; M + p × F] about the origin, with body-frame vectors rotated by the frame's
-    current rotation; also the equivalent world-frame loads at this instant."""
-    data = model.createData()
+    current rotation; also the equivalent world-frame loads at this instant.
+
+    ``data``: a Data of ``model`` to reuse (its placements are all recomputed here)."""
+    data = model.createData() if data is None else data
     pin.framesForwardKinematics(model, data, q)
     w, world = np.zeros(6), []
     for frame, force, moment, point, expressed in specs:
@@ -244,7 +250,7 @@ def wrench_by_hand(model: pin.Model, q: np.ndarray, t: float, specs) -> tuple[np
             p = data.oMi[jid].act(model.inertias[jid].lever)
         else:
             p = data.oMf[fid].act(np.asarray(point, dtype=float))
-        w += np.concatenate([f, m + np.cross(p, f)])
+        w += np.concatenate([f, m + cross3(p, f)])
         world.append(sr.Load(frame, force=f, moment=m, point=point))
     return w, world
 
@@ -320,7 +326,9 @@ def test_tumbling_start_momentum_is_h0_plus_integral_of_the_wrench(tumbling):
     assert np.linalg.norm(pin.log3(r0.T @ r1)) > 0.1
     np.testing.assert_allclose(a["momentum"][0], H0, atol=1e-15)
     # the wrench of the result, recomputed by hand (body loads rotated by the frame history)
-    w_hand = np.array([wrench_by_hand(model, q, tk, specs)[0] for q, tk in zip(a["q"], t)])
+    scratch = model.createData()  # one Data for the per-sample loops (fully recomputed)
+    w_hand = np.array([wrench_by_hand(model, q, tk, specs, scratch)[0]
+                       for q, tk in zip(a["q"], t)])
     np.testing.assert_allclose(a["wrench"], w_hand, rtol=0, atol=1e-12)
     # compared at the even samples: the ramp's and the table's kinks sit on even samples,
     # the ends of Simpson panels (the odd samples' last quadratic panel straddles a kink)
@@ -333,7 +341,7 @@ def test_tumbling_start_momentum_is_h0_plus_integral_of_the_wrench(tumbling):
     err_motion = np.abs(h_motion - h_expected)[even].max() / scale
     h_sim = np.array([momentum(model, robot.data, q, v)
                       for q, v in zip(a["q_simulated"], a["v_simulated"])])
-    w_sim = np.array([wrench_by_hand(model, q, tk, specs)[0]
+    w_sim = np.array([wrench_by_hand(model, q, tk, specs, scratch)[0]
                       for q, tk in zip(a["q_simulated"], t)])
     err_sim = np.abs(h_sim - H0 - cumulative_simpson(w_sim, DT))[even].max() / scale
     print(f"tumbling: momentum rel. err state {err_state:.3g}, A_O v {err_motion:.3g}, "

@@ -30,6 +30,7 @@ import pytest
 from conftest import (
     Q3D_JOINTS,
     build_3d_robot,
+    cross3,
     cumulative_simpson,
     q3d_start,
     task_singular_values,
@@ -49,6 +50,9 @@ ORIENT_TOL = 1e-4       # [rad]
 RESIDUAL_TOL = 1e-4     # [N, N·m]
 MOMENTUM_RTOL = 1e-8
 IGNORED_MIN_ERR = 1e-3  # [m]
+
+# one process for the module: the 3-D runs (module fixture) are made once
+pytestmark = pytest.mark.xdist_group("runs-3d")
 
 
 def symmetric_crba(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
@@ -147,9 +151,13 @@ def _value(profile, t: float) -> np.ndarray:
     return np.asarray(profile(t) if callable(profile) else profile, dtype=float)
 
 
-def wrench_from_definitions(model: pin.Model, q: np.ndarray, t: float) -> np.ndarray:
-    """``Σ [F; M + p × F]`` at ``q``, from :data:`LOAD_SPECS` and the frame placements."""
-    data = model.createData()
+def wrench_from_definitions(model: pin.Model, q: np.ndarray, t: float,
+                            data: pin.Data | None = None) -> np.ndarray:
+    """``Σ [F; M + p × F]`` at ``q``, from :data:`LOAD_SPECS` and the frame placements.
+
+    ``data``: a Data of ``model`` to reuse (its placements are all recomputed here).
+    """
+    data = model.createData() if data is None else data
     pin.framesForwardKinematics(model, data, q)
     w = np.zeros(6)
     for frame, force, moment, point in LOAD_SPECS:
@@ -160,7 +168,7 @@ def wrench_from_definitions(model: pin.Model, q: np.ndarray, t: float) -> np.nda
         else:
             p = data.oMf[fid].act(np.asarray(point, dtype=float))
         f, m = _value(force, t), _value(moment, t)
-        w += np.concatenate([f, m + np.cross(p, f)])
+        w += np.concatenate([f, m + cross3(p, f)])
     return w
 
 
@@ -213,9 +221,10 @@ def test_3d_plan_considered_tracks_pose_and_momentum(runs_3d: dict) -> None:
 
     # replayed end-effector poses, by our own forward kinematics on q_simulated
     track = {}
+    fk = {name: _own_fk(model, a["q_simulated"], name) for name in refs}  # once per frame
     for name, line in refs.items():
         ref = line.sample(t)
-        pos, rot = _own_fk(model, a["q_simulated"], name)
+        pos, rot = fk[name]
         err = np.linalg.norm(pos - ref.position, axis=1)
         track[name] = err.max()
         # the references really move (not a trivially satisfied hold)
@@ -230,11 +239,14 @@ def test_3d_plan_considered_tracks_pose_and_momentum(runs_3d: dict) -> None:
             track["arm6_ee orientation"] = orient.max()
     # the result file's own columns agree with our FK
     for i, name in enumerate(a["ee_names"]):
-        pos, _ = _own_fk(model, a["q_simulated"], str(name))
+        if str(name) not in fk:
+            fk[str(name)] = _own_fk(model, a["q_simulated"], str(name))
+        pos, _ = fk[str(name)]
         np.testing.assert_allclose(a["ee_simulated"][:, i], pos, rtol=0, atol=1e-12)
 
     # momentum: h0 + ∫ W_O dt with W_O from the load definitions at the planned states
-    w = np.array([wrench_from_definitions(model, q, tk) for q, tk in zip(a["q"], t)])
+    scratch = model.createData()  # one Data for the per-sample loops (fully recomputed)
+    w = np.array([wrench_from_definitions(model, q, tk, scratch) for q, tk in zip(a["q"], t)])
     np.testing.assert_allclose(a["wrench"], w, rtol=0, atol=1e-12)
     h_expected = H0 + cumulative_simpson(w, DT)
     scale = np.linalg.norm(h_expected, axis=1).max()
@@ -243,7 +255,8 @@ def test_3d_plan_considered_tracks_pose_and_momentum(runs_3d: dict) -> None:
     h_motion = np.array([momentum(model, robot.data, q, v) for q, v in zip(a["q"], a["v"])])
     err_motion = np.linalg.norm(h_motion - h_expected, axis=1).max() / scale
     # and the replayed motion carries the momentum of its own loads
-    w_sim = np.array([wrench_from_definitions(model, q, tk) for q, tk in zip(a["q_simulated"], t)])
+    w_sim = np.array([wrench_from_definitions(model, q, tk, scratch)
+                      for q, tk in zip(a["q_simulated"], t)])
     h_sim = np.array([momentum(model, robot.data, q, v)
                       for q, v in zip(a["q_simulated"], a["v_simulated"])])
     err_sim = np.linalg.norm(h_sim - H0 - cumulative_simpson(w_sim, DT), axis=1).max() / scale

@@ -28,6 +28,9 @@ BASE = dict(base_position=(0.1, -0.05, 0.02), base_rpy=(0.05, -0.08, 0.12))
 #: Rest posture: the start joints with the 6-DOF arm's joints moved away.
 REST = Q3D_JOINTS + np.array([0.0, 0.0, 0.0, 0.2, -0.2, 0.2, 0.3, -0.3, 0.2])
 
+# one process for the module: the two plans (module fixture) are made once
+pytestmark = pytest.mark.xdist_group("redundancy-plans")
+
 
 def _tasks(robot: sr.Robot) -> list[sr.EndEffectorTask]:
     q0 = q3d_start(robot)

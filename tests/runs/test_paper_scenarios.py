@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import cross3
 
 import spacerobot as sr
 from spacerobot.inputs.scenario import load_scenario
@@ -16,15 +17,17 @@ from spacerobot.planning.planner import Planner
 SCENARIOS = ("paper-1", "paper-2", "paper-3")
 MODES = ("considered", "ignored")
 
+# one process for this module and the tests that share its runs (tests/conftest.py)
+pytestmark = pytest.mark.xdist_group("paper-1ms")
+
 
 @pytest.fixture(scope="module")
-def results() -> dict[tuple[str, str], sr.Result]:
-    out = {}
-    for name in SCENARIOS:
-        robot = sr.load_robot("paper_dual_arm")
-        for mode in MODES:
-            out[name, mode] = sr.run(name, mode, dt=1e-3, robot=robot)
-    return out
+def results(paper_runs_1ms):
+    """``results[name, mode]``: ``sr.run(name, mode, dt=1e-3)``, one robot per scenario.
+
+    Shared with ``integrate/test_stepping.py`` (its adaptive runs are the considered ones).
+    """
+    return paper_runs_1ms
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -76,7 +79,7 @@ def _wrench_about_origin(robot, scenario, q, t):
         else:
             p = data.oMf[model.getFrameId(load.frame)].act(np.asarray(load.point))
         f, m = load.force_at(t), load.moment_at(t)
-        total += np.concatenate([f, m + np.cross(p, f)])
+        total += np.concatenate([f, m + cross3(p, f)])
     return total
 
 

@@ -10,6 +10,9 @@ import spacerobot as sr
 from spacerobot.cli import main
 from spacerobot.viz.plots import FIGURES, PlotError, figures, parse_formats, write_plots
 
+# one process with the other users of paper3_compared (tests/conftest.py): run once
+pytestmark = pytest.mark.xdist_group("paper-3-compared")
+
 
 @pytest.fixture(scope="module")
 def both(paper3_compared):

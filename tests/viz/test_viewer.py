@@ -29,6 +29,9 @@ MESH_SCENARIO = DATA / "mesh_arm" / "mesh_arm.toml"
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
                   "--no-first-run", "--disable-background-networking"]
 
+# one process with the other users of paper3_compared (tests/conftest.py): run once
+pytestmark = pytest.mark.xdist_group("paper-3-compared")
+
 
 @pytest.fixture(scope="module")
 def both(paper3_compared):
