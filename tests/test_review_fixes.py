@@ -196,10 +196,11 @@ def test_sigterm_stops_the_batch_and_its_workers(tmp_path: Path) -> None:
     import time
 
     psutil = pytest.importorskip("psutil")
-    # 400 runs: far from done when the signal comes (dt = 10 ms: the first records, which
-    # the signal waits for, come sooner than at 1 ms)
+    # 400 runs: far from done when the signal comes (dt = 10 ms and 1 s of the motion: the
+    # first records, which the signal waits for, come sooner; what is checked here, the
+    # signal stopping the runner and its workers, does not depend on the runs' length)
     (tmp_path / "long.toml").write_text(
-        'base = "paper-3"\n[set]\ndt = 0.01\n'
+        'base = "paper-3"\n[set]\ndt = 0.01\nduration = 1.0\n'
         '[grid]\n"initial.base_rpy[2]" = { linspace = [0.0, 0.1, 400] }\n')
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "spacerobot", "batch",

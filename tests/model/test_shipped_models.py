@@ -27,10 +27,24 @@ SHIPPED = {"dual_panda": "dual-panda", "tri_arm": "tri-arm"}  # model -> its sce
 pytestmark = pytest.mark.xdist_group("shipped-models")
 
 
+@pytest.fixture(scope="module")
+def compares() -> dict[str, dict[str, sr.Result]]:
+    """``sr.compare`` of each model's scenario, run on first use (the module's tests only
+    read the results)."""
+    return {}
+
+
+def _compare(compares: dict[str, dict[str, sr.Result]], model: str) -> dict[str, sr.Result]:
+    if model not in compares:
+        compares[model] = sr.compare(SHIPPED[model])  # the scenario's own dt (0.01 s), 4 s
+    return compares[model]
+
+
 @pytest.fixture(scope="module", params=sorted(SHIPPED))
-def compared(request: pytest.FixtureRequest) -> tuple[str, dict[str, sr.Result]]:
+def compared(request: pytest.FixtureRequest, compares: dict[str, dict[str, sr.Result]]
+             ) -> tuple[str, dict[str, sr.Result]]:
     model = request.param
-    return model, sr.compare(SHIPPED[model])  # the scenario's own dt (0.01 s), 4 s
+    return model, _compare(compares, model)
 
 
 def _tracked_error(result: sr.Result) -> np.ndarray:
@@ -55,12 +69,14 @@ def test_momentum_considered_tracks(compared: tuple[str, dict[str, sr.Result]]) 
     assert np.allclose(result.momentum, integral, atol=1e-4 * np.abs(integral).max())
 
 
-def test_dual_panda_tracks_full_poses_of_both_hands() -> None:
+def test_dual_panda_tracks_full_poses_of_both_hands(compares) -> None:
     scenario = sr.load_scenario("dual-panda")
     assert all(task.rows == (0, 1, 2, 3, 4, 5) for task in scenario.tasks)
     frames = {load.frame for load in scenario.loads}
     assert frames == {"satellite", "arm1_ee", "arm2_ee"}
-    result = sr.run(scenario)
+    # sr.run(scenario) is the compare's considered run (the scenario's mode): run once
+    assert scenario.momentum == "considered"
+    result = _compare(compares, "dual_panda")["considered"]
     rot = result.ee_orientation_error
     assert rot.shape == (len(result.t), 2) and np.isfinite(rot).all()
     assert rot.max() < 1e-4
