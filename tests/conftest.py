@@ -224,6 +224,7 @@ def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
 #: workers (heaviest first, so that no worker is left alone with a long test at the end); a
 #: stale or missing entry costs some balance, never a test.
 _COST = {
+    "runs/test_accuracy.py::test_twenty_random_starts_keep_the_tolerance": 45,
     "integrate/test_batched_runs.py::test_failing_runs_fail_alone_with_their_single_error": 39,
     "integrate/test_stepping.py::test_collapsing_steps_report_the_singular_arm": 29,
     "runs/test_batch.py::test_process_pool_and_dask_give_the_same_summary": 20,
