@@ -246,7 +246,7 @@ def run(
             break
         again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
                         cache=cache, outputs=outputs)
-        result = _refined(_run_one(again, progress), setup.scenario)
+        result = _refined(_run_one(again, progress), setup.scenario, result)
     check_accuracy(setup.scenario, result, warn=True)
     check_conditioning(setup.scenario, result)
     return result
@@ -507,13 +507,16 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
             or scenario.tolerance is None:
         return None
     ratio = acc["exceeded_by"]
+    if acc.get("refined_from") is not None and not ratio < 0.5 * acc["last_exceeded_by"]:
+        return None  # smaller steps did not help (e.g. a load that jumps unannounced)
     factor = 0.125 if not math.isfinite(ratio) else min(0.5, max(0.125, (0.5 / ratio) ** (1 / 3)))
     return float(acc["max_step"]) * factor
 
 
-def _refined(result: Result, first: Scenario) -> Result:
-    """``result`` of a re-run with smaller steps, saying so in its meta."""
+def _refined(result: Result, first: Scenario, last: Result) -> Result:
+    """``result`` of a re-run with smaller steps than ``last``, saying so in its meta."""
     result.meta["accuracy"]["refined_from"] = first.internal_max_step
+    result.meta["accuracy"]["last_exceeded_by"] = last.meta["accuracy"]["exceeded_by"]
     return result
 
 
@@ -609,11 +612,11 @@ def run_many(
                 break
             redone = run_many([replace(setups[k].scenario, max_step=steps[k]) for k in todo],
                               cache, outputs, batch_size, refine=False)
-            current = {}
+            current_k, current = current, {}
             for k, result in zip(todo, redone):
                 out[k] = result
                 if isinstance(result, Result):
-                    current[k] = out[k] = _refined(result, setups[k].scenario)
+                    current[k] = out[k] = _refined(result, setups[k].scenario, current_k[k])
         for k, result in enumerate(out):
             if isinstance(result, Result):
                 try:

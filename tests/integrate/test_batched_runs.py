@@ -212,7 +212,7 @@ def test_least_squares_and_unknown_jumps_equal_single_runs() -> None:
     """Where rounding used to be amplified: finite-difference accelerations of least-squares
     plans (1e-5 s differences of velocities: the planner's own solve per row) and the
     smallest steps over a jump the breakpoints do not know (steps on one ladder)."""
-    tri = load_scenario("tri-arm")
+    tri = load_scenario("tri-arm").with_options(dt=0.01)  # (the output step does not matter here)
     p3 = load_scenario("paper-3").with_options(dt=0.01)
 
     def jump(t: float) -> np.ndarray:
