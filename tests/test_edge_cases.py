@@ -37,7 +37,11 @@ def test_partial_rotation_rows_track_the_angular_velocity_component():
     robot = build_3d_robot()
     tasks = _partial_rotation_tasks(robot)
     q0 = robot.configuration(joints=Q3D_JOINTS)
-    plan = Planner(robot, tasks).plan(q0, np.zeros(6), 3.0, 1e-3)  # no false drift error
+    # no false drift error. dt = 10 ms (fixed steps; was 1 ms, 10x the steps): the rows are
+    # solved exactly at every sample, so the check below holds at any step (measured
+    # 1.2e-16 at 1 ms, 1.6e-16 at 10 ms), and the drift that partial rotation rows used to
+    # report falsely is that of the untracked rotation, not an integration error
+    plan = Planner(robot, tasks).plan(q0, np.zeros(6), 3.0, 1e-2)
     fid = robot.frame_id("arm6_ee")
     ref = tasks[1].trajectory.sample(plan.t)
     data = robot.model.createData()
