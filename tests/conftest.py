@@ -226,7 +226,7 @@ def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
 _COST = {
     "integrate/test_batched_runs.py::test_failing_runs_fail_alone_with_their_single_error": 39,
     "integrate/test_stepping.py::test_collapsing_steps_report_the_singular_arm": 29,
-    "runs/test_batch.py::test_process_pool_and_dask_give_the_same_summary": 20,
+    "runs/test_batch.py::test_process_pool_and_dask_give_the_same_summary": 26,
     "viz/test_plots.py::test_write_plots_writes_every_figure_in_every_format": 21,
     "integrate/test_batched_runs.py::test_runs_are_grouped_by_trajectory_class_and_posture_"
     "table": 20,
@@ -236,7 +236,7 @@ _COST = {
     "runs": 17,
     "integrate/test_stepping.py::test_batched_runs_equal_single_runs": 16,
     "test_scripts.py::test_bench_batch": 10,
-    "runs/test_batch.py::test_cli_scheduler_runs_on_a_dask_cluster": 10,
+    "runs/test_batch.py::test_cli_scheduler_runs_on_a_dask_cluster": 15,
     "model/test_shipped_models.py::test_bench_versus_dof_runs": 14,
     "integrate/test_stepping.py::test_internal_steps_agree_with_fixed_steps": 14,
     "test_scripts.py::test_compare_commits_finds_a_commit_equal_to_itself": 11,

@@ -268,38 +268,32 @@ def test_parquet_summary_equals_csv(small):
         assert prow["run"] == int(crow["run"])
 
 
-class TestOnOneDaskCluster:
-    """The studies run on a dask cluster: one cluster of 2 worker processes for both tests
-    (starting it and importing spacerobot in its workers is much of their cost), closed
-    after them (idle workers still use CPU)."""
+def test_process_pool_and_dask_give_the_same_summary(small, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    _, study, serial = small
+    expected = _without_wall(_csv(serial))
+    with ProcessPoolExecutor(2) as pool:
+        report = batch_mod.run_study(study, tmp_path / "pool", pool, chunk_size=2)
+    assert report.ok == 12
+    assert _without_wall(_csv(tmp_path / "pool")) == expected
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        report = batch_mod.run_study(study, tmp_path / "dask", client.get_executor())
+        workers = {w for w in client.run(os.getpid).values()}
+    assert report.ok == 12 and len(workers) == 2
+    assert _without_wall(_csv(tmp_path / "dask")) == expected
 
-    @pytest.fixture(scope="class")
-    def dask_cluster(self):
-        distributed = pytest.importorskip("distributed")
-        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                      host="127.0.0.1", dashboard_address=None) as cluster:
-            yield cluster
 
-    def test_process_pool_and_dask_give_the_same_summary(self, small, tmp_path, dask_cluster):
-        distributed = pytest.importorskip("distributed")
-        _, study, serial = small
-        expected = _without_wall(_csv(serial))
-        with ProcessPoolExecutor(2) as pool:
-            report = batch_mod.run_study(study, tmp_path / "pool", pool, chunk_size=2)
-        assert report.ok == 12
-        assert _without_wall(_csv(tmp_path / "pool")) == expected
-        with distributed.Client(dask_cluster) as client:
-            report = batch_mod.run_study(study, tmp_path / "dask", client.get_executor())
-            workers = {w for w in client.run(os.getpid).values()}
-        assert report.ok == 12 and len(workers) == 2
-        assert _without_wall(_csv(tmp_path / "dask")) == expected
-
-    def test_cli_scheduler_runs_on_a_dask_cluster(self, small, tmp_path, capsys, dask_cluster):
-        path, _, serial = small
+def test_cli_scheduler_runs_on_a_dask_cluster(small, tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    path, _, serial = small
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
         status = main(["batch", str(path), "--out", str(tmp_path / "d"),
-                       "--scheduler", dask_cluster.scheduler_address])
-        assert status == 0, capsys.readouterr().err
-        assert _without_wall(_csv(tmp_path / "d")) == _without_wall(_csv(serial))
+                       "--scheduler", cluster.scheduler_address])
+    assert status == 0, capsys.readouterr().err
+    assert _without_wall(_csv(tmp_path / "d")) == _without_wall(_csv(serial))
 
 
 def test_resume_after_the_runner_is_killed(small, tmp_path, capsys):
