@@ -2,7 +2,8 @@
 
 Checks out both commits into temporary work trees (``git worktree``), runs the same runs
 with each in a fresh Python process (``PYTHONPATH`` set to that tree), saves every result,
-and compares every array of ``result.npz`` key by key: the largest difference relative to
+and compares every array of the old ``result.npz`` key by key (arrays only the new one has
+are listed, not compared): the largest difference relative to
 the array's scale (``max |a − b| / max |a|``, absolute where the array is all zero). An
 error array (``ee_orientation_error`` [rad]: the angle between two orientations) is
 measured against the quantities it compares, whose scale is 1 rad: relative to its own
@@ -150,14 +151,15 @@ def main(argv: list[str] | None = None) -> int:
         for old in sorted((root / "out-old").glob("*.npz")):
             new = root / "out-new" / old.name
             a, b = np.load(old, allow_pickle=False), np.load(new, allow_pickle=False)
-            keys = sorted(set(a.files) | set(b.files))
+            keys = sorted(a.files)  # an array the old commit had and the new one lacks: inf
+            added = sorted(set(b.files) - set(a.files))  # new arrays: listed, not compared
             diffs = {k: (_difference(a[k], b[k], ERROR_SCALES.get(k, 0.0))
-                         if k in a.files and k in b.files and k != "meta"
+                         if k in b.files and k != "meta"
                          else ((0.0, 0.0) if k == "meta" else (np.inf, np.inf))) for k in keys}
             key = max(diffs, key=lambda k: diffs[k][0])
             worst = max(worst, diffs[key][0])
             print(f"{old.stem:32s} {len(keys):6d} {diffs[key][0]:10.3e} {diffs[key][1]:10.3e}"
-                  f"  ({key})")
+                  f"  ({key})" + (f"  new: {', '.join(added)}" if added else ""))
         verdict = "equal" if worst <= TOLERANCE else "DIFFERENT"
         print(f"largest: {worst:.3e} -> {verdict} to {TOLERANCE:g}")
         return 0 if worst <= TOLERANCE else 1

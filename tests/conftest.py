@@ -225,6 +225,9 @@ def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
 #: stale or missing entry costs some balance, never a test.
 _COST = {
     "runs/test_accuracy.py::test_twenty_random_starts_keep_the_tolerance": 45,
+    "runs/test_torque_jumps.py::test_the_jump_is_found_and_reported_once": 8,
+    "runs/test_torque_jumps.py::test_the_same_load_as_a_step_profile_has_no_jump_line": 6,
+    "runs/test_diagnostics.py::test_a_near_singular_passage_is_reported": 8,
     "integrate/test_batched_runs.py::test_failing_runs_fail_alone_with_their_single_error": 39,
     "integrate/test_stepping.py::test_collapsing_steps_report_the_singular_arm": 29,
     "runs/test_batch.py::test_process_pool_and_dask_give_the_same_summary": 26,

@@ -205,9 +205,57 @@ class Nodes:
         return ((1 + 2 * u) * (1 - u) ** 2 * y0 + u * (1 - u) ** 2 * hh * d0
                 + u * u * (3 - 2 * u) * y1 + u * u * (u - 1) * hh * d1)
 
-    def spline(self, values: np.ndarray) -> PiecewiseCubic:
-        """Cubic splines (not-a-knot) of node ``values`` (M, d), one per segment."""
-        return PiecewiseCubic.through(self, values)
+    def spline(self, values: np.ndarray, jumps: Sequence[int] | None = None) -> PiecewiseCubic:
+        """Cubic splines (not-a-knot) of node ``values`` (M, d), one per segment.
+
+        The steps ``jumps`` (default: :meth:`jumps` of ``values``) are straight lines, the
+        splines end on either side of them.
+        """
+        return PiecewiseCubic.through(self, values, self.jumps(values) if jumps is None
+                                      else jumps)
+
+    def jumps(self, values: np.ndarray) -> list[int]:
+        """The steps (node index of their start) across which node ``values`` (M, d) jump.
+
+        A right-hand side that jumps where no breakpoint says so (a load given as a plain
+        function of time) makes the step control shrink the steps around the jump until
+        one tiny step holds it. A spline through such nodes rings (measured: 0.18 N·m of
+        overshoot for a 0.13 N·m torque jump); the step is found as the one whose slope
+        is :data:`JUMP_RATIO` times both neighbours' (a smooth function's slopes change
+        by about its curvature times the step) and whose change is at least
+        :data:`JUMP_SIZE` of the column's range (and of a millionth of its largest
+        magnitude: a constant with rounding noise does not jump).
+        """
+        m = len(self.t)
+        if m < 4:
+            return []
+        h = np.diff(self.t)
+        dy = np.abs(np.diff(values, axis=0))
+        size = JUMP_SIZE * np.maximum(values.max(axis=0) - values.min(axis=0),
+                                      JUMP_SIZE * np.abs(values).max(axis=0))
+        step = self.step
+        candidates = np.flatnonzero((dy > size).any(axis=1) & step[:-1] & (h > 0))
+        if not len(candidates):
+            return []
+        slope = dy / np.where(h > 0, h, np.inf)[:, None]
+        none = np.zeros(values.shape[1])
+        out = []
+        for i in candidates.tolist():
+            has_left, has_right = i > 0 and step[i - 1], i + 1 < m - 1 and step[i + 1]
+            if not (has_left or has_right):
+                continue  # a segment of one step
+            near = np.maximum(slope[i - 1] if has_left else none,
+                              slope[i + 1] if has_right else none)
+            if ((dy[i] > size) & (slope[i] > JUMP_RATIO * near)).any():
+                out.append(i)
+        return out
+
+
+#: A step whose slope is this many times both neighbouring steps' holds a jump
+#: (:meth:`Nodes.jumps`).
+JUMP_RATIO = 1e3
+#: ... if its change is at least this share of the values' range.
+JUMP_SIZE = 1e-6
 
 
 def not_a_knot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -298,25 +346,32 @@ class PiecewiseCubic:
         self.lengths = lengths  # (P,) length of each piece [s]
         self.coef = coef  # (4, P, d) cubic coefficients, highest power first
         self._starts = starts.tolist()
+        #: Jumps between splines (:meth:`Nodes.jumps`): ``(t_before, t_after, change)``.
+        self.jumps: list[tuple[float, float, np.ndarray]] = []
 
     @classmethod
-    def through(cls, nodes: Nodes, values: np.ndarray) -> PiecewiseCubic:
-        """Cubic splines through ``values`` at the nodes, one per segment."""
+    def through(cls, nodes: Nodes, values: np.ndarray, jumps: Sequence[int] = ()
+                ) -> PiecewiseCubic:
+        """Cubic splines through ``values`` at the nodes, one per segment; the steps that
+        start at the nodes ``jumps`` are straight lines between splines."""
         starts, lengths, coefs = [], [], []
+        ends = sorted({int(i) for i in np.flatnonzero(~nodes.step)}
+                      | {j for i in jumps for j in (int(i), int(i) + 1)})
         first = 0
-        for last in np.flatnonzero(~nodes.step):
-            t = nodes.t[first: last + 1]
-            y = values[first: last + 1]
-            if len(t) == 2:  # one step: a straight line
-                c = np.zeros((4, 1, values.shape[1]))
-                c[2, 0] = (y[1] - y[0]) / (t[1] - t[0])
-                c[3, 0] = y[0]
-            else:
-                c = not_a_knot(t, y)
-            starts.append(t[:-1])
-            lengths.append(np.diff(t))
-            coefs.append(c)
-            first = last + 1
+        for last in ends:
+            if last > first:
+                t = nodes.t[first: last + 1]
+                y = values[first: last + 1]
+                if len(t) == 2:  # one step: a straight line
+                    c = np.zeros((4, 1, values.shape[1]))
+                    c[2, 0] = (y[1] - y[0]) / (t[1] - t[0])
+                    c[3, 0] = y[0]
+                else:
+                    c = not_a_knot(t, y)
+                starts.append(t[:-1])
+                lengths.append(np.diff(t))
+                coefs.append(c)
+            first = last + 1 if not nodes.step[last] else last
         return cls(np.concatenate(starts), np.concatenate(lengths), np.concatenate(coefs, axis=1))
 
     @classmethod

@@ -95,6 +95,8 @@ class Plan:
             errors with (see :meth:`Planner.error_scale`).
         deviation: Largest deviation of a tracked axis from its reference at the
             integration's nodes [m] (angles times ``reach``).
+        condition: Condition number of the generalized Jacobian at the samples (N,)
+            (``inf`` where singular), or ``None`` (without dense outputs).
     """
 
     t: np.ndarray
@@ -109,6 +111,17 @@ class Plan:
     ee_position: np.ndarray | None = None
     reach: float = 1.0
     deviation: float = 0.0
+    condition: np.ndarray | None = None
+
+
+def condition_rows(a_g: np.ndarray, jac: np.ndarray) -> np.ndarray:
+    """Condition numbers (K,) of the generalized Jacobians ``J_m − J_b A_b⁻¹ A_m`` of
+    momentum maps ``a_g`` (K, 6, nv) and task Jacobians ``jac`` (K, m, nv) (``inf``
+    where singular)."""
+    gjm = jac[:, :, 6:] - jac[:, :, :6] @ np.linalg.solve(a_g[:, :, :6], a_g[:, :, 6:])
+    s = np.linalg.svd(gjm, compute_uv=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(s[:, -1] > 0, s[:, 0] / s[:, -1], np.inf)
 
 
 class Planner:
@@ -539,6 +552,9 @@ class Planner:
         frame_ids = list(enumerate(self.frame_ids))
         loaded = list(enumerate(joints))
         frames = np.empty((n, len(frame_ids), 3))
+        jac = np.empty((n, self.m, model.nv))
+        jac_rows = list(zip(self.frame_ids, self._row_index, self.task_slices))
+        jacobians, frame_jacobian = pin.computeJointJacobians, pin.getFrameJacobian
         for k in range(n):
             ag[k] = centroidal_map(model, data, qs[k])
             com[k] = data.com[0]
@@ -546,6 +562,9 @@ class Planner:
                 placements[k, i] = oMi[j].homogeneous
             for i, fid in frame_ids:
                 frames[k, i] = update(model, data, fid).translation
+            jacobians(model, data)
+            for fid, rows, sl in jac_rows:
+                jac[k, sl] = frame_jacobian(model, data, fid, _LWA)[rows]
         ws = self.loads.wrench_origin_many(
             {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
             {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
@@ -555,7 +574,7 @@ class Planner:
         check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach,
-                    deviation=self._largest_deviation)
+                    deviation=self._largest_deviation, condition=condition_rows(ag, jac))
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
               max_step: float | None) -> np.ndarray:

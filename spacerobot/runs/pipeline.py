@@ -249,6 +249,7 @@ def run(
         result = _refined(_run_one(again, progress), setup.scenario, result)
     check_accuracy(setup.scenario, result, warn=True)
     check_conditioning(setup.scenario, result)
+    check_torques(setup.scenario, result)
     return result
 
 
@@ -261,10 +262,11 @@ def _run_one(setup: RunSetup, progress: StageProgress | None) -> Result:
                         progress=stage(progress, "plan", setup.samples),
                         dense=setup.outputs == "all")
     setup.check_plan(plan)
-    tau, residual, sim = torques_and_replay(robot, setup.loads, planner, plan, setup.replay_tol,
-                                            setup.scenario.internal_max_step,
-                                            progress=stage(progress, "replay", setup.samples))
-    return setup.result(plan, tau, residual, sim)
+    tau, residual, torque = torques(robot, setup.loads, plan, setup.replay_tol)
+    sim = replay_with(robot, setup.loads, planner, plan, tau, torque, setup.replay_tol,
+                      setup.scenario.internal_max_step,
+                      progress=stage(progress, "replay", setup.samples))
+    return setup.result(plan, tau, residual, sim, torque)
 
 
 @dataclass
@@ -315,10 +317,12 @@ class RunSetup:
         if self.scenario.check_joint_limits:
             self.robot.check_joint_limits(plan.q, plan.t, f"{_source(self.scenario)}: the plan")
 
-    def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay) -> Result:
-        """The :class:`Result` of this run from its plan, torques and replay."""
+    def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay,
+               torque: PiecewiseCubic | None = None) -> Result:
+        """The :class:`Result` of this run from its plan, torques (and their splines, if
+        any) and replay."""
         return _result(self.scenario, self.robot, self.planner, plan, tau, residual, sim,
-                       self.outputs)
+                       self.outputs, torque)
 
 
 def _source(scenario: Scenario) -> str:
@@ -368,7 +372,8 @@ def prepare(
 
 
 def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
-            residual: np.ndarray, sim: Replay, outputs: str) -> Result:
+            residual: np.ndarray, sim: Replay, outputs: str,
+            torque: PiecewiseCubic | None = None) -> Result:
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
     desired = np.stack([ref.position for ref in refs], axis=1)
@@ -386,7 +391,8 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
     for i, task in enumerate(scenario.tasks):
         axes[i, list(task.rows)] = True
     accuracy = _accuracy(scenario, plan, simulated, desired, axes, rot_err)
-    diagnostics = _diagnostics(robot, planner, plan, tau, sim)
+    diagnostics = _diagnostics(robot, planner, plan, tau, sim,
+                               torque.jumps if torque is not None else [])
     if not full:
         return Result(arrays={
             "t": plan.t, "q": plan.q, "tau": tau, "joint_names": np.array(robot.joint_names),
@@ -419,6 +425,7 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
         "base_residual": residual,
         "task_axes": axes,
         "ee_orientation_error": rot_err,
+        "condition": plan.condition,
     }
     return Result(arrays=arrays, meta={**_meta(scenario, robot), "accuracy": accuracy,
                                        "diagnostics": diagnostics})
@@ -451,19 +458,41 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
     return out
 
 
+#: A joint's peak |τ| this many times its rms over the run is a torque spike (a warning).
+SPIKE_FACTOR = 10.0
+#: ... among the joints whose peak is at least this share of the largest joint's peak.
+SPIKE_FLOOR = 0.01
+
+
 def _diagnostics(robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
-                 sim: Replay) -> dict[str, Any]:
+                 sim: Replay, jumps: Sequence[tuple[float, float, np.ndarray]] = ()
+                 ) -> dict[str, Any]:
     """Where a run came near trouble: ``meta["diagnostics"]``.
 
     The largest condition number of the generalized Jacobian at the plan's nodes, its time
     [s] and closest task; the internal and rejected steps of plan and replay; per joint
-    the peak |τ| [N·m or N] and its time [s].
+    the peak |τ| [N·m or N] and its time [s]; torque spikes (a joint's peak |τ| at least
+    :data:`SPIKE_FACTOR` times its rms over the run) and unannounced torque jumps
+    (:meth:`~spacerobot.integrate.stepping.Nodes.jumps`: the largest change, its joint
+    and the step [s] that holds it).
     """
     cond, when, task = planner.worst_condition()
     nodes = plan.nodes
     peaks = np.abs(tau).max(axis=0) if len(tau) else np.zeros(robot.nj)
     at = np.abs(tau).argmax(axis=0) if len(tau) else np.zeros(robot.nj, dtype=int)
+    rms = np.sqrt(np.mean(tau * tau, axis=0)) if len(tau) else np.zeros(robot.nj)
+    names = robot.joint_names
+    floor = SPIKE_FLOOR * (float(peaks.max()) if len(peaks) else 0.0)
+    spikes = {names[j]: [float(peaks[j]), float(plan.t[at[j]]), float(peaks[j] / rms[j])]
+              for j in range(robot.nj) if peaks[j] > floor and peaks[j] >= SPIKE_FACTOR * rms[j]}
+    jump_list = []
+    for t0, t1, change in jumps:
+        j = int(np.abs(change).argmax())
+        jump_list.append({"t": [t0, t1], "joint": names[j], "change": float(change[j]),
+                          "unit": robot.joint_units[j]})
     return {
+        "tau_spikes": spikes,
+        "tau_jumps": jump_list,
         "condition_max": float(cond), "condition_time": None if math.isnan(when) else when,
         "condition_task": task or None,
         "condition_arm": robot.arm_of_frame(task) if task else None,
@@ -473,6 +502,32 @@ def _diagnostics(robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
         "tau_peak": {name: [float(peaks[j]), float(plan.t[at[j]])]
                      for j, name in enumerate(robot.joint_names)},
     }
+
+
+def check_torques(scenario: Scenario, result: Result) -> None:
+    """Warn on torque spikes and on torques that jump where no breakpoint is known."""
+    diag = result.meta.get("diagnostics") or {}
+    where = f"{_source(scenario)}: momentum {scenario.momentum}"
+    spikes = diag.get("tau_spikes") or {}
+    if spikes:
+        name, (peak, when, ratio) = max(spikes.items(), key=lambda kv: kv[1][0])
+        others = len(spikes) - 1
+        more = (f" (and {others} more joint{'s' if others > 1 else ''})" if others else "")
+        warnings.warn(
+            f"{where}: torque spike: peak |tau| {peak:.3g} at t = {when:.4g} s ({name}) is "
+            f"{ratio:.3g}x its rms over the run{more} (a near-singular passage or a load "
+            f"peak; spike: >= {SPIKE_FACTOR:g}x)", SpaceRobotWarning, stacklevel=3)
+    jumps = diag.get("tau_jumps") or []
+    if jumps:
+        big = max(jumps, key=lambda j: abs(j["change"]))
+        more = f" (and {len(jumps) - 1} more)" if len(jumps) > 1 else ""
+        warnings.warn(
+            f"{where}: the torques jump by {big['change']:.3g} {big['unit']} ({big['joint']}) "
+            f"at t = {0.5 * (big['t'][0] + big['t'][1]):.6g} s (within a step of "
+            f"{big['t'][1] - big['t'][0]:.2g} s) where no breakpoint is known{more}: a load "
+            "given as a plain function of time? The replay error grows with that step times "
+            "the jump; a Step or Pulse profile announces its breakpoints",
+            SpaceRobotWarning, stacklevel=3)
 
 
 def check_conditioning(scenario: Scenario, result: Result) -> None:
@@ -659,12 +714,12 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
         breakpoints=None if fixed else [setups[k].planner.breakpoints() for k, *_ in ready],
         torque=None if fixed else [torque for *_, torque in ready],
         reach=None if fixed else [plan.reach for _, plan, *_ in ready])
-    for (k, plan, tau, residual, _), sim in zip(ready, sims):
+    for (k, plan, tau, residual, torque), sim in zip(ready, sims):
         if isinstance(sim, BaseException):
             results[k] = sim
             continue
         try:
-            results[k] = setups[k].result(plan, tau, residual, sim)
+            results[k] = setups[k].result(plan, tau, residual, sim, torque)
         except Exception as exc:
             results[k] = exc
     return results
@@ -681,13 +736,19 @@ def torques_and_replay(
     replay uses the same splines at its own steps.
     """
     tau, residual, torque = torques(robot, loads, plan, tol)
+    return tau, residual, replay_with(robot, loads, planner, plan, tau, torque, tol, max_step,
+                                      progress)
+
+
+def replay_with(robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tau: np.ndarray,
+                torque: PiecewiseCubic | None, tol: float | None, max_step: float | None = None,
+                progress: Callable[[int], None] | None = None) -> Replay:
+    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines)."""
     if torque is None:
-        return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau,
-                                     progress=progress)
-    sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
-                 breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
-                 progress=progress)
-    return tau, residual, sim
+        return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, progress=progress)
+    return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
+                  breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
+                  progress=progress)
 
 
 def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
@@ -703,8 +764,11 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
         tau, residual = plan_torques(robot, loads, plan.t, plan.q, plan.v, plan.a)
         return tau, residual, None
     tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
-    tau_spline = nodes.spline(tau_n)
-    return tau_spline(plan.t), nodes.spline(residual_n)(plan.t), tau_spline
+    jumps = nodes.jumps(tau_n)  # unannounced jumps: splines on either side (Nodes.jumps)
+    tau_spline = nodes.spline(tau_n, jumps)
+    tau_spline.jumps = [(float(nodes.t[i]), float(nodes.t[i + 1]), tau_n[i + 1] - tau_n[i])
+                        for i in jumps]
+    return tau_spline(plan.t), nodes.spline(residual_n, jumps)(plan.t), tau_spline
 
 
 def compare(scenario: Scenario | str | Path, dt: float | None = None,

@@ -15,6 +15,8 @@ import spacerobot as sr
 from spacerobot.runs.metrics import result_metrics
 from spacerobot.runs.results import format_summary
 
+pytestmark = pytest.mark.xdist_group("diagnostics")  # one worker: the module's runs once
+
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -76,3 +78,99 @@ def test_a_near_singular_passage_warns_with_time_task_and_torque(paper3) -> None
     assert f"peak |tau| {peak[0]:.3g} at t = {peak[1]:.4g} s" in lines[0]
     assert replace(scenario, warn_condition=5.0).to_dict()["planner"]["warn_condition"] == 5.0
     assert "warn_condition" not in scenario.to_dict()["planner"]
+
+
+def test_the_condition_array_matches_an_independent_svd_at_every_sample(paper3) -> None:
+    scenario, result = paper3
+    a = result.arrays
+    robot = sr.load_robot(scenario.robot)
+    frames = [t.frame for t in scenario.tasks]
+    rows = [list(t.rows) for t in scenario.tasks]
+    along = np.array([_condition(robot, q, frames, rows) for q in a["q"]])
+    assert a["condition"].shape == a["t"].shape
+    np.testing.assert_allclose(a["condition"], along, rtol=1e-9, atol=0)
+
+
+def _heavy_paper_robot(tmp_path) -> str:
+    """The paper's robot on a satellite 1e6 times heavier: the shoulders stay where they are."""
+    from spacerobot.model.loading import builtin_models
+
+    text = builtin_models()["paper_dual_arm"].read_text()
+    heavy = text.replace('<mass value="60.15"/>', '<mass value="6.015e7"/>', 1).replace(
+        'ixx="2.199" ixy="0" ixz="0" iyy="2.199" iyz="0" izz="2.199"',
+        'ixx="2.199e6" ixy="0" ixz="0" iyy="2.199e6" iyz="0" izz="2.199e6"', 1)
+    assert heavy.count("e7") == 1 and heavy.count("2.199e6") == 3
+    path = tmp_path / "heavy.urdf"
+    path.write_text(heavy)
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def near_singular(tmp_path_factory) -> tuple[sr.Scenario, sr.Result, list]:
+    """Arm 1's hand on a line that passes 1e-5 m outside the circle of radius |l1 − l2|
+    about its shoulder, where the elbow is folded flat (a singularity), at t = 2.5 s."""
+    from spacerobot.runs.pipeline import prepare
+
+    base = sr.load_scenario("paper-1").with_options(dt=0.01)
+    base = replace(base, robot=_heavy_paper_robot(tmp_path_factory.mktemp("heavy")),
+                   check_joint_limits=False, tolerance=1e-6, max_step=0.05)
+    setup = prepare(base)
+    model = setup.robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, setup.q0)
+
+    def at(name: str) -> np.ndarray:
+        return data.oMf[model.getFrameId(name)].translation[:2].copy()
+
+    shoulder, elbow, p0 = at("arm1_joint1"), at("arm1_joint2"), at("arm1_ee")
+    r_in = abs(np.linalg.norm(elbow - shoulder) - np.linalg.norm(p0 - elbow))
+    to_shoulder = shoulder - p0
+    u = to_shoulder / np.linalg.norm(to_shoulder)
+    turn = np.arcsin((r_in + 1e-5) / np.linalg.norm(to_shoulder))
+    d = np.array([np.cos(turn) * u[0] - np.sin(turn) * u[1],
+                  np.sin(turn) * u[0] + np.cos(turn) * u[1]])
+    p1 = p0 + 2.0 * (to_shoulder @ d) * d  # closest to the shoulder half way, at t = 2.5 s
+    line = sr.Line([*p0, 0.0], [*p1, 0.0], 1.5, 2.0, 1.5)
+    scenario = replace(base, tasks=[replace(base.tasks[0], trajectory=line), base.tasks[1]])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = sr.run(scenario)
+    return scenario, result, [str(w.message) for w in caught]
+
+
+def test_a_near_singular_passage_is_reported(near_singular) -> None:
+    scenario, result, lines = near_singular
+    diag = result.meta["diagnostics"]
+    a = result.arrays
+    assert diag["condition_max"] > 1e3 and abs(diag["condition_time"] - 2.5) < 0.01
+    assert diag["condition_task"] == "arm1_ee" and diag["condition_arm"] == "arm1"
+    near = [line for line in lines if "near a singularity" in line]
+    assert len(near) == 1 and f"condition number {diag['condition_max']:.3g} at t = " in near[0]
+    # the torques peak at the passage, far above their level elsewhere: a spike line
+    tau = np.abs(a["tau"])
+    j = int(tau.max(axis=0).argmax())
+    name = str(a["joint_names"][j])
+    assert abs(a["t"][tau[:, j].argmax()] - 2.5) <= 0.01
+    rms = np.sqrt(np.mean(a["tau"][:, j] ** 2))
+    assert diag["tau_spikes"][name] == pytest.approx(
+        [tau[:, j].max(), a["t"][tau[:, j].argmax()], tau[:, j].max() / rms], rel=1e-12)
+    assert tau[:, j].max() / rms >= 10.0  # SPIKE_FACTOR
+    spikes = [line for line in lines if "torque spike" in line]
+    assert len(spikes) == 1
+    assert f"peak |tau| {tau[:, j].max():.3g} at t = {a['t'][tau[:, j].argmax()]:.4g} s " \
+           f"({name})" in spikes[0]
+    # the condition numbers along the plan: an independent SVD at every sample
+    robot = sr.load_robot(scenario.robot)
+    along = np.array([_condition(robot, q, ["arm1_ee", "arm2_ee"], [[0, 1], [0, 1]])
+                      for q in a["q"]])
+    np.testing.assert_allclose(a["condition"], along, rtol=1e-9, atol=0)
+    assert a["condition"].max() > 1e3
+    # the open-loop replay near the singularity misses the tolerance: said, not hidden
+    acc = result.meta["accuracy"]
+    assert acc["status"] == "exceeded" and any("accuracy exceeded" in line for line in lines)
+
+
+def test_smooth_runs_have_no_spikes_or_jumps(paper3) -> None:
+    _, result = paper3
+    diag = result.meta["diagnostics"]
+    assert diag["tau_spikes"] == {} and diag["tau_jumps"] == []
