@@ -1,4 +1,4 @@
-"""The ``spacerobot`` command: run, compare, list scenarios, inspect a URDF.
+"""The ``spacerobot`` command: run, compare, plot, list scenarios, inspect a URDF.
 
 Every bad input ends with a one-line ``spacerobot: error: ...`` on stderr and exit status
 2; result files are written only after the whole run has succeeded (atomically). When one
@@ -45,7 +45,11 @@ def _in_flags(exc: SpaceRobotError, args: argparse.Namespace) -> SpaceRobotError
              "(package_dirs:": "(--package-dir:", "to package_dirs": "with --package-dir",
              "pass the URDF as robot": "pass the URDF (--robot)",
              "give that key as hue": "give that key as --hue"}
-    for flag, roles in (("out", ("output folder", "output file")), ("html", ("HTML file",)),
+    out_roles = ("output folder", "output file") + (
+        ("figures folder",) if args.command == "plot" else ())
+    if args.command == "plot":
+        words["snapshot view"] = "--view"
+    for flag, roles in (("out", out_roles), ("html", ("HTML file",)),
                         ("plots", ("figures folder",)), ("scheduler", ("scheduler",))):
         value = getattr(args, flag, None)
         for role in roles if value is not None else ():
@@ -122,6 +126,26 @@ def _parser() -> argparse.ArgumentParser:
                    help="show the planned configurations instead of the replay")
     _add_pose_options(p, "with a URDF: the joint values to show (default: zeros)")
     _add_robot_options(p)
+
+    p = sub.add_parser("plot", help="make the figures from saved results (no re-run)",
+                       description="Write the figures of saved results (those of --plots, "
+                       "and the condition number when the results have it) into DIR.")
+    p.add_argument("results", nargs="+", type=Path, metavar="RESULT",
+                   help="result.npz file(s), at most one per momentum mode, their folders, "
+                   "or a compare folder")
+    p.add_argument("--out", required=True, type=Path, metavar="DIR",
+                   help="folder for the figures (created; all written or none)")
+    p.add_argument("--format", "--plot-format", dest="plot_format", default="png",
+                   metavar="LIST", help="figure formats, comma-separated among png, svg, pdf "
+                   "(default png)")
+    p.add_argument("--log", action="store_true",
+                   help="error plot: |e| [m] on a log axis with the tolerance (both momentum "
+                   "modes visible at once)")
+    p.add_argument("--view", default="auto", metavar="LIST",
+                   help="snapshot views, comma-separated among top, side, front, 3d "
+                   "(default auto: chosen from the motion)")
+    p.add_argument("--robot", metavar="URDF",
+                   help="URDF or built-in model name (default: the one the results record)")
 
     sub.add_parser("scenarios", help="list the built-in scenarios")
 
@@ -365,9 +389,10 @@ def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], li
 
         page = animation_html(results)
     if args.plots is not None:
-        from ..viz.plots import figures
+        from ..viz.plots import figures, skipped_figures
 
         figs = figures(results)
+        _say_skipped(skipped_figures(results))
 
     def write() -> list[Path]:
         paths = []
@@ -380,6 +405,33 @@ def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], li
         return paths
 
     return write
+
+
+def _say_skipped(skipped: dict[str, str]) -> None:
+    for name, why in skipped.items():
+        print(f"note: figure {name}: {why}")
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from ..viz.plots import (
+        check_plot_target,
+        figures,
+        load_results,
+        parse_formats,
+        parse_views,
+        skipped_figures,
+        write_figures,
+    )
+
+    formats = parse_formats(args.plot_format)  # every option checked before any reading
+    parse_views(args.view)
+    check_plot_target(args.out)
+    results = load_results(args.results)
+    figs = figures(results, args.robot, log=args.log, views=args.view)
+    _say_skipped(skipped_figures(results))
+    for path in write_figures(figs, args.out, formats):
+        print(f"wrote {path}")
+    return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -584,7 +636,8 @@ def _pose_lines(robot: Robot, joints: Sequence[float], base_position: Sequence[f
     return "\n".join(lines)
 
 
-_COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenarios,
+_COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "plot": _cmd_plot,
+             "scenarios": _cmd_scenarios,
              "info": _cmd_info, "mount": _cmd_mount, "view": _cmd_view,
              "template": _cmd_template}
 _COMMANDS.update(BATCH_COMMANDS)

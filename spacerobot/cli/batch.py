@@ -55,6 +55,8 @@ def add_batch_parsers(sub: Any) -> None:
     p.add_argument("--hue", metavar="KEY", help="one line per value of this column")
     p.add_argument("--out", type=Path, metavar="FILE",
                    help="image file (default: DIR/plot-METRIC-vs-KEY.png)")
+    p.add_argument("--logx", action="store_true", help="logarithmic x axis")
+    p.add_argument("--logy", action="store_true", help="logarithmic y axis")
 
 
 def _cmd_batch(args: argparse.Namespace) -> int:
@@ -108,10 +110,12 @@ def _cmd_batch_plot(args: argparse.Namespace) -> int:
     from ..viz.studyplot import default_plot_path, plot_study, save_figure
 
     out = args.out if args.out is not None else default_plot_path(args.dir, args.x, args.y)
-    plot = plot_study(args.dir, args.x, args.y, args.hue)
+    plot = plot_study(args.dir, args.x, args.y, args.hue, logx=args.logx, logy=args.logy)
     path = save_figure(plot.figure, out)
     if plot.not_ok:
         print(f"note: {plot.not_ok} runs that did not finish are not plotted")
+    if plot.not_positive:
+        print(f"note: {plot.not_positive} points ≤ 0 are not shown on the log axis")
     print(f"wrote {path}")
     return 0
 

@@ -8,8 +8,8 @@ numbers (columns ``NAME.KEY``).
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -26,18 +26,21 @@ class Metric:
         compute: ``compute(result)`` -> a number or ``{KEY: number}``.
         unit: Unit of its values (``"mm"``, ``"N·m"``; ``""`` for a ratio).
         label: What it is, for axis labels (default: the name).
+        units: Units of some of its columns by ``KEY``, where they differ from ``unit``.
     """
 
     name: str
     compute: Callable[[Any], MetricValue]
     unit: str = ""
     label: str = ""
+    units: Mapping[str, str] = field(default_factory=dict)
 
     def axis_label(self, column: str) -> str:
         """``label KEY [unit]`` of one of its columns."""
         key = column[len(self.name) + 1:] if column != self.name else ""
         text = " ".join(part for part in (self.label or self.name, key) if part)
-        return f"{text} [{self.unit}]" if self.unit else text
+        unit = self.units.get(key, self.unit)
+        return f"{text} [{unit}]" if unit else text
 
 
 #: The metrics by name, in the order of the summary's columns.
@@ -45,8 +48,15 @@ METRICS: dict[str, Metric] = {}
 
 
 def register_metric(name: str, compute: Callable[[Any], MetricValue], unit: str = "",
-                    label: str = "") -> Metric:
+                    label: str = "", units: Mapping[str, str] | None = None) -> Metric:
     """Register (or replace) a batch metric; returns it.
+
+    Args:
+        name: Its column, or the prefix of its columns (``NAME.KEY``).
+        compute: ``compute(result)`` -> a number or ``{KEY: number}``.
+        unit: Unit of its values, for axis labels.
+        label: What it is, for axis labels.
+        units: Units of some columns by ``KEY`` where they differ from ``unit``.
 
     Raises:
         ValueError: If ``name`` is empty or holds a comma or a newline (a CSV column).
@@ -54,7 +64,7 @@ def register_metric(name: str, compute: Callable[[Any], MetricValue], unit: str 
     if not name or any(c in name for c in ",\n\r\""):
         raise ValueError(f"metric name {name!r}: give a non-empty name without commas, "
                          "quotes or line breaks")
-    metric = Metric(name, compute, unit, label)
+    metric = Metric(name, compute, unit, label, dict(units or {}))
     METRICS[name] = metric
     return metric
 
@@ -123,7 +133,9 @@ register_metric("tau_peak", lambda r: {
     str(name): float(value) for name, value in zip(r.arrays["joint_names"],
                                                    np.abs(r.arrays["tau"]).max(axis=0))},
     "N·m or N", "peak |τ|")
-register_metric("final_base", _final_base, "m or rad", "final satellite pose (replay)")
+register_metric("final_base", _final_base, "m or rad", "final satellite pose (replay)",
+                {**dict.fromkeys(("x", "y", "z"), "m"),
+                 **dict.fromkeys(("roll", "pitch", "yaw"), "rad")})
 register_metric("base_residual_force_max", lambda r: r.summary()["max_base_residual_force"],
                 "N", "largest base residual force")
 register_metric("base_residual_moment_max", lambda r: r.summary()["max_base_residual_moment"],

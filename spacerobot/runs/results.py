@@ -166,6 +166,8 @@ class Result:
             path = path / "result.npz"
         if not path.is_file():
             raise ResultError(f"{path}: result file not found")
+        if not zipfile.is_zipfile(path):  # (np.load would speak of pickled data)
+            raise ResultError(f"{path}: not a spacerobot result file (not an .npz archive)")
         try:
             npz = np.load(path, allow_pickle=False)
             if not isinstance(npz, np.lib.npyio.NpzFile):

@@ -1,16 +1,22 @@
-"""Figures like the paper's (Figs. 3–8) from results, with matplotlib's Agg backend.
+"""Figures like the paper's (Figs. 3–8), and the ones a researcher adds, with matplotlib (Agg).
 
-* ``snapshots`` (Fig. 3): stroboscopic snapshots of the robot in the x–y plane with the
-  desired and the replayed end-effector paths, one panel per momentum mode;
-* ``ee_error`` (Figs. 4–5): replayed end-effector errors in x and y [mm], per end-effector,
-  one line per mode;
+* ``snapshots`` (Fig. 3): stroboscopic snapshots of the robot with the desired and the
+  replayed end-effector paths, one column per momentum mode, one row per view (top, side,
+  front, 3-D; chosen from the motion, see :mod:`spacerobot.viz.snapshots`);
+* ``ee_error`` (Figs. 4–5): replayed end-effector errors per tracked axis, per
+  end-effector, one line per mode: signed [mm], or ``log=True`` |e| [m] on a log axis with
+  the tolerance drawn (both modes visible at once: ~cm and ~1e-9 m);
 * ``torques`` (Fig. 6): planned joint torques [N·m], per joint, one line per mode;
 * ``joints`` (Fig. 7): planned joint positions [rad], per joint, one line per mode;
 * ``momentum`` (Fig. 8): linear [kg·m/s] and angular [kg·m²/s] momentum about the world
-  origin, planned (solid) and replayed (dashed), one column per mode.
+  origin, planned (solid) and replayed (dashed), one column per mode;
+* ``condition``: the condition number of the generalized Jacobian along the plan (log
+  axis) with the scenario's ``warn_condition``; made when the results hold ``condition``
+  (:func:`skipped_figures` says why it is not, for results saved before it).
 
-Every data line carries a ``gid`` (e.g. ``"ee_error/arm1_ee/x/considered"``) so that tests
-and scripts can find it. matplotlib is imported only inside these functions.
+Each figure has one legend. Every data line carries a ``gid`` (e.g.
+``"ee_error/arm1_ee/x/considered"``) so that tests and scripts can find it. matplotlib is
+imported only inside these functions.
 """
 
 from __future__ import annotations
@@ -21,20 +27,25 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
-from ..errors import PlotError, SpaceRobotError
+from ..errors import PlotError, ResultError
 from ..model.robot import Robot
 from ..runs.atomic import atomic_path, check_writable_target
 from ..runs.results import Result
-from .viewer import as_results, check_robot, robot_for, visual_model
+from .snapshots import VIEWS, figure_snapshots, parse_views
+from .viewer import as_results, check_robot, load_for_view, robot_for
+
+__all__ = ["FIGURES", "FORMATS", "VIEWS", "figures", "load_results", "parse_formats",
+           "parse_views", "skipped_figures", "write_figures", "write_plots"]
 
 #: File formats of :func:`write_plots`.
 FORMATS = ("png", "svg", "pdf")
-#: Figure names, in the paper's order.
-FIGURES = ("snapshots", "ee_error", "torques", "joints", "momentum")
+#: Figure names, in the paper's order, then the condition number.
+FIGURES = ("snapshots", "ee_error", "torques", "joints", "momentum", "condition")
 _STYLE = {"considered": "-", "ignored": "--"}
 _AXES = ("x", "y", "z")
+#: Results given as saved files: a result.npz, its folder or a compare folder, or several.
+ResultFiles = str | Path | Sequence[str | Path]
 
 
 def parse_formats(text: str | Sequence[str]) -> tuple[str, ...]:
@@ -65,13 +76,25 @@ def _figure(rows: int, cols: int, title: str, width: float = 5.0, height: float 
     return fig, axes
 
 
-def _decorate(ax: Any, title: str, xlabel: str, ylabel: str, **legend: Any) -> None:
-    """A panel's title, axis labels, grid and legend."""
+def _decorate(ax: Any, title: str, xlabel: str, ylabel: str) -> None:
+    """A panel's title, axis labels and grid (the legend is the figure's: :func:`_legend`)."""
     ax.set_title(title)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small", **legend)
+
+
+def _legend(fig: Any, handles: list[Any] | None = None) -> None:
+    """One legend for the figure, below the panels: ``handles``, or every distinct label."""
+    if handles is None:
+        seen: dict[str, Any] = {}
+        for ax in fig.axes:
+            for handle, label in zip(*ax.get_legend_handles_labels()):
+                seen.setdefault(label, handle)
+        handles = list(seen.values())
+    if handles:
+        fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
+                   fontsize="small")
 
 
 def _scenario(results: Mapping[str, Result]) -> str:
@@ -79,27 +102,59 @@ def _scenario(results: Mapping[str, Result]) -> str:
     return str(first.meta.get("scenario_name", "result"))
 
 
-def figure_ee_error(results: Mapping[str, Result]) -> Any:
-    """End-effector errors (replay − reference) in x and y [mm] (paper Figs. 4–5)."""
+def _planner_setting(res: Result, key: str) -> float | None:
+    """A ``[planner]`` value the result's ``meta`` records, or None."""
+    for table in ((res.meta.get("scenario") or {}).get("planner"), res.meta.get("planner"),
+                  res.meta.get("accuracy"), res.meta.get("diagnostics")):
+        if isinstance(table, dict) and isinstance(table.get(key), (int, float)):
+            return float(table[key])
+    return None
+
+
+def _tolerances(results: Mapping[str, Result]) -> list[float]:
+    """The distinct position tolerances [m] the results record."""
+    found = (_planner_setting(res, "tolerance") for res in results.values())
+    return list(dict.fromkeys(v for v in found if v is not None))
+
+
+def figure_ee_error(results: Mapping[str, Result], log: bool = False) -> Any:
+    """End-effector errors (replay − reference) per axis (paper Figs. 4–5).
+
+    Args:
+        results: Results by momentum mode.
+        log: Draw |e| [m] on a log axis with the tolerance as a line (else e [mm]).
+    """
     first = next(iter(results.values()))
     names = [str(n) for n in first.arrays["ee_names"]]
     axes_mask = first.arrays.get("task_axes")
     axes_idx = [0, 1]
     if axes_mask is not None and np.any(axes_mask[:, 2]):
         axes_idx = [0, 1, 2]
+    tolerances = _tolerances(results)
+    said = (", ".join(f"{v:.3g}" for v in tolerances) + " m") if tolerances else \
+        "not recorded"
+    what = "|error| (replay − reference), log scale" if log else \
+        "errors (replay − reference)"
     fig, axs = _figure(len(names), len(axes_idx),
-                       f"{_scenario(results)}: end-effector errors (replay − reference)")
+                       f"{_scenario(results)}: end-effector {what}; tolerance {said}")
     for i, name in enumerate(names):
         for c, j in enumerate(axes_idx):
             ax = axs[i][c]
             for mode, res in results.items():
                 err = (res.arrays["ee_simulated"][:, i, j] - res.arrays["ee_desired"][:, i, j])
-                (line,) = ax.plot(res.arrays["t"], err * 1e3, _STYLE.get(mode, "-"),
-                                  label=_label(mode))
+                (line,) = ax.plot(res.arrays["t"], np.abs(err) if log else err * 1e3,
+                                  _STYLE.get(mode, "-"), label=_label(mode))
                 line.set_gid(f"ee_error/{name}/{_AXES[j]}/{mode}")
             tracked = axes_mask is None or bool(axes_mask[i, j])
+            if log:
+                ax.set_yscale("log", nonpositive="mask")  # exact zeros (t = 0) leave a gap
+                for k, tol in enumerate(tolerances):
+                    ax.axhline(tol, color="k", lw=1, ls=":" if k else "-.",
+                               label=f"tolerance {tol:.3g} m").set_gid(f"ee_error/tolerance/{k}")
             _decorate(ax, f"{name}: {_AXES[j]}" + ("" if tracked else " (not tracked)"),
-                      "time [s]", f"error {_AXES[j]} [mm]")
+                      "time [s]", f"|error {_AXES[j]}| [m]" if log else
+                      f"error {_AXES[j]} [mm]")
+    _legend(fig)
     return fig
 
 
@@ -118,6 +173,7 @@ def _per_joint(results: Mapping[str, Result], joints: list[str], title: str,
         _decorate(ax, name, "time [s]", ylabels[k])
     for k in range(len(joints), rows * cols):
         axs[k // cols][k % cols].set_visible(False)
+    _legend(fig)
     return fig
 
 
@@ -143,6 +199,8 @@ def figure_joints(results: Mapping[str, Result], robot: Robot) -> Any:
 
 def figure_momentum(results: Mapping[str, Result]) -> Any:
     """Linear and angular momentum about the world origin (paper Fig. 8)."""
+    from matplotlib.lines import Line2D
+
     fig, axs = _figure(2, len(results), f"{_scenario(results)}: system momentum about the "
                        "world origin (solid: plan, dashed: replay)")
     for c, (mode, res) in enumerate(results.items()):
@@ -151,90 +209,144 @@ def figure_momentum(results: Mapping[str, Result]) -> Any:
             ax = axs[r][c]
             for j, axis in enumerate(_AXES):
                 (line,) = ax.plot(res.arrays["t"], res.arrays["momentum"][:, off + j], "-",
-                                  color=f"C{j}", label=f"{part[-1]}{axis} plan")
+                                  color=f"C{j}")
                 line.set_gid(f"momentum/{mode}/{part[-1]}{axis}/planned")
                 if "momentum_simulated" in res.arrays:
                     (line,) = ax.plot(res.arrays["t"],
                                       res.arrays["momentum_simulated"][:, off + j], "--",
-                                      color=f"C{j}", label=f"{part[-1]}{axis} replay")
+                                      color=f"C{j}")
                     line.set_gid(f"momentum/{mode}/{part[-1]}{axis}/simulated")
-            _decorate(ax, f"{part} ({_label(mode)})", "time [s]", f"{part} [{unit}]", ncol=2)
+            _decorate(ax, f"{part} ({_label(mode)})", "time [s]", f"{part} [{unit}]")
+    handles = [Line2D([], [], color=f"C{j}", label=f"{axis} component")
+               for j, axis in enumerate(_AXES)]
+    handles += [Line2D([], [], color="k", ls="-", label="plan"),
+                Line2D([], [], color="k", ls="--", label="replay")]
+    _legend(fig, handles)
     return fig
 
 
-def _satellite_outline(robot: Robot) -> np.ndarray | None:
-    """Corners (4, 3) of the satellite's box visual in its frame, or None."""
-    try:
-        import coal
-
-        visuals = visual_model(robot)
-    except (ImportError, SpaceRobotError):
-        return None
-    for obj in visuals.geometryObjects:
-        if obj.parentJoint == 1 and isinstance(obj.geometry, coal.Box):
-            hx, hy, _ = np.asarray(obj.geometry.halfSide)
-            corners = np.array([[-hx, -hy, 0], [hx, -hy, 0], [hx, hy, 0], [-hx, hy, 0],
-                                [-hx, -hy, 0]])
-            return np.array([obj.placement.act(c) for c in corners])
-    return None
-
-
-def figure_snapshots(results: Mapping[str, Result], robot: Robot, count: int = 6) -> Any:
-    """Stroboscopic snapshots of the replayed motion and the paths, x–y plane (Fig. 3)."""
-    fig, axs = _figure(1, len(results), f"{_scenario(results)}: snapshots (replay) and "
-                       "end-effector paths", width=5.5, height=5.0)
-    model, data = robot.model, robot.model.createData()
-    outline = _satellite_outline(robot)
-    for c, (mode, res) in enumerate(results.items()):
-        ax = axs[0][c]
-        qs = res.arrays["q_simulated"]
-        picks = np.unique(np.linspace(0, len(qs) - 1, count).round().astype(int))
-        for n, k in enumerate(picks):
-            alpha = 0.25 + 0.75 * n / max(len(picks) - 1, 1)
-            pin.forwardKinematics(model, data, qs[k])
-            pin.updateFramePlacements(model, data)
-            if outline is not None:
-                pts = np.array([data.oMi[1].act(p) for p in outline])
-                ax.plot(pts[:, 0], pts[:, 1], "-", color="0.4", alpha=alpha, lw=1)
-            for arm in robot.arms:
-                chain = [data.oMi[j].translation for j in arm.joint_ids]
-                if arm.tip_frame:
-                    chain.append(data.oMf[robot.frame_id(arm.tip_frame)].translation)
-                pts = np.array(chain)
-                ax.plot(pts[:, 0], pts[:, 1], "o-", color="C0", alpha=alpha, lw=1.5, ms=3)
-        names = [str(n) for n in res.arrays["ee_names"]]
-        for i, name in enumerate(names):
-            des, sim = res.arrays["ee_desired"][:, i], res.arrays["ee_simulated"][:, i]
-            (line,) = ax.plot(des[:, 0], des[:, 1], "-", color="C2", lw=2,
-                              label="desired" if i == 0 else None)
-            line.set_gid(f"snapshots/{mode}/{name}/desired")
-            (line,) = ax.plot(sim[:, 0], sim[:, 1], "--", color="C3", lw=1.5,
-                              label="replayed" if i == 0 else None)
-            line.set_gid(f"snapshots/{mode}/{name}/simulated")
-        ax.set_aspect("equal", adjustable="datalim")
-        _decorate(ax, _label(mode), "x [m]", "y [m]")
-    return fig
-
-
-def figures(results: Result | Mapping[str, Result], robot: Robot | str | Path | None = None,
-            ) -> dict[str, Any]:
-    """All figures (matplotlib ``Figure`` objects) by name (see :data:`FIGURES`).
+def _condition(res: Result, where: str) -> np.ndarray | None:
+    """The result's ``condition`` array (N,), or None when it has none.
 
     Raises:
-        ResultError: If a result does not match the robot.
+        ResultError: If it is not one number per time sample.
+    """
+    cond = res.arrays.get("condition")
+    if cond is None:
+        return None
+    n = len(res.arrays["t"])
+    if cond.shape != (n,) or not np.issubdtype(cond.dtype, np.number):
+        raise ResultError(f"{where}: key 'condition' has shape {cond.shape} ({cond.dtype}), "
+                          f"expected ({n},) numbers: one per time sample")
+    return cond
+
+
+def skipped_figures(results: Result | Mapping[str, Result]) -> dict[str, str]:
+    """Figures of :data:`FIGURES` that :func:`figures` leaves out or draws in part, and why.
+
+    Only ``condition`` can be: results saved before the condition number was recorded
+    have no ``condition`` array.
     """
     res = as_results(results)
+    lacking = [mode for mode, r in res.items() if r.arrays.get("condition") is None]
+    if not lacking:
+        return {}
+    if len(lacking) == len(res):
+        return {"condition": "not drawn: the results have no 'condition' array (saved "
+                             "before it was recorded)"}
+    return {"condition": f"momentum {', '.join(lacking)} not drawn: no 'condition' array "
+                         "in that result (saved before it was recorded)"}
+
+
+def figure_condition(results: Mapping[str, Result]) -> Any | None:
+    """Condition number of the generalized Jacobian along the plan (log axis), or None.
+
+    Draws the results that have a ``condition`` array, one line per mode, their largest
+    value marked, and the ``warn_condition`` threshold when ``meta`` records it.
+
+    Raises:
+        ResultError: If a ``condition`` array is not one number per time sample.
+    """
+    found = {mode: c for mode, res in results.items()
+             if (c := _condition(res, f"result '{mode}'")) is not None}
+    if not found:
+        return None
+    fig, axs = _figure(1, 1, f"{_scenario(results)}: condition number of the generalized "
+                       "Jacobian (plan)", width=7.0, height=3.8)
+    ax = axs[0][0]
+    for mode, cond in found.items():
+        t = results[mode].arrays["t"]
+        (line,) = ax.plot(t, cond, _STYLE.get(mode, "-"), label=_label(mode))
+        line.set_gid(f"condition/{mode}")
+        if np.isfinite(cond).any():
+            k = int(np.nanargmax(cond))
+            ax.plot([t[k]], [cond[k]], "o", color=line.get_color(), ms=5,
+                    label=f"largest ({mode}): {cond[k]:.3g} at {t[k]:.3g} s")
+    warns = dict.fromkeys(v for res in results.values()
+                          if (v := _planner_setting(res, "warn_condition")) is not None)
+    for k, value in enumerate(warns):
+        ax.axhline(value, color="C3", lw=1, ls=":" if k else "-.",
+                   label=f"warn_condition {value:.3g}").set_gid(f"condition/warn/{k}")
+    ax.set_yscale("log", nonpositive="mask")
+    _decorate(ax, "" if warns else "(no warn_condition recorded)", "time [s]",
+              "condition number [-]")
+    _legend(fig)
+    return fig
+
+
+def load_results(paths: ResultFiles) -> dict[str, Result]:
+    """Saved results by mode: result.npz files, their folders or ``compare`` folders.
+
+    Raises:
+        ResultError: On a missing file, a file that is not a result, or two of one mode.
+    """
+    items = [paths] if isinstance(paths, (str, Path)) else list(paths)
+    if not items:
+        raise ResultError("no result file given")
+    return load_for_view(items)[0]
+
+
+def _as_results(results: Result | Mapping[str, Result] | ResultFiles) -> dict[str, Result]:
+    if isinstance(results, (str, Path)) or (
+            isinstance(results, Sequence) and not isinstance(results, Mapping)):
+        return load_results(results)
+    return as_results(results)
+
+
+def figures(results: Result | Mapping[str, Result] | ResultFiles,
+            robot: Robot | str | Path | None = None, *, log: bool = False,
+            views: str | Sequence[str] | None = None) -> dict[str, Any]:
+    """The figures (matplotlib ``Figure`` objects) by name (see :data:`FIGURES`).
+
+    Args:
+        results: Results by mode, one result, or saved ones (see :func:`load_results`).
+        robot: Their robot (default: the URDF the results record).
+        log: The error plot on a log axis (|e| [m], with the tolerance).
+        views: Snapshot views (:data:`VIEWS`, a list or ``"side,3d"``); ``None`` or
+            ``"auto"`` chooses them from the motion.
+
+    Returns:
+        Every figure of :data:`FIGURES` but those of :func:`skipped_figures`.
+
+    Raises:
+        PlotError: On an unknown view.
+        ResultError: If a result does not match the robot, or a saved one cannot be read.
+    """
+    chosen = parse_views(views)
+    res = _as_results(results)
     first_mode = next(iter(res))
     rob = robot_for(res[first_mode], robot, f"result '{first_mode}'")
     for mode, r in res.items():
         check_robot(r, rob, f"result '{mode}'")
-    return {
-        "snapshots": figure_snapshots(res, rob),
-        "ee_error": figure_ee_error(res),
+    out = {
+        "snapshots": figure_snapshots(res, rob, chosen, title=_scenario(res)),
+        "ee_error": figure_ee_error(res, log),
         "torques": figure_torques(res),
         "joints": figure_joints(res, rob),
         "momentum": figure_momentum(res),
+        "condition": figure_condition(res),
     }
+    return {name: fig for name, fig in out.items() if fig is not None}
 
 
 def check_plot_target(out_dir: str | Path) -> Path:
@@ -251,24 +363,36 @@ def check_plot_target(out_dir: str | Path) -> Path:
     return check_writable_target(out_dir, kind="folder", label="figures folder", error=PlotError)
 
 
-def write_plots(results: Result | Mapping[str, Result], out_dir: str | Path,
+def write_plots(results: Result | Mapping[str, Result] | ResultFiles, out_dir: str | Path,
                 formats: str | Sequence[str] = ("png",),
-                robot: Robot | str | Path | None = None, dpi: int = 120) -> list[Path]:
+                robot: Robot | str | Path | None = None, dpi: int = 120, *,
+                log: bool = False, views: str | Sequence[str] | None = None) -> list[Path]:
     """Write every figure as ``out_dir/NAME.FORMAT``; all or nothing.
 
     The figures are drawn into temporary files first and renamed into place only when all
-    of them succeeded.
+    of them succeeded. ``results`` may be saved ones: a ``result.npz``, its folder, a
+    ``compare`` folder, or a list of them (no rerun).
+
+    Args:
+        results: Results by mode, one result, or saved ones.
+        out_dir: The folder to write (created with its parents).
+        formats: Among :data:`FORMATS`, a list or ``"png,pdf"``.
+        robot: Their robot (default: the URDF the results record).
+        dpi: Resolution of the raster formats [dots per inch].
+        log: The error plot on a log axis (see :func:`figures`).
+        views: Snapshot views (see :func:`figures`).
 
     Returns:
-        The paths written.
+        The paths written (:func:`skipped_figures` says which figures are not).
 
     Raises:
-        PlotError: On a bad format or an unwritable folder.
-        ResultError: If a result does not match the robot.
+        PlotError: On a bad format or view, or an unwritable folder.
+        ResultError: If a result does not match the robot, or a saved one cannot be read.
     """
     fmts = parse_formats(formats)
+    parse_views(views)
     out_dir = check_plot_target(out_dir)
-    return write_figures(figures(results, robot), out_dir, fmts, dpi)
+    return write_figures(figures(results, robot, log=log, views=views), out_dir, fmts, dpi)
 
 
 def write_figures(figs: Mapping[str, Any], out_dir: str | Path,
@@ -280,10 +404,22 @@ def write_figures(figs: Mapping[str, Any], out_dir: str | Path,
     """
     fmts = parse_formats(formats)
     out_dir = check_plot_target(out_dir)
+    created = [d for d in (out_dir, *out_dir.parents) if not d.exists()]
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise PlotError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from exc
+    try:
+        return _write_all(figs, out_dir, fmts, dpi)
+    except BaseException:
+        for folder in created:  # the folders made for the figures go too (if still empty)
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+
+
+def _write_all(figs: Mapping[str, Any], out_dir: Path, fmts: tuple[str, ...],
+               dpi: int) -> list[Path]:
     staged = [(name, fmt, out_dir / f"{name}.{fmt}") for name in figs for fmt in fmts]
     laid_out: set[str] = set()
     with contextlib.ExitStack() as stack:  # all replaced at the end, or none

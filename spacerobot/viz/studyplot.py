@@ -2,13 +2,17 @@
 
 :func:`plot_study` reads a study's ``summary.csv`` and draws the common "metric vs swept
 value per mode" figure with matplotlib (no pyplot, no display needed); runs that did not
-finish are left out and counted.
+finish are left out and counted. Axis labels carry names and units: a metric's from the
+metric registry (:mod:`spacerobot.runs.metrics`), a swept key's from the scenario key it
+sets (``dt [s]``, ``force [N]``...; a ``scale`` axis is a plain factor). Either axis may be
+logarithmic; points that a log axis cannot show (values ≤ 0) are counted and said.
 """
 
 from __future__ import annotations
 
 import json
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,11 +30,13 @@ class StudyPlot:
         figure: The matplotlib figure.
         series: Per line: its hue value (``None`` without ``hue``), x and y values.
         not_ok: Runs of the summary left out because they failed.
+        not_positive: Points of finished runs a log axis cannot show (x or y ≤ 0).
     """
 
     figure: Any
     series: list[tuple[str | None, list[float], list[float]]]
     not_ok: int
+    not_positive: int = 0
 
 
 def _numeric(rows: list[dict[str, str]], column: str, columns: list[str]) -> list[float]:
@@ -54,16 +60,31 @@ def _is_numeric_column(rows: list[dict[str, str]], column: str) -> bool:
     return True
 
 
+def _study(out_dir: str | Path) -> dict[str, Any]:
+    """The study's ``study.json`` (empty if it is missing or unreadable)."""
+    try:
+        data = json.loads((Path(out_dir) / STUDY_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
 def _swept(out_dir: str | Path) -> list[str]:
     """The swept columns recorded in ``study.json`` (empty if it is missing)."""
-    try:
-        swept = json.loads((Path(out_dir) / STUDY_FILE).read_text(encoding="utf-8"))["swept"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return []
+    swept = _study(out_dir).get("swept")
     return [str(c) for c in swept] if isinstance(swept, list) else []
 
 
-def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> StudyPlot:
+#: Units of the scenario keys a study sweeps, by the last name of the key path.
+KEY_UNITS = {"dt": "s", "duration": "s", "t_accel": "s", "t_cruise": "s", "t_decel": "s",
+             "t_start": "s", "force": "N", "moment": "N·m", "position": "m",
+             "base_position": "m", "start": "m", "end": "m", "point": "m", "base_rpy": "rad",
+             "rpy": "rad", "start_rpy": "rad", "end_rpy": "rad", "tolerance": "m",
+             "max_step": "s", "mass": "kg"}
+
+
+def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None, *,
+               logx: bool = False, logy: bool = False) -> StudyPlot:
     """Plot column ``y`` of a study summary against column ``x``, one line per ``hue``.
 
     Args:
@@ -71,6 +92,8 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> S
         x: A numeric column, e.g. a swept value (``force_scale``).
         y: A numeric metric column (``ee_err_mm.arm1_ee``, ``tau_peak.arm1_joint1``...).
         hue: A column whose values get one line each (``momentum``).
+        logx: A logarithmic x axis.
+        logy: A logarithmic y axis.
 
     Raises:
         BatchError: On an unknown or non-numeric column, no finished run, or several runs
@@ -109,23 +132,46 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None) -> S
         px, py = [p[0] for p in points], [p[1] for p in points]
         axes.plot(px, py, marker="o", label=f"{hue} = {key}" if hue else None)
         series.append((key, px, py))
-    axes.set_xlabel(_label(x))
-    axes.set_ylabel(_label(y))
-    axes.grid(True, alpha=0.3)
+    study = _study(out_dir)
+    axes.set_xlabel(_label(x, study))
+    axes.set_ylabel(_label(y, study))
+    for flag, setter in ((logx, axes.set_xscale), (logy, axes.set_yscale)):
+        if flag:
+            with warnings.catch_warnings():  # no positive value: said below (not_positive)
+                warnings.filterwarnings("ignore", "Data has no positive values")
+                setter("log", nonpositive="mask")
+    axes.grid(True, alpha=0.3, which="both" if logx or logy else "major")
     if hue:
         axes.legend()
     not_ok = len(rows) - len(ok)
-    if not_ok:
-        axes.set_title(f"{not_ok} failed runs not shown", fontsize="small")
-    return StudyPlot(figure=figure, series=series, not_ok=not_ok)
+    not_positive = sum(1 for xv, yv in zip(xs, ys) if (logx and xv <= 0) or (logy and yv <= 0))
+    notes = [f"{not_ok} failed runs not shown"] if not_ok else []
+    if not_positive:
+        notes.append(f"{not_positive} points ≤ 0 not shown on the log axis")
+    if notes:
+        axes.set_title("; ".join(notes), fontsize="small")
+    return StudyPlot(figure=figure, series=series, not_ok=not_ok, not_positive=not_positive)
 
 
-def _label(column: str) -> str:
-    """Axis label of a summary column: the metric registry's name and unit, else the key."""
+def _label(column: str, study: dict[str, Any] | None = None) -> str:
+    """Axis label of a summary column: a metric's name and unit, a swept key's unit.
+
+    A swept key's unit comes from the scenario key it sets (``study.json``); any other
+    column is labelled with its name.
+    """
     from ..runs.metrics import metric_of
 
     metric = metric_of(column)
-    return column if metric is None else metric.axis_label(column)
+    if metric is not None:
+        return metric.axis_label(column)
+    axes = [a for a in (study or {}).get("axes") or []
+            if isinstance(a, dict) and a.get("label") == column]
+    units = {KEY_UNITS.get((re.findall(r"[A-Za-z_]+", str(a.get("key", ""))) or [""])[-1])
+             for a in axes}
+    if axes and all(a.get("apply") in ("set", "magnitude") for a in axes) and \
+            len(units) == 1 and None not in units:  # (a scale axis is a plain factor)
+        return f"{column} [{units.pop()}]"
+    return column
 
 
 def default_plot_path(out_dir: str | Path, x: str, y: str) -> Path:

@@ -8,7 +8,14 @@ import pytest
 
 import spacerobot as sr
 from spacerobot.cli import main
-from spacerobot.viz.plots import FIGURES, PlotError, figures, parse_formats, write_plots
+from spacerobot.viz.plots import (
+    FIGURES,
+    PlotError,
+    figures,
+    parse_formats,
+    skipped_figures,
+    write_plots,
+)
 
 # one process with the other users of paper3_compared (tests/conftest.py): run once
 pytestmark = pytest.mark.xdist_group("paper-3-compared")
@@ -75,19 +82,33 @@ def test_snapshot_paths_are_the_result_paths(both, figs):
     for mode, res in both.items():
         for i, ee in enumerate(("arm1_ee", "arm2_ee")):
             for which in ("desired", "simulated"):
-                line = lines[f"snapshots/{mode}/{ee}/{which}"]
+                line = lines[f"snapshots/{mode}/top/{ee}/{which}"]  # planar: the top view
                 arr = res.arrays[f"ee_{which}"][:, i]
                 np.testing.assert_array_equal(line.get_xdata(), arr[:, 0])
                 np.testing.assert_array_equal(line.get_ydata(), arr[:, 1])
     axes = figs["snapshots"].axes
-    assert [ax.get_title() for ax in axes] == ["momentum ignored", "momentum considered"]
+    assert [ax.get_title() for ax in axes] == ["momentum ignored: top view (x–y)",
+                                               "momentum considered: top view (x–y)"]
+    assert [(ax.get_xlabel(), ax.get_ylabel()) for ax in axes] == [("x [m]", "y [m]")] * 2
     # the robot is drawn: more lines than the four paths per panel
     assert all(len(ax.get_lines()) > 4 for ax in axes)
+    # each snapshot carries its time [s], at the moving hand (arm1_ee) of that sample
+    for ax, (mode, res) in zip(axes, both.items()):
+        labels = [a for a in ax.texts if (a.get_gid() or "").startswith(f"snapshots/{mode}/")]
+        assert [a.get_text() for a in labels] == [f"{t:.3g} s" for t in
+                                                  res.t[np.linspace(0, len(res.t) - 1, 6)
+                                                        .round().astype(int)]]
+        picks = np.linspace(0, len(res.t) - 1, 6).round().astype(int)
+        np.testing.assert_allclose([a.xy for a in labels], res.ee_simulated[picks, 0, :2])
+    # one legend for the figure, none per panel
+    assert len(figs["snapshots"].legends) == 1 and not any(ax.get_legend() for ax in axes)
 
 
 def test_write_plots_writes_every_figure_in_every_format(both, tmp_path):
     paths = write_plots(both, tmp_path / "figs", "png,svg,pdf")
-    expected = {f"{name}.{fmt}" for name in FIGURES for fmt in ("png", "svg", "pdf")}
+    drawn = [name for name in FIGURES if name not in skipped_figures(both)]
+    assert drawn[:5] == ["snapshots", "ee_error", "torques", "joints", "momentum"]
+    expected = {f"{name}.{fmt}" for name in drawn for fmt in ("png", "svg", "pdf")}
     assert {p.name for p in paths} == expected
     assert {p.name for p in (tmp_path / "figs").iterdir()} == expected  # no temp files
     for p in paths:
@@ -105,9 +126,11 @@ def test_cli_run_writes_plots_and_rejects_a_bad_format_before_running(tmp_path, 
     out = tmp_path / "run"
     assert main(["run", "paper-3", "--dt", "0.01", "--momentum", "ignored", "--out",
                  str(out), "--plots", str(tmp_path / "figs")]) == 0
-    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(
-        f"{n}.png" for n in FIGURES)
-    capsys.readouterr()
+    written = {p.name for p in (tmp_path / "figs").iterdir()}
+    printed = capsys.readouterr().out
+    assert written - {"condition.png"} == {f"{n}.png" for n in FIGURES if n != "condition"}
+    # the condition number is drawn when the result has it, else a note says why not
+    assert ("condition.png" in written) != ("note: figure condition: not drawn" in printed)
     assert main(["run", "paper-3", "--out", str(tmp_path / "other"), "--plots",
                  str(tmp_path / "f2"), "--plot-format", "bmp"]) == 2
     err = capsys.readouterr().err

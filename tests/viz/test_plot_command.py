@@ -1,0 +1,290 @@
+"""``spacerobot plot``: the figures from saved results, the log error plot, snapshot views,
+the condition-number plot and ``batch-plot``'s log axes, read back from the matplotlib
+artists (not from pixels)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import spacerobot as sr
+from spacerobot.cli import main
+from spacerobot.viz.plots import (
+    FIGURES,
+    PlotError,
+    ResultError,
+    figures,
+    load_results,
+    parse_views,
+    skipped_figures,
+    write_figures,
+)
+from spacerobot.viz.snapshots import choose_views
+
+pytest.importorskip("matplotlib")
+WARN = 50.0
+
+
+def _lines(fig) -> dict:
+    return {line.get_gid(): line for ax in fig.axes for line in ax.get_lines()
+            if line.get_gid()}
+
+
+def _one_line_error(capsys) -> str:
+    err = capsys.readouterr().err
+    assert err.startswith("spacerobot: error: ") and err.count("\n") == 1, err
+    return err
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory) -> dict[str, Path]:
+    """A ``compare`` folder of paper-1 at dt = 50 ms, and a copy whose results hold a
+    ``condition`` array and a ``warn_condition`` (as the planner will write them)."""
+    root = tmp_path_factory.mktemp("plot")
+    plain = root / "paper-1"
+    assert main(["compare", "paper-1", "--dt", "0.05", "--out", str(plain)]) == 0
+    with_condition = root / "paper-1-condition"
+    for k, mode in enumerate(("ignored", "considered")):
+        res = sr.Result.load(plain / mode)
+        t = res.arrays["t"]
+        res.arrays["condition"] = 3.0 + (k + 1) * 20.0 * np.exp(-((t - 2.5) ** 2))
+        res.meta["scenario"]["planner"]["warn_condition"] = WARN
+        res.save(with_condition / mode)
+    return {"plain": plain, "condition": with_condition}
+
+
+def test_plot_writes_every_figure_from_a_saved_compare_folder(saved, tmp_path, capsys):
+    out = tmp_path / "figs"
+    assert main(["plot", str(saved["condition"]), "--out", str(out), "--format",
+                 "png,svg"]) == 0
+    expected = {f"{name}.{fmt}" for name in FIGURES for fmt in ("png", "svg")}
+    assert {p.name for p in out.iterdir()} == expected  # every figure, no temporary file
+    printed = capsys.readouterr().out
+    assert "note:" not in printed and printed.count("wrote ") == len(expected)
+    # results saved before the condition number: the rest, and one line saying why not
+    old = tmp_path / "old"
+    assert main(["plot", str(saved["plain"]), "--out", str(old)]) == 0
+    assert {p.name for p in old.iterdir()} == {f"{n}.png" for n in FIGURES if n != "condition"}
+    notes = [line for line in capsys.readouterr().out.splitlines() if "note" in line]
+    assert notes == ["note: figure condition: not drawn: the results have no 'condition' "
+                     "array (saved before it was recorded)"]
+
+
+def test_plot_takes_result_files_of_each_mode(saved, tmp_path):
+    files = [str(saved["plain"] / m / "result.npz") for m in ("considered", "ignored")]
+    assert main(["plot", *files, "--out", str(tmp_path / "f")]) == 0
+    results = load_results(files)
+    assert list(results) == ["considered", "ignored"]  # in the order given
+    assert "snapshots.png" in {p.name for p in (tmp_path / "f").iterdir()}
+
+
+def test_log_error_plot_shows_both_modes_and_the_tolerance(saved):
+    results = load_results(saved["plain"])
+    fig = figures(results, log=True)["ee_error"]
+    lines = _lines(fig)
+    tolerance = results["considered"].meta["accuracy"]["tolerance"]
+    assert tolerance == 2e-8
+    for mode, res in results.items():
+        for i, ee in enumerate(("arm1_ee", "arm2_ee")):
+            for j, axis in enumerate("xy"):
+                line = lines[f"ee_error/{ee}/{axis}/{mode}"]
+                np.testing.assert_array_equal(line.get_xdata(), res.t)
+                np.testing.assert_array_equal(
+                    line.get_ydata(), np.abs(res.ee_simulated[:, i, j] - res.ee_desired[:, i, j]))
+    for ax in fig.axes:
+        assert ax.get_yscale() == "log"
+        assert ax.get_ylabel() in ("|error x| [m]", "|error y| [m]")
+        low, high = ax.get_ylim()
+        data = [line.get_ydata() for line in ax.get_lines() if "/tolerance/" not in line.get_gid()]
+        peaks = [float(np.max(y)) for y in data]
+        # both modes visible at once: ~cm (ignored) and below the tolerance (considered)
+        assert max(peaks) > 1e-3 and min(peaks) < tolerance
+        assert all(low < p <= high for p in peaks)
+        (tol_line,) = [line for line in ax.get_lines() if "/tolerance/" in line.get_gid()]
+        assert list(tol_line.get_ydata()) == [tolerance, tolerance]
+        assert ax.get_legend() is None
+    (legend,) = fig.legends  # once per figure: modes and tolerance
+    assert [t.get_text() for t in legend.get_texts()] == [
+        "momentum ignored", "momentum considered", "tolerance 2e-08 m"]
+    assert "tolerance 2e-08 m" in fig.get_suptitle()
+    # the linear plot names the tolerance too, in mm panels
+    linear = figures(results)["ee_error"]
+    assert all(ax.get_yscale() == "linear" for ax in linear.axes)
+    assert "tolerance 2e-08 m" in linear.get_suptitle()
+
+
+def test_condition_plot_draws_the_array_on_a_log_axis_with_the_threshold(saved):
+    results = load_results(saved["condition"])
+    assert skipped_figures(results) == {}
+    fig = figures(results)["condition"]
+    lines = _lines(fig)
+    for mode, res in results.items():
+        np.testing.assert_array_equal(lines[f"condition/{mode}"].get_ydata(),
+                                      res.arrays["condition"])
+        np.testing.assert_array_equal(lines[f"condition/{mode}"].get_xdata(), res.t)
+    assert list(lines["condition/warn/0"].get_ydata()) == [WARN, WARN]
+    (ax,) = fig.axes
+    assert ax.get_yscale() == "log"
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "warn_condition 50" in texts
+    peak = results["considered"].arrays["condition"]
+    assert f"largest (considered): {peak.max():.3g} at 2.5 s" in texts
+
+
+def test_a_condition_array_of_the_wrong_shape_is_one_line_error(saved, tmp_path, capsys):
+    res = sr.Result.load(saved["condition"] / "considered")
+    res.arrays["condition"] = res.arrays["condition"][:-1]
+    res.save(tmp_path / "bad")
+    assert main(["plot", str(tmp_path / "bad"), "--out", str(tmp_path / "figs")]) == 2
+    err = _one_line_error(capsys)
+    assert "key 'condition' has shape" in err and "one per time sample" in err
+    assert not (tmp_path / "figs").exists()
+    # one mode without it: the other is drawn, and the note names the missing one
+    mixed = {"considered": sr.Result.load(saved["condition"] / "considered"),
+             "ignored": sr.Result.load(saved["plain"] / "ignored")}
+    assert set(_lines(figures(mixed)["condition"])) == {"condition/considered",
+                                                        "condition/warn/0"}
+    assert "momentum ignored not drawn" in skipped_figures(mixed)["condition"]
+
+
+@pytest.fixture(scope="module")
+def panda() -> sr.Result:
+    """The dual-panda scenario's first second at dt = 50 ms: a 3-D robot, 3-D hand path."""
+    scenario = sr.load_scenario("dual-panda")
+    return sr.run(replace(scenario, duration=1.0), dt=0.05)
+
+
+def test_snapshots_of_a_3d_task_are_not_top_views(panda, saved):
+    results = {panda.mode: panda}
+    robot = sr.load_robot(panda.meta["robot"])
+    views = choose_views(results, robot)
+    assert "top" not in views and "3d" in views
+    fig = figures(results, robot)["snapshots"]
+    names = [ax.name for ax in fig.axes]
+    assert names.count("3d") == 1
+    for ax in fig.axes:
+        if ax.name == "3d":
+            assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x [m]", "y [m]",
+                                                                           "z [m]")
+        else:  # a vertical plane: z is drawn
+            assert ax.get_ylabel() == "z [m]"
+    # the paths drawn in the 3-D panel are the result's, in x, y and z
+    line = _lines(fig)[f"snapshots/considered/3d/{panda.ee_names[0]}/simulated"]
+    np.testing.assert_array_equal(np.array(line.get_data_3d()).T, panda.ee_simulated[:, 0])
+    # the paper's planar robot in its plane: the top view alone
+    paper = load_results(saved["plain"])
+    assert choose_views(paper, sr.load_robot("paper_dual_arm")) == ("top",)
+    # a view asked for is drawn as asked
+    fig = figures(results, robot, views="top,side")["snapshots"]
+    assert [ax.get_title() for ax in fig.axes] == ["momentum considered: top view (x–y)",
+                                                   "momentum considered: side view (x–z)"]
+    assert len(fig.legends) == 1
+
+
+def test_views_are_checked(saved, tmp_path, capsys):
+    assert parse_views("auto") is None and parse_views(None) is None
+    assert parse_views("Side, 3d,side") == ("side", "3d")
+    with pytest.raises(PlotError, match="'iso' unknown; valid: top, side, front, 3d"):
+        parse_views("top,iso")
+    out = tmp_path / "figs"
+    assert main(["plot", str(saved["plain"]), "--out", str(out), "--view", "top,iso"]) == 2
+    err = _one_line_error(capsys)
+    assert "--view 'iso' unknown; valid: top, side, front, 3d (comma-separated), or auto" in err
+    assert not out.exists()
+
+
+def test_a_file_that_is_not_a_result_is_one_line_error(saved, tmp_path, capsys):
+    text = tmp_path / "notes.txt"
+    text.write_text("not a result\n", encoding="utf-8")
+    out = tmp_path / "figs"
+    for bad in (text, tmp_path / "missing.npz", tmp_path):
+        assert main(["plot", str(saved["plain"] / "ignored"), str(bad), "--out",
+                     str(out)]) == 2
+        err = _one_line_error(capsys)
+        assert str(bad) in err and ("not a spacerobot result file" in err or
+                                    "not found" in err), err
+        assert not out.exists()
+    # two results of one mode
+    assert main(["plot", str(saved["plain"] / "ignored"), str(saved["plain"] / "ignored"),
+                 "--out", str(out)]) == 2
+    assert "a second result with momentum 'ignored'" in _one_line_error(capsys)
+    # --out that is a file
+    assert main(["plot", str(saved["plain"]), "--out", str(text)]) == 2
+    assert f"--out {text}: exists and is not a folder" in _one_line_error(capsys)
+    with pytest.raises(ResultError, match="no result file given"):
+        load_results([])
+
+
+def test_a_failed_write_leaves_the_folder_as_it_was(saved, tmp_path):
+    figs = figures(saved["plain"])
+
+    def broken(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    figs["joints"].savefig = broken  # the fourth figure fails, the first three were drawn
+    fresh = tmp_path / "new" / "figs"
+    with pytest.raises(PlotError, match="joints.png: cannot write"):
+        write_figures(figs, fresh)
+    assert not (tmp_path / "new").exists()  # the folders made for it are gone too
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    (kept / "snapshots.png").write_bytes(b"old")
+    with pytest.raises(PlotError):
+        write_figures(figs, kept)
+    assert [(p.name, p.read_bytes()) for p in kept.iterdir()] == [("snapshots.png", b"old")]
+
+
+def test_write_plots_takes_a_saved_folder(saved, tmp_path):
+    paths = sr.write_plots(saved["condition"], tmp_path / "api", "pdf", log=True,
+                           views=["side"])
+    assert [p.name for p in paths] == [f"{n}.pdf" for n in FIGURES]
+
+
+# -- batch-plot ---------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def study(tmp_path_factory) -> Path:
+    """A 4-run study of paper-1's first second: momentum x dt."""
+    from spacerobot.runs.batch import run_study
+
+    out = tmp_path_factory.mktemp("study") / "out"
+    spec = sr.study_from_dict({"name": "dt", "base": "paper-1", "set": {"duration": 1.0},
+                               "grid": {"momentum": ["ignored", "considered"],
+                                        "dt": [0.05, 0.1]}})
+    assert run_study(spec, out).exit_status == 0
+    return out
+
+
+def test_batch_plot_log_axes_and_labels_with_units(study, tmp_path):
+    plot = sr.plot_study(study, "dt", "ee_err_mm.arm1_ee", hue="momentum", logy=True)
+    (ax,) = plot.figure.axes
+    assert (ax.get_xscale(), ax.get_yscale()) == ("linear", "log")
+    assert ax.get_xlabel() == "dt [s]"  # a swept scenario key: its unit
+    assert ax.get_ylabel() == "largest replayed end-effector error arm1_ee [mm]"
+    # both modes on the log axis: cm and below 1e-5 mm
+    ys = {key: y for key, _, y in plot.series}
+    assert min(ys["ignored"]) > 1.0 and max(ys["considered"]) < 1e-4
+    image = tmp_path / "f.png"
+    assert main(["batch-plot", str(study), "--x", "dt", "--y", "final_base.yaw", "--hue",
+                 "momentum", "--logx", "--logy", "--out", str(image)]) == 0
+    assert image.read_bytes()[:4] == b"\x89PNG"
+    plot = sr.plot_study(study, "dt", "final_base.x", hue="momentum", logx=True)
+    assert plot.figure.axes[0].get_xscale() == "log"
+    assert plot.figure.axes[0].get_ylabel() == "final satellite pose (replay) x [m]"
+    plot = sr.plot_study(study, "dt", "final_base.yaw", hue="momentum")
+    assert plot.figure.axes[0].get_ylabel() == "final satellite pose (replay) yaw [rad]"
+
+
+def test_batch_plot_says_the_points_a_log_axis_cannot_show(study, capsys):
+    summary = json.loads((study / "study.json").read_text(encoding="utf-8"))
+    assert summary["swept"] == ["momentum", "dt"]
+    # final_base.z of paper-1 (planar) is 0: nothing to draw on a log axis, and it says so
+    plot = sr.plot_study(study, "dt", "final_base.z", hue="momentum", logy=True)
+    assert plot.not_positive == 4
+    assert "4 points ≤ 0 not shown on the log axis" in plot.figure.axes[0].get_title()
+    assert main(["batch-plot", str(study), "--x", "dt", "--y", "final_base.z", "--hue",
+                 "momentum", "--logy"]) == 0
+    assert "note: 4 points ≤ 0 are not shown on the log axis" in capsys.readouterr().out
