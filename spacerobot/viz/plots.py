@@ -92,9 +92,10 @@ def _legend(fig: Any, handles: list[Any] | None = None) -> None:
             for handle, label in zip(*ax.get_legend_handles_labels()):
                 seen.setdefault(label, handle)
         handles = list(seen.values())
-    if handles:
-        fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
-                   fontsize="small")
+    if handles:  # ~2.5 inches per entry: a row no wider than the figure
+        width = float(fig.get_size_inches()[0])
+        fig.legend(handles=handles, loc="outside lower center",
+                   ncol=min(len(handles), max(2, int(width / 2.5))), fontsize="small")
 
 
 def _scenario(results: Mapping[str, Result]) -> str:

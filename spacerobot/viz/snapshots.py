@@ -130,13 +130,15 @@ def _draw(ax: Any, points: np.ndarray, axes: tuple[int, ...], style: str, **kwar
 
 
 def _label_time(ax: Any, point: np.ndarray, axes: tuple[int, ...], t: float, alpha: float,
-                gid: str) -> None:
-    text = f"{t:.3g} s"
+                gid: str, right: bool) -> None:
+    """The time [s] of a snapshot at ``point`` (world [m]), on its right or its left."""
+    text, side = f"{t:.3g} s", "left" if right else "right"
     if len(axes) == 3:
-        artist = ax.text(*point, text, fontsize="x-small", alpha=alpha)
+        artist = ax.text(*point, text, fontsize="x-small", alpha=alpha, ha=side)
     else:
-        artist = ax.annotate(text, (point[axes[0]], point[axes[1]]), xytext=(4, 4),
-                             textcoords="offset points", fontsize="x-small", alpha=alpha)
+        artist = ax.annotate(text, (point[axes[0]], point[axes[1]]),
+                             xytext=(4 if right else -4, 3), textcoords="offset points",
+                             fontsize="x-small", alpha=alpha, ha=side)
     artist.set_gid(gid)
 
 
@@ -209,8 +211,8 @@ def figure_snapshots(results: Mapping[str, Result], robot: Robot,
                 for chain in chains:
                     _draw(ax, chain, axes, "o-", color="C0", alpha=alpha, lw=1.5, ms=3)
                     drawn.append(chain)
-                _label_time(ax, sim[k, mover], axes, float(t[k]), alpha,
-                            f"snapshots/{mode}/{view}/time/{n}")
+                _label_time(ax, sim[k, mover], axes, float(t[k]), alpha,  # sides alternate
+                            f"snapshots/{mode}/{view}/time/{n}", right=n % 2 == 0)
             for i, name in enumerate(names):
                 _draw(ax, des[:, i], axes, "-", color="C2", lw=2).set_gid(
                     f"snapshots/{mode}/{view}/{name}/desired")
