@@ -298,13 +298,24 @@ def figure_condition(results: Mapping[str, Result]) -> Any | None:
 def load_results(paths: ResultFiles) -> dict[str, Result]:
     """Saved results by mode: result.npz files, their folders or ``compare`` folders.
 
+    A ``compare`` folder gives both of its results, or the one it holds (the other mode
+    failed).
+
     Raises:
         ResultError: On a missing file, a file that is not a result, or two of one mode.
     """
     items = [paths] if isinstance(paths, (str, Path)) else list(paths)
     if not items:
         raise ResultError("no result file given")
-    return load_for_view(items)[0]
+    expanded: list[str | Path] = []
+    for item in map(Path, items):  # a compare folder where one mode failed: the other
+        modes = [item / m / "result.npz" for m in ("ignored", "considered")]
+        if item.is_dir() and not (item / "result.npz").exists() and any(
+                m.is_file() for m in modes):
+            expanded += [m for m in modes if m.is_file()]
+        else:
+            expanded.append(item)
+    return load_for_view(expanded)[0]
 
 
 def _as_results(results: Result | Mapping[str, Result] | ResultFiles) -> dict[str, Result]:

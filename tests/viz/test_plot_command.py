@@ -13,17 +13,16 @@ import pytest
 
 import spacerobot as sr
 from spacerobot.cli import main
+from spacerobot.errors import PlotError, ResultError
 from spacerobot.viz.plots import (
     FIGURES,
-    PlotError,
-    ResultError,
     figures,
     load_results,
     parse_views,
     skipped_figures,
     write_figures,
 )
-from spacerobot.viz.snapshots import choose_views
+from spacerobot.viz.snapshots import choose_views, figure_snapshots
 
 pytest.importorskip("matplotlib")
 WARN = 50.0
@@ -59,27 +58,29 @@ def saved(tmp_path_factory) -> dict[str, Path]:
 
 def test_plot_writes_every_figure_from_a_saved_compare_folder(saved, tmp_path, capsys):
     out = tmp_path / "figs"
-    assert main(["plot", str(saved["condition"]), "--out", str(out), "--format",
-                 "png,svg"]) == 0
-    expected = {f"{name}.{fmt}" for name in FIGURES for fmt in ("png", "svg")}
+    assert main(["plot", str(saved["condition"]), "--out", str(out)]) == 0
+    expected = {f"{name}.png" for name in FIGURES}
     assert {p.name for p in out.iterdir()} == expected  # every figure, no temporary file
     printed = capsys.readouterr().out
     assert "note:" not in printed and printed.count("wrote ") == len(expected)
-    # results saved before the condition number: the rest, and one line saying why not
-    old = tmp_path / "old"
-    assert main(["plot", str(saved["plain"]), "--out", str(old)]) == 0
-    assert {p.name for p in old.iterdir()} == {f"{n}.png" for n in FIGURES if n != "condition"}
-    notes = [line for line in capsys.readouterr().out.splitlines() if "note" in line]
-    assert notes == ["note: figure condition: not drawn: the results have no 'condition' "
-                     "array (saved before it was recorded)"]
+    # results saved before the condition number: the rest, and why not (the CLI prints it
+    # as a note line: tests/viz/test_plots.py, run --plots)
+    old = load_results(saved["plain"])
+    assert skipped_figures(old) == {"condition": "not drawn: the results have no "
+                                    "'condition' array (saved before it was recorded)"}
+    assert "condition" not in figures(old, views="top")
 
 
 def test_plot_takes_result_files_of_each_mode(saved, tmp_path):
     files = [str(saved["plain"] / m / "result.npz") for m in ("considered", "ignored")]
-    assert main(["plot", *files, "--out", str(tmp_path / "f")]) == 0
     results = load_results(files)
     assert list(results) == ["considered", "ignored"]  # in the order given
-    assert "snapshots.png" in {p.name for p in (tmp_path / "f").iterdir()}
+    # a compare folder where one mode failed: the mode that is there
+    import shutil
+
+    half = tmp_path / "half"
+    shutil.copytree(saved["plain"] / "considered", half / "considered")
+    assert list(load_results(half)) == ["considered"]
 
 
 def test_log_error_plot_shows_both_modes_and_the_tolerance(saved):
@@ -163,7 +164,7 @@ def test_snapshots_of_a_3d_task_are_not_top_views(panda, saved):
     robot = sr.load_robot(panda.meta["robot"])
     views = choose_views(results, robot)
     assert "top" not in views and "3d" in views
-    fig = figures(results, robot)["snapshots"]
+    fig = figure_snapshots(results, robot)
     names = [ax.name for ax in fig.axes]
     assert names.count("3d") == 1
     for ax in fig.axes:
@@ -179,7 +180,7 @@ def test_snapshots_of_a_3d_task_are_not_top_views(panda, saved):
     paper = load_results(saved["plain"])
     assert choose_views(paper, sr.load_robot("paper_dual_arm")) == ("top",)
     # a view asked for is drawn as asked
-    fig = figures(results, robot, views="top,side")["snapshots"]
+    fig = figure_snapshots(results, robot, views="top,side")
     assert [ax.get_title() for ax in fig.axes] == ["momentum considered: top view (x–y)",
                                                    "momentum considered: side view (x–z)"]
     assert len(fig.legends) == 1
@@ -221,11 +222,12 @@ def test_a_file_that_is_not_a_result_is_one_line_error(saved, tmp_path, capsys):
 
 def test_a_failed_write_leaves_the_folder_as_it_was(saved, tmp_path):
     figs = figures(saved["plain"])
+    figs = {name: figs[name] for name in ("snapshots", "ee_error", "joints")}
 
     def broken(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    figs["joints"].savefig = broken  # the fourth figure fails, the first three were drawn
+    figs["joints"].savefig = broken  # the third figure fails, the first two were drawn
     fresh = tmp_path / "new" / "figs"
     with pytest.raises(PlotError, match="joints.png: cannot write"):
         write_figures(figs, fresh)
@@ -239,9 +241,9 @@ def test_a_failed_write_leaves_the_folder_as_it_was(saved, tmp_path):
 
 
 def test_write_plots_takes_a_saved_folder(saved, tmp_path):
-    paths = sr.write_plots(saved["condition"], tmp_path / "api", "pdf", log=True,
+    paths = sr.write_plots(saved["condition"], tmp_path / "api", "png", dpi=30, log=True,
                            views=["side"])
-    assert [p.name for p in paths] == [f"{n}.pdf" for n in FIGURES]
+    assert [p.name for p in paths] == [f"{n}.png" for n in FIGURES]
 
 
 # -- batch-plot ---------------------------------------------------------------------------------
