@@ -263,7 +263,7 @@ def figure_condition(results: Mapping[str, Result]) -> Any | None:
     """Condition number of the generalized Jacobian along the plan (log axis), or None.
 
     Draws the results that have a ``condition`` array, one line per mode, their largest
-    value marked, and the ``warn_condition`` threshold when ``meta`` records it.
+    value marked, and the scenario's ``warn_condition`` (the default when it records none).
 
     Raises:
         ResultError: If a ``condition`` array is not one number per time sample.
@@ -283,16 +283,29 @@ def figure_condition(results: Mapping[str, Result]) -> Any | None:
             k = int(np.nanargmax(cond))
             ax.plot([t[k]], [cond[k]], "o", color=line.get_color(), ms=5,
                     label=f"largest ({mode}): {cond[k]:.3g} at {t[k]:.3g} s")
-    warns = dict.fromkeys(v for res in results.values()
-                          if (v := _planner_setting(res, "warn_condition")) is not None)
-    for k, value in enumerate(warns):
+    default = _default_warn_condition()
+    warns: dict[float, str] = {}  # the scenario records it when it is not the default
+    for mode in found:
+        value = _planner_setting(results[mode], "warn_condition")
+        warns.setdefault(default if value is None else value,
+                         " (default)" if value is None else "")
+    for k, (value, note) in enumerate(warns.items()):
         ax.axhline(value, color="C3", lw=1, ls=":" if k else "-.",
-                   label=f"warn_condition {value:.3g}").set_gid(f"condition/warn/{k}")
+                   label=f"warn_condition {value:.3g}{note}").set_gid(f"condition/warn/{k}")
     ax.set_yscale("log", nonpositive="mask")
-    _decorate(ax, "" if warns else "(no warn_condition recorded)", "time [s]",
-              "condition number [-]")
+    _decorate(ax, "", "time [s]", "condition number [-]")
     _legend(fig)
     return fig
+
+
+def _default_warn_condition() -> float:
+    """The ``[planner] warn_condition`` of a scenario that does not set it."""
+    import dataclasses
+
+    from ..inputs.scenario import Scenario
+
+    return float(next(f.default for f in dataclasses.fields(Scenario)
+                      if f.name == "warn_condition"))
 
 
 def load_results(paths: ResultFiles) -> dict[str, Result]:

@@ -134,6 +134,12 @@ def test_condition_plot_draws_the_array_on_a_log_axis_with_the_threshold(saved):
     assert "warn_condition 50" in texts
     peak = results["considered"].arrays["condition"]
     assert f"largest (considered): {peak.max():.3g} at 2.5 s" in texts
+    # a scenario that does not set warn_condition has the default (1e3), and says so
+    res = sr.Result.load(saved["plain"] / "considered")
+    res.arrays["condition"] = results["considered"].arrays["condition"]
+    fig = figures(res)["condition"]
+    assert list(_lines(fig)["condition/warn/0"].get_ydata()) == [1e3, 1e3]
+    assert "warn_condition 1e+03 (default)" in [t.get_text() for t in fig.legends[0].get_texts()]
 
 
 def test_a_condition_array_of_the_wrong_shape_is_one_line_error(saved, tmp_path, capsys):
