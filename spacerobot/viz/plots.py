@@ -315,7 +315,8 @@ def load_results(paths: ResultFiles) -> dict[str, Result]:
     failed).
 
     Raises:
-        ResultError: On a missing file, a file that is not a result, or two of one mode.
+        ResultError: On a missing file, a file that is not a result, two of one mode, or a
+            ``condition`` array that is not one number per time sample.
     """
     items = [paths] if isinstance(paths, (str, Path)) else list(paths)
     if not items:
@@ -328,7 +329,10 @@ def load_results(paths: ResultFiles) -> dict[str, Result]:
             expanded += [m for m in modes if m.is_file()]
         else:
             expanded.append(item)
-    return load_for_view(expanded)[0]
+    results, sources = load_for_view(expanded)
+    for mode, res in results.items():
+        _condition(res, sources[mode])  # a bad array is said with its file
+    return results
 
 
 def _as_results(results: Result | Mapping[str, Result] | ResultFiles) -> dict[str, Result]:
