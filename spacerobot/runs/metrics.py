@@ -33,7 +33,7 @@ class Metric:
     compute: Callable[[Any], MetricValue]
     unit: str = ""
     label: str = ""
-    units: Mapping[str, str] = field(default_factory=dict)
+    units: Mapping[str, str] = field(default_factory=dict, hash=False)
 
     def axis_label(self, column: str) -> str:
         """``label KEY [unit]`` of one of its columns."""
