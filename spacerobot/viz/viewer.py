@@ -21,7 +21,6 @@ import base64
 import html as html_lib
 import json
 import os
-import re
 import subprocess
 import sys
 import time
@@ -38,6 +37,8 @@ from ..model.robot import Robot, RobotOptions
 from ..motion.loads import Load, LoadSet
 from ..runs.atomic import check_writable_target, write_text_atomic
 from ..runs.results import Result
+from .meshes import MeshQuality, PageGeometry, page_mesh, placeholder_geometry, tagged_mesh
+from .meshes import mesh_quality as _mesh_quality
 
 #: Momentum modes drawn semi-transparent when several results are shown together.
 GHOST_MODES = ("ignored",)
@@ -192,28 +193,13 @@ def _color_int(rgba: Sequence[float] | np.ndarray) -> int:
     return (r << 16) + (g << 8) + b
 
 
-def _dae_inline_images(text: str, folder: Path, where: str) -> str:
-    """Replace image file references of a Collada file by data URIs (no file requests)."""
-    def embed(match: re.Match[str]) -> str:
-        ref = match.group(1).strip()
-        if ref.startswith("data:"):
-            return match.group(0)
-        path = Path(ref[7:] if ref.startswith("file://") else ref)
-        path = path if path.is_absolute() else folder / path
-        if not path.is_file():
-            raise ModelError(f"{where}: texture '{ref}' not found (looked for {path})")
-        kind = "jpeg" if path.suffix.lower() in (".jpg", ".jpeg") else "png"
-        data = base64.b64encode(path.read_bytes()).decode()
-        return f"<init_from>data:image/{kind};base64,{data}</init_from>"
+def _shape(obj: pin.GeometryObject, quality: MeshQuality,
+           cache: dict[Any, PageGeometry] | None = None) -> PageGeometry:
+    """Meshcat geometry of a visual, its fixed transform in the geometry frame, its sharing key.
 
-    def images(block: re.Match[str]) -> str:
-        return re.sub(r"<init_from>(.*?)</init_from>", embed, block.group(0), flags=re.S)
-
-    return re.sub(r"<library_images>.*?</library_images>", images, text, flags=re.S)
-
-
-def _shape(obj: pin.GeometryObject) -> tuple[Any, np.ndarray]:
-    """Meshcat geometry of a visual and its fixed transform in the geometry frame."""
+    Meshes (DAE/STL/OBJ) come at ``quality``, one object per mesh file and scale in
+    ``cache`` (see :func:`~spacerobot.viz.meshes.page_mesh`).
+    """
     import coal
     import meshcat.geometry as mg
 
@@ -222,41 +208,33 @@ def _shape(obj: pin.GeometryObject) -> tuple[Any, np.ndarray]:
     if obj.meshPath and Path(obj.meshPath).suffix.lower() in (".dae", ".stl", ".obj") \
             and not isinstance(geom, (coal.Box, coal.Sphere, coal.Cylinder, coal.Capsule,
                                       coal.Cone)):
-        path = Path(obj.meshPath)
-        suffix = path.suffix.lower()
-        if suffix == ".dae":
-            text = _dae_inline_images(path.read_text(errors="replace"), path.parent,
-                                      f"visual '{obj.name}'")
-            shape = mg.MeshGeometry(text, "dae")  # (meshcat 0.3.2's DaeMeshGeometry() is broken)
-        elif suffix == ".stl":
-            shape = mg.StlMeshGeometry.from_file(str(path))
-        else:
-            shape = mg.ObjMeshGeometry.from_file(str(path))
-        local[:3, :3] = np.diag(np.asarray(obj.meshScale, dtype=float))
-        return shape, local
+        return page_mesh(obj, quality, cache)
     if isinstance(geom, coal.Box):
-        return mg.Box((2.0 * np.asarray(geom.halfSide)).tolist()), local
+        return PageGeometry(mg.Box((2.0 * np.asarray(geom.halfSide)).tolist()), local)
     if isinstance(geom, coal.Sphere):
-        return mg.Sphere(float(geom.radius)), local
+        return PageGeometry(mg.Sphere(float(geom.radius)), local)
     if isinstance(geom, (coal.Cylinder, coal.Capsule)):
-        return mg.Cylinder(2.0 * float(geom.halfLength), float(geom.radius)), to_y
+        return PageGeometry(mg.Cylinder(2.0 * float(geom.halfLength), float(geom.radius)), to_y)
     if isinstance(geom, coal.Cone):
-        return mg.Cylinder(2.0 * float(geom.halfLength), 0.0, 0.0, float(geom.radius)), to_y
+        return PageGeometry(mg.Cylinder(2.0 * float(geom.halfLength), 0.0, 0.0,
+                                        float(geom.radius)), to_y)
     raise ModelError(f"visual '{obj.name}': geometry {type(geom).__name__} cannot be shown; "
                      "supported: box, sphere, cylinder, capsule, cone, DAE/STL/OBJ mesh")
 
 
-_CORNERS = np.array([[-1.0, -1, -1], [1, 1, 1]]) / np.sqrt(3.0)
+def _local_box(obj: pin.GeometryObject) -> np.ndarray:
+    """The 8 corners of a visual's bounding box in its geometry frame [m] (for the camera).
 
-
-def _radius(obj: pin.GeometryObject) -> float:
-    """Radius of a sphere around a visual's origin that holds it [m] (for the camera)."""
+    A geometry without one (none of those :func:`_shape` draws) gives its origin.
+    """
     geom = obj.geometry
     try:
         geom.computeLocalAABB()
-        return float(geom.aabb_radius) * float(np.max(obj.meshScale))
+        lo, hi = np.asarray(geom.aabb_local.min_), np.asarray(geom.aabb_local.max_)
     except (AttributeError, RuntimeError):
-        return 0.0
+        return np.zeros((1, 3))
+    pick = np.array([[i >> k & 1 for k in range(3)] for i in range(8)], dtype=bool)
+    return np.where(pick, hi, lo)
 
 
 def _look_rotation(direction: np.ndarray) -> np.ndarray:
@@ -266,6 +244,47 @@ def _look_rotation(direction: np.ndarray) -> np.ndarray:
     y = np.cross(helper, x)
     y /= np.linalg.norm(y)
     return np.column_stack([x, y, np.cross(x, y)])
+
+
+_FOV = 75.0  # meshcat's camera: vertical field of view [deg]
+_MARGIN = 1.1  # the box fills at most 1/1.1 of the view
+
+
+def _view_direction(planar: bool, offset: np.ndarray, size: float) -> np.ndarray:
+    """Unit vector from the camera target towards the camera (world frame).
+
+    A planar motion is seen from above, slightly tilted; a 3-D one obliquely from the side
+    of the end-effector paths (``offset``: their centre minus the satellite's start
+    position [m]), so that the satellite does not hide the arms.
+    """
+    if planar:
+        d = np.array([0.0, -0.35, 1.0])
+    else:
+        sx = np.sign(offset[0]) if abs(offset[0]) > 0.05 * size else 1.0
+        sy = np.sign(offset[1]) if abs(offset[1]) > 0.05 * size else -1.0
+        d = np.array([0.8 * sx, 1.0 * sy, 0.7])
+    return d / np.linalg.norm(d)
+
+
+def _camera_offset(lo: np.ndarray, hi: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """Camera position relative to the box centre [m], along ``direction``.
+
+    As near as the whole box ``[lo, hi]`` allows in meshcat's field of view, in a window at
+    least as wide as it is high, with a margin.
+    """
+    back = direction / np.linalg.norm(direction)
+    forward = -back
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    half = 0.5 * (np.asarray(hi) - np.asarray(lo))
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                        for sz in (-1, 1)]) * half
+    tan = np.tan(np.radians(_FOV / 2.0)) / _MARGIN
+    # corner x in view from distance s along back: |x·right|, |x·up| <= (s + x·forward) tan
+    need = np.maximum(np.abs(corners @ right), np.abs(corners @ up)) / tan - corners @ forward
+    near = float(np.max(-(corners @ forward))) + 0.05  # in front of the camera's near plane
+    return max(float(need.max()), near, 0.1) * back
 
 
 # -- the scene -------------------------------------------------------------------------------
@@ -290,17 +309,29 @@ class Scene:
             the scene's size.
         package_dirs: Folders searched for ``package://`` meshes.
         sources: Name of each result (its file) for error messages, by mode.
+        mesh_quality: Triangles each mesh keeps (see
+            :func:`~spacerobot.viz.meshes.mesh_quality`): ``"full"`` (the mesh files
+            untouched), a face budget per mesh (default 5000) or a fraction of the faces.
+
+    Attributes:
+        box: ``(lo, hi)``, the box holding the robot over the motion and the end-effector
+            paths (desired and replayed), world frame [m].
+        camera_target: Point the camera looks at and orbits about, world frame [m].
+        camera_position: Camera position, world frame [m]: the whole box is in view in a
+            window at least as wide as it is high.
 
     Raises:
         ResultError: If a result does not match the robot.
-        ViewerError: On an unknown ``which`` or a bad ``fps``.
+        ViewerError: On an unknown ``which``, a bad ``fps`` or a bad ``mesh_quality``.
     """
 
     def __init__(self, results: Result | Mapping[str, Result],
                  robot: Robot | str | Path | None = None, which: str = "simulated",
                  fps: float = 30.0, force_scale: float | None = None,
                  package_dirs: Sequence[str | Path] | None = None,
-                 sources: Mapping[str, str] | None = None) -> None:
+                 sources: Mapping[str, str] | None = None,
+                 mesh_quality: MeshQuality | str | int | float | None = None) -> None:
+        self.mesh_quality = _mesh_quality(mesh_quality)
         if which not in ("simulated", "planned"):
             raise ViewerError(f"which = '{which}' unknown; valid: simulated, planned")
         if not (fps > 0 and np.isfinite(fps)):
@@ -328,6 +359,7 @@ class Scene:
             raise ViewerError(f"{self.robot.source or 'robot'}: no <visual> element in the URDF: "
                               "nothing to draw")
         self.objects: list[tuple[str, Any, Any, np.ndarray | None]] = []  # path, geom, mat, T
+        self.shared: dict[str, tuple[str, tuple[float, ...]]] = {}  # object path -> mesh key
         self.tracks: dict[str, _Track] = {}
         self.notes: list[str] = []
         self.legend: list[tuple[int, str]] = []
@@ -335,8 +367,11 @@ class Scene:
 
     # -- construction ------------------------------------------------------------------------
     def _add(self, path: str, geometry: Any, material: Any = None,
-             transform: np.ndarray | None = None) -> None:
+             transform: np.ndarray | None = None,
+             key: tuple[str, tuple[float, ...]] | None = None) -> None:
         self.objects.append((f"{_ROOT}/{path}", geometry, material, transform))
+        if key is not None:
+            self.shared[f"{_ROOT}/{path}"] = key
 
     def _build(self, force_scale: float | None) -> None:
         import meshcat.geometry as mg
@@ -347,26 +382,30 @@ class Scene:
         ee_names = [str(n) for n in first.arrays["ee_names"]]
         desired = first.arrays["ee_desired"]
         points = [desired.reshape(-1, 3)]
-        shapes = [_shape(obj) for obj in self.visuals.geometryObjects]
-        radii = [_radius(obj) for obj in self.visuals.geometryObjects]
+        cache: dict[Any, PageGeometry] = {}  # one page geometry per mesh file and scale
+        self.geometries = [_shape(obj, self.mesh_quality, cache)
+                           for obj in self.visuals.geometryObjects]
+        corners = [_local_box(obj) for obj in self.visuals.geometryObjects]
         for mode, res in self.results.items():
             ghost = mode in self.ghosts
             qs = res.arrays["q_simulated" if self.which == "simulated" else "q"][self.index]
-            for obj, (shape, local) in zip(self.visuals.geometryObjects, shapes):
+            for obj, page in zip(self.visuals.geometryObjects, self.geometries):
                 rgba = np.asarray(obj.meshColor, dtype=float)
                 opacity = _GHOST_OPACITY if ghost else float(rgba[3])
                 material = mg.MeshPhongMaterial(color=_color_int(rgba), opacity=opacity,
                                                 transparent=opacity < 1.0)
-                self._add(f"{mode}/robot/{obj.name}/shape", shape, material, local)
+                self._add(f"{mode}/robot/{obj.name}/shape", page.geometry, material,
+                          page.local, page.key)
             tracks = [_Track() for _ in self.visuals.geometryObjects]
             for q in qs:
                 pin.forwardKinematics(model, data, q)
                 pin.updateGeometryPlacements(model, data, self.visuals, gdata)
-                for track, pose, r in zip(tracks, gdata.oMg, radii):
+                for track, pose, box in zip(tracks, gdata.oMg, corners):
                     track.position.append(pose.translation.tolist())
                     xyzw = pin.Quaternion(pose.rotation).coeffs()
                     track.quaternion.append([float(c) for c in xyzw])
-                    points.append(pose.translation[None, :] + r * _CORNERS)
+                    points.append(box @ pose.rotation.T + pose.translation)
+            points.append(res.arrays["ee_simulated"].reshape(-1, 3))
             for obj, track in zip(self.visuals.geometryObjects, tracks):
                 self.tracks[f"{_ROOT}/{mode}/robot/{obj.name}"] = track
             self._trails(mode, res, ee_names)
@@ -378,8 +417,17 @@ class Scene:
             self.legend.insert(0, (_DESIRED_COLOR, "desired end-effector paths"))
         allpts = np.vstack(points)
         lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+        self.box = (lo, hi)
         self.center = 0.5 * (lo + hi)
         self.size = float(max(np.max(hi - lo), 0.2))
+        origins = np.vstack([np.asarray(track.position) for track in self.tracks.values()
+                             if track.position])
+        planar = float(np.ptp(origins[:, 2])) < 0.05 * self.size  # the bodies' origins
+        base = first.arrays["q_simulated" if self.which == "simulated" else "q"][0, :3]
+        offset = desired.reshape(-1, 3).mean(axis=0) - base if ee_names else np.zeros(3)
+        self.camera_target = self.center.copy()
+        self.camera_position = self.center + _camera_offset(
+            lo, hi, _view_direction(planar, offset, self.size))
         self._forces(force_scale)
 
     def _trails(self, mode: str, res: Result, ee_names: list[str]) -> None:
@@ -474,8 +522,16 @@ class Scene:
             return f"spacerobot {name}: momentum {modes}"
         return f"spacerobot {name}: momentum {first.mode}"
 
-    def commands(self) -> list[Any]:
-        """Meshcat commands that build the static scene (objects, camera, transforms)."""
+    def commands(self, share_meshes: bool = False) -> list[Any]:
+        """Meshcat commands that build the static scene (objects, camera, transforms).
+
+        Args:
+            share_meshes: Embed each mesh (file and scale) once: the first visual that uses
+                it carries it, tagged ``userData.spacerobotMesh = i``; the others carry a
+                one-triangle placeholder tagged ``userData.spacerobotMeshOf = i``, which the
+                page's script replaces by the first one's geometry (:meth:`html`). Off for
+                the live viewer, whose page has no such script.
+        """
         import meshcat.commands as mc
         from meshcat.path import Path as MPath
 
@@ -484,22 +540,27 @@ class Scene:
 
         out: list[Any] = []
         shift = np.eye(4)
-        shift[:3, 3] = -self.center
+        shift[:3, 3] = -self.camera_target  # meshcat's camera orbits about the origin
         for p in ("Grid", "Axes", f"meshcat/{_ROOT}"):
             out.append(mc.SetTransform(shift, path(p)))
+        carriers: dict[tuple[str, tuple[float, ...]], int] = {}
         for p, geometry, material, transform in self.objects:
-            out.append(mc.SetObject(geometry, material, path(f"meshcat/{p}")))
+            key = self.shared.get(p)
+            if share_meshes and key is not None:
+                if key in carriers:
+                    obj = tagged_mesh(placeholder_geometry(), material,
+                                      {"spacerobotMeshOf": carriers[key]})
+                else:
+                    carriers[key] = len(carriers)
+                    obj = tagged_mesh(geometry, material, {"spacerobotMesh": carriers[key]})
+                out.append(mc.SetObject(obj, path=path(f"meshcat/{p}")))
+            else:
+                out.append(mc.SetObject(geometry, material, path(f"meshcat/{p}")))
             if transform is not None:
                 out.append(mc.SetTransform(transform, path(f"meshcat/{p}")))
         out.extend(self._frame_commands(0))
-        # camera: meshcat's "rotated" camera frame is y-up; orbit target = scene centre (origin)
-        dist = 1.25 * self.size
-        extent_z = float(np.ptp(np.vstack([np.asarray(tr.position) for tr in
-                                            self.tracks.values() if tr.position])[:, 2]))
-        if extent_z < 0.05 * self.size:  # planar motion: from above, slightly tilted
-            eye_world = np.array([0.0, -0.35, 1.0]) * dist
-        else:
-            eye_world = np.array([0.8, -1.0, 0.7]) * dist
+        # camera: meshcat's "rotated" camera frame is y-up
+        eye_world = self.camera_position - self.camera_target
         eye = [float(eye_world[0]), float(eye_world[2]), float(-eye_world[1])]
         out.append(mc.SetTransform(np.eye(4), path("Cameras/default")))
         out.append(mc.SetProperty("position", eye, path("Cameras/default/rotated/<object>")))
@@ -556,7 +617,7 @@ class Scene:
         js_path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
         script = js_path.read_text(encoding="utf-8")
         blobs = [base64.b64encode(umsgpack.packb(cmd.lower())).decode("ascii")
-                 for cmd in [*self.commands(), self.animation()]]
+                 for cmd in [*self.commands(share_meshes=True), self.animation()]]
         legend = "".join(
             f'<div><span style="display:inline-block;width:1.6em;height:0.35em;'
             f'vertical-align:middle;background:#{color:06x}"></span> {html_lib.escape(text)}'
@@ -627,6 +688,16 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
     for (var j = 0; j < raw.length; j++) {{ bytes[j] = raw.charCodeAt(j); }}
     viewer.handle_command_bytearray(bytes);
   }}
+  // one embedded copy per mesh: the visuals tagged spacerobotMeshOf take the carrier's
+  var meshes = {{}};
+  viewer.scene.traverse(function (o) {{
+    var i = o.userData.spacerobotMesh;
+    if (i !== undefined) {{ meshes[i] = o.geometry; }}
+  }});
+  viewer.scene.traverse(function (o) {{
+    var i = o.userData.spacerobotMeshOf;
+    if (i !== undefined) {{ o.geometry.dispose(); o.geometry = meshes[i]; }}
+  }});
   window.spacerobotDuration = {duration};
   window.spacerobotReady = true;
 }})();
