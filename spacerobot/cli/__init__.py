@@ -50,6 +50,8 @@ def _in_flags(exc: SpaceRobotError, args: argparse.Namespace) -> SpaceRobotError
         value = getattr(args, flag, None)
         for role in roles if value is not None else ():
             words[f"{role} {value}:"] = f"--{flag} {value}:"
+    if getattr(args, "mesh_quality", None) is not None:
+        words["mesh quality "] = "--mesh-quality "
     if getattr(args, "dir", None) is not None:  # batch-plot DIR
         words[f"(run a study into {args.dir} first)"] = \
             f"(run 'spacerobot batch STUDY --out {args.dir}' first)"
@@ -114,6 +116,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="URDF or built-in model name (default: the one the result records)")
     p.add_argument("--html", type=Path, metavar="FILE",
                    help="write the animation to FILE instead of starting the live viewer")
+    _add_mesh_quality_option(p)
     p.add_argument("--speed", type=_positive_float, default=1.0, metavar="X",
                    help="live playback speed factor (default 1)")
     p.add_argument("--loops", type=int, default=None, metavar="N",
@@ -331,16 +334,38 @@ def _scenario(args: argparse.Namespace) -> Scenario:
 def _add_output_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--html", type=Path, metavar="FILE",
                    help="also write a self-contained HTML animation (meshcat)")
+    _add_mesh_quality_option(p)
     p.add_argument("--plots", type=Path, metavar="DIR",
                    help="also write the paper's figures (snapshots, errors, torques, ...)")
     p.add_argument("--plot-format", default="png", metavar="LIST",
                    help="figure formats, comma-separated among png, svg, pdf (default png)")
 
 
+def _add_mesh_quality_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mesh-quality", metavar="Q",
+                   help="triangles per mesh in the browser: full (the mesh files untouched), "
+                   "a face budget per mesh (default 5000) or a fraction of each mesh's faces "
+                   "(e.g. 0.1)")
+
+
+def _check_mesh_quality(args: argparse.Namespace, needs_html: bool = True) -> None:
+    """Validate --mesh-quality (a one-line error listing the valid forms)."""
+    if args.mesh_quality is None:
+        return
+    from ..errors import ViewerError
+    from ..viz.meshes import mesh_quality
+
+    if needs_html and args.html is None:
+        raise ViewerError(f"--mesh-quality {args.mesh_quality} applies to the HTML page: "
+                          "give --html FILE too")
+    mesh_quality(args.mesh_quality)
+
+
 def _check_outputs(args: argparse.Namespace) -> None:
-    """Validate --html / --plots / --plot-format before a long run."""
+    """Validate --html / --mesh-quality / --plots / --plot-format before a long run."""
     if getattr(args, "html", None) is not None:
         _check_html(args.html)
+    _check_mesh_quality(args)
     if getattr(args, "plots", None) is not None:
         from ..viz.plots import check_plot_target, parse_formats
 
@@ -363,7 +388,7 @@ def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], li
     if args.html is not None:
         from ..viz.viewer import animation_html
 
-        page = animation_html(results)
+        page = animation_html(results, mesh_quality=args.mesh_quality)
     if args.plots is not None:
         from ..viz.plots import figures
 
@@ -443,9 +468,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
                           "URDF), not to results")
     if args.html is not None:
         _check_html(args.html)
+    _check_mesh_quality(args, needs_html=False)  # the live viewer takes it too
     results, sources = load_for_view(args.results)
     which = "planned" if args.planned else "simulated"
-    options = {"which": which, "sources": sources, "package_dirs": args.package_dir or None}
+    options = {"which": which, "sources": sources, "package_dirs": args.package_dir or None,
+               "mesh_quality": args.mesh_quality}
     if args.html is not None:
         print(f"wrote {write_html(results, args.html, args.robot, **options)}")
         return 0
@@ -497,6 +524,7 @@ def _view_robot(args: argparse.Namespace) -> int:
         raise ViewerError("--robot and --planned apply to results, not to a URDF view")
     if args.html is not None:
         _check_html(args.html)
+    _check_mesh_quality(args, needs_html=False)
     args.urdf = str(args.results[0])
     robot = _load_robot_from_args(args)
     joints = _parse_joints(args.joints, robot)
@@ -507,10 +535,13 @@ def _view_robot(args: argparse.Namespace) -> int:
     q = robot.configuration(base_position, pin.rpy.rpyToMatrix(np.array(base_rpy)), joints)
     pose = pose_result(robot, q)
     if args.html is not None:
-        print(f"wrote {write_html(pose, args.html, robot, package_dirs=robot.package_dirs)}")
+        written = write_html(pose, args.html, robot, package_dirs=robot.package_dirs,
+                             mesh_quality=args.mesh_quality)
+        print(f"wrote {written}")
         return 0
     with _stopped_by_signal():
-        with LiveViewer(pose, robot, package_dirs=robot.package_dirs) as viewer:
+        with LiveViewer(pose, robot, package_dirs=robot.package_dirs,
+                        mesh_quality=args.mesh_quality) as viewer:
             print(f"meshcat viewer (127.0.0.1 only): {viewer.url}", flush=True)
             if args.loops is not None:
                 print(f"showing the pose ({args.loops} loop(s))", flush=True)

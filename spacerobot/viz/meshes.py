@@ -133,14 +133,15 @@ def mesh_quality(value: MeshQuality | str | int | float | None) -> MeshQuality:
 
 # -- triangle meshes -------------------------------------------------------------------------
 def merge_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """One vertex per distinct position, faces renumbered, degenerate faces dropped.
+    """One vertex per distinct position a face uses, faces renumbered, degenerate faces dropped.
 
     An STL file (a triangle soup) or a Collada file split at its normals' seams becomes a
-    connected mesh that decimation can collapse across.
+    connected mesh that decimation can collapse across; vertices no face uses (the UR5
+    wrist's Collada file has 26) are left out.
     """
-    unique, inverse = np.unique(np.asarray(vertices, dtype=float), axis=0,
-                                return_inverse=True)
-    tri = inverse.reshape(-1)[np.asarray(faces, dtype=np.int64)]
+    corners = np.asarray(vertices, dtype=float)[np.asarray(faces, dtype=np.int64).reshape(-1)]
+    unique, inverse = np.unique(corners, axis=0, return_inverse=True)
+    tri = inverse.reshape(-1, 3)
     keep = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
     return unique, tri[keep]
 

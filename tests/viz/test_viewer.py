@@ -91,14 +91,33 @@ def test_html_is_self_contained_and_holds_the_motion(both):
 
 def test_mesh_visuals_are_embedded(tmp_path):
     result = sr.run(sr.load_scenario(MESH_SCENARIO))
-    page = animation_html(result)
-    objs = [c["object"] for c in _decoded_commands(page) if c["type"] == "set_object"]
+    # full: the mesh files themselves, inline
+    objs = [c["object"] for c in _decoded_commands(animation_html(result, mesh_quality="full"))
+            if c["type"] == "set_object"]
     formats = sorted(g.get("format", "") for o in objs for g in o["geometries"]
                      if g["type"].startswith("_meshfile"))
     assert formats == ["dae", "stl"]
     dae = next(g for o in objs for g in o["geometries"] if g.get("format") == "dae")
     assert "<COLLADA" in dae["data"]  # the mesh itself, inline
+    # the default: triangles decimated to the budget, as typed arrays (the UR5 wrist mesh
+    # has 1658 faces: kept; at 500 faces per mesh both meshes are reduced)
+    scene = Scene(result, mesh_quality=500)
+    page = scene.html()
     assert "example-robot-data" not in page.split("var commands")[0][-2000:]
+    meshes = [g for g in scene.geometries if g.key is not None]
+    assert sorted(g.source_faces for g in meshes) == [424, 1658]
+    assert all(0.9 * min(500, g.source_faces) <= g.faces <= 500 for g in meshes)
+    objs = {c["path"]: c["object"] for c in _decoded_commands(page) if c["type"] == "set_object"}
+    wrist = objs["/meshcat/spacerobot/considered/robot/arm_link1_0/shape"]
+    index = wrist["geometries"][0]["data"]["index"]
+    assert wrist["geometries"][0]["type"] == "BufferGeometry"
+    faces = scene.geometries[[o.name for o in scene.visuals.geometryObjects]
+                             .index("arm_link1_0")].faces
+    assert len(index["array"].data) == 2 * 3 * faces <= 2 * 3 * 500  # 16-bit indices
+    # the mesh's scale (2) is in its vertices, not in a transform any more
+    position = np.frombuffer(wrist["geometries"][0]["data"]["attributes"]["position"]["array"]
+                             .data, np.float32).reshape(-1, 3)
+    assert np.ptp(position, axis=0).max() == pytest.approx(0.15, rel=0.03)  # 2 × 7.5 cm
 
 
 def _chromium() -> str:
