@@ -3,10 +3,11 @@
 * :func:`animation_html` / :func:`write_html` build one HTML file (meshcat's viewer with its
   JavaScript inlined, every command and mesh embedded, no network request) that plays the
   replayed motion with meshcat's play/pause/time controls: the robot with its URDF visuals
-  (primitives and DAE/STL/OBJ meshes), the desired end-effector paths, the replayed
-  end-effector trails, arrows for the external forces and a camera looking at the robot.
-  Given both momentum modes (``compare``), both robots appear, the momentum-ignored one
-  semi-transparent.
+  (primitives and DAE/STL/OBJ meshes, decimated to ``mesh_quality`` and embedded once per
+  mesh file: :mod:`spacerobot.viz.meshes`), the desired end-effector paths, the replayed
+  end-effector trails, arrows for the external forces and a camera fitted to the box that
+  holds the robot over the motion and the paths. Given both momentum modes (``compare``),
+  both robots appear, the momentum-ignored one semi-transparent.
 * :class:`LiveViewer` starts a meshcat server bound to 127.0.0.1 only (meshcat's own server
   listens on all interfaces; ``spacerobot.viz._meshcat_server`` does not), plays the motion in a
   loop with a speed factor and stops its server process on :meth:`LiveViewer.close`, at

@@ -44,6 +44,43 @@ def saved(both, tmp_path_factory):
     return {mode: res.save(root / mode) for mode, res in both.items()}
 
 
+#: The robot of issue 14 (a 79 MB page before its meshes were decimated and shared).
+KINOVA_Z1 = ["--box", "250", "1.2", "1.0", "1.0",
+             "--arm", "kinova", "0.6", "0.25", "0", "0", "1.5708", "0.25",
+             "--arm", "z1", "0.6", "-0.25", "0", "0", "1.5708", "-0.25"]
+
+
+def _short_motion(toml: str) -> str:
+    """The template's holds turned into 1 s lines of 5 cm (output every 50 ms)."""
+    def line(match: re.Match) -> str:
+        start = [float(x) for x in match.group(1).split(",")]
+        end = [start[0], start[1] - 0.035, start[2] + 0.035]
+        return (f'trajectory = {{ type = "line", start = {start}, end = {end}, '
+                f't_accel = 0.3, t_cruise = 0.4, t_decel = 0.3 }}')
+
+    toml = re.sub(r'trajectory = \{ type = "hold", position = \[([^\]]*)\] \}', line, toml)
+    toml = re.sub(r"^duration = .*$", "duration = 1.0", toml, flags=re.M)
+    return re.sub(r"^dt = .*$", "dt = 0.05", toml, flags=re.M)
+
+
+@pytest.fixture(scope="module")
+def kinova_z1(tmp_path_factory) -> dict[str, sr.Result]:
+    """Both modes of a short motion of the Kinova + Z1 robot built with ``spacerobot mount``
+    and ``spacerobot template`` (example-robot-data's arms, offline)."""
+    folder = tmp_path_factory.mktemp("kinova_z1")
+    urdf, toml = folder / "kz.urdf", folder / "kz.toml"
+    assert main(["mount", "--out", str(urdf), *KINOVA_Z1]) == 0
+    assert main(["template", str(urdf), "--out", str(toml)]) == 0
+    toml.write_text(_short_motion(toml.read_text()))
+    assert toml.read_text().count('type = "line"') == 2
+    return sr.compare(sr.load_scenario(toml))
+
+
+@pytest.fixture(scope="module")
+def kinova_z1_scene(kinova_z1) -> Scene:
+    return Scene(kinova_z1)  # the default mesh quality
+
+
 # -- the HTML file ---------------------------------------------------------------------------
 def _decoded_commands(page: str) -> list[dict]:
     import umsgpack
@@ -120,6 +157,88 @@ def test_mesh_visuals_are_embedded(tmp_path):
     assert np.ptp(position, axis=0).max() == pytest.approx(0.15, rel=0.03)  # 2 × 7.5 cm
 
 
+def _robot_objects(page: str) -> dict[str, dict]:
+    return {c["path"]: c["object"] for c in _decoded_commands(page)
+            if c["type"] == "set_object" and "/robot/" in c["path"]}
+
+
+def test_shared_meshes_are_embedded_once(kinova_z1_scene):
+    scene = kinova_z1_scene
+    objs = _robot_objects(scene.html())
+    meshes = [o for o in scene.visuals.geometryObjects if o.meshPath.endswith(".dae")]
+    files = {(o.meshPath, tuple(o.meshScale)) for o in meshes}
+    assert (len(meshes), len(files)) == (26, 20)  # Kinova's rings and fingers repeat
+    tags = [o["object"].get("userData", {}) for o in objs.values()]
+    carriers = [t["spacerobotMesh"] for t in tags if "spacerobotMesh" in t]
+    refs = [t["spacerobotMeshOf"] for t in tags if "spacerobotMeshOf" in t]
+    assert sorted(carriers) == list(range(20))  # one copy per mesh file, both modes together
+    assert len(refs) == 2 * 26 - 20 and set(refs) <= set(carriers)
+    data = [g["data"]["attributes"]["position"]["array"].data for o in objs.values()
+            for g in o["geometries"] if g["type"] == "BufferGeometry"]
+    assert len([d for d in data if len(d) > 36]) == 20  # the rest: one-triangle placeholders
+    assert len({d for d in data if len(d) > 36}) == 20
+    # ring_big.dae: three Kinova links, two modes, one copy
+    ring = [p for p, key in scene.shared.items() if key[0].endswith("ring_big.dae")]
+    assert len(ring) == 6
+    ring_tags = [objs[f"/meshcat/{p}"]["object"].get("userData", {}) for p in ring]
+    assert sum("spacerobotMesh" in t for t in ring_tags) == 1
+    # the live viewer's commands (no script on its page to resolve a reference) carry all
+    live = [c for c in scene.commands() if type(c).__name__ == "SetObject"]
+    assert not any("userData" in c.lower()["object"]["object"] for c in live)
+
+
+def test_full_quality_embeds_each_mesh_file_once():
+    both = sr.compare(sr.load_scenario(MESH_SCENARIO))
+    objs = _robot_objects(animation_html(both, mesh_quality="full"))
+    daes = [g["data"] for o in objs.values() for g in o["geometries"]
+            if g.get("format") == "dae"]
+    assert len(daes) == 1 and "<COLLADA" in daes[0]  # two modes, one copy
+    assert sum("spacerobotMeshOf" in o["object"].get("userData", {}) for o in objs.values()) == 2
+
+
+def _in_view(scene: Scene, points: np.ndarray) -> np.ndarray:
+    """Each point's position in the view, as a fraction of the half field of view (meshcat's
+    75° camera, up = world z, looking at the target): <= 1 means seen in a square window."""
+    forward = scene.camera_target - scene.camera_position
+    depth_axis = forward / np.linalg.norm(forward)
+    right = np.cross(depth_axis, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, depth_axis)
+    rel = points - scene.camera_position
+    depth = rel @ depth_axis
+    assert np.all(depth > 0.01)  # in front of the camera
+    tan = np.tan(np.radians(75.0 / 2))
+    return np.maximum(np.abs(rel @ right), np.abs(rel @ up)) / (depth * tan)
+
+
+@pytest.mark.parametrize("which", ["kinova_z1_scene", "paper-3"])
+def test_camera_frames_the_robot_and_the_paths(which, request, both):
+    scene = request.getfixturevalue(which) if which != "paper-3" else Scene(both)
+    lo, hi = scene.box
+    assert np.all(lo <= scene.camera_target) and np.all(scene.camera_target <= hi)
+    # the box holds every body's origin over the motion and the paths (desired, replayed)
+    held = [np.asarray(t.position) for p, t in scene.tracks.items() if "/robot/" in p]
+    for res in scene.results.values():
+        held += [res.ee_desired.reshape(-1, 3), res.ee_simulated.reshape(-1, 3)]
+    held = np.vstack(held)
+    assert np.all(held >= lo - 1e-12) and np.all(held <= hi + 1e-12)
+    # the whole box is in view, and fills it (not a far-away satellite in the middle)
+    corners = np.array([[a[0], b[1], c[2]] for a in (lo, hi) for b in (lo, hi) for c in (lo, hi)])
+    seen = _in_view(scene, corners)
+    assert seen.max() <= 1.0 and seen.max() > 0.85
+    # the page's camera is there: the scene shifted by -target, the eye at position - target
+    cmds = _decoded_commands(scene.html())
+    shift = next(c for c in cmds if c["type"] == "set_transform"
+                 and c["path"] == "/meshcat/spacerobot")
+    np.testing.assert_allclose(np.reshape(shift["matrix"], (4, 4), order="F")[:3, 3],
+                               -scene.camera_target, atol=1e-6)
+    eye = next(c for c in cmds if c["type"] == "set_property" and c["property"] == "position")
+    x, y, z = scene.camera_position - scene.camera_target
+    np.testing.assert_allclose(eye["value"], [x, z, -y], atol=1e-9)  # meshcat's y-up frame
+    if which == "kinova_z1_scene":  # the arms reach out of the satellite's 1.2 m box
+        assert hi[0] > 1.2 and hi[1] > 0.8
+
+
 def _chromium() -> str:
     path = shutil.which("chromium") or shutil.which("chromium-browser")
     try:
@@ -182,6 +301,67 @@ def test_html_renders_in_headless_chromium(both, tmp_path):
     moved = np.logical_xor(early, late).sum()
     assert moved > 0.2 * early.sum()  # the arms moved between the two times
     assert requests == [html.as_uri()]  # nothing but the page itself
+
+
+def test_kinova_z1_page_is_small_and_renders(kinova_z1_scene, tmp_path):
+    """Issue 14's robot: 79 MB and a blank page for tens of seconds before; now <= 10 MB
+    (render times: scripts/bench_html.py)."""
+    chromium = _chromium()
+    from playwright.sync_api import sync_playwright
+
+    scene = kinova_z1_scene
+    html = tmp_path / "kinova_z1.html"
+    html.write_text(scene.html(), encoding="utf-8")
+    assert html.stat().st_size <= 10e6
+    expected = sorted(3 * g.faces for g in scene.geometries if g.faces is not None) * 2
+    requests: list[str] = []
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(tmp_path / "profile"), executable_path=chromium, headless=True,
+            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
+        try:
+            page = ctx.new_page()
+            page.on("request", lambda r: requests.append(r.url))
+            page.goto(html.as_uri(), timeout=60000)
+            page.wait_for_function("window.spacerobotReady === true", timeout=60000)
+            page.evaluate("viewer.animator.pause(); viewer.animator.seek(0.5)")
+            # every mesh drawn with its own triangles (no placeholder left, 16-bit indices read)
+            counts = page.evaluate("""() => {
+                const out = [];
+                viewer.scene.traverse(o => {
+                    if (o.isMesh && o.userData && (o.userData.spacerobotMesh !== undefined
+                            || o.userData.spacerobotMeshOf !== undefined)) {
+                        out.push(o.geometry.index.count);
+                    }
+                });
+                return out;
+            }""")
+            assert sorted(counts) == sorted(expected)
+
+            def shot(robot_visible: bool) -> np.ndarray:
+                page.evaluate(f"""() => {{
+                    for (const m of ["ignored", "considered"]) {{
+                        viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
+                            .set_property("visible", {str(robot_visible).lower()});
+                    }}
+                    viewer.set_dirty();
+                }}""")
+                page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
+                              "requestAnimationFrame(r)))")
+                return _pixels(page.locator("canvas").first.screenshot())
+
+            shown, hidden = shot(True), shot(False)
+        finally:
+            ctx.close()
+    assert shown.std() > 10  # not a blank or uniform canvas
+    robot = np.abs(shown - hidden).sum(axis=2) > 30
+    assert robot.sum() > 5000
+    rows, cols = np.nonzero(robot)
+    # framed: the robot is not cut off by the window's edges and is not a speck in it
+    assert rows.min() > 2 and cols.min() > 2
+    assert rows.max() < robot.shape[0] - 3 and cols.max() < robot.shape[1] - 3
+    assert max(np.ptp(rows) / robot.shape[0], np.ptp(cols) / robot.shape[1]) > 0.4
+    assert requests == [html.as_uri()]
 
 
 # -- the live viewer -------------------------------------------------------------------------
@@ -320,8 +500,28 @@ def test_run_checks_html_target_before_running(tmp_path, capsys):
 def test_cli_view_writes_html_of_a_compare_folder(saved, tmp_path, capsys):
     folder = saved["considered"].parent.parent
     target = tmp_path / "both.html"
-    assert main(["view", str(folder), "--html", str(target)]) == 0
+    assert main(["view", str(folder), "--html", str(target), "--mesh-quality", "full"]) == 0
     page = target.read_text()
     assert "/meshcat/spacerobot/ignored/robot" in json.dumps(
         [c.get("path") for c in _decoded_commands(page)])
     assert [p.name for p in tmp_path.iterdir()] == ["both.html"]  # no temporary file left
+
+
+@pytest.mark.parametrize("value", ["abc", "0", "11", "1.5", "-0.2", "nan", "1.0"])
+def test_cli_rejects_a_bad_mesh_quality(saved, tmp_path, capsys, value):
+    target = tmp_path / "out.html"
+    err = _view_error(["view", str(saved["considered"]), "--html", str(target),
+                       "--mesh-quality", value], capsys)
+    assert f"--mesh-quality {value}" in err or f"--mesh-quality '{value}'" in err
+    assert "valid: full" in err and "face budget" in err and "fraction" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_run_and_compare_check_the_mesh_quality_before_running(tmp_path, capsys):
+    err = _view_error(["run", "paper-3", "--out", str(tmp_path / "out"), "--html",
+                       str(tmp_path / "a.html"), "--mesh-quality", "0.0"], capsys)
+    assert "--mesh-quality 0.0" in err and "valid: full" in err
+    err = _view_error(["compare", "paper-3", "--out", str(tmp_path / "out"),
+                       "--mesh-quality", "2000"], capsys)
+    assert "applies to the HTML page: give --html FILE too" in err
+    assert list(tmp_path.iterdir()) == []
