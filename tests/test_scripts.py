@@ -43,3 +43,18 @@ def test_bench_startup():
     out = _run(str(SCRIPTS / "bench_startup.py"), "--dt", "0.05", "--repeat", "1", "--source")
     for stage in ("import spacerobot", "load robot", "plan", "save", "outside plan+replay"):
         assert stage in out
+
+
+def test_bench_html():
+    import shutil
+
+    import pytest
+
+    if shutil.which("chromium") is None:
+        pytest.skip("system chromium is missing")
+    out = _run(str(SCRIPTS / "bench_html.py"), "--pages", "paper-3", "--mesh-quality", "5000",
+               "--rounds", "1")
+    line = next(x for x in out.splitlines() if x.startswith("paper-3"))
+    size, build, render, cpu = (float(v) for v in line.split()[2:6])
+    assert 0.5 < size <= 3.0  # the page of paper-3 stays <= 3 MB
+    assert build > 0 and render > 0 and cpu > 0

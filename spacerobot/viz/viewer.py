@@ -320,6 +320,8 @@ class Scene:
         camera_target: Point the camera looks at and orbits about, world frame [m].
         camera_position: Camera position, world frame [m]: the whole box is in view in a
             window at least as wide as it is high.
+        geometries: The page geometry of each visual (in the visual model's order; one
+            object for the visuals of one mesh file and scale), with its face counts.
 
     Raises:
         ResultError: If a result does not match the robot.
