@@ -261,6 +261,10 @@ _COST = {
     "runs/test_batch.py::test_incomplete_last_record_is_dropped_and_rerun": 6,
     "model/test_shipped_models.py::test_robot_script_runs": 6,
     "viz/test_viewer.py::test_html_renders_in_headless_chromium": 5,
+    "viz/test_viewer.py::test_shared_meshes_are_embedded_once": 25,  # builds Kinova + Z1
+    "viz/test_viewer.py::test_kinova_z1_page_is_small_and_renders": 15,
+    "test_scripts.py::test_bench_html": 12,
+    "viz/test_meshes.py::test_decimation_of_a_cad_mesh_where_edge_collapse_stalls": 5,
     "planning/test_ik_limits.py::test_compare_keeps_the_mode_that_succeeded": 5,
     "viz/test_viewer.py::test_cli_view_stops_its_server_on_signal": 5,
     "cli/test_cli.py::test_compare_into_a_closed_pipe_keeps_both_results": 5,
