@@ -136,3 +136,35 @@ def test_bad_mesh_quality_lists_the_valid_forms(value):
     message = str(info.value)
     assert "\n" not in message and "mesh quality" in message
     assert "full" in message and "face budget" in message and "fraction" in message
+
+
+@pytest.mark.parametrize("scale", [(1.0, 1.0, 1.0), (-1.0, 1.0, 1.0), (2.0, -0.5, -1.0)])
+def test_page_mesh_faces_point_outwards_under_any_scale(scale):
+    """The scale is in the page's vertices (Pinocchio applies it on loading); a mirroring
+    one would turn the faces inside out, which the browser would not draw."""
+    from types import SimpleNamespace
+
+    import coal
+
+    from spacerobot.viz.meshes import page_mesh
+
+    path = (erd_share_dir() / "example-robot-data/robots/double_pendulum_description"
+            / "meshes/link2.stl")
+    obj = SimpleNamespace(name="link2", meshPath=str(path), meshScale=np.array(scale),
+                          geometry=coal.MeshLoader().load(str(path), np.array(scale)))
+    page = page_mesh(obj, MeshQuality(faces=200))
+    verts = page.geometry.vertices.astype(float)
+    tri = page.geometry.faces.astype(np.int64)
+    assert page.faces == len(tri) <= 200 and page.source_faces == 424
+    # a closed mesh whose faces point out has a positive signed volume: here |det(scale)|
+    # times the full mesh's at scale 1
+    def volume(verts: np.ndarray, tri: np.ndarray) -> float:
+        v = verts[tri]
+        return float(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum() / 6.0)
+
+    unit = volume(*bvh_mesh(coal.MeshLoader().load(str(path), np.ones(3))))
+    assert unit > 0
+    assert volume(verts, tri) == pytest.approx(abs(np.prod(scale)) * unit, rel=0.05)
+    np.testing.assert_array_equal(page.local, np.eye(4))
+    cache: dict = {}
+    assert page_mesh(obj, MeshQuality(faces=200), cache) is page_mesh(obj, MeshQuality(), cache)
