@@ -45,9 +45,10 @@ def _in_flags(exc: SpaceRobotError, args: argparse.Namespace) -> SpaceRobotError
              "(package_dirs:": "(--package-dir:", "to package_dirs": "with --package-dir",
              "pass the URDF as robot": "pass the URDF (--robot)",
              "give that key as hue": "give that key as --hue"}
+    command = getattr(args, "command", None)
     out_roles = ("output folder", "output file") + (
-        ("figures folder",) if args.command == "plot" else ())
-    if args.command == "plot":
+        ("figures folder",) if command == "plot" else ())
+    if command == "plot":
         words["snapshot view"] = "--view"
     for flag, roles in (("out", out_roles), ("html", ("HTML file",)),
                         ("plots", ("figures folder",)), ("scheduler", ("scheduler",))):

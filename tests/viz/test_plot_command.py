@@ -41,11 +41,16 @@ def _one_line_error(capsys) -> str:
 
 @pytest.fixture(scope="module")
 def saved(tmp_path_factory) -> dict[str, Path]:
-    """A ``compare`` folder of paper-1 at dt = 50 ms, and a copy whose results hold a
-    ``condition`` array and a ``warn_condition`` (as the planner will write them)."""
+    """A ``compare`` folder of paper-1 at dt = 50 ms without the ``condition`` array (as
+    saved before results had it), and a copy whose results hold a made-up ``condition``
+    (a peak at 2.5 s) and a ``warn_condition``."""
     root = tmp_path_factory.mktemp("plot")
     plain = root / "paper-1"
     assert main(["compare", "paper-1", "--dt", "0.05", "--out", str(plain)]) == 0
+    for mode in ("ignored", "considered"):  # as saved before results had `condition`
+        res = sr.Result.load(plain / mode)
+        assert res.arrays.pop("condition").shape == res.arrays["t"].shape
+        res.save(plain / mode)
     with_condition = root / "paper-1-condition"
     for k, mode in enumerate(("ignored", "considered")):
         res = sr.Result.load(plain / mode)
