@@ -354,10 +354,12 @@ def _check_html(path: Path) -> None:
     check_writable_target(path, label="--html", error=ViewerError)
 
 
-def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], list[Path]]:
+def _prepare_outputs(args: argparse.Namespace,
+                     results: dict) -> Callable[[list[Path]], None]:
     """Build the HTML page and the figures in memory; return the function that writes them.
 
-    Any error shows before a file is written; the writes are atomic.
+    Any error shows before a file is written; the writes are atomic. The function appends
+    each path it wrote to the list it is given (see :func:`_all_or_none`).
     """
     page = figs = None
     if args.html is not None:
@@ -369,17 +371,47 @@ def _prepare_outputs(args: argparse.Namespace, results: dict) -> Callable[[], li
 
         figs = figures(results)
 
-    def write() -> list[Path]:
-        paths = []
+    def write(written: list[Path]) -> None:
         if page is not None:
-            paths.append(write_text_atomic(args.html, page))
+            written.append(write_text_atomic(args.html, page))
         if figs is not None:
             from ..viz.plots import write_figures
 
-            paths += write_figures(figs, args.plots, args.plot_format)
-        return paths
+            written += write_figures(figs, args.plots, args.plot_format)
 
     return write
+
+
+def _missing_folders(folder: Path) -> list[Path]:
+    """``folder`` and its ancestors that do not exist yet, deepest first."""
+    missing = []
+    for path in (folder, *folder.parents):
+        if path.exists():
+            break
+        missing.append(path)
+    return missing
+
+
+@contextlib.contextmanager
+def _all_or_none(folders: Sequence[Path | None]) -> Iterator[list[Path]]:
+    """The output files of a command: all written, or none left behind.
+
+    The block appends each file it writes to the list it gets. When the block fails (an
+    output cannot be written, a full disk, Ctrl-C) those files are removed, and so are the
+    output ``folders`` it created (when empty).
+    """
+    created = [p for folder in folders if folder is not None for p in _missing_folders(folder)]
+    written: list[Path] = []
+    try:
+        yield written
+    except BaseException:
+        for path in written:
+            with contextlib.suppress(OSError):
+                path.unlink()
+        for path in sorted(set(created), key=lambda p: len(p.parts), reverse=True):
+            with contextlib.suppress(OSError):
+                path.rmdir()
+        raise
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -393,11 +425,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     with terminal_progress() as progress:
         result = run(scenario, args.momentum, args.dt, progress=progress)
     write_outputs = _prepare_outputs(args, {result.mode: result})
-    path = result.save(args.out)
+    with _all_or_none([args.out, args.plots]) as written:
+        written.append(result.save(args.out))
+        write_outputs(written)
     print(format_summary({result.mode: result}))
-    print(f"wrote {path}")
-    for extra in write_outputs():
-        print(f"wrote {extra}")
+    for path in written:
+        print(f"wrote {path}")
     return 0
 
 
@@ -421,10 +454,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 raise
             failed, results = exc, exc.results
     write_outputs = _prepare_outputs(args, results)
-    paths = [result.save(out / mode) for mode, result in results.items()]  # all, then print
+    with _all_or_none([*(out / mode for mode in results), args.plots]) as written:
+        written += [result.save(out / mode) for mode, result in results.items()]
+        write_outputs(written)
     print(f"{scenario.name}: {scenario.description}")
     print(format_summary(results))
-    for path in paths + write_outputs():
+    for path in written:
         print(f"wrote {path}")
     if failed is not None:
         raise failed  # main prints "spacerobot: error: momentum <mode>: ..." and exits 2
@@ -626,6 +661,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     _freeze_at_exit()
     parser = _parser()
     args = parser.parse_args(argv)
+    try:
+        return _main(args)
+    except KeyboardInterrupt:  # Ctrl-C: the command's outputs are all written or none
+        print(f"spacerobot: {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(args: argparse.Namespace) -> int:
     try:
         from ..errors import SpaceRobotWarning
 

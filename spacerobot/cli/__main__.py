@@ -2,6 +2,10 @@
 
 import sys
 
-from . import main
+try:
+    from . import main
+except KeyboardInterrupt:  # Ctrl-C while starting up: no traceback
+    sys.stderr.write("spacerobot: interrupted\n")
+    sys.exit(130)
 
 sys.exit(main())

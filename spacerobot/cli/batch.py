@@ -3,8 +3,10 @@
 Exit status of ``batch``: 0 when every run of the study finished, 1 when some failed with
 a spacerobot error (singular task, unreachable start, ...; they are in the summary with
 their error), 3 when some raised an unexpected exception (a bug; type, message and
-traceback are in ``runs.jsonl``), 2 on a bad study file or option (nothing is run), 130
-when interrupted (finished runs stay recorded: continue with ``--resume``).
+traceback are in ``runs.jsonl``), 2 on a bad study file or option (nothing is run), on an
+output folder in use by another batch, and when results could not be written (status
+``io-error``; a full disk stops the study), 130 when interrupted (finished runs stay
+recorded: continue with ``--resume``).
 """
 
 from __future__ import annotations
@@ -89,15 +91,18 @@ def _cmd_batch(args: argparse.Namespace) -> int:
         return 130
     finally:
         signal.signal(signal.SIGTERM, previous)
-    if report.dropped_partial_line:
-        print(f"note: dropped an incomplete last line of {records} (a run interrupted while "
-              "it was recorded); it is run again")
     print(f"ran {report.ran} runs ({report.skipped} already recorded); "
-          f"ok {report.ok}, failed {report.failed}, errors {report.errors} of {report.total}")
+          f"ok {report.ok}, failed {report.failed}, "
+          + (f"io-errors {report.io_errors}, " if report.io_errors else "")
+          + f"errors {report.errors} of {report.total}")
     print(f"wrote {report.summary}" + (f" and {report.parquet}" if report.parquet else ""))
     if report.failed:
         print(f"{report.failed} of {report.total} runs failed (status, error_type, error in "
               f"{report.summary})", file=sys.stderr)
+    if report.io_errors:
+        print(f"spacerobot: error: {report.io_errors} runs could not save their result "
+              f"(status io-error; first: {report.first_io_error}); continue with --resume",
+              file=sys.stderr)
     if report.errors:
         print(f"spacerobot: {report.errors} runs raised an unexpected exception — a bug, "
               f"please report it; tracebacks in {records}", file=sys.stderr)

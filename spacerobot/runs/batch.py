@@ -11,15 +11,25 @@ scenario hash) and the summary holds every run of the study exactly once.
 
 A run that fails with a :class:`SpaceRobotError` (singular task, unreachable start,
 non-finite numbers, joint limits) is recorded with status ``failed``, its error type and
-message, and the study goes on. Any other exception is recorded with status ``error``, its
+message, and the study goes on. A run whose result file cannot be written (``ENOSPC``,
+``EACCES``, ...) is recorded with status ``io-error`` (``error_type`` is the OS error's
+code, ``error`` names the path); a full disk (``ENOSPC``, ``EDQUOT``) stops the study at
+once (:class:`BatchError`). Any other exception is recorded with status ``error``, its
 type, message and traceback: it is a bug, not a property of the scenario, and
 :class:`BatchReport` counts it separately (``spacerobot batch`` exits with status 3);
-``resume=True`` runs such runs again.
+``resume=True`` runs ``io-error`` and ``error`` runs again.
+
+One study at a time writes an output folder: :func:`run_study` holds its lock
+(:mod:`spacerobot.runs.lock`). The records are checked on reading: a damaged line is an
+error naming the file and the line; an incomplete last line (a runner killed while writing
+it) is dropped with a warning, and its run is run again.
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
+import errno
 import io
 import json
 import math
@@ -27,6 +37,7 @@ import os
 import sys
 import time
 import traceback
+import warnings
 from collections.abc import Iterator, Sequence
 from concurrent.futures import Executor, Future, as_completed
 from contextlib import contextmanager
@@ -34,8 +45,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import BatchError, SpaceRobotError
+from ..errors import BatchError, ResultError, SpaceRobotError, SpaceRobotWarning
 from .atomic import atomic_path, check_writable_target, write_text_atomic
+from .lock import folder_lock
 from .metrics import result_metrics
 from .study import RunSpec, Study, canonical_json
 
@@ -44,8 +56,13 @@ SUMMARY_CSV = "summary.csv"
 SUMMARY_PARQUET = "summary.parquet"
 STUDY_FILE = "study.json"
 RESULTS_DIR = "runs"
-#: Run statuses: finished with a result, failed with a spacerobot error, unexpected exception.
-STATUSES = ("ok", "failed", "error")
+#: Run statuses: finished with a result, failed with a spacerobot error, its result could not
+#: be written (an OS error), unexpected exception.
+STATUSES = ("ok", "failed", "io-error", "error")
+#: Statuses of the runs that ``resume`` does not run again.
+DONE = ("ok", "failed")
+#: OS error codes that mean "the disk is full": the study stops.
+DISK_FULL = ("ENOSPC", "EDQUOT")
 _HEAD = ("run", "hash")
 _STATUS_COLUMNS = ("status", "error_type", "error", "wall_s")
 
@@ -107,9 +124,7 @@ def _record(spec: RunSpec, outcome: Any, save_dir: str | None, wall: float) -> d
             raise outcome
         record["metrics"] = result_metrics(outcome)
         if save_dir is not None:
-            relative = Path(RESULTS_DIR) / spec.hash[:16]
-            outcome.save(Path(save_dir) / relative)
-            record["result_file"] = str(relative / "result.npz")
+            _save(record, outcome, Path(save_dir), Path(RESULTS_DIR) / spec.hash[:16])
     except SpaceRobotError as exc:
         record.update(status="failed", error_type=type(exc).__name__, error=str(exc))
     except Exception as exc:  # a bug: recorded, counted and reported, never hidden
@@ -118,6 +133,23 @@ def _record(spec: RunSpec, outcome: Any, save_dir: str | None, wall: float) -> d
                       traceback=traceback.format_exc())
     record["wall_s"] = wall
     return record
+
+
+def _save(record: dict[str, Any], result: Any, save_dir: Path, relative: Path) -> None:
+    """Write a run's ``result.npz``; on an OS error, mark its record ``io-error``."""
+    try:
+        result.save(save_dir / relative)
+    except (OSError, ResultError) as exc:
+        cause = exc if isinstance(exc, OSError) else exc.__cause__
+        code = (errno.errorcode.get(cause.errno, "OSError")
+                if isinstance(cause, OSError) and cause.errno else type(exc).__name__)
+        message = str(exc) if isinstance(exc, SpaceRobotError) else \
+            f"{cause.filename or save_dir / relative}: {cause.strerror or cause}"
+        record.update(status="io-error", error_type=code, error=" ".join(message.split()))
+        with contextlib.suppress(OSError):  # the run's folder, if it stayed empty
+            (save_dir / relative).rmdir()
+        return
+    record["result_file"] = str(relative / "result.npz")
 
 
 # -- records and summary ----------------------------------------------------------------------
@@ -137,6 +169,8 @@ class BatchReport:
             line was written) was removed from ``runs.jsonl``.
         summary: The summary CSV.
         parquet: The summary Parquet file, or ``None`` without pyarrow.
+        io_errors: Runs whose result file could not be written (status ``io-error``).
+        first_io_error: The error of the first of them (path and OS error), or ``None``.
     """
 
     out_dir: Path
@@ -149,11 +183,13 @@ class BatchReport:
     dropped_partial_line: bool
     summary: Path
     parquet: Path | None
+    io_errors: int = 0
+    first_io_error: str | None = None
 
     @property
     def exit_status(self) -> int:
-        """0 if every run is ok, 1 if some failed, 3 if some raised an unexpected error."""
-        return 3 if self.errors else (1 if self.failed else 0)
+        """0 all ok, 1 some failed, 2 some results not written, 3 some unexpected errors."""
+        return 3 if self.errors else 2 if self.io_errors else (1 if self.failed else 0)
 
 
 def read_records(out_dir: str | Path, repair: bool = False) -> tuple[dict[str, dict], bool]:
@@ -168,31 +204,66 @@ def read_records(out_dir: str | Path, repair: bool = False) -> tuple[dict[str, d
         The records and whether an incomplete last line was found.
 
     Raises:
-        BatchError: If a complete line is not a valid record.
+        BatchError: If a complete line is not a valid record (the message names the line
+            and what is wrong), or the file cannot be read or repaired.
     """
     path = Path(out_dir) / RUNS_FILE
     if not path.is_file():
         return {}, False
-    data = path.read_bytes()
-    cut = data.rfind(b"\n") + 1
-    partial = cut < len(data)
-    if partial and repair:
-        with open(path, "r+b") as fh:
-            fh.truncate(cut)
+    try:
+        data = path.read_bytes()
+        cut = data.rfind(b"\n") + 1
+        partial = cut < len(data)
+        if partial and repair:
+            with open(path, "r+b") as fh:
+                fh.truncate(cut)
+    except OSError as exc:
+        raise BatchError(f"{path}: cannot {'repair' if repair else 'read'} the records "
+                         f"({exc.strerror or exc})") from exc
     records: dict[str, dict] = {}
     for n, line in enumerate(data[:cut].splitlines(), start=1):
         if not line.strip():
             continue
         try:
             record = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise BatchError(f"{path}: line {n} is not valid JSON ({exc.msg}); the file is "
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            reason = exc.msg if isinstance(exc, json.JSONDecodeError) else "not UTF-8"
+            raise BatchError(f"{path}: line {n} is not valid JSON ({reason}); the file is "
                              "damaged: remove that line to resume") from None
-        if not (isinstance(record, dict) and isinstance(record.get("hash"), str)
-                and record.get("status") in STATUSES):
-            raise BatchError(f"{path}: line {n} is not a spacerobot run record")
+        problem = _record_problem(record)
+        if problem:
+            raise BatchError(f"{path}: line {n} is not a spacerobot run record: {problem}; "
+                             "the file is damaged: remove that line to resume")
         records[record["hash"]] = record
     return records, partial
+
+
+_RECORD_FIELDS: dict[str, tuple[type, ...]] = {
+    "run": (int,), "values": (dict,), "error_type": (str, type(None)),
+    "error": (str, type(None)), "result_file": (str, type(None)), "wall_s": (int, float),
+}
+
+
+def _record_problem(record: Any) -> str:
+    """What is wrong with a parsed line of runs.jsonl ('' for a valid record)."""
+    if not isinstance(record, dict):
+        return f"a JSON {type(record).__name__}, not a table"
+    if not isinstance(record.get("hash"), str) or not record["hash"]:
+        return "'hash' is missing or not a string"
+    if record.get("status") not in STATUSES:
+        return (f"unknown status {record.get('status')!r} (valid: "
+                f"{', '.join(STATUSES)})")
+    metrics = record.get("metrics")
+    if not isinstance(metrics, dict):
+        return f"'metrics' is not a table (got {type(metrics).__name__})"
+    for key, value in metrics.items():
+        if value is not None and (isinstance(value, bool)
+                                  or not isinstance(value, (int, float))):
+            return f"metric {key!r} is not a number (got {type(value).__name__})"
+    for key, kinds in _RECORD_FIELDS.items():
+        if key in record and (isinstance(record[key], bool) or not isinstance(record[key], kinds)):
+            return f"{key!r} has the wrong type ({type(record[key]).__name__})"
+    return ""
 
 
 def summary_rows(study: Study, records: dict[str, dict]) -> tuple[list[str], list[dict]]:
@@ -286,24 +357,51 @@ def load_summary(out_dir: str | Path) -> tuple[list[str], list[dict[str, str]]]:
         return list(reader.fieldnames or []), rows
 
 
+def _write_all(fd: int, data: bytes) -> None:
+    """Write all of ``data`` to the file descriptor ``fd``."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
 class _Recorder:
-    """Appends records to runs.jsonl as they arrive and keeps the summary current."""
+    """Appends records to runs.jsonl as they arrive and keeps the summary current.
+
+    The records of a chunk go out in one write and are synced to disk; a failed write is cut
+    off again (no partial line stays behind) and is a :class:`BatchError` naming the file.
+    """
 
     def __init__(self, out_dir: Path, study: Study, records: dict[str, dict],
                  every: float = 2.0) -> None:
         self.out_dir = out_dir
+        self.path = out_dir / RUNS_FILE
         self.study = study
         self.records = records
         self.every = every
         self.last = 0.0
-        self.fh = open(out_dir / RUNS_FILE, "a", encoding="utf-8")
+        try:
+            self.fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise BatchError(f"{self.path}: cannot open the records for writing "
+                             f"({exc.strerror or exc})") from exc
 
     def add(self, records: Sequence[dict]) -> None:
+        data = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records).encode()
+        try:
+            size = os.fstat(self.fd).st_size
+            try:
+                _write_all(self.fd, data)
+                os.fsync(self.fd)
+            except BaseException:
+                with contextlib.suppress(OSError):  # no half line: a resume runs them again
+                    os.ftruncate(self.fd, size)
+                raise
+        except OSError as exc:
+            raise BatchError(f"{self.path}: cannot append {len(records)} records "
+                             f"({exc.strerror or exc}); they are run again on resume=True")\
+                from exc
         for record in records:
-            self.fh.write(json.dumps(record, ensure_ascii=False) + "\n")
             self.records[record["hash"]] = record
-        self.fh.flush()
-        os.fsync(self.fh.fileno())
         if time.monotonic() - self.last >= self.every:
             self.flush()
 
@@ -312,7 +410,8 @@ class _Recorder:
         return write_summary(self.out_dir, self.study, self.records)
 
     def close(self) -> None:
-        self.fh.close()
+        with contextlib.suppress(OSError):
+            os.close(self.fd)
 
 
 #: Most runs in one chunk (runs of a chunk that share a robot are advanced together).
@@ -342,11 +441,8 @@ def _workers(executor: Executor) -> int:
     return count if isinstance(count, int) and count > 0 else _cores()
 
 
-def _prepare(out_dir: Path, resume: bool) -> None:
+def _prepare(out_dir: Path) -> None:
     check_writable_target(out_dir, kind="folder", error=BatchError)
-    if (out_dir / RUNS_FILE).exists() and not resume:
-        raise BatchError(f"output folder {out_dir}: already holds study results ({RUNS_FILE}); "
-                         "pass resume=True to continue that study, or choose another folder")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -378,26 +474,44 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
             shared folder).
         executor: Any ``concurrent.futures.Executor``; ``None`` runs in this process.
         resume: Continue a study in ``out_dir``: runs recorded as ``ok`` or ``failed`` are
-            skipped, runs recorded as ``error`` are run again.
+            skipped, runs recorded as ``io-error`` or ``error`` are run again.
         save_results: Also write each run's ``result.npz``.
         chunk_size: Runs per unit of work (default :func:`default_chunk_size`); the runs of a
             chunk that share a robot and tasks are advanced together.
         progress: Show a progress bar (tqdm) on stderr; default: when stderr is a terminal.
 
     Raises:
-        BatchError: If ``out_dir`` holds another study's records (or holds records without
-            ``resume``), or the executor fails (finished runs stay recorded).
+        BatchError: If another batch holds ``out_dir`` (its lock names the PID), ``out_dir``
+            holds another study's records (or holds records without ``resume``), a record
+            is damaged, the disk is full, a record cannot be written, or the executor fails
+            (finished runs stay recorded).
     """
     out_dir = Path(out_dir)
-    _prepare(out_dir, resume)
+    _prepare(out_dir)
+    with folder_lock(out_dir):
+        return _run_locked(study, out_dir, executor, resume, save_results, chunk_size,
+                           progress)
+
+
+def _run_locked(study: Study, out_dir: Path, executor: Executor | None, resume: bool,
+                save_results: bool, chunk_size: int | None,
+                progress: bool | None) -> BatchReport:
+    """:func:`run_study` in its locked output folder."""
+    if (out_dir / RUNS_FILE).exists() and not resume:
+        raise BatchError(f"output folder {out_dir}: already holds study results ({RUNS_FILE}); "
+                         "pass resume=True to continue that study, or choose another folder")
     records, partial = read_records(out_dir, repair=True)
+    if partial:
+        warnings.warn(f"{out_dir / RUNS_FILE}: dropped an incomplete last line (a batch "
+                      "stopped while writing it); its run is run again", SpaceRobotWarning,
+                      stacklevel=3)
     known = {spec.hash for spec in study.runs}
     foreign = [h for h in records if h not in known]
     if foreign:
         raise BatchError(f"{out_dir / RUNS_FILE}: {len(foreign)} recorded runs are not in "
                          f"this study ({study.source}; the study changed?); use another output "
                          "folder")
-    done = {h for h, rec in records.items() if rec["status"] in ("ok", "failed")}
+    done = {h for h, rec in records.items() if rec["status"] in DONE}
     if save_results:
         unsaved = sum(rec["status"] == "ok" and not rec.get("result_file")
                       for rec in records.values())
@@ -419,16 +533,23 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
     from tqdm import tqdm
 
     recorder = _Recorder(out_dir, study, records)
-    failures = 0
+    failures = ran = 0
     with tqdm(total=len(todo), desc=study.name, unit="run", file=sys.stderr,
               dynamic_ncols=True, disable=not progress) as bar:
         def take(rows: list[dict]) -> None:
-            nonlocal failures
+            nonlocal failures, ran
             recorder.add(rows)
+            ran += len(rows)
             failures += sum(row["status"] != "ok" for row in rows)
             bar.update(len(rows))
             if failures:
                 bar.set_postfix_str(f"failed {failures}")
+            full = next((row for row in rows if row["status"] == "io-error"
+                         and row["error_type"] in DISK_FULL), None)
+            if full is not None:  # no point in running the others
+                raise BatchError(f"{full['error']}: the disk is full; stopped after {ran} of "
+                                 f"{len(todo)} runs (the runs without a saved result are run "
+                                 "again on resume=True once there is space)")
 
         futures: dict[Future, list[RunSpec]] = {}
         try:
@@ -448,17 +569,24 @@ def run_study(study: Study, out_dir: str | Path, executor: Executor | None = Non
                             f"{type(exc).__name__}: {detail}; finished runs are recorded in "
                             f"{out_dir / RUNS_FILE} (continue with resume=True)") from exc
                     take(rows)
-        finally:
+        except BaseException:
             for future in futures:
                 future.cancel()
             recorder.close()
-            csv_path, parquet_path = recorder.flush()
+            with contextlib.suppress(SpaceRobotError):  # the first error is the one to show
+                recorder.flush()
+            raise
+        recorder.close()
+        csv_path, parquet_path = recorder.flush()
     statuses = [records[s.hash]["status"] for s in study.runs if s.hash in records]
+    io_errors = [records[s.hash]["error"] for s in study.runs
+                 if records.get(s.hash, {}).get("status") == "io-error"]
     return BatchReport(out_dir=out_dir, total=len(study.runs),
                        skipped=len(study.runs) - len(todo), ran=len(todo),
                        ok=statuses.count("ok"), failed=statuses.count("failed"),
                        errors=statuses.count("error"), dropped_partial_line=partial,
-                       summary=csv_path, parquet=parquet_path)
+                       summary=csv_path, parquet=parquet_path, io_errors=len(io_errors),
+                       first_io_error=io_errors[0] if io_errors else None)
 
 
 @contextmanager
@@ -508,9 +636,9 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
     if count == 1:
         yield None
         return
-    from concurrent.futures import ProcessPoolExecutor
+    from .workers import process_pool
 
-    pool = ProcessPoolExecutor(max_workers=count)
+    pool = process_pool(count)  # the workers ignore Ctrl-C and die with this process
     try:
         yield pool
     except BaseException:
