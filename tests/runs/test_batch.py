@@ -336,7 +336,8 @@ def test_incomplete_last_record_is_dropped_and_rerun(small, tmp_path):
     out.mkdir()
     lines = (serial / "runs.jsonl").read_text().splitlines(keepends=True)
     (out / "runs.jsonl").write_text("".join(lines[:5]) + lines[5][:40])  # killed mid-line
-    report = batch_mod.run_study(study, out, resume=True)
+    with pytest.warns(sr.SpaceRobotWarning, match="dropped an incomplete last line"):
+        report = batch_mod.run_study(study, out, resume=True)
     assert (report.skipped, report.ran, report.ok, report.dropped_partial_line) == (5, 7, 12, True)
     assert len((out / "runs.jsonl").read_text().splitlines()) == 12
     assert _without_wall(_csv(out)) == _without_wall(_csv(serial))

@@ -1,0 +1,471 @@
+"""A batch never loses or repeats a run: full disks, killed runners, two batches on one folder.
+
+Faults are injected at the OS boundary (``OSError`` with ``ENOSPC`` from the writers) or made
+real (``kill -9``, ``SIGINT`` to the process group, ``SIGSTOP``, read-only folders). Every
+subprocess has a time limit, so a hang fails the test.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from contextlib import contextmanager
+from pathlib import Path
+
+import psutil
+import pytest
+
+import spacerobot as sr
+from spacerobot.cli import main
+from spacerobot.errors import BatchError, SpaceRobotWarning
+from spacerobot.runs import atomic, results
+from spacerobot.runs import batch as batch_mod
+from spacerobot.runs.lock import LOCK_FILE
+from spacerobot.runs.study import load_study
+
+# 2 modes x 3 force factors = 6 runs at dt = 50 ms (a few seconds in all)
+TINY = """
+name = "tiny"
+base = "paper-1"
+[set]
+dt = 0.05
+[grid]
+momentum = ["ignored", "considered"]
+"loads[0].force" = { values = [0.0, 0.5, 1.0], apply = "scale" }
+"""
+# 16 runs at dt = 10 ms: long enough to be stopped half-way
+LONGER = """
+name = "longer"
+base = "paper-1"
+[set]
+dt = 0.01
+[grid]
+momentum = ["ignored", "considered"]
+"loads[0].force" = { linspace = [0.0, 1.0, 8], apply = "scale" }
+"""
+ENV = dict(os.environ, PYTHONPATH=str(Path(sr.__file__).parents[1]))
+NO_SPACE = os.strerror(errno.ENOSPC)
+
+
+def _study(tmp_path: Path, text: str = TINY) -> tuple[Path, object]:
+    path = tmp_path / "study.toml"
+    path.write_text(text, encoding="utf-8")
+    return path, load_study(path)
+
+
+def _lines(out: Path) -> list[dict]:
+    return [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+
+
+def _files(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+def _one_error_line(err: str) -> str:
+    lines = err.splitlines()
+    assert len(lines) == 1, f"expected one line on stderr, got {err!r}"
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def _full_disk_after(monkeypatch: pytest.MonkeyPatch, saves: int) -> list[int]:
+    """Make every ``result.npz`` after the first ``saves`` fail half-way with ENOSPC."""
+    real = results.write_npz
+    count = [0]
+
+    def writer(file, **arrays):
+        count[0] += 1
+        if count[0] <= saves:
+            return real(file, **arrays)
+        file.write(b"PK\x03\x04 partial")
+        raise OSError(errno.ENOSPC, NO_SPACE)
+
+    monkeypatch.setattr(results, "write_npz", writer)
+    return count
+
+
+def _batch(path: Path, out: Path, *options: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "spacerobot", "batch", str(path), "--out",
+                             str(out), *options], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def _wait_for(condition, proc: subprocess.Popen, limit: float = 120.0) -> None:
+    deadline = time.monotonic() + limit
+    while not condition():
+        if proc.poll() is not None:
+            raise AssertionError(f"the batch ended first ({proc.returncode}): "
+                                 f"{proc.stderr.read() if proc.stderr else ''}")
+        if time.monotonic() > deadline:
+            raise AssertionError("timed out waiting for the batch")
+        time.sleep(0.02)
+
+
+def _recorded(out: Path, n: int):
+    runs = out / "runs.jsonl"
+    return lambda: runs.is_file() and runs.read_bytes().count(b"\n") >= n
+
+
+def _all_dead(processes: list[psutil.Process], limit: float) -> list[psutil.Process]:
+    """The processes still running (not gone, not a zombie) ``limit`` seconds from now."""
+    deadline = time.monotonic() + limit
+    while True:
+        alive = []
+        for p in processes:
+            try:
+                if p.status() != psutil.STATUS_ZOMBIE:
+                    alive.append(p)
+            except psutil.NoSuchProcess:
+                pass
+        if not alive or time.monotonic() > deadline:
+            return alive
+        time.sleep(0.05)
+
+
+def _resume_completes(path: Path, study, out: Path, capsys, *options: str) -> None:
+    """``--resume`` finishes the study: every run recorded ok exactly once, results saved."""
+    assert main(["batch", str(path), "--out", str(out), "--workers", "1", "--resume",
+                 *options]) == 0, capsys.readouterr().err
+    final, _ = batch_mod.read_records(out)
+    assert sorted(final) == sorted(run.hash for run in study.runs)
+    assert {rec["status"] for rec in final.values()} == {"ok"}
+    ok = Counter(rec["hash"] for rec in _lines(out) if rec["status"] == "ok")
+    assert set(ok.values()) == {1}, "a run was done twice"
+    if "--save-results" in options:
+        for rec in final.values():
+            assert sr.Result.load(out / rec["result_file"]).meta["scenario"]
+    assert not (out / LOCK_FILE).exists()
+
+
+# -- a full disk ---------------------------------------------------------------------------------
+def test_full_disk_stops_the_study_and_resume_writes_every_missing_result(tmp_path, monkeypatch,
+                                                                          capsys):
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    _full_disk_after(monkeypatch, saves=2)
+    status = main(["batch", str(path), "--out", str(out), "--workers", "1", "--chunk-size", "1",
+                   "--save-results"])
+    line = _one_error_line(capsys.readouterr().err)
+    assert status == 2
+    hash3 = study.runs[2].hash
+    target = out.resolve() / "runs" / hash3[:16] / "result.npz"
+    assert line == (f"spacerobot: error: {target}: cannot write ({NO_SPACE}): the disk is "
+                    "full; stopped after 3 of 6 runs (the runs without a saved result are run "
+                    "again on --resume once there is space)")
+    lines = _lines(out)  # stopped at once: the other three were not run
+    assert [(r["run"], r["status"]) for r in lines] == [(0, "ok"), (1, "ok"), (2, "io-error")]
+    assert (lines[2]["error_type"], lines[2]["result_file"]) == ("ENOSPC", None)
+    assert lines[2]["error"] == f"{target}: cannot write ({NO_SPACE})"
+    # no temporary file, no empty folder of the failed run, no lock
+    assert _files(out / "runs") == sorted(f"{r['hash'][:16]}/result.npz" for r in lines[:2])
+    assert not target.parent.exists() and not (out / LOCK_FILE).exists()
+    assert [r["status"] for r in batch_mod.read_records(out)[0].values()] == \
+        ["ok", "ok", "io-error"]
+
+    monkeypatch.undo()  # space again
+    _resume_completes(path, study, out, capsys, "--save-results")
+    assert "ran 4 runs (2 already recorded)" in capsys.readouterr().out
+
+
+def test_io_error_of_one_run_is_its_own_status_and_the_study_goes_on(tmp_path, monkeypatch):
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    real = results.write_npz
+    denied = study.runs[1].hash[:16]
+
+    def writer(file, **arrays):
+        if denied in str(file.name):
+            raise OSError(errno.EACCES, os.strerror(errno.EACCES))
+        return real(file, **arrays)
+
+    monkeypatch.setattr(results, "write_npz", writer)
+    report = batch_mod.run_study(study, out, save_results=True)
+    assert (report.ok, report.failed, report.errors, report.io_errors) == (5, 0, 0, 1)
+    assert report.exit_status == 2 and os.strerror(errno.EACCES) in report.first_io_error
+    rows = {r["run"]: r for r in _lines(out)}
+    assert (rows[1]["status"], rows[1]["error_type"]) == ("io-error", "EACCES")
+    monkeypatch.undo()
+    report = batch_mod.run_study(study, out, resume=True, save_results=True)
+    assert (report.ran, report.ok, report.io_errors, report.exit_status) == (1, 6, 0, 0)
+
+
+def test_full_disk_while_appending_a_record(tmp_path, monkeypatch, capsys):
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    real = batch_mod._write_all
+    appends = [0]
+
+    def write_all(fd, data):
+        appends[0] += 1
+        if appends[0] == 3:  # half the line reaches the disk, then it is full
+            os.write(fd, data[:len(data) // 2])
+            raise OSError(errno.ENOSPC, NO_SPACE)
+        return real(fd, data)
+
+    monkeypatch.setattr(batch_mod, "_write_all", write_all)
+    status = main(["batch", str(path), "--out", str(out), "--workers", "1", "--chunk-size", "1"])
+    line = _one_error_line(capsys.readouterr().err)
+    assert status == 2
+    assert line == (f"spacerobot: error: {out / 'runs.jsonl'}: cannot append 1 records "
+                    f"({NO_SPACE}); they are run again on --resume")
+    data = (out / "runs.jsonl").read_bytes()
+    assert data.endswith(b"\n") and data.count(b"\n") == 2  # the half line was cut off
+    monkeypatch.undo()
+    _resume_completes(path, study, out, capsys)
+
+
+def test_full_disk_with_two_workers_is_one_line(tmp_path):
+    """The workers (forked with the patched writer) fill the disk: one line, no traceback."""
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    code = ("import errno, os, sys\n"
+            "from spacerobot.runs import results\n"
+            "def full(file, **arrays):\n"
+            "    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))\n"
+            "results.write_npz = full\n"
+            "from spacerobot.cli import main\n"
+            "sys.exit(main(sys.argv[1:]))\n")
+    done = subprocess.run([sys.executable, "-c", code, "batch", str(path), "--out", str(out),
+                           "--workers", "2", "--chunk-size", "1", "--save-results"],
+                          env=ENV, capture_output=True, text=True, timeout=180)
+    assert done.returncode == 2, done.stderr
+    line = _one_error_line(done.stderr)
+    assert f"cannot write ({NO_SPACE}): the disk is full; stopped after" in line
+    statuses = [r["status"] for r in _lines(out)]
+    assert set(statuses) == {"io-error"} and len(statuses) < 6
+    if (out / "runs").exists():
+        assert _files(out / "runs") == []  # no result, no temporary file
+    assert not (out / LOCK_FILE).exists()
+
+
+# -- records checked on reading --------------------------------------------------------------------
+GOOD = {"run": 0, "hash": "a" * 64, "values": {}, "status": "ok", "error_type": None,
+        "error": None, "metrics": {"x": 1.0}, "result_file": None, "wall_s": 0.1}
+
+
+@pytest.mark.parametrize("bad, expected", [
+    ({"metrics": [1, 2]}, "'metrics' is not a table (got list)"),
+    ({"metrics": {"x": "big"}}, "metric 'x' is not a number (got str)"),
+    ({"status": "done"}, "unknown status 'done' (valid: ok, failed, io-error, error)"),
+    ({"hash": 5}, "'hash' is missing or not a string"),
+    ({"run": "0"}, "'run' has the wrong type (str)"),
+])
+def test_a_damaged_record_is_one_line_naming_file_and_line(tmp_path, bad, expected):
+    out = tmp_path / "out"
+    out.mkdir()
+    lines = [GOOD, {**GOOD, "hash": "b" * 64, **bad}]
+    (out / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    with pytest.raises(BatchError) as info:
+        batch_mod.read_records(out)
+    assert str(info.value) == (f"{out / 'runs.jsonl'}: line 2 is not a spacerobot run record: "
+                               f"{expected}; the file is damaged: remove that line to resume")
+
+
+def test_damaged_record_from_the_command_line(tmp_path, capsys):
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "runs.jsonl").write_text(json.dumps({**GOOD, "hash": study.runs[0].hash,
+                                                "metrics": "none"}) + "\n")
+    assert main(["batch", str(path), "--out", str(out), "--workers", "1", "--resume"]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert line == (f"spacerobot: error: {out / 'runs.jsonl'}: line 1 is not a spacerobot run "
+                    "record: 'metrics' is not a table (got str); the file is damaged: remove "
+                    "that line to resume")
+    assert not (out / LOCK_FILE).exists()
+
+
+def test_truncated_last_record_is_a_warning_and_its_run_is_run_again(tmp_path, capsys):
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    assert main(["batch", str(path), "--out", str(out), "--workers", "1"]) == 0
+    lines = (out / "runs.jsonl").read_text().splitlines(keepends=True)
+    (out / "runs.jsonl").write_text("".join(lines[:4]) + lines[4][:30])  # killed mid-append
+    capsys.readouterr()
+    assert main(["batch", str(path), "--out", str(out), "--workers", "1", "--resume"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == (f"spacerobot: warning: {out / 'runs.jsonl'}: dropped an incomplete "
+                            "last line (a batch stopped while writing it); its run is run "
+                            "again\n")
+    assert "ran 2 runs (4 already recorded)" in captured.out
+    assert Counter(r["hash"] for r in _lines(out)) == Counter(r.hash for r in study.runs)
+
+
+# -- read-only output folders ----------------------------------------------------------------------
+@contextmanager
+def _read_only(path: Path):
+    """``path`` read-only for this process: chmod, or ``chattr +i`` for root (skip if neither)."""
+    if os.geteuid() != 0:
+        path.chmod(0o555)
+        try:
+            yield
+        finally:
+            path.chmod(0o755)
+        return
+    if shutil.which("chattr") is None or subprocess.run(
+            ["chattr", "+i", str(path)], capture_output=True, timeout=30).returncode != 0:
+        pytest.skip("root, and chattr +i is not available here")
+    try:
+        yield
+    finally:
+        subprocess.run(["chattr", "-i", str(path)], capture_output=True, timeout=30)
+
+
+@pytest.mark.parametrize("what", ["folder", "records"])
+def test_resume_on_a_read_only_folder_is_one_line(tmp_path, capsys, what):
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    assert main(["batch", str(path), "--out", str(out), "--workers", "1"]) == 0
+    before = {p: p.read_bytes() for p in out.iterdir()}
+    capsys.readouterr()
+    with _read_only(out if what == "folder" else out / "runs.jsonl"):
+        status = main(["batch", str(path), "--out", str(out), "--workers", "1", "--resume"])
+        line = _one_error_line(capsys.readouterr().err)
+    assert status == 2
+    expected = (f"--out {out}: folder {out} is not writable" if what == "folder" else
+                f"{out / 'runs.jsonl'}: cannot open the records for writing (")
+    assert line.startswith(f"spacerobot: error: {expected}"), line
+    assert {p: p.read_bytes() for p in out.iterdir()} == before  # nothing changed, no stray
+
+
+# -- run --html: all outputs or none -------------------------------------------------------------
+def test_run_whose_html_cannot_be_written_leaves_no_result(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("meshcat")
+    real = atomic.os.replace
+
+    def replace(src, dst):
+        if str(dst).endswith(".html"):
+            raise OSError(errno.ENOSPC, NO_SPACE)
+        return real(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    out, html = tmp_path / "out", tmp_path / "page.html"
+    status = main(["run", "paper-1", "--dt", "0.05", "--out", str(out), "--html", str(html)])
+    line = _one_error_line(capsys.readouterr().err)
+    assert status == 2
+    assert line == f"spacerobot: error: {html}: cannot write ({NO_SPACE})"
+    assert _files(tmp_path) == []  # no result.npz, no page, no temporary file
+    assert not out.exists()  # the folder it created is gone too
+
+
+# -- locked output folder ------------------------------------------------------------------------
+def test_two_batches_on_one_folder_the_second_is_refused(tmp_path, capsys):
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    first = _batch(path, out, "--workers", "1", "--chunk-size", "1")
+    try:
+        _wait_for(lambda: (out / LOCK_FILE).is_file()
+                  and (out / LOCK_FILE).read_text().endswith("\n"), first)
+        os.kill(first.pid, signal.SIGSTOP)  # holds the lock as long as the test needs it
+        owner = json.loads((out / LOCK_FILE).read_text())
+        assert owner["pid"] == first.pid and owner["host"]
+        for resume in ([], ["--resume"]):
+            assert main(["batch", str(path), "--out", str(out), "--workers", "1",
+                         *resume]) == 2
+            line = _one_error_line(capsys.readouterr().err)
+            assert line.startswith(f"spacerobot: error: --out {out}: in use by another batch, "
+                                   f"PID {first.pid} on host {owner['host']} (since "), line
+            assert line.endswith(f"wait for it to end or stop it (lock file {out / LOCK_FILE})")
+    finally:
+        os.kill(first.pid, signal.SIGCONT)
+    _, err = first.communicate(timeout=180)
+    assert first.returncode == 0, err
+    assert sorted(r["hash"] for r in _lines(out)) == sorted(r.hash for r in study.runs)
+    assert not (out / LOCK_FILE).exists()
+
+
+def test_stale_lock_of_a_dead_process_is_taken_over_with_a_warning(tmp_path):
+    _, study = _study(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait(timeout=60)
+    (out / LOCK_FILE).write_text(json.dumps({"pid": gone.pid, "host": "elsewhere",
+                                             "since": "2026-01-01T00:00:00Z"}) + "\n")
+    with pytest.warns(SpaceRobotWarning) as caught:
+        report = batch_mod.run_study(study, out)
+    assert report.ok == 6
+    assert [str(w.message) for w in caught] == [
+        f"output folder {out}: took over the lock of a batch that is gone (PID {gone.pid} on "
+        f"host elsewhere (since 2026-01-01T00:00:00Z); lock file {out / LOCK_FILE})"]
+    assert not (out / LOCK_FILE).exists()
+
+
+# -- killed and interrupted batches --------------------------------------------------------------
+def test_sigkill_of_the_batch_leaves_no_worker_alive(tmp_path, capsys):
+    path, study = _study(tmp_path, LONGER)
+    out = tmp_path / "out"
+    proc = _batch(path, out, "--workers", "2", "--chunk-size", "1", "--save-results")
+    try:
+        _wait_for(_recorded(out, 1), proc)
+        workers = psutil.Process(proc.pid).children()
+        assert len(workers) == 2
+    finally:
+        proc.kill()  # the main process only, not its group
+        proc.communicate(timeout=60)
+    assert _all_dead(workers, 5.0) == [], "workers outlived their batch"
+    assert (out / LOCK_FILE).exists()  # left behind: stale, taken over by the resume
+    capsys.readouterr()
+    _resume_completes(path, study, out, capsys, "--save-results")
+    assert "took over the lock of a batch that is gone" in capsys.readouterr().err
+
+
+def test_parent_watchdog_ends_an_orphaned_worker(tmp_path):
+    """Where prctl is missing, the watchdog thread alone ends a worker whose parent is gone."""
+    code = ("import time; from spacerobot.runs.workers import _watch_parent; "
+            "_watch_parent(0); time.sleep(60)")  # parent 0: "the parent is gone"
+    started = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 1 and done.stderr == ""
+    assert time.monotonic() - started < 30
+
+
+def test_ctrl_c_during_batch_with_two_workers_is_one_line(tmp_path, capsys):
+    path, study = _study(tmp_path, LONGER)
+    out = tmp_path / "out"
+    proc = _batch(path, out, "--workers", "2", "--chunk-size", "1")
+    try:
+        _wait_for(_recorded(out, 1), proc)
+        workers = psutil.Process(proc.pid).children()
+        os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole group
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+    assert proc.returncode == 130
+    assert _one_error_line(err) == (f"spacerobot: interrupted; finished runs are recorded in "
+                                    f"{out / 'runs.jsonl'}; continue with --resume")
+    assert _all_dead(workers, 5.0) == []
+    assert not (out / LOCK_FILE).exists()
+    _resume_completes(path, study, out, capsys)
+
+
+def test_ctrl_c_during_run_exits_130_without_traceback(tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "spacerobot", "run", "paper-3", "--dt",
+                             "0.0005", "--out", str(out)], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        process = psutil.Process(proc.pid)
+        deadline = time.monotonic() + 120
+        while process.cpu_times().user < 1.5 and proc.poll() is None:  # imports done
+            assert time.monotonic() < deadline, "timed out waiting for the run"
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+    assert proc.returncode == 130, err
+    assert _one_error_line(err) in ("spacerobot: run: interrupted", "spacerobot: interrupted")
+    assert not out.exists()
