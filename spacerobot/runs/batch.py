@@ -357,18 +357,21 @@ def load_summary(out_dir: str | Path) -> tuple[list[str], list[dict[str, str]]]:
         return list(reader.fieldnames or []), rows
 
 
-def _write_all(fd: int, data: bytes) -> None:
-    """Write all of ``data`` to the file descriptor ``fd``."""
+def _write_all(fd: int, data: bytes, done: list[int]) -> None:
+    """Write all of ``data`` to the file descriptor ``fd``; ``done[0]``: bytes written."""
     view = memoryview(data)
     while view:
-        view = view[os.write(fd, view):]
+        count = os.write(fd, view)
+        done[0] += count
+        view = view[count:]
 
 
 class _Recorder:
     """Appends records to runs.jsonl as they arrive and keeps the summary current.
 
-    The records of a chunk go out in one write and are synced to disk; a failed write is cut
-    off again (no partial line stays behind) and is a :class:`BatchError` naming the file.
+    The records of a chunk go out in one write and are synced to disk; a write that fails or
+    is interrupted half-way is cut off again (no partial line stays behind); a failed one is
+    a :class:`BatchError` naming the file.
     """
 
     def __init__(self, out_dir: Path, study: Study, records: dict[str, dict],
@@ -387,14 +390,16 @@ class _Recorder:
 
     def add(self, records: Sequence[dict]) -> None:
         data = "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in records).encode()
+        done = [0]
         try:
             size = os.fstat(self.fd).st_size
             try:
-                _write_all(self.fd, data)
+                _write_all(self.fd, data, done)
                 os.fsync(self.fd)
-            except BaseException:
-                with contextlib.suppress(OSError):  # no half line: a resume runs them again
-                    os.ftruncate(self.fd, size)
+            except BaseException as exc:
+                if isinstance(exc, OSError) or done[0] < len(data):
+                    with contextlib.suppress(OSError):  # no half line: resume runs them again
+                        os.ftruncate(self.fd, size)
                 raise
         except OSError as exc:
             raise BatchError(f"{self.path}: cannot append {len(records)} records "
@@ -520,10 +525,23 @@ def _run_locked(study: Study, out_dir: Path, executor: Executor | None, resume: 
                              "result (recorded without save_results=True); resume without "
                              "save_results=True, or run into a new folder")
     todo = [spec for spec in study.runs if spec.hash not in done]
-    write_text_atomic(out_dir / STUDY_FILE, json.dumps(_study_json(study), indent=1) + "\n",
-                      newline="", error=BatchError)
     if chunk_size is not None and (chunk_size < 1 or isinstance(chunk_size, bool)):
         raise BatchError(f"chunk size must be ≥ 1, got {chunk_size}")
+    recorder = _Recorder(out_dir, study, records)  # first: unwritable records change nothing
+    try:
+        return _run_todo(study, out_dir, executor, todo, records, partial, recorder,
+                         save_results, chunk_size, progress)
+    finally:
+        recorder.close()
+
+
+def _run_todo(study: Study, out_dir: Path, executor: Executor | None, todo: list[RunSpec],
+              records: dict[str, dict], partial: bool, recorder: _Recorder,
+              save_results: bool, chunk_size: int | None,
+              progress: bool | None) -> BatchReport:
+    """Run the runs ``todo`` of a study and record them with ``recorder``."""
+    write_text_atomic(out_dir / STUDY_FILE, json.dumps(_study_json(study), indent=1) + "\n",
+                      newline="", error=BatchError)
     size = chunk_size or default_chunk_size(
         len(todo), _workers(executor) if executor is not None else 1)
     chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
@@ -532,7 +550,6 @@ def _run_locked(study: Study, out_dir: Path, executor: Executor | None, resume: 
         progress = sys.stderr.isatty()
     from tqdm import tqdm
 
-    recorder = _Recorder(out_dir, study, records)
     failures = ran = 0
     with tqdm(total=len(todo), desc=study.name, unit="run", file=sys.stderr,
               dynamic_ncols=True, disable=not progress) as bar:
@@ -572,11 +589,9 @@ def _run_locked(study: Study, out_dir: Path, executor: Executor | None, resume: 
         except BaseException:
             for future in futures:
                 future.cancel()
-            recorder.close()
             with contextlib.suppress(SpaceRobotError):  # the first error is the one to show
                 recorder.flush()
             raise
-        recorder.close()
         csv_path, parquet_path = recorder.flush()
     statuses = [records[s.hash]["status"] for s in study.runs if s.hash in records]
     io_errors = [records[s.hash]["error"] for s in study.runs

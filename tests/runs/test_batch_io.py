@@ -60,6 +60,24 @@ def _study(tmp_path: Path, text: str = TINY) -> tuple[Path, object]:
     return path, load_study(path)
 
 
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    """The output folder of the tiny study, run once (copy it to change it)."""
+    folder = tmp_path_factory.mktemp("finished")
+    path, study = _study(folder)
+    report = batch_mod.run_study(study, folder / "out")
+    assert (report.ok, report.exit_status) == (6, 0)
+    return folder / "out"
+
+
+def _finished_copy(finished: Path, tmp_path: Path) -> tuple[Path, object, Path]:
+    """A study file, its study and a copy of its finished output folder in ``tmp_path``."""
+    path, study = _study(tmp_path)
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    return path, study, out
+
+
 def _lines(out: Path) -> list[dict]:
     return [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
 
@@ -202,12 +220,12 @@ def test_full_disk_while_appending_a_record(tmp_path, monkeypatch, capsys):
     real = batch_mod._write_all
     appends = [0]
 
-    def write_all(fd, data):
+    def write_all(fd, data, done):
         appends[0] += 1
         if appends[0] == 3:  # half the line reaches the disk, then it is full
-            os.write(fd, data[:len(data) // 2])
+            done[0] += os.write(fd, data[:len(data) // 2])
             raise OSError(errno.ENOSPC, NO_SPACE)
-        return real(fd, data)
+        return real(fd, data, done)
 
     monkeypatch.setattr(batch_mod, "_write_all", write_all)
     status = main(["batch", str(path), "--out", str(out), "--workers", "1", "--chunk-size", "1"])
@@ -282,10 +300,9 @@ def test_damaged_record_from_the_command_line(tmp_path, capsys):
     assert not (out / LOCK_FILE).exists()
 
 
-def test_truncated_last_record_is_a_warning_and_its_run_is_run_again(tmp_path, capsys):
-    path, study = _study(tmp_path)
-    out = tmp_path / "out"
-    assert main(["batch", str(path), "--out", str(out), "--workers", "1"]) == 0
+def test_truncated_last_record_is_a_warning_and_its_run_is_run_again(finished, tmp_path,
+                                                                     capsys):
+    path, study, out = _finished_copy(finished, tmp_path)
     lines = (out / "runs.jsonl").read_text().splitlines(keepends=True)
     (out / "runs.jsonl").write_text("".join(lines[:4]) + lines[4][:30])  # killed mid-append
     capsys.readouterr()
@@ -319,10 +336,8 @@ def _read_only(path: Path):
 
 
 @pytest.mark.parametrize("what", ["folder", "records"])
-def test_resume_on_a_read_only_folder_is_one_line(tmp_path, capsys, what):
-    path, study = _study(tmp_path)
-    out = tmp_path / "out"
-    assert main(["batch", str(path), "--out", str(out), "--workers", "1"]) == 0
+def test_resume_on_a_read_only_folder_is_one_line(finished, tmp_path, capsys, what):
+    path, study, out = _finished_copy(finished, tmp_path)
     before = {p: p.read_bytes() for p in out.iterdir()}
     capsys.readouterr()
     with _read_only(out if what == "folder" else out / "runs.jsonl"):
@@ -428,8 +443,8 @@ def test_parent_watchdog_ends_an_orphaned_worker(tmp_path):
     assert time.monotonic() - started < 30
 
 
-def test_ctrl_c_during_batch_with_two_workers_is_one_line(tmp_path, capsys):
-    path, study = _study(tmp_path, LONGER)
+def test_ctrl_c_during_batch_with_two_workers_is_one_line(tmp_path):
+    path, _ = _study(tmp_path, LONGER)
     out = tmp_path / "out"
     proc = _batch(path, out, "--workers", "2", "--chunk-size", "1")
     try:
@@ -446,7 +461,8 @@ def test_ctrl_c_during_batch_with_two_workers_is_one_line(tmp_path, capsys):
                                     f"{out / 'runs.jsonl'}; continue with --resume")
     assert _all_dead(workers, 5.0) == []
     assert not (out / LOCK_FILE).exists()
-    _resume_completes(path, study, out, capsys)
+    recorded, _ = batch_mod.read_records(out)  # what finished is recorded, once
+    assert 1 <= len(recorded) < 16 and len(_lines(out)) == len(recorded)
 
 
 def test_ctrl_c_during_run_exits_130_without_traceback(tmp_path):
