@@ -48,7 +48,7 @@ def _read_owner(text: str) -> dict[str, Any] | None:
 
 def _describe(owner: dict[str, Any] | None) -> str:
     if owner is None:
-        return "a process that has not written its PID yet"
+        return "no PID in the lock file yet"
     return (f"PID {owner['pid']} on host {owner.get('host', '?')} "
             f"(since {owner.get('since', '?')})")
 
@@ -68,7 +68,7 @@ def _in_use(path: Path, owner: dict[str, Any] | None) -> BatchError:
                       f"{_describe(owner)}; wait for it to end or stop it (lock file {path})")
 
 
-def _warn_stale(path: Path, owner: dict[str, Any]) -> None:
+def _warn_stale(path: Path, owner: dict[str, Any] | None) -> None:
     warnings.warn(f"output folder {path.parent}: took over the lock of a batch that is gone "
                   f"({_describe(owner)}; lock file {path})", SpaceRobotWarning, stacklevel=4)
 
@@ -89,9 +89,9 @@ def _acquire_flock(path: Path) -> int:
             if not same:  # locked a file its owner removed on release: try again
                 os.close(fd)
                 continue
-            previous = _read_owner(_read_fd(fd))
-            if previous is not None:  # the kernel lock is free: its owner is gone
-                _warn_stale(path, previous)
+            text = _read_fd(fd)
+            if text.strip():  # the kernel lock is free: its owner is gone
+                _warn_stale(path, _read_owner(text))
             os.ftruncate(fd, 0)
             os.pwrite(fd, _owner_text().encode(), 0)
             os.fsync(fd)
