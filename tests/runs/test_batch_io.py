@@ -7,6 +7,7 @@ subprocess has a time limit, so a hang fails the test.
 
 from __future__ import annotations
 
+import csv
 import errno
 import json
 import os
@@ -76,6 +77,11 @@ def _finished_copy(finished: Path, tmp_path: Path) -> tuple[Path, object, Path]:
     out = tmp_path / "out"
     shutil.copytree(finished, out)
     return path, study, out
+
+
+def _csv_rows(out: Path) -> list[dict[str, str]]:
+    with open(out / "summary.csv", encoding="utf-8", newline="") as fh:
+        return list(csv.DictReader(fh))
 
 
 def _lines(out: Path) -> list[dict]:
@@ -192,7 +198,8 @@ def test_full_disk_stops_the_study_and_resume_writes_every_missing_result(tmp_pa
     assert "ran 4 runs (2 already recorded)" in capsys.readouterr().out
 
 
-def test_io_error_of_one_run_is_its_own_status_and_the_study_goes_on(tmp_path, monkeypatch):
+def test_io_error_of_one_run_is_its_own_status_and_the_study_goes_on(tmp_path, monkeypatch,
+                                                                     capsys):
     path, study = _study(tmp_path)
     out = tmp_path / "out"
     real = results.write_npz
@@ -204,11 +211,19 @@ def test_io_error_of_one_run_is_its_own_status_and_the_study_goes_on(tmp_path, m
         return real(file, **arrays)
 
     monkeypatch.setattr(results, "write_npz", writer)
-    report = batch_mod.run_study(study, out, save_results=True)
-    assert (report.ok, report.failed, report.errors, report.io_errors) == (5, 0, 0, 1)
-    assert report.exit_status == 2 and os.strerror(errno.EACCES) in report.first_io_error
+    status = main(["batch", str(path), "--out", str(out), "--workers", "1", "--save-results"])
+    captured = capsys.readouterr()
+    assert status == 2
     rows = {r["run"]: r for r in _lines(out)}
-    assert (rows[1]["status"], rows[1]["error_type"]) == ("io-error", "EACCES")
+    assert [rows[k]["status"] for k in range(6)] == ["ok", "io-error", "ok", "ok", "ok", "ok"]
+    target = out.resolve() / "runs" / denied / "result.npz"
+    assert (rows[1]["error_type"], rows[1]["error"]) == \
+        ("EACCES", f"{target}: cannot write ({os.strerror(errno.EACCES)})")
+    assert "ok 5, failed 0, io-errors 1, errors 0 of 6" in captured.out
+    assert _one_error_line(captured.err) == (
+        f"spacerobot: error: 1 runs could not save their result (status io-error; first: "
+        f"{rows[1]['error']}); continue with --resume")
+    assert [r["status"] for r in _csv_rows(out)] == [rows[k]["status"] for k in range(6)]
     monkeypatch.undo()
     report = batch_mod.run_study(study, out, resume=True, save_results=True)
     assert (report.ran, report.ok, report.io_errors, report.exit_status) == (1, 6, 0, 0)
