@@ -13,6 +13,7 @@ import json
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -28,7 +29,7 @@ from spacerobot.cli import main
 from spacerobot.errors import BatchError, SpaceRobotWarning
 from spacerobot.runs import atomic, results
 from spacerobot.runs import batch as batch_mod
-from spacerobot.runs.lock import LOCK_FILE
+from spacerobot.runs.lock import LOCK_FILE, folder_lock
 from spacerobot.runs.study import load_study
 
 # 2 modes x 3 force factors = 6 runs at dt = 50 ms (a few seconds in all)
@@ -426,6 +427,51 @@ def test_stale_lock_of_a_dead_process_is_taken_over_with_a_warning(tmp_path):
         f"output folder {out}: took over the lock of a batch that is gone (PID {gone.pid} on "
         f"host elsewhere (since 2026-01-01T00:00:00Z); lock file {out / LOCK_FILE})"]
     assert not (out / LOCK_FILE).exists()
+
+
+def test_lock_in_one_process_and_released_without_a_trace(tmp_path, recwarn):
+    with folder_lock(tmp_path) as lock:
+        owner = json.loads(lock.read_text())
+        assert (owner["pid"], owner["host"]) == (os.getpid(), socket.gethostname())
+        with pytest.raises(BatchError, match=f"in use by another batch, PID {os.getpid()} "):
+            with folder_lock(tmp_path):
+                pass
+    assert not lock.exists()
+    with folder_lock(tmp_path):  # free again, and nothing stale to warn about
+        pass
+    assert [w for w in recwarn if issubclass(w.category, SpaceRobotWarning)] == []
+
+
+def test_batches_starting_together_one_gets_the_lock(tmp_path):
+    # each tries at the same instant, then leaves a mark; the winner holds on until all tried
+    code = ("import os, sys, time\n"
+            "from pathlib import Path\n"
+            "from spacerobot.errors import BatchError\n"
+            "from spacerobot.runs.lock import folder_lock\n"
+            "folder, marks = Path(sys.argv[1]), Path(sys.argv[3])\n"
+            "time.sleep(max(0.0, float(sys.argv[2]) - time.time()))\n"
+            "try:\n"
+            "    with folder_lock(folder):\n"
+            "        (marks / str(os.getpid())).touch()\n"
+            "        limit = time.monotonic() + 60\n"
+            "        while len(list(marks.iterdir())) < 4 and time.monotonic() < limit:\n"
+            "            time.sleep(0.01)\n"
+            "        print('locked')\n"
+            "except BatchError:\n"
+            "    (marks / str(os.getpid())).touch()\n"
+            "    print('refused')\n")
+    folder, marks = tmp_path / "out", tmp_path / "marks"
+    folder.mkdir()
+    marks.mkdir()
+    start = str(time.time() + 3.0)
+    procs = [subprocess.Popen([sys.executable, "-c", code, str(folder), start, str(marks)],
+                              env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True) for _ in range(4)]
+    outcomes = [p.communicate(timeout=120) for p in procs]
+    assert all(p.returncode == 0 for p in procs), outcomes
+    assert sorted(out.strip() for out, _ in outcomes) == ["locked", "refused", "refused",
+                                                           "refused"]
+    assert not (folder / LOCK_FILE).exists()
 
 
 # -- killed and interrupted batches --------------------------------------------------------------
