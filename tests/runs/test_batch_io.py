@@ -476,7 +476,7 @@ def test_batches_starting_together_one_gets_the_lock(tmp_path):
 
 # -- killed and interrupted batches --------------------------------------------------------------
 def test_sigkill_of_the_batch_leaves_no_worker_alive(tmp_path, capsys):
-    path, study = _study(tmp_path, LONGER)
+    path, study = _study(tmp_path)
     out = tmp_path / "out"
     proc = _batch(path, out, "--workers", "2", "--chunk-size", "1", "--save-results")
     try:
@@ -487,6 +487,8 @@ def test_sigkill_of_the_batch_leaves_no_worker_alive(tmp_path, capsys):
         proc.kill()  # the main process only, not its group
         proc.communicate(timeout=60)
     assert _all_dead(workers, 5.0) == [], "workers outlived their batch"
+    recorded, _ = batch_mod.read_records(out)
+    assert 1 <= len(recorded) < 6, f"{len(recorded)} runs recorded before the kill"
     assert (out / LOCK_FILE).exists()  # left behind: stale, taken over by the resume
     capsys.readouterr()
     _resume_completes(path, study, out, capsys, "--save-results")
