@@ -15,7 +15,9 @@ function keeps raising the error class it documents.
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -44,6 +46,23 @@ def atomic_path(path: str | Path, *, error: ErrorClass = OutputError) -> Iterato
         if isinstance(exc, OSError):
             raise error(f"{path}: cannot write ({exc.strerror or exc})") from exc
         raise
+
+
+def remove_temporaries(path: str | Path) -> list[Path]:
+    """Remove the temporary files of :func:`atomic_path` for ``path`` that a killed writer left.
+
+    Only for a target that nobody else writes now (a batch's folder under its lock, a run's
+    folder while that run is written); returns the files removed.
+    """
+    path = Path(path)
+    pattern = re.compile(rf"\.{re.escape(path.stem)}-\d+-[0-9a-f]{{8}}{re.escape(path.suffix)}")
+    removed = []
+    for tmp in path.parent.glob(f".{glob.escape(path.stem)}-*"):
+        if pattern.fullmatch(tmp.name):
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+                removed.append(tmp)
+    return removed
 
 
 def write_bytes_atomic(path: str | Path, data: bytes, *,

@@ -46,7 +46,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import BatchError, ResultError, SpaceRobotError, SpaceRobotWarning
-from .atomic import atomic_path, check_writable_target, write_text_atomic
+from .atomic import atomic_path, check_writable_target, remove_temporaries, write_text_atomic
 from .lock import folder_lock
 from .metrics import result_metrics
 from .study import RunSpec, Study, canonical_json
@@ -138,6 +138,7 @@ def _record(spec: RunSpec, outcome: Any, save_dir: str | None, wall: float) -> d
 def _save(record: dict[str, Any], result: Any, save_dir: Path, relative: Path) -> None:
     """Write a run's ``result.npz``; on an OS error, mark its record ``io-error``."""
     try:
+        remove_temporaries(save_dir / relative / "result.npz")  # of a killed earlier attempt
         result.save(save_dir / relative)
     except (OSError, ResultError) as exc:
         cause = exc if isinstance(exc, OSError) else exc.__cause__
@@ -505,6 +506,8 @@ def _run_locked(study: Study, out_dir: Path, executor: Executor | None, resume: 
     if (out_dir / RUNS_FILE).exists() and not resume:
         raise BatchError(f"output folder {out_dir}: already holds study results ({RUNS_FILE}); "
                          "pass resume=True to continue that study, or choose another folder")
+    for name in (STUDY_FILE, SUMMARY_CSV, SUMMARY_PARQUET):  # left by a batch killed
+        remove_temporaries(out_dir / name)                      # while it wrote them
     records, partial = read_records(out_dir, repair=True)
     if partial:
         warnings.warn(f"{out_dir / RUNS_FILE}: dropped an incomplete last line (a batch "

@@ -194,9 +194,15 @@ def test_full_disk_stops_the_study_and_resume_writes_every_missing_result(tmp_pa
     assert [r["status"] for r in batch_mod.read_records(out)[0].values()] == \
         ["ok", "ok", "io-error"]
 
+    # what a batch killed while writing would leave: its temporary files
+    target.parent.mkdir()
+    leftovers = [target.parent / ".result-4242-0badf00d.npz", out / ".summary-4242-0badf00d.csv"]
+    for leftover in leftovers:
+        leftover.write_bytes(b"PK\x03\x04 partial")
     monkeypatch.undo()  # space again
     _resume_completes(path, study, out, capsys, "--save-results")
     assert "ran 4 runs (2 already recorded)" in capsys.readouterr().out
+    assert [f for f in _files(out) if Path(f).name.startswith(".")] == []
 
 
 def test_io_error_of_one_run_is_its_own_status_and_the_study_goes_on(tmp_path, monkeypatch,
