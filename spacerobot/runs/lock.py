@@ -2,11 +2,13 @@
 
 :func:`folder_lock` holds an exclusive ``flock`` on ``DIR/.lock`` while a study runs and
 writes the owner into it (one JSON line: ``pid``, ``host``, ``since``). The kernel releases
-the lock when the owner's process (and the workers it forked, which share the open file) is
-gone, however it ends; the file then stays behind with a dead owner: the next batch takes it
-over with a one-line warning naming that owner. A second batch on a folder in use is refused
-with an error naming the owner's PID and host. Where ``fcntl`` is missing (Windows) the file
-is created exclusively and a lock whose PID is not running on this host is stale.
+the lock when the owner's process is gone, however it ends (the workers of
+:mod:`spacerobot.runs.workers` close their inherited copies; other forked processes keep it
+until they end: a dead owner's are given :data:`GRACE` s); the file then stays behind with
+a dead owner: the next batch takes it over with a one-line warning naming that owner. A
+second batch on a folder in use is refused with an error naming the owner's PID and host.
+Where ``fcntl`` is missing (Windows) the file is created exclusively and a lock whose PID is
+not running on this host is stale.
 """
 
 from __future__ import annotations
@@ -64,8 +66,25 @@ def _pid_running(pid: int) -> bool:
 
 
 def _in_use(path: Path, owner: dict[str, Any] | None) -> BatchError:
+    if _gone(owner):
+        return BatchError(f"output folder {path.parent}: in use: the batch of "
+                          f"{_describe(owner)} is gone, but a process it started still holds "
+                          f"the lock (a worker of its own executor?); stop it (lock file "
+                          f"{path})")
     return BatchError(f"output folder {path.parent}: in use by another batch, "
                       f"{_describe(owner)}; wait for it to end or stop it (lock file {path})")
+
+
+def _gone(owner: dict[str, Any] | None) -> bool:
+    """Whether the owner of a lock ran on this host and is not running any more."""
+    return (owner is not None and owner.get("host") == socket.gethostname()
+            and not _pid_running(owner["pid"]))
+
+
+#: Lock file descriptors this process holds (a forked worker closes its copies).
+HELD: set[int] = set()
+#: How long to wait for the processes of a dead owner to let go of its lock [s].
+GRACE = 2.0
 
 
 def _warn_stale(path: Path, owner: dict[str, Any] | None) -> None:
@@ -73,15 +92,26 @@ def _warn_stale(path: Path, owner: dict[str, Any] | None) -> None:
                   f"({_describe(owner)}; lock file {path})", SpaceRobotWarning, stacklevel=4)
 
 
+def _flock(fd: int, path: Path) -> None:
+    """Lock ``fd``; when its owner is dead, wait :data:`GRACE` s for its processes to end."""
+    deadline = time.monotonic() + GRACE
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return
+        except BlockingIOError:
+            owner = _read_owner(_read_fd(fd))
+            if not _gone(owner) or time.monotonic() > deadline:
+                raise _in_use(path, owner) from None
+            time.sleep(0.05)
+
+
 def _acquire_flock(path: Path) -> int:
     """Open, lock and claim ``path``; return its descriptor (kept open while locked)."""
     for _ in range(10):  # another batch may remove the file between our open and our lock
         fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
         try:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise _in_use(path, _read_owner(_read_fd(fd))) from None
+            _flock(fd, path)
             try:
                 same = os.stat(path).st_ino == os.fstat(fd).st_ino
             except FileNotFoundError:
@@ -95,6 +125,7 @@ def _acquire_flock(path: Path) -> int:
             os.ftruncate(fd, 0)
             os.pwrite(fd, _owner_text().encode(), 0)
             os.fsync(fd)
+            HELD.add(fd)
             return fd
         except BaseException:
             with contextlib.suppress(OSError):
@@ -147,5 +178,18 @@ def folder_lock(folder: str | Path) -> Iterator[Path]:
         with contextlib.suppress(OSError):
             if os.stat(path).st_ino == os.fstat(fd).st_ino:
                 path.unlink()
+        HELD.discard(fd)
         with contextlib.suppress(OSError):
             os.close(fd)
+
+
+def forget_in_child() -> None:
+    """In a forked worker: close the copies of the lock files its parent holds.
+
+    The lock then ends with the batch's own process, not with the last of its workers (a
+    ``kill -9`` of the batch frees the folder at once).
+    """
+    for fd in list(HELD):
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    HELD.clear()

@@ -48,8 +48,11 @@ def _watch_parent(parent: int) -> None:
 
 def worker_init(parent: int) -> None:
     """Set up a batch worker process: signals, and death with its parent (pid ``parent``)."""
+    from .lock import forget_in_child
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    forget_in_child()  # the output folder's lock is the parent's alone
     if sys.platform.startswith("linux"):
         _die_with_parent_linux()
     if os.getppid() != parent:  # the parent died before this process got here

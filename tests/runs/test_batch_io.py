@@ -480,6 +480,56 @@ def test_batches_starting_together_one_gets_the_lock(tmp_path):
     assert not (folder / LOCK_FILE).exists()
 
 
+def _is_open(fd: int) -> bool:
+    try:
+        os.fstat(fd)
+    except OSError:
+        return False
+    return True
+
+
+def test_workers_do_not_hold_the_lock_of_their_batch(tmp_path):
+    from spacerobot.runs.lock import HELD
+    from spacerobot.runs.workers import process_pool
+
+    with folder_lock(tmp_path):
+        (fd,) = HELD
+        with process_pool(1) as pool:
+            assert pool.submit(_is_open, fd).result(timeout=120) is False
+        assert _is_open(fd)
+
+
+def test_a_dead_owner_whose_child_holds_the_lock_is_named(tmp_path):
+    code = ("import os, sys, time\n"
+            "from spacerobot.runs.lock import folder_lock\n"
+            "lock = folder_lock(sys.argv[1]); lock.__enter__()\n"
+            "child = os.fork()\n"
+            "if child == 0:  # a forked process of its own: keeps the lock\n"
+            "    null = os.open(os.devnull, os.O_WRONLY); os.dup2(null, 1); os.dup2(null, 2)\n"
+            "    time.sleep(60); os._exit(0)\n"
+            "print(os.getpid(), child, flush=True); os._exit(0)  # the owner dies\n")
+    done = subprocess.run([sys.executable, "-c", code, str(tmp_path)], env=ENV,
+                          capture_output=True, text=True, timeout=60)
+    owner, child = map(int, done.stdout.split())
+    holder = [psutil.Process(child)]
+    try:
+        with pytest.raises(BatchError) as info:
+            with folder_lock(tmp_path):
+                pass
+    finally:
+        for p in holder:
+            p.kill()
+    assert str(info.value) == (
+        f"output folder {tmp_path}: in use: the batch of PID {owner} on host "
+        f"{socket.gethostname()} (since {json.loads((tmp_path / LOCK_FILE).read_text())['since']}"
+        f") is gone, but a process it started still holds the lock (a worker of its own "
+        f"executor?); stop it (lock file {tmp_path / LOCK_FILE})")
+    psutil.wait_procs(holder, timeout=30)
+    with pytest.warns(SpaceRobotWarning, match=f"PID {owner} "):
+        with folder_lock(tmp_path):
+            pass
+
+
 # -- killed and interrupted batches --------------------------------------------------------------
 def test_sigkill_of_the_batch_leaves_no_worker_alive(tmp_path, capsys):
     path, study = _study(tmp_path)
