@@ -225,6 +225,9 @@ def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
 #: stale or missing entry costs some balance, never a test.
 _COST = {
     "runs/test_accuracy.py::test_twenty_random_starts_keep_the_tolerance": 45,
+    "runs/test_torque_jumps.py::test_the_jump_is_found_and_reported_once": 8,
+    "runs/test_torque_jumps.py::test_the_same_load_as_a_step_profile_has_no_jump_line": 6,
+    "runs/test_diagnostics.py::test_a_near_singular_passage_is_reported": 8,
     "integrate/test_batched_runs.py::test_failing_runs_fail_alone_with_their_single_error": 39,
     "integrate/test_stepping.py::test_collapsing_steps_report_the_singular_arm": 29,
     "runs/test_batch.py::test_process_pool_and_dask_give_the_same_summary": 26,
@@ -261,6 +264,10 @@ _COST = {
     "runs/test_batch.py::test_incomplete_last_record_is_dropped_and_rerun": 6,
     "model/test_shipped_models.py::test_robot_script_runs": 6,
     "viz/test_viewer.py::test_html_renders_in_headless_chromium": 5,
+    "viz/test_viewer.py::test_shared_meshes_are_embedded_once": 25,  # builds Kinova + Z1
+    "viz/test_viewer.py::test_kinova_z1_page_is_small_and_renders": 15,
+    "test_scripts.py::test_bench_html": 12,
+    "viz/test_meshes.py::test_decimation_of_a_cad_mesh_where_edge_collapse_stalls": 5,
     "planning/test_ik_limits.py::test_compare_keeps_the_mode_that_succeeded": 5,
     "viz/test_viewer.py::test_cli_view_stops_its_server_on_signal": 5,
     "cli/test_cli.py::test_compare_into_a_closed_pipe_keeps_both_results": 5,

@@ -1,4 +1,4 @@
-"""The ``spacerobot`` command: run, compare, list scenarios, inspect a URDF.
+"""The ``spacerobot`` command: run, compare, plot, list scenarios, inspect a URDF.
 
 Every bad input ends with a one-line ``spacerobot: error: ...`` on stderr and exit status
 2; result files are written only after the whole run has succeeded (atomically). When one
@@ -45,11 +45,17 @@ def _in_flags(exc: SpaceRobotError, args: argparse.Namespace) -> SpaceRobotError
              "(package_dirs:": "(--package-dir:", "to package_dirs": "with --package-dir",
              "pass the URDF as robot": "pass the URDF (--robot)",
              "give that key as hue": "give that key as --hue"}
-    for flag, roles in (("out", ("output folder", "output file")), ("html", ("HTML file",)),
+    out_roles = ("output folder", "output file") + (
+        ("figures folder",) if args.command == "plot" else ())
+    if args.command == "plot":
+        words["snapshot view"] = "--view"
+    for flag, roles in (("out", out_roles), ("html", ("HTML file",)),
                         ("plots", ("figures folder",)), ("scheduler", ("scheduler",))):
         value = getattr(args, flag, None)
         for role in roles if value is not None else ():
             words[f"{role} {value}:"] = f"--{flag} {value}:"
+    if getattr(args, "mesh_quality", None) is not None:
+        words["mesh quality "] = "--mesh-quality "
     if getattr(args, "dir", None) is not None:  # batch-plot DIR
         words[f"(run a study into {args.dir} first)"] = \
             f"(run 'spacerobot batch STUDY --out {args.dir}' first)"
@@ -114,6 +120,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="URDF or built-in model name (default: the one the result records)")
     p.add_argument("--html", type=Path, metavar="FILE",
                    help="write the animation to FILE instead of starting the live viewer")
+    _add_mesh_quality_option(p)
     p.add_argument("--speed", type=_positive_float, default=1.0, metavar="X",
                    help="live playback speed factor (default 1)")
     p.add_argument("--loops", type=int, default=None, metavar="N",
@@ -122,6 +129,26 @@ def _parser() -> argparse.ArgumentParser:
                    help="show the planned configurations instead of the replay")
     _add_pose_options(p, "with a URDF: the joint values to show (default: zeros)")
     _add_robot_options(p)
+
+    p = sub.add_parser("plot", help="make the figures from saved results (no re-run)",
+                       description="Write the figures of saved results (those of --plots, "
+                       "and the condition number when the results have it) into DIR.")
+    p.add_argument("results", nargs="+", type=Path, metavar="RESULT",
+                   help="result.npz file(s), at most one per momentum mode, their folders, "
+                   "or a compare folder")
+    p.add_argument("--out", required=True, type=Path, metavar="DIR",
+                   help="folder for the figures (created; all written or none)")
+    p.add_argument("--format", "--plot-format", dest="plot_format", default="png",
+                   metavar="LIST", help="figure formats, comma-separated among png, svg, pdf "
+                   "(default png)")
+    p.add_argument("--log", action="store_true",
+                   help="error plot: |e| [m] on a log axis with the tolerance (both momentum "
+                   "modes visible at once)")
+    p.add_argument("--view", default="auto", metavar="LIST",
+                   help="snapshot views, comma-separated among top, side, front, 3d "
+                   "(default auto: chosen from the motion)")
+    p.add_argument("--robot", metavar="URDF",
+                   help="URDF or built-in model name (default: the one the results record)")
 
     sub.add_parser("scenarios", help="list the built-in scenarios")
 
@@ -331,16 +358,38 @@ def _scenario(args: argparse.Namespace) -> Scenario:
 def _add_output_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--html", type=Path, metavar="FILE",
                    help="also write a self-contained HTML animation (meshcat)")
+    _add_mesh_quality_option(p)
     p.add_argument("--plots", type=Path, metavar="DIR",
                    help="also write the paper's figures (snapshots, errors, torques, ...)")
     p.add_argument("--plot-format", default="png", metavar="LIST",
                    help="figure formats, comma-separated among png, svg, pdf (default png)")
 
 
+def _add_mesh_quality_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mesh-quality", metavar="Q",
+                   help="triangles per mesh in the browser: full (the mesh files untouched), "
+                   "a face budget per mesh (default 5000) or a fraction of each mesh's faces "
+                   "(e.g. 0.1)")
+
+
+def _check_mesh_quality(args: argparse.Namespace, needs_html: bool = True) -> None:
+    """Validate --mesh-quality (a one-line error listing the valid forms)."""
+    if args.mesh_quality is None:
+        return
+    from ..errors import ViewerError
+    from ..viz.meshes import mesh_quality
+
+    if needs_html and args.html is None:
+        raise ViewerError(f"--mesh-quality {args.mesh_quality} applies to the HTML page: "
+                          "give --html FILE too")
+    mesh_quality(args.mesh_quality)
+
+
 def _check_outputs(args: argparse.Namespace) -> None:
-    """Validate --html / --plots / --plot-format before a long run."""
+    """Validate --html / --mesh-quality / --plots / --plot-format before a long run."""
     if getattr(args, "html", None) is not None:
         _check_html(args.html)
+    _check_mesh_quality(args)
     if getattr(args, "plots", None) is not None:
         from ..viz.plots import check_plot_target, parse_formats
 
@@ -365,11 +414,12 @@ def _prepare_outputs(args: argparse.Namespace,
     if args.html is not None:
         from ..viz.viewer import animation_html
 
-        page = animation_html(results)
+        page = animation_html(results, mesh_quality=args.mesh_quality)
     if args.plots is not None:
-        from ..viz.plots import figures
+        from ..viz.plots import figures, skipped_figures
 
         figs = figures(results)
+        _say_skipped(skipped_figures(results))
 
     def write(written: list[Path]) -> None:
         if page is not None:
@@ -412,6 +462,33 @@ def _all_or_none(folders: Sequence[Path | None]) -> Iterator[list[Path]]:
             with contextlib.suppress(OSError):
                 path.rmdir()
         raise
+
+
+def _say_skipped(skipped: dict[str, str]) -> None:
+    for name, why in skipped.items():
+        print(f"note: figure {name}: {why}")
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from ..viz.plots import (
+        check_plot_target,
+        figures,
+        load_results,
+        parse_formats,
+        parse_views,
+        skipped_figures,
+        write_figures,
+    )
+
+    formats = parse_formats(args.plot_format)  # every option checked before any reading
+    parse_views(args.view)
+    check_plot_target(args.out)
+    results = load_results(args.results)
+    figs = figures(results, args.robot, log=args.log, views=args.view)
+    _say_skipped(skipped_figures(results))
+    for path in write_figures(figs, args.out, formats):
+        print(f"wrote {path}")
+    return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -478,9 +555,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
                           "URDF), not to results")
     if args.html is not None:
         _check_html(args.html)
+    _check_mesh_quality(args, needs_html=False)  # the live viewer takes it too
     results, sources = load_for_view(args.results)
     which = "planned" if args.planned else "simulated"
-    options = {"which": which, "sources": sources, "package_dirs": args.package_dir or None}
+    options = {"which": which, "sources": sources, "package_dirs": args.package_dir or None,
+               "mesh_quality": args.mesh_quality}
     if args.html is not None:
         print(f"wrote {write_html(results, args.html, args.robot, **options)}")
         return 0
@@ -532,6 +611,7 @@ def _view_robot(args: argparse.Namespace) -> int:
         raise ViewerError("--robot and --planned apply to results, not to a URDF view")
     if args.html is not None:
         _check_html(args.html)
+    _check_mesh_quality(args, needs_html=False)
     args.urdf = str(args.results[0])
     robot = _load_robot_from_args(args)
     joints = _parse_joints(args.joints, robot)
@@ -542,10 +622,13 @@ def _view_robot(args: argparse.Namespace) -> int:
     q = robot.configuration(base_position, pin.rpy.rpyToMatrix(np.array(base_rpy)), joints)
     pose = pose_result(robot, q)
     if args.html is not None:
-        print(f"wrote {write_html(pose, args.html, robot, package_dirs=robot.package_dirs)}")
+        written = write_html(pose, args.html, robot, package_dirs=robot.package_dirs,
+                             mesh_quality=args.mesh_quality)
+        print(f"wrote {written}")
         return 0
     with _stopped_by_signal():
-        with LiveViewer(pose, robot, package_dirs=robot.package_dirs) as viewer:
+        with LiveViewer(pose, robot, package_dirs=robot.package_dirs,
+                        mesh_quality=args.mesh_quality) as viewer:
             print(f"meshcat viewer (127.0.0.1 only): {viewer.url}", flush=True)
             if args.loops is not None:
                 print(f"showing the pose ({args.loops} loop(s))", flush=True)
@@ -619,7 +702,8 @@ def _pose_lines(robot: Robot, joints: Sequence[float], base_position: Sequence[f
     return "\n".join(lines)
 
 
-_COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "scenarios": _cmd_scenarios,
+_COMMANDS = {"run": _cmd_run, "compare": _cmd_compare, "plot": _cmd_plot,
+             "scenarios": _cmd_scenarios,
              "info": _cmd_info, "mount": _cmd_mount, "view": _cmd_view,
              "template": _cmd_template}
 _COMMANDS.update(BATCH_COMMANDS)
