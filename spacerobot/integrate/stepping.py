@@ -352,8 +352,10 @@ class PiecewiseCubic:
     @classmethod
     def through(cls, nodes: Nodes, values: np.ndarray, jumps: Sequence[int] = ()
                 ) -> PiecewiseCubic:
-        """Cubic splines through ``values`` at the nodes, one per segment; the steps that
-        start at the nodes ``jumps`` are straight lines between splines."""
+        """Cubic splines through ``values`` at the nodes, one per segment.
+
+        The steps that start at the nodes ``jumps`` are straight lines between splines.
+        """
         starts, lengths, coefs = [], [], []
         ends = sorted({int(i) for i in np.flatnonzero(~nodes.step)}
                       | {j for i in jumps for j in (int(i), int(i) + 1)})

@@ -115,9 +115,11 @@ class Plan:
 
 
 def condition_rows(a_g: np.ndarray, jac: np.ndarray) -> np.ndarray:
-    """Condition numbers (K,) of the generalized Jacobians ``J_m − J_b A_b⁻¹ A_m`` of
-    momentum maps ``a_g`` (K, 6, nv) and task Jacobians ``jac`` (K, m, nv) (``inf``
-    where singular)."""
+    """Condition numbers (K,) of the generalized Jacobians ``J_m − J_b A_b⁻¹ A_m``.
+
+    From momentum maps ``a_g`` (K, 6, nv) and task Jacobians ``jac`` (K, m, nv); ``inf``
+    where singular.
+    """
     gjm = jac[:, :, 6:] - jac[:, :, :6] @ np.linalg.solve(a_g[:, :, :6], a_g[:, :, 6:])
     s = np.linalg.svd(gjm, compute_uv=False)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -319,8 +319,10 @@ class RunSetup:
 
     def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay,
                torque: PiecewiseCubic | None = None) -> Result:
-        """The :class:`Result` of this run from its plan, torques (and their splines, if
-        any) and replay."""
+        """The :class:`Result` of this run.
+
+        From its plan, torques (and their splines, if any) and replay.
+        """
         return _result(self.scenario, self.robot, self.planner, plan, tau, residual, sim,
                        self.outputs, torque)
 
