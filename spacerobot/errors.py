@@ -6,6 +6,7 @@ where there is a finite set of valid choices, lists them.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 
@@ -180,6 +181,49 @@ class StepSizeError(SpaceRobotError):
     def __init__(self, message: str, time: float, step: float) -> None:
         self.time = time
         self.step = step
+        super().__init__(message)
+
+
+class WorkLimitError(SpaceRobotError):
+    """A run crossed a limit of its work: ``max_steps``, the step pace, or its wall time.
+
+    Attributes:
+        kind: ``"max_steps"`` (internal and rejected steps), ``"pace"`` (the steps so far
+            would need more than ``max_steps`` for the duration) or ``"timeout"``.
+        time: Time the integration had reached [s].
+        steps: Internal and rejected steps taken so far.
+        step: The last step size tried [s].
+        projected: Steps the whole duration would take at the pace so far.
+        max_steps: The limit of steps (``None``: none).
+    """
+
+    def __init__(self, message: str, kind: str, time: float, steps: int, step: float,
+                 projected: float = math.inf, max_steps: int | None = None) -> None:
+        self.kind = kind
+        self.time = time
+        self.steps = steps
+        self.step = step
+        self.projected = projected
+        self.max_steps = max_steps
+        super().__init__(message)
+
+    def with_cause(self, cause: str) -> WorkLimitError:
+        """The same error with ``: cause`` appended to its message."""
+        return WorkLimitError(f"{self}: {cause}", self.kind, self.time, self.steps, self.step,
+                              self.projected, self.max_steps)
+
+
+class UserFunctionError(ScenarioError):
+    """A user's function (a trajectory or load function) raised, exited or hung.
+
+    Attributes:
+        function: Its name.
+        time: The time it was called at [s].
+    """
+
+    def __init__(self, message: str, function: str, time: float) -> None:
+        self.function = function
+        self.time = time
         super().__init__(message)
 
 

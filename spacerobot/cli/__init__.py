@@ -92,6 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--dt", type=_positive_float, metavar="S", help="override the time step [s]")
     p.add_argument("--out", required=True, type=Path, metavar="DIR",
                    help="output folder for result.npz")
+    _add_timeout_option(p)
     _add_output_options(p)
     _add_robot_options(p)
 
@@ -101,6 +102,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="output folder (default: spacerobot-results/SCENARIO); gets "
                    "ignored/result.npz and considered/result.npz")
+    _add_timeout_option(p)
     _add_output_options(p)
     _add_robot_options(p)
 
@@ -325,7 +327,14 @@ def _scenario(args: argparse.Namespace) -> Scenario:
 
     scenario = load_scenario(args.scenario)
     options = scenario.robot_options.merged(_robot_options(args))
-    return replace(scenario, robot_options=options)
+    timeout = getattr(args, "timeout", None)
+    return replace(scenario, robot_options=options,
+                   timeout=timeout if timeout is not None else scenario.timeout)
+
+
+def _add_timeout_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--timeout", type=_positive_float, metavar="SECONDS",
+                   help="wall-time limit of a run [s] (overrides [planner] timeout)")
 
 
 def _add_output_options(p: argparse.ArgumentParser) -> None:

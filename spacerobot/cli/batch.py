@@ -47,6 +47,9 @@ def add_batch_parsers(sub: Any) -> None:
                         "per worker, at most 64 runs)")
     p.add_argument("--dry-run", action="store_true",
                    help="check the study and list its runs; run nothing")
+    from . import _add_timeout_option
+
+    _add_timeout_option(p)
 
     p = sub.add_parser("batch-plot", help="plot a metric of a study against a swept value")
     p.add_argument("dir", metavar="DIR", type=Path, help="output folder of 'spacerobot batch'")
@@ -63,6 +66,8 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     from ..runs.study import load_study
 
     study = load_study(args.study)
+    if args.timeout is not None:
+        study = study.with_timeout(args.timeout)
     if args.dry_run:
         print(f"{study.name}: {len(study.runs)} runs ({args.study}); swept: "
               f"{', '.join(study.labels)}")

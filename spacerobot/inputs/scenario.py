@@ -20,6 +20,13 @@ import numpy as np
 
 from .._validate import read_toml, vector3
 from ..errors import ScenarioError, UnknownScenario
+from ..integrate.limits import (
+    DEFAULT_MAX_STEPS,
+    WorkLimits,
+    check_frequency,
+    check_max_step,
+    check_tolerance,
+)
 from ..model.robot import RobotOptions
 from ..motion.loads import Load
 from ..motion.profiles import Profile, Table
@@ -110,6 +117,9 @@ class Scenario:
             (:class:`~spacerobot.planning.redundancy.Posture`), or ``None`` for minimum-norm rates.
         robot_options: How the robot file is loaded (satellite link, strict, package
             folders, xacro arguments).
+        max_steps: Largest number of internal and rejected steps of the plan and of the
+            replay (each; see :mod:`spacerobot.integrate.limits`).
+        timeout: Wall-time limit of the run [s] (``None``: none).
     """
 
     name: str
@@ -132,6 +142,46 @@ class Scenario:
     source: Path | None = None
     redundancy: Posture | None = None
     robot_options: RobotOptions = field(default_factory=RobotOptions)
+    max_steps: int = DEFAULT_MAX_STEPS
+    timeout: float | None = None
+
+    @property
+    def limits(self) -> WorkLimits:
+        """The limits of this run's work (steps, wall time)."""
+        return WorkLimits(self.max_steps, self.timeout)
+
+    def check_limits(self, where: str | None = None) -> None:
+        """Refuse limits and settings no integration can meet, before anything runs.
+
+        The tolerance floor, ``max_steps`` ≥ 1, ``timeout`` > 0, the ``max_step`` floor
+        (``duration / max_steps``), a fixed-step run within ``max_steps``, and sine loads
+        whose periods fit in ``max_steps`` (:mod:`spacerobot.integrate.limits`).
+
+        Raises:
+            ScenarioError: ``SOURCE: planner.KEY: ...`` (one line, naming the floor).
+        """
+        where = where or str(self.source or self.name)
+        n = self.max_steps
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ScenarioError(f"{where}: planner.max_steps: expected a whole number ≥ 1, "
+                                f"got {n!r}")
+        if self.timeout is not None:
+            _positive(self.timeout, "planner.timeout", where)
+        try:
+            if self.tolerance is not None:
+                check_tolerance(self.tolerance, "planner.tolerance")
+                if self.max_step is not None:
+                    check_max_step(self.max_step, self.duration, n, "planner.max_step")
+            elif self.duration / self.dt > n:
+                raise ValueError(f"planner.fixed_step: {self.duration / self.dt:.6g} steps of "
+                                 f"dt = {self.dt:g} s are more than max_steps = {n}")
+            for k, load in enumerate(self.loads):
+                for key in ("force", "moment"):
+                    f = getattr(getattr(load, key), "frequency", None)
+                    if isinstance(f, (int, float)) and f > 0:
+                        check_frequency(f, self.duration, n, f"loads[{k}].{key}.frequency")
+        except ValueError as exc:
+            raise ScenarioError(f"{where}: {exc}") from None
 
     @property
     def internal_max_step(self) -> float | None:
@@ -205,6 +255,10 @@ class Scenario:
             planner["warn_condition"] = float(self.warn_condition)
         if self.redundancy is not None:
             planner["posture"] = self.redundancy.to_dict()
+        if self.max_steps != DEFAULT_MAX_STEPS:
+            planner["max_steps"] = int(self.max_steps)
+        if self.timeout is not None:
+            planner["timeout"] = float(self.timeout)
         out = {
             "name": self.name, "description": self.description, "robot": robot,
             "duration": float(self.duration), "dt": float(self.dt), "momentum": self.momentum,
@@ -310,7 +364,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     options = table.robot_options
     dirs = [str((base_dir / d).resolve()) if base_dir is not None and not Path(d).is_absolute()
             else d for d in options.package_dirs]
-    return Scenario(
+    scenario = Scenario(
         name=table.name if table.name is not None else Path(source).stem,
         robot=robot,
         tasks=tasks,
@@ -332,7 +386,11 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         robot_options=RobotOptions(base=options.base, strict=options.strict,
                                    package_dirs=tuple(dirs),
                                    xacro_args=tuple(options.xacro_args.items())),
+        max_steps=planner.max_steps,
+        timeout=planner.timeout,
     )
+    scenario.check_limits(source)
+    return scenario
 
 
 def builtin_scenarios() -> dict[str, Path]:

@@ -31,6 +31,7 @@ from pydantic import (
 )
 
 from ..errors import ScenarioError
+from ..integrate.limits import DEFAULT_MAX_STEPS, check_tolerance
 from ..motion import profiles as _profiles  # noqa: F401  (registers the built-in profile types)
 from ..motion import trajectories as _trajectories  # noqa: F401  (registers the trajectory types)
 from ..motion.loads import EXPRESSED_IN
@@ -178,11 +179,18 @@ class PlannerTable(TableModel):
     strict_accuracy: bool = False
     warn_condition: Annotated[Finite, Field(gt=1)] = 1e3
     posture: PostureTable | None = None
+    max_steps: Annotated[int, Field(ge=1)] = DEFAULT_MAX_STEPS
+    timeout: Positive | None = None
 
     @model_validator(mode="after")
     def _steps(self) -> PlannerTable:
         if self.fixed_step and self.tolerance is not None:
             raise problem("not used with fixed_step = true (remove one)", key="tolerance")
+        if self.tolerance is not None:
+            try:
+                check_tolerance(self.tolerance, "tolerance")
+            except ValueError as exc:
+                raise problem(str(exc).split(": ", 1)[1], key="tolerance") from None
         return self
 
 

@@ -50,13 +50,14 @@ from __future__ import annotations
 
 import bisect
 import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import NonFiniteError, StepSizeError
+from ..errors import NonFiniteError, StepSizeError, WorkLimitError
 from .lie import bracket_rows, dexp_inv_rows
 from .rowwise import compose_rows, cross, integrate_rows
 
@@ -71,6 +72,33 @@ ESTIMATES = ("embedded", "doubling")
 _RUNGS = 16
 _MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before giving up
 _GROW, _SHRINK = 4.0, 0.2
+#: Steps a run takes before its pace is checked (:func:`over_pace`).
+PACE_AFTER = 500
+
+
+def over_pace(steps: int, t: float, duration: float, max_steps: int) -> bool:
+    """Whether ``steps`` taken to reach ``t`` [s] project past ``max_steps`` for the duration.
+
+    At the pace so far (``t / steps`` per step) the whole run would take
+    ``steps · duration / t`` steps: a step collapse (a load too large, a fast load, a
+    singularity ahead) shows after :data:`PACE_AFTER` steps instead of after ``max_steps``.
+    """
+    return steps >= PACE_AFTER and steps * duration > max_steps * max(t, 0.0)
+
+
+def _limit_error(what: str, kind: str, t: float, steps: int, step: float, duration: float,
+                 max_steps: int | None) -> WorkLimitError:
+    """The :class:`WorkLimitError` of a run stopped at ``t`` [s] (no cause yet)."""
+    need = steps * duration / t if t > 0 else math.inf
+    if kind == "timeout":
+        detail = f"its wall-time limit (timeout) ran out after {steps} steps"
+    elif kind == "max_steps":
+        detail = f"{steps} internal and rejected steps reached max_steps = {max_steps}"
+    else:
+        detail = (f"after {steps} steps it would need about {need:.3g} for the "
+                  f"{duration:g} s (max_steps = {max_steps})")
+    return WorkLimitError(f"{what} stopped at t = {t:.6g} s: {detail}, step {step:.3g} s",
+                          kind, t, steps, step, need, max_steps)
 
 
 @dataclass
@@ -571,6 +599,8 @@ def integrate_runs(
     prefetch: Callable[[np.ndarray, np.ndarray, np.ndarray], None] | None = None,
     estimate: str = "embedded",
     progress: Callable[[int], None] | None = None,
+    max_steps: int | None = None,
+    deadline: float | None = None,
 ) -> list[Nodes | None]:
     """Integrate many runs of one model at once, in lock-step (a single run: a batch of one).
 
@@ -596,9 +626,16 @@ def integrate_runs(
             and ``prefetch``), see the module's description.
         progress: Called every few steps (and at the end) with the number of output
             samples (of step ``dt``) the slowest run has covered.
+        max_steps: Largest number of internal and rejected steps of a run (a doubled
+            step counts two); ``None``: no limit. Once :data:`PACE_AFTER` steps are
+            taken, a run whose steps so far would need more than that for the duration
+            also stops (:func:`over_pace`). Not checked with fixed steps (their number is
+            known beforehand).
+        deadline: ``time.monotonic()`` [s] at which the runs still going stop.
 
     Returns:
-        Per run its :class:`Nodes`, or ``None`` if it failed.
+        Per run its :class:`Nodes`, or ``None`` if it failed (a crossed limit:
+        :class:`WorkLimitError` in ``failed``).
     """
     n_runs, nv = len(q0), model.nv
     fixed = tol is None
@@ -612,6 +649,9 @@ def integrate_runs(
     store = _NodeStore(n_runs, nv)
     evaluations = np.zeros(n_runs, dtype=int)
     rejected = np.zeros(n_runs, dtype=int)
+    work = np.zeros(n_runs, dtype=int)  # internal and rejected steps (max_steps)
+    unit = 2 if doubling else 1
+    limited = max_steps is not None and not fixed
     h_min = 1e-6 * dt
     # state of the running runs (rows), run ids in `runs`
     runs = np.arange(n_runs)
@@ -630,6 +670,7 @@ def integrate_runs(
             raise ValueError(f"ErrorScale.y_scale has {len(scale._y)} entries for a state "
                              f"of {y0.shape[1]}")
     shown = 0  # iterations at the last progress report
+    iterations = 0  # (with max_steps: the pace is checked every 16)
     k_fixed = 0
     n_fixed = int(round(duration / dt)) if fixed else 0
 
@@ -692,6 +733,25 @@ def integrate_runs(
                 keep_rows(keep)
         if len(runs) == 0:
             break
+        if deadline is not None and time.monotonic() > deadline:
+            for j, i in enumerate(runs.tolist()):
+                failed.setdefault(i, _limit_error(what, "timeout", float(t[j]), int(work[i]),
+                                                  float(h[j]), duration, max_steps))
+            continue
+        if limited:
+            work[runs] += unit
+            iterations += 1
+            if iterations % 16 == 0 or int(work[runs].max()) > max_steps:
+                stopped = False
+                for j, i in enumerate(runs.tolist()):
+                    steps, t_j = int(work[i]), float(t[j])
+                    if steps > max_steps or over_pace(steps, t_j, duration, max_steps):
+                        kind = "max_steps" if steps > max_steps else "pace"
+                        failed.setdefault(i, _limit_error(what, kind, t_j, steps, float(h[j]),
+                                                          duration, max_steps))
+                        stopped = True
+                if stopped:
+                    continue
         hh = h.copy()
         if fixed:
             t_next = np.full(len(runs), duration if k_fixed + 1 == n_fixed else (k_fixed + 1) * dt)

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..errors import NonFiniteError, ScenarioError
+from ..errors import NonFiniteError, ScenarioError, WorkLimitError
+from ..integrate.limits import likely_cause, load_size
 from ..integrate.stepping import CubicBank, ErrorScale, Nodes, PiecewiseCubic, integrate_runs
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
@@ -92,6 +93,7 @@ def replay(
     breakpoints: Sequence[float] = (),
     torque: PiecewiseCubic | Callable[[float], np.ndarray] | None = None,
     reach: float = 1.0, progress: Callable[[int], None] | None = None,
+    max_steps: int | None = None, deadline: float | None = None,
 ) -> Replay:
     """Integrate the forward dynamics with the given joint torques and the external loads.
 
@@ -112,13 +114,16 @@ def replay(
             instead of ``tau``'s interpolation.
         reach: Distance [m] that turns angle errors into end-effector errors for ``tol``.
         progress: Called with the number of samples done, every few steps.
+        max_steps: Largest number of internal and rejected steps (``None``: no limit).
+        deadline: ``time.monotonic()`` [s] at which the replay stops.
 
     Raises:
         ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
         NonFiniteError: If the simulation produces NaN or infinity.
+        WorkLimitError: If ``max_steps`` or the deadline is crossed (with its cause).
     """
     out = replay_many(robot, [loads], t, [q0], [v0], [tau], tol, max_step, [breakpoints],
-                      [torque], [reach], progress)[0]
+                      [torque], [reach], progress, max_steps=max_steps, deadline=deadline)[0]
     if isinstance(out, BaseException):
         raise out
     return out
@@ -190,6 +195,7 @@ def replay_many(
     max_step: float | None = None, breakpoints: Sequence[Sequence[float]] | None = None,
     torque: Sequence[PiecewiseCubic | Callable[[float], np.ndarray] | None] | None = None,
     reach: Sequence[float] | None = None, progress: Callable[[int], None] | None = None,
+    max_steps: int | None = None, deadline: float | None = None,
 ) -> list[Replay | BaseException]:
     """Forward-dynamics replays of many runs of one robot at once.
 
@@ -256,7 +262,11 @@ def replay_many(
         model, np.array([inp[1] for inp in inputs]), np.array([inp[2] for inp in inputs]),
         duration, rhs, errors, tol, dt,
         max_step if max_step is not None else duration, bps, failed, what="replay",
-        estimate="doubling", progress=progress)
+        estimate="doubling", progress=progress, max_steps=max_steps, deadline=deadline)
+    for i, error in list(failed.items()):
+        if isinstance(error, WorkLimitError):
+            cause = likely_cause(error, loads[i].loads, load_size=load_size(loads[i], error.time))
+            failed[i] = error.with_cause(cause)
     out: list[Replay | BaseException] = []
     for i, node in enumerate(nodes):
         if i in failed or node is None:

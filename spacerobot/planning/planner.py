@@ -33,7 +33,9 @@ from ..errors import (
     ScenarioError,
     SingularityError,
     StepSizeError,
+    WorkLimitError,
 )
+from ..integrate.limits import likely_cause, load_size
 from ..integrate.rowwise import integrate_rows, singular_values, solve_rows
 from ..integrate.stepping import ErrorScale, Nodes, integrate_runs
 from ..model.robot import Robot
@@ -485,7 +487,8 @@ class Planner:
     # -- planning ----------------------------------------------------------------------------
     def plan(self, q0: np.ndarray, h0: Sequence[float], duration: float, dt: float,
              tol: float | None = None, max_step: float | None = None,
-             progress: Callable[[int], None] | None = None, dense: bool = True) -> Plan:
+             progress: Callable[[int], None] | None = None, dense: bool = True,
+             max_steps: int | None = None, deadline: float | None = None) -> Plan:
         """Plan the motion from ``q0`` with initial momentum ``h0``.
 
         Args:
@@ -501,12 +504,16 @@ class Planner:
             dense: Also the wrench, the task frames and ``v`` projected onto the momentum
                 equation at every sample (``False``: ``wrench`` and ``ee_position`` are
                 ``None``, ``v`` is the interpolated one).
+            max_steps: Largest number of internal and rejected steps (``None``: no limit).
+            deadline: ``time.monotonic()`` [s] at which the plan stops.
 
         Raises:
             SingularityError: Near a singular task.
             NonFiniteError: If the integration produces NaN or infinity.
+            WorkLimitError: If ``max_steps`` or the deadline is crossed (with its cause).
         """
-        out = plan_many([self], [q0], [h0], duration, dt, tol, max_step, dense, progress)[0]
+        out = plan_many([self], [q0], [h0], duration, dt, tol, max_step, dense, progress,
+                        max_steps=max_steps, deadline=deadline)[0]
         if isinstance(out, BaseException):
             raise out
         return out
@@ -588,6 +595,24 @@ class Planner:
         return SingularityError(exc.time, self._largest_condition, name,
                                 self.robot.arm_of_frame(name), self.max_condition,
                                 step=exc.step)
+
+    def with_cause(self, exc: WorkLimitError, system: np.ndarray | None) -> WorkLimitError:
+        """``exc`` with its likely cause appended (a singularity, a fast load, large rates).
+
+        ``system``: the last stacked system of the run (its condition number counts too).
+        """
+        condition, task = self._largest_condition, None
+        if system is not None:
+            try:
+                gjm = eliminate_base(system[:6], system[6:], None, exc.time)[2]
+                s = np.linalg.svd(gjm, compute_uv=False)
+                condition = max(condition, float(s[0] / s[-1]) if s[-1] > 0 else math.inf)
+                task = self._worst_task(gjm)
+            except Exception:  # (a singular base: the condition so far is all there is)
+                pass
+        cause = likely_cause(exc, self.loads.loads, condition, task=task,
+                             load_size=load_size(self.loads, exc.time))
+        return exc.with_cause(cause)
 
     def _worst_task(self, gjm: np.ndarray) -> str:
         """The task whose rows of the generalized Jacobian ``gjm`` are the worst conditioned."""
@@ -1004,6 +1029,7 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
               h0: Sequence[Sequence[float]], duration: float, dt: float,
               tol: float | None = None, max_step: float | None = None,
               dense: bool = True, progress: Callable[[int], None] | None = None,
+              max_steps: int | None = None, deadline: float | None = None,
               ) -> list[Plan | BaseException]:
     """:meth:`Planner.plan` of many planners at once (one robot, the same tasks).
 
@@ -1034,10 +1060,12 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
         np.array([np.asarray(h, dtype=float) for h in h0]), duration, batch.rhs, errors,
         tol, dt, max_step if max_step is not None else duration,
         [p.breakpoints() for p in planners], failed, batch.on_nodes, what="plan",
-        prefetch=batch.prefetch, progress=progress)
+        prefetch=batch.prefetch, progress=progress, max_steps=max_steps, deadline=deadline)
     out: list[Plan | BaseException] = []
     for i, (p, node) in enumerate(zip(planners, nodes)):
         error = failed.get(i)
+        if isinstance(error, WorkLimitError):
+            error = p.with_cause(error, batch.final_system(i))
         if isinstance(error, StepSizeError):  # v grows without bound: a singular task ahead
             system = batch.final_system(i)
             try:

@@ -255,15 +255,19 @@ def run(
 def _run_one(setup: RunSetup, progress: StageProgress | None) -> Result:
     """Plan, torques, replay and result of one prepared run."""
     planner, robot = setup.planner, setup.robot
+    limits = setup.scenario.limits
+    deadline = limits.deadline()
     plan = planner.plan(setup.q0, setup.scenario.initial.momentum, setup.scenario.duration,
                         setup.scenario.dt, tol=setup.plan_tol,
                         max_step=setup.scenario.internal_max_step,
                         progress=stage(progress, "plan", setup.samples),
-                        dense=setup.outputs == "all")
+                        dense=setup.outputs == "all", max_steps=limits.max_steps,
+                        deadline=deadline)
     setup.check_plan(plan)
     tau, residual, sim = torques_and_replay(robot, setup.loads, planner, plan, setup.replay_tol,
                                             setup.scenario.internal_max_step,
-                                            progress=stage(progress, "replay", setup.samples))
+                                            progress=stage(progress, "replay", setup.samples),
+                                            max_steps=limits.max_steps, deadline=deadline)
     return setup.result(plan, tau, residual, sim)
 
 
@@ -343,6 +347,7 @@ def prepare(
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     scenario = scenario.with_options(momentum_mode, dt)
+    scenario.check_limits()
     if robot is None:
         robot = (cache.robot(scenario.robot, scenario.robot_options) if cache is not None
                  else scenario.robot_options.load(scenario.robot))
@@ -593,7 +598,7 @@ def run_many(
         key = (id(setup.robot), tuple(planner.frame_ids),
                tuple(tuple(r.tolist()) for r in planner.rows),
                tuple(trajectory_key(task.trajectory) for task in sc.tasks),
-               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step,
+               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step, sc.limits,
                None if sc.redundancy is None else json.dumps(sc.redundancy.to_dict(),
                                                              sort_keys=True))
         groups.setdefault(key, []).append((k, setup))
@@ -630,10 +635,13 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
     """Plan, torques, replay and result of runs that share a robot and tasks."""
     first = setups[0]
     sc = first.scenario
+    limits = sc.limits  # (the same for the group: part of its key)
+    deadline = limits.deadline(len(setups))
     plans = plan_many(
         [s.planner for s in setups], [s.q0 for s in setups],
         [s.scenario.initial.momentum for s in setups], sc.duration, sc.dt,
-        tol=first.plan_tol, max_step=sc.internal_max_step, dense=first.outputs == "all")
+        tol=first.plan_tol, max_step=sc.internal_max_step, dense=first.outputs == "all",
+        max_steps=limits.max_steps, deadline=deadline)
     results: list[Result | BaseException] = [
         p if isinstance(p, BaseException) else ScenarioError("not replayed") for p in plans]
     ready: list[tuple[int, Plan, np.ndarray, np.ndarray, PiecewiseCubic | None]]
@@ -658,7 +666,8 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
         max_step=sc.internal_max_step,
         breakpoints=None if fixed else [setups[k].planner.breakpoints() for k, *_ in ready],
         torque=None if fixed else [torque for *_, torque in ready],
-        reach=None if fixed else [plan.reach for _, plan, *_ in ready])
+        reach=None if fixed else [plan.reach for _, plan, *_ in ready],
+        max_steps=limits.max_steps, deadline=deadline)
     for (k, plan, tau, residual, _), sim in zip(ready, sims):
         if isinstance(sim, BaseException):
             results[k] = sim
@@ -673,20 +682,22 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
 def torques_and_replay(
     robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tol: float | None,
     max_step: float | None = None, progress: Callable[[int], None] | None = None,
+    max_steps: int | None = None, deadline: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, Replay]:
     """Torques and base residual on the plan's grid, and the replay with those torques.
 
     With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and the torques
     between them are cubic splines through those values (split at the breakpoints); the
-    replay uses the same splines at its own steps.
+    replay uses the same splines at its own steps. ``max_steps`` and ``deadline`` bound
+    the replay (:func:`spacerobot.physics.dynamics.replay`).
     """
     tau, residual, torque = torques(robot, loads, plan, tol)
     if torque is None:
         return tau, residual, replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau,
-                                     progress=progress)
+                                     progress=progress, deadline=deadline)
     sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
                  breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
-                 progress=progress)
+                 progress=progress, max_steps=max_steps, deadline=deadline)
     return tau, residual, sim
 
 

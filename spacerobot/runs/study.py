@@ -138,6 +138,14 @@ class Study:
         """Axis labels (the swept columns of the summary), in study order."""
         return list(dict.fromkeys(axis.label for axis in self.axes))
 
+    def with_timeout(self, seconds: float) -> Study:
+        """The same study with a wall-time limit [s] on every run (the hashes stay)."""
+        runs = tuple(RunSpec(r.index, r.hash, r.values,
+                             {**r.scenario, "planner": {**r.scenario.get("planner", {}),
+                                                        "timeout": float(seconds)}},
+                             r.source) for r in self.runs)
+        return Study(self.name, self.description, self.source, self.base, self.axes, runs)
+
 
 # -- hashing ----------------------------------------------------------------------------------
 def canonical_json(data: Any) -> str:
@@ -152,7 +160,11 @@ def scenario_hash(table: dict[str, Any]) -> str:
     Every file the scenario reads — the ``robot`` URDF, load ``table`` CSV files, the
     ``file`` of function trajectories — enters by the SHA-256 of its content, not its
     path: the hash changes when their data change and not when the study folder moves.
+    A wall-time limit (``planner.timeout``) changes no result and does not enter.
     """
+    planner = table.get("planner")
+    if isinstance(planner, dict) and "timeout" in planner:
+        table = {**table, "planner": {k: v for k, v in planner.items() if k != "timeout"}}
     return hashlib.sha256(canonical_json(_with_file_contents(table)).encode("utf-8")).hexdigest()
 
 
