@@ -2,7 +2,7 @@
 
 A run's integration (plan and replay, each) may take at most ``max_steps`` internal and
 rejected steps, must keep a pace that finishes within them (checked after
-:data:`~spacerobot.integrate.stepping.PACE_AFTER` steps), and may have a wall-time limit
+:data:`PACE_AFTER` steps), and may have a wall-time limit
 (``timeout`` [s]). Crossing one stops the run with a :class:`~spacerobot.errors.WorkLimitError`
 whose message ends with the likely cause (:func:`likely_cause`): a singularity (the
 condition number is high), a fast load (a load's period against the steps), or rates that
@@ -19,6 +19,9 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
+
+#: Steps a run takes before its pace is checked (see ``stepping.over_pace``).
+PACE_AFTER = 500
 
 #: Default largest number of internal and rejected steps of a plan or a replay. The
 #: shipped scenarios take at most 485 (plan) and 402 (replay) at the default tolerance.
@@ -122,10 +125,11 @@ def likely_cause(error: Any, loads: Sequence[Any], condition: float | None = Non
         near = f" (end-effector '{task}')" if task else ""
         return f"likely a singularity: condition number {condition:.3g}{near}"
     step = float(error.step) if math.isfinite(error.step) else 0.0
-    if error.kind == "timeout" and error.max_steps is not None \
-            and error.projected <= error.max_steps:
-        return (f"the run is slow, not stuck: at its pace about {error.projected:.3g} steps in "
-                "all; give it more time")
+    if error.kind == "timeout" and (error.steps < PACE_AFTER or (
+            error.max_steps is not None and error.projected <= error.max_steps)):
+        pace = (f"at its pace about {error.projected:.3g} steps in all"
+                if math.isfinite(error.projected) else f"{error.steps} steps done")
+        return f"the run is slow, not stuck ({pace}): give it more time"
     fast = [(label, f) for label, f in load_frequencies(loads) if f * step >= 1e-3]
     if fast:
         label, f = max(fast, key=lambda x: x[1])

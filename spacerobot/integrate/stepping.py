@@ -58,6 +58,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import NonFiniteError, StepSizeError, WorkLimitError
+from .limits import PACE_AFTER
 from .lie import bracket_rows, dexp_inv_rows
 from .rowwise import compose_rows, cross, integrate_rows
 
@@ -72,8 +73,6 @@ ESTIMATES = ("embedded", "doubling")
 _RUNGS = 16
 _MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before giving up
 _GROW, _SHRINK = 4.0, 0.2
-#: Steps a run takes before its pace is checked (:func:`over_pace`).
-PACE_AFTER = 500
 
 
 def over_pace(steps: int, t: float, duration: float, max_steps: int) -> bool:

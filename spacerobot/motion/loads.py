@@ -30,7 +30,11 @@ from .._validate import vector3
 from ..errors import ScenarioError
 from ..model.robot import Robot
 from ..physics.momentum import wrench_about_origin, wrench_of_loads
-from .profiles import Constant
+from . import guard
+from .profiles import Constant, Pulse, Ramp, Sine, Step, Table
+
+#: Profiles of spacerobot (called directly; any other callable goes through the guard).
+_BUILTIN_PROFILES = frozenset({Constant, Ramp, Step, Pulse, Sine, Table})
 
 Vector3Like = Union[Sequence[float], np.ndarray]  # noqa: UP007 (runtime alias, Python 3.10)
 Profile = Union[Vector3Like, Callable[[float], Vector3Like]]  # noqa: UP007
@@ -94,12 +98,12 @@ class Load:
 def _evaluate(profile: Profile, t: float, label: str, what: str) -> np.ndarray:
     if not callable(profile):
         return profile  # type: ignore[return-value]
-    try:
+    if type(profile) in _BUILTIN_PROFILES:
         value = np.asarray(profile(t), dtype=float)
-    except Exception as exc:  # the user's code: report it as an input error
-        first = (str(exc).splitlines() or [""])[0]
-        raise ScenarioError(f"load '{label}': {what}({t:.6g}) raised "
-                            f"{type(exc).__name__}: {first}") from exc
+    else:  # the user's code: errors, sys.exit(), hangs as one-line input errors
+        name = getattr(profile, "__name__", type(profile).__name__)
+        value = np.asarray(guard.call(profile, t, f"load '{label}': {what} function "
+                                                  f"'{name}'"), dtype=float)
     if value.shape != (3,) or not np.all(np.isfinite(value)):
         raise ScenarioError(f"load '{label}': {what}({t:.6g}) returned {value.tolist()}, "
                             "expected 3 finite numbers")

@@ -19,6 +19,7 @@ from pydantic import Field, model_validator
 
 from .._validate import vector3
 from ..errors import ScenarioError
+from . import guard
 from ..inputs.tables import (
     TRAJECTORIES,
     BuildContext,
@@ -615,12 +616,16 @@ class FunctionTrajectory(Trajectory):
         rot = np.empty((n, 3, 3)) if self.has_orientation else None
         names = ("position", "velocity", "acceleration", "rotation", "angular_velocity",
                  "angular_acceleration")
+        where = f"{self.task_label}: " if self.task_label else ""
+        with guard.Watch(f"{where}trajectory function '{self.name}'") as watch:
+            self._sample(watch, times, out, rot, size, names)
+        return Reference(out[0], out[1], out[2], rot, out[3], out[4])
+
+    def _sample(self, watch: guard.Watch, times: np.ndarray, out: np.ndarray,
+                rot: np.ndarray | None, size: int, names: tuple[str, ...]) -> None:
+        """Fill ``out`` (and ``rot``) with the checked values at ``times``."""
         for k, tk in enumerate(times.tolist()):
-            try:
-                values = self.function(tk)
-            except Exception as exc:  # the user's code: report it as an input error
-                first = (str(exc).splitlines() or [""])[0]
-                raise self._fail(tk, f"raised {type(exc).__name__}: {first}") from exc
+            values = watch(self.function, tk)  # errors, exits, hangs: one line
             if not isinstance(values, (tuple, list)) or len(values) != size:
                 got = len(values) if isinstance(values, (tuple, list)) else type(values).__name__
                 raise self._fail(tk, f"expected a tuple of {size} values "
@@ -639,7 +644,6 @@ class FunctionTrajectory(Trajectory):
                 rot[k] = r
                 out[3, k] = self._vector(values[4], tk, "angular_velocity")
                 out[4, k] = self._vector(values[5], tk, "angular_acceleration")
-        return Reference(out[0], out[1], out[2], rot, out[3], out[4])
 
 
 register_trajectory("function", FunctionTable, _function, FunctionTrajectory)

@@ -31,6 +31,7 @@ from ..inputs.scenario import Scenario, initial_base, load_scenario
 from ..inputs.tables import trajectory_key
 from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot, RobotOptions
+from ..motion import guard
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
@@ -238,25 +239,29 @@ def run(
         AccuracyError: With ``strict_accuracy``, if the tolerance was missed.
         SpaceRobotError: On any invalid input, unreachable start or singular task.
     """
-    setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
-    result = _run_one(setup, progress)
-    for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller ones
-        new_step = refined_step(setup.scenario, result)
-        if new_step is None:
-            break
-        again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
-                        cache=cache, outputs=outputs)
-        result = _refined(_run_one(again, progress), setup.scenario, result)
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    deadline = scenario.limits.deadline()  # of the whole run, refinements included
+    with guard.deadline(deadline):  # (user functions stop by it too)
+        setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
+        result = _run_one(setup, progress, deadline)
+        for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller
+            new_step = refined_step(setup.scenario, result)
+            if new_step is None:
+                break
+            again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
+                            cache=cache, outputs=outputs)
+            result = _refined(_run_one(again, progress, deadline), setup.scenario, result)
     check_accuracy(setup.scenario, result, warn=True)
     check_conditioning(setup.scenario, result)
     return result
 
 
-def _run_one(setup: RunSetup, progress: StageProgress | None) -> Result:
-    """Plan, torques, replay and result of one prepared run."""
+def _run_one(setup: RunSetup, progress: StageProgress | None,
+             deadline: float | None = None) -> Result:
+    """Plan, torques, replay and result of one prepared run (stopped by ``deadline``)."""
     planner, robot = setup.planner, setup.robot
     limits = setup.scenario.limits
-    deadline = limits.deadline()
     plan = planner.plan(setup.q0, setup.scenario.initial.momentum, setup.scenario.duration,
                         setup.scenario.dt, tol=setup.plan_tol,
                         max_step=setup.scenario.internal_max_step,
@@ -633,10 +638,15 @@ def run_many(
 
 def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
     """Plan, torques, replay and result of runs that share a robot and tasks."""
+    with guard.deadline(setups[0].scenario.limits.deadline(len(setups))):
+        return _run_group(setups)
+
+
+def _run_group(setups: list[RunSetup]) -> list[Result | BaseException]:
     first = setups[0]
     sc = first.scenario
     limits = sc.limits  # (the same for the group: part of its key)
-    deadline = limits.deadline(len(setups))
+    deadline = guard.current_deadline()
     plans = plan_many(
         [s.planner for s in setups], [s.q0 for s in setups],
         [s.scenario.initial.momentum for s in setups], sc.duration, sc.dt,
