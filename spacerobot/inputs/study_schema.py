@@ -148,6 +148,12 @@ class PointAxis(AxisTable):
             raise problem("empty sweep: no values")
         return self
 
+    def size(self) -> int:
+        """Number of values, without making them (``linspace = [a, b, 1e9]``: 1e9)."""
+        if self.linspace is not None:
+            return int(self.linspace[2])
+        return len(self.values or [])
+
     def points(self) -> list[Any]:
         """The axis values."""
         if self.linspace is not None:
@@ -230,9 +236,10 @@ class StudyTable(TableModel):
                 raise problem("empty sweep: no axes", key=key)
         if not (self.grid or self.zipped or self.random):
             raise problem("nothing to sweep: give a [grid], [zip] or [random] table")
-        sizes = [len(axis.points()) for axis in (self.grid or {}).values()]
+        # sizes before any value is made: linspace = [a, b, 1e9] is refused at once
+        sizes = [axis.size() for axis in (self.grid or {}).values()]
         if self.zipped:
-            lengths = {key: len(axis.points()) for key, axis in self.zipped.items()}
+            lengths = {key: axis.size() for key, axis in self.zipped.items()}
             if len(set(lengths.values())) > 1:
                 shown = ", ".join(f"{_quote(k)}: {n}" for k, n in lengths.items())
                 raise problem(f"zipped axes need the same number of values; got {shown}", key="zip")

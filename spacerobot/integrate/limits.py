@@ -151,3 +151,54 @@ def load_size(loads: Any, t: float) -> tuple[float, float] | None:
                 float(max(math.hypot(*m) for m in moments)))
     except Exception:  # (a user's function that fails there: no figure)
         return None
+
+
+#: Largest estimated memory of one run's output arrays and their intermediates [B]
+#: (and at most half of the memory available when the run starts).
+MAX_OUTPUT_BYTES = 1_000_000_000
+
+
+def output_bytes(samples: int, nq: int, nv: int, nj: int, frames: int) -> int:
+    """Estimated peak memory [B] of a run's arrays on its output grid.
+
+    The result's arrays per sample (``q``, ``v``, ``a``, ``tau``, three end-effector
+    arrays, the replay's ``q``, ``v`` and momentum, momentum, wrench, residual, ...) twice
+    (the plan's and the replay's intermediates), plus 12 × nv (the momentum maps of the
+    dense output). Measured peaks per sample: paper-3 (nv = 10) 1 958 B at 50 001 samples
+    (estimate 2 576, result arrays 808); tri-arm (nv = 24) 5 431 B at 40 001 (estimate
+    5 424, result arrays 1 560).
+    """
+    result = 2 * nq + 3 * nv + nj + 9 * frames + frames + 6 * 4 + 1
+    return 8 * samples * (2 * result + 12 * nv)
+
+
+def available_memory() -> int | None:
+    """Memory available to a new allocation [B] (Linux ``MemAvailable``), or ``None``."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def check_output_size(samples: int, nq: int, nv: int, nj: int, frames: int,
+                      where: str) -> None:
+    """Refuse a run whose output would need more than the memory limit, before allocating.
+
+    The limit is :data:`MAX_OUTPUT_BYTES`, or half of :func:`available_memory` if smaller.
+
+    Raises:
+        ValueError: ``WHERE: N samples need about X GB ...`` (one line, with the limit).
+    """
+    need = output_bytes(samples, nq, nv, nj, frames)
+    limit, why = MAX_OUTPUT_BYTES, "the limit of spacerobot.integrate.limits.MAX_OUTPUT_BYTES"
+    free = available_memory()
+    if free is not None and free // 2 < limit:
+        limit, why = free // 2, f"half of the {free / 1e9:.3g} GB of memory available"
+    if need > limit:
+        raise ValueError(f"{where}: {samples} output samples need about {need / 1e9:.3g} GB "
+                         f"(estimate), more than {limit / 1e9:.3g} GB ({why}); choose a "
+                         "larger dt or a shorter duration")

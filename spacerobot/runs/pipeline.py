@@ -29,6 +29,7 @@ from ..errors import (
 )
 from ..inputs.scenario import Scenario, initial_base, load_scenario
 from ..inputs.tables import trajectory_key
+from ..integrate.limits import check_output_size
 from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot, RobotOptions
 from ..motion import guard
@@ -363,6 +364,11 @@ def prepare(
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
                       damping=scenario.damping, source=source, redundancy=scenario.redundancy)
     samples = grid_size(scenario.duration, scenario.dt)
+    try:  # the output's memory, before anything is allocated
+        check_output_size(samples, robot.model.nq, robot.model.nv, robot.nj,
+                          len(scenario.tasks), f"{source}: duration / dt")
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
     if robot.plane is not None:  # before the start solve: a tilted axis is the real cause
         from ..model.planar import check_joint_axes
 

@@ -530,8 +530,9 @@ def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
     robots: dict[str, Robot] = {}
     runs: list[RunSpec] = []
     seen: dict[str, int] = {}
+    swept = [axis.path for axis in axes]
     for index, choice in enumerate(itertools.product(*(range(len(g[0])) for g in groups))):
-        table = copy.deepcopy(base)
+        table = _copy_along(base, swept)
         values: dict[str, Any] = {}
         for g, point in enumerate(choice):
             for a in group_axes[g]:
@@ -567,6 +568,26 @@ def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
         seen[digest] = index
         runs.append(RunSpec(index, digest, values, full, base_source))
     return runs
+
+
+def _copy_along(table: dict[str, Any], paths: list[PathKey]) -> dict[str, Any]:
+    """A copy of ``table`` whose tables and lists along ``paths`` are new, the rest shared.
+
+    What a run changes are the values at the swept paths (the reader does not change its
+    table): a deep copy per run cost a fifth of a study's expansion.
+    """
+    root = copy.copy(table)
+    made = {id(root)}
+    for path in paths:
+        node: Any = root
+        for part in path[:-1]:
+            child = node[part]
+            if id(child) not in made:
+                child = copy.copy(child)
+                node[part] = child
+                made.add(id(child))
+            node = child
+    return root
 
 
 def _show(values: dict[str, Any]) -> str:
