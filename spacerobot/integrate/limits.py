@@ -121,20 +121,23 @@ def likely_cause(error: Any, loads: Sequence[Any], condition: float | None = Non
         task: The end-effector closest to singular.
         load_size: The largest force [N] and moment [N·m] at the time it stopped.
     """
+    pace = (f"at its pace about {error.projected:.3g} steps in all"
+            if math.isfinite(error.projected) else f"{error.steps} steps done")
+    if error.kind == "timeout" and (error.steps < PACE_AFTER or (
+            error.max_steps is not None and error.projected <= error.max_steps)):
+        return f"the run is slow, not stuck ({pace}): give it more time"
     if condition is not None and condition >= warn_condition:
         near = f" (end-effector '{task}')" if task else ""
         return f"likely a singularity: condition number {condition:.3g}{near}"
     step = float(error.step) if math.isfinite(error.step) else 0.0
-    if error.kind == "timeout" and (error.steps < PACE_AFTER or (
-            error.max_steps is not None and error.projected <= error.max_steps)):
-        pace = (f"at its pace about {error.projected:.3g} steps in all"
-                if math.isfinite(error.projected) else f"{error.steps} steps done")
-        return f"the run is slow, not stuck ({pace}): give it more time"
     fast = [(label, f) for label, f in load_frequencies(loads) if f * step >= 1e-3]
     if fast:
         label, f = max(fast, key=lambda x: x[1])
         return (f"likely a fast load: {label} is a sine of {f:g} Hz (period {1 / f:.3g} s) "
                 f"against steps of {step:.3g} s")
+    if error.kind == "max_steps" and error.max_steps is not None \
+            and error.projected <= 10 * error.max_steps:
+        return f"the run needs more steps, it is not stuck ({pace}): raise max_steps"
     size = ""
     if load_size is not None:
         size = f" (largest load {load_size[0]:.3g} N, {load_size[1]:.3g} N·m)"
@@ -163,13 +166,13 @@ def output_bytes(samples: int, nq: int, nv: int, nj: int, frames: int) -> int:
 
     The result's arrays per sample (``q``, ``v``, ``a``, ``tau``, three end-effector
     arrays, the replay's ``q``, ``v`` and momentum, momentum, wrench, residual, ...) twice
-    (the plan's and the replay's intermediates), plus 12 × nv (the momentum maps of the
+    (the plan's and the replay's intermediates), plus 13 × nv (the momentum maps of the
     dense output). Measured peaks per sample: paper-3 (nv = 10) 1 958 B at 50 001 samples
-    (estimate 2 576, result arrays 808); tri-arm (nv = 24) 5 431 B at 40 001 (estimate
-    5 424, result arrays 1 560).
+    (estimate 2 656, result arrays 808); tri-arm (nv = 24) 5 431 B at 40 001 (estimate
+    5 616, result arrays 1 560).
     """
     result = 2 * nq + 3 * nv + nj + 9 * frames + frames + 6 * 4 + 1
-    return 8 * samples * (2 * result + 12 * nv)
+    return 8 * samples * (2 * result + 13 * nv)
 
 
 def available_memory() -> int | None:
