@@ -648,8 +648,7 @@ def integrate_runs(
     store = _NodeStore(n_runs, nv)
     evaluations = np.zeros(n_runs, dtype=int)
     rejected = np.zeros(n_runs, dtype=int)
-    work = np.zeros(n_runs, dtype=int)  # internal and rejected steps (max_steps)
-    unit = 2 if doubling else 1
+    unit = 2 if doubling else 1  # internal steps per attempt (max_steps)
     limited = max_steps is not None and not fixed
     h_min = 1e-6 * dt
     # state of the running runs (rows), run ids in `runs`
@@ -669,7 +668,7 @@ def integrate_runs(
             raise ValueError(f"ErrorScale.y_scale has {len(scale._y)} entries for a state "
                              f"of {y0.shape[1]}")
     shown = 0  # iterations at the last progress report
-    iterations = 0  # (with max_steps: the pace is checked every 16)
+    iterations = 0  # attempts of each running run (its pace is checked every 16)
     k_fixed = 0
     n_fixed = int(round(duration / dt)) if fixed else 0
 
@@ -734,16 +733,18 @@ def integrate_runs(
             break
         if deadline is not None and time.monotonic() > deadline:
             for j, i in enumerate(runs.tolist()):
-                failed.setdefault(i, _limit_error(what, "timeout", float(t[j]), int(work[i]),
-                                                  float(h[j]), duration, max_steps))
+                failed.setdefault(i, _limit_error(what, "timeout", float(t[j]),
+                                                  unit * iterations, float(h[j]), duration,
+                                                  max_steps))
             continue
+        # every running run attempts one step per iteration, and all start together:
+        # each has taken `unit * iterations` internal and rejected steps
+        iterations += 1
         if limited:
-            work[runs] += unit
-            iterations += 1
-            if iterations % 16 == 0 or int(work[runs].max()) > max_steps:
+            steps = unit * iterations
+            if steps > max_steps or (iterations % 16 == 0 and steps >= PACE_AFTER):
                 stopped = False
-                for j, i in enumerate(runs.tolist()):
-                    steps, t_j = int(work[i]), float(t[j])
+                for j, (i, t_j) in enumerate(zip(runs.tolist(), t.tolist())):
                     if steps > max_steps or over_pace(steps, t_j, duration, max_steps):
                         kind = "max_steps" if steps > max_steps else "pace"
                         failed.setdefault(i, _limit_error(what, kind, t_j, steps, float(h[j]),

@@ -513,7 +513,8 @@ REFINEMENTS = 3
 def refined_step(scenario: Scenario, result: Result) -> float | None:
     """A smaller ``max_step`` [s] for a run of ``scenario`` that missed its tolerance.
 
-    ``None`` if it was kept, or if the user gave the ``max_step`` (it is kept). The error
+    ``None`` if it was kept, if the user gave the ``max_step`` (it is kept), or if the
+    smaller step would need more than ``max_steps`` steps. The error
     of the torques between the plan's nodes falls as about the cube of the step or faster,
     so the step of ``result`` shrinks by ``(0.5 / exceeded_by)^(1/3)``, to between 1/8
     and 1/2 of it.
@@ -526,7 +527,10 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
     if acc.get("refined_from") is not None and not ratio < 0.5 * acc["last_exceeded_by"]:
         return None  # smaller steps did not help (e.g. a load that jumps unannounced)
     factor = 0.125 if not math.isfinite(ratio) else min(0.5, max(0.125, (0.5 / ratio) ** (1 / 3)))
-    return float(acc["max_step"]) * factor
+    step = float(acc["max_step"]) * factor
+    if scenario.duration / step > scenario.max_steps:
+        return None  # (below the max_step floor: the run would stop on max_steps)
+    return step
 
 
 def _refined(result: Result, first: Scenario, last: Result) -> Result:
