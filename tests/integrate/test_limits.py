@@ -307,3 +307,15 @@ def test_sys_exit_in_python_is_an_exception_not_an_exit(source: str) -> None:
     assert proc.returncode == 1  # an uncaught UserFunctionError, not sys.exit(7)
     assert "UserFunctionError: trajectory function '<lambda>' at t = 0.5 s: called " \
            "sys.exit(7)" in proc.stderr
+
+
+def test_batch_timeout_reaches_every_run_and_keeps_the_hashes(tmp_path: Path) -> None:
+    study = sr.study_from_dict({"base": "paper-2", "set": {"dt": 0.01},
+                                "grid": {"momentum": ["ignored", "considered"]}})
+    timed = study.with_timeout(0.001)
+    assert [r.hash for r in timed.runs] == [r.hash for r in study.runs]
+    assert all(r.scenario["planner"]["timeout"] == 0.001 for r in timed.runs)
+    report = sr.run_study(timed, tmp_path / "out")
+    assert report.failed == 2 and report.ok == 0
+    text = (tmp_path / "out" / "summary.csv").read_text()
+    assert text.count("WorkLimitError") == 2 and "its wall-time limit (timeout) ran out" in text
