@@ -58,8 +58,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import NonFiniteError, StepSizeError, WorkLimitError
-from .limits import PACE_AFTER
 from .lie import bracket_rows, dexp_inv_rows
+from .limits import PACE_AFTER
 from .rowwise import compose_rows, cross, integrate_rows
 
 #: Right-hand side: (q, y, t) -> (velocity, dy/dt).

@@ -19,7 +19,6 @@ from pydantic import Field, model_validator
 
 from .._validate import vector3
 from ..errors import ScenarioError
-from . import guard
 from ..inputs.tables import (
     TRAJECTORIES,
     BuildContext,
@@ -31,6 +30,7 @@ from ..inputs.tables import (
     problem,
     register_trajectory,
 )
+from . import guard
 
 
 @dataclass(frozen=True)

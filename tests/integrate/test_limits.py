@@ -17,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import cli_error
 
 import spacerobot as sr
 from spacerobot.errors import ScenarioError, StudyError, UserFunctionError, WorkLimitError
 from spacerobot.inputs.scenario import load_scenario
 from spacerobot.integrate.limits import DEFAULT_MAX_STEPS, MIN_TOLERANCE, output_bytes
 from spacerobot.motion import guard
-from conftest import cli_error
 
 ROOT = Path(sr.__file__).resolve().parents[1]  # the checkout under test (PYTHONPATH)
 
