@@ -24,7 +24,7 @@ from typing import Any
 PACE_AFTER = 500
 
 #: Default largest number of internal and rejected steps of a plan or a replay. The
-#: shipped scenarios take at most 485 (plan) and 402 (replay) at the default tolerance.
+#: shipped scenarios take at most 481 (plan) and 402 (replay) at the default tolerance.
 DEFAULT_MAX_STEPS = 100_000
 #: Smallest tolerance [m]. Positions of a robot of ~1 m are rounded at 2.2e-16 m per
 #: operation and a run sums thousands of steps of dozens of operations each: below
