@@ -33,7 +33,9 @@ from .errors import (
     StudyError,
     UnknownArm,
     UnknownScenario,
+    UserFunctionError,
     ViewerError,
+    WorkLimitError,
 )
 
 # The rest is imported on first use (PEP 562): ``import spacerobot`` stays quick (no
@@ -141,7 +143,9 @@ __all__ = [
     "Trajectory",
     "UnknownArm",
     "UnknownScenario",
+    "UserFunctionError",
     "ViewerError",
+    "WorkLimitError",
     "available_arms",
     "builtin_scenarios",
     "compare",
