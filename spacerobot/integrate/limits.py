@@ -27,10 +27,11 @@ PACE_AFTER = 500
 #: shipped scenarios take at most 481 (plan) and 402 (replay) at the default tolerance.
 DEFAULT_MAX_STEPS = 100_000
 #: Smallest tolerance [m]. Positions of a robot of ~1 m are rounded at 2.2e-16 m per
-#: operation and a run sums thousands of steps of dozens of operations each: below
-#: 1e-12 m the error estimates are rounding noise and the steps shrink without end
-#: (paper-3: 2763 plan steps at 1e-10 m, 12 s; see the README).
-MIN_TOLERANCE = 1e-12
+#: operation and a run sums thousands of steps: paper-3 meets 1e-13 m (27 655 plan steps,
+#: replay error 9.9e-14 m) but not 1e-14 m (59 519 plan steps, and still a plan deviation
+#: of 2e-13 m and a replay error of 9.1e-14 m: rounding), so below 1e-13 m the error
+#: estimates are rounding noise and the steps shrink without end.
+MIN_TOLERANCE = 1e-13
 #: Fewest steps per period of a sine load the integration needs (RK4 on a sine).
 STEPS_PER_PERIOD = 8
 

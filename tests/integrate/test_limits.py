@@ -96,7 +96,7 @@ def _one_error_line(proc: subprocess.CompletedProcess[str]) -> str:
 # -- case 6: unbounded work ---------------------------------------------------------------------
 @pytest.mark.parametrize("extra, expected", [
     ("[planner]\ntolerance = 1e-300",
-     "planner.tolerance: 1e-300 m is below the floor of 1e-12 m"),
+     "planner.tolerance: 1e-300 m is below the floor of 1e-13 m"),
     ("[planner]\nmax_step = 1e-300",
      "planner.max_step: 1e-300 s makes at least 1e+300 steps over the 1 s, more than "
      "max_steps = 100000; the floor is duration / max_steps = 1e-05 s"),
@@ -121,7 +121,8 @@ def test_settings_no_integration_can_meet_are_refused_at_read_time(
 
 def test_the_floors_hold_for_scenarios_built_in_python() -> None:
     base = load_scenario("paper-3")
-    with pytest.raises(ScenarioError, match=r"planner.tolerance: 1e-13 m is below the floor"):
+    with pytest.raises(ScenarioError,
+                       match=r"planner.tolerance: 1e-14 m is below the floor of 1e-13 m"):
         sr.run(replace(base, tolerance=MIN_TOLERANCE / 10))
     loads = [sr.Load("satellite", moment=sr.Sine([0, 0, 0.1], 1e12), point="com")]
     with pytest.raises(ScenarioError, match=r"loads\[0\]\.moment\.frequency: 1e\+12 Hz"):
