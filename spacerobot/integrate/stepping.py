@@ -750,7 +750,8 @@ def integrate_runs(
                         failed.setdefault(i, _limit_error(what, kind, t_j, steps, float(h[j]),
                                                           duration, max_steps))
                         stopped = True
-                if stopped:
+                if stopped:  # (the others attempt this step in the next iteration)
+                    iterations -= 1
                     continue
         hh = h.copy()
         if fixed:
