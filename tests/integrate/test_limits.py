@@ -320,3 +320,21 @@ def test_batch_timeout_reaches_every_run_and_keeps_the_hashes(tmp_path: Path) ->
     assert report.failed == 2 and report.ok == 0
     text = (tmp_path / "out" / "summary.csv").read_text()
     assert text.count("WorkLimitError") == 2 and "its wall-time limit (timeout) ran out" in text
+
+
+def test_a_run_stopped_on_a_limit_stops_alone_in_a_batch() -> None:
+    """Advanced together, the run that crosses its pace fails with its single error and
+    the other run's result is bitwise the one it has alone."""
+    base = load_scenario("paper-2").with_options(dt=0.01)
+    loads = list(base.loads) + [sr.Load("satellite", force=[1e6, 0.0, 0.0], point="com",
+                                        name="huge")]
+    huge = replace(base, loads=loads)
+    calm = replace(base, loads=list(base.loads) + [sr.Load("satellite", force=[0.1, 0.0, 0.0],
+                                                           point="com", name="huge")])
+    together = sr.run_many([huge, calm], outputs="all")
+    with pytest.raises(WorkLimitError) as alone:
+        sr.run(huge)
+    assert isinstance(together[0], WorkLimitError) and str(together[0]) == str(alone.value)
+    single = sr.run(calm)
+    for key in ("q", "v", "tau", "q_simulated"):
+        assert np.array_equal(together[1].arrays[key], single.arrays[key]), key
