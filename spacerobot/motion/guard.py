@@ -18,7 +18,7 @@ default handler); on another thread (a Dask worker thread) it stops when the C c
 returns. ``signal.setitimer`` was the other choice: it interrupts blocking calls too, but
 costs two system calls per call (19 µs here: 0.1 s for 5 000 calls) and takes the one
 ``SIGALRM`` timer of the process, which other code (pytest-timeout, the user) may use.
-The cost per call here is ~1 µs.
+The cost here: ~1–3 µs per call (:class:`Watch` around a loop of calls: less).
 """
 
 from __future__ import annotations
