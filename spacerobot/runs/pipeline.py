@@ -29,8 +29,10 @@ from ..errors import (
 )
 from ..inputs.scenario import Scenario, initial_base, load_scenario
 from ..inputs.tables import trajectory_key
+from ..integrate.limits import check_output_size
 from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot, RobotOptions
+from ..motion import guard
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
@@ -238,34 +240,42 @@ def run(
         AccuracyError: With ``strict_accuracy``, if the tolerance was missed.
         SpaceRobotError: On any invalid input, unreachable start or singular task.
     """
-    setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
-    result = _run_one(setup, progress)
-    for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller ones
-        new_step = refined_step(setup.scenario, result)
-        if new_step is None:
-            break
-        again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
-                        cache=cache, outputs=outputs)
-        result = _refined(_run_one(again, progress), setup.scenario, result)
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    deadline = scenario.limits.deadline()  # of the whole run, refinements included
+    with guard.deadline(deadline):  # (user functions stop by it too)
+        setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
+        result = _run_one(setup, progress, deadline)
+        for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller
+            new_step = refined_step(setup.scenario, result)
+            if new_step is None:
+                break
+            again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
+                            cache=cache, outputs=outputs)
+            result = _refined(_run_one(again, progress, deadline), setup.scenario, result)
     check_accuracy(setup.scenario, result, warn=True)
     check_conditioning(setup.scenario, result)
     check_torques(setup.scenario, result)
     return result
 
 
-def _run_one(setup: RunSetup, progress: StageProgress | None) -> Result:
-    """Plan, torques, replay and result of one prepared run."""
+def _run_one(setup: RunSetup, progress: StageProgress | None,
+             deadline: float | None = None) -> Result:
+    """Plan, torques, replay and result of one prepared run (stopped by ``deadline``)."""
     planner, robot = setup.planner, setup.robot
+    limits = setup.scenario.limits
     plan = planner.plan(setup.q0, setup.scenario.initial.momentum, setup.scenario.duration,
                         setup.scenario.dt, tol=setup.plan_tol,
                         max_step=setup.scenario.internal_max_step,
                         progress=stage(progress, "plan", setup.samples),
-                        dense=setup.outputs == "all")
+                        dense=setup.outputs == "all", max_steps=limits.max_steps,
+                        deadline=deadline)
     setup.check_plan(plan)
     tau, residual, torque = torques(robot, setup.loads, plan, setup.replay_tol)
     sim = replay_with(robot, setup.loads, planner, plan, tau, torque, setup.replay_tol,
                       setup.scenario.internal_max_step,
-                      progress=stage(progress, "replay", setup.samples))
+                      progress=stage(progress, "replay", setup.samples),
+                      max_steps=limits.max_steps, deadline=deadline)
     return setup.result(plan, tau, residual, sim, torque)
 
 
@@ -349,6 +359,7 @@ def prepare(
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     scenario = scenario.with_options(momentum_mode, dt)
+    scenario.check_limits()
     if robot is None:
         robot = (cache.robot(scenario.robot, scenario.robot_options) if cache is not None
                  else scenario.robot_options.load(scenario.robot))
@@ -359,6 +370,11 @@ def prepare(
                       max_condition=scenario.max_condition, max_drift=scenario.max_drift,
                       damping=scenario.damping, source=source, redundancy=scenario.redundancy)
     samples = grid_size(scenario.duration, scenario.dt)
+    try:  # the output's memory, before anything is allocated
+        check_output_size(samples, robot.model.nq, robot.model.nv, robot.nj,
+                          len(scenario.tasks), f"{source}: duration / dt")
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
     if robot.plane is not None:  # before the start solve: a tilted axis is the real cause
         from ..model.planar import check_joint_axes
 
@@ -554,7 +570,8 @@ REFINEMENTS = 3
 def refined_step(scenario: Scenario, result: Result) -> float | None:
     """A smaller ``max_step`` [s] for a run of ``scenario`` that missed its tolerance.
 
-    ``None`` if it was kept, or if the user gave the ``max_step`` (it is kept). The error
+    ``None`` if it was kept, if the user gave the ``max_step`` (it is kept), or if the
+    smaller step would need more than ``max_steps`` steps. The error
     of the torques between the plan's nodes falls as about the cube of the step or faster,
     so the step of ``result`` shrinks by ``(0.5 / exceeded_by)^(1/3)``, to between 1/8
     and 1/2 of it.
@@ -567,7 +584,10 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
     if acc.get("refined_from") is not None and not ratio < 0.5 * acc["last_exceeded_by"]:
         return None  # smaller steps did not help (e.g. a load that jumps unannounced)
     factor = 0.125 if not math.isfinite(ratio) else min(0.5, max(0.125, (0.5 / ratio) ** (1 / 3)))
-    return float(acc["max_step"]) * factor
+    step = float(acc["max_step"]) * factor
+    if scenario.duration / step > scenario.max_steps:
+        return None  # (below the max_step floor: the run would stop on max_steps)
+    return step
 
 
 def _refined(result: Result, first: Scenario, last: Result) -> Result:
@@ -650,7 +670,7 @@ def run_many(
         key = (id(setup.robot), tuple(planner.frame_ids),
                tuple(tuple(r.tolist()) for r in planner.rows),
                tuple(trajectory_key(task.trajectory) for task in sc.tasks),
-               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step,
+               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step, sc.limits,
                None if sc.redundancy is None else json.dumps(sc.redundancy.to_dict(),
                                                              sort_keys=True))
         groups.setdefault(key, []).append((k, setup))
@@ -685,12 +705,20 @@ def run_many(
 
 def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
     """Plan, torques, replay and result of runs that share a robot and tasks."""
+    with guard.deadline(setups[0].scenario.limits.deadline(len(setups))):
+        return _run_group(setups)
+
+
+def _run_group(setups: list[RunSetup]) -> list[Result | BaseException]:
     first = setups[0]
     sc = first.scenario
+    limits = sc.limits  # (the same for the group: part of its key)
+    deadline = guard.current_deadline()
     plans = plan_many(
         [s.planner for s in setups], [s.q0 for s in setups],
         [s.scenario.initial.momentum for s in setups], sc.duration, sc.dt,
-        tol=first.plan_tol, max_step=sc.internal_max_step, dense=first.outputs == "all")
+        tol=first.plan_tol, max_step=sc.internal_max_step, dense=first.outputs == "all",
+        max_steps=limits.max_steps, deadline=deadline)
     results: list[Result | BaseException] = [
         p if isinstance(p, BaseException) else ScenarioError("not replayed") for p in plans]
     ready: list[tuple[int, Plan, np.ndarray, np.ndarray, PiecewiseCubic | None]]
@@ -715,7 +743,8 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
         max_step=sc.internal_max_step,
         breakpoints=None if fixed else [setups[k].planner.breakpoints() for k, *_ in ready],
         torque=None if fixed else [torque for *_, torque in ready],
-        reach=None if fixed else [plan.reach for _, plan, *_ in ready])
+        reach=None if fixed else [plan.reach for _, plan, *_ in ready],
+        max_steps=limits.max_steps, deadline=deadline)
     for (k, plan, tau, residual, torque), sim in zip(ready, sims):
         if isinstance(sim, BaseException):
             results[k] = sim
@@ -730,27 +759,32 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
 def torques_and_replay(
     robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tol: float | None,
     max_step: float | None = None, progress: Callable[[int], None] | None = None,
+    max_steps: int | None = None, deadline: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, Replay]:
     """Torques and base residual on the plan's grid, and the replay with those torques.
 
     With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and the torques
     between them are cubic splines through those values (split at the breakpoints); the
-    replay uses the same splines at its own steps.
+    replay uses the same splines at its own steps. ``max_steps`` and ``deadline`` bound
+    the replay (:func:`spacerobot.physics.dynamics.replay`).
     """
     tau, residual, torque = torques(robot, loads, plan, tol)
     return tau, residual, replay_with(robot, loads, planner, plan, tau, torque, tol, max_step,
-                                      progress)
+                                      progress, max_steps, deadline)
 
 
 def replay_with(robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tau: np.ndarray,
                 torque: PiecewiseCubic | None, tol: float | None, max_step: float | None = None,
-                progress: Callable[[int], None] | None = None) -> Replay:
-    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines)."""
+                progress: Callable[[int], None] | None = None, max_steps: int | None = None,
+                deadline: float | None = None) -> Replay:
+    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines);
+    ``max_steps`` and ``deadline`` bound it (:func:`spacerobot.physics.dynamics.replay`)."""
     if torque is None:
-        return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, progress=progress)
+        return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, progress=progress,
+                      deadline=deadline)
     return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
                   breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
-                  progress=progress)
+                  progress=progress, max_steps=max_steps, deadline=deadline)
 
 
 def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,

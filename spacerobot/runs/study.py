@@ -138,6 +138,14 @@ class Study:
         """Axis labels (the swept columns of the summary), in study order."""
         return list(dict.fromkeys(axis.label for axis in self.axes))
 
+    def with_timeout(self, seconds: float) -> Study:
+        """The same study with a wall-time limit [s] on every run (the hashes stay)."""
+        runs = tuple(RunSpec(r.index, r.hash, r.values,
+                             {**r.scenario, "planner": {**r.scenario.get("planner", {}),
+                                                        "timeout": float(seconds)}},
+                             r.source) for r in self.runs)
+        return Study(self.name, self.description, self.source, self.base, self.axes, runs)
+
 
 # -- hashing ----------------------------------------------------------------------------------
 def canonical_json(data: Any) -> str:
@@ -152,7 +160,11 @@ def scenario_hash(table: dict[str, Any]) -> str:
     Every file the scenario reads — the ``robot`` URDF, load ``table`` CSV files, the
     ``file`` of function trajectories — enters by the SHA-256 of its content, not its
     path: the hash changes when their data change and not when the study folder moves.
+    A wall-time limit (``planner.timeout``) changes no result and does not enter.
     """
+    planner = table.get("planner")
+    if isinstance(planner, dict) and "timeout" in planner:
+        table = {**table, "planner": {k: v for k, v in planner.items() if k != "timeout"}}
     return hashlib.sha256(canonical_json(_with_file_contents(table)).encode("utf-8")).hexdigest()
 
 
@@ -518,8 +530,9 @@ def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
     robots: dict[str, Robot] = {}
     runs: list[RunSpec] = []
     seen: dict[str, int] = {}
+    swept = [axis.path for axis in axes]
     for index, choice in enumerate(itertools.product(*(range(len(g[0])) for g in groups))):
-        table = copy.deepcopy(base)
+        table = _copy_along(base, swept)
         values: dict[str, Any] = {}
         for g, point in enumerate(choice):
             for a in group_axes[g]:
@@ -555,6 +568,26 @@ def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
         seen[digest] = index
         runs.append(RunSpec(index, digest, values, full, base_source))
     return runs
+
+
+def _copy_along(table: dict[str, Any], paths: list[PathKey]) -> dict[str, Any]:
+    """A copy of ``table`` whose tables and lists along ``paths`` are new, the rest shared.
+
+    What a run changes are the values at the swept paths (the reader does not change its
+    table): a deep copy per run cost a fifth of a study's expansion.
+    """
+    root = copy.copy(table)
+    made = {id(root)}
+    for path in paths:
+        node: Any = root
+        for part in path[:-1]:
+            child = node[part]
+            if id(child) not in made:
+                child = copy.copy(child)
+                node[part] = child
+                made.add(id(child))
+            node = child
+    return root
 
 
 def _show(values: dict[str, Any]) -> str:
