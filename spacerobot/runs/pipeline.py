@@ -777,8 +777,10 @@ def replay_with(robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tau:
                 torque: PiecewiseCubic | None, tol: float | None, max_step: float | None = None,
                 progress: Callable[[int], None] | None = None, max_steps: int | None = None,
                 deadline: float | None = None) -> Replay:
-    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines);
-    ``max_steps`` and ``deadline`` bound it (:func:`spacerobot.physics.dynamics.replay`)."""
+    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines).
+
+    ``max_steps`` and ``deadline`` bound it (:func:`spacerobot.physics.dynamics.replay`).
+    """
     if torque is None:
         return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, progress=progress,
                       deadline=deadline)
