@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,14 +18,93 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 
+#: Deepest nesting of arrays and tables a scenario or study file may have (a scenario
+#: needs 7: ``tasks[0].trajectory.waypoints[0].position``); deeper input is refused before
+#: it reaches a recursive parser or validator.
+MAX_NESTING = 64
+#: What opens or closes a nesting level of TOML text, starts a string or a comment.
+_TOML_TOKEN = re.compile(r"""\"\"\"|'''|["'#\[\]{}\n]""")
+#: The rest of each kind of string, up to its closing quotes.
+_TOML_STRING_END = {
+    '"""': re.compile(r'(?:[^"\\]|\\.|"(?!""))*"""', re.S),
+    "'''": re.compile(r"(?:[^']|'(?!''))*'''", re.S),
+    '"': re.compile(r'(?:[^"\\\n]|\\.)*"'),
+    "'": re.compile(r"[^'\n]*'"),
+}
+_DEEP = ("arrays and tables nested deeper than {limit} levels (spacerobot's files need at "
+         "most 10)")
+
+
+def toml_nesting_line(text: str, limit: int = MAX_NESTING) -> int | None:
+    """The line where the brackets of TOML ``text`` nest deeper than ``limit``, or ``None``.
+
+    Counts ``[`` and ``{`` outside strings and comments, in one linear scan.
+    """
+    depth, line, pos = 0, 1, 0
+    while True:
+        match = _TOML_TOKEN.search(text, pos)
+        if match is None:
+            return None
+        token, pos = match.group(), match.end()
+        if token == "\n":
+            line += 1
+        elif token in "[{":
+            depth += 1
+            if depth > limit:
+                return line
+        elif token in "]}":
+            depth = max(depth - 1, 0)
+        elif token == "#":
+            end = text.find("\n", pos)
+            pos = len(text) if end < 0 else end
+        else:  # a string: skip to its end (an unterminated one is the parser's to report)
+            end = _TOML_STRING_END[token].match(text, pos)
+            if end is None:
+                return None
+            line += text.count("\n", pos, end.end())
+            pos = end.end()
+
+
+def check_nesting(data: Any, source: str, error: type[SpaceRobotError],
+                  limit: int = MAX_NESTING) -> None:
+    """Refuse tables and lists nested deeper than ``limit`` (an iterative walk: cycles too).
+
+    Raises:
+        error: ``SOURCE: KEY: nested deeper than ...``, naming the top-level key.
+    """
+    stack: list[tuple[Any, int, str]] = [(data, 0, "")]
+    while stack:
+        node, depth, top = stack.pop()
+        if isinstance(node, dict):
+            children = [(v, str(k) if depth == 0 else top) for k, v in node.items()]
+        elif isinstance(node, (list, tuple)):
+            children = [(v, top) for v in node]
+        else:
+            continue
+        if depth >= limit:
+            raise error(f"{source}: {top or '(top level)'}: {_DEEP.format(limit=limit)}")
+        stack.extend((v, depth + 1, key) for v, key in children)
+
+
 def read_toml(path: Path, error: type[SpaceRobotError]) -> dict[str, Any]:
-    """The table of a TOML file; ``error`` (one line, naming the file) if it is not one."""
+    """The table of a TOML file; ``error`` (one line, naming the file) if it is not one.
+
+    Arrays and tables nested deeper than :data:`MAX_NESTING` are refused, before parsing
+    where brackets nest (the parser recurses), after it where dotted keys do.
+    """
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise error(f"{path}: invalid TOML: {exc}") from exc
+        text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise error(f"{path}: not a text file ({exc.reason})") from exc
+    line = toml_nesting_line(text)
+    if line is not None:
+        raise error(f"{path}: line {line}: {_DEEP.format(limit=MAX_NESTING)}")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: invalid TOML: {exc}") from exc
+    check_nesting(data, str(path), error)
+    return data
 
 
 def vector3(value: Sequence[float] | np.ndarray, what: str) -> np.ndarray:

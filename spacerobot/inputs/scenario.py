@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import read_toml, vector3
+from .._validate import check_nesting, read_toml, vector3
 from ..errors import ScenarioError, UnknownScenario
 from ..model.robot import RobotOptions
 from ..motion.loads import Load
@@ -267,6 +267,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     Raises:
         ScenarioError: On any invalid key or value.
     """
+    check_nesting(data, source, ScenarioError)
     table = validate_scenario(data, source)
     robot: str | Path = table.robot
     if Path(robot).suffix and not Path(robot).is_absolute() and base_dir is not None:

@@ -39,6 +39,22 @@ XACRO_SUFFIX = ".xacro"
 
 _PACKAGE_SCHEME = "package://"
 
+#: Largest robot description read (a file, or the URDF text a xacro file expands to) [bytes]:
+#: 16 MB, 80 times example-robot-data's largest URDF (tiago_dual, 0.2 MB).
+MAX_DESCRIPTION_BYTES = 16 * 2**20
+
+
+def check_description_size(path: Path, size: int) -> None:
+    """Refuse a robot description of more than :data:`MAX_DESCRIPTION_BYTES`.
+
+    Raises:
+        ModelError: Naming the file, its size and the limit.
+    """
+    if size > MAX_DESCRIPTION_BYTES:
+        raise ModelError(f"{path}: {size / 2**20:.1f} MB; robot descriptions of at most "
+                         f"{MAX_DESCRIPTION_BYTES // 2**20} MB are read (a URDF of a few "
+                         "hundred links is well under 1 MB)")
+
 #: xacro keeps its state (file stack, arguments) in module globals: one expansion at a time.
 _XACRO_LOCK = threading.Lock()
 
@@ -291,6 +307,7 @@ def _expand_xacro(path: Path, xacro_args: Mapping[str, str], package_dirs: Seque
         finally:
             xacro.substitution_args_context["arg"] = {}  # not reset by xacro after an error
         text = doc.toprettyxml(indent="  ")
+    check_description_size(path, len(text.encode("utf-8")))
     notes = _xacro_warnings(path, printed.getvalue())
     declared = _declared_args(path, package_dirs)
     unknown = [name for name in xacro_args if name not in declared]
@@ -359,6 +376,7 @@ def expand_description(path: Path, xacro_args: Mapping[str, str] | None,
                              f"{', '.join(f'{k}:={v}' for k, v in xacro_args.items())}) but "
                              f"{path.name} is not a .xacro file")
         try:
+            check_description_size(path, path.stat().st_size)
             return path.read_text(encoding="utf-8"), []
         except (OSError, UnicodeDecodeError) as exc:
             raise ModelError(f"{path}: cannot read it: {_one_line(str(exc))}") from None

@@ -23,8 +23,18 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ModelError, SpaceRobotWarning
-from .description import expand_description, package_search_dirs
-from .urdf import ASSUMED, ERROR, INFO, NOTE, problems_error, review_urdf
+from .description import check_description_size, expand_description, package_search_dirs
+from .urdf import (
+    ASSUMED,
+    ERROR,
+    INFO,
+    MAX_LINKS,
+    MAX_MOVING_JOINTS,
+    MOVING_JOINT_TYPES,
+    NOTE,
+    problems_error,
+    review_urdf,
+)
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -86,6 +96,15 @@ def _check_urdf_tree(path: Path, root: ET.Element) -> None:
     links = [link.get("name") or "" for link in root.findall("link")]
     if not links:
         raise ModelError(f"{path}: not a usable URDF: no <link> element")
+    if len(links) > MAX_LINKS:
+        raise ModelError(f"{path}: {len(links)} links; robots of at most {MAX_LINKS} links "
+                         "are loaded")
+    moving = sum(j.get("type") in MOVING_JOINT_TYPES for j in root.findall("joint"))
+    if moving > MAX_MOVING_JOINTS:
+        raise ModelError(f"{path}: {moving} revolute, continuous or prismatic joints; robots "
+                         f"of at most {MAX_MOVING_JOINTS} are loaded (Pinocchio's data of one "
+                         "state grows with the cube of the joint count: ~165 MB at "
+                         f"{MAX_MOVING_JOINTS})")
     problems: list[str] = []
     seen: set[str] = set()
     for k, name in enumerate(links):
@@ -188,7 +207,10 @@ def _checked_model(path: Path, package_dirs: Sequence[str | Path] | None, strict
     if text is None:
         if not path.is_file():
             raise ModelError(f"{path}: URDF file not found")
+        check_description_size(path, path.stat().st_size)
         text = path.read_text(encoding="utf-8", errors="replace")
+    else:
+        check_description_size(path, len(text.encode("utf-8")))
     try:
         tree_root = ET.fromstring(text)
     except ET.ParseError as exc:

@@ -35,6 +35,14 @@ from .description import package_search_dirs as package_dirs_for
 
 #: Relative tolerance of the triangle inequality and positive semi-definiteness checks.
 INERTIA_RTOL = 1e-9
+#: Most links a loaded URDF may have (example-robot-data's largest, tiago_dual: 130).
+MAX_LINKS = 1000
+#: Most revolute, continuous and prismatic joints a loaded URDF may have (tiago_dual:
+#: 101): the memory of Pinocchio's data grows with the cube of the degrees of freedom
+#: (measured ~85 MB at 100, ~580 MB at 200, a MemoryError at 2000).
+MAX_MOVING_JOINTS = 128
+#: The joint types that move (one degree of freedom each).
+MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 
 
 def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) -> Path | None:
@@ -419,9 +427,25 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
                        f"a {kind} joint inside the robot (arm joints have one degree of "
                        "freedom)", fix="make it fixed, revolute, continuous or prismatic")
             continue
-        if kind not in ("revolute", "prismatic", "continuous"):
+        if kind not in MOVING_JOINT_TYPES:
             continue
         unit = "rad" if kind != "prismatic" else "m"
+        if (kind != "continuous" and limit is not None and limit.get("lower") is not None
+                and limit.get("upper") is not None
+                and float(limit.get("lower")) > float(limit.get("upper"))):
+            review.add(joint, "joint", name, ERROR,
+                       f"<limit lower=\"{limit.get('lower')}\" upper=\"{limit.get('upper')}\">: "
+                       "lower is above upper", fix="swap them (lower ≤ upper) [" + unit + "]")
+            continue
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            review.add(joint, "joint", name, ASSUMED,
+                       f"mimics joint '{mimic.get('joint')}' (spacerobot couples no joints)",
+                       "fixed at 0, as spacerobot mount does with grippers",
+                       "make it fixed, or remove the <mimic> to plan it as a joint of its own")
+            joint.set("type", "fixed")
+            joint.remove(mimic)
+            continue
         if limit is None:
             if kind == "continuous":
                 continue

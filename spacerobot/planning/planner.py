@@ -656,7 +656,8 @@ def grid_size(duration: float, dt: float) -> int:
     """Number of samples of a plan of ``duration`` [s] with step ``dt`` [s] (both ends).
 
     Raises:
-        ScenarioError: If either is not a finite number > 0, or dt does not divide duration.
+        ScenarioError: If either is not a finite number > 0, dt is longer than the duration
+            or does not divide it.
     """
     if not (np.isfinite(dt) and dt > 0):
         raise ScenarioError(f"dt must be a finite number > 0, got {dt}")
@@ -668,6 +669,9 @@ def grid_size(duration: float, dt: float) -> int:
             f"duration {duration} s with dt = {dt} s makes {steps + 1:.3g} samples; "
             f"at most {MAX_SAMPLES:,} are allowed (choose a larger dt)"
         )
+    if steps < 0.5:  # (a tiny steps count passes the whole-number check as 0 steps)
+        raise ScenarioError(f"dt = {dt:g} s is longer than the duration {duration:g} s; "
+                            "choose dt ≤ duration (the grid needs at least one step)")
     if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
         raise ScenarioError(f"duration {duration} s is not a whole number of steps dt = {dt} s")
     return int(round(steps)) + 1

@@ -48,7 +48,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import read_toml
+from .._validate import check_nesting, read_toml
 from ..errors import ScenarioError, SpaceRobotError, StudyError, UnknownScenario
 from ..inputs.scenario import Scenario, load_scenario, scenario_from_dict
 from ..inputs.schema import keys_at
@@ -408,6 +408,7 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             distribution, unknown sampler) or an invalid run scenario, naming the run.
         ScenarioError: If the base scenario file itself is invalid.
     """
+    check_nesting(data, source, StudyError)
     study = validate_study(data, source)
     base_scenario = _base_scenario(source, study.base, base_dir)
     base_source = str(base_scenario.source or base_scenario.name)
