@@ -18,6 +18,11 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 
+#: A number as URDF parsers and spacerobot's CSV reader read it: Python's ``float()`` also
+#: takes ``"1_0"`` (= 10), other scripts' digits and ``"infinity"`` in any case.
+NUMBER_TEXT = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf|infinity)\Z",
+                         re.ASCII | re.IGNORECASE)
+
 #: Deepest nesting of arrays and tables a scenario or study file may have (a scenario
 #: needs 7: ``tasks[0].trajectory.waypoints[0].position``); deeper input is refused before
 #: it reaches a recursive parser or validator.

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import NUMBER_TEXT
 from ..errors import ModelError
 from .description import erd_share_dir, resolve_package_uri  # noqa: F401 (erd_share_dir: here too)
 from .description import package_search_dirs as package_dirs_for
@@ -136,8 +137,7 @@ def _line(element: Any) -> int | None:
 
 
 #: A number as URDF parsers read it (Python's float() also takes "1_0" or other digits).
-_NUMBER = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf|infinity)\Z",
-                     re.ASCII | re.IGNORECASE)
+_NUMBER = NUMBER_TEXT
 
 
 def _floats(text: str | None, count: int, what: str) -> np.ndarray:

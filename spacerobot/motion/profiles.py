@@ -36,7 +36,7 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import ValidationError
 
-from .._validate import vector3
+from .._validate import NUMBER_TEXT, vector3
 from ..errors import ScenarioError
 from ..inputs.tables import (
     PROFILES,
@@ -334,10 +334,17 @@ class Table(Profile):
         self._label = label
 
     @classmethod
-    def from_csv(cls, path: str | Path, where: str = "") -> Table:
+    def from_csv(cls, path: str | Path, where: str = "", quote: bool = True) -> Table:
         """Read a CSV file with the header ``t,x,y,z`` and one sample per line.
 
-        Blank lines and lines starting with ``#`` are skipped.
+        Blank lines and lines starting with ``#`` are skipped. A cell is a decimal number
+        (``1.5``, ``-2e-3``; not ``1_0`` or ``infinity``, which Python's ``float`` reads).
+
+        Args:
+            path: The file.
+            where: Prefix of the messages (the scenario file and key).
+            quote: Whether messages may quote the file's header and cells; ``False`` for a
+                file outside the scenario's folder (messages name the line and column only).
 
         Raises:
             ScenarioError: On a missing file, a wrong header, a row with the wrong number
@@ -351,7 +358,8 @@ class Table(Profile):
         try:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
-            raise ScenarioError(f"{prefix}{path}: cannot read: {exc}") from exc
+            reason = exc.reason if isinstance(exc, UnicodeDecodeError) else (exc.strerror or exc)
+            raise ScenarioError(f"{prefix}{path}: cannot read: {reason}") from exc
         rows = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1)
                 if row and "".join(row).strip() and not row[0].lstrip().startswith("#")]
         if not rows:
@@ -359,27 +367,28 @@ class Table(Profile):
                                 f"{','.join(TABLE_COLUMNS)} and at least 2 rows")
         line, header = rows[0]
         names = tuple(cell.strip() for cell in header)
+        hidden = "" if quote else " (outside the scenario's folder: its content is not shown)"
         if names != TABLE_COLUMNS:
-            raise ScenarioError(f"{prefix}{path}: line {line}: header {','.join(names)}; "
-                                f"expected {','.join(TABLE_COLUMNS)}")
+            found = f"header {','.join(names)}; expected" if quote else "the header is not"
+            raise ScenarioError(f"{prefix}{path}: line {line}: {found} "
+                                f"{','.join(TABLE_COLUMNS)}{hidden}")
         data = np.empty((len(rows) - 1, 4))
         for k, (line, row) in enumerate(rows[1:]):
             if len(row) != len(TABLE_COLUMNS):
                 raise ScenarioError(f"{prefix}{path}: line {line}: {len(row)} cells; expected "
                                     f"{len(TABLE_COLUMNS)} ({','.join(TABLE_COLUMNS)})")
             for c, (name, cell) in enumerate(zip(TABLE_COLUMNS, row)):
-                try:
-                    value = float(cell)
-                except ValueError:
-                    value = math.nan
+                value = float(cell) if NUMBER_TEXT.match(cell.strip()) else math.nan
                 if not math.isfinite(value):
+                    shown = f"{cell.strip()!r} is" if quote else "the cell is"
                     raise ScenarioError(f"{prefix}{path}: line {line}, column '{name}': "
-                                        f"{cell.strip()!r} is not a finite number")
+                                        f"{shown} not a finite number{hidden}")
                 data[k, c] = value
             if k > 0 and not data[k, 0] > data[k - 1, 0]:
-                raise ScenarioError(f"{prefix}{path}: line {line}, column 't': time "
-                                    f"{data[k, 0]:g} s is not after {data[k - 1, 0]:g} s "
-                                    "(times must increase)")
+                shown = (f"time {data[k, 0]:g} s is not after {data[k - 1, 0]:g} s"
+                         if quote else "the time is not after the previous row's")
+                raise ScenarioError(f"{prefix}{path}: line {line}, column 't': {shown} "
+                                    f"(times must increase){hidden}")
         if len(data) < 2:
             raise ScenarioError(f"{prefix}{path}: needs at least 2 rows after the header")
         return cls(data[:, 0], data[:, 1:], file=path)
@@ -417,8 +426,10 @@ class TableTable(TableModel):
 
 
 def _table(table: TableTable, context: BuildContext) -> Table:
-    try:
-        return Table.from_csv(context.path(table.file))
+    path = context.path(table.file)
+    folder = (context.base_dir if context.base_dir is not None else Path.cwd()).resolve()
+    try:  # a file outside the scenario's folder is named, its content never quoted
+        return Table.from_csv(path, quote=path.is_relative_to(folder))
     except ScenarioError as exc:
         raise context.error(str(exc), key="file") from exc
 

@@ -103,10 +103,12 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
     """Tasks with every missing frame replaced by the tip frame of the arm of the same index.
 
     Raises:
-        ScenarioError: If a task without frame has no arm of its index.
+        ScenarioError: If a task without frame has no arm of its index, or two tasks have
+            the same frame.
         ModelError: If that arm branches (no unique tip).
     """
-    out = []
+    out: list[EndEffectorTask] = []
+    first: dict[str, int] = {}
     for i, task in enumerate(tasks):
         if task.frame is None:
             if i >= len(robot.arms):
@@ -117,5 +119,11 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
             note = robot.tip_notes.get(robot.arms[i].name)
             if note:
                 warnings.warn(f"{source}: tasks[{i}]: {note}", SpaceRobotWarning, stacklevel=2)
+        frame = str(task.frame)
+        if frame in first:
+            raise ScenarioError(f"{source}: tasks[{i}].frame: '{frame}' is the frame of "
+                                f"tasks[{first[frame]}] too; give each end-effector one "
+                                "task (its axes choose what is tracked)")
+        first[frame] = i
         out.append(task)
     return out
