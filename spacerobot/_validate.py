@@ -118,9 +118,59 @@ def vector3(value: Sequence[float] | np.ndarray, what: str) -> np.ndarray:
     Raises:
         ScenarioError: On another shape or a non-finite value (``what`` names the input).
     """
-    arr = np.array(value, dtype=float)  # a copy: never a view of the caller's (or pin's) data
+    arr = as_floats(value, what, "3 numbers")  # a copy: never a view of the caller's data
     if arr.shape != (3,):
         raise ScenarioError(f"{what}: expected 3 numbers, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ScenarioError(f"{what}: non-finite value {arr.tolist()}")
     return arr
+
+
+def as_floats(value: Any, what: str, expected: str) -> np.ndarray:
+    """``value`` as a new float array.
+
+    Raises:
+        ScenarioError: ``WHAT: expected EXPECTED, got VALUE`` if it holds something else
+            than numbers (strings, None, objects).
+    """
+    if isinstance(value, (str, bytes)) or (
+            isinstance(value, Sequence) and any(isinstance(v, (str, bytes)) for v in value)):
+        raise ScenarioError(f"{what}: expected {expected}, got {value!r}")
+    try:
+        return np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ScenarioError(f"{what}: expected {expected}, got {value!r}") from None
+
+
+def real_number(value: Any, what: str) -> float:
+    """``value`` as a float: an int or float, not a bool or a string.
+
+    Raises:
+        ScenarioError: Otherwise (``what`` names the input).
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ScenarioError(f"{what}: expected a number, got {value!r}")
+    return float(value)
+
+
+#: How far from orthonormal a rotation matrix may be (rounding of its written digits).
+ROTATION_ATOL = 1e-6
+
+
+def rotation_matrix(value: Any, what: str) -> np.ndarray:
+    """``value`` as a 3x3 rotation matrix (orthonormal within :data:`ROTATION_ATOL`, det +1).
+
+    Raises:
+        ScenarioError: On another shape, a non-finite entry, or a matrix that is no rotation.
+    """
+    rot = as_floats(value, what, "a 3x3 rotation matrix")
+    if rot.shape != (3, 3):
+        raise ScenarioError(f"{what}: expected a 3x3 rotation matrix, got shape {rot.shape}")
+    if not np.isfinite(rot).all():
+        raise ScenarioError(f"{what}: non-finite entry in {rot.tolist()}")
+    error = float(np.abs(rot.T @ rot - np.eye(3)).max())
+    if error > ROTATION_ATOL or np.linalg.det(rot) < 0:
+        what_is = "a reflection" if error <= ROTATION_ATOL else f"R^T R - I up to {error:.3g}"
+        raise ScenarioError(f"{what}: not a rotation matrix ({what_is}); give an "
+                            f"orthonormal matrix with determinant +1 (within {ROTATION_ATOL:g})")
+    return rot

@@ -135,6 +135,23 @@ class BoxSatellite:
     inertia: Sequence[float] | None = None
     name: str = "satellite"
 
+    def __post_init__(self) -> None:
+        if isinstance(self.mass, bool) or not isinstance(self.mass, (int, float, np.integer,
+                                                                     np.floating)):
+            raise MountError(f"satellite box: mass must be a number [kg], got {self.mass!r}")
+        for key in ("size", "inertia"):
+            value = getattr(self, key)
+            if value is None and key == "inertia":
+                continue
+            if isinstance(value, (str, bytes)) or not all(
+                    isinstance(v, (int, float, np.integer, np.floating))
+                    and not isinstance(v, bool) for v in np.ravel(np.asarray(value, dtype=object))):
+                raise MountError(f"satellite box: {key} must be numbers, got {value!r}")
+        if not (isinstance(self.name, str) and self.name.strip()):
+            raise MountError(f"satellite box: name must be a link name (a string), got "
+                             f"{self.name!r}")
+        self.tensor()  # the values: mass > 0, sizes > 0, a physical tensor
+
     def tensor(self) -> np.ndarray:
         """The inertia tensor [kg·m²] (checked)."""
         if not (np.isfinite(self.mass) and self.mass > 0):

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..errors import FrameNotFound, JointLimitError, ModelError
+from ..errors import FrameNotFound, JointLimitError, ModelError, ScenarioError
 
 
 @dataclass(frozen=True)
@@ -299,13 +299,24 @@ class Robot:
             base_position: Satellite (root frame) position in the world [m].
             base_rotation: Satellite rotation matrix (identity by default).
             joints: One value per joint DOF [rad] or [m], in model order (zeros by default).
+
+        Raises:
+            ScenarioError: If ``base_position`` is not 3 finite numbers, ``base_rotation``
+                not a rotation matrix or ``joints`` not one finite number per joint.
         """
+        from .._validate import as_floats, rotation_matrix, vector3
+
         q = pin.neutral(self.model)
-        q[:3] = base_position
-        rot = np.eye(3) if base_rotation is None else np.asarray(base_rotation, dtype=float)
+        q[:3] = vector3(base_position, "configuration: base_position")
+        rot = np.eye(3) if base_rotation is None else rotation_matrix(
+            base_rotation, "configuration: base_rotation")
         q[3:7] = pin.Quaternion(rot).normalized().coeffs()
         if joints is not None:
-            self.set_joints(q, joints)
+            values = as_floats(joints, "configuration: joints", f"{self.nj} numbers")
+            if values.shape != (self.nj,) or not np.isfinite(values).all():
+                raise ScenarioError(f"configuration: joints: expected {self.nj} finite numbers "
+                                    f"({', '.join(self.joint_names)}), got {joints!r}")
+            self.set_joints(q, values)
         return q
 
     def set_joints(self, q: np.ndarray, joints: Sequence[float] | np.ndarray) -> None:

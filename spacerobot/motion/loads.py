@@ -63,6 +63,11 @@ class Load:
     expressed_in: str = "world"
 
     def __post_init__(self) -> None:
+        for key in ("name", "frame", "expressed_in"):
+            value = getattr(self, key)
+            if not isinstance(value, str):
+                named = f" '{self.name}'" if key != "name" and self.name else ""
+                raise ScenarioError(f"load{named}: {key} must be a string, got {value!r}")
         label = self.name or f"load on '{self.frame}'"
         if self.expressed_in not in EXPRESSED_IN:
             raise ScenarioError(f"{label}: expressed_in '{self.expressed_in}' unknown; "

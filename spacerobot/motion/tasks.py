@@ -74,7 +74,18 @@ class EndEffectorTask:
     rows: tuple[int, ...] = field(init=False)
 
     def __post_init__(self) -> None:
+        if self.frame is not None and not isinstance(self.frame, str):
+            raise ScenarioError(f"task: frame must be a frame name (a string) or None, got "
+                                f"{self.frame!r}")
         where = f"task '{self.frame}'" if self.frame is not None else "task (arm tip)"
+        if not isinstance(self.trajectory, Trajectory):
+            raise ScenarioError(f"{where}: trajectory must be a Trajectory (sr.Line, sr.Hold, "
+                                f"sr.Spline, sr.FunctionTrajectory, ...), got "
+                                f"{self.trajectory!r}")
+        if not (isinstance(self.axes, str) or (isinstance(self.axes, Sequence)
+                                               and all(isinstance(a, str) for a in self.axes))):
+            raise ScenarioError(f"{where}: axes must be axis names ({', '.join(AXES)}) or "
+                                f"shortcuts ({', '.join(_SHORTCUTS)}), got {self.axes!r}")
         self.rows = parse_axes(self.axes, where)
         self.offset = tuple(vector3(self.offset, f"{where}: offset").tolist())
         if hasattr(self.trajectory, "task_label"):  # FunctionTrajectory: name the task

@@ -239,14 +239,17 @@ def run(
         SpaceRobotError: On any invalid input, unreachable start or singular task.
     """
     setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
-    result = _run_one(setup, progress)
-    for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller ones
-        new_step = refined_step(setup.scenario, result)
-        if new_step is None:
-            break
-        again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
-                        cache=cache, outputs=outputs)
-        result = _refined(_run_one(again, progress), setup.scenario, result)
+    try:
+        result = _run_one(setup, progress)
+        for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller
+            new_step = refined_step(setup.scenario, result)
+            if new_step is None:
+                break
+            again = prepare(replace(setup.scenario, max_step=new_step), robot=setup.robot,
+                            cache=cache, outputs=outputs)
+            result = _refined(_run_one(again, progress), setup.scenario, result)
+    except SpaceRobotError as exc:
+        raise _located(exc, setup.scenario) from None
     check_accuracy(setup.scenario, result, warn=True)
     check_conditioning(setup.scenario, result)
     return result
@@ -325,6 +328,19 @@ def _source(scenario: Scenario) -> str:
     return str(scenario.source or scenario.name)
 
 
+def _located(exc: BaseException, scenario: Scenario) -> BaseException:
+    """A run's error with its scenario's file (or name) in front of the message, once.
+
+    The planner and the integrator say what failed and when ("task singular at t = ...");
+    the run names the scenario. The class and the attributes of the error stay.
+    """
+    source = _source(scenario)
+    if isinstance(exc, SpaceRobotError) and len(exc.args) == 1 and isinstance(exc.args[0], str) \
+            and not exc.args[0].startswith(source):
+        exc.args = (f"{source}: {exc.args[0]}",)
+    return exc
+
+
 def prepare(
     scenario: Scenario | str | Path,
     momentum_mode: str | None = None,
@@ -340,6 +356,9 @@ def prepare(
     """
     if outputs not in OUTPUTS:
         raise ScenarioError(f"outputs '{outputs}' unknown; valid: {', '.join(OUTPUTS)}")
+    if not isinstance(scenario, (Scenario, str, Path)):
+        raise ScenarioError(f"scenario: expected a Scenario, a built-in scenario name or a "
+                            f"TOML path, got {scenario!r}")
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     scenario = scenario.with_options(momentum_mode, dt)
@@ -576,6 +595,10 @@ def run_many(
     """
     if outputs not in OUTPUTS:
         raise ScenarioError(f"outputs '{outputs}' unknown; valid: {', '.join(OUTPUTS)}")
+    if isinstance(scenarios, (str, bytes, Path, Scenario)) or not isinstance(scenarios, Sequence):
+        raise ScenarioError(f"scenarios: expected a list of scenarios (Scenario objects, "
+                            f"built-in names or TOML paths), got {scenarios!r}; for one "
+                            "scenario use run(), or run_many([scenario])")
     if not (isinstance(batch_size, int) and batch_size >= 1):
         raise ScenarioError(f"batch_size must be an integer ≥ 1, got {batch_size!r}")
     cache = cache if cache is not None else RunCache()
@@ -623,7 +646,8 @@ def run_many(
                     check_accuracy(setups[k].scenario, result, warn=False)
                 except AccuracyError as exc:
                     out[k] = exc
-    return [r if r is not None else ScenarioError("run not done") for r in out]
+    return [_located(r, setups[k].scenario) if k in setups and isinstance(r, BaseException)
+            else r if r is not None else ScenarioError("run not done") for k, r in enumerate(out)]
 
 
 def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
