@@ -21,7 +21,6 @@ or as ``package://NAME/...`` in the package folders (:func:`package_dirs_for`).
 """
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path

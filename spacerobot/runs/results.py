@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import ResultError
 from .atomic import atomic_path, check_writable_target
+from .contract import check_contract
 
 #: Keys every result file has (the contract).
 REQUIRED_KEYS = (
@@ -159,7 +160,8 @@ class Result:
         """Read a result file written by :meth:`save`.
 
         Raises:
-            ResultError: If the file is missing, is not an npz archive, or lacks a key.
+            ResultError: If the file is missing, is not an npz archive, lacks a key, or
+                breaks the contract (:func:`check_contract`: shapes, dtypes, values, meta).
         """
         path = Path(path)
         if path.is_dir():
@@ -181,12 +183,18 @@ class Result:
             raise ResultError(
                 f"{path}: not a spacerobot result, missing keys: {', '.join(missing)}"
             )
+        raw = arrays.pop("meta")
+        if not (isinstance(raw, np.ndarray) and raw.ndim == 0 and raw.dtype.kind == "U"):
+            raise ResultError(f"{path}: key 'meta': expected a JSON string, got an array of "
+                              f"dtype {raw.dtype} and shape {raw.shape}")
         try:
-            meta = json.loads(str(arrays.pop("meta")))
-        except json.JSONDecodeError as exc:
-            raise ResultError(f"{path}: key 'meta' is not JSON ({exc})") from exc
+            meta = json.loads(str(raw))
+        except (json.JSONDecodeError, RecursionError) as exc:
+            detail = str(exc) if isinstance(exc, json.JSONDecodeError) else "nested too deeply"
+            raise ResultError(f"{path}: key 'meta' is not JSON ({detail})") from exc
         if not isinstance(meta, dict):
             raise ResultError(f"{path}: key 'meta' is not a JSON object")
+        check_contract(arrays, meta, str(path))
         return cls(arrays=arrays, meta=meta)
 
 
