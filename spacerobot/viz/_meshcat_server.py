@@ -5,7 +5,10 @@ but starts its web server with tornado's ``listen(port)``, which listens on ever
 interface. This wrapper passes ``address="127.0.0.1"`` to the web server and a loopback
 ``zmq_url`` to the ZMQ socket, prints ``zmq_url=...`` and ``web_url=...`` like meshcat's
 server, and exits on SIGTERM, SIGINT, or when its parent process (``--parent PID``) is gone,
-so that no server outlives the viewer that started it.
+so that no server outlives the viewer that started it. It serves only requests whose
+``Host`` is ``127.0.0.1:PORT`` or ``localhost:PORT`` (and whose ``Origin``, if any, is
+``http://`` one of those): a web page of another site cannot reach it by a name that
+resolves to 127.0.0.1 (DNS rebinding).
 
 Usage: ``python -m spacerobot.viz._meshcat_server [--parent PID]``.
 """
@@ -21,19 +24,70 @@ from typing import Any
 HOST = "127.0.0.1"
 
 
+def allowed_hosts(port: int) -> tuple[str, ...]:
+    """The ``Host`` headers the server answers: this machine's loopback names, its port."""
+    return (f"{HOST}:{port}", f"localhost:{port}")
+
+
+def refusal(headers: Any, port: int) -> str | None:
+    """Why a request with these headers is refused, or ``None`` if it is served.
+
+    ``Host`` must name the loopback address with the server's port (a page of another
+    site whose name resolves to 127.0.0.1 sends its own name: DNS rebinding), and an
+    ``Origin``, when sent, must be ``http://`` one of those.
+    """
+    hosts = allowed_hosts(port)
+    host = headers.get("Host", "")
+    if host not in hosts:
+        return f"Host {host!r} is not {' or '.join(hosts)}"
+    origin = headers.get("Origin")
+    if origin is not None and origin not in tuple(f"http://{h}" for h in hosts):
+        return f"Origin {origin!r} is not http://{' or http://'.join(hosts)}"
+    return None
+
+
 def _bridge_class() -> Any:
+    import tornado.web
+    from meshcat.servers import zmqserver
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
+    bound: list[int] = []  # the port the web server listens on, once it does
+
+    def guarded(handler: type) -> type:
+        class Guarded(handler):  # type: ignore[misc, valid-type]
+            """meshcat's handler that refuses requests not addressed to the loopback."""
+
+            def prepare(self) -> Any:
+                why = refusal(self.request.headers, bound[-1])
+                if why is not None:
+                    raise tornado.web.HTTPError(403, why)
+                return super().prepare()
+
+            def check_origin(self, origin: str) -> bool:
+                return refusal(self.request.headers, bound[-1]) is None
+
+        Guarded.__name__ = f"Loopback{handler.__name__}"
+        return Guarded
+
     class LoopbackBridge(ZMQWebSocketBridge):  # type: ignore[misc]
-        """meshcat's bridge whose web server listens on 127.0.0.1 only."""
+        """meshcat's bridge, listening on 127.0.0.1, serving requests addressed to it only.
+
+        Its handlers check ``Host`` and ``Origin`` (:func:`refusal`).
+        """
 
         def make_app(self) -> Any:
-            app = super().make_app()
+            app = tornado.web.Application([  # meshcat's routes, guarded
+                (r"/static/(.*)", guarded(zmqserver.StaticFileHandlerNoCache),
+                 {"path": zmqserver.VIEWER_ROOT, "default_filename": zmqserver.VIEWER_HTML}),
+                (r"/", guarded(zmqserver.WebSocketHandler), {"bridge": self}),
+            ])
             listen = app.listen
 
             def listen_loopback(port: int, **kwargs: Any) -> Any:
                 kwargs["address"] = HOST
-                return listen(port, **kwargs)
+                server = listen(port, **kwargs)
+                bound.append(port)
+                return server
 
             app.listen = listen_loopback
             return app
