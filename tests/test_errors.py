@@ -396,10 +396,11 @@ def test_singular_condition_limit(tmp_path: Path, capfd: pytest.CaptureFixture[s
 
 
 def test_singular_at_start(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
-    """Both tasks on arm 1's end-effector: four task rows of rank two, singular at t = 0."""
+    """A condition limit below the start's condition number (5.8, arm 1 the worst): singular
+    at t = 0. (Two tasks on one frame, the rank-deficient start this test used, are refused
+    when the scenario is read: tests/test_bad_inputs.py.)"""
     path = write(tmp_path, scenario_text(
-        ('frame = "arm2_ee"', 'frame = "arm1_ee"'),
-        ("position = [1.2, -0.4, 0.0]", "position = [1.3, 0.7, 0.0]"),
+        ('momentum = "considered"', 'momentum = "considered"\nplanner = { max_condition = 2.0 }'),
     ))
     with pytest.raises(SingularityError) as info:
         spacerobot.run(path)
