@@ -398,9 +398,40 @@ def _review_inertials(path: Path, tree: _Tree, review: Review) -> None:
 _LIMIT_DEFAULT = {"lower": -np.inf, "upper": np.inf, "effort": np.inf, "velocity": np.inf}
 
 
+def _review_mimic_joints(tree: _Tree, review: Review) -> None:
+    """A joint that mimics another, and that other one, are fixed at 0 (an assumption).
+
+    A joint that mimics one the file does not have is fixed alone.
+
+    spacerobot plans every joint on its own and couples none: planned, a mimic joint would
+    move independently of the joint it follows. Grippers are where URDFs use them (panda,
+    baxter, talos, pr2); ``spacerobot mount`` fixes grippers the same way.
+    """
+    for name, joint in tree.joints.items():
+        mimic = joint.find("mimic")
+        if mimic is None or joint.get("type") not in MOVING_JOINT_TYPES:
+            continue
+        leader = mimic.get("joint") or ""
+        if leader in tree.joints:
+            review.add(joint, "joint", name, ASSUMED,
+                       f"mimics joint '{leader}' (spacerobot couples no joints)",
+                       "both fixed at 0, as spacerobot mount does with grippers",
+                       f"make both fixed, or remove the <mimic> to plan '{name}' as a joint "
+                       "of its own")
+        else:
+            review.add(joint, "joint", name, ASSUMED,
+                       f"mimics joint '{leader}', which is not in the file",
+                       "fixed at 0, as spacerobot mount does with grippers",
+                       "name a joint of the file in <mimic joint=...>, or make it fixed")
+        joint.remove(mimic)
+        for element in (joint, tree.joints.get(leader, joint)):
+            element.set("type", "fixed")
+
+
 def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
     from lxml import etree
 
+    _review_mimic_joints(tree, review)
     for name, joint in tree.joints.items():
         kind = joint.get("type")
         try:
@@ -435,15 +466,6 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
             review.add(joint, "joint", name, ERROR,
                        f"<limit lower=\"{limit.get('lower')}\" upper=\"{limit.get('upper')}\">: "
                        "lower is above upper", fix="swap them (lower ≤ upper) [" + unit + "]")
-            continue
-        mimic = joint.find("mimic")
-        if mimic is not None:
-            review.add(joint, "joint", name, ASSUMED,
-                       f"mimics joint '{mimic.get('joint')}' (spacerobot couples no joints)",
-                       "fixed at 0, as spacerobot mount does with grippers",
-                       "make it fixed, or remove the <mimic> to plan it as a joint of its own")
-            joint.set("type", "fixed")
-            joint.remove(mimic)
             continue
         if limit is None:
             if kind == "continuous":
