@@ -6,11 +6,38 @@ where there is a finite set of valid choices, lists them.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 
 
 class SpaceRobotError(Exception):
     """Base class of every error raised by spacerobot on bad input or a failed plan."""
+
+
+#: Characters that end a line (for ``str.splitlines`` or a terminal) or hide text: control
+#: characters but the tab, and the Unicode line and paragraph separators.
+_BREAKS = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u2028\u2029]")
+
+
+def one_line(text: str) -> str:
+    r"""``text`` with each character that would break or hide its line escaped (``\\n``)."""
+    return _BREAKS.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
+
+
+def printable(exc: BaseException) -> str:
+    """The message of ``exc`` as printed: one line, or its header and one line per problem.
+
+    A message lists several problems (``exc.problems``, one line each) or is one line;
+    what an input put in it (a name with a newline or a control character) is escaped.
+    """
+    text = str(exc)
+    problems = getattr(exc, "problems", None)
+    if problems and len(problems) > 1:
+        tail = "".join(f"\n  {line}" for line in problems)
+        if text.endswith(tail):
+            return "\n".join([one_line(text[: -len(tail)])]
+                             + [f"  {one_line(line)}" for line in problems])
+    return one_line(text)
 
 
 def _choices(values: Iterable[str], limit: int = 30) -> str:

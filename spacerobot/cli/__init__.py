@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .._version import __version__
-from ..errors import CompareError, ResultError, SpaceRobotError
+from ..errors import CompareError, ResultError, SpaceRobotError, one_line, printable
 from ..runs.atomic import check_writable_target, write_text_atomic
 from .batch import BATCH_COMMANDS, add_batch_parsers
 
@@ -596,7 +596,7 @@ def _show_warning(message: Warning | str, category: type[Warning], filename: str
     from ..errors import SpaceRobotWarning
 
     if issubclass(category, SpaceRobotWarning):
-        print(f"spacerobot: warning: {message}", file=sys.stderr, flush=True)
+        print(f"spacerobot: warning: {one_line(str(message))}", file=sys.stderr, flush=True)
     else:
         _PREVIOUS_SHOWWARNING(message, category, filename, lineno, file, line)
 
@@ -634,7 +634,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("default", SpaceRobotWarning)  # each distinct one once
             return _dispatch(args)
     except SpaceRobotError as exc:
-        print(f"spacerobot: error: {_in_flags(exc, args)}", file=sys.stderr)
+        print(f"spacerobot: error: {printable(_in_flags(exc, args))}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
