@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 import spacerobot as sr
+from spacerobot._validate import tomllib
 from spacerobot.inputs.scenario import scenario_from_dict
 from spacerobot.runs.results import write_npz
 
@@ -181,7 +182,7 @@ def test_a_huge_description_file_is_not_read(tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def good_result(tmp_path_factory: pytest.TempPathFactory) -> dict[str, np.ndarray]:
     folder = tmp_path_factory.mktemp("good")
-    result = sr.run(scenario_from_dict(__import__("tomllib").loads(TINY)))
+    result = sr.run(scenario_from_dict(tomllib.loads(TINY)))
     return dict(np.load(result.save(folder)))
 
 

@@ -33,10 +33,10 @@ from typing import Any
 import numpy as np
 import pytest
 import tomli_w
-import tomllib
 from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 
+from spacerobot._validate import tomllib
 from spacerobot.cli import main
 from spacerobot.inputs.schema import ScenarioTable, _current
 from spacerobot.inputs.study_schema import StudyTable
