@@ -560,6 +560,8 @@ def test_generated_result_files_show_or_fail_with_one_line(
         tmp_path: Path, capsys: pytest.CaptureFixture[str],
         result_arrays: dict[str, np.ndarray]) -> None:
     assert set(REQUIRED_KEYS) <= set(result_arrays)
+    import meshcat.geometry  # noqa: F401  (it raises the recursion limit: before hypothesis runs)
+
     cases = []
 
     @_settings(EXAMPLES["result"])
