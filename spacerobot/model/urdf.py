@@ -21,7 +21,6 @@ or as ``package://NAME/...`` in the package folders (:func:`package_dirs_for`).
 """
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,12 +28,21 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import NUMBER_TEXT
 from ..errors import ModelError
 from .description import erd_share_dir, resolve_package_uri  # noqa: F401 (erd_share_dir: here too)
 from .description import package_search_dirs as package_dirs_for
 
 #: Relative tolerance of the triangle inequality and positive semi-definiteness checks.
 INERTIA_RTOL = 1e-9
+#: Most links a loaded URDF may have (example-robot-data's largest, tiago_dual: 130).
+MAX_LINKS = 1000
+#: Most revolute, continuous and prismatic joints a loaded URDF may have (tiago_dual:
+#: 101): the memory of Pinocchio's data grows with the cube of the degrees of freedom
+#: (measured ~85 MB at 100, ~580 MB at 200, a MemoryError at 2000).
+MAX_MOVING_JOINTS = 128
+#: The joint types that move (one degree of freedom each).
+MOVING_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 
 
 def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: Sequence[Path]) -> Path | None:
@@ -128,8 +136,7 @@ def _line(element: Any) -> int | None:
 
 
 #: A number as URDF parsers read it (Python's float() also takes "1_0" or other digits).
-_NUMBER = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf|infinity)\Z",
-                     re.ASCII | re.IGNORECASE)
+_NUMBER = NUMBER_TEXT
 
 
 def _floats(text: str | None, count: int, what: str) -> np.ndarray:
@@ -391,9 +398,40 @@ def _review_inertials(path: Path, tree: _Tree, review: Review) -> None:
 _LIMIT_DEFAULT = {"lower": -np.inf, "upper": np.inf, "effort": np.inf, "velocity": np.inf}
 
 
+def _review_mimic_joints(tree: _Tree, review: Review) -> None:
+    """A joint that mimics another, and that other one, are fixed at 0 (an assumption).
+
+    A joint that mimics one the file does not have is fixed alone.
+
+    spacerobot plans every joint on its own and couples none: planned, a mimic joint would
+    move independently of the joint it follows. Grippers are where URDFs use them (panda,
+    baxter, talos, pr2); ``spacerobot mount`` fixes grippers the same way.
+    """
+    for name, joint in tree.joints.items():
+        mimic = joint.find("mimic")
+        if mimic is None or joint.get("type") not in MOVING_JOINT_TYPES:
+            continue
+        leader = mimic.get("joint") or ""
+        if leader in tree.joints:
+            review.add(joint, "joint", name, ASSUMED,
+                       f"mimics joint '{leader}' (spacerobot couples no joints)",
+                       "both fixed at 0, as spacerobot mount does with grippers",
+                       f"make both fixed, or remove the <mimic> to plan '{name}' as a joint "
+                       "of its own")
+        else:
+            review.add(joint, "joint", name, ASSUMED,
+                       f"mimics joint '{leader}', which is not in the file",
+                       "fixed at 0, as spacerobot mount does with grippers",
+                       "name a joint of the file in <mimic joint=...>, or make it fixed")
+        joint.remove(mimic)
+        for element in (joint, tree.joints.get(leader, joint)):
+            element.set("type", "fixed")
+
+
 def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
     from lxml import etree
 
+    _review_mimic_joints(tree, review)
     for name, joint in tree.joints.items():
         kind = joint.get("type")
         try:
@@ -419,9 +457,16 @@ def _review_joints(path: Path, tree: _Tree, review: Review) -> None:
                        f"a {kind} joint inside the robot (arm joints have one degree of "
                        "freedom)", fix="make it fixed, revolute, continuous or prismatic")
             continue
-        if kind not in ("revolute", "prismatic", "continuous"):
+        if kind not in MOVING_JOINT_TYPES:
             continue
         unit = "rad" if kind != "prismatic" else "m"
+        if (kind != "continuous" and limit is not None and limit.get("lower") is not None
+                and limit.get("upper") is not None
+                and float(limit.get("lower")) > float(limit.get("upper"))):
+            review.add(joint, "joint", name, ERROR,
+                       f"<limit lower=\"{limit.get('lower')}\" upper=\"{limit.get('upper')}\">: "
+                       "lower is above upper", fix="swap them (lower ≤ upper) [" + unit + "]")
+            continue
         if limit is None:
             if kind == "continuous":
                 continue

@@ -74,7 +74,18 @@ class EndEffectorTask:
     rows: tuple[int, ...] = field(init=False)
 
     def __post_init__(self) -> None:
+        if self.frame is not None and not isinstance(self.frame, str):
+            raise ScenarioError(f"task: frame must be a frame name (a string) or None, got "
+                                f"{self.frame!r}")
         where = f"task '{self.frame}'" if self.frame is not None else "task (arm tip)"
+        if not isinstance(self.trajectory, Trajectory):
+            raise ScenarioError(f"{where}: trajectory must be a Trajectory (sr.Line, sr.Hold, "
+                                f"sr.Spline, sr.FunctionTrajectory, ...), got "
+                                f"{self.trajectory!r}")
+        if not (isinstance(self.axes, str) or (isinstance(self.axes, Sequence)
+                                               and all(isinstance(a, str) for a in self.axes))):
+            raise ScenarioError(f"{where}: axes must be axis names ({', '.join(AXES)}) or "
+                                f"shortcuts ({', '.join(_SHORTCUTS)}), got {self.axes!r}")
         self.rows = parse_axes(self.axes, where)
         self.offset = tuple(vector3(self.offset, f"{where}: offset").tolist())
         if hasattr(self.trajectory, "task_label"):  # FunctionTrajectory: name the task
@@ -103,10 +114,12 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
     """Tasks with every missing frame replaced by the tip frame of the arm of the same index.
 
     Raises:
-        ScenarioError: If a task without frame has no arm of its index.
+        ScenarioError: If a task without frame has no arm of its index, or two tasks have
+            the same frame.
         ModelError: If that arm branches (no unique tip).
     """
-    out = []
+    out: list[EndEffectorTask] = []
+    first: dict[str, int] = {}
     for i, task in enumerate(tasks):
         if task.frame is None:
             if i >= len(robot.arms):
@@ -117,5 +130,11 @@ def resolve_tasks(robot: Robot, tasks: Sequence[EndEffectorTask],
             note = robot.tip_notes.get(robot.arms[i].name)
             if note:
                 warnings.warn(f"{source}: tasks[{i}]: {note}", SpaceRobotWarning, stacklevel=2)
+        frame = str(task.frame)
+        if frame in first:
+            raise ScenarioError(f"{source}: tasks[{i}].frame: '{frame}' is the frame of "
+                                f"tasks[{first[frame]}] too; give each end-effector one "
+                                "task (its axes choose what is tracked)")
+        first[frame] = i
         out.append(task)
     return out
