@@ -113,7 +113,8 @@ def check_contract(arrays: dict[str, np.ndarray], meta: dict[str, Any], where: s
                 "wrench": ((n, 6), "N, 6", True, "number"),
                 "task_axes": ((k, 6), "k, 6", True, "bool"),
                 "ee_orientation_error": ((n, k), "N, k", False, "number"),
-                "joint_units": ((nj,), "nj", True, "string")}
+                "joint_units": ((nj,), "nj", True, "string"),
+                "condition": ((n,), "N", False, "number")}  # (inf where singular)
     for key, (shape, names, finite, kind) in optional.items():
         if key in arrays:
             shaped(key, shape, names, finite, kind)

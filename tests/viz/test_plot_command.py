@@ -153,8 +153,8 @@ def test_a_condition_array_of_the_wrong_shape_is_one_line_error(saved, tmp_path,
     res.save(tmp_path / "bad")
     assert main(["plot", str(tmp_path / "bad"), "--out", str(tmp_path / "figs")]) == 2
     err = _one_line_error(capsys)
-    assert f"{tmp_path / 'bad'}: key 'condition' has shape (100,) (float64), expected " \
-        "(101,) numbers: one per time sample" in err
+    bad = tmp_path / "bad" / "result.npz"  # the result contract (spacerobot/runs/contract.py)
+    assert f"{bad}: key 'condition': expected shape (N) = (101,), got (100,)" in err
     assert not (tmp_path / "figs").exists()
     # one mode without it: the other is drawn, and the note names the missing one
     mixed = {"considered": sr.Result.load(saved["condition"] / "considered"),
