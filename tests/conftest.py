@@ -225,6 +225,9 @@ def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
 #: stale or missing entry costs some balance, never a test.
 _COST = {
     "runs/test_accuracy.py::test_twenty_random_starts_keep_the_tolerance": 45,
+    "test_properties.py::test_generated_scenarios_run_or_fail_with_one_line": 16,
+    "test_properties.py::test_generated_studies_run_or_fail_with_one_line": 13,
+    "test_properties.py::test_generated_result_files_show_or_fail_with_one_line": 7,
     "runs/test_torque_jumps.py::test_the_jump_is_found_and_reported_once": 8,
     "runs/test_torque_jumps.py::test_the_same_load_as_a_step_profile_has_no_jump_line": 6,
     "runs/test_diagnostics.py::test_a_near_singular_passage_is_reported": 8,
