@@ -25,6 +25,15 @@ from ..motion.loads import Load
 from ..motion.profiles import Profile, Table
 from ..motion.tasks import AXES, EndEffectorTask
 from ..motion.trajectories import Trajectory
+from ..physics.limits import Limits
+from ..physics.plant import (
+    BodyError,
+    ControllerSpec,
+    LoadError,
+    Perturbation,
+    ReplaySpec,
+    StartError,
+)
 from ..planning.planner import MOMENTUM_MODES, grid_size
 from ..planning.redundancy import Posture
 from .schema import validate_scenario
@@ -110,6 +119,9 @@ class Scenario:
             (:class:`~spacerobot.planning.redundancy.Posture`), or ``None`` for minimum-norm rates.
         robot_options: How the robot file is loaded (satellite link, strict, package
             folders, xacro arguments).
+        limits: Actuator limits given instead of the URDF's (``None``: the URDF's).
+        replay: How the replay's plant differs from the plan, and its feedback
+            (``None``: the plan's model, loads and start, open loop).
     """
 
     name: str
@@ -132,6 +144,8 @@ class Scenario:
     source: Path | None = None
     redundancy: Posture | None = None
     robot_options: RobotOptions = field(default_factory=RobotOptions)
+    limits: Limits | None = None
+    replay: ReplaySpec | None = None
 
     @property
     def internal_max_step(self) -> float | None:
@@ -178,16 +192,7 @@ class Scenario:
             if task.frame is not None:
                 entry["frame"] = task.frame
             tasks.append(entry)
-        loads = []
-        for load in self.loads:
-            entry = {"name": load.name, "frame": load.frame}
-            entry["point"] = load.point if isinstance(load.point, str) else list(
-                map(float, load.point))
-            for key in ("force", "moment"):
-                value = getattr(load, key)
-                entry[key] = _load_vector_table(value)
-            entry["expressed_in"] = load.expressed_in
-            loads.append(entry)
+        loads = [_load_table(load) for load in self.loads]
         robot = str(self.robot)
         planner: dict[str, Any] = {"max_condition": float(self.max_condition),
                                    "max_drift": float(self.max_drift),
@@ -213,7 +218,21 @@ class Scenario:
         options = self.robot_options.to_dict()
         if options:
             out["robot_options"] = options
+        if self.limits is not None:
+            out["limits"] = self.limits.to_dict()
+        if self.replay is not None:
+            out["replay"] = self.replay.to_dict(_load_table)
         return out
+
+
+def _load_table(load: Load) -> dict[str, Any]:
+    """A load as written in a scenario table."""
+    entry: dict[str, Any] = {"name": load.name, "frame": load.frame}
+    entry["point"] = load.point if isinstance(load.point, str) else list(map(float, load.point))
+    for key in ("force", "moment"):
+        entry[key] = _load_vector_table(getattr(load, key))
+    entry["expressed_in"] = load.expressed_in
+    return entry
 
 
 def _load_vector_table(value: Any) -> Any:
@@ -284,22 +303,23 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         except ScenarioError as exc:  # what the task and its trajectory say together
             raise ScenarioError(f"{source}: tasks[{i}]: {exc}") from exc
 
-    loads = []
-    for i, load in enumerate(table.loads):
+    def load_of(load: Any, where: str) -> Load:
         vectors = {}
         for key in ("force", "moment"):
             value = getattr(load, key)
             if not isinstance(value, list):
-                value = build(PROFILES, value, context(f"loads[{i}].{key}"))
+                value = build(PROFILES, value, context(f"{where}.{key}"))
             if isinstance(value, Table) and not (value.times[0] <= 0.0
                                                  and value.times[-1] >= table.duration):
                 raise ScenarioError(
-                    f"{source}: loads[{i}].{key}.file: table '{value.file}' covers t = "
+                    f"{source}: {where}.{key}.file: table '{value.file}' covers t = "
                     f"{value.times[0]:g} .. {value.times[-1]:g} s; the scenario needs "
                     f"0 .. {table.duration:g} s")
             vectors[key] = value
-        loads.append(Load(frame=load.frame, force=vectors["force"], moment=vectors["moment"],
-                          point=load.point, name=load.name, expressed_in=load.expressed_in))
+        return Load(frame=load.frame, force=vectors["force"], moment=vectors["moment"],
+                    point=load.point, name=load.name, expressed_in=load.expressed_in)
+
+    loads = [load_of(load, f"loads[{i}]") for i, load in enumerate(table.loads)]
 
     planner = table.planner
     tolerance = None if planner.fixed_step else (
@@ -310,6 +330,32 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     options = table.robot_options
     dirs = [str((base_dir / d).resolve()) if base_dir is not None and not Path(d).is_absolute()
             else d for d in options.package_dirs]
+    limits = None if table.limits is None else Limits(table.limits.effort,
+                                                      table.limits.velocity)
+    replay = None
+    if table.replay is not None:
+        r = table.replay
+        p = r.perturb
+        errors = []
+        for i, err in enumerate(r.loads):
+            if err.frame is not None:
+                errors.append(LoadError(name=err.name, extra=load_of(err, f"replay.loads[{i}]")))
+            else:
+                errors.append(LoadError(err.name, err.scale, tuple(err.force_bias),
+                                        tuple(err.moment_bias)))
+        c = r.controller
+        if c.type != "none" and tolerance is None:
+            raise ScenarioError(f"{source}: replay.controller.type: '{c.type}' needs the "
+                                "internal steps of a tolerance (remove planner.fixed_step)")
+        replay = ReplaySpec(
+            perturb=Perturbation(p.mass_scale, p.inertia_scale, tuple(p.com_offset),
+                                 tuple(BodyError(b.link, b.mass_scale, b.inertia_scale,
+                                                 tuple(b.com_offset)) for b in p.links)),
+            loads=tuple(errors),
+            start=StartError(tuple(r.start.base_position), tuple(r.start.base_rpy),
+                             tuple(r.start.base_velocity),
+                             None if r.start.joints is None else tuple(r.start.joints)),
+            controller=ControllerSpec(c.type, c.kp, c.kd, c.rate_hz, c.saturate))
     return Scenario(
         name=table.name if table.name is not None else Path(source).stem,
         robot=robot,
@@ -332,6 +378,8 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
         robot_options=RobotOptions(base=options.base, strict=options.strict,
                                    package_dirs=tuple(dirs),
                                    xacro_args=tuple(options.xacro_args.items())),
+        limits=limits,
+        replay=replay,
     )
 
 

@@ -16,6 +16,7 @@ The field types (:data:`Vec3`, :data:`Positive`, ...) and :class:`TableModel` ar
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (
@@ -195,6 +196,116 @@ class RobotOptionsTable(TableModel):
     xacro_args: dict[str, Annotated[str, PlainValidator(_xacro_value)]] = {}
 
 
+def _per_joint(positive: bool) -> Any:
+    """A field type: one finite number (> 0 or ≥ 0) for every joint, or a list, one per joint."""
+    what = "> 0" if positive else "≥ 0"
+
+    def check(value: Any) -> float | tuple[float, ...]:
+        items = value if isinstance(value, list) else [value]
+        for x in items:
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) \
+                    or (x <= 0 if positive else x < 0):
+                raise problem(f"expected one finite number {what} or a list of them (one per "
+                              f"joint), got {value!r}")
+        if isinstance(value, list):
+            if not value:
+                raise problem("an empty list; give one number or one per joint")
+            return tuple(float(x) for x in value)
+        return float(value)
+    return Annotated[Any, PlainValidator(check)]
+
+
+#: One number > 0 for every joint, or one per joint.
+PerJointPositive = _per_joint(True)
+#: One number ≥ 0 for every joint, or one per joint.
+PerJointNonNegative = _per_joint(False)
+
+
+class LimitsTable(TableModel):
+    """``[limits]``: actuator limits (instead of the URDF's ``effort`` / ``velocity``)."""
+
+    effort: PerJointPositive | None = None
+    velocity: PerJointPositive | None = None
+
+
+class PerturbLinkTable(TableModel):
+    """``[[replay.perturb.links]]``: one body's errors (the rigid body of ``link``'s joint)."""
+
+    link: str
+    mass_scale: Positive = 1.0
+    inertia_scale: Positive = 1.0
+    com_offset: Vec3 = [0.0, 0.0, 0.0]
+
+
+class PerturbTable(TableModel):
+    """``[replay.perturb]``: the plant's inertias against the plan's."""
+
+    mass_scale: Positive = 1.0
+    inertia_scale: Positive = 1.0
+    com_offset: Vec3 = [0.0, 0.0, 0.0]
+    links: list[PerturbLinkTable] = []
+
+
+class ReplayLoadTable(TableModel):
+    """``[[replay.loads]]``: a planned load's error (``name``), or an extra load (``frame``)."""
+
+    name: str = ""
+    scale: Finite = 1.0
+    force_bias: Vec3 = [0.0, 0.0, 0.0]
+    moment_bias: Vec3 = [0.0, 0.0, 0.0]
+    frame: str | None = None
+    point: Point = [0.0, 0.0, 0.0]
+    force: LoadVectorField = [0.0, 0.0, 0.0]
+    moment: LoadVectorField = [0.0, 0.0, 0.0]
+    expressed_in: Literal[EXPRESSED_IN] = "world"  # type: ignore[valid-type]
+
+    @model_validator(mode="after")
+    def _kind(self) -> ReplayLoadTable:
+        given = self.model_fields_set
+        if self.frame is None:
+            if not self.name:
+                raise problem("give the 'name' of a planned load (its error) or a 'frame' "
+                              "(an extra load)")
+            extra = sorted(given & {"point", "force", "moment", "expressed_in"})
+            if extra:
+                raise problem(f"'{extra[0]}' is for an extra load (give its 'frame'); a "
+                              "planned load's error takes scale, force_bias, moment_bias")
+        else:
+            errors = sorted(given & {"scale", "force_bias", "moment_bias"})
+            if errors:
+                raise problem(f"'{errors[0]}' is for a planned load's error; an extra load "
+                              "(with 'frame') takes point, force, moment, expressed_in")
+        return self
+
+
+class ReplayStartTable(TableModel):
+    """``[replay.start]``: errors of the replay's initial state against the plan's."""
+
+    base_position: Vec3 = [0.0, 0.0, 0.0]
+    base_rpy: Vec3 = [0.0, 0.0, 0.0]
+    base_velocity: Vec6 = [0.0] * 6
+    joints: Floats | None = None
+
+
+class ControllerTable(TableModel):
+    """``[replay.controller]``: feedback on top of the planned torques."""
+
+    type: Literal["none", "joint-pd"] = "none"
+    kp: PerJointNonNegative = 0.0
+    kd: PerJointNonNegative = 0.0
+    rate_hz: Positive | None = None
+    saturate: bool = False
+
+
+class ReplayTable(TableModel):
+    """``[replay]``: a plant that differs from the plan, and feedback."""
+
+    perturb: PerturbTable = Field(default_factory=lambda: PerturbTable.model_construct())
+    loads: list[ReplayLoadTable] = []
+    start: ReplayStartTable = Field(default_factory=lambda: ReplayStartTable.model_construct())
+    controller: ControllerTable = Field(default_factory=lambda: ControllerTable.model_construct())
+
+
 def _absent(model: type[TableModel]) -> Any:
     """The default of a table a file leaves out: ``model()``, its defaults.
 
@@ -225,6 +336,8 @@ class ScenarioTable(TableModel):
     loads: list[LoadTable] = []
     planner: PlannerTable = Field(default_factory=_absent(PlannerTable))
     robot_options: RobotOptionsTable = Field(default_factory=_absent(RobotOptionsTable))
+    limits: LimitsTable | None = None
+    replay: ReplayTable | None = None
 
 
 _BUILT = {"versions": (TRAJECTORIES.version, PROFILES.version)}
@@ -234,7 +347,7 @@ def _current() -> None:
     """Rebuild the models that hold a tagged union after a type was (un)registered."""
     versions = (TRAJECTORIES.version, PROFILES.version)
     if _BUILT["versions"] != versions:
-        for model in (TaskTable, LoadTable, ScenarioTable):
+        for model in (TaskTable, LoadTable, ReplayLoadTable, ReplayTable, ScenarioTable):
             model.model_rebuild(force=True)
         _BUILT.pop("profiles", None)
         _BUILT["versions"] = versions
@@ -264,7 +377,10 @@ def profile_adapter() -> TypeAdapter:
 _TABLES: dict[tuple[str, ...], type[TableModel]] = {
     (): ScenarioTable, ("initial",): InitialTable, ("planner",): PlannerTable,
     ("planner", "posture"): PostureTable, ("robot_options",): RobotOptionsTable,
-    ("tasks", "#"): TaskTable, ("loads", "#"): LoadTable,
+    ("tasks", "#"): TaskTable, ("loads", "#"): LoadTable, ("limits",): LimitsTable,
+    ("replay",): ReplayTable, ("replay", "perturb"): PerturbTable,
+    ("replay", "perturb", "links", "#"): PerturbLinkTable, ("replay", "loads", "#"): ReplayLoadTable,
+    ("replay", "start"): ReplayStartTable, ("replay", "controller"): ControllerTable,
 }
 
 
@@ -278,7 +394,8 @@ def keys_at(table: dict[str, Any], path: tuple[str | int, ...]) -> set[str]:
     if shape in _TABLES:
         return set(_TABLES[shape].model_fields)
     registry = {("tasks", "#", "trajectory"): TRAJECTORIES, ("loads", "#", "force"): PROFILES,
-                ("loads", "#", "moment"): PROFILES}.get(shape)
+                ("loads", "#", "moment"): PROFILES, ("replay", "loads", "#", "force"): PROFILES,
+                ("replay", "loads", "#", "moment"): PROFILES}.get(shape)
     if registry is None:
         return set()
     node: Any = table
