@@ -22,6 +22,7 @@ from ..integrate.stepping import CubicBank, ErrorScale, Nodes, PiecewiseCubic, i
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
 from ..planning.planner import check_finite
+from .control import JointPD
 
 
 def plan_torques(
@@ -92,6 +93,7 @@ def replay(
     breakpoints: Sequence[float] = (),
     torque: PiecewiseCubic | Callable[[float], np.ndarray] | None = None,
     reach: float = 1.0, progress: Callable[[int], None] | None = None,
+    controller: JointPD | None = None,
 ) -> Replay:
     """Integrate the forward dynamics with the given joint torques and the external loads.
 
@@ -112,13 +114,16 @@ def replay(
             instead of ``tau``'s interpolation.
         reach: Distance [m] that turns angle errors into end-effector errors for ``tol``.
         progress: Called with the number of samples done, every few steps.
+        controller: Feedback added to the torques (:class:`~spacerobot.physics.control.JointPD`;
+            its ticks become breakpoints), or ``None`` (open loop).
 
     Raises:
         ScenarioError: If the grid is not uniform or ``tau`` has the wrong shape.
         NonFiniteError: If the simulation produces NaN or infinity.
     """
     out = replay_many(robot, [loads], t, [q0], [v0], [tau], tol, max_step, [breakpoints],
-                      [torque], [reach], progress)[0]
+                      [torque], [reach], progress,
+                      None if controller is None else [controller])[0]
     if isinstance(out, BaseException):
         raise out
     return out
@@ -190,12 +195,13 @@ def replay_many(
     max_step: float | None = None, breakpoints: Sequence[Sequence[float]] | None = None,
     torque: Sequence[PiecewiseCubic | Callable[[float], np.ndarray] | None] | None = None,
     reach: Sequence[float] | None = None, progress: Callable[[int], None] | None = None,
+    controllers: Sequence[JointPD | None] | None = None,
 ) -> list[Replay | BaseException]:
     """Forward-dynamics replays of many runs of one robot at once.
 
     Every argument but the robot, the grid and the options is per run (loads, initial
-    states, torques or torque functions, breakpoints, reach). Returns per run its
-    :class:`Replay`, or the exception its single replay would raise.
+    states, torques or torque functions, breakpoints, reach, feedback controllers).
+    Returns per run its :class:`Replay`, or the exception its single replay would raise.
     """
     n_runs = len(loads)
     model = robot.model
@@ -223,6 +229,9 @@ def replay_many(
 
     fk, aba = pin.forwardKinematics, pin.aba
     f_ext = [ld.f_ext for ld in loads]
+    control = list(controllers) if controllers is not None else [None] * n_runs
+    if any(c is not None for c in control) and tol is None:
+        raise ScenarioError("replay: a feedback controller needs internal steps (a tolerance)")
     last: list = [None, None]  # the stage times of the last bank evaluation and its torques
 
     def rhs(runs: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
@@ -242,6 +251,9 @@ def replay_many(
                 fk(model, data, qj)
                 if bank is None:
                     tau_rows[j, 6:] = functions[i](ts[j])
+                ctrl = control[i]
+                if ctrl is not None:
+                    tau_rows[j, 6:] = ctrl.torque(ts[j], qj, v[j], tau_rows[j, 6:], stage is None)
                 out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
             except Exception as exc:  # recorded for this run only
                 failed.setdefault(i, exc)
@@ -251,6 +263,7 @@ def replay_many(
     reaches = np.ones(n_runs) if reach is None else np.asarray(reach, dtype=float)
     errors = [replay_error(duration, model.nv, float(r)) for r in reaches]
     bps = [tuple(breakpoints[i] if breakpoints is not None else ()) + tuple(ld.breakpoints())
+           + (control[i].breakpoints() if control[i] is not None else ())
            for i, ld in enumerate(loads)]
     nodes = integrate_runs(
         model, np.array([inp[1] for inp in inputs]), np.array([inp[2] for inp in inputs]),

@@ -162,3 +162,26 @@ register_metric("condition_max",
 register_metric("steps", lambda r: {
     key: float(value) for key, value in (r.summary().get("diagnostics") or {}).items()
     if key.endswith(("_steps", "_rejected"))}, "", "internal steps")
+
+
+def _executable(result: Any) -> float | None:
+    info = result.meta.get("executability")
+    return None if info is None else float(bool(info["executable"]))
+
+
+def _feedback_peak(result: Any) -> float | None:
+    fb = result.arrays.get("tau_feedback")
+    return float(np.abs(fb).max()) if fb is not None and len(fb) else None
+
+
+def _feedback_rms(result: Any) -> float | None:
+    fb = result.arrays.get("tau_feedback")
+    return float(np.sqrt(np.mean(fb * fb))) if fb is not None and len(fb) else None
+
+
+register_metric("executable", _executable, "", "plan within the effort and velocity limits (1: yes)")
+register_metric("limit_ratio",
+                lambda r: (r.meta.get("executability") or {}).get("worst_ratio"), "",
+                "largest |τ| / effort or |θ̇| / velocity limit of the plan")
+register_metric("tau_feedback_peak", _feedback_peak, "N·m or N", "peak |feedback torque|")
+register_metric("tau_feedback_rms", _feedback_rms, "N·m or N", "rms feedback torque")

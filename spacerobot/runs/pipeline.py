@@ -33,10 +33,14 @@ from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot, RobotOptions
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
+from ..physics.control import JointPD
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
+from ..physics.limits import JointLimits, joint_limits, per_joint
+from ..physics.plant import actual_loads, plant_robot, start_state
 from ..physics.momentum import about_origin_rows, centroidal_map
 from ..planning.ik import joint_box, solve_ik, task_errors
 from ..planning.planner import MOMENTUM_MODES, Plan, Planner, grid_size, plan_many
+from .executability import executability
 from .progress import StageProgress, stage
 from .results import Result
 
@@ -263,10 +267,9 @@ def _run_one(setup: RunSetup, progress: StageProgress | None) -> Result:
                         dense=setup.outputs == "all")
     setup.check_plan(plan)
     tau, residual, torque = torques(robot, setup.loads, plan, setup.replay_tol)
-    sim = replay_with(robot, setup.loads, planner, plan, tau, torque, setup.replay_tol,
-                      setup.scenario.internal_max_step,
-                      progress=stage(progress, "replay", setup.samples))
-    return setup.result(plan, tau, residual, sim, torque)
+    sim, control = setup.replay(plan, tau, torque, progress=stage(progress, "replay",
+                                                                  setup.samples))
+    return setup.result(plan, tau, residual, sim, torque, control)
 
 
 @dataclass
@@ -280,6 +283,9 @@ class RunSetup:
         planner: Its planner.
         q0: Initial configuration.
         outputs: ``"all"`` or ``"summary"`` (see :func:`run`).
+        limits: The joints' actuator limits (given or the URDF's).
+        plant: The robot the replay runs on (``robot`` unless ``[replay.perturb]``).
+        actual: The loads that act in the replay (``loads`` unless ``[replay]``).
     """
 
     scenario: Scenario
@@ -288,6 +294,34 @@ class RunSetup:
     planner: Planner
     q0: np.ndarray
     outputs: str
+    limits: JointLimits | None = None
+    plant: Robot | None = None
+    actual: LoadSet | None = None
+
+    def replay(self, plan: Plan, tau: np.ndarray, torque: PiecewiseCubic | None,
+               progress: Callable[[int], None] | None = None,
+               ) -> tuple[Replay, JointPD | None]:
+        """The replay of ``plan`` on the plant under the actual loads, from the actual start,
+        with the feedback (today's open-loop replay without ``[replay]``)."""
+        spec = self.scenario.replay
+        if spec is None or self.plant is None or self.actual is None:
+            return replay_with(self.robot, self.loads, self.planner, plan, tau, torque,
+                               self.replay_tol, self.scenario.internal_max_step,
+                               progress=progress), None
+        source = _source(self.scenario)
+        q0, v0 = start_state(self.plant, plan.q[0], plan.v[0], spec.start, source)
+        control = None
+        c = spec.controller
+        if c.type == "joint-pd":
+            joints = np.array([self.robot.joints(q) for q in plan.q])
+            limit = self.limits.effort if c.saturate and self.limits is not None else None
+            control = JointPD(self.plant, plan.t, joints, plan.v[:, 6:],
+                              per_joint(c.kp, self.robot, f"{source}: replay.controller.kp"),
+                              per_joint(c.kd, self.robot, f"{source}: replay.controller.kd"),
+                              c.rate_hz, limit)
+        return replay_with(self.plant, self.actual, self.planner, plan, tau, torque,
+                           self.replay_tol, self.scenario.internal_max_step, progress=progress,
+                           q0=q0, v0=v0, controller=control), control
 
     @property
     def samples(self) -> int:
@@ -318,11 +352,21 @@ class RunSetup:
             self.robot.check_joint_limits(plan.q, plan.t, f"{_source(self.scenario)}: the plan")
 
     def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay,
-               torque: PiecewiseCubic | None = None) -> Result:
+               torque: PiecewiseCubic | None = None, control: JointPD | None = None,
+               ) -> Result:
         """The :class:`Result` of this run from its plan, torques (and their splines, if
-        any) and replay."""
-        return _result(self.scenario, self.robot, self.planner, plan, tau, residual, sim,
-                       self.outputs, torque)
+        any), replay and its feedback controller (if any)."""
+        result = _result(self.scenario, self.plant or self.robot, self.planner, plan, tau,
+                         residual, sim, self.outputs, torque)
+        limits = self.limits or joint_limits(self.robot, self.scenario.limits,
+                                             _source(self.scenario))
+        result.meta["executability"] = executability(
+            limits, self.robot.joint_names, plan.t, tau, plan.v[:, 6:])
+        if control is not None:
+            feedback, applied = control.on_grid(plan.t, sim.q, sim.v, tau)
+            result.arrays["tau_feedback"] = feedback
+            result.arrays["tau_applied"] = applied
+        return result
 
 
 def _source(scenario: Scenario) -> str:
@@ -361,6 +405,22 @@ def prepare(
         from ..model.planar import check_joint_axes
 
         check_joint_axes(robot, source)
+    limits = joint_limits(robot, scenario.limits, source)
+    plant, actual = robot, loads
+    if scenario.replay is not None:
+        spec = scenario.replay
+        if spec.controller.type != "none" and scenario.tolerance is None:
+            raise ScenarioError(f"{source}: replay.controller.type: '{spec.controller.type}' "
+                                "needs the internal steps of a tolerance (not fixed steps)")
+        for name in ("kp", "kd"):
+            per_joint(getattr(spec.controller, name), robot, f"{source}: replay.controller.{name}")
+        if spec.start.joints is not None and len(spec.start.joints) != robot.nj:
+            start_state(robot, robot.configuration(), np.zeros(robot.nv), spec.start, source)
+        plant = plant_robot(robot, spec.perturb, source)
+        for k, err in enumerate(spec.loads):
+            if err.extra is not None:
+                plant.frame_id(err.extra.frame, where=f"{source}: replay.loads[{k}].frame")
+        actual = LoadSet(plant, actual_loads(scenario.loads, spec.loads, source), source=source)
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
     if robot.plane is not None:
@@ -368,7 +428,7 @@ def prepare(
 
         check_run(robot, scenario.tasks, loads, q0, scenario.initial.momentum,
                   np.linspace(0.0, scenario.duration, min(samples, 1001)), source)
-    return RunSetup(scenario, robot, loads, planner, q0, outputs)
+    return RunSetup(scenario, robot, loads, planner, q0, outputs, limits, plant, actual)
 
 
 def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
@@ -437,7 +497,9 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
 
     The plan's largest deviation from its references at its nodes, and (momentum
     considered: the replay should track) the replay's largest end-effector error on the
-    tracked axes, angles times the plan's reach [m].
+    tracked axes, angles times the plan's reach [m]. With ``[replay]`` (a plant that
+    differs from the plan) the replay's error is a tracking error: recorded, not held to
+    the tolerance (``replay_checked = False``).
     """
     tol = scenario.tolerance
     out: dict[str, Any] = {"tolerance": tol, "plan_deviation": float(plan.deviation),
@@ -451,7 +513,10 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
     if tol is None:
         out["status"], out["exceeded_by"] = "unchecked (fixed steps)", None
         return out
-    worst = max(v for v in (out["plan_deviation"], out["replay_error"]) if v is not None)
+    checked = [out["plan_deviation"], out["replay_error"]]
+    if scenario.replay is not None:  # a plant that differs from the plan: a tracking error
+        checked, out["replay_checked"] = checked[:1], False
+    worst = max(v for v in checked if v is not None)
     met = worst <= tol
     out["status"] = "met" if met else "exceeded"
     out["exceeded_by"] = None if met else (worst / tol if math.isfinite(worst) else math.inf)
@@ -703,6 +768,14 @@ def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
             results[k] = exc
             continue
         ready.append((k, plan, tau, residual, torque))
+    special = [r for r in ready if setups[r[0]].scenario.replay is not None]
+    ready = [r for r in ready if setups[r[0]].scenario.replay is None]
+    for k, plan, tau, residual, torque in special:  # their own plants: one at a time
+        try:
+            sim, control = setups[k].replay(plan, tau, torque)
+            results[k] = setups[k].result(plan, tau, residual, sim, torque, control)
+        except Exception as exc:
+            results[k] = exc
     if not ready:
         return results
     fixed = first.replay_tol is None
@@ -742,13 +815,18 @@ def torques_and_replay(
 
 def replay_with(robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tau: np.ndarray,
                 torque: PiecewiseCubic | None, tol: float | None, max_step: float | None = None,
-                progress: Callable[[int], None] | None = None) -> Replay:
-    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines)."""
+                progress: Callable[[int], None] | None = None, q0: np.ndarray | None = None,
+                v0: np.ndarray | None = None, controller: JointPD | None = None) -> Replay:
+    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines), from
+    ``(q0, v0)`` (default: the plan's start), with a feedback ``controller`` (if any)."""
+    q0 = plan.q[0] if q0 is None else q0
+    v0 = plan.v[0] if v0 is None else v0
     if torque is None:
-        return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, progress=progress)
-    return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
+        return replay(robot, loads, plan.t, q0, v0, tau, progress=progress,
+                      controller=controller)
+    return replay(robot, loads, plan.t, q0, v0, tau, tol=tol, max_step=max_step,
                   breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
-                  progress=progress)
+                  progress=progress, controller=controller)
 
 
 def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,

@@ -249,6 +249,17 @@ def format_summary(results: dict[str, Result]) -> str:
     row("max base residual force [N]", [f"{sums[m]['max_base_residual_force']:.3g}" for m in modes])
     row("max base residual moment [N·m]",
         [f"{sums[m]['max_base_residual_moment']:.3g}" for m in modes])
+    execs = {m: results[m].meta.get("executability") for m in modes}
+    if all(execs.values()):  # (results saved before the check have none)
+        row("executable (effort, velocity limits)",
+            ["yes" if execs[m]["executable"] else f"no ({len(execs[m]['violations'])})"
+             for m in modes])
+        row("largest |value| / limit", [_figure(execs[m].get("worst_ratio")) for m in modes])
+    feedback = {m: results[m].arrays.get("tau_feedback") for m in modes}
+    if any(f is not None for f in feedback.values()):
+        row("peak |tau feedback| [N·m or N]",
+            [_figure(None if feedback[m] is None or not len(feedback[m])
+                     else float(np.abs(feedback[m]).max())) for m in modes])
     accuracy = {m: sums[m]["accuracy"] for m in modes}
     if any(accuracy.values()):  # (results saved before the check have none)
         row("plan deviation [m]", [_figure(accuracy[m].get("plan_deviation")) for m in modes])
@@ -264,6 +275,16 @@ def format_summary(results: dict[str, Result]) -> str:
             if accuracy[m].get("status") == "exceeded":
                 lines.append(f"warning: momentum {m}: the tolerance is exceeded by "
                              f"{accuracy[m]['exceeded_by']:.3g}x")
+    if all(execs.values()):
+        from .executability import executability_lines
+
+        notes = executability_lines({"unlimited": execs[modes[0]].get("unlimited", {})})
+        lines.extend(notes)
+        for m in modes:
+            found = executability_lines({"violations": execs[m]["violations"]})
+            if found:
+                lines.append(f"not executable: momentum {m}:")
+                lines.extend(found)
     return "\n".join(lines)
 
 
