@@ -28,7 +28,8 @@ import pinocchio as pin
 
 from ..errors import ScenarioError
 from ..model.robot import Robot
-from ..motion.loads import Load
+from ..motion.loads import Load, LoadSet
+from .limits import per_joint
 
 
 @dataclass(frozen=True)
@@ -291,3 +292,34 @@ def start_state(robot: Robot, q0: np.ndarray, v0: np.ndarray, start: StartError,
                                 f"{len(start.joints)}")
         robot.set_joints(q, robot.joints(q) + np.asarray(start.joints, dtype=float))
     return q, v
+
+
+def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps: bool,
+                 where: str = "scenario") -> tuple[Robot, LoadSet]:
+    """The checked plant of ``spec`` and its actual loads (what :func:`spacerobot.run`
+    replays on).
+
+    Args:
+        robot: The plan's robot.
+        spec: The ``[replay]`` table.
+        planned: The planned loads.
+        steps: Whether the run has internal steps (a tolerance; a controller needs them).
+        where: The scenario file, for error messages.
+
+    Raises:
+        ScenarioError: On a controller without internal steps, gains or start joints of the
+            wrong length, an unknown link, load name or frame.
+    """
+    c = spec.controller
+    if c.type != "none" and not steps:
+        raise ScenarioError(f"{where}: replay.controller.type: '{c.type}' needs the internal "
+                            "steps of a tolerance (not fixed steps)")
+    for name in ("kp", "kd"):
+        per_joint(getattr(c, name), robot, f"{where}: replay.controller.{name}")
+    if spec.start.joints is not None:
+        start_state(robot, robot.configuration(), np.zeros(robot.nv), spec.start, where)
+    plant = plant_robot(robot, spec.perturb, where)
+    for k, err in enumerate(spec.loads):
+        if err.extra is not None:
+            plant.frame_id(err.extra.frame, where=f"{where}: replay.loads[{k}].frame")
+    return plant, LoadSet(plant, actual_loads(planned, spec.loads, where), source=where)

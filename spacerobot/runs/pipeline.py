@@ -36,7 +36,7 @@ from ..motion.tasks import resolve_tasks
 from ..physics.control import JointPD
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
 from ..physics.limits import JointLimits, joint_limits, per_joint
-from ..physics.plant import actual_loads, plant_robot, start_state
+from ..physics.plant import replay_plant, start_state
 from ..physics.momentum import about_origin_rows, centroidal_map
 from ..planning.ik import joint_box, solve_ik, task_errors
 from ..planning.planner import MOMENTUM_MODES, Plan, Planner, grid_size, plan_many
@@ -408,19 +408,8 @@ def prepare(
     limits = joint_limits(robot, scenario.limits, source)
     plant, actual = robot, loads
     if scenario.replay is not None:
-        spec = scenario.replay
-        if spec.controller.type != "none" and scenario.tolerance is None:
-            raise ScenarioError(f"{source}: replay.controller.type: '{spec.controller.type}' "
-                                "needs the internal steps of a tolerance (not fixed steps)")
-        for name in ("kp", "kd"):
-            per_joint(getattr(spec.controller, name), robot, f"{source}: replay.controller.{name}")
-        if spec.start.joints is not None and len(spec.start.joints) != robot.nj:
-            start_state(robot, robot.configuration(), np.zeros(robot.nv), spec.start, source)
-        plant = plant_robot(robot, spec.perturb, source)
-        for k, err in enumerate(spec.loads):
-            if err.extra is not None:
-                plant.frame_id(err.extra.frame, where=f"{source}: replay.loads[{k}].frame")
-        actual = LoadSet(plant, actual_loads(scenario.loads, spec.loads, source), source=source)
+        plant, actual = replay_plant(robot, scenario.replay, scenario.loads,
+                                     scenario.tolerance is not None, source)
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
     if robot.plane is not None:

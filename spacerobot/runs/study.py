@@ -580,6 +580,12 @@ def check_scenario(scenario: Scenario, robot: Any, where: str) -> None:
         if value is not None and len(value) != robot.nj:
             raise ScenarioError(f"{where}: initial.{key}: expected {robot.nj} numbers (one per "
                                 f"joint: {', '.join(robot.joint_names)}), got {len(value)}")
+    from ..physics.limits import joint_limits
+    from ..physics.plant import replay_plant
+
+    joint_limits(robot, scenario.limits, where)
+    if scenario.replay is not None:
+        replay_plant(robot, scenario.replay, scenario.loads, scenario.tolerance is not None, where)
 
 
 def load_study(path: str | Path) -> Study:

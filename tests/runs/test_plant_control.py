@@ -1,0 +1,290 @@
+"""Issue 16: executability against the actuator limits, a plant that differs from the plan
+([replay]: inertias, load errors, start errors) and joint PD feedback on top of the
+planned torques (zero-order hold, saturation)."""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import spacerobot as sr
+from spacerobot.errors import ScenarioError
+from spacerobot.inputs.scenario import SCENARIO_DIR, scenario_from_dict
+from spacerobot.physics.limits import Limits
+from spacerobot.runs.metrics import result_metrics
+from spacerobot.runs.results import format_summary
+from spacerobot.runs.study import study_from_dict
+
+PAPER3 = tomllib.loads((SCENARIO_DIR / "paper-3.toml").read_text())
+
+
+def _paper3(**tables) -> dict:
+    data = copy.deepcopy(PAPER3)
+    data.update(copy.deepcopy(tables))
+    return data
+
+
+@pytest.fixture(scope="module")
+def paper3() -> sr.Result:
+    return sr.run(scenario_from_dict(_paper3()))
+
+
+# -- executability ------------------------------------------------------------------------------
+def test_a_torque_limit_below_the_planned_peak_is_not_executable(paper3):
+    tau = paper3.arrays["tau"]
+    names = [str(n) for n in paper3.arrays["joint_names"]]
+    j = names.index("arm1_joint2")
+    peak = np.abs(tau[:, j]).max()
+    effort = [100.0] * len(names)
+    effort[j] = 0.7 * peak
+    result = sr.run(replace(sr.load_scenario("paper-3"), limits=Limits(effort=tuple(effort))),
+                    outputs="summary")
+    info = result.meta["executability"]
+    assert info["executable"] is False and info["source"]["effort"] == "given"
+    assert len(info["violations"]) == 1
+    (v,) = info["violations"]
+    first = int(np.flatnonzero(np.abs(tau[:, j]) > 0.7 * peak)[0])  # from the result's array
+    assert (v["joint"], v["kind"]) == ("arm1_joint2", "effort")
+    assert v["time"] == pytest.approx(paper3.arrays["t"][first], abs=1e-12)
+    assert v["value"] == pytest.approx(tau[first, j], rel=1e-9)
+    assert v["limit"] == pytest.approx(0.7 * peak, rel=1e-12)
+    assert info["worst_ratio"] == pytest.approx(1 / 0.7, rel=1e-9)
+    metrics = result_metrics(result)
+    assert metrics["executable"] == 0.0 and metrics["limit_ratio"] == pytest.approx(1 / 0.7)
+    text = format_summary({"considered": result})
+    assert "no (1)" in text and "effort limit of arm1_joint2 passed first at t = " in text
+
+
+def test_limits_above_the_peaks_are_executable(paper3):
+    info = paper3.meta["executability"]
+    assert info["executable"] is True and info["violations"] == []
+    # the URDF's limits (effort 100 N·m, velocity 10 rad/s): the worst ratio by hand
+    tau, v = paper3.arrays["tau"], paper3.arrays["v"][:, 6:]
+    expected = max(np.abs(tau).max() / 100.0, np.abs(v).max() / 10.0)
+    assert info["worst_ratio"] == pytest.approx(expected, rel=1e-12)
+    assert info["source"] == {"effort": "urdf", "velocity": "urdf"}
+    assert result_metrics(paper3)["executable"] == 1.0
+
+
+def test_a_velocity_limit_is_checked_and_missing_urdf_limits_are_named(tmp_path):
+    robot = _one_joint_urdf(tmp_path, limits='effort="0" velocity="0"')
+    data = _one_joint(robot, e0=0.0)
+    data.pop("replay")
+    result = sr.run(scenario_from_dict(data), outputs="summary")
+    info = result.meta["executability"]
+    assert info["unlimited"] == {"effort": ["j1"], "velocity": ["j1"]}
+    assert info["executable"] and info["worst_ratio"] is None
+    assert "note: no effort limit (none in the URDF) for j1" in format_summary(
+        {"considered": result})
+
+
+def test_a_limit_list_of_the_wrong_length_is_an_error():
+    with pytest.raises(ScenarioError, match=r"limits.effort: expected one number or 4 "
+                                            r"\(one per joint: arm1_joint1"):
+        sr.run(scenario_from_dict(_paper3(limits={"effort": [1.0, 2.0]}), source="f.toml"))
+    with pytest.raises(ScenarioError, match=r"f.toml: limits.velocity: expected one finite "
+                                            r"number > 0"):
+        scenario_from_dict(_paper3(limits={"velocity": 0}), source="f.toml")
+
+
+# -- the plant ----------------------------------------------------------------------------------
+def test_a_replay_table_without_errors_gives_todays_bits(paper3):
+    names = [ld["name"] for ld in PAPER3["loads"]]
+    same = sr.run(scenario_from_dict(_paper3(replay={
+        "perturb": {"mass_scale": 1.0, "inertia_scale": 1.0},
+        "loads": [{"name": n, "scale": 1.0} for n in names],
+        "start": {"joints": [0.0] * 4}})))
+    for key in ("q_simulated", "v_simulated", "ee_simulated", "momentum_simulated", "tau"):
+        assert np.array_equal(same.arrays[key], paper3.arrays[key]), key
+    assert "tau_feedback" not in same.arrays
+
+
+def _miss(result: sr.Result) -> float:
+    return float(np.linalg.norm(result.arrays["ee_simulated"] - result.arrays["ee_desired"],
+                                axis=2).max())
+
+
+def test_a_force_error_makes_the_replay_miss_in_proportion():
+    misses = []
+    for error in (0.1, 0.2):
+        result = sr.run(scenario_from_dict(_paper3(
+            planner={"max_step": 0.02},
+            replay={"loads": [{"name": "satellite", "scale": 1.0 + error}]})), outputs="summary")
+        assert result.meta["accuracy"]["replay_checked"] is False
+        assert result.meta["accuracy"]["status"] == "met"  # the plan's own accuracy
+        misses.append(_miss(result))
+    assert misses[0] > 1e-3  # (the plan is tracked to 1e-8 m without the error)
+    assert misses[1] / misses[0] == pytest.approx(2.0, rel=0.03)
+
+
+def test_a_bias_equals_the_same_extra_load():
+    bias = sr.run(scenario_from_dict(_paper3(planner={"max_step": 0.02}, replay={
+        "loads": [{"name": "end-effector 1", "force_bias": [0.05, 0.0, 0.0]}]})),
+        outputs="summary")
+    extra = sr.run(scenario_from_dict(_paper3(planner={"max_step": 0.02}, replay={
+        "loads": [{"frame": "arm1_ee", "force": [0.05, 0.0, 0.0]}]})), outputs="summary")
+    assert _miss(bias) > 1e-4
+    np.testing.assert_allclose(bias.arrays["q_simulated"], extra.arrays["q_simulated"],
+                               rtol=0, atol=1e-9)
+
+
+def test_plant_inertias_are_perturbed_on_a_copy():
+    from spacerobot.physics.plant import BodyError, Perturbation, plant_robot
+
+    robot = sr.load_robot("paper_dual_arm")
+    before = [robot.model.inertias[j].mass for j in range(1, robot.model.njoints)]
+    plant = plant_robot(robot, Perturbation(mass_scale=1.05, links=(
+        BodyError("satellite", mass_scale=2.0, com_offset=(0.01, 0.0, 0.0)),)))
+    assert [robot.model.inertias[j].mass for j in range(1, robot.model.njoints)] == before
+    assert plant.model.inertias[1].mass == pytest.approx(before[0] * 1.05 * 2.0)
+    assert plant.model.inertias[2].mass == pytest.approx(before[1] * 1.05)
+    np.testing.assert_allclose(plant.model.inertias[1].lever - robot.model.inertias[1].lever,
+                               [0.01, 0.0, 0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("replay, match", [
+    ({"perturb": {"links": [{"link": "nope"}]}},
+     r"replay.perturb.links\[0\].link: 'nope' is not the first link of a body; valid: "),
+    ({"loads": [{"name": "nope", "scale": 2.0}]},
+     r"replay.loads\[0\].name: no planned load 'nope'; valid: 'satellite'"),
+    ({"loads": [{"frame": "nope", "force": [1.0, 0.0, 0.0]}]}, r"replay.loads\[0\].frame"),
+    ({"start": {"joints": [0.1]}}, r"replay.start.joints: expected 4 numbers"),
+    ({"controller": {"type": "joint-pd", "kp": [1.0, 2.0]}},
+     r"replay.controller.kp: expected one number or 4"),
+])
+def test_replay_errors_name_the_key(replay, match):
+    with pytest.raises(sr.SpaceRobotError, match=match):
+        sr.run(scenario_from_dict(_paper3(replay=replay), source="f.toml"))
+
+
+def test_a_controller_needs_internal_steps():
+    with pytest.raises(ScenarioError, match=r"f.toml: replay.controller.type: 'joint-pd' needs "
+                                            "the internal steps"):
+        scenario_from_dict(_paper3(planner={"fixed_step": True},
+                                   replay={"controller": {"type": "joint-pd", "kp": 1.0}}),
+                           source="f.toml")
+
+
+# -- joint PD -----------------------------------------------------------------------------------
+def test_joint_pd_without_mismatch_adds_nothing(paper3):
+    result = sr.run(scenario_from_dict(_paper3(replay={"controller": {
+        "type": "joint-pd", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})))
+    fb = result.arrays["tau_feedback"]
+    assert fb.shape == result.arrays["tau"].shape
+    assert np.abs(fb).max() <= 1e-9
+    np.testing.assert_allclose(result.arrays["tau_applied"], result.arrays["tau"] + fb,
+                               rtol=0, atol=0)
+    np.testing.assert_allclose(result.arrays["q_simulated"], paper3.arrays["q_simulated"],
+                               rtol=0, atol=2e-8)
+
+
+def _one_joint_urdf(tmp_path: Path, limits: str = 'effort="100" velocity="10"') -> str:
+    """A 2 kg rod of 1 m (CoM at 0.5 m, izz 0.1 kg·m²) on a 1e7 kg satellite: the joint sees
+    I = 0.1 + 2 · 0.5² = 0.6 kg·m² (the satellite's share is 1e-7 of it)."""
+    text = f"""<robot name="one">
+ <link name="satellite"><inertial><origin xyz="0 0 0"/><mass value="1e7"/>
+  <inertia ixx="1e7" ixy="0" ixz="0" iyy="1e7" iyz="0" izz="1e7"/></inertial></link>
+ <link name="link1"><inertial><origin xyz="0.5 0 0"/><mass value="2.0"/>
+  <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+ <link name="ee"/>
+ <joint name="j1" type="revolute"><parent link="satellite"/><child link="link1"/>
+  <origin xyz="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" {limits}/></joint>
+ <joint name="ee_fixed" type="fixed"><parent link="link1"/><child link="ee"/>
+  <origin xyz="1 0 0"/></joint>
+</robot>"""
+    path = tmp_path / "one.urdf"
+    path.write_text(text)
+    return str(path)
+
+
+I_JOINT, KP, ZETA, E0 = 0.6, 6.0, 0.2, 0.01
+KD = 2.0 * ZETA * np.sqrt(KP * I_JOINT)
+
+
+def _one_joint(robot: str, e0: float = E0, **controller) -> dict:
+    return {"robot": robot, "duration": 5.0, "dt": 0.001, "initial": {"joints": [np.pi / 2]},
+            "tasks": [{"frame": "ee", "axes": ["x"],
+                       "trajectory": {"type": "hold", "position": [0.0, 1.0, 0.0]}}],
+            "replay": {"start": {"joints": [e0]},
+                       "controller": {"type": "joint-pd", "kp": KP, "kd": KD, **controller}}}
+
+
+def test_joint_pd_error_decays_as_the_second_order_law(tmp_path):
+    result = sr.run(scenario_from_dict(_one_joint(_one_joint_urdf(tmp_path))))
+    t = result.arrays["t"]
+    e = result.arrays["q_simulated"][:, 7] - np.pi / 2
+    wn = np.sqrt(KP / I_JOINT)
+    wd = wn * np.sqrt(1 - ZETA**2)
+    law = E0 * np.exp(-ZETA * wn * t) * (np.cos(wd * t) + ZETA / np.sqrt(1 - ZETA**2)
+                                         * np.sin(wd * t))
+    assert np.abs(e - law).max() < 1e-5 * E0
+    first = int(np.argmin(e[: int(1.5 * np.pi / wd / 0.001)]))  # the first undershoot
+    assert -e[first] / E0 == pytest.approx(np.exp(-ZETA * np.pi / np.sqrt(1 - ZETA**2)),
+                                           rel=1e-2)
+    assert t[first] == pytest.approx(np.pi / wd, rel=1e-2)
+    # the feedback recorded is K_p e + K_d e' of the replayed state
+    fb = result.arrays["tau_feedback"][:, 0]
+    rate = result.arrays["v_simulated"][:, 6]
+    np.testing.assert_allclose(fb, -KP * e - KD * rate, rtol=0, atol=1e-9)
+
+
+def test_zero_order_hold_follows_the_sampled_data_law(tmp_path):
+    """At 100 Hz the closed loop is the exact discretisation of I e'' = u with u held."""
+    rate = 100.0
+    result = sr.run(scenario_from_dict(_one_joint(_one_joint_urdf(tmp_path), rate_hz=rate)))
+    step = 1.0 / rate
+    phi = np.array([[1.0, step], [0.0, 1.0]])
+    gamma = np.array([step**2 / (2 * I_JOINT), step / I_JOINT])
+    x = np.array([E0, 0.0])
+    e = result.arrays["q_simulated"][:, 7] - np.pi / 2
+    for k in range(1, 500):
+        u = -KP * x[0] - KD * x[1]
+        x = phi @ x + gamma * u
+        assert e[10 * k] == pytest.approx(x[0], abs=1e-6 * E0)
+    fb = result.arrays["tau_feedback"][:, 0]  # held: constant between ticks
+    assert np.all(fb[1:10] == fb[0]) and fb[10] != fb[0]
+
+
+def test_saturation_never_exceeds_the_limit_and_costs_tracking(tmp_path):
+    robot = _one_joint_urdf(tmp_path, limits='effort="0.02" velocity="10"')
+    free = sr.run(scenario_from_dict(_one_joint(robot)), outputs="summary")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        held = sr.run(scenario_from_dict(_one_joint(robot, saturate=True)), outputs="summary")
+    applied = held.arrays["tau_applied"]
+    assert np.abs(applied).max() <= 0.02
+    assert np.isclose(np.abs(applied).max(), 0.02)  # the limit is reached
+    assert np.abs(free.arrays["tau_applied"]).max() > 0.05
+    # independent: while the torque is held at -0.02, I e'' = -0.02 (a parabola), and with
+    # |u| ≤ 0.02 the error can never fall faster than it
+    e = held.arrays["q_simulated"][:, 7] - np.pi / 2
+    t = held.arrays["t"]
+    bound = E0 - 0.5 * 0.02 / I_JOINT * t**2
+    saturated = int(np.flatnonzero(applied[:, 0] != -0.02)[0])
+    assert saturated > 100  # (the first 0.1 s at least)
+    np.testing.assert_allclose(e[:saturated], bound[:saturated], rtol=0, atol=1e-6 * E0)
+    reach = t < np.sqrt(2 * E0 * I_JOINT / 0.02)
+    assert np.all(e[reach] >= bound[reach] - 1e-6 * E0)
+    e_free = free.arrays["q_simulated"][:, 7] - np.pi / 2
+    assert e[300] > e_free[300] + 0.1 * E0  # the tracking loss: slower back
+
+
+# -- studies over the new keys ------------------------------------------------------------------
+def test_a_study_axis_over_a_replay_key():
+    base = scenario_from_dict(_paper3(dt=0.01, planner={"max_step": 0.02}, limits={
+        "effort": 100.0}, replay={"loads": [{"name": "satellite", "scale": 1.0}]}))
+    study = study_from_dict({"base": base, "grid": {
+        "replay.loads[satellite].scale": [1.0, 1.1], "limits.effort": [100.0, 0.1]}})
+    assert len(study.runs) == 4
+    runs = [spec.build() for spec in study.runs]
+    assert [r.replay.loads[0].scale for r in runs] == [1.0, 1.0, 1.1, 1.1]
+    assert [r.limits.effort for r in runs] == [100.0, 0.1, 100.0, 0.1]
+    results = sr.run_many(runs)
+    assert [r.meta["executability"]["executable"] for r in results] == [True, False] * 2
+    assert _miss(results[0]) < 1e-6 < _miss(results[2])
