@@ -43,3 +43,13 @@ def test_bench_startup():
     out = _run(str(SCRIPTS / "bench_startup.py"), "--dt", "0.05", "--repeat", "1", "--source")
     for stage in ("import spacerobot", "load robot", "plan", "save", "outside plan+replay"):
         assert stage in out
+
+
+def test_uncertain_paper3():
+    out = _run(str(SCRIPTS / "uncertain_paper3.py"), "--dt", "0.01")
+    rows = {tuple(line.split()[:2]): line.split() for line in out.splitlines()
+            if line.split()[:1] in (["ignored"], ["considered"])}
+    assert set(rows) == {("ignored", "open"), ("ignored", "joint"), ("considered", "open"),
+                         ("considered", "joint")}
+    # under the same PD feedback the considered feed-forward tracks better
+    assert float(rows["considered", "joint"][-3]) < float(rows["ignored", "joint"][-3])

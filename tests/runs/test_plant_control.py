@@ -288,3 +288,6 @@ def test_a_study_axis_over_a_replay_key():
     results = sr.run_many(runs)
     assert [r.meta["executability"]["executable"] for r in results] == [True, False] * 2
     assert _miss(results[0]) < 1e-6 < _miss(results[2])
+    single = sr.run(runs[2], outputs="summary")  # batched runs equal single runs
+    np.testing.assert_allclose(results[2].arrays["q_simulated"], single.arrays["q_simulated"],
+                               rtol=0, atol=1e-9)
