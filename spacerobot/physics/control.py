@@ -6,6 +6,12 @@ computed at the ticks ``k / rate_hz`` from the state there and held until the ne
 (the ticks are breakpoints of the replay's integration, so a step starts at each); without
 one it is continuous (every evaluation). With ``saturate``, the applied torque
 ``τ_ff + τ_fb`` is clipped to the effort limits.
+
+:class:`ComputedTorque` computes, on the plan's model with the predicted loads, the joint
+torques that give the joint accelerations ``θ̈_plan + K_d ė + K_p e`` with the satellite
+floating (its rows of the equations of motion unactuated):
+``a_b = −M_bb⁻¹ (M_bj a_j + h_b)``, ``τ = M_jb a_b + M_jj a_j + h_j`` (``h`` = RNEA with
+zero acceleration and the loads); its feedback is that torque minus the planned one.
 """
 
 from __future__ import annotations
@@ -15,11 +21,14 @@ import math
 
 import numpy as np
 
+import pinocchio as pin
+
 from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot
+from ..motion.loads import LoadSet
 
 #: Controller types of ``[replay.controller] type``.
-CONTROLLERS = ("none", "joint-pd")
+CONTROLLERS = ("none", "joint-pd", "computed-torque")
 
 
 class JointPD:
@@ -58,7 +67,8 @@ class JointPD:
         n = int(math.floor(self.duration * self.rate_hz * (1.0 + 1e-12)))
         return tuple(k / self.rate_hz for k in range(1, n + 1) if k / self.rate_hz < self.duration)
 
-    def feedback(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
+                 tau_ff: np.ndarray) -> np.ndarray:
         """``K_p e + K_d ė`` at time ``t`` [s] from the state ``(q, v)`` [N·m or N]."""
         ref = self.reference.at(t)
         theta = self.robot.joints(q)
@@ -67,12 +77,12 @@ class JointPD:
         return self.kp * e + self.kd * de
 
     def _tick(self, t: float) -> int:
-        """Index of the tick interval holding ``t``."""
-        assert self.rate_hz is not None
-        k = int(math.floor(t * self.rate_hz))
-        if (k + 1) / self.rate_hz <= t:  # (rounding of t · rate)
+        """Index of the tick interval holding ``t`` (with a rate)."""
+        rate = float(self.rate_hz or 0.0)
+        k = int(math.floor(t * rate))
+        if (k + 1) / rate <= t:  # (rounding of t · rate)
             k += 1
-        elif k / self.rate_hz > t:
+        elif k / rate > t:
             k -= 1
         return k
 
@@ -84,12 +94,12 @@ class JointPD:
         tick's feedback is computed).
         """
         if self.rate_hz is None:
-            fb = self.feedback(t, q, v)
+            fb = self.feedback(t, q, v, tau_ff)
         else:
             if start and (not self.ticks or self.ticks[-1] < t) and (
                     t == 0.0 or self._tick(t) / self.rate_hz == t):
                 self.ticks.append(t)
-                self.held.append(self.feedback(t, q, v))
+                self.held.append(self.feedback(t, q, v, tau_ff))
             fb = self.held[self._held_index(t)]
         out = tau_ff + fb
         if self.limit is not None:
@@ -113,11 +123,46 @@ class JointPD:
         fb = np.empty((len(t), self.nj))
         for n, tn in enumerate(t.tolist()):
             if self.rate_hz is None or not self.ticks:
-                fb[n] = self.feedback(tn, q[n], v[n])
+                fb[n] = self.feedback(tn, q[n], v[n], tau_ff[n])
             else:
-                i = max(bisect.bisect_right(self.ticks, tn) - 1, 0)
+                # (a sample within rounding of a tick has that tick's feedback)
+                slack = 1e-9 / float(self.rate_hz)
+                i = max(bisect.bisect_right(self.ticks, tn + slack) - 1, 0)
                 fb[n] = self.held[i]
         applied = tau_ff + fb
         if self.limit is not None:
             applied = np.clip(applied, -self.limit, self.limit)
         return fb, applied
+
+
+class ComputedTorque(JointPD):
+    """Computed-torque feedback on the plan's model (see the module's description).
+
+    Args:
+        robot: The plan's robot (its model is the controller's model of the plant).
+        loads: The predicted loads (on ``robot``).
+        accelerations: The plan's joint accelerations (N, nj) [rad/s² or m/s²].
+        Others: As :class:`JointPD` (``kp`` [1/s²], ``kd`` [1/s]: gains of the error
+            dynamics ``ë + K_d ė + K_p e = 0``).
+    """
+
+    def __init__(self, robot: Robot, loads: LoadSet, t: np.ndarray, joints: np.ndarray,
+                 rates: np.ndarray, accelerations: np.ndarray, kp: np.ndarray,
+                 kd: np.ndarray, rate_hz: float | None, limit: np.ndarray | None) -> None:
+        super().__init__(robot, t, joints, rates, kp, kd, rate_hz, limit)
+        self.acceleration = PiecewiseCubic.from_samples(t, accelerations)
+        self.loads = loads
+        self.model = robot.model
+        self.data = robot.model.createData()
+
+    def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
+                 tau_ff: np.ndarray) -> np.ndarray:
+        """The computed torque at ``(q, v)`` minus the planned ``tau_ff`` [N·m or N]."""
+        a_j = self.acceleration.at(t) + super().feedback(t, q, v, tau_ff)
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        h = pin.rnea(model, data, q, v, np.zeros(model.nv), self.loads.f_ext(data, t))
+        m = pin.crba(model, data, q)
+        m = np.triu(m) + np.triu(m, 1).T  # (crba fills the upper triangle)
+        a_b = -np.linalg.solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
+        return m[6:, :6] @ a_b + m[6:, 6:] @ a_j + h[6:] - tau_ff

@@ -33,7 +33,7 @@ from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot, RobotOptions
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
-from ..physics.control import JointPD
+from ..physics.control import ComputedTorque, JointPD
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
 from ..physics.limits import JointLimits, joint_limits, per_joint
 from ..physics.plant import replay_plant, start_state
@@ -312,13 +312,17 @@ class RunSetup:
         q0, v0 = start_state(self.plant, plan.q[0], plan.v[0], spec.start, source)
         control = None
         c = spec.controller
-        if c.type == "joint-pd":
+        if c.type != "none":
             joints = np.array([self.robot.joints(q) for q in plan.q])
             limit = self.limits.effort if c.saturate and self.limits is not None else None
-            control = JointPD(self.plant, plan.t, joints, plan.v[:, 6:],
-                              per_joint(c.kp, self.robot, f"{source}: replay.controller.kp"),
-                              per_joint(c.kd, self.robot, f"{source}: replay.controller.kd"),
-                              c.rate_hz, limit)
+            kp = per_joint(c.kp, self.robot, f"{source}: replay.controller.kp")
+            kd = per_joint(c.kd, self.robot, f"{source}: replay.controller.kd")
+            if c.type == "computed-torque":  # on the plan's model, with the predicted loads
+                control = ComputedTorque(self.robot, self.loads, plan.t, joints,
+                                         plan.v[:, 6:], plan.a[:, 6:], kp, kd, c.rate_hz, limit)
+            else:
+                control = JointPD(self.plant, plan.t, joints, plan.v[:, 6:], kp, kd,
+                                  c.rate_hz, limit)
         return replay_with(self.plant, self.actual, self.planner, plan, tau, torque,
                            self.replay_tol, self.scenario.internal_max_step, progress=progress,
                            q0=q0, v0=v0, controller=control), control

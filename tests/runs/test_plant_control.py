@@ -291,3 +291,39 @@ def test_a_study_axis_over_a_replay_key():
     single = sr.run(runs[2], outputs="summary")  # batched runs equal single runs
     np.testing.assert_allclose(results[2].arrays["q_simulated"], single.arrays["q_simulated"],
                                rtol=0, atol=1e-9)
+
+
+def test_the_cli_says_a_bad_replay_key_in_one_line(tmp_path, capfd):
+    from conftest import cli_error
+
+    text = (SCENARIO_DIR / "paper-3.toml").read_text()
+    path = tmp_path / "bad.toml"
+    path.write_text(text + '\n[[replay.loads]]\nname = "sattelite"\nscale = 1.2\n')
+    line = cli_error(capfd, ["run", str(path), "--out", str(tmp_path / "out")])
+    assert f"{path}: replay.loads[0].name: no planned load 'sattelite'; valid: 'satellite'" in line
+    assert not (tmp_path / "out").exists()
+
+
+# -- computed torque ----------------------------------------------------------------------------
+def test_computed_torque_error_decays_with_unit_inertia(tmp_path):
+    """On the plan's model the joint sees its own inertia cancelled: ë + kd ė + kp e = 0."""
+    kp, zeta = 10.0, 0.2
+    data = _one_joint(_one_joint_urdf(tmp_path))
+    data["replay"]["controller"] = {"type": "computed-torque", "kp": kp,
+                                    "kd": 2 * zeta * np.sqrt(kp)}
+    result = sr.run(scenario_from_dict(data), outputs="summary")
+    t = result.arrays["t"]
+    e = result.arrays["q_simulated"][:, 7] - np.pi / 2
+    wn = np.sqrt(kp)
+    wd = wn * np.sqrt(1 - zeta**2)
+    law = E0 * np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / np.sqrt(1 - zeta**2)
+                                         * np.sin(wd * t))
+    assert np.abs(e - law).max() < 1e-5 * E0
+
+
+def test_computed_torque_without_mismatch_adds_almost_nothing_when_considered():
+    result = sr.run(scenario_from_dict(_paper3(replay={"controller": {
+        "type": "computed-torque", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
+        outputs="summary")
+    # measured 1.9e-9 N·m: the replay's own state error (~1e-9 rad) through M and h
+    assert np.abs(result.arrays["tau_feedback"]).max() <= 3e-9
