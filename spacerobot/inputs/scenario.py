@@ -355,7 +355,8 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
             start=StartError(tuple(r.start.base_position), tuple(r.start.base_rpy),
                              tuple(r.start.base_velocity),
                              None if r.start.joints is None else tuple(r.start.joints)),
-            controller=ControllerSpec(c.type, c.kp, c.kd, c.rate_hz, c.saturate))
+            controller=ControllerSpec(c.type, c.kp, c.kd, c.rate_hz, c.saturate,
+                                      c.noise_joints, c.noise_rates, c.seed))
     return Scenario(
         name=table.name if table.name is not None else Path(source).stem,
         robot=robot,

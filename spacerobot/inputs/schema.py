@@ -295,6 +295,19 @@ class ControllerTable(TableModel):
     kd: PerJointNonNegative = 0.0
     rate_hz: Positive | None = None
     saturate: bool = False
+    noise_joints: PerJointNonNegative = 0.0
+    noise_rates: PerJointNonNegative = 0.0
+    seed: Annotated[int, Field(ge=0)] = 0
+
+    @model_validator(mode="after")
+    def _noise(self) -> ControllerTable:
+        noisy = any(k in self.model_fields_set and getattr(self, k) not in (0.0,)
+                    for k in ("noise_joints", "noise_rates"))
+        if noisy and self.rate_hz is None:
+            raise problem("measurement noise needs a 'rate_hz' (it is drawn at the ticks)",
+                          key="noise_joints" if "noise_joints" in self.model_fields_set
+                          else "noise_rates")
+        return self
 
 
 class ReplayTable(TableModel):

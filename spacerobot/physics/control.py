@@ -44,11 +44,15 @@ class JointPD:
         rate_hz: Control rate [Hz], or ``None`` (continuous).
         limit: Effort limit per joint (nj,) [N·m or N] to clip the applied torque to, or
             ``None`` (no saturation).
+        noise: Standard deviations of the measured joint values and rates, (2, nj)
+            [rad, rad/s], drawn at each tick (with a rate only), or ``None``.
+        seed: Seed of the noise.
     """
 
     def __init__(self, robot: Robot, t: np.ndarray, joints: np.ndarray, rates: np.ndarray,
                  kp: np.ndarray, kd: np.ndarray, rate_hz: float | None,
-                 limit: np.ndarray | None) -> None:
+                 limit: np.ndarray | None, noise: np.ndarray | None = None,
+                 seed: int = 0) -> None:
         self.robot = robot
         self.reference = PiecewiseCubic.from_samples(t, np.hstack([joints, rates]))
         self.nj = robot.nj
@@ -59,6 +63,9 @@ class JointPD:
         #: Tick times [s] and the feedback held from each (filled during the replay).
         self.ticks: list[float] = []
         self.held: list[np.ndarray] = []
+        self.noise = noise if noise is not None and np.any(noise) and rate_hz else None
+        self.rng = np.random.default_rng(seed)
+        self._measured: np.ndarray | None = None  # the noise of the tick being computed
 
     def breakpoints(self) -> tuple[float, ...]:
         """The tick times strictly inside the run [s] (none when continuous)."""
@@ -74,6 +81,9 @@ class JointPD:
         theta = self.robot.joints(q)
         e = ref[:self.nj] - theta
         de = ref[self.nj:] - v[6:]
+        if self._measured is not None:  # measured = true + noise
+            e = e - self._measured[0]
+            de = de - self._measured[1]
         return self.kp * e + self.kd * de
 
     def _tick(self, t: float) -> int:
@@ -99,7 +109,10 @@ class JointPD:
             if start and (not self.ticks or self.ticks[-1] < t) and (
                     t == 0.0 or self._tick(t) / self.rate_hz == t):
                 self.ticks.append(t)
+                if self.noise is not None:  # one draw per tick, in tick order
+                    self._measured = self.noise * self.rng.standard_normal(self.noise.shape)
                 self.held.append(self.feedback(t, q, v, tau_ff))
+                self._measured = None
             fb = self.held[self._held_index(t)]
         out = tau_ff + fb
         if self.limit is not None:
@@ -148,8 +161,9 @@ class ComputedTorque(JointPD):
 
     def __init__(self, robot: Robot, loads: LoadSet, t: np.ndarray, joints: np.ndarray,
                  rates: np.ndarray, accelerations: np.ndarray, kp: np.ndarray,
-                 kd: np.ndarray, rate_hz: float | None, limit: np.ndarray | None) -> None:
-        super().__init__(robot, t, joints, rates, kp, kd, rate_hz, limit)
+                 kd: np.ndarray, rate_hz: float | None, limit: np.ndarray | None,
+                 noise: np.ndarray | None = None, seed: int = 0) -> None:
+        super().__init__(robot, t, joints, rates, kp, kd, rate_hz, limit, noise, seed)
         self.acceleration = PiecewiseCubic.from_samples(t, accelerations)
         self.loads = loads
         self.model = robot.model
@@ -159,6 +173,11 @@ class ComputedTorque(JointPD):
                  tau_ff: np.ndarray) -> np.ndarray:
         """The computed torque at ``(q, v)`` minus the planned ``tau_ff`` [N·m or N]."""
         a_j = self.acceleration.at(t) + super().feedback(t, q, v, tau_ff)
+        if self._measured is not None:  # the model sees the measured state
+            q = q.copy()
+            self.robot.set_joints(q, self.robot.joints(q) + self._measured[0])
+            v = v.copy()
+            v[6:] += self._measured[1]
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
         h = pin.rnea(model, data, q, v, np.zeros(model.nv), self.loads.f_ext(data, t))

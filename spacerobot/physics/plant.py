@@ -112,6 +112,10 @@ class ControllerSpec:
         kd: Joint damping [N·m·s/rad or N·s/m]: one number or one per joint.
         rate_hz: Control rate [Hz] (zero-order hold between ticks); ``None``: continuous.
         saturate: Clip the applied torques to the effort limits (``[limits]`` or the URDF's).
+        noise_joints: Standard deviation of the measured joint values [rad or m] (one
+            number or per joint), drawn at each tick.
+        noise_rates: Standard deviation of the measured joint rates [rad/s or m/s].
+        seed: Seed of the noise.
     """
 
     type: str = "none"
@@ -119,6 +123,9 @@ class ControllerSpec:
     kd: float | tuple[float, ...] = 0.0
     rate_hz: float | None = None
     saturate: bool = False
+    noise_joints: float | tuple[float, ...] = 0.0
+    noise_rates: float | tuple[float, ...] = 0.0
+    seed: int = 0
 
 
 @dataclass(frozen=True)
@@ -159,6 +166,12 @@ class ReplaySpec:
             "kd": list(c.kd) if isinstance(c.kd, tuple) else c.kd, "saturate": c.saturate}
         if c.rate_hz is not None:
             controller["rate_hz"] = c.rate_hz
+        for key in ("noise_joints", "noise_rates"):
+            value = getattr(c, key)
+            if value != 0.0:
+                controller[key] = list(value) if isinstance(value, tuple) else value
+        if c.noise_joints != 0.0 or c.noise_rates != 0.0:
+            controller["seed"] = c.seed
         return {
             "perturb": {"mass_scale": p.mass_scale, "inertia_scale": p.inertia_scale,
                         "com_offset": list(p.com_offset),
@@ -314,8 +327,11 @@ def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps:
     if c.type != "none" and not steps:
         raise ScenarioError(f"{where}: replay.controller.type: '{c.type}' needs the internal "
                             "steps of a tolerance (not fixed steps)")
-    for name in ("kp", "kd"):
+    for name in ("kp", "kd", "noise_joints", "noise_rates"):
         per_joint(getattr(c, name), robot, f"{where}: replay.controller.{name}")
+    if (c.noise_joints != 0.0 or c.noise_rates != 0.0) and c.rate_hz is None:
+        raise ScenarioError(f"{where}: replay.controller.noise_joints: measurement noise needs "
+                            "a rate_hz (it is drawn at the ticks)")
     if spec.start.joints is not None:
         start_state(robot, robot.configuration(), np.zeros(robot.nv), spec.start, where)
     plant = plant_robot(robot, spec.perturb, where)

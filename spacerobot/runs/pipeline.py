@@ -317,12 +317,15 @@ class RunSetup:
             limit = self.limits.effort if c.saturate and self.limits is not None else None
             kp = per_joint(c.kp, self.robot, f"{source}: replay.controller.kp")
             kd = per_joint(c.kd, self.robot, f"{source}: replay.controller.kd")
+            noise = np.array([per_joint(c.noise_joints, self.robot, source),
+                              per_joint(c.noise_rates, self.robot, source)])
             if c.type == "computed-torque":  # on the plan's model, with the predicted loads
                 control = ComputedTorque(self.robot, self.loads, plan.t, joints,
-                                         plan.v[:, 6:], plan.a[:, 6:], kp, kd, c.rate_hz, limit)
+                                         plan.v[:, 6:], plan.a[:, 6:], kp, kd, c.rate_hz, limit,
+                                         noise, c.seed)
             else:
                 control = JointPD(self.plant, plan.t, joints, plan.v[:, 6:], kp, kd,
-                                  c.rate_hz, limit)
+                                  c.rate_hz, limit, noise, c.seed)
         return replay_with(self.plant, self.actual, self.planner, plan, tau, torque,
                            self.replay_tol, self.scenario.internal_max_step, progress=progress,
                            q0=q0, v0=v0, controller=control), control

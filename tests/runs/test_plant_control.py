@@ -327,3 +327,31 @@ def test_computed_torque_without_mismatch_adds_almost_nothing_when_considered():
         outputs="summary")
     # measured 1.9e-9 N·m: the replay's own state error (~1e-9 rad) through M and h
     assert np.abs(result.arrays["tau_feedback"]).max() <= 3e-9
+
+
+# -- measurement noise --------------------------------------------------------------------------
+def test_noise_is_drawn_at_the_ticks_from_the_seed(tmp_path):
+    robot = _one_joint_urdf(tmp_path)
+    data = _one_joint(robot, e0=0.0, rate_hz=100.0, noise_joints=1e-3, noise_rates=2e-3,
+                      seed=7)
+    data["duration"] = 1.0
+    first = sr.run(scenario_from_dict(data), outputs="summary")
+    again = sr.run(scenario_from_dict(data), outputs="summary")
+    batched = sr.run_many([scenario_from_dict(data), scenario_from_dict(data)])
+    for other in (again, *batched):
+        assert np.array_equal(other.arrays["tau_feedback"], first.arrays["tau_feedback"])
+        assert np.array_equal(other.arrays["q_simulated"], first.arrays["q_simulated"])
+    # the first tick: the state is the plan's, the feedback is -kp n - kd n' of the draw
+    z = np.random.default_rng(7).standard_normal((2, 1))
+    expected = -KP * 1e-3 * z[0, 0] - KD * 2e-3 * z[1, 0]
+    assert first.arrays["tau_feedback"][0, 0] == pytest.approx(expected, rel=1e-9)
+    data["replay"]["controller"]["seed"] = 8
+    other = sr.run(scenario_from_dict(data), outputs="summary")
+    assert not np.array_equal(other.arrays["tau_feedback"], first.arrays["tau_feedback"])
+
+
+def test_noise_needs_a_rate():
+    with pytest.raises(ScenarioError, match=r"f.toml: replay.controller.noise_joints: "
+                                            "measurement noise needs a 'rate_hz'"):
+        scenario_from_dict(_paper3(replay={"controller": {
+            "type": "joint-pd", "kp": 1.0, "noise_joints": 1e-3}}), source="f.toml")
