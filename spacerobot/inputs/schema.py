@@ -290,7 +290,7 @@ class ReplayStartTable(TableModel):
 class ControllerTable(TableModel):
     """``[replay.controller]``: feedback on top of the planned torques."""
 
-    type: Literal["none", "joint-pd", "computed-torque"] = "none"
+    type: Literal["none", "joint-pd", "computed-torque", "task-space"] = "none"
     kp: PerJointNonNegative = 0.0
     kd: PerJointNonNegative = 0.0
     rate_hz: Positive | None = None

@@ -28,7 +28,7 @@ from ..model.robot import Robot
 from ..motion.loads import LoadSet
 
 #: Controller types of ``[replay.controller] type``.
-CONTROLLERS = ("none", "joint-pd", "computed-torque")
+CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
 
 
 class JointPD:
@@ -185,3 +185,67 @@ class ComputedTorque(JointPD):
         m = np.triu(m) + np.triu(m, 1).T  # (crba fills the upper triangle)
         a_b = -np.linalg.solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
         return m[6:, :6] @ a_b + m[6:, 6:] @ a_j + h[6:] - tau_ff
+
+
+class TaskSpace(JointPD):
+    """Resolved-acceleration feedback in task space (the paper's method at acceleration level).
+
+    The end-effector accelerations ``ẍ_des + K_d ė + K_p e`` (position rows of the tasks)
+    and the satellite's rows of the equations of motion with the predicted loads (the
+    momentum rate equal to the predicted wrench) are solved together for ``v̇``
+    (least squares if not square); the torques are RNEA's joint rows with the predicted
+    loads: ``τ = M_j v̇ + h_j``. The feedback is that torque minus the planned one.
+
+    Args:
+        robot: The plan's robot (the controller's model).
+        loads: The predicted loads (on ``robot``).
+        frame_ids: The tasks' frames (their tracked points).
+        rows: Per task, the tracked position rows (0, 1, 2 for x, y, z).
+        trajectories: Per task, its reference (``sample(t)``).
+        Others: As :class:`JointPD`; ``kp`` [1/s²] and ``kd`` [1/s] are one number each.
+    """
+
+    def __init__(self, robot: Robot, loads: LoadSet, t: np.ndarray, joints: np.ndarray,
+                 rates: np.ndarray, frame_ids: list[int], rows: list[np.ndarray],
+                 trajectories: list, kp: float, kd: float, rate_hz: float | None,
+                 limit: np.ndarray | None, noise: np.ndarray | None = None,
+                 seed: int = 0) -> None:
+        super().__init__(robot, t, joints, rates, np.zeros(robot.nj), np.zeros(robot.nj),
+                         rate_hz, limit, noise, seed)
+        self.loads, self.model = loads, robot.model
+        self.data = robot.model.createData()
+        self.tasks = list(zip(frame_ids, rows, trajectories))
+        self.kp_task, self.kd_task = float(kp), float(kd)
+
+    def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
+                 tau_ff: np.ndarray) -> np.ndarray:
+        """The resolved-acceleration torque at ``(q, v)`` minus the planned one [N·m or N]."""
+        if self._measured is not None:  # the controller sees the measured state
+            q = q.copy()
+            self.robot.set_joints(q, self.robot.joints(q) + self._measured[0])
+            v = v.copy()
+            v[6:] += self._measured[1]
+        model, data = self.model, self.data
+        nv = model.nv
+        pin.computeJointJacobians(model, data, q)
+        pin.forwardKinematics(model, data, q, v, np.zeros(nv))
+        pin.updateFramePlacements(model, data)
+        world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        jac, rhs = [], []
+        times = np.array([t])
+        for fid, rows, trajectory in self.tasks:
+            j = pin.getFrameJacobian(model, data, fid, world)[rows]
+            x = data.oMf[fid].translation[rows]
+            jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).linear[rows]
+            ref = trajectory.sample(times)
+            a_des = (ref.acceleration[0, rows] + self.kd_task * (ref.velocity[0, rows] - j @ v)
+                     + self.kp_task * (ref.position[0, rows] - x))
+            jac.append(j)
+            rhs.append(a_des - jdv)
+        h = pin.rnea(model, data, q, v, np.zeros(nv), self.loads.f_ext(data, t))
+        m = pin.crba(model, data, q)
+        m = np.triu(m) + np.triu(m, 1).T
+        a = np.vstack([m[:6], *jac])
+        b = np.concatenate([-h[:6], *rhs])
+        vdot = np.linalg.solve(a, b) if a.shape[0] == nv else np.linalg.lstsq(a, b, rcond=None)[0]
+        return m[6:] @ vdot + h[6:] - tau_ff

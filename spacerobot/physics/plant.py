@@ -329,6 +329,10 @@ def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps:
                             "steps of a tolerance (not fixed steps)")
     for name in ("kp", "kd", "noise_joints", "noise_rates"):
         per_joint(getattr(c, name), robot, f"{where}: replay.controller.{name}")
+        if c.type == "task-space" and name in ("kp", "kd") and isinstance(getattr(c, name),
+                                                                          tuple):
+            raise ScenarioError(f"{where}: replay.controller.{name}: task-space takes one "
+                                f"number (its gain on every tracked axis), got a list")
     if (c.noise_joints != 0.0 or c.noise_rates != 0.0) and c.rate_hz is None:
         raise ScenarioError(f"{where}: replay.controller.noise_joints: measurement noise needs "
                             "a rate_hz (it is drawn at the ticks)")

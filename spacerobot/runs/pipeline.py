@@ -33,7 +33,7 @@ from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot, RobotOptions
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
-from ..physics.control import ComputedTorque, JointPD
+from ..physics.control import ComputedTorque, JointPD, TaskSpace
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
 from ..physics.limits import JointLimits, joint_limits, per_joint
 from ..physics.plant import replay_plant, start_state
@@ -319,7 +319,16 @@ class RunSetup:
             kd = per_joint(c.kd, self.robot, f"{source}: replay.controller.kd")
             noise = np.array([per_joint(c.noise_joints, self.robot, source),
                               per_joint(c.noise_rates, self.robot, source)])
-            if c.type == "computed-torque":  # on the plan's model, with the predicted loads
+            if c.type == "task-space":  # on the plan's model, with the predicted loads
+                rows = [np.asarray(task.rows) for task in self.scenario.tasks]
+                if any((r >= 3).any() for r in rows):
+                    raise ScenarioError(f"{source}: replay.controller.type: 'task-space' tracks "
+                                        "positions only; a task tracks an orientation axis")
+                control = TaskSpace(self.robot, self.loads, plan.t, joints, plan.v[:, 6:],
+                                    list(self.planner.frame_ids), rows,
+                                    [task.trajectory for task in self.scenario.tasks],
+                                    float(kp[0]), float(kd[0]), c.rate_hz, limit, noise, c.seed)
+            elif c.type == "computed-torque":  # on the plan's model, with the predicted loads
                 control = ComputedTorque(self.robot, self.loads, plan.t, joints,
                                          plan.v[:, 6:], plan.a[:, 6:], kp, kd, c.rate_hz, limit,
                                          noise, c.seed)

@@ -355,3 +355,39 @@ def test_noise_needs_a_rate():
                                             "measurement noise needs a 'rate_hz'"):
         scenario_from_dict(_paper3(replay={"controller": {
             "type": "joint-pd", "kp": 1.0, "noise_joints": 1e-3}}), source="f.toml")
+
+
+# -- task space ---------------------------------------------------------------------------------
+def test_task_space_end_effector_errors_follow_the_second_order_law():
+    """A start error of the joints; continuous resolved acceleration on an exact model: every
+    tracked axis of both end-effectors follows e'' + kd e' + kp e = 0 (e'(0) = 0: paper-3
+    starts at rest)."""
+    kp, zeta = 25.0, 0.3
+    result = sr.run(scenario_from_dict(_paper3(replay={
+        "start": {"joints": [0.01, 0.0, 0.0, -0.01]},
+        "controller": {"type": "task-space", "kp": kp, "kd": 2 * zeta * np.sqrt(kp)}})),
+        outputs="summary")
+    t = result.arrays["t"]
+    e = result.arrays["ee_simulated"] - result.arrays["ee_desired"]
+    wn = np.sqrt(kp)
+    wd = wn * np.sqrt(1 - zeta**2)
+    shape = np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / np.sqrt(1 - zeta**2)
+                                      * np.sin(wd * t))
+    for i in range(2):
+        for axis in range(2):
+            assert abs(e[0, i, axis]) > 3e-3  # (the start error)
+            np.testing.assert_allclose(e[:, i, axis], e[0, i, axis] * shape, rtol=0,
+                                       atol=1e-6 * abs(e[0, i, axis]))
+
+
+def test_task_space_without_mismatch_adds_almost_nothing_when_considered():
+    result = sr.run(scenario_from_dict(_paper3(replay={"controller": {
+        "type": "task-space", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})), outputs="summary")
+    # measured 7.7e-9 N·m: the replay's own end-effector error (~1e-9 m) through the gains
+    assert np.abs(result.arrays["tau_feedback"]).max() <= 2e-8
+
+
+def test_task_space_takes_one_gain():
+    with pytest.raises(ScenarioError, match=r"replay.controller.kp: task-space takes one number"):
+        sr.run(scenario_from_dict(_paper3(replay={"controller": {
+            "type": "task-space", "kp": [1.0] * 4}}), source="f.toml"))
