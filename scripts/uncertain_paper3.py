@@ -3,7 +3,8 @@ feed-forward, with and without joint PD feedback (issue 16).
 
 The actual loads are 20 % larger than the planned ones (every force and moment of the
 three loads) and every body is 5 % heavier; the table prints the largest end-effector
-miss [mm] of the replay and the peak and rms feedback torque [N·m].
+miss [mm] of the replay and the peak and rms feedback torque [N·m], open loop, with joint
+PD feedback and with task-space (resolved-acceleration) feedback.
 
 Run:  python scripts/uncertain_paper3.py [--dt 0.01]
 """
@@ -31,11 +32,12 @@ def main() -> None:
     base["dt"] = args.dt
     names = [ld["name"] for ld in base["loads"]]
     print(f"paper-3, loads x{1 + args.force_error:g}, masses x{1 + args.mass_error:g}")
-    print(f"{'momentum':>10s} {'feedback':>22s} {'max miss [mm]':>14s} "
+    print(f"{'momentum':>10s} {'feedback':>24s} {'max miss [mm]':>14s} "
           f"{'peak |fb| [N·m]':>16s} {'rms fb [N·m]':>13s}")
     for mode in ("ignored", "considered"):
         for controller in ({"type": "none"},
-                           {"type": "joint-pd", "kp": 50.0, "kd": 10.0, "rate_hz": 100.0}):
+                           {"type": "joint-pd", "kp": 50.0, "kd": 10.0, "rate_hz": 100.0},
+                           {"type": "task-space", "kp": 25.0, "kd": 10.0, "rate_hz": 100.0}):
             data = copy.deepcopy(base)
             data["momentum"] = mode
             data["replay"] = {
@@ -48,10 +50,11 @@ def main() -> None:
             miss = np.linalg.norm(result.arrays["ee_simulated"] - result.arrays["ee_desired"],
                                   axis=2).max() * 1e3
             fb = result.arrays.get("tau_feedback")
-            label = "open loop" if fb is None else "joint PD 50/10 @100 Hz"
+            label = {"none": "open loop", "joint-pd": "joint PD 50/10 @100 Hz",
+                     "task-space": "task space 25/10 @100 Hz"}[controller["type"]]
             peak = "-" if fb is None else f"{np.abs(fb).max():.4g}"
             rms = "-" if fb is None else f"{np.sqrt(np.mean(fb * fb)):.4g}"
-            print(f"{mode:>10s} {label:>22s} {miss:14.4g} {peak:>16s} {rms:>13s}")
+            print(f"{mode:>10s} {label:>24s} {miss:14.4g} {peak:>16s} {rms:>13s}")
 
 
 if __name__ == "__main__":

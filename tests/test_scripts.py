@@ -49,7 +49,9 @@ def test_uncertain_paper3():
     out = _run(str(SCRIPTS / "uncertain_paper3.py"), "--dt", "0.01")
     rows = {tuple(line.split()[:2]): line.split() for line in out.splitlines()
             if line.split()[:1] in (["ignored"], ["considered"])}
-    assert set(rows) == {("ignored", "open"), ("ignored", "joint"), ("considered", "open"),
-                         ("considered", "joint")}
+    assert set(rows) == {(mode, kind) for mode in ("ignored", "considered")
+                         for kind in ("open", "joint", "task")}
     # under the same PD feedback the considered feed-forward tracks better
     assert float(rows["considered", "joint"][-3]) < float(rows["ignored", "joint"][-3])
+    # task space: the considered one needs less feedback (rms)
+    assert float(rows["considered", "task"][-1]) < float(rows["ignored", "task"][-1])
