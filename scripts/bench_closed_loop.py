@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import copy
 import time
+
 import tomllib
 
 import spacerobot as sr  # noqa: F401  (registers the built-in types)

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import argparse
 import copy
-import tomllib
 import warnings
 
 import numpy as np
+import tomllib
 
 import spacerobot as sr
 from spacerobot.inputs.scenario import SCENARIO_DIR, scenario_from_dict

@@ -392,7 +392,8 @@ _TABLES: dict[tuple[str, ...], type[TableModel]] = {
     ("planner", "posture"): PostureTable, ("robot_options",): RobotOptionsTable,
     ("tasks", "#"): TaskTable, ("loads", "#"): LoadTable, ("limits",): LimitsTable,
     ("replay",): ReplayTable, ("replay", "perturb"): PerturbTable,
-    ("replay", "perturb", "links", "#"): PerturbLinkTable, ("replay", "loads", "#"): ReplayLoadTable,
+    ("replay", "perturb", "links", "#"): PerturbLinkTable,
+    ("replay", "loads", "#"): ReplayLoadTable,
     ("replay", "start"): ReplayStartTable, ("replay", "controller"): ControllerTable,
 }
 

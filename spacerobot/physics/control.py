@@ -20,7 +20,6 @@ import bisect
 import math
 
 import numpy as np
-
 import pinocchio as pin
 
 from ..integrate.stepping import PiecewiseCubic

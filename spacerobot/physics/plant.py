@@ -196,8 +196,11 @@ def body_links(robot: Robot) -> dict[str, int]:
 
 def perturbed_inertia(inertia: pin.Inertia, mass_scale: float, inertia_scale: float,
                       com_offset: Sequence[float]) -> pin.Inertia:
-    """One body's inertia with its mass and rotational inertia (about the CoM) scaled and its
-    CoM moved by ``com_offset`` [m]."""
+    """One body's inertia, perturbed.
+
+    Its mass and its rotational inertia about the CoM scaled, its CoM moved by
+    ``com_offset`` [m].
+    """
     return pin.Inertia(inertia.mass * mass_scale, inertia.lever + np.asarray(com_offset, float),
                        inertia.inertia * inertia_scale)
 
@@ -309,8 +312,7 @@ def start_state(robot: Robot, q0: np.ndarray, v0: np.ndarray, start: StartError,
 
 def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps: bool,
                  where: str = "scenario") -> tuple[Robot, LoadSet]:
-    """The checked plant of ``spec`` and its actual loads (what :func:`spacerobot.run`
-    replays on).
+    """The checked plant of ``spec`` and its actual loads (what :func:`spacerobot.run` uses).
 
     Args:
         robot: The plan's robot.

@@ -56,8 +56,10 @@ def executability(limits: JointLimits, joint_names: tuple[str, ...] | list[str],
 
 
 def executability_lines(info: dict[str, Any]) -> list[str]:
-    """Lines of text on ``meta["executability"]`` for the summary (a note on the joints
-    without a limit once, then one line per violation)."""
+    """Lines of text on ``meta["executability"]`` for the summary.
+
+    A note on the joints without a limit (once), then one line per violation.
+    """
     lines = []
     for kind in KINDS:
         names = info.get("unlimited", {}).get(kind) or []

@@ -179,7 +179,8 @@ def _feedback_rms(result: Any) -> float | None:
     return float(np.sqrt(np.mean(fb * fb))) if fb is not None and len(fb) else None
 
 
-register_metric("executable", _executable, "", "plan within the effort and velocity limits (1: yes)")
+register_metric("executable", _executable, "",
+                "plan within the effort and velocity limits (1: yes)")
 register_metric("limit_ratio",
                 lambda r: (r.meta.get("executability") or {}).get("worst_ratio"), "",
                 "largest |τ| / effort or |θ̇| / velocity limit of the plan")

@@ -36,8 +36,8 @@ from ..motion.tasks import resolve_tasks
 from ..physics.control import ComputedTorque, JointPD, TaskSpace
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
 from ..physics.limits import JointLimits, joint_limits, per_joint
-from ..physics.plant import replay_plant, start_state
 from ..physics.momentum import about_origin_rows, centroidal_map
+from ..physics.plant import replay_plant, start_state
 from ..planning.ik import joint_box, solve_ik, task_errors
 from ..planning.planner import MOMENTUM_MODES, Plan, Planner, grid_size, plan_many
 from .executability import executability
@@ -301,8 +301,11 @@ class RunSetup:
     def replay(self, plan: Plan, tau: np.ndarray, torque: PiecewiseCubic | None,
                progress: Callable[[int], None] | None = None,
                ) -> tuple[Replay, JointPD | None]:
-        """The replay of ``plan`` on the plant under the actual loads, from the actual start,
-        with the feedback (today's open-loop replay without ``[replay]``)."""
+        """The replay of ``plan`` and its feedback controller (``None`` if open loop).
+
+        On the plant, under the actual loads, from the actual start, with the feedback;
+        today's open-loop replay without ``[replay]``.
+        """
         spec = self.scenario.replay
         if spec is None or self.plant is None or self.actual is None:
             return replay_with(self.robot, self.loads, self.planner, plan, tau, torque,
@@ -370,8 +373,11 @@ class RunSetup:
     def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay,
                torque: PiecewiseCubic | None = None, control: JointPD | None = None,
                ) -> Result:
-        """The :class:`Result` of this run from its plan, torques (and their splines, if
-        any), replay and its feedback controller (if any)."""
+        """The :class:`Result` of this run.
+
+        From its plan, torques (and their splines, if any), replay and its feedback
+        controller (if any).
+        """
         result = _result(self.scenario, self.plant or self.robot, self.planner, plan, tau,
                          residual, sim, self.outputs, torque)
         limits = self.limits or joint_limits(self.robot, self.scenario.limits,
@@ -822,8 +828,10 @@ def replay_with(robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tau:
                 torque: PiecewiseCubic | None, tol: float | None, max_step: float | None = None,
                 progress: Callable[[int], None] | None = None, q0: np.ndarray | None = None,
                 v0: np.ndarray | None = None, controller: JointPD | None = None) -> Replay:
-    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines), from
-    ``(q0, v0)`` (default: the plan's start), with a feedback ``controller`` (if any)."""
+    """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines).
+
+    From ``(q0, v0)`` (default: the plan's start), with a feedback ``controller`` (if any).
+    """
     q0 = plan.q[0] if q0 is None else q0
     v0 = plan.v[0] if v0 is None else v0
     if torque is None:

@@ -5,13 +5,13 @@ planned torques (zero-order hold, saturation)."""
 from __future__ import annotations
 
 import copy
-import tomllib
 import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomllib
 
 import spacerobot as sr
 from spacerobot.errors import ScenarioError
