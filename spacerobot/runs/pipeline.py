@@ -35,10 +35,14 @@ from ..model.robot import Robot, RobotOptions
 from ..motion import guard
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
+from ..physics.control import ComputedTorque, JointPD, TaskSpace
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
+from ..physics.limits import JointLimits, joint_limits, per_joint
 from ..physics.momentum import about_origin_rows, centroidal_map
+from ..physics.plant import replay_plant, start_state
 from ..planning.ik import joint_box, solve_ik, task_errors
 from ..planning.planner import MOMENTUM_MODES, Plan, Planner, grid_size, plan_many
+from .executability import executability
 from .progress import StageProgress, stage
 from .results import Result
 
@@ -242,7 +246,7 @@ def run(
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    deadline = scenario.limits.deadline()  # of the whole run, refinements included
+    deadline = scenario.work_limits.deadline()  # of the whole run, refinements included
     with guard.deadline(deadline):  # (user functions stop by it too)
         setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
         try:
@@ -267,7 +271,7 @@ def _run_one(setup: RunSetup, progress: StageProgress | None,
              deadline: float | None = None) -> Result:
     """Plan, torques, replay and result of one prepared run (stopped by ``deadline``)."""
     planner, robot = setup.planner, setup.robot
-    limits = setup.scenario.limits
+    limits = setup.scenario.work_limits
     plan = planner.plan(setup.q0, setup.scenario.initial.momentum, setup.scenario.duration,
                         setup.scenario.dt, tol=setup.plan_tol,
                         max_step=setup.scenario.internal_max_step,
@@ -276,11 +280,10 @@ def _run_one(setup: RunSetup, progress: StageProgress | None,
                         deadline=deadline)
     setup.check_plan(plan)
     tau, residual, torque = torques(robot, setup.loads, plan, setup.replay_tol)
-    sim = replay_with(robot, setup.loads, planner, plan, tau, torque, setup.replay_tol,
-                      setup.scenario.internal_max_step,
-                      progress=stage(progress, "replay", setup.samples),
-                      max_steps=limits.max_steps, deadline=deadline)
-    return setup.result(plan, tau, residual, sim, torque)
+    sim, control = setup.replay(plan, tau, torque, progress=stage(progress, "replay",
+                                                                  setup.samples),
+                                max_steps=limits.max_steps, deadline=deadline)
+    return setup.result(plan, tau, residual, sim, torque, control)
 
 
 @dataclass
@@ -294,6 +297,9 @@ class RunSetup:
         planner: Its planner.
         q0: Initial configuration.
         outputs: ``"all"`` or ``"summary"`` (see :func:`run`).
+        limits: The joints' actuator limits (given or the URDF's).
+        plant: The robot the replay runs on (``robot`` unless ``[replay.perturb]``).
+        actual: The loads that act in the replay (``loads`` unless ``[replay]``).
     """
 
     scenario: Scenario
@@ -302,6 +308,56 @@ class RunSetup:
     planner: Planner
     q0: np.ndarray
     outputs: str
+    limits: JointLimits | None = None
+    plant: Robot | None = None
+    actual: LoadSet | None = None
+
+    def replay(self, plan: Plan, tau: np.ndarray, torque: PiecewiseCubic | None,
+               progress: Callable[[int], None] | None = None, max_steps: int | None = None,
+               deadline: float | None = None) -> tuple[Replay, JointPD | None]:
+        """The replay of ``plan`` and its feedback controller (``None`` if open loop).
+
+        On the plant, under the actual loads, from the actual start, with the feedback;
+        today's open-loop replay without ``[replay]``. ``max_steps`` and ``deadline`` bound
+        it.
+        """
+        spec = self.scenario.replay
+        if spec is None or self.plant is None or self.actual is None:
+            return replay_with(self.robot, self.loads, self.planner, plan, tau, torque,
+                               self.replay_tol, self.scenario.internal_max_step,
+                               progress=progress, max_steps=max_steps,
+                               deadline=deadline), None
+        source = _source(self.scenario)
+        q0, v0 = start_state(self.plant, plan.q[0], plan.v[0], spec.start, source)
+        control = None
+        c = spec.controller
+        if c.type != "none":
+            joints = np.array([self.robot.joints(q) for q in plan.q])
+            limit = self.limits.effort if c.saturate and self.limits is not None else None
+            kp = per_joint(c.kp, self.robot, f"{source}: replay.controller.kp")
+            kd = per_joint(c.kd, self.robot, f"{source}: replay.controller.kd")
+            noise = np.array([per_joint(c.noise_joints, self.robot, source),
+                              per_joint(c.noise_rates, self.robot, source)])
+            if c.type == "task-space":  # on the plan's model, with the predicted loads
+                rows = [np.asarray(task.rows) for task in self.scenario.tasks]
+                if any((r >= 3).any() for r in rows):
+                    raise ScenarioError(f"{source}: replay.controller.type: 'task-space' tracks "
+                                        "positions only; a task tracks an orientation axis")
+                control = TaskSpace(self.robot, self.loads, plan.t, joints, plan.v[:, 6:],
+                                    list(self.planner.frame_ids), rows,
+                                    [task.trajectory for task in self.scenario.tasks],
+                                    float(kp[0]), float(kd[0]), c.rate_hz, limit, noise, c.seed)
+            elif c.type == "computed-torque":  # on the plan's model, with the predicted loads
+                control = ComputedTorque(self.robot, self.loads, plan.t, joints,
+                                         plan.v[:, 6:], plan.a[:, 6:], kp, kd, c.rate_hz, limit,
+                                         noise, c.seed)
+            else:
+                control = JointPD(self.plant, plan.t, joints, plan.v[:, 6:], kp, kd,
+                                  c.rate_hz, limit, noise, c.seed)
+        return replay_with(self.plant, self.actual, self.planner, plan, tau, torque,
+                           self.replay_tol, self.scenario.internal_max_step, progress=progress,
+                           max_steps=max_steps, deadline=deadline, q0=q0, v0=v0,
+                           controller=control), control
 
     @property
     def samples(self) -> int:
@@ -332,13 +388,24 @@ class RunSetup:
             self.robot.check_joint_limits(plan.q, plan.t, f"{_source(self.scenario)}: the plan")
 
     def result(self, plan: Plan, tau: np.ndarray, residual: np.ndarray, sim: Replay,
-               torque: PiecewiseCubic | None = None) -> Result:
+               torque: PiecewiseCubic | None = None, control: JointPD | None = None,
+               ) -> Result:
         """The :class:`Result` of this run.
 
-        From its plan, torques (and their splines, if any) and replay.
+        From its plan, torques (and their splines, if any), replay and its feedback
+        controller (if any).
         """
-        return _result(self.scenario, self.robot, self.planner, plan, tau, residual, sim,
-                       self.outputs, torque)
+        result = _result(self.scenario, self.plant or self.robot, self.planner, plan, tau,
+                         residual, sim, self.outputs, torque)
+        limits = self.limits or joint_limits(self.robot, self.scenario.limits,
+                                             _source(self.scenario))
+        result.meta["executability"] = executability(
+            limits, self.robot.joint_names, plan.t, tau, plan.v[:, 6:])
+        if control is not None:
+            feedback, applied = control.on_grid(plan.t, sim.q, sim.v, tau)
+            result.arrays["tau_feedback"] = feedback
+            result.arrays["tau_applied"] = applied
+        return result
 
 
 def _source(scenario: Scenario) -> str:
@@ -399,6 +466,11 @@ def prepare(
         from ..model.planar import check_joint_axes
 
         check_joint_axes(robot, source)
+    limits = joint_limits(robot, scenario.limits, source)
+    plant, actual = robot, loads
+    if scenario.replay is not None:
+        plant, actual = replay_plant(robot, scenario.replay, scenario.loads,
+                                     scenario.tolerance is not None, source)
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
     if robot.plane is not None:
@@ -406,7 +478,7 @@ def prepare(
 
         check_run(robot, scenario.tasks, loads, q0, scenario.initial.momentum,
                   np.linspace(0.0, scenario.duration, min(samples, 1001)), source)
-    return RunSetup(scenario, robot, loads, planner, q0, outputs)
+    return RunSetup(scenario, robot, loads, planner, q0, outputs, limits, plant, actual)
 
 
 def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
@@ -475,7 +547,9 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
 
     The plan's largest deviation from its references at its nodes, and (momentum
     considered: the replay should track) the replay's largest end-effector error on the
-    tracked axes, angles times the plan's reach [m].
+    tracked axes, angles times the plan's reach [m]. With ``[replay]`` (a plant that
+    differs from the plan) the replay's error is a tracking error: recorded, not held to
+    the tolerance (``replay_checked = False``).
     """
     tol = scenario.tolerance
     out: dict[str, Any] = {"tolerance": tol, "plan_deviation": float(plan.deviation),
@@ -489,7 +563,10 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
     if tol is None:
         out["status"], out["exceeded_by"] = "unchecked (fixed steps)", None
         return out
-    worst = max(v for v in (out["plan_deviation"], out["replay_error"]) if v is not None)
+    checked = [out["plan_deviation"], out["replay_error"]]
+    if scenario.replay is not None:  # a plant that differs from the plan: a tracking error
+        checked, out["replay_checked"] = checked[:1], False
+    worst = max(v for v in checked if v is not None)
     met = worst <= tol
     out["status"] = "met" if met else "exceeded"
     out["exceeded_by"] = None if met else (worst / tol if math.isfinite(worst) else math.inf)
@@ -694,7 +771,7 @@ def run_many(
         key = (id(setup.robot), tuple(planner.frame_ids),
                tuple(tuple(r.tolist()) for r in planner.rows),
                tuple(trajectory_key(task.trajectory) for task in sc.tasks),
-               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step, sc.limits,
+               sc.duration, sc.dt, sc.tolerance, sc.internal_max_step, sc.work_limits,
                None if sc.redundancy is None else json.dumps(sc.redundancy.to_dict(),
                                                              sort_keys=True))
         groups.setdefault(key, []).append((k, setup))
@@ -730,14 +807,14 @@ def run_many(
 
 def _run_together(setups: list[RunSetup]) -> list[Result | BaseException]:
     """Plan, torques, replay and result of runs that share a robot and tasks."""
-    with guard.deadline(setups[0].scenario.limits.deadline(len(setups))):
+    with guard.deadline(setups[0].scenario.work_limits.deadline(len(setups))):
         return _run_group(setups)
 
 
 def _run_group(setups: list[RunSetup]) -> list[Result | BaseException]:
     first = setups[0]
     sc = first.scenario
-    limits = sc.limits  # (the same for the group: part of its key)
+    limits = sc.work_limits  # (the same for the group: part of its key)
     deadline = guard.current_deadline()
     plans = plan_many(
         [s.planner for s in setups], [s.q0 for s in setups],
@@ -758,6 +835,15 @@ def _run_group(setups: list[RunSetup]) -> list[Result | BaseException]:
             results[k] = exc
             continue
         ready.append((k, plan, tau, residual, torque))
+    special = [r for r in ready if setups[r[0]].scenario.replay is not None]
+    ready = [r for r in ready if setups[r[0]].scenario.replay is None]
+    for k, plan, tau, residual, torque in special:  # their own plants: one at a time
+        try:
+            sim, control = setups[k].replay(plan, tau, torque, max_steps=limits.max_steps,
+                                            deadline=deadline)
+            results[k] = setups[k].result(plan, tau, residual, sim, torque, control)
+        except Exception as exc:
+            results[k] = exc
     if not ready:
         return results
     fixed = first.replay_tol is None
@@ -801,17 +887,22 @@ def torques_and_replay(
 def replay_with(robot: Robot, loads: LoadSet, planner: Planner, plan: Plan, tau: np.ndarray,
                 torque: PiecewiseCubic | None, tol: float | None, max_step: float | None = None,
                 progress: Callable[[int], None] | None = None, max_steps: int | None = None,
-                deadline: float | None = None) -> Replay:
+                deadline: float | None = None, q0: np.ndarray | None = None,
+                v0: np.ndarray | None = None, controller: JointPD | None = None) -> Replay:
     """The replay of ``plan`` with its torques ``tau`` on the grid (or their splines).
 
+    From ``(q0, v0)`` (default: the plan's start), with a feedback ``controller`` (if any);
     ``max_steps`` and ``deadline`` bound it (:func:`spacerobot.physics.dynamics.replay`).
     """
+    q0 = plan.q[0] if q0 is None else q0
+    v0 = plan.v[0] if v0 is None else v0
     if torque is None:
-        return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, progress=progress,
-                      deadline=deadline)
-    return replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=tol, max_step=max_step,
+        return replay(robot, loads, plan.t, q0, v0, tau, progress=progress,
+                      deadline=deadline, controller=controller)
+    return replay(robot, loads, plan.t, q0, v0, tau, tol=tol, max_step=max_step,
                   breakpoints=planner.breakpoints(), torque=torque, reach=plan.reach,
-                  progress=progress, max_steps=max_steps, deadline=deadline)
+                  progress=progress, max_steps=max_steps, deadline=deadline,
+                  controller=controller)
 
 
 def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,

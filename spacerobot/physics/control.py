@@ -1,0 +1,250 @@
+"""Feedback on top of the planned torques during the replay (``[replay.controller]``).
+
+:class:`JointPD` adds ``τ_fb = K_p (θ_plan − θ) + K_d (θ̇_plan − θ̇)`` to the planned
+(feed-forward) torques, per joint. With a ``rate_hz`` the feedback is a zero-order hold:
+computed at the ticks ``k / rate_hz`` from the state there and held until the next tick
+(the ticks are breakpoints of the replay's integration, so a step starts at each); without
+one it is continuous (every evaluation). With ``saturate``, the applied torque
+``τ_ff + τ_fb`` is clipped to the effort limits.
+
+:class:`ComputedTorque` computes, on the plan's model with the predicted loads, the joint
+torques that give the joint accelerations ``θ̈_plan + K_d ė + K_p e`` with the satellite
+floating (its rows of the equations of motion unactuated):
+``a_b = −M_bb⁻¹ (M_bj a_j + h_b)``, ``τ = M_jb a_b + M_jj a_j + h_j`` (``h`` = RNEA with
+zero acceleration and the loads); its feedback is that torque minus the planned one.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..integrate.stepping import PiecewiseCubic
+from ..model.robot import Robot
+from ..motion.loads import LoadSet
+
+#: Controller types of ``[replay.controller] type``.
+CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
+
+
+class JointPD:
+    """Joint-space PD feedback about the plan, with zero-order hold and saturation.
+
+    Args:
+        robot: The robot (the plant's: the same joints as the plan's).
+        t: The plan's times (N,) [s].
+        joints: The plan's joint values (N, nj) [rad or m].
+        rates: The plan's joint rates (N, nj) [rad/s or m/s].
+        kp: Stiffness per joint (nj,) [N·m/rad or N/m].
+        kd: Damping per joint (nj,) [N·m·s/rad or N·s/m].
+        rate_hz: Control rate [Hz], or ``None`` (continuous).
+        limit: Effort limit per joint (nj,) [N·m or N] to clip the applied torque to, or
+            ``None`` (no saturation).
+        noise: Standard deviations of the measured joint values and rates, (2, nj)
+            [rad, rad/s], drawn at each tick (with a rate only), or ``None``.
+        seed: Seed of the noise.
+    """
+
+    def __init__(self, robot: Robot, t: np.ndarray, joints: np.ndarray, rates: np.ndarray,
+                 kp: np.ndarray, kd: np.ndarray, rate_hz: float | None,
+                 limit: np.ndarray | None, noise: np.ndarray | None = None,
+                 seed: int = 0) -> None:
+        self.robot = robot
+        self.reference = PiecewiseCubic.from_samples(t, np.hstack([joints, rates]))
+        self.nj = robot.nj
+        self.kp, self.kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
+        self.rate_hz = rate_hz
+        self.limit = limit
+        self.duration = float(t[-1])
+        #: Tick times [s] and the feedback held from each (filled during the replay).
+        self.ticks: list[float] = []
+        self.held: list[np.ndarray] = []
+        self.noise = noise if noise is not None and np.any(noise) and rate_hz else None
+        self.rng = np.random.default_rng(seed)
+        self._measured: np.ndarray | None = None  # the noise of the tick being computed
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """The tick times strictly inside the run [s] (none when continuous)."""
+        if self.rate_hz is None:
+            return ()
+        n = int(math.floor(self.duration * self.rate_hz * (1.0 + 1e-12)))
+        return tuple(k / self.rate_hz for k in range(1, n + 1) if k / self.rate_hz < self.duration)
+
+    def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
+                 tau_ff: np.ndarray) -> np.ndarray:
+        """``K_p e + K_d ė`` at time ``t`` [s] from the state ``(q, v)`` [N·m or N]."""
+        ref = self.reference.at(t)
+        theta = self.robot.joints(q)
+        e = ref[:self.nj] - theta
+        de = ref[self.nj:] - v[6:]
+        if self._measured is not None:  # measured = true + noise
+            e = e - self._measured[0]
+            de = de - self._measured[1]
+        return self.kp * e + self.kd * de
+
+    def _tick(self, t: float) -> int:
+        """Index of the tick interval holding ``t`` (with a rate)."""
+        rate = float(self.rate_hz or 0.0)
+        k = int(math.floor(t * rate))
+        if (k + 1) / rate <= t:  # (rounding of t · rate)
+            k += 1
+        elif k / rate > t:
+            k -= 1
+        return k
+
+    def torque(self, t: float, q: np.ndarray, v: np.ndarray, tau_ff: np.ndarray,
+               start: bool) -> np.ndarray:
+        """The applied torque at ``t``: feed-forward plus feedback, clipped.
+
+        ``start`` says the state is an accepted one at the start of a segment (where a
+        tick's feedback is computed).
+        """
+        if self.rate_hz is None:
+            fb = self.feedback(t, q, v, tau_ff)
+        else:
+            if start and (not self.ticks or self.ticks[-1] < t) and (
+                    t == 0.0 or self._tick(t) / self.rate_hz == t):
+                self.ticks.append(t)
+                if self.noise is not None:  # one draw per tick, in tick order
+                    self._measured = self.noise * self.rng.standard_normal(self.noise.shape)
+                self.held.append(self.feedback(t, q, v, tau_ff))
+                self._measured = None
+            fb = self.held[self._held_index(t)]
+        out = tau_ff + fb
+        if self.limit is not None:
+            out = np.clip(out, -self.limit, self.limit)
+        return out
+
+    def _held_index(self, t: float) -> int:
+        """The last tick at or before ``t``."""
+        i = len(self.ticks) - 1
+        while i > 0 and self.ticks[i] > t:
+            i -= 1
+        return i
+
+    def on_grid(self, t: np.ndarray, q: np.ndarray, v: np.ndarray,
+                tau_ff: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Feedback and applied torques (N, nj) on the grid ``t`` from the replay's states.
+
+        With a rate, the feedback held at each sample (from the last tick at or before it);
+        continuous, the feedback of the replayed state there.
+        """
+        fb = np.empty((len(t), self.nj))
+        for n, tn in enumerate(t.tolist()):
+            if self.rate_hz is None or not self.ticks:
+                fb[n] = self.feedback(tn, q[n], v[n], tau_ff[n])
+            else:
+                # (a sample within rounding of a tick has that tick's feedback)
+                slack = 1e-9 / float(self.rate_hz)
+                i = max(bisect.bisect_right(self.ticks, tn + slack) - 1, 0)
+                fb[n] = self.held[i]
+        applied = tau_ff + fb
+        if self.limit is not None:
+            applied = np.clip(applied, -self.limit, self.limit)
+        return fb, applied
+
+
+class ComputedTorque(JointPD):
+    """Computed-torque feedback on the plan's model (see the module's description).
+
+    Args:
+        robot: The plan's robot (its model is the controller's model of the plant).
+        loads: The predicted loads (on ``robot``).
+        accelerations: The plan's joint accelerations (N, nj) [rad/s² or m/s²].
+        Others: As :class:`JointPD` (``kp`` [1/s²], ``kd`` [1/s]: gains of the error
+            dynamics ``ë + K_d ė + K_p e = 0``).
+    """
+
+    def __init__(self, robot: Robot, loads: LoadSet, t: np.ndarray, joints: np.ndarray,
+                 rates: np.ndarray, accelerations: np.ndarray, kp: np.ndarray,
+                 kd: np.ndarray, rate_hz: float | None, limit: np.ndarray | None,
+                 noise: np.ndarray | None = None, seed: int = 0) -> None:
+        super().__init__(robot, t, joints, rates, kp, kd, rate_hz, limit, noise, seed)
+        self.acceleration = PiecewiseCubic.from_samples(t, accelerations)
+        self.loads = loads
+        self.model = robot.model
+        self.data = robot.model.createData()
+
+    def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
+                 tau_ff: np.ndarray) -> np.ndarray:
+        """The computed torque at ``(q, v)`` minus the planned ``tau_ff`` [N·m or N]."""
+        a_j = self.acceleration.at(t) + super().feedback(t, q, v, tau_ff)
+        if self._measured is not None:  # the model sees the measured state
+            q = q.copy()
+            self.robot.set_joints(q, self.robot.joints(q) + self._measured[0])
+            v = v.copy()
+            v[6:] += self._measured[1]
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        h = pin.rnea(model, data, q, v, np.zeros(model.nv), self.loads.f_ext(data, t))
+        m = pin.crba(model, data, q)
+        m = np.triu(m) + np.triu(m, 1).T  # (crba fills the upper triangle)
+        a_b = -np.linalg.solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
+        return m[6:, :6] @ a_b + m[6:, 6:] @ a_j + h[6:] - tau_ff
+
+
+class TaskSpace(JointPD):
+    """Resolved-acceleration feedback in task space (the paper's method at acceleration level).
+
+    The end-effector accelerations ``ẍ_des + K_d ė + K_p e`` (position rows of the tasks)
+    and the satellite's rows of the equations of motion with the predicted loads (the
+    momentum rate equal to the predicted wrench) are solved together for ``v̇``
+    (least squares if not square); the torques are RNEA's joint rows with the predicted
+    loads: ``τ = M_j v̇ + h_j``. The feedback is that torque minus the planned one.
+
+    Args:
+        robot: The plan's robot (the controller's model).
+        loads: The predicted loads (on ``robot``).
+        frame_ids: The tasks' frames (their tracked points).
+        rows: Per task, the tracked position rows (0, 1, 2 for x, y, z).
+        trajectories: Per task, its reference (``sample(t)``).
+        Others: As :class:`JointPD`; ``kp`` [1/s²] and ``kd`` [1/s] are one number each.
+    """
+
+    def __init__(self, robot: Robot, loads: LoadSet, t: np.ndarray, joints: np.ndarray,
+                 rates: np.ndarray, frame_ids: list[int], rows: list[np.ndarray],
+                 trajectories: list, kp: float, kd: float, rate_hz: float | None,
+                 limit: np.ndarray | None, noise: np.ndarray | None = None,
+                 seed: int = 0) -> None:
+        super().__init__(robot, t, joints, rates, np.zeros(robot.nj), np.zeros(robot.nj),
+                         rate_hz, limit, noise, seed)
+        self.loads, self.model = loads, robot.model
+        self.data = robot.model.createData()
+        self.tasks = list(zip(frame_ids, rows, trajectories))
+        self.kp_task, self.kd_task = float(kp), float(kd)
+
+    def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
+                 tau_ff: np.ndarray) -> np.ndarray:
+        """The resolved-acceleration torque at ``(q, v)`` minus the planned one [N·m or N]."""
+        if self._measured is not None:  # the controller sees the measured state
+            q = q.copy()
+            self.robot.set_joints(q, self.robot.joints(q) + self._measured[0])
+            v = v.copy()
+            v[6:] += self._measured[1]
+        model, data = self.model, self.data
+        nv = model.nv
+        pin.computeJointJacobians(model, data, q)
+        pin.forwardKinematics(model, data, q, v, np.zeros(nv))
+        pin.updateFramePlacements(model, data)
+        world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        jac, rhs = [], []
+        times = np.array([t])
+        for fid, rows, trajectory in self.tasks:
+            j = pin.getFrameJacobian(model, data, fid, world)[rows]
+            x = data.oMf[fid].translation[rows]
+            jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).linear[rows]
+            ref = trajectory.sample(times)
+            a_des = (ref.acceleration[0, rows] + self.kd_task * (ref.velocity[0, rows] - j @ v)
+                     + self.kp_task * (ref.position[0, rows] - x))
+            jac.append(j)
+            rhs.append(a_des - jdv)
+        h = pin.rnea(model, data, q, v, np.zeros(nv), self.loads.f_ext(data, t))
+        m = pin.crba(model, data, q)
+        m = np.triu(m) + np.triu(m, 1).T
+        a = np.vstack([m[:6], *jac])
+        b = np.concatenate([-h[:6], *rhs])
+        vdot = np.linalg.solve(a, b) if a.shape[0] == nv else np.linalg.lstsq(a, b, rcond=None)[0]
+        return m[6:] @ vdot + h[6:] - tau_ff
