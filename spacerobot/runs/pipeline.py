@@ -248,8 +248,8 @@ def run(
         scenario = load_scenario(scenario)
     deadline = scenario.work_limits.deadline()  # of the whole run, refinements included
     with guard.deadline(deadline):  # (user functions stop by it too)
-        setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
         try:
+            setup = prepare(scenario, momentum_mode, dt, robot, cache, outputs)
             result = _run_one(setup, progress, deadline)
             for _ in range(REFINEMENTS):  # the tolerance missed with the default steps: smaller
                 new_step = refined_step(setup.scenario, result)
@@ -260,7 +260,7 @@ def run(
                 result = _refined(_run_one(again, progress, deadline), setup.scenario,
                                   result)
         except SpaceRobotError as exc:
-            raise _located(exc, setup.scenario) from None
+            raise _located(exc, scenario) from None
     check_accuracy(setup.scenario, result, warn=True)
     check_conditioning(setup.scenario, result)
     check_torques(setup.scenario, result)

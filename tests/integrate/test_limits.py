@@ -139,8 +139,8 @@ def test_a_huge_force_stops_within_its_pace_not_after_minutes() -> None:
         sr.run(replace(base, loads=loads))
     error = info.value
     assert error.kind == "pace" and error.steps < 600 and error.time < 0.01
-    message = str(error)
-    assert message.startswith("plan stopped at t = ")
+    message = str(error)  # the run names its scenario file first (issue 15, item 12)
+    assert message.startswith(f"{base.source}: plan stopped at t = ")
     assert "would need about" in message and "max_steps = 100000" in message
     assert message.endswith("likely a load too large: the rates grow and the steps shrink "
                             "(largest load 1e+06 N, 0.3 N·m)"), message
@@ -248,7 +248,7 @@ def test_a_trajectory_function_cannot_end_or_hang_spacerobot(tmp_path: Path, nam
     out = tmp_path / "out"
     proc = _child(["run", str(path), "--out", str(out), "--timeout", "2"])
     line = _one_error_line(proc)
-    assert line == f"spacerobot: error: task 'arm1_ee': {expected}", line
+    assert line == f"spacerobot: error: {path}: task 'arm1_ee': {expected}", line
     assert not out.exists()
 
 
