@@ -667,8 +667,9 @@ REFINEMENTS = 3
 def refined_step(scenario: Scenario, result: Result) -> float | None:
     """A smaller ``max_step`` [s] for a run of ``scenario`` that missed its tolerance.
 
-    ``None`` if it was kept, if the user gave the ``max_step`` (it is kept), or if the
-    smaller step would need more than ``max_steps`` steps. The error
+    ``None`` if it was kept, if the user gave the ``max_step`` (it is kept), if the torques
+    jump where no breakpoint is known (the miss is the jump's: smaller steps do not cure
+    it), or if the smaller step would need more than ``max_steps`` steps. The error
     of the torques between the plan's nodes falls as about the cube of the step or faster,
     so the step of ``result`` shrinks by ``(0.5 / exceeded_by)^(1/3)``, to between 1/8
     and 1/2 of it.
@@ -680,6 +681,8 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
     ratio = acc["exceeded_by"]
     if acc.get("refined_from") is not None and not ratio < 0.5 * acc["last_exceeded_by"]:
         return None  # smaller steps did not help (e.g. a load that jumps unannounced)
+    if (result.meta.get("diagnostics") or {}).get("tau_jumps"):
+        return None  # the miss is the unannounced jump's (its warning says so), not the steps
     factor = 0.125 if not math.isfinite(ratio) else min(0.5, max(0.125, (0.5 / ratio) ** (1 / 3)))
     step = float(acc["max_step"]) * factor
     if scenario.duration / step > scenario.max_steps:

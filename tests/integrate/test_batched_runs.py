@@ -8,6 +8,7 @@ single run's error, and the other runs of its batch untouched.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -218,10 +219,14 @@ def test_least_squares_and_unknown_jumps_equal_single_runs() -> None:
     def jump(t: float) -> np.ndarray:
         return np.array([0.3, 0.1, 0.0]) if t < 2.345 else np.array([0.0, -0.2, 0.0])
 
-    scenarios = [_scaled(tri, 3.0),
+    # (max_step given: the tri-arm run misses its tolerance and would be re-run three times
+    # with smaller steps, 20 s; equal bits need no refinement)
+    scenarios = [replace(_scaled(tri, 3.0), max_step=0.02),
                  replace(p3, loads=[*p3.loads, sr.Load("satellite", force=jump, point="com")])]
-    for scenario in scenarios:
-        _assert_same(_single(scenario), run_many([scenario], outputs="all")[0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.SpaceRobotWarning)  # the miss and the jump
+        for scenario in scenarios:
+            _assert_same(_single(scenario), run_many([scenario], outputs="all")[0])
 
 
 def _bitwise(one: sr.Result, other: sr.Result) -> None:
