@@ -182,40 +182,8 @@ def call(function: Callable[[float], Any], t: float, what: str) -> Any:
         UserFunctionError: ``WHAT at t = T s: raised X: message`` (also for ``SystemExit``
             and ``KeyboardInterrupt``), or ``did not return within L s``.
     """
-    if not _watchdog:
-        _start_watchdog()
-    ident = threading.get_ident()
-    start = time.monotonic()
-    end = _deadlines.get(ident)
-    stamp = [what, t, start, CALL_LIMIT if end is None else
-             max(0.0, min(CALL_LIMIT, end - start)), False]
-    outer = _active.get(ident)
-    _active[ident] = stamp
-    try:
-        try:
-            value = function(t)
-        finally:  # (as Watch.__exit__)
-            if outer is None:
-                _active.pop(ident, None)
-            else:
-                _active[ident] = outer
-            if stamp[4]:
-                with _lock:
-                    _set_async(ident, None)
-    except _Expired:
-        raise _late(stamp) from None
-    except KeyboardInterrupt:
-        if stamp[4]:
-            raise _late(stamp) from None
-        raise _fail(stamp, "raised KeyboardInterrupt") from None
-    except SystemExit as exc:
-        raise _fail(stamp, f"called sys.exit({exc.code!r})") from None
-    except Exception as exc:  # the user's code: report it as an input error
-        first = (str(exc).splitlines() or [""])[0]
-        raise _fail(stamp, f"raised {type(exc).__name__}: {first}") from exc
-    if stamp[4]:  # returned, but after its limit
-        raise _late(stamp)
-    return value
+    with Watch(what) as watch:  # (a call returned after its limit: raised on the way out)
+        return watch(function, t)
 
 
 def _fail(stamp: list[Any], message: str) -> UserFunctionError:
