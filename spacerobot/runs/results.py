@@ -218,7 +218,8 @@ def format_summary(results: dict[str, Result]) -> str:
     lines.append("-" * len(header))
 
     def row(label: str, values: list[str]) -> None:
-        lines.append(f"{label:38s}" + "".join(f"{v:>{col}s}" for v in values))
+        # (a value as wide as its column still gets a space before it)
+        lines.append(f"{label:38s}" + "".join(f" {v:>{col - 1}s}" for v in values))
 
     for name in [str(n) for n in first.arrays["ee_names"]]:
         for ax in _AXIS_NAMES:

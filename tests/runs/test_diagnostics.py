@@ -174,3 +174,15 @@ def test_smooth_runs_have_no_spikes_or_jumps(paper3) -> None:
     _, result = paper3
     diag = result.meta["diagnostics"]
     assert diag["tau_spikes"] == {} and diag["tau_jumps"] == []
+
+
+def test_summary_values_as_wide_as_their_column_stay_apart(paper3) -> None:
+    import copy
+
+    _, result = paper3
+    wide = sr.Result(arrays=result.arrays, meta=copy.deepcopy(result.meta))
+    name = str(result.arrays["joint_names"][0])
+    wide.meta["diagnostics"]["tau_peak"][name] = [5.508e-05, 0.494]  # "5.508e-05 @ 0.494"
+    text = format_summary({"ignored": wide, "considered": wide})
+    line = next(x for x in text.splitlines() if x.startswith(f"peak |tau| {name} "))
+    assert line.endswith(" 5.508e-05 @ 0.494 5.508e-05 @ 0.494")
