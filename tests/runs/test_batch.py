@@ -12,6 +12,7 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -25,12 +26,17 @@ from spacerobot.runs import batch as batch_mod
 from spacerobot.runs.study import load_study, study_from_dict
 
 SCALES = [0.0, 0.4, 0.8, 1.2, 1.6, 2.0]
+#: The first 2.5 s of paper-2's 5 s motion: what the tests of this study check (expansion,
+#: records and summaries, executors, resume, plots; the numbers against a direct run of the
+#: same scenario) does not depend on the length of the runs, which costs CPU time (2.5x).
+DURATION = 2.5
 # 2 modes x 6 force factors (both end-effector forces together) = 12 runs, dt = 10 ms.
 SMALL = f"""
 name = "small"
 base = "paper-2"
 [set]
 dt = 0.01
+duration = {DURATION}
 [grid]
 momentum = ["ignored", "considered"]
 [zip]
@@ -81,6 +87,7 @@ def test_study_expands_grid_times_zip_with_values_applied(small):
         assert run.values == {"momentum": mode, "scale": scale}
         table = run.scenario
         assert table["momentum"] == mode and table["dt"] == 0.01
+        assert table["duration"] == DURATION
         np.testing.assert_allclose(table["loads"][0]["force"], scale * f1, rtol=0, atol=1e-15)
         np.testing.assert_allclose(table["loads"][1]["force"], scale * f2, rtol=0, atol=1e-15)
         assert table["loads"][1]["moment"] == base["loads"][1]["moment"]  # not swept
@@ -232,6 +239,7 @@ def test_serial_summary_matches_a_direct_run(small):
     table = copy.deepcopy(load_scenario("paper-2").to_dict())
     for load in table["loads"]:
         load["force"] = [1.6 * f for f in load["force"]]
+    table["duration"] = DURATION  # the study's (SMALL)
     result = sr.run(scenario_from_dict(table), "considered", dt=0.01)
     summary = result.summary()
     mm = pytest.approx  # errors in mm: 1e-9 m is 1e-6 mm
@@ -415,7 +423,7 @@ def test_unexpected_exception_is_recorded_as_a_bug_and_rerun_on_resume(small, tm
 
 
 def test_study_from_python_with_a_scenario_object(tmp_path):
-    base = load_scenario("paper-2").with_options(dt=0.01)
+    base = replace(load_scenario("paper-2").with_options(dt=0.01), duration=DURATION)
     study = study_from_dict({"base": base, "grid": {"momentum": ["ignored", "considered"]}})
     assert [r.values for r in study.runs] == [{"momentum": "ignored"}, {"momentum": "considered"}]
     report = batch_mod.run_study(study, tmp_path / "py")
