@@ -234,7 +234,7 @@ _COST = {
     "integrate/test_batched_runs.py::test_run_chunk_records_equal_single_runs": 19,
     "integrate/test_batched_runs.py::test_batched_redundant_arms_with_posture_equal_single_"
     "runs": 17,
-    "integrate/test_stepping.py::test_batched_runs_equal_single_runs": 16,
+    "integrate/test_stepping.py::test_batched_runs_equal_single_runs": 8,
     "test_scripts.py::test_bench_batch": 10,
     "runs/test_batch.py::test_cli_scheduler_runs_on_a_dask_cluster": 8,
     "model/test_shipped_models.py::test_bench_versus_dof_runs": 14,

@@ -79,7 +79,9 @@ def test_tolerance_bounds_the_replay_error(robot: sr.Robot, tol: float) -> None:
 
 def test_batched_runs_equal_single_runs() -> None:
     """Runs sharing a RunCache (one robot, one IK) give the single runs' results."""
-    base = load_scenario("paper-2").with_options(dt=0.01)
+    # the first 2.5 s of the 5 s motion: the cache shares the set-up (robot, start) only,
+    # which does not depend on the length of the runs (half the CPU time)
+    base = replace(load_scenario("paper-2").with_options(dt=0.01), duration=2.5)
     scenarios = []
     for scale in (0.0, 1.0, 2.0):
         loads = [replace(load, force=scale * np.asarray(load.force)) for load in base.loads]
