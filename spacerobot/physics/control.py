@@ -18,13 +18,16 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
 
+from ..errors import ScenarioError
 from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
+from ..motion.tasks import AXES, EndEffectorTask
 
 #: Controller types of ``[replay.controller] type``.
 CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
@@ -189,18 +192,31 @@ class ComputedTorque(JointPD):
 class TaskSpace(JointPD):
     """Resolved-acceleration feedback in task space (the paper's method at acceleration level).
 
-    The end-effector accelerations ``ẍ_des + K_d ė + K_p e`` (position rows of the tasks)
-    and the satellite's rows of the equations of motion with the predicted loads (the
-    momentum rate equal to the predicted wrench) are solved together for ``v̇``
-    (least squares if not square); the torques are RNEA's joint rows with the predicted
-    loads: ``τ = M_j v̇ + h_j``. The feedback is that torque minus the planned one.
+    The end-effector accelerations ``ẍ_des + K_d ė + K_p e`` on the tracked rows of the
+    tasks and the satellite's rows of the equations of motion with the predicted loads (the
+    momentum rate equal to the predicted wrench) are solved together for ``v̇``; the torques
+    are RNEA's joint rows with the predicted loads: ``τ = M_j v̇ + h_j``. The feedback is
+    that torque minus the planned one.
+
+    The errors are the planner's (``LOCAL_WORLD_ALIGNED``, world axes): on position rows
+    ``e = p_des − p`` [m], ``ė = v_des − J v`` [m/s]; on orientation rows (a task holds all
+    three, see :func:`check_task_axes`) ``e = log3(R_des Rᵀ)`` [rad] and
+    ``ė = ω_des − ω`` [rad/s], with the reference's angular acceleration as ``ẍ_des``
+    [rad/s²] and the angular rows of the frame's classical acceleration as ``J̇ v``. (For an
+    error about one fixed axis, the rotation error then follows the second-order law
+    exactly; otherwise to first order in the error.) A square system is solved exactly; a
+    redundant one by least squares about the plan's acceleration ``a_plan``:
+    ``v̇ = a_plan + A⁺ (b − A a_plan)`` (without mismatch the correction is zero, and the
+    null-space motion stays the plan's).
 
     Args:
         robot: The plan's robot (the controller's model).
         loads: The predicted loads (on ``robot``).
         frame_ids: The tasks' frames (their tracked points).
-        rows: Per task, the tracked position rows (0, 1, 2 for x, y, z).
+        rows: Per task, the tracked rows (0, 1, 2 for x, y, z; 3, 4, 5 for rx, ry, rz).
         trajectories: Per task, its reference (``sample(t)``).
+        accelerations: The plan's accelerations ``a`` (N, nv) [m/s², rad/s²], the
+            reference of a redundant system's solution (``None``: the least-norm ``v̇``).
         Others: As :class:`JointPD`; ``kp`` [1/s²] and ``kd`` [1/s] are one number each.
     """
 
@@ -208,13 +224,16 @@ class TaskSpace(JointPD):
                  rates: np.ndarray, frame_ids: list[int], rows: list[np.ndarray],
                  trajectories: list, kp: float, kd: float, rate_hz: float | None,
                  limit: np.ndarray | None, noise: np.ndarray | None = None,
-                 seed: int = 0) -> None:
+                 seed: int = 0, accelerations: np.ndarray | None = None) -> None:
         super().__init__(robot, t, joints, rates, np.zeros(robot.nj), np.zeros(robot.nj),
                          rate_hz, limit, noise, seed)
         self.loads, self.model = loads, robot.model
         self.data = robot.model.createData()
-        self.tasks = list(zip(frame_ids, rows, trajectories))
+        self.tasks = [(fid, np.asarray(r), traj, bool((np.asarray(r) >= 3).any()))
+                      for fid, r, traj in zip(frame_ids, rows, trajectories)]
         self.kp_task, self.kd_task = float(kp), float(kd)
+        self.plan_acceleration = (None if accelerations is None
+                                  else PiecewiseCubic.from_samples(t, accelerations))
 
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
@@ -232,13 +251,17 @@ class TaskSpace(JointPD):
         world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         jac, rhs = [], []
         times = np.array([t])
-        for fid, rows, trajectory in self.tasks:
+        error = np.zeros(6)
+        for fid, rows, trajectory, oriented in self.tasks:
             j = pin.getFrameJacobian(model, data, fid, world)[rows]
-            x = data.oMf[fid].translation[rows]
-            jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).linear[rows]
+            frame = data.oMf[fid]
             ref = trajectory.sample(times)
-            a_des = (ref.acceleration[0, rows] + self.kd_task * (ref.velocity[0, rows] - j @ v)
-                     + self.kp_task * (ref.position[0, rows] - x))
+            error[:3] = ref.position[0] - frame.translation
+            if oriented:  # world axes, as the planner's drift: log3(R_des Rᵀ)
+                error[3:] = pin.log3(ref.rotation[0] @ frame.rotation.T)
+            jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).vector[rows]
+            a_des = (ref.twist_rate()[0, rows] + self.kd_task * (ref.twist()[0, rows] - j @ v)
+                     + self.kp_task * error[rows])
             jac.append(j)
             rhs.append(a_des - jdv)
         h = pin.rnea(model, data, q, v, np.zeros(nv), self.loads.f_ext(data, t))
@@ -246,5 +269,30 @@ class TaskSpace(JointPD):
         m = np.triu(m) + np.triu(m, 1).T
         a = np.vstack([m[:6], *jac])
         b = np.concatenate([-h[:6], *rhs])
-        vdot = np.linalg.solve(a, b) if a.shape[0] == nv else np.linalg.lstsq(a, b, rcond=None)[0]
+        if a.shape[0] == nv:
+            vdot = np.linalg.solve(a, b)
+        elif self.plan_acceleration is None:
+            vdot = np.linalg.lstsq(a, b, rcond=None)[0]
+        else:  # about the plan's acceleration: its null-space part stays
+            a_ref = self.plan_acceleration.at(t)
+            vdot = a_ref + np.linalg.lstsq(a, b - a @ a_ref, rcond=None)[0]
         return m[6:] @ vdot + h[6:] - tau_ff
+
+
+def check_task_axes(tasks: Sequence[EndEffectorTask], where: str = "scenario") -> None:
+    """Check that ``task-space`` feedback can hold every task's axes.
+
+    Any position axes; rotational axes all three or none (a part of the angular velocity
+    does not integrate to an orientation, so it has no orientation error to feed back).
+
+    Raises:
+        ScenarioError: On a task that tracks one or two of ``rx, ry, rz``.
+    """
+    for i, task in enumerate(tasks):
+        if task.tracks_orientation and not task.tracks_full_orientation:
+            held = ", ".join(AXES[r] for r in task.rows if r >= 3)
+            raise ScenarioError(
+                f"{where}: replay.controller.type: 'task-space' feeds back an orientation on "
+                f"all three rotational axes together; tasks[{i}] ('{task.frame}') tracks "
+                f"{held} of them; valid for task-space: any of x, y, z with all of rx, ry, rz "
+                "('orientation', 'pose') or none")

@@ -35,7 +35,7 @@ from ..model.robot import Robot, RobotOptions
 from ..motion import guard
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
-from ..physics.control import ComputedTorque, JointPD, TaskSpace
+from ..physics.control import ComputedTorque, JointPD, TaskSpace, check_task_axes
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
 from ..physics.limits import JointLimits, joint_limits, per_joint
 from ..physics.momentum import about_origin_rows, centroidal_map
@@ -340,13 +340,11 @@ class RunSetup:
                               per_joint(c.noise_rates, self.robot, source)])
             if c.type == "task-space":  # on the plan's model, with the predicted loads
                 rows = [np.asarray(task.rows) for task in self.scenario.tasks]
-                if any((r >= 3).any() for r in rows):
-                    raise ScenarioError(f"{source}: replay.controller.type: 'task-space' tracks "
-                                        "positions only; a task tracks an orientation axis")
                 control = TaskSpace(self.robot, self.loads, plan.t, joints, plan.v[:, 6:],
                                     list(self.planner.frame_ids), rows,
                                     [task.trajectory for task in self.scenario.tasks],
-                                    float(kp[0]), float(kd[0]), c.rate_hz, limit, noise, c.seed)
+                                    float(kp[0]), float(kd[0]), c.rate_hz, limit, noise, c.seed,
+                                    accelerations=plan.a)
             elif c.type == "computed-torque":  # on the plan's model, with the predicted loads
                 control = ComputedTorque(self.robot, self.loads, plan.t, joints,
                                          plan.v[:, 6:], plan.a[:, 6:], kp, kd, c.rate_hz, limit,
@@ -471,6 +469,8 @@ def prepare(
     if scenario.replay is not None:
         plant, actual = replay_plant(robot, scenario.replay, scenario.loads,
                                      scenario.tolerance is not None, source)
+        if scenario.replay.controller.type == "task-space":
+            check_task_axes(scenario.tasks, source)
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
     if robot.plane is not None:
