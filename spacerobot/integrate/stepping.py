@@ -375,6 +375,8 @@ class PiecewiseCubic:
         self._starts = starts.tolist()
         #: Jumps between splines (:meth:`Nodes.jumps`): ``(t_before, t_after, change)``.
         self.jumps: list[tuple[float, float, np.ndarray]] = []
+        #: The values at the nodes it was made through (M, d), when kept (the plan's torques).
+        self.node_values: np.ndarray | None = None
 
     @classmethod
     def through(cls, nodes: Nodes, values: np.ndarray, jumps: Sequence[int] = ()

@@ -257,7 +257,7 @@ class TaskSpace(JointPD):
             frame = data.oMf[fid]
             ref = trajectory.sample(times)
             error[:3] = ref.position[0] - frame.translation
-            if oriented:  # world axes, as the planner's drift: log3(R_des Rᵀ)
+            if oriented and ref.rotation is not None:  # world axes: log3(R_des Rᵀ)
                 error[3:] = pin.log3(ref.rotation[0] @ frame.rotation.T)
             jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).vector[rows]
             a_des = (ref.twist_rate()[0, rows] + self.kd_task * (ref.twist()[0, rows] - j @ v)
@@ -293,6 +293,6 @@ def check_task_axes(tasks: Sequence[EndEffectorTask], where: str = "scenario") -
             held = ", ".join(AXES[r] for r in task.rows if r >= 3)
             raise ScenarioError(
                 f"{where}: replay.controller.type: 'task-space' feeds back an orientation on "
-                f"all three rotational axes together; tasks[{i}] ('{task.frame}') tracks "
-                f"{held} of them; valid for task-space: any of x, y, z with all of rx, ry, rz "
+                f"all three rotational axes together; tasks[{i}] ('{task.frame}') tracks only "
+                f"{held}; valid for task-space: any of x, y, z with all of rx, ry, rz "
                 "('orientation', 'pose') or none")

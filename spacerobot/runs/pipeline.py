@@ -397,8 +397,11 @@ class RunSetup:
                          residual, sim, self.outputs, torque)
         limits = self.limits or joint_limits(self.robot, self.scenario.limits,
                                              _source(self.scenario))
+        nodes = None
+        if torque is not None and torque.node_values is not None and plan.nodes is not None:
+            nodes = (plan.nodes.t, torque.node_values, plan.nodes.v[:, 6:])
         result.meta["executability"] = executability(
-            limits, self.robot.joint_names, plan.t, tau, plan.v[:, 6:])
+            limits, self.robot.joint_names, plan.t, tau, plan.v[:, 6:], nodes)
         if control is not None:
             feedback, applied = control.on_grid(plan.t, sim.q, sim.v, tau)
             result.arrays["tau_feedback"] = feedback
@@ -925,6 +928,7 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
     tau_spline = nodes.spline(tau_n, jumps)
     tau_spline.jumps = [(float(nodes.t[i]), float(nodes.t[i + 1]), tau_n[i + 1] - tau_n[i])
                         for i in jumps]
+    tau_spline.node_values = tau_n  # (executability at the nodes)
     return tau_spline(plan.t), nodes.spline(residual_n, jumps)(plan.t), tau_spline
 
 

@@ -391,3 +391,154 @@ def test_task_space_takes_one_gain():
     with pytest.raises(ScenarioError, match=r"replay.controller.kp: task-space takes one number"):
         sr.run(scenario_from_dict(_paper3(replay={"controller": {
             "type": "task-space", "kp": [1.0] * 4}}), source="f.toml"))
+
+
+# -- task space on orientation axes (dual-panda: two 6-D pose tasks, 7 joints per arm) ------
+DUAL_PANDA = tomllib.loads((SCENARIO_DIR / "dual-panda.toml").read_text())
+
+
+def _dual_panda(**tables) -> dict:
+    data = copy.deepcopy(DUAL_PANDA)
+    data.update(copy.deepcopy(tables))
+    return data
+
+
+def test_task_space_on_full_poses_without_mismatch_is_the_open_loop_replay():
+    """Redundant arms (6 rows for 7 joints): solved about the plan's acceleration, the
+    feedback is the plan's own interpolation error between its nodes."""
+    open_loop = sr.run(scenario_from_dict(_dual_panda()), outputs="summary")
+    result = sr.run(scenario_from_dict(_dual_panda(replay={"controller": {
+        "type": "task-space", "kp": 10.0, "kd": 2.0}})), outputs="summary")
+    # measured 2.9e-7 N·m: between the plan's nodes its splined accelerations miss the task
+    # accelerations by ~1.6e-8 m/s² (1.6e-9 at the nodes); the least-norm v̇ instead of the
+    # plan's null-space motion gives 1.1e-3 N·m
+    assert np.abs(result.arrays["tau_feedback"]).max() <= 1e-6
+    # the same trajectory to the replay's share of the tolerance (measured 1.03e-8 m: the
+    # open-loop replay's own error, which the feedback removes)
+    tol = 0.75 * result.meta["accuracy"]["tolerance"]
+    assert np.abs(result.arrays["ee_simulated"] - open_loop.arrays["ee_simulated"]).max() <= tol
+    assert np.abs(result.arrays["ee_simulated"] - result.arrays["ee_desired"]).max() <= tol
+    assert np.nanmax(result.arrays["ee_orientation_error"]) <= tol  # [rad] (measured 5e-10)
+
+
+def test_task_space_orientation_error_follows_the_second_order_law():
+    """A start error δ in one joint of the arm that holds its pose: the hand's rotation error
+    log3(R_des Rᵀ) starts as -δ n (n: the joint's world axis) and, about that fixed axis,
+    follows e'' + kd e' + kp e = 0 exactly (e'(0) = 0: the plan starts at rest); the other
+    hand's error stays zero."""
+    import pinocchio as pin
+
+    kp, zeta, delta = 25.0, 0.3, 0.01
+    names = sr.load_robot("dual_panda").joint_names
+    joint = names.index("arm2_panda_joint5")
+    start = [0.0] * len(names)
+    start[joint] = delta
+    result = sr.run(scenario_from_dict(_dual_panda(duration=2.0, replay={
+        "start": {"joints": start},
+        "controller": {"type": "task-space", "kp": kp, "kd": 2 * zeta * np.sqrt(kp)}})),
+        outputs="summary")
+    robot = sr.load_robot("dual_panda")
+    model, data = robot.model, robot.model.createData()
+    t = result.arrays["t"]
+    tasks = scenario_from_dict(_dual_panda()).tasks
+    refs = [task.trajectory.sample(t) for task in tasks]
+    frames = [model.getFrameId(str(task.frame)) for task in tasks]
+    e = np.empty((len(t), 2, 3))
+    for k, q in enumerate(result.arrays["q_simulated"]):
+        pin.framesForwardKinematics(model, data, q)
+        for i in range(2):
+            e[k, i] = pin.log3(refs[i].rotation[k] @ data.oMf[frames[i]].rotation.T)
+    pin.forwardKinematics(model, data, result.arrays["q"][0])
+    axis = data.oMi[model.getJointId(names[joint])].rotation[:, 2]  # (the Panda's joints: z)
+    np.testing.assert_allclose(e[0, 1], -delta * axis, rtol=0, atol=1e-6 * delta)
+    wn = np.sqrt(kp)
+    wd = wn * np.sqrt(1 - zeta**2)
+    shape = np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / np.sqrt(1 - zeta**2)
+                                      * np.sin(wd * t))
+    for k in range(3):  # measured: within 1e-10 rad
+        np.testing.assert_allclose(e[:, 1, k], e[0, 1, k] * shape, rtol=0, atol=1e-6 * delta)
+    assert np.abs(e[:, 0]).max() < 1e-8
+    assert np.abs(e[:, 1]).max() > 0.9 * delta  # (the error is there)
+    first = int(np.argmin(e[: int(1.5 * np.pi / wd / 0.01), 1, 2] * np.sign(e[0, 1, 2])))
+    assert -e[first, 1, 2] / e[0, 1, 2] == pytest.approx(
+        np.exp(-zeta * np.pi / np.sqrt(1 - zeta**2)), rel=1e-2)  # the overshoot
+
+
+def test_task_space_refuses_a_part_of_the_rotational_axes_in_one_line(tmp_path, capfd):
+    from conftest import cli_error
+
+    data = _dual_panda(replay={"controller": {"type": "task-space", "kp": 1.0}})
+    data["tasks"][1]["axes"] = ["position", "rz"]
+    with pytest.raises(ScenarioError, match=r"replay.controller.type: 'task-space' feeds back "
+                                            r"an orientation on all three rotational axes "
+                                            r"together; tasks\[1\] \('arm2_ee'\) tracks only "
+                                            r"rz; valid for task-space: any of x, y, z with all "
+                                            r"of rx, ry, rz \('orientation', 'pose'\) or none$"):
+        sr.run(scenario_from_dict(data))
+    text = (SCENARIO_DIR / "dual-panda.toml").read_text()
+    head, tail = text.rsplit('axes = ["pose"]', 1)
+    path = tmp_path / "partial.toml"
+    path.write_text(head + 'axes = ["x", "y", "z", "rx", "ry"]' + tail
+                    + '\n[replay.controller]\ntype = "task-space"\nkp = 1.0\n')
+    line = cli_error(capfd, ["run", str(path), "--out", str(tmp_path / "out")])
+    assert f"{path}: replay.controller.type: 'task-space' " in line
+    assert "tasks[1] ('arm2_ee') tracks only rx, ry; valid for task-space" in line
+    assert not (tmp_path / "out").exists()
+
+
+# -- executability between the output samples -------------------------------------------------
+def test_a_torque_peak_between_samples_is_not_executable():
+    """A 40 ms push on a hand between samples 0.1 s apart: the torques at the plan's nodes
+    pass the limit, the samples do not."""
+    limit, j = 0.5, 1  # arm1_joint2 [N·m]
+    effort = [100.0] * 4
+    effort[j] = limit
+    data = _paper3(dt=0.1, limits={"effort": effort})
+    data["loads"].append({"name": "push", "frame": "arm1_ee", "force": {
+        "type": "pulse", "value": [3.0, 0.0, 0.0], "t_start": 2.02, "t_end": 2.06}})
+    result = sr.run(scenario_from_dict(data))
+    # the samples alone (t = 2.0, 2.1, ...): within every limit (URDF velocity 10 rad/s)
+    tau, rates = result.arrays["tau"], result.arrays["v"][:, 6:]
+    assert np.all(np.abs(tau) <= np.array(effort)) and np.abs(tau[:, j]).max() < 0.2
+    assert np.all(np.abs(rates) <= 10.0)
+    info = result.meta["executability"]
+    assert info["executable"] is False
+    (v,) = info["violations"]
+    assert (v["joint"], v["kind"], v["at"], v["limit"]) == ("arm1_joint2", "effort", "node",
+                                                             limit)
+    assert 2.02 <= v["time"] < 2.06 and abs(v["value"]) > limit
+    assert info["worst_ratio"] > 1.0
+    # the same plan sampled every 10 ms shows the peak at its samples too
+    fine = sr.run(scenario_from_dict(dict(data, dt=0.01)), outputs="summary")
+    over = np.flatnonzero(np.abs(fine.arrays["tau"][:, j]) > limit)
+    assert 2.02 <= fine.arrays["t"][over[0]] < 2.06
+    assert fine.arrays["tau"][over[0], j] == pytest.approx(v["value"], rel=1e-2)
+    assert "effort limit of arm1_joint2 passed first at t = 2.02 s (between samples): " in \
+        format_summary({"considered": result})
+
+
+def test_executability_takes_nodes_in_time_order():
+    from spacerobot.physics.limits import JointLimits
+    from spacerobot.runs.executability import executability
+
+    limits = JointLimits(np.array([1.0, 1.0]), np.array([2.0, 2.0]),
+                         {"effort": "given", "velocity": "given"},
+                         {"effort": [], "velocity": []})
+    t = np.array([0.0, 1.0, 2.0])
+    tau = np.array([[0.0, 0.0], [0.5, 0.0], [1.5, 0.0]])  # joint a over at the last sample
+    rates = np.zeros((3, 2))
+    nodes = (np.array([0.0, 0.4, 1.0, 1.6, 2.0]),
+             np.array([[0.0, 0.0], [0.2, 0.0], [0.5, 0.0], [1.2, 0.0], [1.5, 0.0]]),
+             np.array([[0.0, 0.0], [0.0, -2.5], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]))
+    samples = executability(limits, ["a", "b"], t, tau, rates)
+    assert [(v["joint"], v["time"], v["at"]) for v in samples["violations"]] == [
+        ("a", 2.0, "sample")]
+    both = executability(limits, ["a", "b"], t, tau, rates, nodes)
+    assert [(v["joint"], v["kind"], v["time"], v["value"], v["at"])
+            for v in both["violations"]] == [("a", "effort", 1.6, 1.2, "node"),
+                                            ("b", "velocity", 0.4, -2.5, "node")]
+    assert both["worst_ratio"] == 1.5 and samples["worst_ratio"] == 1.5
+    at_sample = executability(limits, ["a", "b"], t, tau, np.zeros((3, 2)),
+                              (np.array([2.0]), np.array([[1.7, 0.0]]), np.zeros((1, 2))))
+    assert at_sample["violations"][0]["at"] == "sample"  # a sample first at the same time
+    assert at_sample["worst_ratio"] == 1.7
