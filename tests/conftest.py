@@ -280,6 +280,11 @@ _COST = {
     "model/test_shipped_models.py::test_momentum_considered_tracks": 4,
     "runs/test_paper_scenarios.py::test_base_residual_vanishes_when_momentum_considered": 4,
     "runs/test_paper_scenarios.py::test_considered_replay_tracks_to_0_01_mm": 3,
+    "runs/test_plant_control.py::test_task_space_on_full_poses_without_mismatch_is_the_open_"
+    "loop_replay": 7,
+    "runs/test_plant_control.py::test_a_torque_peak_between_samples_is_not_executable": 5,
+    "runs/test_plant_control.py::test_task_space_orientation_error_follows_the_second_order_"
+    "law": 4,
     "test_errors.py::test_plan_leaving_joint_limits": 3,
     "integrate/test_stepping.py::test_a_segment_one_ulp_before_the_end": 3,
     "test_scripts.py::test_bench_startup": 3,
