@@ -35,7 +35,7 @@ from ..model.robot import Robot, RobotOptions
 from ..motion import guard
 from ..motion.loads import LoadSet
 from ..motion.tasks import resolve_tasks
-from ..physics.control import ComputedTorque, JointPD, TaskSpace
+from ..physics.control import ComputedTorque, JointPD, TaskSpace, check_task_axes
 from ..physics.dynamics import Replay, plan_torques, replay, replay_many
 from ..physics.limits import JointLimits, joint_limits, per_joint
 from ..physics.momentum import about_origin_rows, centroidal_map
@@ -340,13 +340,11 @@ class RunSetup:
                               per_joint(c.noise_rates, self.robot, source)])
             if c.type == "task-space":  # on the plan's model, with the predicted loads
                 rows = [np.asarray(task.rows) for task in self.scenario.tasks]
-                if any((r >= 3).any() for r in rows):
-                    raise ScenarioError(f"{source}: replay.controller.type: 'task-space' tracks "
-                                        "positions only; a task tracks an orientation axis")
                 control = TaskSpace(self.robot, self.loads, plan.t, joints, plan.v[:, 6:],
                                     list(self.planner.frame_ids), rows,
                                     [task.trajectory for task in self.scenario.tasks],
-                                    float(kp[0]), float(kd[0]), c.rate_hz, limit, noise, c.seed)
+                                    float(kp[0]), float(kd[0]), c.rate_hz, limit, noise, c.seed,
+                                    accelerations=plan.a)
             elif c.type == "computed-torque":  # on the plan's model, with the predicted loads
                 control = ComputedTorque(self.robot, self.loads, plan.t, joints,
                                          plan.v[:, 6:], plan.a[:, 6:], kp, kd, c.rate_hz, limit,
@@ -399,8 +397,11 @@ class RunSetup:
                          residual, sim, self.outputs, torque)
         limits = self.limits or joint_limits(self.robot, self.scenario.limits,
                                              _source(self.scenario))
+        nodes = None
+        if torque is not None and torque.node_values is not None and plan.nodes is not None:
+            nodes = (plan.nodes.t, torque.node_values, plan.nodes.v[:, 6:])
         result.meta["executability"] = executability(
-            limits, self.robot.joint_names, plan.t, tau, plan.v[:, 6:])
+            limits, self.robot.joint_names, plan.t, tau, plan.v[:, 6:], nodes)
         if control is not None:
             feedback, applied = control.on_grid(plan.t, sim.q, sim.v, tau)
             result.arrays["tau_feedback"] = feedback
@@ -471,6 +472,8 @@ def prepare(
     if scenario.replay is not None:
         plant, actual = replay_plant(robot, scenario.replay, scenario.loads,
                                      scenario.tolerance is not None, source)
+        if scenario.replay.controller.type == "task-space":
+            check_task_axes(scenario.tasks, source)
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
     if robot.plane is not None:
@@ -925,6 +928,7 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
     tau_spline = nodes.spline(tau_n, jumps)
     tau_spline.jumps = [(float(nodes.t[i]), float(nodes.t[i + 1]), tau_n[i + 1] - tau_n[i])
                         for i in jumps]
+    tau_spline.node_values = tau_n  # (executability at the nodes)
     return tau_spline(plan.t), nodes.spline(residual_n, jumps)(plan.t), tau_spline
 
 
