@@ -27,27 +27,31 @@ import pytest
 import spacerobot as sr
 from spacerobot.cli import main
 from spacerobot.errors import BatchError, SpaceRobotWarning
+from spacerobot.inputs.scenario import SCENARIO_DIR
 from spacerobot.runs import atomic, results
 from spacerobot.runs import batch as batch_mod
 from spacerobot.runs.lock import LOCK_FILE, folder_lock
 from spacerobot.runs.study import load_study
 
-# 2 modes x 3 force factors = 6 runs at dt = 50 ms (a few seconds in all)
+# 2 modes x 3 force factors = 6 runs of the first second of paper-1 at dt = 50 ms (~0.15 s
+# CPU each: the tests count runs, records and files, not the motion's numbers)
 TINY = """
 name = "tiny"
 base = "paper-1"
 [set]
 dt = 0.05
+duration = 1.0
 [grid]
 momentum = ["ignored", "considered"]
 "loads[0].force" = { values = [0.0, 0.5, 1.0], apply = "scale" }
 """
-# 16 runs at dt = 10 ms: long enough to be stopped half-way
+# 16 runs of 2 s at dt = 10 ms (~0.4 s CPU each): long enough to be stopped half-way
 LONGER = """
 name = "longer"
 base = "paper-1"
 [set]
 dt = 0.01
+duration = 2.0
 [grid]
 momentum = ["ignored", "considered"]
 "loads[0].force" = { linspace = [0.0, 1.0, 8], apply = "scale" }
@@ -373,7 +377,8 @@ def test_resume_on_a_read_only_folder_is_one_line(finished, tmp_path, capsys, wh
 
 
 # -- run --html: all outputs or none -------------------------------------------------------------
-def test_run_whose_html_cannot_be_written_leaves_no_result(tmp_path, monkeypatch, capsys):
+def test_run_whose_html_cannot_be_written_leaves_no_result(tmp_path, tmp_path_factory,
+                                                           monkeypatch, capsys):
     pytest.importorskip("meshcat")
     real = atomic.os.replace
 
@@ -382,9 +387,14 @@ def test_run_whose_html_cannot_be_written_leaves_no_result(tmp_path, monkeypatch
             raise OSError(errno.ENOSPC, NO_SPACE)
         return real(src, dst)
 
+    # the first second of paper-1 (the scenario file outside tmp_path, which must stay empty)
+    text = (SCENARIO_DIR / "paper-1.toml").read_text(encoding="utf-8")
+    assert "\nduration = 5.0 " in text
+    scenario = tmp_path_factory.mktemp("scenario") / "paper-1.toml"
+    scenario.write_text(text.replace("\nduration = 5.0 ", "\nduration = 1.0 "), encoding="utf-8")
     monkeypatch.setattr(atomic.os, "replace", replace)
     out, html = tmp_path / "out", tmp_path / "page.html"
-    status = main(["run", "paper-1", "--dt", "0.05", "--out", str(out), "--html", str(html)])
+    status = main(["run", str(scenario), "--dt", "0.05", "--out", str(out), "--html", str(html)])
     line = _one_error_line(capsys.readouterr().err)
     assert status == 2
     assert line == f"spacerobot: error: {html}: cannot write ({NO_SPACE})"
