@@ -6,7 +6,7 @@ three loads) and every body is 5 % heavier; the table prints the largest end-eff
 miss [mm] of the replay and the peak and rms feedback torque [N·m], open loop, with joint
 PD feedback and with task-space (resolved-acceleration) feedback.
 
-Run:  python scripts/uncertain_paper3.py [--dt 0.01]
+Run:  python scripts/uncertain_paper3.py [--dt 0.01] [--duration 2.5]
 """
 
 from __future__ import annotations
@@ -25,13 +25,18 @@ from spacerobot.inputs.scenario import SCENARIO_DIR, scenario_from_dict
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dt", type=float, default=0.001, help="output step [s]")
+    parser.add_argument("--duration", type=float, help="only the first DURATION seconds "
+                        "of the manoeuvre [s] (default: all of it, 5 s)")
     parser.add_argument("--force-error", type=float, default=0.2, help="load scale error")
     parser.add_argument("--mass-error", type=float, default=0.05, help="mass scale error")
     args = parser.parse_args()
     base = tomllib.loads((SCENARIO_DIR / "paper-3.toml").read_text())
     base["dt"] = args.dt
+    if args.duration is not None:
+        base["duration"] = args.duration
     names = [ld["name"] for ld in base["loads"]]
-    print(f"paper-3, loads x{1 + args.force_error:g}, masses x{1 + args.mass_error:g}")
+    print(f"paper-3 ({base['duration']:g} s), loads x{1 + args.force_error:g}, "
+          f"masses x{1 + args.mass_error:g}")
     print(f"{'momentum':>10s} {'feedback':>24s} {'max miss [mm]':>14s} "
           f"{'peak |fb| [N·m]':>16s} {'rms fb [N·m]':>13s}")
     for mode in ("ignored", "considered"):

@@ -61,7 +61,10 @@ def test_bench_html():
 
 
 def test_uncertain_paper3():
-    out = _run(str(SCRIPTS / "uncertain_paper3.py"), "--dt", "0.01")
+    # the first 2.5 s (the end of the speed-up): the considered feed-forward is ahead already
+    # (joint PD miss 11 vs 91 mm, task-space rms 0.0650 vs 0.0657 N·m; 5 s: 39 vs 326 mm,
+    # 0.0639 vs 0.0662 N·m); with momentum ignored in both, the two rows would be equal
+    out = _run(str(SCRIPTS / "uncertain_paper3.py"), "--dt", "0.01", "--duration", "2.5")
     rows = {tuple(line.split()[:2]): line.split() for line in out.splitlines()
             if line.split()[:1] in (["ignored"], ["considered"])}
     assert set(rows) == {(mode, kind) for mode in ("ignored", "considered")
