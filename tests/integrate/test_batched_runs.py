@@ -63,8 +63,11 @@ def _single(scenario: sr.Scenario, outputs: str = "all") -> object:
 
 
 def test_batched_runs_equal_single_runs_paper_2() -> None:
-    """Loads 0…2×, both modes, a tumbling start, a pulse (own breakpoints): all at once."""
-    base = load_scenario("paper-2").with_options(dt=0.002)
+    """Loads 0…2×, both modes, a tumbling start, a pulse (own breakpoints): all at once.
+
+    (The first 2.5 s of paper-2, which hold the pulse: equal bits do not need the rest.)
+    """
+    base = replace(load_scenario("paper-2").with_options(dt=0.002), duration=2.5)
     scenarios = [_scaled(base, s, momentum=m) for s in (0.0, 1.0, 2.0)
                  for m in ("ignored", "considered")]
     tumbling = replace(base.initial, momentum=(0.02, -0.01, 0.0, 0.0, 0.0, 0.03))
@@ -80,7 +83,7 @@ def test_batched_runs_equal_single_runs_paper_2() -> None:
 
 def test_batched_fixed_steps_equal_single_runs() -> None:
     """The one-step-per-sample reference scheme, advanced together (paper-3)."""
-    base = replace(load_scenario("paper-3").with_options(dt=0.01), tolerance=None)
+    base = replace(load_scenario("paper-3").with_options(dt=0.01), tolerance=None, duration=2.5)
     scenarios = [_scaled(base, s, momentum=m) for s, m in ((0.5, "considered"),
                                                           (1.0, "ignored"), (1.5, "considered"))]
     for scenario, result in zip(scenarios, run_many(scenarios, outputs="all")):
@@ -88,9 +91,10 @@ def test_batched_fixed_steps_equal_single_runs() -> None:
 
 
 def test_batched_redundant_arms_with_posture_equal_single_runs() -> None:
-    """Two 7-DOF arms, 6-D tasks (least squares, finite-difference accelerations)."""
+    """Two 7-DOF arms, 6-D tasks (least squares, finite-difference accelerations); the first
+    2 s of dual-panda."""
     base = load_scenario("dual-panda")
-    base = replace(base, redundancy=sr.Posture(gain=2.0))
+    base = replace(base, redundancy=sr.Posture(gain=2.0), duration=2.0)
     scenarios = [_scaled(base, s) for s in (0.0, 1.0, 3.0)]
     for scenario, result in zip(scenarios, run_many(scenarios, outputs="summary")):
         _assert_same(_single(scenario, "summary"), result)
@@ -98,8 +102,15 @@ def test_batched_redundant_arms_with_posture_equal_single_runs() -> None:
 
 def test_failing_runs_fail_alone_with_their_single_error() -> None:
     """In one batch: a singular task (collapsing steps), a condition limit, a function load
-    that raises, an unknown jump (smallest steps), an unreachable start; the rest run."""
-    base = replace(load_scenario("paper-3").with_options(dt=0.01), duration=10.0)
+    that raises, an unknown jump (smallest steps), an unreachable start; the rest run.
+
+    The singular run has its own trajectory (a line ending out of reach), hence its own
+    group, as the 10 s drift out of reach it replaces had (its own duration): 3 s CPU, not 11.
+    """
+    base = replace(load_scenario("paper-3").with_options(dt=0.01), duration=4.0)
+    line = base.tasks[0].trajectory
+    out_of_reach = sr.Line(line.start, np.array([1.3, 1.5, 0.0]), line.t_accel, line.t_cruise,
+                           line.t_decel, line.t_start)
 
     def raises(t: float) -> np.ndarray:
         if t > 2.0:
@@ -109,10 +120,11 @@ def test_failing_runs_fail_alone_with_their_single_error() -> None:
     def jump(t: float) -> np.ndarray:
         return np.array([0.3, 0.1, 0.0]) if t < 1.234 else np.array([0.0, 0.1, 0.0])
 
-    short = replace(base, duration=4.0)
+    short = replace(base, duration=2.5)
     far = replace(short.initial, base_position=(5.0, 0.0, 0.0))
     scenarios = [
-        base,  # drifts out of reach at ~9.4 s: SingularityError from collapsing steps
+        # arm 1 at full stretch at ~3 s: SingularityError from collapsing steps
+        replace(base, tasks=[replace(base.tasks[0], trajectory=out_of_reach), *base.tasks[1:]]),
         replace(short, max_condition=50.0),
         replace(short, loads=[*short.loads, sr.Load("satellite", force=raises, point="com")]),
         replace(short, loads=[sr.Load("satellite", force=jump, point="com")]),
@@ -134,7 +146,7 @@ def test_failing_runs_fail_alone_with_their_single_error() -> None:
 def test_run_chunk_records_equal_single_runs() -> None:
     """The batch runner's unit of work advances its runs together; metrics as run() gives."""
     study = study_from_dict({
-        "base": "paper-2", "set": {"dt": 0.005},
+        "base": "paper-2", "set": {"dt": 0.005, "duration": 2.5},
         "grid": {"momentum": ["ignored", "considered"],
                  "loads[end-effector 1].force": {"values": [0.0, 1.0, 2.0], "apply": "scale"}},
     }, source="<test>")
@@ -156,10 +168,11 @@ def test_run_chunk_records_equal_single_runs() -> None:
 
 def test_run_many_groups_runs_by_robot_and_tasks() -> None:
     """Different scenarios (robots, tasks, steps) in one call: each gets its own result."""
-    scenarios = [load_scenario("paper-1").with_options(dt=0.01),
-                 load_scenario("paper-3").with_options(dt=0.01),
-                 load_scenario("paper-1").with_options(dt=0.02),
-                 _scaled(load_scenario("paper-1").with_options(dt=0.01), 2.0)]
+    def first(name: str, dt: float) -> sr.Scenario:  # the first 2.5 s
+        return replace(load_scenario(name).with_options(dt=dt), duration=2.5)
+
+    scenarios = [first("paper-1", 0.01), first("paper-3", 0.01), first("paper-1", 0.02),
+                 _scaled(first("paper-1", 0.01), 2.0)]
     for scenario, result in zip(scenarios, run_many(scenarios, batch_size=2)):
         _assert_same(_single(scenario, "summary"), result)
 
@@ -213,8 +226,9 @@ def test_least_squares_and_unknown_jumps_equal_single_runs() -> None:
     """Where rounding used to be amplified: finite-difference accelerations of least-squares
     plans (1e-5 s differences of velocities: the planner's own solve per row) and the
     smallest steps over a jump the breakpoints do not know (steps on one ladder)."""
-    tri = load_scenario("tri-arm").with_options(dt=0.01)  # (the output step does not matter here)
-    p3 = load_scenario("paper-3").with_options(dt=0.01)
+    # (the output step does not matter here; the first 2 s of tri-arm, 3 s of paper-3)
+    tri = replace(load_scenario("tri-arm").with_options(dt=0.01), duration=2.0)
+    p3 = replace(load_scenario("paper-3").with_options(dt=0.01), duration=3.0)
 
     def jump(t: float) -> np.ndarray:
         return np.array([0.3, 0.1, 0.0]) if t < 2.345 else np.array([0.0, -0.2, 0.0])
@@ -243,7 +257,7 @@ def test_a_failing_run_does_not_change_the_others_bits() -> None:
         return np.zeros(3)
 
     for name, dt in (("paper-1", 0.01), ("dual-panda", 0.02)):
-        base = load_scenario(name).with_options(dt=dt)
+        base = replace(load_scenario(name).with_options(dt=dt), duration=2.0)  # dies at 1 s
         other = _scaled(base, 2.0)
         bad = replace(base, loads=[*base.loads, sr.Load("satellite", force=dies, point="com")])
         clean = run_many([base, other])
@@ -272,7 +286,7 @@ def test_runs_are_grouped_by_trajectory_class_and_posture_table() -> None:
             return Reference(pos, vel, acc, r.rotation, r.angular_velocity,
                              r.angular_acceleration)
 
-    base = load_scenario("paper-1").with_options(dt=0.01)
+    base = replace(load_scenario("paper-1").with_options(dt=0.01), duration=2.5)  # (wobble peak)
     line = base.tasks[0].trajectory
     moved = []
     for amp in (0.01, 0.03):
@@ -284,7 +298,7 @@ def test_runs_are_grouped_by_trajectory_class_and_posture_table() -> None:
     runs = [base, *moved]
     for scenario, result in zip(runs, run_many(runs)):
         _assert_same(_single(scenario, "summary"), result)
-    panda = load_scenario("dual-panda").with_options(dt=0.02)
+    panda = replace(load_scenario("dual-panda").with_options(dt=0.02), duration=2.0)
     rest = replace(panda, redundancy=sr.Posture(gain=1.0, joints=[0.1] * 14))
     for scenario, result in zip((rest, _scaled(rest, 2.0)),
                                 run_many([rest, _scaled(rest, 2.0)])):
