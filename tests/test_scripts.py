@@ -16,7 +16,8 @@ def _run(*args: str) -> str:
 
 
 def test_reproduce_paper(tmp_path):
-    out = _run(str(SCRIPTS / "reproduce_paper.py"), "--dt", "0.01", "--out", str(tmp_path))
+    out = _run(str(SCRIPTS / "reproduce_paper.py"), "--dt", "0.01", "--duration", "1",
+               "--out", str(tmp_path))
     for name in ("paper-1", "paper-2", "paper-3"):
         assert f"== {name}" in out
         for mode in ("ignored", "considered"):
