@@ -16,6 +16,7 @@ under loads), each as a single run (``spacerobot.run``) and batched
 
 Run:  python scripts/compare_commits.py OLD [NEW]        # NEW defaults to the work tree
       python scripts/compare_commits.py 5bd159b HEAD --only paper-3 --dt 0.01
+      python scripts/compare_commits.py HEAD --only paper-1 --dt 0.05 --duration 1  # quick
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ import numpy as np
 import spacerobot as sr
 
 out = Path(sys.argv[1]); names = json.loads(sys.argv[2]); dt = json.loads(sys.argv[3])
+duration = json.loads(sys.argv[5])
 warnings.simplefilter("ignore")
 
 def robot3d_scenario():
@@ -71,6 +73,8 @@ for name in names:
         scenario, robot = robot3d_scenario()
     else:
         scenario, robot = sr.load_scenario(name), None
+    if duration is not None:
+        scenario = replace(scenario, duration=duration)
     if dt is not None:
         scenario = scenario.with_options(dt=dt)
     modes = ("ignored", "considered")
@@ -93,11 +97,12 @@ def _checkout(commit: str, where: Path) -> Path:
     return where
 
 
-def _run(tree: Path, out: Path, names: list[str], dt: float | None) -> None:
+def _run(tree: Path, out: Path, names: list[str], dt: float | None,
+         duration: float | None) -> None:
     out.mkdir(parents=True)
     env = {**os.environ, "PYTHONPATH": str(tree)}
     subprocess.run([sys.executable, "-c", CHILD, str(out), json.dumps(names), json.dumps(dt),
-                    str(tree)], check=True, env=env, cwd=tree)
+                    str(tree), json.dumps(duration)], check=True, env=env, cwd=tree)
 
 
 #: Arrays that are errors (differences of two quantities), with the scale of those quantities.
@@ -128,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="the commit after (default: this work tree as it is)")
     parser.add_argument("--only", nargs="+", choices=SCENARIOS, default=list(SCENARIOS))
     parser.add_argument("--dt", type=float, default=None, help="output step [s] of every run")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="only the first DURATION seconds of every run [s]")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="compare-commits-") as tmp:
         root = Path(tmp)
@@ -140,8 +147,8 @@ def main(argv: list[str] | None = None) -> int:
             else:
                 new_tree = _checkout(args.new, root / "new")
                 trees.append(new_tree)
-            _run(old_tree, root / "out-old", args.only, args.dt)
-            _run(new_tree, root / "out-new", args.only, args.dt)
+            _run(old_tree, root / "out-old", args.only, args.dt, args.duration)
+            _run(new_tree, root / "out-new", args.only, args.dt, args.duration)
         finally:
             for tree in trees:
                 subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",

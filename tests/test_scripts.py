@@ -35,7 +35,7 @@ def test_bench_batch():
 
 def test_compare_commits_finds_a_commit_equal_to_itself():
     out = _run(str(SCRIPTS / "compare_commits.py"), "HEAD", "HEAD", "--only", "paper-1",
-               "--dt", "0.05")
+               "--dt", "0.05", "--duration", "1")
     assert "paper-1-considered-batched" in out and "paper-1-ignored-single" in out
     assert "largest: 0.000e+00 -> equal" in out
 
