@@ -178,7 +178,8 @@ def test_collapsing_steps_report_the_singular_arm(robot: sr.Robot) -> None:
 
     The error-controlled plan shrinks its steps as the joint rates blow up, down to its
     floor, and goes on until the condition number passes its limit: a one-line
-    SingularityError at that time (the fixed-step plan stops there too, by drift).
+    SingularityError at that time (the fixed-step plan stops there too, by drift; in 2 ms
+    steps, 9.6 s CPU, at t = 9.4020 s as in 1 ms steps, 21 s CPU).
     """
     scenario = replace(load_scenario("paper-3"), duration=10.0)
     with pytest.raises(sr.SingularityError) as info:
@@ -187,7 +188,7 @@ def test_collapsing_steps_report_the_singular_arm(robot: sr.Robot) -> None:
     assert (exc.task, exc.arm) == ("arm2_ee", "arm2") and 9.3 < exc.time < 9.5
     assert "condition number" in str(exc) and "\n" not in str(exc)
     with pytest.raises(sr.SingularityError) as fixed:
-        sr.run(replace(scenario, tolerance=None), robot=robot)
+        sr.run(replace(scenario, tolerance=None).with_options(dt=0.002), robot=robot)
     assert abs(fixed.value.time - exc.time) < 0.01
 
 
