@@ -1,6 +1,6 @@
 """The dual-panda scenario on models/dual_panda: plan, replay, summary (both momentum modes).
 
-Run:  python scripts/dual_panda.py [--dt 0.01] [--out DIR]
+Run:  python scripts/dual_panda.py [--dt 0.01] [--duration 1] [--out DIR]
 """
 
 from _compare_scenario import main

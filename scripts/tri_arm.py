@@ -1,6 +1,6 @@
 """The tri-arm scenario on models/tri_arm: plan, replay, summary (both momentum modes).
 
-Run:  python scripts/tri_arm.py [--dt 0.01] [--out DIR]
+Run:  python scripts/tri_arm.py [--dt 0.01] [--duration 1] [--out DIR]
 """
 
 from _compare_scenario import main

@@ -152,8 +152,10 @@ def test_readme_command_reproduces_the_urdf(model: str, tmp_path: Path,
 
 @pytest.mark.parametrize("script", ["dual_panda.py", "tri_arm.py"])
 def test_robot_script_runs(script: str) -> None:
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / script)], capture_output=True,
-                          text=True, timeout=300)
+    # the first second of the scenario: the script runs and prints its summary (the full
+    # scenarios' numbers are the compares' above)
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / script), "--duration", "1"],
+                          capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert "considered" in done.stdout and "max |error| arm1_ee x [mm]" in done.stdout
 
