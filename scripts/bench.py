@@ -16,6 +16,7 @@ Run:  python scripts/bench.py [--scenario paper-3] [--momentum considered] [--re
       python scripts/bench.py --duration                # cost vs duration (5, 10, 20 s)
       python scripts/bench.py --versus-dof              # cost vs DOF (paper, dual Panda, 3 arms)
       python scripts/bench.py --batch [--points 100]    # runs/min of the paper-2 force sweep
+      python scripts/bench.py --versus-dof --seconds 1  # the first second of each (a smoke test)
       python scripts/bench.py --versus OLD_TREE --rounds 5  # this tree against another
                                                 # checkout (e.g. git worktree add OLD_TREE REV):
                                                 # child processes alternated, medians, new/old
@@ -215,13 +216,20 @@ def versus_duration(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> None
               "per simulated second")
 
 
-def versus_dof(dt: float, repeat: int, tolerance: float | None) -> None:
-    """Cost per plan step and per output sample for robots of growing DOF."""
+def versus_dof(dt: float, repeat: int, tolerance: float | None,
+               seconds: float | None = None) -> None:
+    """Cost per plan step and per output sample for robots of growing DOF.
+
+    ``seconds``: only the first seconds of each scenario [s] (default: all of it).
+    """
     print(f"cost versus DOF (momentum considered, output dt = {dt} s, best of {repeat})")
     print(f"  {'scenario':12s}{'joints':>7s}{'nv':>4s}{'steps':>7s}{'total [s]':>11s}"
           f"{'µs/step':>9s}{'µs/step/nv':>12s}")
     for name in DOF_SCENARIOS:
-        scenario = sr.load_scenario(name).with_options("considered", dt)
+        scenario = sr.load_scenario(name)
+        if seconds is not None:
+            scenario = replace(scenario, duration=seconds)
+        scenario = scenario.with_options("considered", dt)
         if tolerance is not None:
             scenario = replace(scenario, tolerance=tolerance)
         robot = sr.load_robot(scenario.robot)
@@ -270,6 +278,8 @@ def main() -> None:
     parser.add_argument("--fixed", action="store_true", help="also the fixed-step path")
     parser.add_argument("--duration", action="store_true", help="cost versus duration")
     parser.add_argument("--versus-dof", action="store_true", help="cost versus DOF")
+    parser.add_argument("--seconds", type=float, help="only the first SECONDS of each "
+                        "scenario [s] (a smoke test of the script; default: all of it)")
     parser.add_argument("--batch", action="store_true", help="batch throughput (runs/min)")
     parser.add_argument("--points", type=int, default=100,
                         help="force magnitudes of the batch sweep (x 2 modes)")
@@ -293,7 +303,10 @@ def main() -> None:
                                 "run": "s"})
         return
 
-    scenario = sr.load_scenario(args.scenario).with_options(args.momentum, args.dt)
+    scenario = sr.load_scenario(args.scenario)
+    if args.seconds is not None:
+        scenario = replace(scenario, duration=args.seconds)
+    scenario = scenario.with_options(args.momentum, args.dt)
     if args.tolerance is not None:
         scenario = replace(scenario, tolerance=args.tolerance)
     robot = sr.load_robot(scenario.robot)
@@ -308,7 +321,7 @@ def main() -> None:
     if args.duration:
         versus_duration(scenario, robot, args.repeat)
     if args.versus_dof:
-        versus_dof(args.dt, args.repeat, args.tolerance)
+        versus_dof(args.dt, args.repeat, args.tolerance, args.seconds)
     if args.batch:
         batch(args.points, args.workers, args.tolerance)
 

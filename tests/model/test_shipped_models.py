@@ -164,11 +164,12 @@ def test_bench_versus_dof_runs() -> None:
     """scripts/bench.py: its default report (stages of paper-3) and the cost-versus-DOF table.
 
     One run of the script checks both (it prints the default report before the table; a
-    separate smoke test of the default report alone would run it a second time).
+    separate smoke test of the default report alone would run it a second time); the first
+    second of each scenario.
     """
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--versus-dof",
-                           "--dt", "0.02", "--repeat", "1"], capture_output=True, text=True,
-                          timeout=300)
+                           "--dt", "0.02", "--repeat", "1", "--seconds", "1"],
+                          capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     report, table = done.stdout.split("cost versus DOF", 1)
     for stage in ("plan", "torques", "replay", "total"):
