@@ -7,6 +7,7 @@ load of the machine.
 
     python scripts/bench_batch.py                 # the study as shipped (dt = 1 ms, 18 runs)
     python scripts/bench_batch.py --dt 0.01       # coarser and faster
+    python scripts/bench_batch.py --dt 0.02 --points 1 --duration 1   # a smoke test
     python scripts/bench_batch.py --points 100 --tolerance 1e-6   # 200 runs, 1e-3 mm target
     python scripts/bench_batch.py --versus OLD_TREE --rounds 5    # against another checkout
 """
@@ -48,6 +49,8 @@ STUDY = Path(__file__).resolve().parent / "paper-2-force-study.toml"
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dt", type=float, help="override the study's time step [s]")
+    parser.add_argument("--duration", type=float,
+                        help="override the study's duration [s] (default: the scenario's)")
     parser.add_argument("--workers", type=int, default=2, help="pool size (default 2)")
     parser.add_argument("--points", type=int, help="force magnitudes (default: the study's 9)")
     parser.add_argument("--tolerance", type=float,
@@ -62,7 +65,8 @@ def main() -> None:
         from _versus import alternate, report
 
         passed = ["--workers", str(args.workers)]
-        for flag, value in (("--dt", args.dt), ("--points", args.points),
+        for flag, value in (("--dt", args.dt), ("--duration", args.duration),
+                            ("--points", args.points),
                             ("--tolerance", args.tolerance)):
             if value is not None:
                 passed += [flag, str(value)]
@@ -75,6 +79,8 @@ def main() -> None:
     data = tomllib.loads(STUDY.read_text(encoding="utf-8"))
     if args.dt is not None:
         data.setdefault("set", {})["dt"] = args.dt
+    if args.duration is not None:
+        data.setdefault("set", {})["duration"] = args.duration
     if args.tolerance is not None:
         data.setdefault("set", {})["planner.tolerance"] = args.tolerance
     if args.points is not None:

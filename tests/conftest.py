@@ -242,7 +242,7 @@ _COST = {
     "integrate/test_batched_runs.py::test_batched_redundant_arms_with_posture_equal_single_"
     "runs": 6,
     "integrate/test_stepping.py::test_batched_runs_equal_single_runs": 8,
-    "test_scripts.py::test_bench_batch": 10,
+    "test_scripts.py::test_bench_batch": 4,
     "runs/test_batch.py::test_cli_scheduler_runs_on_a_dask_cluster": 8,
     "model/test_shipped_models.py::test_bench_versus_dof_runs": 7,
     "integrate/test_stepping.py::test_internal_steps_agree_with_fixed_steps": 14,

@@ -25,10 +25,11 @@ def test_reproduce_paper(tmp_path):
 
 
 def test_bench_batch():
-    # 1 force magnitude x 2 modes = 2 runs (the study's 9 x 2 = 18, or 2 x 2, only take
-    # longer): every path (one after the other, serial runner with the two runs advanced
-    # together, 2 workers with a run each) still runs and prints its line
-    out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02", "--points", "1")
+    # 1 force magnitude x 2 modes = 2 runs of 1 s (the study's 9 x 2 = 18 runs of 5 s, or
+    # 2 x 2, only take longer): every path (one after the other, serial runner with the two
+    # runs advanced together, 2 workers with a run each) still runs and prints its line
+    out = _run(str(SCRIPTS / "bench_batch.py"), "--dt", "0.02", "--points", "1",
+               "--duration", "1")
     assert "runs/min" in out and "speed-up with 2 workers" in out
     assert "runs advanced together vs one after the other" in out
 
