@@ -323,6 +323,16 @@ def _check_grid(duration: float, dt: float, where: str) -> None:
         raise ScenarioError(f"{where}: {exc}") from None
 
 
+def robot_ref(robot: str, base_dir: Path | None) -> str | Path:
+    """A ``robot`` entry resolved: a relative file path against ``base_dir``, a name as is.
+
+    Used for the scenario's ``robot`` and for ``replay.robot``.
+    """
+    if Path(robot).suffix and not Path(robot).is_absolute() and base_dir is not None:
+        return (base_dir / robot).resolve()
+    return robot
+
+
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
                        base_dir: Path | None = None) -> Scenario:
     """Build a :class:`Scenario` from a parsed TOML table.
@@ -333,18 +343,16 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     Args:
         data: The table.
         source: Name used in error messages (the file path).
-        base_dir: Folder that relative paths (robot, load tables, trajectory files) are
-            resolved against; relative table and trajectory paths use the current
-            directory when it is ``None``.
+        base_dir: Folder that relative paths (robot, replay.robot, load tables, trajectory
+            files) are resolved against; relative table and trajectory paths use the
+            current directory when it is ``None``.
 
     Raises:
         ScenarioError: On any invalid key or value.
     """
     check_nesting(data, source, ScenarioError)
     table = validate_scenario(data, source)
-    robot: str | Path = table.robot
-    if Path(robot).suffix and not Path(robot).is_absolute() and base_dir is not None:
-        robot = (base_dir / robot).resolve()
+    robot = robot_ref(table.robot, base_dir)
     _check_grid(table.duration, table.dt, f"{source}: dt")
 
     def context(where: str) -> BuildContext:
@@ -411,7 +419,8 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
                              tuple(r.start.base_velocity),
                              None if r.start.joints is None else tuple(r.start.joints)),
             controller=ControllerSpec(c.type, c.kp, c.kd, c.rate_hz, c.saturate,
-                                      c.noise_joints, c.noise_rates, c.seed))
+                                      c.noise_joints, c.noise_rates, c.seed),
+            robot=None if r.robot is None else robot_ref(r.robot, base_dir))
     scenario = Scenario(
         name=table.name if table.name is not None else Path(source).stem,
         robot=robot,

@@ -321,6 +321,7 @@ class ControllerTable(TableModel):
 class ReplayTable(TableModel):
     """``[replay]``: a plant that differs from the plan, and feedback."""
 
+    robot: Annotated[str, AfterValidator(_robot)] | None = None
     perturb: PerturbTable = Field(default_factory=lambda: PerturbTable.model_construct())
     loads: list[ReplayLoadTable] = []
     start: ReplayStartTable = Field(default_factory=lambda: ReplayStartTable.model_construct())

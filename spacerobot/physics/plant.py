@@ -2,6 +2,10 @@
 
 A :class:`ReplaySpec` says how the real system differs from what the plan assumed:
 
+* ``robot`` — another URDF (or built-in model) of the same joint structure: the same
+  root link, the same joint names in the same order with the same types and parents, the
+  task and load frames present (:func:`check_same_structure`); its masses, inertias and
+  link lengths may differ. The perturbation below applies on top of it;
 * :class:`Perturbation` — the inertias: a global scale of every body's mass and of its
   rotational inertia about its CoM, a CoM offset [m] (in the body's joint frame), and per
   body (named by a link: the rigid body its joint carries, fixed children merged) the same
@@ -21,12 +25,13 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ScenarioError
+from ..errors import ScenarioError, SpaceRobotError
 from ..model.robot import Robot
 from ..motion.loads import Load, LoadSet
 from .limits import per_joint
@@ -133,16 +138,19 @@ class ReplaySpec:
     """How the replay's plant differs from the plan (``[replay]``).
 
     Attributes:
-        perturb: Inertia errors.
+        perturb: Inertia errors (on top of ``robot``'s inertias).
         loads: Load errors and extra loads.
         start: Initial-state errors.
         controller: Feedback.
+        robot: The plant's URDF path or built-in model name, loaded with the scenario's
+            ``robot_options`` (``None``: the plan's robot).
     """
 
     perturb: Perturbation = field(default_factory=Perturbation)
     loads: tuple[LoadError, ...] = ()
     start: StartError = field(default_factory=StartError)
     controller: ControllerSpec = field(default_factory=ControllerSpec)
+    robot: str | Path | None = None
 
     def to_dict(self, load_table: Callable[[Load], dict[str, Any]]) -> dict[str, Any]:
         """The ``[replay]`` table (every key, so that study axes find them)."""
@@ -172,7 +180,7 @@ class ReplaySpec:
                 controller[key] = list(value) if isinstance(value, tuple) else value
         if c.noise_joints != 0.0 or c.noise_rates != 0.0:
             controller["seed"] = c.seed
-        return {
+        out: dict[str, Any] = {
             "perturb": {"mass_scale": p.mass_scale, "inertia_scale": p.inertia_scale,
                         "com_offset": list(p.com_offset),
                         "links": [{"link": b.link, "mass_scale": b.mass_scale,
@@ -180,6 +188,9 @@ class ReplaySpec:
                                    "com_offset": list(b.com_offset)} for b in p.links]},
             "loads": loads, "start": start, "controller": controller,
         }
+        if self.robot is not None:  # (absent when not given: the same runs hash the same)
+            out["robot"] = str(self.robot)
+        return out
 
 
 def body_links(robot: Robot) -> dict[str, int]:
@@ -192,6 +203,64 @@ def body_links(robot: Robot) -> dict[str, int]:
                 out[frame.name] = jid
                 break
     return out
+
+
+def joint_type(robot: Robot, jid: int) -> str:
+    """The URDF type of joint ``jid``: ``revolute``, ``continuous`` or ``prismatic``."""
+    name = robot.model.joints[jid].shortname()
+    if "Unbounded" in name:
+        return "continuous"
+    if name.startswith("JointModelR"):
+        return "revolute"
+    if name.startswith("JointModelP"):
+        return "prismatic"
+    return name.removeprefix("JointModel")
+
+
+def check_same_structure(robot: Robot, other: Robot, frames: Sequence[tuple[str, str]] = (),
+                         where: str = "scenario") -> None:
+    """Refuse a plant whose joint structure is not the plan's robot's.
+
+    The same root link (the satellite, on the free-flyer root joint), the same joints in the
+    same order, each with the same name, type and parent joint, and every frame of
+    ``frames`` (``(frame, what uses it)``, e.g. ``("arm1_ee", "tasks[0]")``) present.
+
+    Raises:
+        ScenarioError: ``WHERE: replay.robot: FILE: ...``, naming the first difference
+            (expected vs found).
+    """
+    at = f"{where}: replay.robot: {other.source or 'model'}"
+    if other.root_link != robot.root_link:
+        raise ScenarioError(f"{at}: root link (satellite) expected '{robot.root_link}', found "
+                            f"'{other.root_link}'")
+    mine, theirs = robot.model, other.model
+
+    def parent(model: pin.Model, jid: int) -> str:
+        return str(model.names[model.parents[jid]])
+
+    for jid in range(2, max(mine.njoints, theirs.njoints)):
+        k = jid - 2
+        if jid >= theirs.njoints:
+            raise ScenarioError(f"{at}: joint {k}: expected '{mine.names[jid]}' "
+                                f"({joint_type(robot, jid)}), found none (the file has "
+                                f"{other.nj} joints, the plan's robot {robot.nj})")
+        if jid >= mine.njoints:
+            raise ScenarioError(f"{at}: joint {k}: found '{theirs.names[jid]}' "
+                                f"({joint_type(other, jid)}), which the plan's robot has not "
+                                f"(it has {robot.nj} joints)")
+        expected = (mine.names[jid], joint_type(robot, jid))
+        found = (theirs.names[jid], joint_type(other, jid))
+        if expected != found:
+            raise ScenarioError(f"{at}: joint {k}: expected '{expected[0]}' ({expected[1]}), "
+                                f"found '{found[0]}' ({found[1]})")
+        if parent(mine, jid) != parent(theirs, jid):
+            raise ScenarioError(f"{at}: joint {k} '{expected[0]}': expected on joint "
+                                f"'{parent(mine, jid)}', found on '{parent(theirs, jid)}'")
+    for name, what in frames:
+        if not theirs.existFrame(name):
+            raise ScenarioError(f"{at}: no frame '{name}' (of {what}); frames: "
+                                + ", ".join(f.name for f in theirs.frames
+                                            if f.name != "universe"))
 
 
 def perturbed_inertia(inertia: pin.Inertia, mass_scale: float, inertia_scale: float,
@@ -311,7 +380,8 @@ def start_state(robot: Robot, q0: np.ndarray, v0: np.ndarray, start: StartError,
 
 
 def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps: bool,
-                 where: str = "scenario") -> tuple[Robot, LoadSet]:
+                 where: str = "scenario", load: Callable[[str | Path], Robot] | None = None,
+                 frames: Sequence[tuple[str, str]] = ()) -> tuple[Robot, LoadSet]:
     """The checked plant of ``spec`` and its actual loads (what :func:`spacerobot.run` uses).
 
     Args:
@@ -320,10 +390,15 @@ def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps:
         planned: The planned loads.
         steps: Whether the run has internal steps (a tolerance; a controller needs them).
         where: The scenario file, for error messages.
+        load: Loads ``spec.robot`` (the scenario's robot loader, with its
+            ``robot_options``); needed when ``spec.robot`` is given.
+        frames: The task frames, ``(frame, what uses it)``, that ``spec.robot`` must have
+            (the planned loads' frames are added).
 
     Raises:
         ScenarioError: On a controller without internal steps, gains or start joints of the
-            wrong length, an unknown link, load name or frame.
+            wrong length, an unknown link, load name or frame, a ``robot`` that cannot be
+            loaded or whose structure differs from the plan's robot.
     """
     c = spec.controller
     if c.type != "none" and not steps:
@@ -340,7 +415,17 @@ def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps:
                             "a rate_hz (it is drawn at the ticks)")
     if spec.start.joints is not None:
         start_state(robot, robot.configuration(), np.zeros(robot.nv), spec.start, where)
-    plant = plant_robot(robot, spec.perturb, where)
+    base = robot
+    if spec.robot is not None:
+        if load is None:
+            raise ValueError("replay_plant: give the loader of replay.robot (load=...)")
+        try:
+            base = load(spec.robot)
+        except SpaceRobotError as exc:
+            raise ScenarioError(f"{where}: replay.robot: {exc}") from exc
+        check_same_structure(robot, base, [*frames, *((ld.frame, f"loads[{i}]")
+                                                      for i, ld in enumerate(planned))], where)
+    plant = plant_robot(base, spec.perturb, where)
     for k, err in enumerate(spec.loads):
         if err.extra is not None:
             plant.frame_id(err.extra.frame, where=f"{where}: replay.loads[{k}].frame")

@@ -41,7 +41,14 @@ from ..physics.limits import JointLimits, joint_limits, per_joint
 from ..physics.momentum import about_origin_rows, centroidal_map
 from ..physics.plant import replay_plant, start_state
 from ..planning.ik import joint_box, solve_ik, task_errors
-from ..planning.planner import MOMENTUM_MODES, Plan, Planner, grid_size, plan_many
+from ..planning.planner import (
+    MOMENTUM_MODES,
+    Plan,
+    Planner,
+    grid_size,
+    plan_many,
+    task_frame_id,
+)
 from .executability import executability
 from .progress import StageProgress, stage
 from .results import Result
@@ -298,8 +305,11 @@ class RunSetup:
         q0: Initial configuration.
         outputs: ``"all"`` or ``"summary"`` (see :func:`run`).
         limits: The joints' actuator limits (given or the URDF's).
-        plant: The robot the replay runs on (``robot`` unless ``[replay.perturb]``).
+        plant: The robot the replay runs on (``robot`` unless ``[replay]`` gives a
+            ``robot`` or a ``perturb``).
         actual: The loads that act in the replay (``loads`` unless ``[replay]``).
+        plant_frames: The tracked frames' indices in the plant's model (``None``: the
+            planner's).
     """
 
     scenario: Scenario
@@ -311,6 +321,7 @@ class RunSetup:
     limits: JointLimits | None = None
     plant: Robot | None = None
     actual: LoadSet | None = None
+    plant_frames: list[int] | None = None
 
     def replay(self, plan: Plan, tau: np.ndarray, torque: PiecewiseCubic | None,
                progress: Callable[[int], None] | None = None, max_steps: int | None = None,
@@ -395,8 +406,8 @@ class RunSetup:
         From its plan, torques (and their splines, if any), replay and its feedback
         controller (if any).
         """
-        result = _result(self.scenario, self.plant or self.robot, self.planner, plan, tau,
-                         residual, sim, self.outputs, torque)
+        result = _result(self.scenario, self.robot, self.planner, plan, tau, residual, sim,
+                         self.outputs, torque, self.plant, self.plant_frames)
         limits = self.limits or joint_limits(self.robot, self.scenario.limits,
                                              _source(self.scenario))
         result.meta["executability"] = executability(
@@ -467,10 +478,17 @@ def prepare(
 
         check_joint_axes(robot, source)
     limits = joint_limits(robot, scenario.limits, source)
-    plant, actual = robot, loads
+    plant, actual, plant_frames = robot, loads, None
     if scenario.replay is not None:
-        plant, actual = replay_plant(robot, scenario.replay, scenario.loads,
-                                     scenario.tolerance is not None, source)
+        options = scenario.robot_options
+
+        def load(ref: str | Path) -> Robot:  # (as the scenario's robot is loaded)
+            return cache.robot(ref, options) if cache is not None else options.load(ref)
+        plant, actual = replay_plant(
+            robot, scenario.replay, scenario.loads, scenario.tolerance is not None, source,
+            load, [(str(task.frame), f"tasks[{i}]") for i, task in enumerate(scenario.tasks)])
+        plant_frames = [task_frame_id(plant, task, f"{source}: replay.robot")
+                        for task in scenario.tasks]
     q0 = (cache.initial_configuration(robot, scenario) if cache is not None
           else initial_configuration(robot, scenario))
     if robot.plane is not None:
@@ -478,12 +496,18 @@ def prepare(
 
         check_run(robot, scenario.tasks, loads, q0, scenario.initial.momentum,
                   np.linspace(0.0, scenario.duration, min(samples, 1001)), source)
-    return RunSetup(scenario, robot, loads, planner, q0, outputs, limits, plant, actual)
+    return RunSetup(scenario, robot, loads, planner, q0, outputs, limits, plant, actual,
+                    plant_frames)
 
 
 def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau: np.ndarray,
             residual: np.ndarray, sim: Replay, outputs: str,
-            torque: PiecewiseCubic | None = None) -> Result:
+            torque: PiecewiseCubic | None = None, plant: Robot | None = None,
+            plant_frames: list[int] | None = None) -> Result:
+    """The :class:`Result` of a run: the plan on ``robot``, the replay on ``plant``.
+
+    ``plant_frames`` are the tracked frames in the plant's model (default: the planner's).
+    """
     frame_ids = planner.frame_ids
     refs = [task.trajectory.sample(plan.t) for task in scenario.tasks]
     desired = np.stack([ref.position for ref in refs], axis=1)
@@ -491,7 +515,8 @@ def _result(scenario: Scenario, robot: Robot, planner: Planner, plan: Plan, tau:
     oriented = any(ref.rotation is not None and task.tracks_full_orientation
                    for ref, task in zip(refs, scenario.tasks))
     simulated, sim_rot, momentum_simulated = _frame_states(
-        robot, frame_ids, sim.q, sim.v if full else None, rotations=oriented)
+        plant or robot, frame_ids if plant_frames is None else plant_frames, sim.q,
+        sim.v if full else None, rotations=oriented)
     rot_err = np.full((len(plan.t), len(refs)), np.nan)
     for i, (ref, task) in enumerate(zip(refs, scenario.tasks)):
         if ref.rotation is not None and task.tracks_full_orientation:

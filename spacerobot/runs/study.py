@@ -42,6 +42,7 @@ import itertools
 import json
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -179,7 +180,7 @@ def _with_file_contents(data: Any, key: str = "") -> Any:
     """A copy of ``data`` with the paths of the files it reads replaced by their digests."""
     if isinstance(data, dict):
         out = {k: _with_file_contents(v, k) for k, v in data.items()}
-        if "robot" in out and key == "":
+        if "robot" in out and key in ("", "replay"):  # the scenario's and replay.robot
             out["robot"] = _file_digest(data["robot"])
         if data.get("type") in ("table", "function") and "file" in data:
             out["file"] = _file_digest(data["file"])
@@ -487,7 +488,8 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
 
 def _robot_path(path: PathKey, value: Any, base_dir: Path | None) -> Any:
     """A relative URDF path given in the study is relative to the study file."""
-    if path == ("robot",) and isinstance(value, str) and base_dir is not None:
+    if path in (("robot",), ("replay", "robot")) and isinstance(value, str) \
+            and base_dir is not None:
         p = Path(value)
         if p.suffix and not p.is_absolute():
             return str((base_dir / p).resolve())
@@ -557,7 +559,8 @@ def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
                     robots[robot_key] = scenario.robot_options.load(scenario.robot)
                 except SpaceRobotError as exc:
                     raise StudyError(f"{where}: {exc}") from exc
-            check_scenario(scenario, robots[robot_key], where)
+            check_scenario(scenario, robots[robot_key], where,
+                           _cached_loader(robots, scenario.robot_options))
         except SpaceRobotError as exc:
             raise StudyError(str(exc)) from exc
         full = scenario.to_dict()
@@ -569,6 +572,16 @@ def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
         seen[digest] = index
         runs.append(RunSpec(index, digest, values, full, base_source))
     return runs
+
+
+def _cached_loader(robots: dict[str, Any], options: Any) -> Callable[[str | Path], Any]:
+    """A robot loader with ``options`` that keeps what it loads in ``robots`` (by file)."""
+    def load(ref: str | Path) -> Any:
+        key = f"{ref}{options!r}"
+        if key not in robots:
+            robots[key] = options.load(ref)
+        return robots[key]
+    return load
 
 
 def _copy_along(table: dict[str, Any], paths: list[PathKey]) -> dict[str, Any]:
@@ -595,8 +608,11 @@ def _show(values: dict[str, Any]) -> str:
     return ", ".join(f"{k}={v!r}" for k, v in values.items())
 
 
-def check_scenario(scenario: Scenario, robot: Any, where: str) -> None:
+def check_scenario(scenario: Scenario, robot: Any, where: str,
+                   load: Callable[[str | Path], Any] | None = None) -> None:
     """Check a scenario against its robot without planning (frames, loads, joint counts).
+
+    ``load`` loads ``replay.robot`` (default: with the scenario's ``robot_options``).
 
     Raises:
         SpaceRobotError: The first problem found (unknown frame, wrong number of joints...).
@@ -619,7 +635,9 @@ def check_scenario(scenario: Scenario, robot: Any, where: str) -> None:
 
     joint_limits(robot, scenario.limits, where)
     if scenario.replay is not None:
-        replay_plant(robot, scenario.replay, scenario.loads, scenario.tolerance is not None, where)
+        replay_plant(robot, scenario.replay, scenario.loads, scenario.tolerance is not None,
+                     where, load or scenario.robot_options.load,
+                     [(str(t.frame), f"tasks[{i}]") for i, t in enumerate(tasks)])
 
 
 def load_study(path: str | Path) -> Study:
