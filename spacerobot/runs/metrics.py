@@ -186,3 +186,24 @@ register_metric("limit_ratio",
                 "largest |τ| / effort or |θ̇| / velocity limit of the plan")
 register_metric("tau_feedback_peak", _feedback_peak, "N·m or N", "peak |feedback torque|")
 register_metric("tau_feedback_rms", _feedback_rms, "N·m or N", "rms feedback torque")
+
+
+def saturation_share(result: Any) -> float | None:
+    """The share of the replay's samples at which some joint's applied torque is at its limit.
+
+    Only for a replay that saturates (``[replay.controller] saturate = true``; its
+    ``meta["saturation"]`` holds the effort limits [N·m or N], ``None`` for a joint without
+    one). Otherwise ``None``, an empty cell (as ``tau_feedback_peak`` without a
+    controller), not NaN or 0: the torques are not held to the limits then (they may pass
+    them: see ``executable``), so "at the limit" is not defined.
+    """
+    info = result.meta.get("saturation")
+    applied = result.arrays.get("tau_applied")
+    if info is None or applied is None or not len(applied):
+        return None
+    limit = np.array([np.inf if x is None else x for x in info["effort"]], dtype=float)
+    return float(np.mean(np.any(np.abs(applied) >= limit, axis=1)))
+
+
+register_metric("saturation_share", saturation_share, "",
+                "share of the replay's samples with a joint torque at its limit")

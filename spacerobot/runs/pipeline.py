@@ -416,6 +416,9 @@ class RunSetup:
             feedback, applied = control.on_grid(plan.t, sim.q, sim.v, tau)
             result.arrays["tau_feedback"] = feedback
             result.arrays["tau_applied"] = applied
+            if control.limit is not None:  # saturate: the limits the torques were clipped to
+                result.meta["saturation"] = {"effort": [
+                    float(x) if math.isfinite(x) else None for x in control.limit]}
         return result
 
 

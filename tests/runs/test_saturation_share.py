@@ -1,0 +1,55 @@
+"""Issue 16: the batch metric ``saturation_share`` (a replay's samples with a torque at its
+limit), counted a second way from the commanded torques."""
+
+from __future__ import annotations
+
+import copy
+import warnings
+
+import numpy as np
+import pytest
+import tomllib
+
+import spacerobot as sr
+from spacerobot.inputs.scenario import SCENARIO_DIR, scenario_from_dict
+from spacerobot.runs.metrics import metric_of, result_metrics
+
+PAPER3 = tomllib.loads((SCENARIO_DIR / "paper-3.toml").read_text())
+PD = {"type": "joint-pd", "kp": 200.0, "kd": 20.0, "rate_hz": 100.0}
+
+
+def _run(limits: dict | None, **controller) -> sr.Result:
+    data = copy.deepcopy(PAPER3)
+    data.update(dt=0.002, planner={"max_step": 0.02},
+                replay={"loads": [{"name": "satellite", "scale": 1.2}],
+                        "controller": {**PD, **controller}})
+    if limits is not None:
+        data["limits"] = limits
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.SpaceRobotWarning)  # (not executable)
+        return sr.run(scenario_from_dict(data), outputs="summary")
+
+
+def test_the_share_equals_a_count_of_the_clipped_commands():
+    free = _run(None)
+    peaks = np.abs(free.arrays["tau_applied"]).max(axis=0)
+    effort = [float(0.9 * peaks[0]), 100.0, 100.0, float(0.99 * peaks[3])]
+    held = _run({"effort": effort}, saturate=True)
+    share = result_metrics(held)["saturation_share"]
+    # independently: the commanded torque (planned + feedback) at or beyond the limit
+    commanded = held.arrays["tau"] + held.arrays["tau_feedback"]
+    clipped = np.any(np.abs(commanded) >= np.array(effort), axis=1)
+    assert share == np.count_nonzero(clipped) / len(clipped)
+    assert 0.05 < share < 0.95
+    reached = np.abs(held.arrays["tau_applied"]).max(axis=0)
+    assert reached[0] == effort[0] and reached[3] == effort[3]  # held at the limits
+    assert reached[1] < effort[1] and reached[2] < effort[2]
+    assert held.meta["saturation"] == {"effort": effort}
+    assert metric_of("saturation_share").axis_label("saturation_share") == \
+        "share of the replay's samples with a joint torque at its limit"
+
+
+def test_no_share_without_saturation_and_zero_below_the_limits():
+    assert "saturation_share" not in result_metrics(_run({"effort": 0.01}))  # not saturating
+    assert "saturation" not in _run(None).meta
+    assert result_metrics(_run(None, saturate=True))["saturation_share"] == 0.0  # 100 N·m
