@@ -44,7 +44,8 @@ def _in_flags(exc: SpaceRobotError, args: argparse.Namespace) -> SpaceRobotError
     words = {"resume=True": "--resume", "save_results=True": "--save-results",
              "(package_dirs:": "(--package-dir:", "to package_dirs": "with --package-dir",
              "pass the URDF as robot": "pass the URDF (--robot)",
-             "give that key as hue": "give that key as --hue"}
+             "give that key as hue": "give that key as --hue",
+             "plot kind ": "--kind ", "draw kind ": "draw --kind "}
     command = getattr(args, "command", None)
     out_roles = ("output folder", "output file") + (
         ("figures folder",) if command == "plot" else ())

@@ -1,8 +1,11 @@
-"""Study plots: a metric against a swept value, one line per value of another key.
+"""Study plots: a metric against a swept value, one line per value of another key, or its
+distribution per value of a key.
 
 :func:`plot_study` reads a study's ``summary.csv`` and draws the common "metric vs swept
 value per mode" figure with matplotlib (no pyplot, no display needed); runs that did not
-finish are left out and counted. Axis labels carry names and units: a metric's from the
+finish are left out and counted. :func:`plot_distribution` draws one box (or violin) of a
+metric per value of a key (e.g. the momentum mode of a study with random plant errors);
+runs without a value of the metric (an empty cell) are left out and counted. Axis labels carry names and units: a metric's from the
 metric registry (:mod:`spacerobot.runs.metrics`), a swept key's from the scenario key it
 sets (``dt [s]``, ``force [N]``...; a ``scale`` axis is a plain factor). Either axis may be
 logarithmic; points that a log axis cannot show (values ≤ 0) are counted and said.
@@ -13,7 +16,7 @@ from __future__ import annotations
 import json
 import re
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -31,12 +34,23 @@ class StudyPlot:
         series: Per line: its hue value (``None`` without ``hue``), x and y values.
         not_ok: Runs of the summary left out because they failed.
         not_positive: Points of finished runs a log axis cannot show (x or y ≤ 0).
+        artists: A distribution's matplotlib artists (``boxplot``'s or ``violinplot``'s
+            dict: ``"boxes"`` or ``"bodies"`` hold one per group); ``None`` for lines.
+        no_value: Finished runs left out of a distribution for an empty cell.
+        empty: Groups of a distribution with no value (not drawn).
     """
 
     figure: Any
     series: list[tuple[str | None, list[float], list[float]]]
     not_ok: int
     not_positive: int = 0
+    artists: dict[str, Any] | None = None
+    no_value: int = 0
+    empty: list[str] = field(default_factory=list)
+
+
+#: What ``batch-plot`` can draw: lines against a swept value, or distributions per group.
+PLOT_KINDS = ("line", "box", "violin")
 
 
 def _numeric(rows: list[dict[str, str]], column: str, columns: list[str]) -> list[float]:
@@ -153,6 +167,104 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None, *,
     return StudyPlot(figure=figure, series=series, not_ok=not_ok, not_positive=not_positive)
 
 
+def check_kind(kind: str) -> str:
+    """A plot kind of :data:`PLOT_KINDS`.
+
+    Raises:
+        BatchError: On another one (the message lists the valid kinds).
+    """
+    if kind not in PLOT_KINDS:
+        raise BatchError(f"plot kind {kind!r} unknown; valid: {', '.join(PLOT_KINDS)}")
+    return kind
+
+
+def plot_distribution(out_dir: str | Path, y: str, by: str | None = None, *,
+                      kind: str = "box", logy: bool = False) -> StudyPlot:
+    """One box (or violin) of column ``y`` of a study summary per value of column ``by``.
+
+    Args:
+        out_dir: The study's output folder (``spacerobot batch --out``).
+        y: A numeric metric column (``ee_err_mm.arm1_ee``, ``saturation_share``...).
+        by: A column whose values get one box each, in the order they first appear
+            (``momentum``); ``None``: one box of every finished run.
+        kind: ``"box"`` or ``"violin"``.
+        logy: A logarithmic y axis.
+
+    Raises:
+        BatchError: On an unknown kind or column, a non-numeric cell of ``y``, no finished
+            run, or a violin of fewer than two distinct values (its density is not defined).
+    """
+    check_kind(kind)
+    if kind == "line":
+        raise BatchError("plot_distribution draws kind 'box' or 'violin'; for 'line' use "
+                         "plot_study")
+    try:
+        from matplotlib.figure import Figure
+    except ImportError:
+        raise BatchError("batch-plot needs matplotlib: pip install 'spacerobot[batch]'") from None
+
+    columns, rows = load_summary(out_dir)
+    for option, column in (("y", y), ("hue", by)):
+        if column is not None and column not in columns:
+            raise BatchError(f"{Path(out_dir) / 'summary.csv'}: {option} {column!r} is not a "
+                             f"column; columns: {', '.join(columns)}")
+    ok = [row for row in rows if row["status"] == "ok"]
+    if not ok:
+        raise BatchError(f"{out_dir}: no run of the summary finished (all {len(rows)} failed)")
+    groups: dict[str, list[float]] = {}
+    no_value = 0
+    for row in ok:
+        values = groups.setdefault(row[by] if by else "all runs", [])
+        if row[y] == "":
+            no_value += 1
+            continue
+        values.extend(_numeric([row], y, columns))
+    empty = [key for key, values in groups.items() if not values]
+    drawn = {key: values for key, values in groups.items() if values}
+    if not drawn:
+        raise BatchError(f"{Path(out_dir) / 'summary.csv'}: no finished run has a value of "
+                         f"{y!r} ({no_value} empty cells)")
+    if kind == "violin":
+        for key, values in drawn.items():
+            if len(set(values)) < 2:
+                raise BatchError(f"{y} of {by or 'the runs'} = {key}: a violin needs at least "
+                                 f"2 different values, got {len(values)} run(s) at "
+                                 f"{values[0]:g}; draw kind 'box'")
+    figure = Figure(figsize=(6.4, 4.2), layout="constrained")
+    axes = figure.add_subplot()
+    data = list(drawn.values())
+    positions = list(range(1, len(data) + 1))
+    if kind == "box":
+        artists = axes.boxplot(data, positions=positions)
+    else:
+        artists = axes.violinplot(data, positions=positions, showmedians=True)
+    axes.set_xticks(positions, [str(key) for key in drawn])
+    study = _study(out_dir)
+    if by:
+        axes.set_xlabel(_label(by, study))
+    axes.set_ylabel(_label(y, study))
+    if logy:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", "Data has no positive values")
+            axes.set_yscale("log", nonpositive="mask")
+    axes.grid(True, axis="y", alpha=0.3, which="both" if logy else "major")
+    not_ok = len(rows) - len(ok)
+    not_positive = sum(1 for values in data for v in values if logy and v <= 0)
+    notes = [f"{not_ok} failed runs not shown"] if not_ok else []
+    if no_value:
+        notes.append(f"{no_value} runs without a value not shown")
+    if empty:
+        notes.append(f"no value for {by} = {', '.join(empty)}")
+    if not_positive:
+        notes.append(f"{not_positive} points ≤ 0 not shown on the log axis")
+    if notes:
+        axes.set_title("; ".join(notes), fontsize="small")
+    series = [(key, [float(p)] * len(values), values)
+              for p, (key, values) in zip(positions, drawn.items())]
+    return StudyPlot(figure=figure, series=series, not_ok=not_ok, not_positive=not_positive,
+                     artists=artists, no_value=no_value, empty=empty)
+
+
 def _label(column: str, study: dict[str, Any] | None = None) -> str:
     """Axis label of a summary column: a metric's name and unit, a swept key's unit.
 
@@ -174,12 +286,16 @@ def _label(column: str, study: dict[str, Any] | None = None) -> str:
     return column
 
 
-def default_plot_path(out_dir: str | Path, x: str, y: str) -> Path:
-    """``out_dir/plot-Y-vs-X.png`` with the column names made file-name safe."""
+def default_plot_path(out_dir: str | Path, x: str | None, y: str, kind: str = "line") -> Path:
+    """``out_dir/plot-Y-vs-X.png`` (a distribution: ``plot-Y-KIND[-by-X].png``, ``x`` its
+    group column) with the column names made file-name safe."""
     def safe(text: str) -> str:
         return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_")
 
-    return Path(out_dir) / f"plot-{safe(y)}-vs-{safe(x)}.png"
+    if kind != "line":
+        by = f"-by-{safe(x)}" if x else ""
+        return Path(out_dir) / f"plot-{safe(y)}-{kind}{by}.png"
+    return Path(out_dir) / f"plot-{safe(y)}-vs-{safe(str(x))}.png"
 
 
 def save_figure(figure: Any, path: str | Path) -> Path:

@@ -302,3 +302,90 @@ def test_batch_plot_says_the_points_a_log_axis_cannot_show(study, capsys):
     assert main(["batch-plot", str(study), "--x", "dt", "--y", "final_base.z", "--hue",
                  "momentum", "--logy"]) == 0
     assert "note: 4 points ≤ 0 are not shown on the log axis" in capsys.readouterr().out
+
+
+# -- batch-plot distributions (issue 16) --------------------------------------------------------
+def _summary(folder: Path, rows: list[tuple[str, str, str]]) -> Path:
+    """A study folder holding only a summary.csv: (momentum, status, saturation_share)."""
+    folder.mkdir()
+    lines = ["run,hash,momentum,status,saturation_share"]
+    lines += [f"{k},h{k},{m},{status},{value}" for k, (m, status, value) in enumerate(rows)]
+    (folder / "summary.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return folder
+
+
+@pytest.mark.parametrize("kind, key", [("box", "boxes"), ("violin", "bodies")])
+def test_batch_plot_draws_one_distribution_per_hue_value(tmp_path, kind, key):
+    folder = _summary(tmp_path / "s", [
+        ("a", "ok", "0.1"), ("b", "ok", "0.2"), ("a", "ok", "0.3"), ("c", "ok", "0.4"),
+        ("b", "ok", "0.6"), ("c", "ok", "0.5"), ("a", "ok", "0.2")])
+    plot = sr.plot_distribution(folder, "saturation_share", "momentum", kind=kind)
+    assert len(plot.artists[key]) == 3  # a, b, c: in the order they first appear
+    (ax,) = plot.figure.axes
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["a", "b", "c"]
+    assert {hue: y for hue, _, y in plot.series} == {"a": [0.1, 0.3, 0.2], "b": [0.2, 0.6],
+                                                     "c": [0.4, 0.5]}
+    medians = (plot.artists["medians"] if kind == "box"
+               else plot.artists["cmedians"].get_segments())
+    got = [float(np.asarray(m.get_ydata() if kind == "box" else m)[0].ravel()[-1])
+           for m in medians]
+    assert got == pytest.approx([0.2, 0.4, 0.45], rel=1e-12)
+    image = tmp_path / f"{kind}.png"
+    assert main(["batch-plot", str(folder), "--kind", kind, "--y", "saturation_share",
+                 "--hue", "momentum", "--out", str(image)]) == 0
+    assert image.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_batch_plot_box_of_a_study_has_the_metric_label(study):
+    plot = sr.plot_distribution(study, "ee_err_mm.arm1_ee", "momentum", logy=True)
+    assert len(plot.artists["boxes"]) == 2  # ignored, considered
+    (ax,) = plot.figure.axes
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["ignored", "considered"]
+    assert ax.get_ylabel() == "largest replayed end-effector error arm1_ee [mm]"
+    assert (ax.get_xlabel(), ax.get_yscale()) == ("momentum", "log")
+    values = {hue: y for hue, _, y in plot.series}
+    assert min(values["ignored"]) > 1.0 and max(values["considered"]) < 1e-4
+    assert main(["batch-plot", str(study), "--kind", "box", "--y", "final_base.x"]) == 0
+    path = study / "plot-final_base.x-box.png"  # one box of every run
+    assert path.is_file()
+    path.unlink()  # (the fixture's folder is shared)
+
+
+def test_batch_plot_distributions_count_what_they_leave_out(tmp_path, capsys):
+    folder = _summary(tmp_path / "s", [
+        ("ignored", "ok", "0.25"), ("ignored", "ok", "0.5"), ("ignored", "ok", ""),
+        ("considered", "ok", "0.0"), ("considered", "failed", ""), ("considered", "ok", "0.1"),
+        ("none", "ok", "")])
+    plot = sr.plot_distribution(folder, "saturation_share", "momentum", kind="violin")
+    assert len(plot.artists["bodies"]) == 2 and plot.empty == ["none"]
+    assert (plot.not_ok, plot.no_value) == (1, 2)
+    title = plot.figure.axes[0].get_title()
+    assert title == ("1 failed runs not shown; 2 runs without a value not shown; "
+                     "no value for momentum = none")
+    assert plot.figure.axes[0].get_ylabel() == \
+        "share of the replay's samples with a joint torque at its limit"
+    assert main(["batch-plot", str(folder), "--kind", "box", "--y", "saturation_share",
+                 "--hue", "momentum"]) == 0
+    out = capsys.readouterr().out
+    assert "note: 2 runs without a value of saturation_share are not plotted" in out
+    assert "note: no run with momentum = none has a value of saturation_share" in out
+    assert (folder / "plot-saturation_share-box-by-momentum.png").is_file()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--kind", "bar", "--y", "saturation_share"],
+     "--kind 'bar' unknown; valid: line, box, violin"),
+    (["--y", "saturation_share"], "batch-plot: --kind line needs --x KEY"),
+    (["--kind", "box", "--x", "run", "--y", "saturation_share"],
+     "batch-plot: --x is for --kind line; --kind box draws --y per value of --hue"),
+    (["--kind", "violin", "--y", "saturation_share", "--hue", "run"],
+     "saturation_share of run = 0: a violin needs at least 2 different values, got 1 run(s) "
+     "at 0.25; draw --kind 'box'"),
+    (["--kind", "box", "--y", "nope", "--hue", "momentum"], "--y 'nope' is not a column"),
+])
+def test_batch_plot_distribution_errors_are_one_line(tmp_path, capsys, argv, message):
+    folder = _summary(tmp_path / "s", [("ignored", "ok", "0.25"), ("considered", "ok", "0.5")])
+    capsys.readouterr()
+    assert main(["batch-plot", str(folder), *argv]) == 2
+    assert message in _one_line_error(capsys)
+    assert [p.name for p in folder.iterdir()] == ["summary.csv"]  # no figure written
