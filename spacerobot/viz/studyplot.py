@@ -1,13 +1,13 @@
-"""Study plots: a metric against a swept value, one line per value of another key, or its
-distribution per value of a key.
+"""Study plots: a metric against a swept value, or its distribution per value of a key.
 
 :func:`plot_study` reads a study's ``summary.csv`` and draws the common "metric vs swept
 value per mode" figure with matplotlib (no pyplot, no display needed); runs that did not
 finish are left out and counted. :func:`plot_distribution` draws one box (or violin) of a
 metric per value of a key (e.g. the momentum mode of a study with random plant errors);
-runs without a value of the metric (an empty cell) are left out and counted. Axis labels carry names and units: a metric's from the
-metric registry (:mod:`spacerobot.runs.metrics`), a swept key's from the scenario key it
-sets (``dt [s]``, ``force [N]``...; a ``scale`` axis is a plain factor). Either axis may be
+runs without a value of the metric (an empty cell) are left out and counted. Axis labels
+carry names and units: a metric's from the metric registry
+(:mod:`spacerobot.runs.metrics`), a swept key's from the scenario key it sets (``dt
+[s]``, ``force [N]``...; a ``scale`` axis is a plain factor). Either axis may be
 logarithmic; points that a log axis cannot show (values ≤ 0) are counted and said.
 """
 
@@ -287,8 +287,11 @@ def _label(column: str, study: dict[str, Any] | None = None) -> str:
 
 
 def default_plot_path(out_dir: str | Path, x: str | None, y: str, kind: str = "line") -> Path:
-    """``out_dir/plot-Y-vs-X.png`` (a distribution: ``plot-Y-KIND[-by-X].png``, ``x`` its
-    group column) with the column names made file-name safe."""
+    """``out_dir/plot-Y-vs-X.png``, the column names made file-name safe.
+
+    A distribution's (``kind`` box or violin) is ``plot-Y-KIND-by-X.png`` (``x``: its
+    group column; ``plot-Y-KIND.png`` without one).
+    """
     def safe(text: str) -> str:
         return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_")
 

@@ -7,7 +7,6 @@ import copy
 import warnings
 
 import numpy as np
-import pytest
 import tomllib
 
 import spacerobot as sr
