@@ -58,13 +58,14 @@ def add_batch_parsers(sub: Any) -> None:
     p.add_argument("dir", metavar="DIR", type=Path, help="output folder of 'spacerobot batch'")
     p.add_argument("--kind", default="line", metavar="KIND",
                    help="line (METRIC against --x, one line per --hue value; the default), "
-                   "box or violin (one per --hue value)")
-    p.add_argument("--x", metavar="KEY", help="numeric column for the x axis (--kind line)")
+                   "box or violin (one per --hue value, per --x value if given)")
+    p.add_argument("--x", metavar="KEY", help="numeric column for the x axis (--kind line; "
+                   "box, violin: a column whose values are the categories along x)")
     p.add_argument("--y", required=True, metavar="METRIC", help="numeric metric column")
     p.add_argument("--hue", metavar="KEY", help="one line (box, violin) per value of this column")
     p.add_argument("--out", type=Path, metavar="FILE",
                    help="image file (default: DIR/plot-METRIC-vs-KEY.png; box and violin: "
-                   "DIR/plot-METRIC-KIND-by-KEY.png)")
+                   "DIR/plot-METRIC-KIND-by-HUE-per-X.png)")
     p.add_argument("--logx", action="store_true", help="logarithmic x axis")
     p.add_argument("--logy", action="store_true", help="logarithmic y axis")
 
@@ -139,21 +140,20 @@ def _cmd_batch_plot(args: argparse.Namespace) -> int:
         out = args.out if args.out is not None else default_plot_path(args.dir, args.x, args.y)
         plot = plot_study(args.dir, args.x, args.y, args.hue, logx=args.logx, logy=args.logy)
     else:
-        for flag, given in (("--x", args.x is not None), ("--logx", args.logx)):
-            if given:
-                raise BatchError(f"batch-plot: {flag} is for --kind line; --kind {kind} draws "
-                                 "--y per value of --hue (no x axis)")
-        out = args.out if args.out is not None else default_plot_path(args.dir, args.hue,
-                                                                      args.y, kind)
-        plot = plot_distribution(args.dir, args.y, args.hue, kind=kind, logy=args.logy)
+        if args.logx:
+            raise BatchError(f"batch-plot: --logx is for --kind line; --kind {kind} has "
+                             "categories along x (the values of --x)")
+        out = args.out if args.out is not None else default_plot_path(
+            args.dir, args.x, args.y, kind, args.hue)
+        plot = plot_distribution(args.dir, args.y, args.hue, x=args.x, kind=kind,
+                                 logy=args.logy)
     path = save_figure(plot.figure, out)
     if plot.not_ok:
         print(f"note: {plot.not_ok} runs that did not finish are not plotted")
     if plot.no_value:
         print(f"note: {plot.no_value} runs without a value of {args.y} are not plotted")
     if plot.empty:
-        print(f"note: no run with {args.hue} = {', '.join(plot.empty)} has a value of "
-              f"{args.y} (not drawn)")
+        print(f"note: no run of {'; '.join(plot.empty)} has a value of {args.y} (not drawn)")
     if plot.not_positive:
         print(f"note: {plot.not_positive} points ≤ 0 are not shown on the log axis")
     print(f"wrote {path}")

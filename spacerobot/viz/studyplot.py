@@ -34,17 +34,19 @@ class StudyPlot:
         series: Per line: its hue value (``None`` without ``hue``), x and y values.
         not_ok: Runs of the summary left out because they failed.
         not_positive: Points of finished runs a log axis cannot show (x or y ≤ 0).
-        artists: A distribution's matplotlib artists (``boxplot``'s or ``violinplot``'s
-            dict: ``"boxes"`` or ``"bodies"`` hold one per group); ``None`` for lines.
+        artists: A distribution's matplotlib artists by ``boxplot``'s or ``violinplot``'s
+            names, as lists (``"boxes"`` or ``"bodies"`` hold one per group); ``None`` for
+            lines.
         no_value: Finished runs left out of a distribution for an empty cell.
-        empty: Groups of a distribution with no value (not drawn).
+        empty: Groups of a distribution with no value (not drawn), named
+            ``"x = ..., hue = ..."``.
     """
 
     figure: Any
     series: list[tuple[str | None, list[float], list[float]]]
     not_ok: int
     not_positive: int = 0
-    artists: dict[str, Any] | None = None
+    artists: dict[str, list[Any]] | None = None
     no_value: int = 0
     empty: list[str] = field(default_factory=list)
 
@@ -179,20 +181,28 @@ def check_kind(kind: str) -> str:
 
 
 def plot_distribution(out_dir: str | Path, y: str, by: str | None = None, *,
-                      kind: str = "box", logy: bool = False) -> StudyPlot:
+                      x: str | None = None, kind: str = "box", logy: bool = False,
+                      ) -> StudyPlot:
     """One box (or violin) of column ``y`` of a study summary per value of column ``by``.
+
+    With ``x`` too, the values of ``x`` are categories along the x axis and each holds one
+    box per value of ``by`` side by side (coloured per ``by``, with a legend). Values come
+    in the order they first appear in the summary.
 
     Args:
         out_dir: The study's output folder (``spacerobot batch --out``).
         y: A numeric metric column (``ee_err_mm.arm1_ee``, ``saturation_share``...).
-        by: A column whose values get one box each, in the order they first appear
-            (``momentum``); ``None``: one box of every finished run.
+        by: A column whose values get one box each (``momentum``); ``None``: one box of
+            every finished run (per ``x`` value).
+        x: A column whose values are the categories of the x axis (``feedback``), or
+            ``None``.
         kind: ``"box"`` or ``"violin"``.
         logy: A logarithmic y axis.
 
     Raises:
         BatchError: On an unknown kind or column, a non-numeric cell of ``y``, no finished
-            run, or a violin of fewer than two distinct values (its density is not defined).
+            run, no value of ``y``, or a violin of fewer than two distinct values (its
+            density is not defined).
     """
     check_kind(kind)
     if kind == "line":
@@ -200,26 +210,33 @@ def plot_distribution(out_dir: str | Path, y: str, by: str | None = None, *,
                          "plot_study")
     try:
         from matplotlib.figure import Figure
+        from matplotlib.patches import Patch
     except ImportError:
         raise BatchError("batch-plot needs matplotlib: pip install 'spacerobot[batch]'") from None
 
     columns, rows = load_summary(out_dir)
-    for option, column in (("y", y), ("hue", by)):
+    for option, column in (("y", y), ("hue", by), ("x", x)):
         if column is not None and column not in columns:
             raise BatchError(f"{Path(out_dir) / 'summary.csv'}: {option} {column!r} is not a "
                              f"column; columns: {', '.join(columns)}")
     ok = [row for row in rows if row["status"] == "ok"]
     if not ok:
         raise BatchError(f"{out_dir}: no run of the summary finished (all {len(rows)} failed)")
-    groups: dict[str, list[float]] = {}
+    cat, sub = (x, by) if x else (by, None)  # the categories along x, the boxes within one
+    groups: dict[tuple[str | None, str | None], list[float]] = {}
     no_value = 0
     for row in ok:
-        values = groups.setdefault(row[by] if by else "all runs", [])
+        values = groups.setdefault((row[cat] if cat else None, row[sub] if sub else None), [])
         if row[y] == "":
             no_value += 1
             continue
         values.extend(_numeric([row], y, columns))
-    empty = [key for key, values in groups.items() if not values]
+
+    def name(key: tuple[str | None, str | None]) -> str:
+        parts = [f"{c} = {v}" for c, v in zip((cat, sub), key) if c is not None]
+        return ", ".join(parts) or "all runs"
+
+    empty = [name(key) for key, values in groups.items() if not values]
     drawn = {key: values for key, values in groups.items() if values}
     if not drawn:
         raise BatchError(f"{Path(out_dir) / 'summary.csv'}: no finished run has a value of "
@@ -227,40 +244,61 @@ def plot_distribution(out_dir: str | Path, y: str, by: str | None = None, *,
     if kind == "violin":
         for key, values in drawn.items():
             if len(set(values)) < 2:
-                raise BatchError(f"{y} of {by or 'the runs'} = {key}: a violin needs at least "
-                                 f"2 different values, got {len(values)} run(s) at "
-                                 f"{values[0]:g}; draw kind 'box'")
+                raise BatchError(f"{y} of {name(key)}: a violin needs at least 2 different "
+                                 f"values, got {len(values)} run(s) at {values[0]:g}; draw "
+                                 "kind 'box'")
+    cats = list(dict.fromkeys(k[0] for k in groups))
+    hues = list(dict.fromkeys(k[1] for k in groups))
+    width = 0.8 / len(hues)
     figure = Figure(figsize=(6.4, 4.2), layout="constrained")
     axes = figure.add_subplot()
-    data = list(drawn.values())
-    positions = list(range(1, len(data) + 1))
-    if kind == "box":
-        artists = axes.boxplot(data, positions=positions)
-    else:
-        artists = axes.violinplot(data, positions=positions, showmedians=True)
-    axes.set_xticks(positions, [str(key) for key in drawn])
+    artists: dict[str, list[Any]] = {}
+    series = []
+    for j, hue in enumerate(hues):
+        keys = [key for key in drawn if key[1] == hue]
+        if not keys:
+            continue
+        data = [drawn[key] for key in keys]
+        positions = [cats.index(key[0]) + 1 + (j - (len(hues) - 1) / 2) * width for key in keys]
+        color = f"C{j % 10}" if sub else None
+        if kind == "box":
+            made = axes.boxplot(data, positions=positions, widths=0.85 * width,
+                                patch_artist=color is not None)
+            for box in made["boxes"] if color else ():
+                box.set_facecolor(color)
+        else:
+            made = axes.violinplot(data, positions=positions, widths=0.85 * width,
+                                   showmedians=True)
+            for body in made["bodies"] if color else ():
+                body.set_facecolor(color)
+        for part, value in made.items():
+            artists.setdefault(part, []).extend(value if isinstance(value, list) else [value])
+        series += [(name(key), [p] * len(v), v) for key, p, v in zip(keys, positions, data)]
+    axes.set_xticks(range(1, len(cats) + 1),
+                    [str(c) for c in cats] if cat else ["all runs"])
     study = _study(out_dir)
-    if by:
-        axes.set_xlabel(_label(by, study))
+    if cat:
+        axes.set_xlabel(_label(cat, study))
     axes.set_ylabel(_label(y, study))
+    if sub:
+        axes.legend([Patch(facecolor=f"C{j % 10}") for j in range(len(hues))],
+                    [f"{by} = {h}" for h in hues])
     if logy:
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "Data has no positive values")
             axes.set_yscale("log", nonpositive="mask")
     axes.grid(True, axis="y", alpha=0.3, which="both" if logy else "major")
     not_ok = len(rows) - len(ok)
-    not_positive = sum(1 for values in data for v in values if logy and v <= 0)
+    not_positive = sum(1 for values in drawn.values() for v in values if logy and v <= 0)
     notes = [f"{not_ok} failed runs not shown"] if not_ok else []
     if no_value:
         notes.append(f"{no_value} runs without a value not shown")
     if empty:
-        notes.append(f"no value for {by} = {', '.join(empty)}")
+        notes.append(f"no value for {'; '.join(empty)}")
     if not_positive:
         notes.append(f"{not_positive} points ≤ 0 not shown on the log axis")
     if notes:
         axes.set_title("; ".join(notes), fontsize="small")
-    series = [(key, [float(p)] * len(values), values)
-              for p, (key, values) in zip(positions, drawn.items())]
     return StudyPlot(figure=figure, series=series, not_ok=not_ok, not_positive=not_positive,
                      artists=artists, no_value=no_value, empty=empty)
 
@@ -286,18 +324,19 @@ def _label(column: str, study: dict[str, Any] | None = None) -> str:
     return column
 
 
-def default_plot_path(out_dir: str | Path, x: str | None, y: str, kind: str = "line") -> Path:
+def default_plot_path(out_dir: str | Path, x: str | None, y: str, kind: str = "line",
+                      hue: str | None = None) -> Path:
     """``out_dir/plot-Y-vs-X.png``, the column names made file-name safe.
 
-    A distribution's (``kind`` box or violin) is ``plot-Y-KIND-by-X.png`` (``x``: its
-    group column; ``plot-Y-KIND.png`` without one).
+    A distribution's (``kind`` box or violin) is ``plot-Y-KIND[-by-HUE][-per-X].png``.
     """
     def safe(text: str) -> str:
         return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_")
 
     if kind != "line":
-        by = f"-by-{safe(x)}" if x else ""
-        return Path(out_dir) / f"plot-{safe(y)}-{kind}{by}.png"
+        by = f"-by-{safe(hue)}" if hue else ""
+        per = f"-per-{safe(x)}" if x else ""
+        return Path(out_dir) / f"plot-{safe(y)}-{kind}{by}{per}.png"
     return Path(out_dir) / f"plot-{safe(y)}-vs-{safe(str(x))}.png"
 
 

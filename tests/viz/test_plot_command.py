@@ -323,13 +323,16 @@ def test_batch_plot_draws_one_distribution_per_hue_value(tmp_path, kind, key):
     assert len(plot.artists[key]) == 3  # a, b, c: in the order they first appear
     (ax,) = plot.figure.axes
     assert [t.get_text() for t in ax.get_xticklabels()] == ["a", "b", "c"]
-    assert {hue: y for hue, _, y in plot.series} == {"a": [0.1, 0.3, 0.2], "b": [0.2, 0.6],
-                                                     "c": [0.4, 0.5]}
-    medians = (plot.artists["medians"] if kind == "box"
-               else plot.artists["cmedians"].get_segments())
-    got = [float(np.asarray(m.get_ydata() if kind == "box" else m)[0].ravel()[-1])
-           for m in medians]
-    assert got == pytest.approx([0.2, 0.4, 0.45], rel=1e-12)
+    assert {hue: y for hue, _, y in plot.series} == {
+        "momentum = a": [0.1, 0.3, 0.2], "momentum = b": [0.2, 0.6], "momentum = c": [0.4, 0.5]}
+    assert [pos[0] for _, pos, _ in plot.series] == [1.0, 2.0, 3.0]  # at the ticks
+    assert ax.get_legend() is None
+    if kind == "box":
+        got = [float(m.get_ydata()[0]) for m in plot.artists["medians"]]
+    else:
+        (lines,) = plot.artists["cmedians"]
+        got = [float(seg[0][1]) for seg in lines.get_segments()]
+    assert got == pytest.approx([0.2, 0.4, 0.45], rel=1e-12)  # the groups' medians
     image = tmp_path / f"{kind}.png"
     assert main(["batch-plot", str(folder), "--kind", kind, "--y", "saturation_share",
                  "--hue", "momentum", "--out", str(image)]) == 0
@@ -344,11 +347,44 @@ def test_batch_plot_box_of_a_study_has_the_metric_label(study):
     assert ax.get_ylabel() == "largest replayed end-effector error arm1_ee [mm]"
     assert (ax.get_xlabel(), ax.get_yscale()) == ("momentum", "log")
     values = {hue: y for hue, _, y in plot.series}
-    assert min(values["ignored"]) > 1.0 and max(values["considered"]) < 1e-4
+    assert min(values["momentum = ignored"]) > 1.0 and max(values["momentum = considered"]) < 1e-4
     assert main(["batch-plot", str(study), "--kind", "box", "--y", "final_base.x"]) == 0
     path = study / "plot-final_base.x-box.png"  # one box of every run
     assert path.is_file()
     path.unlink()  # (the fixture's folder is shared)
+
+
+@pytest.mark.parametrize("kind, key", [("box", "boxes"), ("violin", "bodies")])
+def test_batch_plot_groups_hue_values_within_x_categories(tmp_path, kind, key):
+    """--x feedback --hue momentum: per x category, one distribution per hue value."""
+    folder = tmp_path / "s"
+    folder.mkdir()
+    lines = ["run,hash,momentum,feedback,status,err"]
+    values = {("ignored", "none"): [9.0, 11.0], ("considered", "none"): [8.0, 10.0],
+              ("ignored", "pd"): [3.0, 4.0], ("considered", "pd"): [0.5, 0.7, 0.6]}
+    k = 0
+    for (mode, feedback), errs in values.items():
+        for err in errs:
+            lines.append(f"{k},h{k},{mode},{feedback},ok,{err}")
+            k += 1
+    (folder / "summary.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    plot = sr.plot_distribution(folder, "err", "momentum", x="feedback", kind=kind)
+    assert len(plot.artists[key]) == 4
+    (ax,) = plot.figure.axes
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["none", "pd"]
+    assert ax.get_xlabel() == "feedback"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "momentum = ignored", "momentum = considered"]
+    got = {name: (pos[0], y) for name, pos, y in plot.series}
+    assert got == {"feedback = none, momentum = ignored": (0.8, [9.0, 11.0]),
+                   "feedback = pd, momentum = ignored": (1.8, [3.0, 4.0]),
+                   "feedback = none, momentum = considered": (1.2, [8.0, 10.0]),
+                   "feedback = pd, momentum = considered": (2.2, [0.5, 0.7, 0.6])}
+    colors = {tuple(np.asarray(a.get_facecolor()).ravel()[:3]) for a in plot.artists[key]}
+    assert len(colors) == 2  # one per hue value
+    assert main(["batch-plot", str(folder), "--kind", kind, "--x", "feedback", "--hue",
+                 "momentum", "--y", "err"]) == 0
+    assert (folder / f"plot-err-{kind}-by-momentum-per-feedback.png").is_file()
 
 
 def test_batch_plot_distributions_count_what_they_leave_out(tmp_path, capsys):
@@ -357,7 +393,7 @@ def test_batch_plot_distributions_count_what_they_leave_out(tmp_path, capsys):
         ("considered", "ok", "0.0"), ("considered", "failed", ""), ("considered", "ok", "0.1"),
         ("none", "ok", "")])
     plot = sr.plot_distribution(folder, "saturation_share", "momentum", kind="violin")
-    assert len(plot.artists["bodies"]) == 2 and plot.empty == ["none"]
+    assert len(plot.artists["bodies"]) == 2 and plot.empty == ["momentum = none"]
     assert (plot.not_ok, plot.no_value) == (1, 2)
     title = plot.figure.axes[0].get_title()
     assert title == ("1 failed runs not shown; 2 runs without a value not shown; "
@@ -368,7 +404,7 @@ def test_batch_plot_distributions_count_what_they_leave_out(tmp_path, capsys):
                  "--hue", "momentum"]) == 0
     out = capsys.readouterr().out
     assert "note: 2 runs without a value of saturation_share are not plotted" in out
-    assert "note: no run with momentum = none has a value of saturation_share" in out
+    assert "note: no run of momentum = none has a value of saturation_share (not drawn)" in out
     assert (folder / "plot-saturation_share-box-by-momentum.png").is_file()
 
 
@@ -376,8 +412,8 @@ def test_batch_plot_distributions_count_what_they_leave_out(tmp_path, capsys):
     (["--kind", "bar", "--y", "saturation_share"],
      "--kind 'bar' unknown; valid: line, box, violin"),
     (["--y", "saturation_share"], "batch-plot: --kind line needs --x KEY"),
-    (["--kind", "box", "--x", "run", "--y", "saturation_share"],
-     "batch-plot: --x is for --kind line; --kind box draws --y per value of --hue"),
+    (["--kind", "box", "--logx", "--y", "saturation_share"],
+     "batch-plot: --logx is for --kind line; --kind box has categories along x"),
     (["--kind", "violin", "--y", "saturation_share", "--hue", "run"],
      "saturation_share of run = 0: a violin needs at least 2 different values, got 1 run(s) "
      "at 0.25; draw --kind 'box'"),
