@@ -263,7 +263,8 @@ def plot_distribution(out_dir: str | Path, y: str, by: str | None = None, *,
         color = f"C{j % 10}" if sub else None
         if kind == "box":
             made = axes.boxplot(data, positions=positions, widths=0.85 * width,
-                                patch_artist=color is not None)
+                                patch_artist=color is not None,
+                                medianprops={"color": "black"} if color else None)
             for box in made["boxes"] if color else ():
                 box.set_facecolor(color)
         else:

@@ -52,3 +52,25 @@ def test_no_share_without_saturation_and_zero_below_the_limits():
     assert "saturation_share" not in result_metrics(_run({"effort": 0.01}))  # not saturating
     assert "saturation" not in _run(None).meta
     assert result_metrics(_run(None, saturate=True))["saturation_share"] == 0.0  # 100 N·m
+
+
+def test_the_shipped_uncertain_study_has_the_documented_shape():
+    from pathlib import Path
+
+    from spacerobot.runs.study import load_study
+
+    study = load_study(Path(__file__).resolve().parents[2] / "scripts" /
+                       "paper-3-uncertain-study.toml")
+    assert len(study.runs) == 64
+    assert study.labels == ["momentum", "feedback", "satellite_load", "ee1_load", "ee2_load",
+                            "mass", "inertia"]
+    for run in study.runs:
+        loads = [err["scale"] for err in run.scenario["replay"]["loads"]]
+        assert all(0.8 <= s <= 1.2 for s in loads) and len(loads) == 3
+        assert 0.95 <= run.scenario["replay"]["perturb"]["mass_scale"] <= 1.05
+    # the same draws for every momentum mode and feedback (paired comparisons)
+    draws = {}
+    for run in study.runs:
+        key = (run.values["momentum"], run.values["feedback"])
+        draws.setdefault(key, []).append(run.values["satellite_load"])
+    assert len(draws) == 4 and len({tuple(v) for v in draws.values()}) == 1
