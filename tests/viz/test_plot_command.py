@@ -302,3 +302,126 @@ def test_batch_plot_says_the_points_a_log_axis_cannot_show(study, capsys):
     assert main(["batch-plot", str(study), "--x", "dt", "--y", "final_base.z", "--hue",
                  "momentum", "--logy"]) == 0
     assert "note: 4 points ≤ 0 are not shown on the log axis" in capsys.readouterr().out
+
+
+# -- batch-plot distributions (issue 16) --------------------------------------------------------
+def _summary(folder: Path, rows: list[tuple[str, str, str]]) -> Path:
+    """A study folder holding only a summary.csv: (momentum, status, saturation_share)."""
+    folder.mkdir()
+    lines = ["run,hash,momentum,status,saturation_share"]
+    lines += [f"{k},h{k},{m},{status},{value}" for k, (m, status, value) in enumerate(rows)]
+    (folder / "summary.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return folder
+
+
+@pytest.mark.parametrize("kind, key", [("box", "boxes"), ("violin", "bodies")])
+def test_batch_plot_draws_one_distribution_per_hue_value(tmp_path, kind, key):
+    folder = _summary(tmp_path / "s", [
+        ("a", "ok", "0.1"), ("b", "ok", "0.2"), ("a", "ok", "0.3"), ("c", "ok", "0.4"),
+        ("b", "ok", "0.6"), ("c", "ok", "0.5"), ("a", "ok", "0.2")])
+    plot = sr.plot_distribution(folder, "saturation_share", "momentum", kind=kind)
+    assert len(plot.artists[key]) == 3  # a, b, c: in the order they first appear
+    (ax,) = plot.figure.axes
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["a", "b", "c"]
+    assert {hue: y for hue, _, y in plot.series} == {
+        "momentum = a": [0.1, 0.3, 0.2], "momentum = b": [0.2, 0.6], "momentum = c": [0.4, 0.5]}
+    assert [pos[0] for _, pos, _ in plot.series] == [1.0, 2.0, 3.0]  # at the ticks
+    assert ax.get_legend() is None
+    if kind == "box":
+        got = [float(m.get_ydata()[0]) for m in plot.artists["medians"]]
+    else:
+        (lines,) = plot.artists["cmedians"]
+        got = [float(seg[0][1]) for seg in lines.get_segments()]
+    assert got == pytest.approx([0.2, 0.4, 0.45], rel=1e-12)  # the groups' medians
+    image = tmp_path / f"{kind}.png"
+    assert main(["batch-plot", str(folder), "--kind", kind, "--y", "saturation_share",
+                 "--hue", "momentum", "--out", str(image)]) == 0
+    assert image.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_batch_plot_box_of_a_study_has_the_metric_label(study):
+    plot = sr.plot_distribution(study, "ee_err_mm.arm1_ee", "momentum", logy=True)
+    assert len(plot.artists["boxes"]) == 2  # ignored, considered
+    (ax,) = plot.figure.axes
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["ignored", "considered"]
+    assert ax.get_ylabel() == "largest replayed end-effector error arm1_ee [mm]"
+    assert (ax.get_xlabel(), ax.get_yscale()) == ("momentum", "log")
+    values = {hue: y for hue, _, y in plot.series}
+    assert min(values["momentum = ignored"]) > 1.0 and max(values["momentum = considered"]) < 1e-4
+    assert main(["batch-plot", str(study), "--kind", "box", "--y", "final_base.x"]) == 0
+    path = study / "plot-final_base.x-box.png"  # one box of every run
+    assert path.is_file()
+    path.unlink()  # (the fixture's folder is shared)
+
+
+@pytest.mark.parametrize("kind, key", [("box", "boxes"), ("violin", "bodies")])
+def test_batch_plot_groups_hue_values_within_x_categories(tmp_path, kind, key):
+    """--x feedback --hue momentum: per x category, one distribution per hue value."""
+    folder = tmp_path / "s"
+    folder.mkdir()
+    lines = ["run,hash,momentum,feedback,status,err"]
+    values = {("ignored", "none"): [9.0, 11.0], ("considered", "none"): [8.0, 10.0],
+              ("ignored", "pd"): [3.0, 4.0], ("considered", "pd"): [0.5, 0.7, 0.6]}
+    k = 0
+    for (mode, feedback), errs in values.items():
+        for err in errs:
+            lines.append(f"{k},h{k},{mode},{feedback},ok,{err}")
+            k += 1
+    (folder / "summary.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    plot = sr.plot_distribution(folder, "err", "momentum", x="feedback", kind=kind)
+    assert len(plot.artists[key]) == 4
+    (ax,) = plot.figure.axes
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["none", "pd"]
+    assert ax.get_xlabel() == "feedback"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "momentum = ignored", "momentum = considered"]
+    got = {name: (pos[0], y) for name, pos, y in plot.series}
+    assert got == {"feedback = none, momentum = ignored": (0.8, [9.0, 11.0]),
+                   "feedback = pd, momentum = ignored": (1.8, [3.0, 4.0]),
+                   "feedback = none, momentum = considered": (1.2, [8.0, 10.0]),
+                   "feedback = pd, momentum = considered": (2.2, [0.5, 0.7, 0.6])}
+    colors = {tuple(np.asarray(a.get_facecolor()).ravel()[:3]) for a in plot.artists[key]}
+    assert len(colors) == 2  # one per hue value
+    assert main(["batch-plot", str(folder), "--kind", kind, "--x", "feedback", "--hue",
+                 "momentum", "--y", "err"]) == 0
+    assert (folder / f"plot-err-{kind}-by-momentum-per-feedback.png").is_file()
+
+
+def test_batch_plot_distributions_count_what_they_leave_out(tmp_path, capsys):
+    folder = _summary(tmp_path / "s", [
+        ("ignored", "ok", "0.25"), ("ignored", "ok", "0.5"), ("ignored", "ok", ""),
+        ("considered", "ok", "0.0"), ("considered", "failed", ""), ("considered", "ok", "0.1"),
+        ("none", "ok", "")])
+    plot = sr.plot_distribution(folder, "saturation_share", "momentum", kind="violin")
+    assert len(plot.artists["bodies"]) == 2 and plot.empty == ["momentum = none"]
+    assert (plot.not_ok, plot.no_value) == (1, 2)
+    title = plot.figure.axes[0].get_title()
+    assert title == ("1 failed runs not shown; 2 runs without a value not shown; "
+                     "no value for momentum = none")
+    assert plot.figure.axes[0].get_ylabel() == \
+        "share of the replay's samples with a joint torque at its limit"
+    assert main(["batch-plot", str(folder), "--kind", "box", "--y", "saturation_share",
+                 "--hue", "momentum"]) == 0
+    out = capsys.readouterr().out
+    assert "note: 2 runs without a value of saturation_share are not plotted" in out
+    assert "note: no run of momentum = none has a value of saturation_share (not drawn)" in out
+    assert (folder / "plot-saturation_share-box-by-momentum.png").is_file()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--kind", "bar", "--y", "saturation_share"],
+     "--kind 'bar' unknown; valid: line, box, violin"),
+    (["--y", "saturation_share"], "batch-plot: --kind line needs --x KEY"),
+    (["--kind", "box", "--logx", "--y", "saturation_share"],
+     "batch-plot: --logx is for --kind line; --kind box has categories along x"),
+    (["--kind", "violin", "--y", "saturation_share", "--hue", "run"],
+     "saturation_share of run = 0: a violin needs at least 2 different values, got 1 run(s) "
+     "at 0.25; draw --kind 'box'"),
+    (["--kind", "box", "--y", "nope", "--hue", "momentum"], "--y 'nope' is not a column"),
+])
+def test_batch_plot_distribution_errors_are_one_line(tmp_path, capsys, argv, message):
+    folder = _summary(tmp_path / "s", [("ignored", "ok", "0.25"), ("considered", "ok", "0.5")])
+    capsys.readouterr()
+    assert main(["batch-plot", str(folder), *argv]) == 2
+    assert message in _one_line_error(capsys)
+    assert [p.name for p in folder.iterdir()] == ["summary.csv"]  # no figure written
