@@ -66,8 +66,29 @@ from .rowwise import compose_rows, cross, integrate_rows
 Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
 
 _SAFETY = 0.9
-#: Error estimates of :func:`integrate`: the embedded formula, or step doubling.
-ESTIMATES = ("embedded", "doubling")
+#: Error estimates of :func:`integrate`: the embedded formula, step doubling, or the
+#: Dormand-Prince 5(4) pair (a step of its own, see :data:`DP54_A`).
+ESTIMATES = ("embedded", "doubling", "dp54")
+#: Dormand-Prince 5(4) (``estimate="dp54"``): stage coefficients (row i: stage i + 2 from
+#: stages 1..i + 1), times, and the weights of the fifth-order solution minus those of the
+#: embedded fourth-order one. The fifth-order solution is kept (its seventh stage is the
+#: rate at the new state: no extra evaluation for the node); the difference estimates the
+#: fourth-order error, so the estimate is an upper bound of the kept solution's error.
+#: RKMK of order p needs the ``dexp⁻¹`` series to the |σ|^(p−2) term: for order 5 the |σ|³
+#: term, which is zero (B₃ = 0), so :func:`~spacerobot.integrate.lie.dexp_inv_rows` (to
+#: |σ|²) is exact enough (measured: halved steps divide the error by 26-30, going to 32).
+DP54_A = (
+    (1 / 5,),
+    (3 / 40, 9 / 40),
+    (44 / 45, -56 / 15, 32 / 9),
+    (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+    (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+    (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+)
+DP54_C = (1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
+DP54_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
+#: The rows of :data:`DP54_A` and :data:`DP54_E` as columns (stages, 1, 1) for broadcasting.
+_DP54_W = tuple(np.array(row)[:, None, None] for row in (*DP54_A, DP54_E))
 #: Step sizes live on the ladder dt·2^(k/_RUNGS): rounding differences in an error
 #: estimate (another BLAS, runs advanced together) then almost never change a step.
 _RUNGS = 16
@@ -557,9 +578,13 @@ class CubicBank:
         self._first = self.first.tolist()
         self._starts = [c.starts.tolist() for c in cubics]
 
-    def __call__(self, runs: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """Values (K, d) of the cubics of ``runs`` (K,) at the times ``t`` (K,) [s]."""
-        if len(runs) <= 4:  # a few rows: the piece of each by bisection (as the cubic's at())
+    def __call__(self, runs: np.ndarray, t: np.ndarray, few: int = 4) -> np.ndarray:
+        """Values (K, d) of the cubics of ``runs`` (K,) at the times ``t`` (K,) [s].
+
+        Up to ``few`` rows, the piece of each is found by bisection, else vectorised (the
+        same pieces).
+        """
+        if len(runs) <= few:  # a few rows: the piece of each by bisection (as the cubic's at())
             first, starts = self._first, self._starts
             idx = np.array([first[r] + max(bisect.bisect_right(starts[r], tk) - 1, 0)
                             for r, tk in zip(runs.tolist(), t.tolist())], dtype=int)
@@ -652,7 +677,7 @@ def integrate_runs(
     failed: dict[int, BaseException],
     on_nodes: BatchNodeHook | None = None,
     what: str = "integration",
-    prefetch: Callable[[np.ndarray, np.ndarray, np.ndarray], None] | None = None,
+    prefetch: Callable[..., None] | None = None,
     estimate: str = "embedded",
     progress: Callable[[int], None] | None = None,
     max_steps: int | None = None,
@@ -677,7 +702,8 @@ def integrate_runs(
         on_nodes: Called on accepted nodes (see :data:`BatchNodeHook`).
         what: Name for error messages.
         prefetch: Called before each step with the running runs and their stage times
-            (mid, end).
+            (mid, end); with ``"dp54"``, with the runs and the tuple of the six stage-time
+            arrays (N,) that the step then hands to ``rhs`` (the same objects).
         estimate: ``"embedded"`` or ``"doubling"`` (step doubling; without ``on_nodes``
             and ``prefetch``), see the module's description.
         progress: Called every few steps (and at the end) with the number of output
@@ -698,8 +724,11 @@ def integrate_runs(
     if estimate not in ESTIMATES:
         raise ValueError(f"estimate must be one of {', '.join(ESTIMATES)}, got {estimate!r}")
     doubling = estimate == "doubling" and not fixed
+    dp54 = estimate == "dp54" and not fixed
     if doubling and (on_nodes is not None or prefetch is not None):
         raise ValueError("integrate_runs: step doubling takes no on_nodes or prefetch")
+    if dp54 and on_nodes is not None:
+        raise ValueError("integrate_runs: estimate 'dp54' takes no on_nodes")
     h_cap = 2.0 * max_step if doubling else max_step  # a doubled step is two internal steps
     parts = [[(0.0, float(duration))] if fixed else segments(duration, bp) for bp in breakpoints]
     store = _NodeStore(n_runs, nv)
@@ -776,6 +805,33 @@ def integrate_runs(
         dy = sixth * (f_ + 2.0 * f2 + 2.0 * f3 + f4)
         return sigma_, dy, k4, f4
 
+    def dormand_prince(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray,
+                       f_: np.ndarray, h_: np.ndarray, t_: np.ndarray, t_end_: np.ndarray
+                       ) -> tuple:
+        """One Dormand-Prince 5(4) RKMK step of the rows (:data:`DP54_A`).
+
+        Returns ``(σ, Δy, q_new, v_new, f_new, k_new, e_q, e_y)``: the fifth-order step,
+        the state it reaches with its rates there (the seventh stage, at ``t_end_``) and
+        ``dexp⁻¹(σ) v_new``, and the estimate of the embedded fourth-order error.
+        """
+        hc_ = h_[:, None]
+        rates = np.empty((7, len(ids), nv + f_.shape[1]))  # [k | f] of the stages, combined
+        rates[0, :, :nv], rates[0, :, nv:] = v_, f_  # at once
+        q_s = v_s = f_s = k_s = s_ = d_ = None
+        times = tuple(t_end_ if c == 1.0 else t_ + c * h_ for c in DP54_C)
+        if prefetch is not None:
+            prefetch(ids, times)
+        for w, c, t_s in zip(_DP54_W, DP54_C, times):
+            # Σ w_j [k_j | f_j] over the stages so far, summed in stage order (each row alone)
+            sd = np.add.reduce(w * rates[:len(w)], axis=0) * hc_
+            s_, d_ = sd[:, :nv], sd[:, nv:]
+            q_s = integrate_rows(model, q_, s_)
+            v_s, f_s = rhs(ids, q_s, y_ + d_, t_s, "end" if c == 1.0 else "mid")
+            k_s = dexp_inv_rows(s_, v_s)
+            rates[len(w), :, :nv], rates[len(w), :, nv:] = k_s, f_s
+        err = np.add.reduce(_DP54_W[-1] * rates, axis=0) * hc_
+        return s_, d_, q_s, v_s, f_s, k_s, err[:, :nv], err[:, nv:]
+
     while True:
         if progress is not None and len(runs):
             shown += 1
@@ -832,7 +888,7 @@ def integrate_runs(
                 rows_mid.append(t_j + 0.5 * h_j)
             hh, t_next = np.array(rows_h), np.array(rows_next)
             t_end, t_mid = np.array(rows_end), np.array(rows_mid)
-        if prefetch is not None:
+        if prefetch is not None and not dp54:
             prefetch(runs, t_mid, t_end)
         ids = runs
         hc = hh[:, None]
@@ -848,6 +904,11 @@ def integrate_runs(
             evaluations[ids] += 11
             k5 = dexp_inv_rows(sigma, v5)
             k_a = dexp_inv_rows(sig_a, v_a)
+        elif dp54:  # the seventh stage is the new state's (FSAL)
+            sigma, dy, q_new, v5, f5, k5, e_q, e_y = dormand_prince(ids, q, y, v1, f1, hh, t,
+                                                                    t_end)
+            y_new = y + dy
+            evaluations[ids] += 6
         else:
             sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
             q_new, y_new = integrate_rows(model, q, sigma), y + dy
@@ -863,6 +924,8 @@ def integrate_runs(
             if doubling:
                 e_q = (compose_rows(sig_a, sigma) - sig_w) / 15.0
                 e_y = ((dy_a + dy_b) - dy_w) / 15.0
+            elif dp54:
+                pass  # (from the step)
             else:
                 e_q = (hc / 6.0) * (k4 - k5)
                 e_y = (hc / 6.0) * (f4 - f5)
@@ -971,7 +1034,7 @@ def integrate_runs(
                 t, v1, f1 = t.copy(), v1.copy(), f1.copy()
                 t[more] = a_seg[more]
                 v1[more], f1[more] = start_segments(more)
-            finished = np.setdiff1d(ended, more)
+            finished = np.setdiff1d(ended, more) if len(more) < len(ended) else ()
             if len(finished):
                 keep = np.ones(len(runs), dtype=bool)
                 keep[finished] = False

@@ -333,14 +333,22 @@ class Robot:
                 q[joint.idx_q + 1] = np.sin(values[k])
 
     def joints(self, q: np.ndarray) -> np.ndarray:
-        """Joint values (one per DOF, model order) of configuration ``q`` [rad] or [m]."""
-        out = np.empty(self.nj)
-        for k, jid in enumerate(range(2, self.model.njoints)):
-            joint = self.model.joints[jid]
-            if joint.nq == 1:
-                out[k] = q[joint.idx_q]
+        """Joint values (one per DOF, model order) of configuration ``q`` [rad] or [m].
+
+        ``q`` is one configuration (nq,) or many (N, nq) (then (N, nj) values).
+        """
+        slots = self.__dict__.get("_joint_slots")
+        if slots is None:  # (idx_q, one coordinate?) per joint: Pinocchio's joint objects
+            slots = self.__dict__["_joint_slots"] = [  # cost more than the copy
+                (self.model.joints[jid].idx_q, self.model.joints[jid].nq == 1)
+                for jid in range(2, self.model.njoints)]
+        q = np.asarray(q)
+        out = np.empty(q.shape[:-1] + (self.nj,))
+        for k, (i, single) in enumerate(slots):
+            if single:
+                out[..., k] = q[..., i]
             else:
-                out[k] = np.arctan2(q[joint.idx_q + 1], q[joint.idx_q])
+                out[..., k] = np.arctan2(q[..., i + 1], q[..., i])
         return out
 
     def state(self, q: np.ndarray, v: np.ndarray | None = None) -> RobotState:

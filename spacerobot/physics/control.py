@@ -30,6 +30,34 @@ from ..motion.loads import LoadSet
 CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
 
 
+class Samples:
+    """The plan's values on its uniform grid, at any time.
+
+    At a time within rounding (``1e-12 dt``) of a sample, that sample: the ticks of a rate
+    that divides the grid read the plan's own values, not an interpolation. Between
+    samples, a cubic spline (not-a-knot) through them, built at the first such time.
+
+    Args:
+        t: The uniform grid (N,) [s].
+        values: The values on it (N, d).
+    """
+
+    def __init__(self, t: np.ndarray, values: np.ndarray) -> None:
+        self.t, self.values = np.asarray(t, dtype=float), np.asarray(values, dtype=float)
+        self.dt = float(self.t[1] - self.t[0]) if len(self.t) > 1 else 1.0
+        self._times = self.t.tolist()
+        self._spline: PiecewiseCubic | None = None
+
+    def at(self, t: float) -> np.ndarray:
+        """The values at ``t`` [s] (d,)."""
+        n = min(max(int(round(t / self.dt)), 0), len(self._times) - 1)
+        if abs(self._times[n] - t) <= 1e-12 * self.dt:
+            return self.values[n]
+        if self._spline is None:
+            self._spline = PiecewiseCubic.from_samples(self.t, self.values)
+        return self._spline.at(t)
+
+
 class JointPD:
     """Joint-space PD feedback about the plan, with zero-order hold and saturation.
 
@@ -53,7 +81,7 @@ class JointPD:
                  limit: np.ndarray | None, noise: np.ndarray | None = None,
                  seed: int = 0) -> None:
         self.robot = robot
-        self.reference = PiecewiseCubic.from_samples(t, np.hstack([joints, rates]))
+        self.reference = Samples(t, np.hstack([joints, rates]))
         self.nj = robot.nj
         self.kp, self.kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
         self.rate_hz = rate_hz
@@ -118,6 +146,17 @@ class JointPD:
             out = np.clip(out, -self.limit, self.limit)
         return out
 
+    def held_torques(self, t: float, tau_ff: np.ndarray) -> np.ndarray:
+        """Applied torques (K, nj) [N·m or N] for feed-forward rows ``tau_ff`` (K, nj).
+
+        With a rate, at times from ``t`` [s] to before the next tick: the feedback held
+        from the last tick at or before ``t`` (as :meth:`torque` gives each row).
+        """
+        out = tau_ff + self.held[self._held_index(t)]
+        if self.limit is not None:
+            out = np.clip(out, -self.limit, self.limit)
+        return out
+
     def _held_index(self, t: float) -> int:
         """The last tick at or before ``t``."""
         i = len(self.ticks) - 1
@@ -163,7 +202,7 @@ class ComputedTorque(JointPD):
                  kd: np.ndarray, rate_hz: float | None, limit: np.ndarray | None,
                  noise: np.ndarray | None = None, seed: int = 0) -> None:
         super().__init__(robot, t, joints, rates, kp, kd, rate_hz, limit, noise, seed)
-        self.acceleration = PiecewiseCubic.from_samples(t, accelerations)
+        self.acceleration = Samples(t, accelerations)
         self.loads = loads
         self.model = robot.model
         self.data = robot.model.createData()

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -239,43 +240,166 @@ def replay_many(
     if any(c is not None for c in control) and tol is None:
         raise ScenarioError("replay: a feedback controller needs internal steps (a tolerance)")
     last: list = [None, None]  # the stage times of the last bank evaluation and its torques
+    # id(stage times) -> (the times, applied and feed-forward torques there)
+    fetched: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    # run -> (t, q, v, feed-forward, applied torque, acceleration) at its last step's end
+    ends: dict[int, tuple] = {}
+    zero_v = np.zeros(model.nv)
 
-    def rhs(runs: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
-            stage: str | None) -> tuple[np.ndarray, np.ndarray]:
-        out = np.empty_like(v)
-        tau_rows = np.zeros((len(runs), model.nv))  # (the base's six stay zero)
-        if bank is not None:
-            if times is not last[0]:  # (else the second stage at the same times: RK4 2-3)
-                last[:] = [times, bank(runs, times)]
-            tau_rows[:, 6:] = last[1]
-        ids, ts = runs.tolist(), times.tolist()
-        for j in range(len(ids)):
-            i = ids[j]
-            data = datas[i]
-            qj = q[j]
-            try:
-                fk(model, data, qj)
-                if bank is None:
-                    tau_rows[j, 6:] = functions[i](ts[j])
-                ctrl = control[i]
-                if ctrl is not None:
-                    tau_rows[j, 6:] = ctrl.torque(ts[j], qj, v[j], tau_rows[j, 6:], stage is None)
-                out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
-            except Exception as exc:  # recorded for this run only
-                failed.setdefault(i, exc)
-                out[j] = np.nan
-        return v, out
+    def at_tick(i: int, t: float, q: np.ndarray, v: np.ndarray) -> tuple | None:
+        """The end of run ``i``'s last step if ``(t, q, v)`` starts a tick's segment there.
+
+        That is: one ulp after that end, at its very state, and no other breakpoint (the
+        loads and the feed-forward torques are continuous there).
+        """
+        before = ends.get(i)
+        if (before is None or math.nextafter(before[0], math.inf) != t or t in others[i]
+                or before[1].tobytes() != q.tobytes() or before[2].tobytes() != v.tobytes()):
+            return None
+        return before
+
+    def group_rhs(members: np.ndarray, lost: dict[int, BaseException]) -> Callable:
+        """The right-hand side of the runs ``members`` (rows: their positions in it)."""
+
+        def rhs(rows: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
+                stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+            out = np.empty_like(v)
+            runs = members[rows]
+            tau_rows = np.zeros((len(runs), model.nv))  # (the base's six stay zero)
+            if bank is not None:
+                if times is not last[0]:  # (else the second stage at the same times)
+                    last[:] = [times, bank(runs, times)]
+                tau_rows[:, 6:] = last[1]
+            ids, ts, local = runs.tolist(), times.tolist(), rows.tolist()
+            for j in range(len(ids)):
+                i = ids[j]
+                data = datas[i]
+                qj = q[j]
+                try:
+                    fk(model, data, qj)
+                    if bank is None:
+                        tau_rows[j, 6:] = functions[i](ts[j])
+                    ctrl = control[i]
+                    if ctrl is not None:
+                        tau_rows[j, 6:] = ctrl.torque(ts[j], qj, v[j], tau_rows[j, 6:],
+                                                      stage is None)
+                    out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
+                except Exception as exc:  # recorded for this run only
+                    lost.setdefault(local[j], exc)
+                    out[j] = np.nan
+            return v, out
+
+        return rhs
+
+    def held_rhs(members: np.ndarray, lost: dict[int, BaseException]) -> Callable:
+        """:func:`group_rhs` of runs with a zero-order hold, stepped by Dormand-Prince.
+
+        The stages take the applied torques of :func:`group_prefetch`; a segment that
+        starts at a tick (:func:`at_tick`) takes the acceleration of one ulp before plus
+        the change the new feedback makes, ``M⁻¹ Δτ`` (ABA at rest; gravity is zero).
+        """
+
+        def rhs(rows: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
+                stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+            out = np.empty_like(v)
+            runs = members[rows]
+            ids, ts, local = runs.tolist(), times.tolist(), rows.tolist()
+            tau_rows = np.zeros((len(runs), model.nv))  # (the base's six stay zero)
+            ahead = fetched.get(id(times))
+            if ahead is not None and ahead[0] is times:  # a stage: prefetched torques
+                tau_rows[:, 6:] = ahead[1]
+                for j in range(len(ids)):
+                    i = ids[j]
+                    data, qj = datas[i], q[j]
+                    try:
+                        fk(model, data, qj)
+                        out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
+                        if stage == "end":
+                            ends[i] = (ts[j], qj, v[j], ahead[2][j], tau_rows[j], out[j].copy())
+                    except Exception as exc:  # recorded for this run only
+                        lost.setdefault(local[j], exc)
+                        out[j] = np.nan
+                return v, out
+            ticks = [at_tick(i, tk, qk, vk) for i, tk, qk, vk in zip(ids, ts, q, v)]
+            if bank is not None and not all(ticks):
+                tau_rows[:, 6:] = bank(runs, times)
+            for j in range(len(ids)):
+                i = ids[j]
+                data, qj, ctrl, before = datas[i], q[j], control[i], ticks[j]
+                try:
+                    if before is not None:  # a tick: the state, loads, feed-forward as before
+                        tau_rows[j, 6:] = ctrl.torque(ts[j], qj, v[j], before[3], True)
+                        out[j] = before[5] + aba(model, data, qj, zero_v, tau_rows[j] - before[4])
+                        continue
+                    if bank is None:
+                        tau_rows[j, 6:] = functions[i](ts[j])
+                    ff = tau_rows[j, 6:].copy()
+                    tau_rows[j, 6:] = ctrl.torque(ts[j], qj, v[j], ff, stage is None)
+                    fk(model, data, qj)
+                    out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
+                    if stage == "end":
+                        ends[i] = (ts[j], qj, v[j], ff, tau_rows[j].copy(), out[j].copy())
+                except Exception as exc:  # recorded for this run only
+                    lost.setdefault(local[j], exc)
+                    out[j] = np.nan
+            return v, out
+
+        return rhs
+
+    def group_prefetch(members: np.ndarray) -> Callable:
+        """The applied torques at a Dormand-Prince step's stage times, all at once.
+
+        The step lies inside one tick interval: the feedback held is the one of its start.
+        """
+
+        def prefetch(rows: np.ndarray, times: tuple[np.ndarray, ...]) -> None:
+            fetched.clear()
+            runs = members[rows]
+            every = np.concatenate(times)
+            if bank is not None:
+                values = bank(np.tile(runs, len(times)), every, few=16)
+            else:
+                values = np.array([functions[i](tk) for i, tk in
+                                   zip(np.tile(runs, len(times)).tolist(), every.tolist())])
+            ff = values.reshape(len(times), len(runs), -1)
+            values = ff.copy()
+            for j, i in enumerate(runs.tolist()):
+                values[:, j] = control[i].held_torques(float(times[0][j]), ff[:, j])
+            for k, ts in enumerate(times):
+                fetched[id(ts)] = (ts, values[k], ff[k])
+
+        return prefetch
 
     reaches = np.ones(n_runs) if reach is None else np.asarray(reach, dtype=float)
     errors = [replay_error(duration, model.nv, float(r)) for r in reaches]
     bps = [tuple(breakpoints[i] if breakpoints is not None else ()) + tuple(ld.breakpoints())
            + (control[i].breakpoints() if control[i] is not None else ())
            for i, ld in enumerate(loads)]
-    nodes = integrate_runs(
-        model, np.array([inp[1] for inp in inputs]), np.array([inp[2] for inp in inputs]),
-        duration, rhs, errors, tol, dt,
-        max_step if max_step is not None else duration, bps, failed, what="replay",
-        estimate="doubling", progress=progress, max_steps=max_steps, deadline=deadline)
+    # a zero-order hold makes every tick a breakpoint: one Dormand-Prince 5(4) step per
+    # tick interval (7 evaluations) instead of a doubled RK4 step (12); the others double
+    held = [c is not None and c.rate_hz is not None for c in control]
+    others = [set(breakpoints[i] if breakpoints is not None else ()) | set(ld.breakpoints())
+              for i, ld in enumerate(loads)]  # (the breakpoints of the loads and the plan)
+    nodes: list[Nodes | None] = [None] * n_runs
+    groups = [(kind, np.array([i for i in range(n_runs) if held[i] == (kind == "dp54")],
+                              dtype=int)) for kind in ("doubling", "dp54")]
+    groups = [(kind, members) for kind, members in groups if len(members)]
+    for g, (kind, members) in enumerate(groups):
+        lost: dict[int, BaseException] = {}
+        got = integrate_runs(
+            model, np.array([inputs[i][1] for i in members]),
+            np.array([inputs[i][2] for i in members]), duration,
+            (held_rhs if kind == "dp54" else group_rhs)(members, lost),
+            [errors[i] for i in members], tol, dt,
+            max_step if max_step is not None else duration, [bps[i] for i in members], lost,
+            what="replay", estimate=kind,
+            prefetch=group_prefetch(members) if kind == "dp54" else None,
+            progress=progress if g == len(groups) - 1 else None,  # (the slowest: the last)
+            max_steps=max_steps, deadline=deadline)
+        for j, i in enumerate(members.tolist()):
+            nodes[i] = got[j]
+            if j in lost:
+                failed.setdefault(i, lost[j])
     for i, error in list(failed.items()):
         if isinstance(error, WorkLimitError):
             cause = likely_cause(error, loads[i].loads, load_size=load_size(loads[i], error.time))

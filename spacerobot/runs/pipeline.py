@@ -332,7 +332,7 @@ class RunSetup:
         control = None
         c = spec.controller
         if c.type != "none":
-            joints = np.array([self.robot.joints(q) for q in plan.q])
+            joints = self.robot.joints(plan.q)
             limit = self.limits.effort if c.saturate and self.limits is not None else None
             kp = per_joint(c.kp, self.robot, f"{source}: replay.controller.kp")
             kd = per_joint(c.kd, self.robot, f"{source}: replay.controller.kd")
