@@ -17,6 +17,10 @@ chosen by the error of each step, not by the output grid:
   the step. That is 11 evaluations for two nodes instead of 8, and about half the
   evaluations for the same tolerance, because the estimate is now of the error actually
   made. ``max_step`` bounds the half steps.
+  Where breakpoints force every step short (a controller's zero-order hold: one segment
+  per tick), a doubled step costs 11 evaluations per segment; ``estimate="dp54"`` takes one
+  Dormand-Prince 5(4) step there instead (6 evaluations, the fifth-order solution kept,
+  the embedded fourth-order one giving an upper bound of its error; :data:`DP54_A`).
 * **Error per unit step.** A step is accepted when ``‖e‖ ≤ tol · h / T``, so the errors of
   all steps add up to about ``tol`` over the duration ``T``; ``‖e‖`` is measured by the
   caller in metres at the end-effectors (see :class:`ErrorScale`: a rate error counts for
@@ -822,7 +826,8 @@ def integrate_runs(
         if prefetch is not None:
             prefetch(ids, times)
         for w, c, t_s in zip(_DP54_W, DP54_C, times):
-            # Σ w_j [k_j | f_j] over the stages so far, summed in stage order (each row alone)
+            # Σ w_j [k_j | f_j] over the stages so far, summed in stage order element by
+            # element (a reduction over the outer axis: each row gets the bits it gets alone)
             sd = np.add.reduce(w * rates[:len(w)], axis=0) * hc_
             s_, d_ = sd[:, :nv], sd[:, nv:]
             q_s = integrate_rows(model, q_, s_)

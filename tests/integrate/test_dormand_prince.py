@@ -1,8 +1,9 @@
 """The Dormand-Prince 5(4) steps of replays with a zero-order hold (``estimate="dp54"``).
 
 RKMK with the Dormand-Prince coefficients is fifth order on the manifold (halving the step
-divides the error by ≈ 32; ``dexp⁻¹`` to |σ|² is enough), its embedded estimate bounds the error of the kept solution,
-and a step costs six evaluations (the seventh stage is the next step's first).
+divides the error by ≈ 32; ``dexp⁻¹`` to |σ|² is enough), its embedded estimate bounds the
+error of the kept solution, and a step costs six evaluations (the seventh stage is the next
+step's first).
 """
 
 from __future__ import annotations

@@ -321,14 +321,6 @@ def test_computed_torque_error_decays_with_unit_inertia(tmp_path):
     assert np.abs(e - law).max() < 1e-5 * E0
 
 
-def test_computed_torque_without_mismatch_adds_almost_nothing_when_considered():
-    result = sr.run(scenario_from_dict(_paper3(replay={"controller": {
-        "type": "computed-torque", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
-        outputs="summary")
-    # measured 1.9e-9 N·m: the replay's own state error (~1e-9 rad) through M and h
-    assert np.abs(result.arrays["tau_feedback"]).max() <= 3e-9
-
-
 # -- measurement noise --------------------------------------------------------------------------
 def test_noise_is_drawn_at_the_ticks_from_the_seed(tmp_path):
     robot = _one_joint_urdf(tmp_path)
@@ -380,14 +372,40 @@ def test_task_space_end_effector_errors_follow_the_second_order_law():
                                        atol=1e-6 * abs(e[0, i, axis]))
 
 
-def test_task_space_without_mismatch_adds_almost_nothing_when_considered():
-    result = sr.run(scenario_from_dict(_paper3(replay={"controller": {
-        "type": "task-space", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})), outputs="summary")
-    # measured 7.7e-9 N·m: the replay's own end-effector error (~1e-9 m) through the gains
-    assert np.abs(result.arrays["tau_feedback"]).max() <= 2e-8
-
-
 def test_task_space_takes_one_gain():
     with pytest.raises(ScenarioError, match=r"replay.controller.kp: task-space takes one number"):
         sr.run(scenario_from_dict(_paper3(replay={"controller": {
             "type": "task-space", "kp": [1.0] * 4}}), source="f.toml"))
+
+
+# -- every controller without mismatch ---------------------------------------------------------
+TIGHT = (2e-9, 2e-10)  # [m] planner tolerances
+
+
+@pytest.fixture(scope="module")
+def open_loops() -> dict[float, sr.Result]:
+    return {tol: sr.run(scenario_from_dict(_paper3(planner={"tolerance": tol})),
+                        outputs="summary") for tol in TIGHT}
+
+
+@pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
+def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loops):
+    """Zero mismatch, no noise, 100 Hz: the feedback is what the discretisation leaves.
+
+    Joint PD sees the replay's state error against the plan; computed torque and task space
+    see, whatever their gains, the model's torque at the plan's state minus the planned
+    torques' splines between the plan's nodes (and task space the plan's own deviation from
+    its task). All shrink with the tolerance (measured from 2e-9 to 2e-10 m: 5.1e-11 ->
+    3.1e-12, 1.2e-10 -> 7.1e-12, 1.6e-9 -> 8.8e-11 N·m); at 2e-10 m every controller stays
+    below 1e-9 N·m and on the open-loop replay's trajectory.
+    """
+    peaks = {}
+    for tol in TIGHT:
+        result = sr.run(scenario_from_dict(_paper3(planner={"tolerance": tol}, replay={
+            "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
+            outputs="summary")
+        peaks[tol] = float(np.abs(result.arrays["tau_feedback"]).max())
+        np.testing.assert_allclose(result.arrays["q_simulated"],
+                                   open_loops[tol].arrays["q_simulated"], rtol=0, atol=tol)
+    assert peaks[2e-10] <= 1e-9, peaks
+    assert peaks[2e-9] > 5.0 * peaks[2e-10], peaks
