@@ -22,12 +22,31 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from ..integrate.rowwise import solve_rows
 from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
 
 #: Controller types of ``[replay.controller] type``.
 CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
+
+
+_LOWER: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # nv -> its strict lower triangle
+
+
+def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """The joint-space mass matrix at ``q`` (CRBA fills the upper triangle; mirrored)."""
+    m = np.array(pin.crba(model, data, q))
+    lower = _LOWER.get(model.nv)
+    if lower is None:
+        lower = _LOWER[model.nv] = np.tril_indices(model.nv, -1)
+    m[lower] = m.T[lower]
+    return m
+
+
+def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x = b`` for one square system (numpy's solver without its per-call checks)."""
+    return solve_rows(a[None], b[None])[0][0]
 
 
 class Samples:
@@ -219,9 +238,8 @@ class ComputedTorque(JointPD):
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
         h = pin.rnea(model, data, q, v, np.zeros(model.nv), self.loads.f_ext(data, t))
-        m = pin.crba(model, data, q)
-        m = np.triu(m) + np.triu(m, 1).T  # (crba fills the upper triangle)
-        a_b = -np.linalg.solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
+        m = mass_matrix(model, data, q)
+        a_b = -_solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
         return m[6:, :6] @ a_b + m[6:, 6:] @ a_j + h[6:] - tau_ff
 
 
@@ -254,6 +272,11 @@ class TaskSpace(JointPD):
         self.data = robot.model.createData()
         self.tasks = list(zip(frame_ids, rows, trajectories))
         self.kp_task, self.kd_task = float(kp), float(kd)
+        # with a rate, the references at the ticks (sampled at once; the feedback is
+        # computed there): tick time [s] -> its row
+        ticks = (0.0, *self.breakpoints()) if rate_hz is not None else ()
+        self._tick_row = {tk: k for k, tk in enumerate(ticks)}
+        self._tick_refs = [trajectory.sample(np.array(ticks)) for trajectory in trajectories]
 
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
@@ -270,20 +293,19 @@ class TaskSpace(JointPD):
         pin.updateFramePlacements(model, data)
         world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         jac, rhs = [], []
-        times = np.array([t])
-        for fid, rows, trajectory in self.tasks:
+        k = self._tick_row.get(t)
+        for (fid, rows, trajectory), at_ticks in zip(self.tasks, self._tick_refs):
             j = pin.getFrameJacobian(model, data, fid, world)[rows]
             x = data.oMf[fid].translation[rows]
             jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).linear[rows]
-            ref = trajectory.sample(times)
-            a_des = (ref.acceleration[0, rows] + self.kd_task * (ref.velocity[0, rows] - j @ v)
-                     + self.kp_task * (ref.position[0, rows] - x))
+            ref, n = (at_ticks, k) if k is not None else (trajectory.sample(np.array([t])), 0)
+            a_des = (ref.acceleration[n, rows] + self.kd_task * (ref.velocity[n, rows] - j @ v)
+                     + self.kp_task * (ref.position[n, rows] - x))
             jac.append(j)
             rhs.append(a_des - jdv)
         h = pin.rnea(model, data, q, v, np.zeros(nv), self.loads.f_ext(data, t))
-        m = pin.crba(model, data, q)
-        m = np.triu(m) + np.triu(m, 1).T
+        m = mass_matrix(model, data, q)
         a = np.vstack([m[:6], *jac])
         b = np.concatenate([-h[:6], *rhs])
-        vdot = np.linalg.solve(a, b) if a.shape[0] == nv else np.linalg.lstsq(a, b, rcond=None)[0]
+        vdot = _solve(a, b) if a.shape[0] == nv else np.linalg.lstsq(a, b, rcond=None)[0]
         return m[6:] @ vdot + h[6:] - tau_ff
