@@ -223,15 +223,7 @@ class Scenario:
 
         Time-dependent loads given as Python callables are recorded by name only.
         """
-        initial: dict[str, Any] = {
-            "base_position": [float(x) for x in self.initial.base_position],
-            "base_rpy": [float(x) for x in self.initial.base_rpy],
-            "momentum": [float(x) for x in self.initial.momentum],
-        }
-        for key in ("joints", "ik_seed"):
-            value = getattr(self.initial, key)
-            if value is not None:
-                initial[key] = [float(x) for x in value]
+        initial = _initial_table(self.initial)
         tasks = []
         for task in self.tasks:
             entry: dict[str, Any] = {
@@ -277,6 +269,20 @@ class Scenario:
         if self.replay is not None:
             out["replay"] = self.replay.to_dict(_load_table)
         return out
+
+
+def _initial_table(initial: InitialState) -> dict[str, Any]:
+    """An initial state as written in a scenario table."""
+    out: dict[str, Any] = {
+        "base_position": [float(x) for x in initial.base_position],
+        "base_rpy": [float(x) for x in initial.base_rpy],
+        "momentum": [float(x) for x in initial.momentum],
+    }
+    for key in ("joints", "ik_seed"):
+        value = getattr(initial, key)
+        if value is not None:
+            out[key] = [float(x) for x in value]
+    return out
 
 
 def _load_table(load: Load) -> dict[str, Any]:

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import itertools
 import json
 import math
 import re
@@ -49,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import check_nesting, read_toml
-from ..errors import ScenarioError, SpaceRobotError, StudyError, UnknownScenario
+from ..errors import ScenarioError, StudyError, UnknownScenario
 from ..inputs.scenario import Scenario, load_scenario, scenario_from_dict
 from ..inputs.schema import keys_at
 from ..inputs.study_schema import (
@@ -162,10 +161,15 @@ def scenario_hash(table: dict[str, Any]) -> str:
     path: the hash changes when their data change and not when the study folder moves.
     A wall-time limit (``planner.timeout``) changes no result and does not enter.
     """
+    return hashlib.sha256(hash_text(table).encode("utf-8")).hexdigest()
+
+
+def hash_text(table: dict[str, Any]) -> str:
+    """The text :func:`scenario_hash` hashes: the canonical JSON of what enters the hash."""
     planner = table.get("planner")
     if isinstance(planner, dict) and "timeout" in planner:
         table = {**table, "planner": {k: v for k, v in planner.items() if k != "timeout"}}
-    return hashlib.sha256(canonical_json(_with_file_contents(table)).encode("utf-8")).hexdigest()
+    return canonical_json(_with_file_contents(table))
 
 
 def _file_digest(value: Any) -> Any:
@@ -312,31 +316,39 @@ class _Distribution:
         a, b = getattr(axis, kind)
         return cls(kind, (a, b), max(np.asarray(a).size, 1))
 
-    def from_unit(self, u: np.ndarray) -> Any:
-        """Map unit variates (size,) to a value (latin-hypercube sampler)."""
+    def from_units(self, u: np.ndarray) -> list[Any]:
+        """Map unit variates (samples, size) to values (latin-hypercube sampler).
+
+        Element by element the same operations as on one row at a time (the values do
+        not depend on how many are mapped at once).
+        """
         from scipy.special import ndtri
 
         if self.kind == "choice":
             options = self.args[0]
-            return options[min(int(u[0] * len(options)), len(options) - 1)]
+            picks = np.minimum((u[:, 0] * len(options)).astype(int), len(options) - 1)
+            return [options[k] for k in picks.tolist()]
         a, b = (np.asarray(x, float) for x in self.args)
         if a.ndim == 0:  # a number, not a vector
-            u = u[0]
+            u = u[:, 0]
         out = a + u * (b - a) if self.kind == "uniform" else a + b * ndtri(u)
-        return _plain(out)
+        return out.tolist()
 
-    def draw(self, rng: np.random.Generator) -> Any:
-        """Draw one value (random sampler)."""
+    def drawer(self, rng: np.random.Generator) -> Any:
+        """``draw()`` of one value from ``rng`` (random sampler); arguments converted once."""
         if self.kind == "choice":
             options = self.args[0]
-            return options[int(rng.integers(len(options)))]
+            return lambda: options[int(rng.integers(len(options)))]
         a, b = (np.asarray(x, float) for x in self.args)
-        out = rng.uniform(a, b) if self.kind == "uniform" else rng.normal(a, b)
-        return _plain(out)
-
-
-def _plain(x: np.ndarray) -> Any:
-    return float(x) if np.ndim(x) == 0 else [float(v) for v in np.ravel(x)]
+        method = rng.uniform if self.kind == "uniform" else rng.normal
+        if a.ndim == 0:
+            low, high = float(a), float(b)
+            return lambda: float(method(low, high))
+        # a vector element by element: numpy draws an array of parameters one element
+        # after the other with the function of one draw (the same values), at a fifth of
+        # the cost of its broadcasting
+        pairs = list(zip(a.tolist(), b.tolist()))
+        return lambda: [float(method(x, y)) for x, y in pairs]
 
 
 def _fail(source: str, where: str, message: str) -> StudyError:
@@ -348,20 +360,41 @@ def _sample(random: RandomTable, dists: list[_Distribution]) -> list[list[Any]]:
     samples = random.samples
     rng = np.random.default_rng(random.seed)
     if random.sampler == "random":
-        points = [[d.draw(rng) for d in dists] for _ in range(samples)]
-    else:
-        from scipy.stats import qmc
+        kinds = {d.kind for d in dists}
+        if kinds in ({"uniform"}, {"normal"}):
+            return _draw_all(rng, dists, samples)
+        draws = [d.drawer(rng) for d in dists]
+        points = [[draw() for draw in draws] for _ in range(samples)]
+        return [[p[i] for p in points] for i in range(len(dists))]
+    from scipy.stats import qmc
 
-        dims = sum(d.size for d in dists)
-        unit = qmc.LatinHypercube(d=dims, seed=rng).random(samples)
-        points = []
-        for row in unit:
-            point, col = [], 0
-            for d in dists:
-                point.append(d.from_unit(row[col:col + d.size]))
-                col += d.size
-            points.append(point)
-    return [[p[i] for p in points] for i in range(len(dists))]
+    dims = sum(d.size for d in dists)
+    unit = qmc.LatinHypercube(d=dims, seed=rng).random(samples)
+    columns, col = [], 0
+    for d in dists:
+        columns.append(d.from_units(unit[:, col:col + d.size]))
+        col += d.size
+    return columns
+
+
+def _draw_all(rng: np.random.Generator, dists: list[_Distribution],
+              samples: int) -> list[list[Any]]:
+    """The draws of distributions of one kind (uniform or normal), in one call.
+
+    numpy draws the elements of an array of parameters one after the other, in C order,
+    each with the function of a single draw: the rows of ``(samples, total size)`` are
+    the values the per-sample loop draws (the same variates, the same arithmetic).
+    """
+    a, b = (np.concatenate([np.atleast_1d(np.asarray(d.args[k], float)) for d in dists])
+            for k in (0, 1))
+    method = "uniform" if dists[0].kind == "uniform" else "normal"
+    drawn = getattr(rng, method)(a, b, size=(samples, a.size))
+    columns, col = [], 0
+    for d in dists:
+        scalar = np.ndim(d.args[0]) == 0
+        columns.append(drawn[:, col].tolist() if scalar else drawn[:, col:col + d.size].tolist())
+        col += d.size
+    return columns
 
 
 def _apply(axis: Axis, table: dict[str, Any], value: Any) -> Any:
@@ -480,7 +513,9 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             groups.append(columns)
             group_axes.append(list(range(start, len(axes))))
     _check_axes(source, axes)
-    runs = _expand(source, base_dir, base, base_source, axes, groups, group_axes)
+    from .expand import expand_runs
+
+    runs = expand_runs(source, base_dir, base, base_source, axes, groups, group_axes)
     return Study(name=name, description=study.description, source=source, base=base,
                  axes=tuple(axes), runs=tuple(runs))
 
@@ -521,54 +556,6 @@ def _check_axes(source: str, axes: list[Axis]) -> None:
                 raise _fail(source, where, f"addresses {format_path(axis.path)}, which "
                             f"{other.section}.{_quote(other.key)} sweeps too "
                             f"({format_path(other.path)}); sweep each value once")
-
-
-def _expand(source: str, base_dir: Path | None, base: dict[str, Any],
-            base_source: str, axes: list[Axis], groups: list[list[list[Any]]],
-            group_axes: list[list[int]]) -> list[RunSpec]:
-    from ..model.robot import Robot
-
-    robots: dict[str, Robot] = {}
-    runs: list[RunSpec] = []
-    seen: dict[str, int] = {}
-    swept = [axis.path for axis in axes]
-    for index, choice in enumerate(itertools.product(*(range(len(g[0])) for g in groups))):
-        table = _copy_along(base, swept)
-        values: dict[str, Any] = {}
-        for g, point in enumerate(choice):
-            for a in group_axes[g]:
-                axis = axes[a]
-                value = axis.values[point]
-                values[axis.label] = value
-                try:
-                    set_path(table, axis.path,
-                             _robot_path(axis.path, _apply(axis, table, value), base_dir))
-                except ValueError as exc:
-                    raise _fail(source, f"{axis.section}.{_quote(axis.key)}",
-                                f"value {value!r} (run {index}): {exc}") from None
-        where = f"{source}: run {index} ({_show(values)})"
-        # the scenario reader and check_scenario prefix their errors with ``where``;
-        # the robot loader names only its file
-        try:
-            scenario = scenario_from_dict(table, source=where, base_dir=base_dir)
-            robot_key = f"{scenario.robot}{scenario.robot_options!r}"
-            if robot_key not in robots:
-                try:
-                    robots[robot_key] = scenario.robot_options.load(scenario.robot)
-                except SpaceRobotError as exc:
-                    raise StudyError(f"{where}: {exc}") from exc
-            check_scenario(scenario, robots[robot_key], where)
-        except SpaceRobotError as exc:
-            raise StudyError(str(exc)) from exc
-        full = scenario.to_dict()
-        digest = scenario_hash(full)
-        if digest in seen:
-            other = runs[seen[digest]]
-            raise _fail(source, "(runs)", f"runs {other.index} ({_show(other.values)}) and {index} "
-                         f"({_show(values)}) are the same scenario; remove the repeated values")
-        seen[digest] = index
-        runs.append(RunSpec(index, digest, values, full, base_source))
-    return runs
 
 
 def _copy_along(table: dict[str, Any], paths: list[PathKey]) -> dict[str, Any]:

@@ -1,0 +1,392 @@
+"""The runs of a study: every run's scenario built and checked, fast where values are local.
+
+The *full way* to a run (what every run took before): put the swept values into the base
+table, read the table with the strict scenario reader, check it against its robot
+(:func:`~spacerobot.runs.study.check_scenario`), write it back with
+:meth:`~spacerobot.inputs.scenario.Scenario.to_dict` and hash it — about 4 ms per run.
+
+Most swept values are *local*: whether the run is valid and what its table holds there
+depend on the value and the table it sits in only, not on the rest of the scenario:
+
+* ``momentum`` (a mode name);
+* ``initial.base_position``, ``initial.base_rpy``, ``initial.momentum`` and their elements
+  (validated with the ``[initial]`` table they sit in);
+* ``loads[i].force``, ``loads[i].moment``, ``loads[i].point`` given as numbers, and their
+  elements, when the scenario has no ``[replay]`` (whose load errors scale them) and the
+  load has no profile (whose checks need the duration);
+* ``planner.max_condition``, ``planner.max_drift``.
+
+For those, the other (non-local) axes' values make a *context*: the base with them, taken
+the full way once per distinct combination. A run's table is then its context's checked
+table with each local value put in after checking it with the table (pydantic model) it
+sits in and building the object the reader builds from it (a :class:`Load`, the initial
+state) — once per value, not once per run — and its hash is the SHA-256 of the context's
+hashed text with the values' JSON spliced in: the same text :func:`scenario_hash` hashes.
+
+Any doubt takes the full way: a context that fails, a value that fails its check (the
+full way then raises the error the reader gives, naming the run), a table that does not
+write back as it was read. The full way decides every error, so the runs, their order,
+hashes and errors are those of the full way.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import itertools
+import math
+import uuid
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any
+
+from pydantic import ConfigDict, TypeAdapter, ValidationError
+
+from ..errors import SpaceRobotError, StudyError
+from ..inputs.scenario import scenario_from_dict
+from ..inputs.schema import (
+    InitialTable,
+    LoadTable,
+    PlannerTable,
+    ScenarioTable,
+    TableModel,
+    _current,
+)
+from ..inputs.study_schema import _quote
+from ..inputs.tables import PROFILES, TRAJECTORIES
+from .study import (
+    Axis,
+    PathKey,
+    RunSpec,
+    _apply,
+    _copy_along,
+    _fail,
+    _robot_path,
+    _show,
+    canonical_json,
+    check_scenario,
+    get_path,
+    hash_text,
+    scenario_hash,
+    set_path,
+)
+
+#: ``[initial]`` vectors that are local values.
+INITIAL_VECTORS = ("base_position", "base_rpy", "momentum")
+#: A load's keys that are local values when given as numbers.
+LOAD_VECTORS = ("force", "moment", "point")
+#: ``[planner]`` numbers that are local values (always written by ``to_dict``).
+PLANNER_NUMBERS = ("max_condition", "max_drift")
+
+Check = Callable[[Any], Any]
+
+
+class _Doubt(Exception):
+    """A value the fast way does not vouch for: its run takes the full way."""
+
+
+def is_local(path: PathKey) -> bool:
+    """Whether a swept key path can be local (its kind; the table decides, see module)."""
+    shape = tuple("#" if isinstance(p, int) else p for p in path)
+    vector = shape[2:] in ((), ("#",))  # the vector, or one of its numbers
+    return (shape == ("momentum",)
+            or shape in {("planner", key) for key in PLANNER_NUMBERS}
+            or (vector and shape[:2] in {("initial", key) for key in INITIAL_VECTORS})
+            or (len(shape) in (3, 4) and shape[:2] == ("loads", "#")
+                and shape[2] in LOAD_VECTORS and shape[3:] in ((), ("#",))))
+
+
+def value_check(path: PathKey, table: dict[str, Any]) -> Check | None:
+    """The check of a local value at ``path`` of a checked scenario table, or ``None``.
+
+    The check validates the value with the type of its field in the scenario schema (for an
+    element, the vector with it) and returns it as the reader writes it back (floats), or
+    raises :class:`_Doubt`.
+    """
+    if not is_local(path):
+        return None
+    model: type[TableModel]
+    if path[0] == "loads":
+        model, unit, rel = LoadTable, get_path(table, path[:2]), path[2:]
+        if "replay" in table or not all(isinstance(unit.get(k), (list, str))
+                                        for k in LOAD_VECTORS):
+            return None  # a replay scales the loads; a profile is checked with the duration
+    else:
+        model = {"momentum": ScenarioTable, "initial": InitialTable,
+                 "planner": PlannerTable}[str(path[0])]
+        unit, rel = (table, path) if path == ("momentum",) else (table[path[0]], path[1:])
+    if not isinstance(unit, dict) or rel[0] not in unit:
+        return None
+    old = unit[rel[0]]
+    if len(rel) == 2 and not (isinstance(old, list) and isinstance(rel[1], int)):
+        return None
+    adapter = _field_adapter(model, str(rel[0]))
+    element = rel[1] if len(rel) == 2 else None
+    return lambda value: _check_field(adapter, old, element, value)
+
+
+def _field_adapter(model: type[TableModel], name: str) -> TypeAdapter:
+    """A validator of one field of a table model (its type and constraints, strict)."""
+    return _adapter(model, name, TRAJECTORIES.version, PROFILES.version)
+
+
+@functools.cache
+def _adapter(model: type[TableModel], name: str, *versions: int) -> TypeAdapter:
+    """:func:`_field_adapter` for the registered types of ``versions``."""
+    info = model.model_fields[name]
+    kind = Annotated[(info.annotation, *info.metadata)] if info.metadata else info.annotation
+    return TypeAdapter(kind, config=ConfigDict(strict=True))
+
+
+def _check_field(adapter: TypeAdapter, old: Any, element: int | None, value: Any) -> Any:
+    """``value`` (or the vector ``old`` with it at ``element``) validated and written back."""
+    given = value if element is None else [*old[:element], value, *old[element + 1:]]
+    try:
+        out = adapter.validate_python(given)
+    except ValidationError:
+        raise _Doubt from None
+    # what the reader writes back: floats (pydantic's are new), a mode or "com" as given
+    if type(out) is list:
+        for x in out:
+            if type(x) is not float:
+                raise _Doubt
+    elif type(out) not in (float, str):
+        raise _Doubt
+    return out if element is None else out[element]
+
+
+def _json(value: Any) -> str:
+    """:func:`canonical_json` of a checked value (floats written as ``json`` does)."""
+    if type(value) is float:
+        return float.__repr__(value)
+    if type(value) is list:
+        try:
+            return "[" + ",".join(map(float.__repr__, value)) + "]"
+        except TypeError:  # not all floats
+            pass
+    return canonical_json(value)
+
+
+class HashTemplate:
+    """The text :func:`scenario_hash` hashes for a table, with slots at given paths.
+
+    Filling the slots with the canonical JSON of values gives the text of the table with
+    those values at those paths (JSON is written value by value; the keys' order does not
+    depend on the values), so the hash is the same without writing the table again.
+    """
+
+    def __init__(self, table: dict[str, Any], paths: list[PathKey]) -> None:
+        marks = [f"\x00slot {k} {uuid.uuid4().hex}\x00" for k in range(len(paths))]
+        marked = _copy_along(table, paths)
+        for path, mark in zip(paths, marks):
+            set_path(marked, path, mark)
+        text = hash_text(marked)
+        found = []
+        for k, mark in enumerate(marks):
+            written = canonical_json(mark)
+            if text.count(written) != 1:
+                raise ValueError(f"slot {k} appears {text.count(written)} times")
+            found.append((text.index(written), k, len(written)))
+        found.sort()
+        self.pieces: list[str] = []
+        self.order: list[int] = []
+        pos = 0
+        for at, k, size in found:
+            self.pieces.append(text[pos:at])
+            self.order.append(k)
+            pos = at + size
+        self.tail = text[pos:]
+
+    def digest(self, texts: list[str]) -> str:
+        """SHA-256 (hex) with ``texts[k]`` (canonical JSON) in slot ``k``."""
+        parts: list[str] = []
+        for piece, k in zip(self.pieces, self.order):
+            parts.append(piece)
+            parts.append(texts[k])
+        parts.append(self.tail)
+        return hashlib.sha256("".join(parts).encode("utf-8")).hexdigest()
+
+
+def _copier(table: dict[str, Any], paths: list[PathKey]) -> Callable[[list[Any]], Any]:
+    """``copy(values)``: :func:`_copy_along` ``paths`` with ``values[k]`` at ``paths[k]``.
+
+    The tables and lists along the paths are found once; a copy only copies them.
+    """
+    node_of: dict[PathKey, int] = {(): 0}
+    steps: list[tuple[int, str | int]] = []  # (parent node, key): a node copied, in order
+    for path in paths:
+        for n in range(1, len(path)):
+            if path[:n] not in node_of:
+                node_of[path[:n]] = len(node_of)
+                steps.append((node_of[path[:n - 1]], path[n - 1]))
+    slots = [(node_of[path[:-1]], path[-1]) for path in paths]
+
+    def copy(values: list[Any]) -> Any:
+        nodes = [table.copy()]
+        for parent, key in steps:
+            child = nodes[parent][key].copy()
+            nodes[parent][key] = child
+            nodes.append(child)
+        for (node, key), value in zip(slots, values):
+            nodes[node][key] = value
+        return nodes[0]
+    return copy
+
+
+class _Runs:
+    """The study's runs, one after the other, the fast way where it can."""
+
+    def __init__(self, source: str, base_dir: Path | None, base: dict[str, Any],
+                 base_source: str, axes: list[Axis], groups: list[list[list[Any]]],
+                 group_axes: list[list[int]]) -> None:
+        self.source, self.base_dir, self.base, self.base_source = (source, base_dir, base,
+                                                                   base_source)
+        self.axes, self.group_axes = axes, group_axes
+        self.sizes = [len(g[0]) for g in groups]
+        self.robots: dict[str, Any] = {}
+        self.of_group = {a: g for g, members in enumerate(group_axes) for a in members}
+        local = [is_local(axis.path) for axis in axes]
+        self.slow_groups = [g for g, members in enumerate(group_axes)
+                            if not all(local[a] for a in members)]
+        self.local = [a for a in range(len(axes)) if self.of_group[a] not in self.slow_groups]
+        contexts = math.prod(self.sizes[g] for g in self.slow_groups)
+        # a context per run is the full way and more: then the full way alone
+        self.fast = bool(self.local) and 2 * contexts <= math.prod(self.sizes)
+        self.contexts: dict[tuple[int, ...], _Context | None] = {}
+        if self.fast:
+            _current()  # the table models as the registered types make them
+
+    def __iter__(self) -> Any:
+        seen: dict[str, RunSpec] = {}
+        for index, choice in enumerate(itertools.product(*(range(n) for n in self.sizes))):
+            values = {self.axes[a].label: self.axes[a].values[point]
+                      for g, point in enumerate(choice) for a in self.group_axes[g]}
+            spec = None
+            if self.fast:
+                key = tuple(choice[g] for g in self.slow_groups)
+                if key not in self.contexts:
+                    self.contexts[key] = self._context(choice)
+                context = self.contexts[key]
+                if context is not None:
+                    spec = context.run(index, choice, values)
+            if spec is None:
+                spec = self._full(index, choice, values)
+            other = seen.get(spec.hash)
+            if other is not None:
+                raise _fail(self.source, "(runs)",
+                            f"runs {other.index} ({_show(other.values)}) and {index} "
+                            f"({_show(values)}) are the same scenario; remove the repeated "
+                            "values")
+            seen[spec.hash] = spec
+            yield spec
+
+    def _table(self, index: int, choice: tuple[int, ...], which: list[int]) -> dict[str, Any]:
+        """The base with the values of the axes ``which`` (in study order) of a run."""
+        table = _copy_along(self.base, [self.axes[a].path for a in which])
+        for a in which:
+            axis = self.axes[a]
+            value = axis.values[choice[self.of_group[a]]]
+            try:
+                set_path(table, axis.path,
+                         _robot_path(axis.path, _apply(axis, table, value), self.base_dir))
+            except ValueError as exc:
+                raise _fail(self.source, f"{axis.section}.{_quote(axis.key)}",
+                            f"value {value!r} (run {index}): {exc}") from None
+        return table
+
+    def _checked(self, table: dict[str, Any], where: str) -> dict[str, Any]:
+        """A run's table read, checked against its robot and written back (the full way)."""
+        # the scenario reader and check_scenario prefix their errors with ``where``;
+        # the robot loader names only its file
+        try:
+            scenario = scenario_from_dict(table, source=where, base_dir=self.base_dir)
+            robot_key = f"{scenario.robot}{scenario.robot_options!r}"
+            if robot_key not in self.robots:
+                try:
+                    self.robots[robot_key] = scenario.robot_options.load(scenario.robot)
+                except SpaceRobotError as exc:
+                    raise StudyError(f"{where}: {exc}") from exc
+            check_scenario(scenario, self.robots[robot_key], where)
+        except SpaceRobotError as exc:
+            raise StudyError(str(exc)) from exc
+        return scenario.to_dict()
+
+    def _full(self, index: int, choice: tuple[int, ...], values: dict[str, Any]) -> RunSpec:
+        table = self._table(index, choice, list(range(len(self.axes))))
+        full = self._checked(table, f"{self.source}: run {index} ({_show(values)})")
+        return RunSpec(index, scenario_hash(full), values, full, self.base_source)
+
+    def _context(self, choice: tuple[int, ...]) -> _Context | None:
+        """The checked base with the non-local values of a run, or ``None`` if it fails."""
+        slow = [a for a in range(len(self.axes)) if a not in self.local]
+        try:
+            table = self._checked(self._table(-1, choice, slow), f"{self.source}: (context)")
+        except SpaceRobotError:
+            return None
+        checks = [value_check(self.axes[a].path, table) for a in self.local]
+        if any(check is None for check in checks):
+            return None
+        return _Context(self, table, checks)  # type: ignore[arg-type]
+
+
+class _Context:
+    """The checked table of a combination of non-local values; its local values' checks."""
+
+    def __init__(self, runs: _Runs, table: dict[str, Any], checks: list[Check]) -> None:
+        self.runs, self.table, self.checks = runs, table, checks
+        self.paths = [runs.axes[a].path for a in runs.local]
+        self.copy = _copier(table, self.paths)
+        try:
+            self.template: HashTemplate | None = HashTemplate(table, self.paths)
+        except ValueError:
+            self.template = None
+        # per local axis, its checked values (and their JSON) by point, ``None`` in doubt
+        self.columns = [[self._value(k, point) for point in range(runs.sizes[runs.of_group[a]])]
+                        for k, a in enumerate(runs.local)]
+        self.where = [(self.columns[k], runs.of_group[a]) for k, a in enumerate(runs.local)]
+
+    def _value(self, k: int, point: int) -> tuple[Any, str] | None:
+        """The checked value of local axis ``k`` at a point and its JSON, or ``None``."""
+        axis = self.runs.axes[self.runs.local[k]]
+        value = axis.values[point]
+        try:  # (the check makes new lists: no copy of a value that is set)
+            value = self.checks[k](value if axis.apply == "set" else
+                                   _apply(axis, self.runs.base, value))
+        except (_Doubt, ValueError):
+            return None
+        return value, _json(value)
+
+    def run(self, index: int, choice: tuple[int, ...], values: dict[str, Any]) -> RunSpec | None:
+        """The run's spec, or ``None`` when a value is in doubt (then the full way)."""
+        checked = []
+        for column, group in self.where:
+            got = column[choice[group]]
+            if got is None:
+                return None
+            checked.append(got)
+        table = self.copy([list(value) if type(value) is list else value
+                           for value, _ in checked])
+        digest = (self.template.digest([text for _, text in checked])
+                  if self.template is not None else scenario_hash(table))
+        return RunSpec(index, digest, values, table, self.runs.base_source)
+
+
+def expand_runs(source: str, base_dir: Path | None, base: dict[str, Any], base_source: str,
+                axes: list[Axis], groups: list[list[list[Any]]],
+                group_axes: list[list[int]]) -> list[RunSpec]:
+    """Every run of a study, in study order, each checked (see the module docstring).
+
+    Args:
+        source: The study file (for messages).
+        base_dir: Folder of relative paths of the study.
+        base: The base scenario table after ``[set]``.
+        base_source: Name in the runs' messages (the base scenario file).
+        axes: The swept axes.
+        groups: Per group of axes advanced together, per axis, its values.
+        group_axes: Per group, the indices of its axes in ``axes``.
+
+    Raises:
+        StudyError: The first run that fails (its index and values named), or two runs
+            that are the same scenario.
+    """
+    return list(_Runs(source, base_dir, base, base_source, axes, groups, group_axes))
