@@ -263,6 +263,7 @@ _COST = {
     "test_errors.py::test_singular_line_out_of_reach": 7,
     "integrate/test_batched_runs.py::test_batched_fixed_steps_equal_single_runs": 7,
     "runs/test_batch.py::test_study_expands_grid_times_zip_with_values_applied": 6,
+    "runs/test_study.py::test_mixed_study_with_a_late_bad_value_fails_as_the_full_way": 4,
     "motion/test_loads_profiles.py::test_step_loads_at_coarse_dt": 6,
     "runs/test_batch.py::test_incomplete_last_record_is_dropped_and_rerun": 6,
     "model/test_shipped_models.py::test_robot_script_runs": 6,
