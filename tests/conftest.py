@@ -243,6 +243,7 @@ _COST = {
     "runs": 17,
     "integrate/test_stepping.py::test_batched_runs_equal_single_runs": 16,
     "test_scripts.py::test_bench_batch": 10,
+    "test_scripts.py::test_bench_study": 6,
     "runs/test_batch.py::test_cli_scheduler_runs_on_a_dask_cluster": 15,
     "model/test_shipped_models.py::test_bench_versus_dof_runs": 14,
     "integrate/test_stepping.py::test_internal_steps_agree_with_fixed_steps": 14,

@@ -70,3 +70,12 @@ def test_uncertain_paper3():
     assert float(rows["considered", "joint"][-3]) < float(rows["ignored", "joint"][-3])
     # task space: the considered one needs less feedback (rms)
     assert float(rows["considered", "task"][-1]) < float(rows["ignored", "task"][-1])
+
+
+def test_bench_study():
+    # a grid of 200 runs on this tree: expansion, the first chunk, the dry run
+    out = _run(str(SCRIPTS / "bench_study.py"), "--sizes", "200", "--rounds", "1", "--kind",
+               "grid")
+    rows = [line.split() for line in out.splitlines() if line.startswith(("random", "grid"))]
+    assert [row[:3] for row in rows] == [["grid", "200", "new"]]
+    assert all(float(x) > 0 for row in rows for x in row[3:7])

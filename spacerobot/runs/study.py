@@ -29,9 +29,10 @@ The study file's own tables are described once by pydantic models (:class:`Study
 The runs are the cartesian product of the grid axes (file order, the last one varying
 fastest), the zipped points and the random samples. Every run's scenario is built through
 the strict scenario reader and checked against its robot (frames, loads, joint counts)
-before any run starts. A run is identified by :func:`scenario_hash`, the SHA-256 of the
-canonical JSON of its full scenario table (a URDF file enters by its content, so the hash
-is the same on every machine).
+before any run starts (:mod:`spacerobot.runs.expand`: the values that depend on nothing
+else are checked once each, with the same outcome). A run is identified by
+:func:`scenario_hash`, the SHA-256 of the canonical JSON of its full scenario table (a URDF
+file enters by its content, so the hash is the same on every machine).
 """
 
 from __future__ import annotations
@@ -94,7 +95,8 @@ class RunSpec:
         hash: :func:`scenario_hash` of ``scenario``.
         values: The swept values by axis label (factors for ``scale``, lengths for
             ``magnitude``).
-        scenario: The full scenario table (:meth:`Scenario.to_dict`).
+        scenario: The full scenario table (:meth:`Scenario.to_dict`); the runs of a study
+            share the tables it does not change (read it, do not change it in place).
         source: Name used in the run's error messages (the base scenario file).
     """
 
