@@ -38,10 +38,13 @@ file enters by its content, so the hash is the same on every machine).
 from __future__ import annotations
 
 import copy
+import gc
 import hashlib
 import json
 import math
 import re
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -55,6 +58,7 @@ from ..inputs.schema import keys_at
 from ..inputs.study_schema import (
     RandomAxis,
     RandomTable,
+    StudyTable,
     _is_number,
     _numbers,
     _quote,
@@ -440,6 +444,22 @@ def _base_scenario(source: str, base: str | Scenario, base_dir: Path | None) -> 
         raise _fail(source, "base", str(exc)) from exc
 
 
+@contextmanager
+def _no_collection() -> Iterator[None]:
+    """No cyclic garbage collection inside (restored after).
+
+    A study's values and run tables make no reference cycles, and with 100 000 runs the
+    collections that their growing number sets off cost a third of the expansion.
+    """
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if collecting:
+            gc.enable()
+
+
 def study_from_dict(data: dict[str, Any], source: str = "study",
                     base_dir: Path | None = None) -> Study:
     """Build a :class:`Study` from a parsed study table and check every run.
@@ -489,6 +509,16 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
     except ScenarioError as exc:
         raise StudyError(str(exc)) from exc
 
+    with _no_collection():
+        axes, runs = _axes_and_runs(source, base_dir, study, base, base_source, resolve)
+    return Study(name=name, description=study.description, source=source, base=base,
+                 axes=tuple(axes), runs=tuple(runs))
+
+
+def _axes_and_runs(source: str, base_dir: Path | None, study: StudyTable, base: dict[str, Any],
+                   base_source: str, resolve: Callable[[str, str], PathKey],
+                   ) -> tuple[list[Axis], list[RunSpec]]:
+    """The swept axes (values drawn) and the checked runs of a study."""
     axes: list[Axis] = []
     groups: list[list[list[Any]]] = []  # per group: per axis of the group: values
     group_axes: list[list[int]] = []
@@ -517,9 +547,7 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
     _check_axes(source, axes)
     from .expand import expand_runs
 
-    runs = expand_runs(source, base_dir, base, base_source, axes, groups, group_axes)
-    return Study(name=name, description=study.description, source=source, base=base,
-                 axes=tuple(axes), runs=tuple(runs))
+    return axes, expand_runs(source, base_dir, base, base_source, axes, groups, group_axes)
 
 
 def _robot_path(path: PathKey, value: Any, base_dir: Path | None) -> Any:
