@@ -467,6 +467,18 @@ def _study_json(study: Study) -> dict[str, Any]:
     }
 
 
+def _study_text(study: Study) -> str:
+    """``study.json``: indented, its runs last and one per line.
+
+    (An indented list of 100 000 runs takes ``json`` 6 s to write, one line per run 0.3 s.)
+    """
+    data = _study_json(study)
+    runs = data.pop("runs")
+    head = json.dumps(data, indent=1)
+    lines = ",\n".join(f"  {json.dumps(run)}" for run in runs)
+    return f'{head[:-2]},\n "runs": [\n{lines}\n ]\n}}\n'
+
+
 def run_study(study: Study, out_dir: str | Path, executor: Executor | None = None, *,
               resume: bool = False, save_results: bool = False, chunk_size: int | None = None,
               progress: bool | None = None) -> BatchReport:
@@ -543,8 +555,7 @@ def _run_todo(study: Study, out_dir: Path, executor: Executor | None, todo: list
               save_results: bool, chunk_size: int | None,
               progress: bool | None) -> BatchReport:
     """Run the runs ``todo`` of a study and record them with ``recorder``."""
-    write_text_atomic(out_dir / STUDY_FILE, json.dumps(_study_json(study), indent=1) + "\n",
-                      newline="", error=BatchError)
+    write_text_atomic(out_dir / STUDY_FILE, _study_text(study), newline="", error=BatchError)
     size = chunk_size or default_chunk_size(
         len(todo), _workers(executor) if executor is not None else 1)
     chunks = [todo[i:i + size] for i in range(0, len(todo), size)]

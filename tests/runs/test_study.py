@@ -9,6 +9,7 @@ order) and the same first error.
 from __future__ import annotations
 
 import copy
+import json
 import re
 from typing import Any
 
@@ -18,7 +19,7 @@ import pytest
 from spacerobot.errors import StudyError
 from spacerobot.inputs.scenario import scenario_from_dict
 from spacerobot.inputs.study_schema import validate_study
-from spacerobot.runs import expand
+from spacerobot.runs import batch, expand
 from spacerobot.runs.study import _Distribution, _sample, scenario_hash, study_from_dict
 
 V = [[-1.0, -1.0, -1e-9], [1.0, 1.0, 1e-9]]
@@ -227,3 +228,14 @@ def test_hash_template_gives_scenario_hash():
     for run in study.runs[:10]:
         values = [expand.get_path(run.scenario, path) for path in paths]
         assert template.digest([expand._json(v) for v in values]) == run.hash
+
+
+def test_study_json_holds_the_study_one_run_per_line():
+    study = study_from_dict(copy.deepcopy(STUDIES["magnitude, integers"]))
+    text = batch._study_text(study)
+    assert json.loads(text) == batch._study_json(study)
+    lines = text.splitlines()
+    start = lines.index(' "runs": [')
+    assert [json.loads(line.rstrip(",")) for line in lines[start + 1:start + 1 + len(study.runs)]] \
+        == batch._study_json(study)["runs"]
+    assert lines[start + 1 + len(study.runs):] == [" ]", "}"]
