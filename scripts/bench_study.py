@@ -10,7 +10,8 @@ Two studies on paper-2 (dt = 10 ms), of N runs each:
 Prints, per study and size, the expansion (:func:`spacerobot.runs.study.load_study`) in
 wall time and CPU time per run, and for the largest size the time ``spacerobot batch
 --dry-run`` takes to answer and the time until a batch would hand its first chunk to an
-executor. Run by hand; the figures depend on the load of the machine (CPU time less so).
+executor (the study read and checked, the output folder prepared). Run by hand; the
+figures depend on the load of the machine (CPU time less so).
 
     python scripts/bench_study.py                         # 1 000, 10 000, 100 000 runs
     python scripts/bench_study.py --sizes 2000 --kind random
@@ -70,7 +71,12 @@ class _Stop(Exception):
 
 
 class _FirstChunk(Executor):
+    """An executor that notes when it is handed the first chunk, and stops the batch."""
+
+    handed = 0.0
+
     def submit(self, fn, /, *args, **kwargs):  # type: ignore[no-untyped-def]
+        _FirstChunk.handed = time.perf_counter()
         raise _Stop
 
 
@@ -94,7 +100,7 @@ def _child(kind: str, n: int, first_run: bool) -> dict[str, float]:
                 run_study(study, Path(tmp) / "out", _FirstChunk(), progress=False)
             except _Stop:
                 pass
-            out["first_chunk_s"] = time.perf_counter() - start
+            out["first_chunk_s"] = _FirstChunk.handed - start
             start = time.perf_counter()
             subprocess.run([sys.executable, "-m", "spacerobot", "batch", str(path), "--dry-run"],
                            stdout=subprocess.DEVNULL, check=True)
