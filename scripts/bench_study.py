@@ -11,7 +11,8 @@ Prints, per study and size, the expansion (:func:`spacerobot.runs.study.load_stu
 wall time and CPU time per run, and for the largest size the time ``spacerobot batch
 --dry-run`` takes to answer and the time until a batch would hand its first chunk to an
 executor (the study read and checked, the output folder prepared). Run by hand; the
-figures depend on the load of the machine (CPU time less so).
+figures depend on the load of the machine (CPU time less so). With ``--versus``, it also
+says whether both trees give the same runs (index, hash and swept values of every run).
 
     python scripts/bench_study.py                         # 1 000, 10 000, 100 000 runs
     python scripts/bench_study.py --sizes 2000 --kind random
@@ -21,6 +22,7 @@ figures depend on the load of the machine (CPU time less so).
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import statistics
@@ -93,6 +95,8 @@ def _child(kind: str, n: int, first_run: bool) -> dict[str, float]:
         study = load_study(path)
         out["wall_ms_per_run"] = 1e3 * (time.perf_counter() - wall) / len(study.runs)
         out["cpu_ms_per_run"] = 1e3 * (time.process_time() - cpu) / len(study.runs)
+        listed = json.dumps([[r.index, r.hash, r.values] for r in study.runs]).encode()
+        out["runs_sha256"] = hashlib.sha256(listed).hexdigest()  # type: ignore[assignment]
         if first_run:
             start = time.perf_counter()
             study = load_study(path)
@@ -149,12 +153,16 @@ def main() -> None:
             for k in range(args.rounds):
                 for name in (names if k % 2 == 0 else names[::-1]):
                     got[name].append(_run_tree(trees[name], kind, n, first and name == "new"))
+            listed = {r.pop("runs_sha256") for name in names for r in got[name]}
             for name in names:
                 med = {key: statistics.median(r[key] for r in got[name]) for key in got[name][0]}
                 extra = "".join(f"{med[key]:>{w}.2f}" if key in med else f"{'-':>{w}s}"
                                 for key, w in (("first_chunk_s", 15), ("dry_run_s", 11)))
                 print(f"{kind:8s}{n:8d}{name:>6s}{med['wall_ms_per_run']:13.4f}"
                       f"{med['cpu_ms_per_run']:12.4f}{extra}", flush=True)
+            if len(names) > 1:  # the runs (index, hash, values) of both trees
+                print(f"{'':22s}" + ("the same runs in both trees" if len(listed) == 1 else
+                                     "the trees' runs DIFFER"), flush=True)
     print(f"load average {os.getloadavg()[0]:.2f}")
 
 
