@@ -470,7 +470,8 @@ def _study_json(study: Study) -> dict[str, Any]:
 def _study_text(study: Study) -> str:
     """``study.json``: indented, its runs last and one per line.
 
-    (An indented list of 100 000 runs takes ``json`` 6 s to write, one line per run 0.3 s.)
+    (``json`` writes an indented list in Python, one line in C: for 100 000 runs 6.4 s
+    against 2.5 s of CPU on a loaded machine.)
     """
     data = _study_json(study)
     runs = data.pop("runs")
