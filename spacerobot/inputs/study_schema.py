@@ -241,7 +241,7 @@ class StudyTable(TableModel):
         if self.zipped:
             lengths = {key: axis.size() for key, axis in self.zipped.items()}
             if len(set(lengths.values())) > 1:
-                shown = ", ".join(f"{_quote(k)}: {n}" for k, n in lengths.items())
+                shown = ", ".join(f"{quote_key(k)}: {n}" for k, n in lengths.items())
                 raise problem(f"zipped axes need the same number of values; got {shown}", key="zip")
             sizes.append(next(iter(lengths.values())))
         total = math.prod(sizes + ([self.random.samples] if self.random else []))
@@ -275,5 +275,6 @@ def validate_study(data: Any, source: str = "study") -> StudyTable:
         raise StudyError(message) from None
 
 
-def _quote(key: str) -> str:
+def quote_key(key: str) -> str:
+    """A TOML key as written in a key path: bare if it can be, else quoted."""
     return key if re.fullmatch(r"[A-Za-z0-9_]+", key) else f'"{key}"'
