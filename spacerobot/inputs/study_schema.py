@@ -78,7 +78,9 @@ def _pair(first: str, second: str, ok: Any, rule: str) -> PlainValidator:
         a, b = (_number_or_vector(n, v) for n, v in zip((first, second), value))
         if a.shape != b.shape:
             raise problem(f"{first} and {second} have different lengths ({a.size} and {b.size})")
-        if not ok(a, b).all():
+        with np.errstate(over="ignore", invalid="ignore"):  # (an overflow is a refusal)
+            fine = ok(a, b).all()
+        if not fine:
             raise problem(f"{rule}, got {value!r}")
         return [a.tolist(), b.tolist()]
     return PlainValidator(validate)
@@ -103,8 +105,16 @@ APPLY_MODES: tuple[str, ...] = get_args(Apply)
 SAMPLERS: tuple[str, ...] = get_args(Sampler)
 #: ``[start, stop, num]`` of evenly spaced values.
 Linspace = Annotated[tuple[Finite, Finite, Annotated[int, Field(ge=1)]], BeforeValidator(_linspace)]
-Uniform = Annotated[Any, _pair("low", "high", np.less, "low must be < high")]
-Normal = Annotated[Any, _pair("mean", "std", lambda a, b: b > 0, "std must be > 0")]
+def _spread(centre: np.ndarray, width: np.ndarray) -> np.ndarray:
+    """Whether ``centre ± width`` is finite (a draw's arithmetic must not overflow)."""
+    return np.isfinite(np.abs(centre) + width)
+
+
+Uniform = Annotated[Any, _pair("low", "high", lambda a, b: (a < b) & _spread(a, b - a),
+                               "low must be < high, and high - low a finite number")]
+#: (a normal draw lies within 40 std of its mean: ndtri of a double's open unit interval)
+Normal = Annotated[Any, _pair("mean", "std", lambda a, b: (b > 0) & _spread(a, 40.0 * b),
+                              "std must be > 0, and mean ± 40 std finite numbers")]
 Choice = Annotated[list[Any], AfterValidator(_nonempty)]
 
 
