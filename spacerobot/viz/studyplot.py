@@ -120,14 +120,7 @@ def plot_study(out_dir: str | Path, x: str, y: str, hue: str | None = None, *,
     except ImportError:
         raise BatchError("batch-plot needs matplotlib: pip install 'spacerobot[batch]'") from None
 
-    columns, rows = load_summary(out_dir)
-    for option, column in (("x", x), ("y", y), ("hue", hue)):
-        if column is not None and column not in columns:
-            raise BatchError(f"{Path(out_dir) / 'summary.csv'}: {option} {column!r} is not a "
-                             f"column; columns: {', '.join(columns)}")
-    ok = [row for row in rows if row["status"] == "ok"]
-    if not ok:
-        raise BatchError(f"{out_dir}: no run of the summary finished (all {len(rows)} failed)")
+    columns, rows, ok = _finished_rows(out_dir, (("x", x), ("y", y), ("hue", hue)))
     xs, ys = _numeric(ok, x, columns), _numeric(ok, y, columns)
     groups: dict[str | None, list[tuple[float, float, dict[str, str]]]] = {}
     for row, xv, yv in zip(ok, xs, ys):
@@ -214,14 +207,7 @@ def plot_distribution(out_dir: str | Path, y: str, by: str | None = None, *,
     except ImportError:
         raise BatchError("batch-plot needs matplotlib: pip install 'spacerobot[batch]'") from None
 
-    columns, rows = load_summary(out_dir)
-    for option, column in (("y", y), ("hue", by), ("x", x)):
-        if column is not None and column not in columns:
-            raise BatchError(f"{Path(out_dir) / 'summary.csv'}: {option} {column!r} is not a "
-                             f"column; columns: {', '.join(columns)}")
-    ok = [row for row in rows if row["status"] == "ok"]
-    if not ok:
-        raise BatchError(f"{out_dir}: no run of the summary finished (all {len(rows)} failed)")
+    columns, rows, ok = _finished_rows(out_dir, (("y", y), ("hue", by), ("x", x)))
     cat, sub = (x, by) if x else (by, None)  # the categories along x, the boxes within one
     groups: dict[tuple[str | None, str | None], list[float]] = {}
     no_value = 0
@@ -357,3 +343,21 @@ def save_figure(figure: Any, path: str | Path) -> Path:
     with atomic_path(path, error=BatchError) as tmp:
         figure.savefig(tmp, format=fmt)
     return path
+
+
+def _finished_rows(out_dir: str | Path, wanted: tuple[tuple[str, str | None], ...],
+                   ) -> tuple[list[str], list[dict[str, str]], list[dict[str, str]]]:
+    """The summary's columns, rows and finished rows; each ``(option, column)`` must exist.
+
+    Raises:
+        BatchError: On a column the summary does not have, or no finished run.
+    """
+    columns, rows = load_summary(out_dir)
+    for option, column in wanted:
+        if column is not None and column not in columns:
+            raise BatchError(f"{Path(out_dir) / 'summary.csv'}: {option} {column!r} is not a "
+                             f"column; columns: {', '.join(columns)}")
+    ok = [row for row in rows if row["status"] == "ok"]
+    if not ok:
+        raise BatchError(f"{out_dir}: no run of the summary finished (all {len(rows)} failed)")
+    return columns, rows, ok
