@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ScenarioError
+from ..integrate.rowwise import solve_rows
 from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
@@ -31,6 +32,52 @@ from ..motion.tasks import AXES, EndEffectorTask
 
 #: Controller types of ``[replay.controller] type``.
 CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
+
+
+_LOWER: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # nv -> its strict lower triangle
+
+
+def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """The joint-space mass matrix at ``q`` (CRBA fills the upper triangle; mirrored)."""
+    m = np.array(pin.crba(model, data, q))
+    lower = _LOWER.get(model.nv)
+    if lower is None:
+        lower = _LOWER[model.nv] = np.tril_indices(model.nv, -1)
+    m[lower] = m.T[lower]
+    return m
+
+
+def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x = b`` for one square system (numpy's solver without its per-call checks)."""
+    return solve_rows(a[None], b[None])[0][0]
+
+
+class Samples:
+    """The plan's values on its uniform grid, at any time.
+
+    At a time within rounding (``1e-12 dt``) of a sample, that sample: the ticks of a rate
+    that divides the grid read the plan's own values, not an interpolation. Between
+    samples, a cubic spline (not-a-knot) through them, built at the first such time.
+
+    Args:
+        t: The uniform grid (N,) [s].
+        values: The values on it (N, d).
+    """
+
+    def __init__(self, t: np.ndarray, values: np.ndarray) -> None:
+        self.t, self.values = np.asarray(t, dtype=float), np.asarray(values, dtype=float)
+        self.dt = float(self.t[1] - self.t[0]) if len(self.t) > 1 else 1.0
+        self._times = self.t.tolist()
+        self._spline: PiecewiseCubic | None = None
+
+    def at(self, t: float) -> np.ndarray:
+        """The values at ``t`` [s] (d,)."""
+        n = min(max(int(round(t / self.dt)), 0), len(self._times) - 1)
+        if abs(self._times[n] - t) <= 1e-12 * self.dt:
+            return self.values[n]
+        if self._spline is None:
+            self._spline = PiecewiseCubic.from_samples(self.t, self.values)
+        return self._spline.at(t)
 
 
 class JointPD:
@@ -56,7 +103,7 @@ class JointPD:
                  limit: np.ndarray | None, noise: np.ndarray | None = None,
                  seed: int = 0) -> None:
         self.robot = robot
-        self.reference = PiecewiseCubic.from_samples(t, np.hstack([joints, rates]))
+        self.reference = Samples(t, np.hstack([joints, rates]))
         self.nj = robot.nj
         self.kp, self.kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
         self.rate_hz = rate_hz
@@ -121,6 +168,17 @@ class JointPD:
             out = np.clip(out, -self.limit, self.limit)
         return out
 
+    def held_torques(self, t: float, tau_ff: np.ndarray) -> np.ndarray:
+        """Applied torques (K, nj) [N·m or N] for feed-forward rows ``tau_ff`` (K, nj).
+
+        With a rate, at times from ``t`` [s] to before the next tick: the feedback held
+        from the last tick at or before ``t`` (as :meth:`torque` gives each row).
+        """
+        out = tau_ff + self.held[self._held_index(t)]
+        if self.limit is not None:
+            out = np.clip(out, -self.limit, self.limit)
+        return out
+
     def _held_index(self, t: float) -> int:
         """The last tick at or before ``t``."""
         i = len(self.ticks) - 1
@@ -166,7 +224,7 @@ class ComputedTorque(JointPD):
                  kd: np.ndarray, rate_hz: float | None, limit: np.ndarray | None,
                  noise: np.ndarray | None = None, seed: int = 0) -> None:
         super().__init__(robot, t, joints, rates, kp, kd, rate_hz, limit, noise, seed)
-        self.acceleration = PiecewiseCubic.from_samples(t, accelerations)
+        self.acceleration = Samples(t, accelerations)
         self.loads = loads
         self.model = robot.model
         self.data = robot.model.createData()
@@ -183,9 +241,8 @@ class ComputedTorque(JointPD):
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
         h = pin.rnea(model, data, q, v, np.zeros(model.nv), self.loads.f_ext(data, t))
-        m = pin.crba(model, data, q)
-        m = np.triu(m) + np.triu(m, 1).T  # (crba fills the upper triangle)
-        a_b = -np.linalg.solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
+        m = mass_matrix(model, data, q)
+        a_b = -_solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
         return m[6:, :6] @ a_b + m[6:, 6:] @ a_j + h[6:] - tau_ff
 
 
@@ -234,6 +291,11 @@ class TaskSpace(JointPD):
         self.kp_task, self.kd_task = float(kp), float(kd)
         self.plan_acceleration = (None if accelerations is None
                                   else PiecewiseCubic.from_samples(t, accelerations))
+        # with a rate, the references at the ticks (sampled at once; the feedback is
+        # computed there): tick time [s] -> its row
+        ticks = (0.0, *self.breakpoints()) if rate_hz is not None else ()
+        self._tick_row = {tk: k for k, tk in enumerate(ticks)}
+        self._tick_refs = [trajectory.sample(np.array(ticks)) for trajectory in trajectories]
 
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
@@ -250,27 +312,27 @@ class TaskSpace(JointPD):
         pin.updateFramePlacements(model, data)
         world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         jac, rhs = [], []
-        times = np.array([t])
+        k = self._tick_row.get(t)
         error = np.zeros(6)
-        for fid, rows, trajectory, oriented in self.tasks:
+        for (fid, rows, trajectory, oriented), at_ticks in zip(self.tasks, self._tick_refs):
             j = pin.getFrameJacobian(model, data, fid, world)[rows]
             frame = data.oMf[fid]
-            ref = trajectory.sample(times)
-            error[:3] = ref.position[0] - frame.translation
+            ref, n = (at_ticks, k) if k is not None else (trajectory.sample(np.array([t])), 0)
+            error[:3] = ref.position[n] - frame.translation
             if oriented and ref.rotation is not None:  # world axes: log3(R_des Rᵀ)
-                error[3:] = pin.log3(ref.rotation[0] @ frame.rotation.T)
+                error[3:] = pin.log3(ref.rotation[n] @ frame.rotation.T)
             jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).vector[rows]
-            a_des = (ref.twist_rate()[0, rows] + self.kd_task * (ref.twist()[0, rows] - j @ v)
-                     + self.kp_task * error[rows])
+            twist = np.concatenate([ref.velocity[n], ref.angular_velocity[n]])[rows]
+            rate = np.concatenate([ref.acceleration[n], ref.angular_acceleration[n]])[rows]
+            a_des = rate + self.kd_task * (twist - j @ v) + self.kp_task * error[rows]
             jac.append(j)
             rhs.append(a_des - jdv)
         h = pin.rnea(model, data, q, v, np.zeros(nv), self.loads.f_ext(data, t))
-        m = pin.crba(model, data, q)
-        m = np.triu(m) + np.triu(m, 1).T
+        m = mass_matrix(model, data, q)
         a = np.vstack([m[:6], *jac])
         b = np.concatenate([-h[:6], *rhs])
         if a.shape[0] == nv:
-            vdot = np.linalg.solve(a, b)
+            vdot = _solve(a, b)
         elif self.plan_acceleration is None:
             vdot = np.linalg.lstsq(a, b, rcond=None)[0]
         else:  # about the plan's acceleration: its null-space part stays
