@@ -274,9 +274,10 @@ class Nodes:
         one tiny step holds it. A spline through such nodes rings (measured: 0.18 N·m of
         overshoot for a 0.13 N·m torque jump); the step is found as the one whose slope
         is :data:`JUMP_RATIO` times both neighbours' (a smooth function's slopes change
-        by about its curvature times the step) and whose change is at least
-        :data:`JUMP_SIZE` of the column's range (and of a millionth of its largest
-        magnitude: a constant with rounding noise does not jump).
+        by about its curvature times the step) and the column's range over the duration
+        (a smooth column's neighbouring slope can be ~0 at a turning point), and whose
+        change is at least :data:`JUMP_SIZE` of the column's range (and of a millionth of
+        its largest magnitude: a constant with rounding noise does not jump).
         """
         m = len(self.t)
         if m < 4:
@@ -290,14 +291,19 @@ class Nodes:
         if not len(candidates):
             return []
         slope = dy / np.where(h > 0, h, np.inf)[:, None]
-        none = np.zeros(values.shape[1])
+        # the slope of a column's whole range over the whole time: a neighbour's slope is
+        # measured against at least that (next to a turning point, or with one neighbour
+        # at a segment's end, a smooth column's neighbouring slope can be ~0)
+        span = float(self.t[-1] - self.t[0])
+        floor = (values.max(axis=0) - values.min(axis=0)) / span if span > 0 \
+            else np.zeros(values.shape[1])
         out = []
         for i in candidates.tolist():
             has_left, has_right = i > 0 and step[i - 1], i + 1 < m - 1 and step[i + 1]
             if not (has_left or has_right):
                 continue  # a segment of one step
-            near = np.maximum(slope[i - 1] if has_left else none,
-                              slope[i + 1] if has_right else none)
+            near = np.maximum(floor, np.maximum(slope[i - 1] if has_left else floor,
+                                                slope[i + 1] if has_right else floor))
             if ((dy[i] > size) & (slope[i] > JUMP_RATIO * near)).any():
                 out.append(i)
         return out

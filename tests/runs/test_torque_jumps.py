@@ -126,3 +126,29 @@ def test_jumps_on_made_up_nodes() -> None:
     kinked = smooth.copy()
     kinked[:, 0] += 5.0 * np.maximum(t - 0.5, 0.0)
     assert nodes.jumps(kinked) == []
+
+
+
+
+def test_a_turning_point_next_to_a_segment_end_is_not_a_jump() -> None:
+    """Seen on dual-panda's first 2 s (posture, no loads): a joint torque turned just
+    before the trajectory's breakpoint t = 1 s (its change in the step before was 1.4e-9
+    N·m, in the segment's last step 4.9e-6 N·m); with one neighbour there, that step was
+    taken for a jump (and no refinement followed: accuracy exceeded 52x). A neighbour's
+    slope counts as at least the column's range over the duration. (The nodes and changes
+    around t = 1 s are the measured ones.)"""
+    t = np.array([0.0, 0.3, 0.6, 0.8, 0.9, 0.95471106, 0.97013317, 0.98506658, 1.0, 1.0,
+                  1.02, 1.5, 2.0])
+    nodes = _nodes(t)
+    nodes.step[8] = False  # the segment [0, 1] ends at node 8; node 9 starts [1, 2]
+    torque = np.array([0.0349, 0.0348, 0.03465, 0.03461, 0.034600, 0.03459825, 0.03459363,
+                       0.0, 0.0, 0.0, 0.0346, 0.0347, 0.0349])
+    torque[7] = torque[6] - 1.366e-9  # the measured changes [N·m]
+    torque[8] = torque[9] = torque[7] + 4.862e-6
+    assert nodes.jumps(torque[:, None]) == []
+    # the same change in a step of 1e-6 s is a jump
+    t_jump = t.copy()
+    t_jump[7] = 1.0 - 1e-6
+    jumpy = _nodes(t_jump)
+    jumpy.step[8] = False
+    assert jumpy.jumps(torque[:, None]) == [7]
