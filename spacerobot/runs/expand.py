@@ -274,10 +274,10 @@ class _Runs:
                 spec = self._full(index, choice, values)
             other = seen.get(spec.hash)
             if other is not None:
-                raise study_error(self.source, "(runs)",
-                            f"runs {other.index} ({show_values(other.values)}) and {index} "
-                            f"({show_values(values)}) are the same scenario; remove the repeated "
-                            "values")
+                raise study_error(
+                    self.source, "(runs)",
+                    f"runs {other.index} ({show_values(other.values)}) and {index} "
+                    f"({show_values(values)}) are the same scenario; remove the repeated values")
             seen[spec.hash] = spec
             yield spec
 
@@ -292,7 +292,7 @@ class _Runs:
                          robot_path(axis.path, apply_value(axis, table, value), self.base_dir))
             except ValueError as exc:
                 raise study_error(self.source, f"{axis.section}.{quote_key(axis.key)}",
-                            f"value {value!r} (run {index}): {exc}") from None
+                                  f"value {value!r} (run {index}): {exc}") from None
         return table
 
     def _checked(self, table: dict[str, Any], where: str) -> dict[str, Any]:

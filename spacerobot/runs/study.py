@@ -572,14 +572,16 @@ def _check_axes(source: str, axes: list[Axis]) -> None:
     for axis in axes:
         where = f"{axis.section}.{quote_key(axis.key)}"
         if axis.label in RESERVED_LABELS or axis.label.startswith(RESERVED_PREFIXES):
-            raise study_error(source, where, f"label '{axis.label}' is a summary column of the "
-                        f"runner (reserved: {', '.join(RESERVED_LABELS)} and the metric columns "
-                        f"{', '.join(p + '*' for p in RESERVED_PREFIXES)}); choose another")
+            raise study_error(
+                source, where, f"label '{axis.label}' is a summary column of the runner "
+                f"(reserved: {', '.join(RESERVED_LABELS)} and the metric columns "
+                f"{', '.join(p + '*' for p in RESERVED_PREFIXES)}); choose another")
         first = labels.get(axis.label)
         if first is not None and not (axis.section == first.section == "zip"
                                       and axis.values == first.values):
-            raise study_error(source, where, f"label '{axis.label}' is used twice; give each axis "
-                        "its own label = \"...\" (zipped axes with equal values may share one)")
+            raise study_error(
+                source, where, f"label '{axis.label}' is used twice; give each axis its own "
+                "label = \"...\" (zipped axes with equal values may share one)")
         labels.setdefault(axis.label, axis)
         for other in axes:
             if other is axis:
@@ -587,8 +589,8 @@ def _check_axes(source: str, axes: list[Axis]) -> None:
             n = min(len(other.path), len(axis.path))
             if other.path[:n] == axis.path[:n] and axes.index(other) < axes.index(axis):
                 raise study_error(source, where, f"addresses {format_path(axis.path)}, which "
-                            f"{other.section}.{quote_key(other.key)} sweeps too "
-                            f"({format_path(other.path)}); sweep each value once")
+                                  f"{other.section}.{quote_key(other.key)} sweeps too "
+                                  f"({format_path(other.path)}); sweep each value once")
 
 
 def cached_loader(robots: dict[str, Any], options: Any) -> Callable[[str | Path], Any]:
