@@ -38,7 +38,7 @@ from hypothesis import strategies as st
 
 from spacerobot._validate import tomllib
 from spacerobot.cli import main
-from spacerobot.inputs.schema import ScenarioTable, _current
+from spacerobot.inputs.schema import ScenarioTable, refresh_models
 from spacerobot.inputs.study_schema import StudyTable
 from spacerobot.runs.results import REQUIRED_KEYS, Result, write_npz
 
@@ -98,7 +98,7 @@ PUSH_CSV = "t,x,y,z\n0,0.1,0,0\n1,0.2,0,0\n"
 
 
 def _schema(model: Any) -> tuple[dict[str, Any], dict[str, Any]]:
-    _current()
+    refresh_models()
     schema = model.model_json_schema()
     return schema, schema.get("$defs", {})
 

@@ -100,7 +100,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--dt", type=_positive_float, metavar="S", help="override the time step [s]")
     p.add_argument("--out", required=True, type=Path, metavar="DIR",
                    help="output folder for result.npz")
-    _add_timeout_option(p)
+    add_timeout_option(p)
     _add_output_options(p)
     _add_robot_options(p)
 
@@ -110,7 +110,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="output folder (default: spacerobot-results/SCENARIO); gets "
                    "ignored/result.npz and considered/result.npz")
-    _add_timeout_option(p)
+    add_timeout_option(p)
     _add_output_options(p)
     _add_robot_options(p)
 
@@ -293,11 +293,11 @@ def _mount_arm(values: list[str], index: int) -> object:
 
 def _cmd_mount(args: argparse.Namespace) -> int:
     from ..errors import MountError
-    from ..model.mount import BoxSatellite, _ArmTree, available_arms, mount
+    from ..model.mount import ArmTree, BoxSatellite, available_arms, mount
 
     if args.list_arms:
         for name, path in available_arms().items():
-            tree = _ArmTree.read(path)
+            tree = ArmTree.read(path)
             dof = len(tree.chain(tree.default_fixed(), name))
             print(f"{name:28s} {dof} DOF  {path}")
         return 0
@@ -361,7 +361,8 @@ def _scenario(args: argparse.Namespace) -> Scenario:
                    timeout=timeout if timeout is not None else scenario.timeout)
 
 
-def _add_timeout_option(p: argparse.ArgumentParser) -> None:
+def add_timeout_option(p: argparse.ArgumentParser) -> None:
+    """Add ``--timeout SECONDS`` (a run's wall-time limit) to a subcommand's parser."""
     p.add_argument("--timeout", type=_positive_float, metavar="SECONDS",
                    help="wall-time limit of a run [s] (overrides [planner] timeout)")
 

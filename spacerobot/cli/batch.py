@@ -49,9 +49,9 @@ def add_batch_parsers(sub: Any) -> None:
                         "per worker, at most 64 runs)")
     p.add_argument("--dry-run", action="store_true",
                    help="check the study and list its runs; run nothing")
-    from . import _add_timeout_option
+    from . import add_timeout_option
 
-    _add_timeout_option(p)
+    add_timeout_option(p)
 
     p = sub.add_parser("batch-plot", help="plot a metric of a study against a swept value, "
                        "or its distribution (box, violin) per value of a key")

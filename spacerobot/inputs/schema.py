@@ -365,7 +365,7 @@ class ScenarioTable(TableModel):
 _BUILT = {"versions": (TRAJECTORIES.version, PROFILES.version)}
 
 
-def _current() -> None:
+def refresh_models() -> None:
     """Rebuild the models that hold a tagged union after a type was (un)registered."""
     versions = (TRAJECTORIES.version, PROFILES.version)
     if _BUILT["versions"] != versions:
@@ -381,7 +381,7 @@ def validate_scenario(data: Any, source: str = "scenario") -> ScenarioTable:
     Raises:
         ScenarioError: ``SOURCE: key.path: message`` for the first problem (one line).
     """
-    _current()
+    refresh_models()
     try:
         return ScenarioTable.model_validate(data)
     except ValidationError as exc:
@@ -390,7 +390,7 @@ def validate_scenario(data: Any, source: str = "scenario") -> ScenarioTable:
 
 def profile_adapter() -> TypeAdapter:
     """Validator of one profile table (a tagged union of the registered profile types)."""
-    _current()
+    refresh_models()
     if "profiles" not in _BUILT:
         _BUILT["profiles"] = TypeAdapter(PROFILES.union("a profile table { type = ... }"))
     return _BUILT["profiles"]  # type: ignore[return-value]

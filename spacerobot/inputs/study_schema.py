@@ -35,12 +35,14 @@ MAX_RUNS = 100_000
 DISTRIBUTIONS = ("uniform", "normal", "choice")
 
 
-def _is_number(x: Any) -> bool:
+def is_number(x: Any) -> bool:
+    """Whether ``x`` is an int or float (not a bool)."""
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
-def _numbers(x: Any) -> bool:
-    return isinstance(x, list) and len(x) > 0 and all(_is_number(v) for v in x)
+def is_number_list(x: Any) -> bool:
+    """Whether ``x`` is a non-empty list of numbers."""
+    return isinstance(x, list) and len(x) > 0 and all(is_number(v) for v in x)
 
 
 def _nonblank(value: str) -> str:
@@ -62,7 +64,7 @@ def _nonempty(value: list[Any]) -> list[Any]:
 
 
 def _number_or_vector(name: str, value: Any) -> np.ndarray:
-    if not (_is_number(value) or _numbers(value)):
+    if not (is_number(value) or is_number_list(value)):
         raise problem(f"{name} must be a number or a list of numbers, got {value!r}")
     array = np.array(value, float)
     if not np.isfinite(array).all():

@@ -85,7 +85,7 @@ def available_arms() -> dict[str, Path]:
     arms = {}
     for name, path in _erd_urdfs().items():
         try:
-            tree = _ArmTree.read(path)
+            tree = ArmTree.read(path)
             tree.chain(tree.default_fixed(), name)
         except MountError:
             continue
@@ -214,7 +214,7 @@ class MountReport:
 
 
 # -- arm structure --------------------------------------------------------------------------------
-class _ArmTree:
+class ArmTree:
     """The link/joint tree of a URDF, read with the standard library (cheap)."""
 
     def __init__(self, path: Path, joints: list[dict[str, Any]], links: list[str]) -> None:
@@ -228,7 +228,8 @@ class _ArmTree:
         self.root = roots[0]
 
     @classmethod
-    def read(cls, path: Path) -> _ArmTree:
+    def read(cls, path: Path) -> ArmTree:
+        """The tree of the URDF at ``path``."""
         import xml.etree.ElementTree as ET
 
         try:
@@ -246,10 +247,12 @@ class _ArmTree:
         return cls(path, joints, [link.get("name") or "" for link in root.findall("link")])
 
     def default_fixed(self) -> list[str]:
+        """The movable joints whose names say gripper or finger (fixed by default)."""
         return [j["name"] for j in self.joints if j["type"] != "fixed"
                 and any(w in j["name"].lower() for w in GRIPPER_WORDS)]
 
     def ancestors(self, link: str) -> list[dict[str, Any]]:
+        """The joints from ``link`` up to the root (``link``'s parent joint first)."""
         out = []
         while link in self.by_child:
             joint = self.by_child[link]
@@ -385,7 +388,7 @@ def _prefixed_arm(spec: ArmMount, prefix: str, index: int, out_dir: Path,
     where = f"arm {index} ({spec.arm})"
     path, label = _resolve_arm(spec.arm)
     notes = load_robot_checks(path, package_dirs)
-    tree = _ArmTree.read(path)
+    tree = ArmTree.read(path)
     joint_names = [j["name"] for j in tree.joints]
     if spec.fix is None:
         fixed = tree.default_fixed()
@@ -488,7 +491,7 @@ def mount(out: str | Path, satellite: BoxSatellite | str | Path, arms: Sequence[
         notes += load_robot_checks(sat_path, package_dirs)
         base = copy.deepcopy(_load_yourdfpy(sat_path).robot)
         _rewrite_meshes(base.links, sat_path.resolve().parent, out_dir)
-    sat_root = _ArmTree(Path(str(satellite)), [
+    sat_root = ArmTree(Path(str(satellite)), [
         {"name": j.name, "type": j.type, "parent": j.parent, "child": j.child, "mimic": False}
         for j in base.joints], [link.name for link in base.links]).root
 

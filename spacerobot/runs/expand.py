@@ -50,7 +50,7 @@ from ..inputs.schema import (
     PlannerTable,
     ScenarioTable,
     TableModel,
-    _current,
+    refresh_models,
 )
 from ..inputs.study_schema import quote_key
 from ..inputs.tables import PROFILES, TRAJECTORIES
@@ -255,7 +255,7 @@ class _Runs:
         self.fast = bool(self.local) and 2 * contexts <= math.prod(self.sizes)
         self.contexts: dict[tuple[int, ...], _Context | None] = {}
         if self.fast:
-            _current()  # the table models as the registered types make them
+            refresh_models()  # the table models as the registered types make them
 
     def __iter__(self) -> Any:
         seen: dict[str, RunSpec] = {}

@@ -59,8 +59,8 @@ from ..inputs.study_schema import (
     RandomAxis,
     RandomTable,
     StudyTable,
-    _is_number,
-    _numbers,
+    is_number,
+    is_number_list,
     quote_key,
     validate_study,
 )
@@ -408,7 +408,7 @@ def apply_value(axis: Axis, table: dict[str, Any], value: Any) -> Any:
     """The value an axis puts at its path for one of its values."""
     if axis.apply == "set":
         return copy.deepcopy(value)
-    if not _is_number(value):
+    if not is_number(value):
         raise ValueError(f"apply = '{axis.apply}' needs numbers, got {value!r}")
     try:
         base = get_path(table, axis.path)
@@ -416,12 +416,12 @@ def apply_value(axis: Axis, table: dict[str, Any], value: Any) -> Any:
         raise ValueError(f"apply = '{axis.apply}' needs a value in the base scenario; "
                          f"{format_path(axis.path)} is not set") from None
     if axis.apply == "scale":
-        if _is_number(base):
+        if is_number(base):
             return float(base) * value
-        if _numbers(base):
+        if is_number_list(base):
             return [float(x) * value for x in base]
         raise ValueError(f"apply = 'scale' needs a number or a vector, the base has {base!r}")
-    if not _numbers(base):
+    if not is_number_list(base):
         raise ValueError(f"apply = 'magnitude' needs a vector, the base has {base!r}")
     if value < 0:
         raise ValueError(f"a magnitude must be ≥ 0, got {value!r}")
