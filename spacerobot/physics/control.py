@@ -123,6 +123,16 @@ class JointPD:
         n = int(math.floor(self.duration * self.rate_hz * (1.0 + 1e-12)))
         return tuple(k / self.rate_hz for k in range(1, n + 1) if k / self.rate_hz < self.duration)
 
+    def measured_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(q, v)`` as measured at the tick being computed (copies with its noise added)."""
+        if self._measured is None:
+            return q, v
+        q = q.copy()
+        self.robot.set_joints(q, self.robot.joints(q) + self._measured[0])
+        v = v.copy()
+        v[6:] += self._measured[1]
+        return q, v
+
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
         """``K_p e + K_d ė`` at time ``t`` [s] from the state ``(q, v)`` [N·m or N]."""
@@ -233,11 +243,7 @@ class ComputedTorque(JointPD):
                  tau_ff: np.ndarray) -> np.ndarray:
         """The computed torque at ``(q, v)`` minus the planned ``tau_ff`` [N·m or N]."""
         a_j = self.acceleration.at(t) + super().feedback(t, q, v, tau_ff)
-        if self._measured is not None:  # the model sees the measured state
-            q = q.copy()
-            self.robot.set_joints(q, self.robot.joints(q) + self._measured[0])
-            v = v.copy()
-            v[6:] += self._measured[1]
+        q, v = self.measured_state(q, v)  # (what the model sees)
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
         h = pin.rnea(model, data, q, v, np.zeros(model.nv), self.loads.f_ext(data, t))
@@ -300,11 +306,7 @@ class TaskSpace(JointPD):
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
         """The resolved-acceleration torque at ``(q, v)`` minus the planned one [N·m or N]."""
-        if self._measured is not None:  # the controller sees the measured state
-            q = q.copy()
-            self.robot.set_joints(q, self.robot.joints(q) + self._measured[0])
-            v = v.copy()
-            v[6:] += self._measured[1]
+        q, v = self.measured_state(q, v)
         model, data = self.model, self.data
         nv = model.nv
         pin.computeJointJacobians(model, data, q)
