@@ -240,8 +240,9 @@ def replay_many(
     if any(c is not None for c in control) and tol is None:
         raise ScenarioError("replay: a feedback controller needs internal steps (a tolerance)")
     last: list = [None, None]  # the stage times of the last bank evaluation and its torques
-    # id(stage times) -> (the times, applied and feed-forward torques there)
-    fetched: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    # id(stage times) -> (the times, applied torques (K, nv) and feed-forward ones (K, nj)
+    # there, the runs and the times as lists)
+    fetched: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, list[int], list[float]]] = {}
     # run -> (t, q, v, feed-forward, applied torque, acceleration) at its last step's end
     ends: dict[int, tuple] = {}
     zero_v = np.zeros(model.nv)
@@ -302,24 +303,24 @@ def replay_many(
         def rhs(rows: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
                 stage: str | None) -> tuple[np.ndarray, np.ndarray]:
             out = np.empty_like(v)
+            ahead = fetched.get(id(times))
+            if ahead is not None and ahead[0] is times:  # a stage: prefetched torques
+                _, tau_rows, ff_rows, ids, ts = ahead  # (rows: the prefetched ones)
+                end = stage == "end"
+                for j, i in enumerate(ids):
+                    data, qj, vj = datas[i], q[j], v[j]
+                    try:
+                        fk(model, data, qj)
+                        out[j] = aba(model, data, qj, vj, tau_rows[j], f_ext[i](data, ts[j]))
+                        if end:
+                            ends[i] = (ts[j], qj, vj, ff_rows[j], tau_rows[j], out[j].copy())
+                    except Exception as exc:  # recorded for this run only
+                        lost.setdefault(int(rows[j]), exc)
+                        out[j] = np.nan
+                return v, out
             runs = members[rows]
             ids, ts, local = runs.tolist(), times.tolist(), rows.tolist()
             tau_rows = np.zeros((len(runs), model.nv))  # (the base's six stay zero)
-            ahead = fetched.get(id(times))
-            if ahead is not None and ahead[0] is times:  # a stage: prefetched torques
-                tau_rows[:, 6:] = ahead[1]
-                for j in range(len(ids)):
-                    i = ids[j]
-                    data, qj = datas[i], q[j]
-                    try:
-                        fk(model, data, qj)
-                        out[j] = aba(model, data, qj, v[j], tau_rows[j], f_ext[i](data, ts[j]))
-                        if stage == "end":
-                            ends[i] = (ts[j], qj, v[j], ahead[2][j], tau_rows[j], out[j].copy())
-                    except Exception as exc:  # recorded for this run only
-                        lost.setdefault(local[j], exc)
-                        out[j] = np.nan
-                return v, out
             ticks = [at_tick(i, tk, qk, vk) for i, tk, qk, vk in zip(ids, ts, q, v)]
             if bank is not None and not all(ticks):
                 tau_rows[:, 6:] = bank(runs, times)
@@ -355,18 +356,23 @@ def replay_many(
         def prefetch(rows: np.ndarray, times: tuple[np.ndarray, ...]) -> None:
             fetched.clear()
             runs = members[rows]
-            every = np.concatenate(times)
+            ids = runs.tolist()
+            distinct: list[np.ndarray] = []  # (the last two stages share their times)
+            for ts in times:
+                if not any(ts is other for other in distinct):
+                    distinct.append(ts)
+            n, k = len(distinct), len(ids)
+            every = np.concatenate(distinct)
             if bank is not None:
-                values = bank(np.tile(runs, len(times)), every, few=16)
+                ff = bank(np.tile(runs, n), every, few=16)
             else:
-                values = np.array([functions[i](tk) for i, tk in
-                                   zip(np.tile(runs, len(times)).tolist(), every.tolist())])
-            ff = values.reshape(len(times), len(runs), -1)
-            values = ff.copy()
-            for j, i in enumerate(runs.tolist()):
-                values[:, j] = control[i].held_torques(float(times[0][j]), ff[:, j])
-            for k, ts in enumerate(times):
-                fetched[id(ts)] = (ts, values[k], ff[k])
+                ff = np.array([functions[i](tk) for i, tk in zip(ids * n, every.tolist())])
+            ff = ff.reshape(n, k, -1)
+            applied = np.zeros((n, k, model.nv))  # (the base's six stay zero)
+            for j, i in enumerate(ids):
+                applied[:, j, 6:] = control[i].held_torques(float(times[0][j]), ff[:, j])
+            for m, ts in enumerate(distinct):
+                fetched[id(ts)] = (ts, applied[m], ff[m], ids, ts.tolist())
 
         return prefetch
 
