@@ -29,22 +29,16 @@ from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
 from ..motion.tasks import AXES, EndEffectorTask
+from ..motion.trajectories import Trajectory
 
 #: Controller types of ``[replay.controller] type``.
 CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
 
 
-_LOWER: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # nv -> its strict lower triangle
-
-
 def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     """The joint-space mass matrix at ``q`` (CRBA fills the upper triangle; mirrored)."""
-    m = np.array(pin.crba(model, data, q))
-    lower = _LOWER.get(model.nv)
-    if lower is None:
-        lower = _LOWER[model.nv] = np.tril_indices(model.nv, -1)
-    m[lower] = m.T[lower]
-    return m
+    m = pin.crba(model, data, q)
+    return np.triu(m) + np.triu(m, 1).T  # (exact: each entry plus a zero)
 
 
 def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -238,6 +232,7 @@ class ComputedTorque(JointPD):
         self.loads = loads
         self.model = robot.model
         self.data = robot.model.createData()
+        self._zero = np.zeros(robot.model.nv)
 
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
@@ -246,7 +241,7 @@ class ComputedTorque(JointPD):
         q, v = self.measured_state(q, v)  # (what the model sees)
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q)
-        h = pin.rnea(model, data, q, v, np.zeros(model.nv), self.loads.f_ext(data, t))
+        h = pin.rnea(model, data, q, v, self._zero, self.loads.f_ext(data, t))
         m = mass_matrix(model, data, q)
         a_b = -_solve(m[:6, :6], m[:6, 6:] @ a_j + h[:6])
         return m[6:, :6] @ a_b + m[6:, 6:] @ a_j + h[6:] - tau_ff
@@ -301,7 +296,25 @@ class TaskSpace(JointPD):
         # computed there): tick time [s] -> its row
         ticks = (0.0, *self.breakpoints()) if rate_hz is not None else ()
         self._tick_row = {tk: k for k, tk in enumerate(ticks)}
-        self._tick_refs = [trajectory.sample(np.array(ticks)) for trajectory in trajectories]
+        self._tick_refs = [self._reference(trajectory, np.array(ticks), r)
+                           for _, r, trajectory, _ in self.tasks]
+        self._zero = np.zeros(robot.model.nv)
+        # the stacked system (satellite rows, then the tasks' rows), filled at each feedback
+        n_rows = 6 + sum(len(r) for _, r, _, _ in self.tasks)
+        self._a, self._b = np.empty((n_rows, robot.model.nv)), np.empty(n_rows)
+
+    @staticmethod
+    def _reference(trajectory: Trajectory, times: np.ndarray, rows: np.ndarray) -> tuple:
+        """A task's reference at ``times`` [s], with its tracked ``rows`` picked once.
+
+        Returns:
+            Positions (K, 3) [m], rotations (K, 3, 3) or ``None``, and the tracked rows of
+            the twist (K, r) [m/s, rad/s] and of its rate (K, r) [m/s², rad/s²].
+        """
+        ref = trajectory.sample(times)
+        twist = np.hstack([ref.velocity, ref.angular_velocity])[:, rows]
+        rate = np.hstack([ref.acceleration, ref.angular_acceleration])[:, rows]
+        return ref.position, ref.rotation, twist, rate
 
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
@@ -310,29 +323,31 @@ class TaskSpace(JointPD):
         model, data = self.model, self.data
         nv = model.nv
         pin.computeJointJacobians(model, data, q)
-        pin.forwardKinematics(model, data, q, v, np.zeros(nv))
+        pin.forwardKinematics(model, data, q, v, self._zero)
         pin.updateFramePlacements(model, data)
         world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        jac, rhs = [], []
+        a, b = self._a, self._b
         k = self._tick_row.get(t)
         error = np.zeros(6)
+        first = 6
         for (fid, rows, trajectory, oriented), at_ticks in zip(self.tasks, self._tick_refs):
-            j = pin.getFrameJacobian(model, data, fid, world)[rows]
+            position, rotation, twist, rate = (
+                at_ticks if k is not None else self._reference(trajectory, np.array([t]), rows))
+            n = 0 if k is None else k
+            last = first + len(rows)
+            j = a[first:last] = pin.getFrameJacobian(model, data, fid, world)[rows]
             frame = data.oMf[fid]
-            ref, n = (at_ticks, k) if k is not None else (trajectory.sample(np.array([t])), 0)
-            error[:3] = ref.position[n] - frame.translation
-            if oriented and ref.rotation is not None:  # world axes: log3(R_des Rᵀ)
-                error[3:] = pin.log3(ref.rotation[n] @ frame.rotation.T)
+            error[:3] = position[n] - frame.translation
+            if oriented and rotation is not None:  # world axes: log3(R_des Rᵀ)
+                error[3:] = pin.log3(rotation[n] @ frame.rotation.T)
             jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).vector[rows]
-            twist = np.concatenate([ref.velocity[n], ref.angular_velocity[n]])[rows]
-            rate = np.concatenate([ref.acceleration[n], ref.angular_acceleration[n]])[rows]
-            a_des = rate + self.kd_task * (twist - j @ v) + self.kp_task * error[rows]
-            jac.append(j)
-            rhs.append(a_des - jdv)
-        h = pin.rnea(model, data, q, v, np.zeros(nv), self.loads.f_ext(data, t))
+            a_des = rate[n] + self.kd_task * (twist[n] - j @ v) + self.kp_task * error[rows]
+            b[first:last] = a_des - jdv
+            first = last
+        h = pin.rnea(model, data, q, v, self._zero, self.loads.f_ext(data, t))
         m = mass_matrix(model, data, q)
-        a = np.vstack([m[:6], *jac])
-        b = np.concatenate([-h[:6], *rhs])
+        a[:6] = m[:6]
+        b[:6] = -h[:6]
         if a.shape[0] == nv:
             vdot = _solve(a, b)
         elif self.plan_acceleration is None:
