@@ -785,9 +785,13 @@ def integrate_runs(
             on_nodes(ids, stage_rows, te, q_, y_, v_, f_, start, stage)
 
     def start_segments(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        v_, f_ = rhs(runs[rows], q[rows], y[rows], a_seg[rows], None)
-        evaluations[runs[rows]] += 1
-        push(rows, a_seg[rows], a_seg[rows], q[rows], y[rows], v_, f_, True, None, rows)
+        if len(rows) == len(runs):  # every row, in order: the arrays themselves
+            ids, q_, y_, a_ = runs, q, y, a_seg.copy()
+        else:
+            ids, q_, y_, a_ = runs[rows], q[rows], y[rows], a_seg[rows]
+        v_, f_ = rhs(ids, q_, y_, a_, None)
+        evaluations[ids] += 1
+        push(rows, a_, a_, q_, y_, v_, f_, True, None, rows)
         return v_, f_
 
     v1, f1 = start_segments(np.arange(n_runs))
@@ -830,7 +834,9 @@ def integrate_runs(
         rates = np.empty((7, len(ids), nv + f_.shape[1]))  # [k | f] of the stages, combined
         rates[0, :, :nv], rates[0, :, nv:] = v_, f_  # at once
         q_s = v_s = f_s = k_s = s_ = d_ = None
-        times = tuple(t_end_ if c == 1.0 else t_ + c * h_ for c in DP54_C)
+        t_l, h_l = t_.tolist(), h_.tolist()  # (Python floats: the same IEEE operations)
+        times = tuple(t_end_ if c == 1.0 else np.array([a + c * b for a, b in zip(t_l, h_l)])
+                      for c in DP54_C)
         if prefetch is not None:
             prefetch(ids, times)
         for w, c, t_s in zip(_DP54_W, DP54_C, times):
@@ -1038,15 +1044,22 @@ def integrate_runs(
             done = t >= b_seg
         ended = np.flatnonzero(done) if done.any() else ()
         if len(ended):
-            store.set_last("step", runs[ended], False)
+            ended_runs = runs[ended]
+            store.set_last("step", ended_runs, False)
             seg[ended] += 1
-            more = ended[np.array([seg[r] < len(parts[runs[r]]) for r in ended], dtype=bool)]
+            nxt = [(r, parts[i][k]) for r, i, k in zip(ended.tolist(), ended_runs.tolist(),
+                                                       seg[ended].tolist()) if k < len(parts[i])]
+            more = ended if len(nxt) == len(ended) else np.array([r for r, _ in nxt], dtype=int)
             if len(more):
-                a_seg[more] = [parts[runs[r]][seg[r]][0] for r in more]
-                b_seg[more] = [parts[runs[r]][seg[r]][1] for r in more]
-                t, v1, f1 = t.copy(), v1.copy(), f1.copy()
-                t[more] = a_seg[more]
-                v1[more], f1[more] = start_segments(more)
+                a_seg[more] = [a for _, (a, _) in nxt]
+                b_seg[more] = [b for _, (_, b) in nxt]
+                if len(more) == len(runs):  # every row starts its next segment
+                    t = a_seg.copy()
+                    v1, f1 = start_segments(more)
+                else:
+                    t, v1, f1 = t.copy(), v1.copy(), f1.copy()
+                    t[more] = a_seg[more]
+                    v1[more], f1[more] = start_segments(more)
             finished = np.setdiff1d(ended, more) if len(more) < len(ended) else ()
             if len(finished):
                 keep = np.ones(len(runs), dtype=bool)

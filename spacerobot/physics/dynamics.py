@@ -364,7 +364,7 @@ def replay_many(
             n, k = len(distinct), len(ids)
             every = np.concatenate(distinct)
             if bank is not None:
-                ff = bank(np.tile(runs, n), every, few=16)
+                ff = bank(np.array(ids * n), every, few=16)
             else:
                 ff = np.array([functions[i](tk) for i, tk in zip(ids * n, every.tolist())])
             ff = ff.reshape(n, k, -1)
