@@ -29,16 +29,22 @@ from ..integrate.stepping import PiecewiseCubic
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
 from ..motion.tasks import AXES, EndEffectorTask
-from ..motion.trajectories import Trajectory
 
 #: Controller types of ``[replay.controller] type``.
 CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
 
 
+_LOWER: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # nv -> its strict lower triangle
+
+
 def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     """The joint-space mass matrix at ``q`` (CRBA fills the upper triangle; mirrored)."""
-    m = pin.crba(model, data, q)
-    return np.triu(m) + np.triu(m, 1).T  # (exact: each entry plus a zero)
+    m = np.array(pin.crba(model, data, q))
+    lower = _LOWER.get(model.nv)
+    if lower is None:
+        lower = _LOWER[model.nv] = np.tril_indices(model.nv, -1)
+    m[lower] = m.T[lower]
+    return m
 
 
 def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -109,6 +115,12 @@ class JointPD:
         self.noise = noise if noise is not None and np.any(noise) and rate_hz else None
         self.rng = np.random.default_rng(seed)
         self._measured: np.ndarray | None = None  # the noise of the tick being computed
+        # the joint values' slice of q when every joint has one coordinate, in order
+        model = robot.model
+        slots = [(model.joints[j].idx_q, model.joints[j].nq) for j in range(2, model.njoints)]
+        start = slots[0][0] if slots else 0
+        self._joint_slice = (slice(start, start + len(slots))
+                             if slots == [(start + k, 1) for k in range(len(slots))] else None)
 
     def breakpoints(self) -> tuple[float, ...]:
         """The tick times strictly inside the run [s] (none when continuous)."""
@@ -131,7 +143,7 @@ class JointPD:
                  tau_ff: np.ndarray) -> np.ndarray:
         """``K_p e + K_d ė`` at time ``t`` [s] from the state ``(q, v)`` [N·m or N]."""
         ref = self.reference.at(t)
-        theta = self.robot.joints(q)
+        theta = self.robot.joints(q) if self._joint_slice is None else q[self._joint_slice]
         e = ref[:self.nj] - theta
         de = ref[self.nj:] - v[6:]
         if self._measured is not None:  # measured = true + noise
@@ -296,25 +308,28 @@ class TaskSpace(JointPD):
         # computed there): tick time [s] -> its row
         ticks = (0.0, *self.breakpoints()) if rate_hz is not None else ()
         self._tick_row = {tk: k for k, tk in enumerate(ticks)}
-        self._tick_refs = [self._reference(trajectory, np.array(ticks), r)
-                           for _, r, trajectory, _ in self.tasks]
+        self._tick_refs = self._references(np.array(ticks))
         self._zero = np.zeros(robot.model.nv)
         # the stacked system (satellite rows, then the tasks' rows), filled at each feedback
         n_rows = 6 + sum(len(r) for _, r, _, _ in self.tasks)
         self._a, self._b = np.empty((n_rows, robot.model.nv)), np.empty(n_rows)
+        self._e, self._jdv, self._jv = (np.empty(n_rows - 6) for _ in range(3))
 
-    @staticmethod
-    def _reference(trajectory: Trajectory, times: np.ndarray, rows: np.ndarray) -> tuple:
-        """A task's reference at ``times`` [s], with its tracked ``rows`` picked once.
+    def _references(self, times: np.ndarray) -> tuple[list, np.ndarray, np.ndarray]:
+        """The tasks' references at ``times`` [s], their tracked rows stacked.
 
         Returns:
-            Positions (K, 3) [m], rotations (K, 3, 3) or ``None``, and the tracked rows of
-            the twist (K, r) [m/s, rad/s] and of its rate (K, r) [m/s², rad/s²].
+            Per task its positions (K, 3) [m] and rotations (K, 3, 3) or ``None``; the
+            tracked rows of all tasks' twists (K, R) [m/s, rad/s] and of their rates
+            (K, R) [m/s², rad/s²].
         """
-        ref = trajectory.sample(times)
-        twist = np.hstack([ref.velocity, ref.angular_velocity])[:, rows]
-        rate = np.hstack([ref.acceleration, ref.angular_acceleration])[:, rows]
-        return ref.position, ref.rotation, twist, rate
+        poses, twists, rates = [], [], []
+        for _, rows, trajectory, _ in self.tasks:
+            ref = trajectory.sample(times)
+            poses.append((ref.position, ref.rotation))
+            twists.append(np.hstack([ref.velocity, ref.angular_velocity])[:, rows])
+            rates.append(np.hstack([ref.acceleration, ref.angular_acceleration])[:, rows])
+        return poses, np.hstack(twists), np.hstack(rates)
 
     def feedback(self, t: float, q: np.ndarray, v: np.ndarray,
                  tau_ff: np.ndarray) -> np.ndarray:
@@ -326,24 +341,27 @@ class TaskSpace(JointPD):
         pin.forwardKinematics(model, data, q, v, self._zero)
         pin.updateFramePlacements(model, data)
         world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        a, b = self._a, self._b
-        k = self._tick_row.get(t)
+        a, b, e, jdv, jv = self._a, self._b, self._e, self._jdv, self._jv
+        n = self._tick_row.get(t)
+        poses, twist, rate = (self._tick_refs if n is not None
+                              else self._references(np.array([t])))
+        n = 0 if n is None else n
         error = np.zeros(6)
-        first = 6
-        for (fid, rows, trajectory, oriented), at_ticks in zip(self.tasks, self._tick_refs):
-            position, rotation, twist, rate = (
-                at_ticks if k is not None else self._reference(trajectory, np.array([t]), rows))
-            n = 0 if k is None else k
+        first = 0
+        for (fid, rows, _, oriented), (position, rotation) in zip(self.tasks, poses):
             last = first + len(rows)
-            j = a[first:last] = pin.getFrameJacobian(model, data, fid, world)[rows]
+            j = a[6 + first:6 + last] = pin.getFrameJacobian(model, data, fid, world)[rows]
+            jv[first:last] = j @ v  # (per task: the bits of its own product)
             frame = data.oMf[fid]
             error[:3] = position[n] - frame.translation
-            if oriented and rotation is not None:  # world axes: log3(R_des Rᵀ)
-                error[3:] = pin.log3(rotation[n] @ frame.rotation.T)
-            jdv = pin.getFrameClassicalAcceleration(model, data, fid, world).vector[rows]
-            a_des = rate[n] + self.kd_task * (twist[n] - j @ v) + self.kp_task * error[rows]
-            b[first:last] = a_des - jdv
+            if oriented:  # world axes: log3(R_des Rᵀ)
+                error[3:] = 0.0 if rotation is None else pin.log3(rotation[n] @ frame.rotation.T)
+            e[first:last] = error[rows]
+            jdv[first:last] = pin.getFrameClassicalAcceleration(model, data, fid,
+                                                                world).vector[rows]
             first = last
+        a_des = rate[n] + self.kd_task * (twist[n] - jv) + self.kp_task * e
+        b[6:] = a_des - jdv
         h = pin.rnea(model, data, q, v, self._zero, self.loads.f_ext(data, t))
         m = mass_matrix(model, data, q)
         a[:6] = m[:6]
