@@ -589,6 +589,26 @@ class CubicBank:
         self.keys = np.concatenate([i * self.span + c.starts for i, c in enumerate(cubics)])
         self._first = self.first.tolist()
         self._starts = [c.starts.tolist() for c in cubics]
+        self._flat_starts = self.starts.tolist()
+        self._pieces_lists: list[list[tuple[float, ...]]] | None = None  # (see rows())
+
+    def rows(self, runs: Sequence[int], t: Sequence[float]) -> list[list[float]]:
+        """:meth:`__call__` in Python floats: the values of the cubics of ``runs`` at ``t`` [s].
+
+        The same pieces and operations, so the same bits, without numpy calls on a few
+        values (a zero-order hold's stage times, :func:`integrate_runs` with ``"dp54"``).
+        """
+        pieces = self._pieces_lists
+        if pieces is None:  # per piece, per component: its four coefficients
+            pieces = self._pieces_lists = [
+                [tuple(col) for col in piece] for piece in self.coef.transpose(1, 2, 0).tolist()]
+        first, starts, flat = self._first, self._starts, self._flat_starts
+        out = []
+        for r, tk in zip(runs, t):
+            i = first[r] + max(bisect.bisect_right(starts[r], tk) - 1, 0)
+            d = tk - flat[i]
+            out.append([((c0 * d + c1) * d + c2) * d + c3 for c0, c1, c2, c3 in pieces[i]])
+        return out
 
     def __call__(self, runs: np.ndarray, t: np.ndarray, few: int = 4) -> np.ndarray:
         """Values (K, d) of the cubics of ``runs`` (K,) at the times ``t`` (K,) [s].

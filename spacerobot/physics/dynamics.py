@@ -357,22 +357,21 @@ def replay_many(
             fetched.clear()
             runs = members[rows]
             ids = runs.tolist()
-            distinct: list[np.ndarray] = []  # (the last two stages share their times)
-            for ts in times:
-                if not any(ts is other for other in distinct):
-                    distinct.append(ts)
+            # each stage-time array once (the last two stages share theirs), in stage order
+            distinct = list({id(ts): ts for ts in times}.values())
             n, k = len(distinct), len(ids)
-            every = np.concatenate(distinct)
+            lists = [ts.tolist() for ts in distinct]
+            every = [tk for ts in lists for tk in ts]
             if bank is not None:
-                ff = bank(np.array(ids * n), every, few=16)
+                ff = np.array(bank.rows(ids * n, every))
             else:
-                ff = np.array([functions[i](tk) for i, tk in zip(ids * n, every.tolist())])
+                ff = np.array([functions[i](tk) for i, tk in zip(ids * n, every)])
             ff = ff.reshape(n, k, -1)
             applied = np.zeros((n, k, model.nv))  # (the base's six stay zero)
             for j, i in enumerate(ids):
-                applied[:, j, 6:] = control[i].held_torques(float(times[0][j]), ff[:, j])
+                applied[:, j, 6:] = control[i].held_torques(lists[0][j], ff[:, j])
             for m, ts in enumerate(distinct):
-                fetched[id(ts)] = (ts, applied[m], ff[m], ids, ts.tolist())
+                fetched[id(ts)] = (ts, applied[m], ff[m], ids, lists[m])
 
         return prefetch
 
