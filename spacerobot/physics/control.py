@@ -39,7 +39,7 @@ _LOWER: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # nv -> its strict lower 
 
 def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     """The joint-space mass matrix at ``q`` (CRBA fills the upper triangle; mirrored)."""
-    m = np.array(pin.crba(model, data, q))
+    m = pin.crba(model, data, q)  # (a copy of data.M, its own array)
     lower = _LOWER.get(model.nv)
     if lower is None:
         lower = _LOWER[model.nv] = np.tril_indices(model.nv, -1)
