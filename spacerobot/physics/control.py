@@ -34,7 +34,7 @@ from ..motion.tasks import AXES, EndEffectorTask
 CONTROLLERS = ("none", "joint-pd", "computed-torque", "task-space")
 
 
-_LOWER: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # nv -> its strict lower triangle
+_LOWER: dict[int, np.ndarray] = {}  # nv -> the mask of its strict lower triangle
 
 
 def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
@@ -42,8 +42,8 @@ def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     m = pin.crba(model, data, q)  # (a copy of data.M, its own array)
     lower = _LOWER.get(model.nv)
     if lower is None:
-        lower = _LOWER[model.nv] = np.tril_indices(model.nv, -1)
-    m[lower] = m.T[lower]
+        lower = _LOWER[model.nv] = np.tri(model.nv, k=-1, dtype=bool)
+    np.copyto(m, m.T, where=lower)  # (numpy reads the overlapping source before writing)
     return m
 
 

@@ -215,6 +215,29 @@ def test_cubic_bank_equals_each_cubic_at_breaks_and_left_limits() -> None:
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
 
 
+
+def test_cubic_bank_rows_give_the_bits_of_the_bank() -> None:
+    """CubicBank.rows (Python floats, for a zero-order hold's stage times) takes the same
+    pieces and the same Horner operations as the bank's numpy evaluation: equal bits, at
+    breaks, an ulp either side, before the start and after the end."""
+    rng = np.random.default_rng(5)
+    cubics = []
+    for k in range(3):
+        t = np.sort(np.concatenate([[0.0, 5.0], rng.uniform(0, 5, 10 + k)]))
+        cubics.append(PiecewiseCubic(t[:-1], np.diff(t), rng.normal(size=(4, len(t) - 1, 3))))
+    bank = CubicBank(cubics)
+    runs, times = [], []
+    for i, c in enumerate(cubics):
+        for s in c.starts.tolist():
+            times += [s, float(np.nextafter(s, -1.0)), float(np.nextafter(s, 9.0))]
+            runs += [i, i, i]
+        times += [5.0, 6.0, -1.0, 2.5]
+        runs += [i, i, i, i]
+    got = np.array(bank.rows(runs, times))
+    assert got.shape == (len(runs), 3)
+    for few in (len(runs), 0):  # the bank's bisection path and its vectorised one
+        np.testing.assert_array_equal(got, bank(np.array(runs), np.array(times), few=few))
+
 def test_dexp_inv_rows_equals_dexp_inv() -> None:
     rng = np.random.default_rng(4)
     sigma, v = rng.normal(size=(50, 10)), rng.normal(size=(50, 10))
