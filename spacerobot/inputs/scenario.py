@@ -229,12 +229,12 @@ class Scenario:
             entry: dict[str, Any] = {
                 "axes": [AXES[r] for r in task.rows],
                 "offset": list(task.offset),
-                "trajectory": _trajectory_table(task.trajectory),
+                "trajectory": trajectory_table(task.trajectory),
             }
             if task.frame is not None:
                 entry["frame"] = task.frame
             tasks.append(entry)
-        loads = [_load_table(load) for load in self.loads]
+        loads = [load_table(load) for load in self.loads]
         robot = str(self.robot)
         planner: dict[str, Any] = {"max_condition": float(self.max_condition),
                                    "max_drift": float(self.max_drift),
@@ -267,7 +267,7 @@ class Scenario:
         if self.limits is not None:
             out["limits"] = self.limits.to_dict()
         if self.replay is not None:
-            out["replay"] = self.replay.to_dict(_load_table)
+            out["replay"] = self.replay.to_dict(load_table)
         return out
 
 
@@ -285,7 +285,7 @@ def _initial_table(initial: InitialState) -> dict[str, Any]:
     return out
 
 
-def _load_table(load: Load) -> dict[str, Any]:
+def load_table(load: Load) -> dict[str, Any]:
     """A load as written in a scenario table."""
     entry: dict[str, Any] = {"name": load.name, "frame": load.frame}
     entry["point"] = load.point if isinstance(load.point, str) else list(map(float, load.point))
@@ -307,7 +307,8 @@ def _load_vector_table(value: Any) -> Any:
     return [float(x) for x in value]
 
 
-def _trajectory_table(trajectory: Trajectory) -> dict[str, Any]:
+def trajectory_table(trajectory: Trajectory) -> dict[str, Any]:
+    """A task's trajectory as written in a scenario table."""
     try:
         return trajectory.to_dict()
     except NotImplementedError:  # a user's own Trajectory subclass: recorded by name
@@ -339,6 +340,53 @@ def robot_ref(robot: str, base_dir: Path | None) -> str | Path:
     return robot
 
 
+def task_of(task: Any, trajectory: Trajectory, where: str) -> EndEffectorTask:
+    """The task of a validated ``[[tasks]]`` table with its built trajectory.
+
+    Raises:
+        ScenarioError: ``WHERE: ...``: what the task and its trajectory say together.
+    """
+    try:
+        return EndEffectorTask(task.frame, trajectory, task.axes, task.offset)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{where}: {exc}") from exc
+
+
+def load_vector(value: Any, context: BuildContext, duration: float) -> Any:
+    """A load's force or moment: 3 numbers as given, or its validated profile table built.
+
+    Args:
+        value: The validated value (a list, or a profile table model).
+        context: Where it is (``loads[0].force``).
+        duration: The scenario's duration [s] (a table profile must cover it).
+
+    Raises:
+        ScenarioError: The profile's builder's error, or a table that does not cover
+            ``0 .. duration``.
+    """
+    if not isinstance(value, list):
+        value = build(PROFILES, value, context)
+    if isinstance(value, Table) and not (value.times[0] <= 0.0 and value.times[-1] >= duration):
+        raise ScenarioError(
+            f"{context.source}: {context.where}.file: table '{value.file}' covers t = "
+            f"{value.times[0]:g} .. {value.times[-1]:g} s; the scenario needs "
+            f"0 .. {duration:g} s")
+    return value
+
+
+def controller_of(c: Any, tolerance: float | None, source: str) -> ControllerSpec:
+    """The replay's feedback of a validated ``[replay.controller]`` table.
+
+    Raises:
+        ScenarioError: A controller without the internal steps of a tolerance.
+    """
+    if c.type != "none" and tolerance is None:
+        raise ScenarioError(f"{source}: replay.controller.type: '{c.type}' needs the "
+                            "internal steps of a tolerance (remove planner.fixed_step)")
+    return ControllerSpec(c.type, c.kp, c.kd, c.rate_hz, c.saturate, c.noise_joints,
+                          c.noise_rates, c.seed)
+
+
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
                        base_dir: Path | None = None) -> Scenario:
     """Build a :class:`Scenario` from a parsed TOML table.
@@ -367,24 +415,11 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
     tasks = []
     for i, task in enumerate(table.tasks):
         trajectory = build(TRAJECTORIES, task.trajectory, context(f"tasks[{i}].trajectory"))
-        try:
-            tasks.append(EndEffectorTask(task.frame, trajectory, task.axes, task.offset))
-        except ScenarioError as exc:  # what the task and its trajectory say together
-            raise ScenarioError(f"{source}: tasks[{i}]: {exc}") from exc
+        tasks.append(task_of(task, trajectory, f"{source}: tasks[{i}]"))
 
     def load_of(load: Any, where: str) -> Load:
-        vectors = {}
-        for key in ("force", "moment"):
-            value = getattr(load, key)
-            if not isinstance(value, list):
-                value = build(PROFILES, value, context(f"{where}.{key}"))
-            if isinstance(value, Table) and not (value.times[0] <= 0.0
-                                                 and value.times[-1] >= table.duration):
-                raise ScenarioError(
-                    f"{source}: {where}.{key}.file: table '{value.file}' covers t = "
-                    f"{value.times[0]:g} .. {value.times[-1]:g} s; the scenario needs "
-                    f"0 .. {table.duration:g} s")
-            vectors[key] = value
+        vectors = {key: load_vector(getattr(load, key), context(f"{where}.{key}"),
+                                    table.duration) for key in ("force", "moment")}
         return Load(frame=load.frame, force=vectors["force"], moment=vectors["moment"],
                     point=load.point, name=load.name, expressed_in=load.expressed_in)
 
@@ -412,10 +447,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
             else:
                 errors.append(LoadError(err.name, err.scale, tuple(err.force_bias),
                                         tuple(err.moment_bias)))
-        c = r.controller
-        if c.type != "none" and tolerance is None:
-            raise ScenarioError(f"{source}: replay.controller.type: '{c.type}' needs the "
-                                "internal steps of a tolerance (remove planner.fixed_step)")
+        controller = controller_of(r.controller, tolerance, source)
         replay = ReplaySpec(
             perturb=Perturbation(p.mass_scale, p.inertia_scale, tuple(p.com_offset),
                                  tuple(BodyError(b.link, b.mass_scale, b.inertia_scale,
@@ -424,8 +456,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario",
             start=StartError(tuple(r.start.base_position), tuple(r.start.base_rpy),
                              tuple(r.start.base_velocity),
                              None if r.start.joints is None else tuple(r.start.joints)),
-            controller=ControllerSpec(c.type, c.kp, c.kd, c.rate_hz, c.saturate,
-                                      c.noise_joints, c.noise_rates, c.seed),
+            controller=controller,
             robot=None if r.robot is None else robot_ref(r.robot, base_dir))
     scenario = Scenario(
         name=table.name if table.name is not None else Path(source).stem,

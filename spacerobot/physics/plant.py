@@ -379,6 +379,28 @@ def start_state(robot: Robot, q0: np.ndarray, v0: np.ndarray, start: StartError,
     return q, v
 
 
+def check_controller(c: ControllerSpec, robot: Robot, steps: bool,
+                     where: str = "scenario") -> None:
+    """Check the replay's feedback against the robot (the controller part of :func:`replay_plant`).
+
+    Raises:
+        ScenarioError: On a controller without internal steps, gains of the wrong length,
+            a list of gains for task-space, or noise without a rate.
+    """
+    if c.type != "none" and not steps:
+        raise ScenarioError(f"{where}: replay.controller.type: '{c.type}' needs the internal "
+                            "steps of a tolerance (not fixed steps)")
+    for name in ("kp", "kd", "noise_joints", "noise_rates"):
+        per_joint(getattr(c, name), robot, f"{where}: replay.controller.{name}")
+        if c.type == "task-space" and name in ("kp", "kd") and isinstance(getattr(c, name),
+                                                                          tuple):
+            raise ScenarioError(f"{where}: replay.controller.{name}: task-space takes one "
+                                f"number (its gain on every tracked axis), got a list")
+    if (c.noise_joints != 0.0 or c.noise_rates != 0.0) and c.rate_hz is None:
+        raise ScenarioError(f"{where}: replay.controller.noise_joints: measurement noise needs "
+                            "a rate_hz (it is drawn at the ticks)")
+
+
 def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps: bool,
                  where: str = "scenario", load: Callable[[str | Path], Robot] | None = None,
                  frames: Sequence[tuple[str, str]] = ()) -> tuple[Robot, LoadSet]:
@@ -400,19 +422,7 @@ def replay_plant(robot: Robot, spec: ReplaySpec, planned: Sequence[Load], steps:
             wrong length, an unknown link, load name or frame, a ``robot`` that cannot be
             loaded or whose structure differs from the plan's robot.
     """
-    c = spec.controller
-    if c.type != "none" and not steps:
-        raise ScenarioError(f"{where}: replay.controller.type: '{c.type}' needs the internal "
-                            "steps of a tolerance (not fixed steps)")
-    for name in ("kp", "kd", "noise_joints", "noise_rates"):
-        per_joint(getattr(c, name), robot, f"{where}: replay.controller.{name}")
-        if c.type == "task-space" and name in ("kp", "kd") and isinstance(getattr(c, name),
-                                                                          tuple):
-            raise ScenarioError(f"{where}: replay.controller.{name}: task-space takes one "
-                                f"number (its gain on every tracked axis), got a list")
-    if (c.noise_joints != 0.0 or c.noise_rates != 0.0) and c.rate_hz is None:
-        raise ScenarioError(f"{where}: replay.controller.noise_joints: measurement noise needs "
-                            "a rate_hz (it is drawn at the ticks)")
+    check_controller(spec.controller, robot, steps, where)
     if spec.start.joints is not None:
         start_state(robot, robot.configuration(), np.zeros(robot.nv), spec.start, where)
     base = robot

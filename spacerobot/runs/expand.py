@@ -31,6 +31,8 @@ hashes and errors are those of the full way.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import functools
 import hashlib
 import itertools
@@ -40,11 +42,22 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
+
 from pydantic import ConfigDict, TypeAdapter, ValidationError
 
 from ..errors import SpaceRobotError, StudyError
-from ..inputs.scenario import scenario_from_dict
+from ..inputs.scenario import (
+    Scenario,
+    controller_of,
+    load_table,
+    load_vector,
+    scenario_from_dict,
+    task_of,
+    trajectory_table,
+)
 from ..inputs.schema import (
+    ControllerTable,
     InitialTable,
     LoadTable,
     PlannerTable,
@@ -53,7 +66,10 @@ from ..inputs.schema import (
     refresh_models,
 )
 from ..inputs.study_schema import quote_key
-from ..inputs.tables import PROFILES, TRAJECTORIES
+from ..inputs.tables import PROFILES, TRAJECTORIES, BuildContext, build
+from ..motion.loads import Load
+from ..motion.trajectories import Trajectory
+from ..physics.plant import check_controller
 from .study import (
     Axis,
     PathKey,
@@ -64,6 +80,7 @@ from .study import (
     check_scenario,
     copy_along,
     get_path,
+    hash_part,
     hash_text,
     robot_path,
     scenario_hash,
@@ -208,6 +225,136 @@ class HashTemplate:
         return hashlib.sha256("".join(parts).encode("utf-8")).hexdigest()
 
 
+def unit_of(path: PathKey) -> tuple[PathKey, PathKey] | None:
+    """The sub-table a swept key path is read with alone: ``(its slot, the part)``, or ``None``.
+
+    The *part* is the table the path is in (a trajectory, a load's force or moment profile,
+    ``replay.controller``); the *slot* is the table of the run the part's object is written
+    back to (the trajectory, the load, ``replay``). A trajectory's or a profile's ``type``
+    is not a parameter (its table becomes another kind): ``None``.
+    """
+    shape = tuple("#" if isinstance(p, int) else p for p in path)
+    if len(path) >= 4 and shape[:3] == ("tasks", "#", "trajectory") and path[3] != "type":
+        return path[:3], path[:3]
+    if len(path) >= 4 and shape[:2] == ("loads", "#") and path[2] in ("force", "moment") \
+            and path[3] != "type":
+        return path[:2], path[:3]
+    if len(path) >= 3 and path[:2] == ("replay", "controller"):
+        return path[:1], path[:2]
+    return None
+
+
+class _Unit:
+    """A sub-table of a context whose swept parameters are read with it alone (see module).
+
+    ``at(choice)`` reads its parts with the run's values (their table models), builds their
+    objects with the reader's builders, checks them with the robot checks that read them and
+    returns the slot's table as :meth:`Scenario.to_dict` writes it and its hashed text,
+    or raises :class:`_Doubt`.
+    """
+
+    def __init__(self, context: _Context, slot: PathKey, parts: dict[PathKey, list[int]],
+                 raw: dict[str, Any]) -> None:
+        runs = context.runs
+        self.runs, self.context, self.slot = runs, context, slot
+        self.scenario: Scenario = context.scenario
+        self.where = f"{runs.source}: (context)"
+        #: per part: its path, model, raw table (the context's), axes and their paths in it
+        self.parts: list[tuple[PathKey, type[TableModel], dict[str, Any], list[int],
+                               Callable[[list[Any]], Any]]] = []
+        for part, members in parts.items():
+            table = get_path(raw, part)
+            if not isinstance(table, dict):
+                raise _Doubt
+            if part[0] == "replay":
+                model: type[TableModel] = ControllerTable
+            else:
+                registry = TRAJECTORIES if part[0] == "tasks" else PROFILES
+                kind = registry.get(table.get("type"))  # type: ignore[arg-type]
+                if kind is None:
+                    raise _Doubt
+                model = kind.model
+            rel = [runs.axes[a].path[len(part):] for a in members]
+            self.parts.append((part, model, table, members, _copier(table, rel)))
+        kind_of = slot[0]
+        if kind_of == "loads" and (self.scenario.replay is not None or "replay" in raw):
+            raise _Doubt  # a replay's load errors scale the planned loads
+        if kind_of == "replay" and self.scenario.replay is None:
+            raise _Doubt
+        self.groups = sorted({runs.of_group[a] for *_, members, _ in self.parts
+                              for a in members})
+        # the same values again (a grid's other axes): read once
+        repeats = math.prod(runs.sizes[g] for g in self.groups) < math.prod(runs.sizes)
+        self.cache: dict[tuple[int, ...], tuple[Any, str]] | None = {} if repeats else None
+
+    def at(self, choice: tuple[int, ...]) -> tuple[Any, str]:
+        """The slot's table and its hashed text for a run's choice of points."""
+        key = tuple(choice[g] for g in self.groups)
+        if self.cache is not None and key in self.cache:
+            return self.cache[key]
+        runs = self.runs
+        read: dict[PathKey, Any] = {}
+        for part, model, table, members, copy_part in self.parts:
+            values = []
+            for a in members:
+                axis = runs.axes[a]
+                value = axis.values[choice[runs.of_group[a]]]
+                values.append(copy.deepcopy(value) if axis.apply == "set"
+                              else apply_value(axis, runs.base, value))
+            read[part] = model.model_validate(copy_part(values))
+        got = self._build(read)
+        if self.cache is not None:
+            self.cache[key] = got
+        return got
+
+    def _build(self, read: dict[PathKey, Any]) -> tuple[Any, str]:
+        """The parts' objects built and checked; the slot's table and its hashed text."""
+        scenario, where, slot = self.scenario, self.where, self.slot
+        runs = self.runs
+        if slot[0] == "tasks":
+            (part, table), = read.items()
+            i = int(part[1])
+            context = BuildContext(where, f"tasks[{i}].trajectory", runs.base_dir)
+            trajectory = build(TRAJECTORIES, table, context)
+            task_of(scenario.tasks[i], trajectory, where)
+            check_trajectory(trajectory)
+            written = trajectory_table(trajectory)
+            return written, hash_part(written, "trajectory")
+        if slot[0] == "loads":
+            i = int(slot[1])
+            old = scenario.loads[i]
+            vectors = {"force": old.force, "moment": old.moment}
+            for part, table in read.items():
+                vectors[str(part[2])] = load_vector(
+                    table, BuildContext(where, f"loads[{i}].{part[2]}", runs.base_dir),
+                    scenario.duration)
+            load = Load(frame=old.frame, force=vectors["force"], moment=vectors["moment"],
+                        point=old.point, name=old.name, expressed_in=old.expressed_in)
+            changed = copy.copy(scenario)
+            changed.loads = [*scenario.loads[:i], load, *scenario.loads[i + 1:]]
+            changed.check_limits(where)
+            written = load_table(load)
+            return written, hash_part(written, "loads")
+        (_, table), = read.items()
+        assert scenario.replay is not None
+        replay = dataclasses.replace(scenario.replay,
+                                     controller=controller_of(table, scenario.tolerance, where))
+        check_controller(replay.controller, self.context.robot, scenario.tolerance is not None,
+                         where)
+        written = replay.to_dict(load_table)
+        return written, hash_part(written, "replay")
+
+
+def check_trajectory(trajectory: Trajectory) -> None:
+    """What :func:`~spacerobot.runs.study.check_scenario` does with a task's trajectory.
+
+    The planner samples a reference that does not move once, at t = 0
+    (``tests/runs/test_study.py`` checks that nothing else of it is read).
+    """
+    if trajectory.static:
+        trajectory.sample(np.zeros(1))
+
+
 def _copier(table: dict[str, Any], paths: list[PathKey]) -> Callable[[list[Any]], Any]:
     """``copy(values)``: :func:`copy_along` ``paths`` with ``values[k]`` at ``paths[k]``.
 
@@ -247,12 +394,20 @@ class _Runs:
         self.robots: dict[str, Any] = {}
         self.of_group = {a: g for g, members in enumerate(group_axes) for a in members}
         local = [is_local(axis.path) for axis in axes]
+        unit = [None if local[a] else unit_of(axis.path) for a, axis in enumerate(axes)]
         self.slow_groups = [g for g, members in enumerate(group_axes)
-                            if not all(local[a] for a in members)]
-        self.local = [a for a in range(len(axes)) if self.of_group[a] not in self.slow_groups]
+                            if not all(local[a] or unit[a] for a in members)]
+        fast = [a for a in range(len(axes)) if self.of_group[a] not in self.slow_groups]
+        self.local = [a for a in fast if local[a]]
+        #: per slot, per part: the axes read with that part (see :class:`_Unit`)
+        self.units: dict[PathKey, dict[PathKey, list[int]]] = {}
+        for a in fast:
+            if not local[a]:
+                slot, part = unit[a]  # type: ignore[misc]
+                self.units.setdefault(slot, {}).setdefault(part, []).append(a)
         contexts = math.prod(self.sizes[g] for g in self.slow_groups)
         # a context per run is the full way and more: then the full way alone
-        self.fast = bool(self.local) and 2 * contexts <= math.prod(self.sizes)
+        self.fast = bool(fast) and 2 * contexts <= math.prod(self.sizes)
         self.contexts: dict[tuple[int, ...], _Context | None] = {}
         if self.fast:
             refresh_models()  # the table models as the registered types make them
@@ -297,6 +452,10 @@ class _Runs:
 
     def _checked(self, table: dict[str, Any], where: str) -> dict[str, Any]:
         """A run's table read, checked against its robot and written back (the full way)."""
+        return self._read(table, where)[0].to_dict()
+
+    def _read(self, table: dict[str, Any], where: str) -> tuple[Scenario, Any]:
+        """A run's table read and checked against its robot: the scenario and its robot."""
         # the scenario reader and check_scenario prefix their errors with ``where``;
         # the robot loader names only its file
         try:
@@ -311,7 +470,7 @@ class _Runs:
                            cached_loader(self.robots, scenario.robot_options))
         except SpaceRobotError as exc:
             raise StudyError(str(exc)) from exc
-        return scenario.to_dict()
+        return scenario, self.robots[robot_key]
 
     def _full(self, index: int, choice: tuple[int, ...], values: dict[str, Any]) -> RunSpec:
         table = self._table(index, choice, list(range(len(self.axes))))
@@ -320,23 +479,33 @@ class _Runs:
 
     def _context(self, choice: tuple[int, ...]) -> _Context | None:
         """The checked base with the non-local values of a run, or ``None`` if it fails."""
-        slow = [a for a in range(len(self.axes)) if a not in self.local]
+        inside = set(self.local) | {a for parts in self.units.values()
+                                    for members in parts.values() for a in members}
+        slow = [a for a in range(len(self.axes)) if a not in inside]
         try:
-            table = self._checked(self._table(-1, choice, slow), f"{self.source}: (context)")
+            raw = self._table(-1, choice, slow)
+            scenario, robot = self._read(raw, f"{self.source}: (context)")
         except SpaceRobotError:
             return None
+        table = scenario.to_dict()
         checks = [value_check(self.axes[a].path, table) for a in self.local]
         if any(check is None for check in checks):
             return None
-        return _Context(self, table, checks)  # type: ignore[arg-type]
+        try:
+            return _Context(self, table, checks, scenario, robot, raw)  # type: ignore[arg-type]
+        except _Doubt:
+            return None
 
 
 class _Context:
     """The checked table of a combination of non-local values; its local values' checks."""
 
-    def __init__(self, runs: _Runs, table: dict[str, Any], checks: list[Check]) -> None:
+    def __init__(self, runs: _Runs, table: dict[str, Any], checks: list[Check],
+                 scenario: Scenario, robot: Any, raw: dict[str, Any]) -> None:
         self.runs, self.table, self.checks = runs, table, checks
-        self.paths = [runs.axes[a].path for a in runs.local]
+        self.scenario, self.robot = scenario, robot
+        self.units = [_Unit(self, slot, parts, raw) for slot, parts in runs.units.items()]
+        self.paths = [runs.axes[a].path for a in runs.local] + [u.slot for u in self.units]
         self.copy = _copier(table, self.paths)
         try:
             self.template: HashTemplate | None = HashTemplate(table, self.paths)
@@ -366,6 +535,11 @@ class _Context:
             if got is None:
                 return None
             checked.append(got)
+        for unit in self.units:
+            try:
+                checked.append(unit.at(choice))
+            except Exception:  # noqa: BLE001  (any doubt: the full way decides)
+                return None
         table = self.copy([list(value) if type(value) is list else value
                            for value, _ in checked])
         digest = (self.template.digest([text for _, text in checked])

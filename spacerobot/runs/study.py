@@ -178,6 +178,15 @@ def hash_text(table: dict[str, Any]) -> str:
     return canonical_json(_with_file_contents(table))
 
 
+def hash_part(value: Any, key: str) -> str:
+    """The text :func:`hash_text` writes for ``value``, a table held at ``key`` of its parent.
+
+    (``key``: the name of the table's key, or of the list holding it: ``"tasks"``,
+    ``"loads"``, ``"replay"``; the file digests of :func:`scenario_hash` included.)
+    """
+    return canonical_json(_with_file_contents(value, key))
+
+
 def _file_digest(value: Any) -> Any:
     path = Path(str(value))
     if path.suffix and path.is_file():

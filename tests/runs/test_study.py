@@ -52,6 +52,29 @@ STUDIES: dict[str, dict[str, Any]] = {
         "grid": {"loads[0].force": {"linspace": [0.1, 2, 4], "apply": "magnitude"},
                  "initial.momentum": [[0, 0, 0, 0, 0, 1], [0, 0, 0, 0, 0, 2 ** 60]],
                  "planner.max_condition": [10, 1e6]}},
+    "trajectory parameters": {  # tasks' trajectories read alone: no run the full way
+        "base": "paper-2", "set": {"dt": 0.01},
+        "grid": {"momentum": ["ignored", "considered"],
+                 "tasks[arm2_ee].trajectory.position[1]": [-0.4, -0.35]},
+        "random": {"samples": 30, "seed": 4, "tasks[0].trajectory.end[0]": {"uniform": [1.2, 1.4]},
+                   "tasks[0].trajectory.t_cruise": {"uniform": [1.5, 2.5]},
+                   "initial.base_rpy[2]": {"uniform": [-0.1, 0.1]}}},
+    "load profile parameters": {
+        "base": "paper-2", "set": {"dt": 0.01, "loads[0].force": {
+            "type": "sine", "amplitude": [0.1, 0.0, 0.0], "frequency": 0.5},
+            "loads[1].moment": {"type": "ramp", "start": [0, 0, 0], "end": [0, 0, -0.3],
+                                "t_start": 0.0, "t_end": 2.0}},
+        "grid": {"duration": [5.0, 4.0], "loads[0].force.frequency": [0.5, 1, 2]},
+        "zip": {"loads[0].force.amplitude": {"values": [1.0, 2.0], "apply": "scale"},
+                "loads[1].moment.t_end": [1.0, 3.5]},
+        "random": {"samples": 4, "seed": 5, "loads[0].force.phase": {"uniform": [0, 3]}}},
+    "controller of a replay": {
+        "base": "paper-2", "set": {"dt": 0.01, "replay": {
+            "perturb": {"mass_scale": 1.05},
+            "controller": {"type": "joint-pd", "kp": 10.0, "kd": 2.0}}},
+        "grid": {"replay.controller.type": ["joint-pd", "computed-torque"],
+                 "replay.controller.kd": [1.0, [1.0, 2.0, 3.0, 4.0]]},
+        "random": {"samples": 10, "seed": 6, "replay.controller.kp": {"uniform": [1.0, 50.0]}}},
     "replay (loads the full way)": {
         "base": "paper-2", "set": {"dt": 0.01, "replay": {"loads": [{"name": "end-effector 1",
                                                                       "scale": 1.1}]}},
@@ -69,6 +92,7 @@ def full_way(monkeypatch):
     """Every run the full way (read, check and write back the whole scenario)."""
     def use() -> None:
         monkeypatch.setattr(expand, "is_local", lambda path: False)
+        monkeypatch.setattr(expand, "unit_of", lambda path: None)
     return use
 
 
@@ -239,3 +263,91 @@ def test_study_json_holds_the_study_one_run_per_line():
     assert [json.loads(line.rstrip(",")) for line in lines[start + 1:start + 1 + len(study.runs)]] \
         == batch._study_json(study)["runs"]
     assert lines[start + 1 + len(study.runs):] == [" ]", "}"]
+
+
+# -- sub-tables read alone: trajectories, load profiles, the replay's controller ------------------
+PROFILE = {"type": "sine", "amplitude": [0.1, 0.0, 0.0], "frequency": 0.5}
+CONTROLLER = {"type": "joint-pd", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}
+
+
+@pytest.mark.parametrize("changes,axis,spec,run,message", [
+    ({}, "tasks[0].trajectory.t_accel", {"normal": [1.0, 0.4]}, 125,
+     "tasks[0].trajectory.t_accel: must be ≥ 0, got -0.0428"),
+    ({}, "tasks[1].trajectory.position", {"choice": [[1.2, -0.4, 0.0]] * 9 + [[1.2, -0.4]]},
+     12, "tasks[1].trajectory.position: expected 3 numbers, got 2"),
+    ({"loads[0].force": PROFILE}, "loads[0].force.frequency", {"normal": [20.0, 8.0]}, 28,
+     "loads[0].force.frequency: "),
+    ({"loads[0].force": PROFILE}, "loads[0].force.frequency", {"uniform": [0, 2520.0]}, 256,
+     "loads[0].force.frequency: "),  # (above max_steps' periods: check_limits)
+    ({"replay": {"controller": CONTROLLER}}, "replay.controller.kp", {"normal": [20.0, 8.0]},
+     43, "replay.controller.kp: "),
+    ({"replay": {"controller": CONTROLLER}}, "replay.controller.noise_joints",
+     {"choice": [0.0] * 30 + [[0.1, 0.1, 0.1]]}, 43, "replay.controller.noise_joints: "),
+])
+def test_a_bad_sub_table_value_fails_as_the_full_way(changes, axis, spec, run, message,
+                                                      full_way, full_runs):
+    data = {"base": "paper-2", "set": {"dt": 0.01, **changes},
+            "grid": {"momentum": ["ignored", "considered"]},
+            "random": {"samples": 300, "seed": len(axis), axis: spec,
+                       "initial.base_rpy[2]": {"uniform": [-0.1, 0.1]}}}
+    with pytest.raises(StudyError) as fast:
+        study_from_dict(copy.deepcopy(data), source="bad.toml")
+    assert f"run {run} (" in str(fast.value) and message in str(fast.value)
+    assert full_runs == [run]  # the runs before it the fast way
+    full_way()
+    with pytest.raises(StudyError) as full:
+        study_from_dict(copy.deepcopy(data), source="bad.toml")
+    assert str(full.value) == str(fast.value)
+
+
+class _Reads:
+    """Makes an object note the attributes read from it (its class swapped for a subclass)."""
+
+    def __init__(self, obj: Any) -> None:
+        self.names: set[str] = set()
+        names = self.names
+
+        class Spy(type(obj)):  # type: ignore[misc]
+            def __getattribute__(self, name: str) -> Any:
+                names.add(name)
+                return super().__getattribute__(name)
+        object.__setattr__(obj, "__class__", Spy)
+
+
+@pytest.mark.parametrize("position", [None, [1.2, -0.4, 0.0]])
+def test_the_robot_checks_read_of_a_trajectory_what_check_trajectory_reads(position):
+    from spacerobot.motion.trajectories import Hold
+    from spacerobot.runs.study import check_scenario
+
+    table = copy.deepcopy(STUDIES["trajectory parameters"])
+    scenario = study_from_dict(table).runs[0].build()
+    robot = scenario.robot_options.load(scenario.robot)
+    if position is not None:  # a reference that does not move (the planner samples it)
+        scenario.tasks[1].trajectory = Hold(position)
+    spies = [_Reads(task.trajectory) for task in scenario.tasks]
+    check_scenario(scenario, robot, "s")
+    replayed = [_Reads(task.trajectory) for task in scenario.tasks]
+    for task in scenario.tasks:
+        expand.check_trajectory(task.trajectory)
+    for spy, again in zip(spies, replayed):
+        assert spy.names <= again.names | {"__class__"}, spy.names - again.names
+
+
+def test_the_robot_checks_read_nothing_of_a_load_profile_or_the_controller(monkeypatch):
+    from spacerobot.physics import plant
+    from spacerobot.runs.study import check_scenario
+
+    data = copy.deepcopy(STUDIES["load profile parameters"])
+    data["set"]["replay"] = {"controller": CONTROLLER}
+    scenario = study_from_dict(data).runs[0].build()
+    robot = scenario.robot_options.load(scenario.robot)
+    profiles = [_Reads(scenario.loads[0].force), _Reads(scenario.loads[1].moment)]
+    assert scenario.replay is not None
+    controller = _Reads(scenario.replay.controller)
+    checked = []
+    monkeypatch.setattr(plant, "check_controller", lambda c, *args: checked.append(c))
+    check_scenario(scenario, robot, "s")
+    assert checked == [scenario.replay.controller]  # all replay_plant does with it
+    assert controller.names <= {"__class__"}
+    for spy in profiles:
+        assert spy.names <= {"__class__"}, spy.names  # (callable() reads no attribute)
