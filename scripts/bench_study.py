@@ -1,11 +1,14 @@
 """Benchmark of a study's expansion: the time to check every run before the first one starts.
 
-Two studies on paper-2 (dt = 10 ms), of N runs each:
+Studies on paper-2 (dt = 10 ms), of N runs each:
 
 * ``random``: ``[grid] momentum`` (2) x ``[random]`` N/2 samples of a load force (uniform
   vector), the initial momentum (normal vector) and ``planner.max_condition`` (uniform);
 * ``grid``: ``momentum`` (2) x ``loads[0].force[0]`` (50 values) x ``initial.base_rpy[2]``
-  (N/100 values).
+  (N/100 values);
+* ``trajectory``: N random end points of arm 1 (``tasks[0].trajectory.end[0]``);
+* ``profile``: N random frequencies of a sine force (``loads[0].force.frequency``);
+* ``replay``: N random gains of a joint PD feedback (``replay.controller.kp``).
 
 Prints, per study and size, the expansion (:func:`spacerobot.runs.study.load_study`) in
 wall time and CPU time per run, and for the largest size the time ``spacerobot batch
@@ -16,6 +19,7 @@ says whether both trees give the same runs (index, hash and swept values of ever
 
     python scripts/bench_study.py                         # 1 000, 10 000, 100 000 runs
     python scripts/bench_study.py --sizes 2000 --kind random
+    python scripts/bench_study.py --kind all --sizes 2000,100000 --versus /work/main
     python scripts/bench_study.py --versus /work/main --rounds 3   # against another checkout
 """
 
@@ -57,6 +61,35 @@ momentum = ["ignored", "considered"]
 "loads[0].force[0]" = {{ linspace = [-1.0, 1.0, 50] }}
 "initial.base_rpy[2]" = {{ linspace = [-0.1, 0.1, {hundredth}] }}
 """,
+    "trajectory": """
+base = "paper-2"
+[set]
+dt = 0.01
+[random]
+samples = {n}
+seed = 1
+"tasks[0].trajectory.end[0]" = {{ uniform = [1.2, 1.4] }}
+""",
+    "profile": """
+base = "paper-2"
+[set]
+dt = 0.01
+"loads[0].force" = {{ type = "sine", amplitude = [0.1, 0.0, 0.0], frequency = 0.5 }}
+[random]
+samples = {n}
+seed = 1
+"loads[0].force.frequency" = {{ uniform = [0.1, 2.0] }}
+""",
+    "replay": """
+base = "paper-2"
+[set]
+dt = 0.01
+replay.controller = {{ type = "joint-pd", kp = 10.0, kd = 2.0 }}
+[random]
+samples = {n}
+seed = 1
+"replay.controller.kp" = {{ uniform = [1.0, 50.0] }}
+""",
 }
 
 
@@ -64,7 +97,8 @@ def _write(folder: Path, kind: str, n: int) -> Path:
     if n % 100:
         raise SystemExit(f"sizes must be multiples of 100, got {n}")
     path = folder / f"{kind}-{n}.toml"
-    path.write_text(STUDIES[kind].format(half=n // 2, hundredth=n // 100), encoding="utf-8")
+    path.write_text(STUDIES[kind].format(n=n, half=n // 2, hundredth=n // 100),
+                    encoding="utf-8")
     return path
 
 
@@ -126,7 +160,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1000,10000,100000",
                         help="runs per study, comma-separated (multiples of 100)")
-    parser.add_argument("--kind", choices=["random", "grid", "both"], default="both")
+    parser.add_argument("--kind", choices=[*STUDIES, "both", "all"], default="both",
+                        help="a study, both of random and grid, or all")
     parser.add_argument("--versus", type=Path, help="another checkout to time side by side")
     parser.add_argument("--old-max", type=int, default=10_000,
                         help="largest size timed on the --versus tree (the old expansion "
@@ -136,14 +171,14 @@ def main() -> None:
     parser.add_argument("--child-json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
-    kinds = ["random", "grid"] if args.kind == "both" else [args.kind]
+    kinds = {"both": ["random", "grid"], "all": list(STUDIES)}.get(args.kind, [args.kind])
     if args.child_json:
         print(json.dumps(_child(kinds[0], sizes[0], args.first_run)))
         return
     trees = {"new": ROOT} | ({"old": args.versus.resolve()} if args.versus else {})
     print(f"trees: {', '.join(f'{k} = {v}' for k, v in trees.items())}; {os.cpu_count()} "
           f"cores, load average {os.getloadavg()[0]:.2f} (shared machine: rough figures)")
-    print(f"{'study':8s}{'runs':>8s}{'tree':>6s}{'wall ms/run':>13s}{'cpu ms/run':>12s}"
+    print(f"{'study':11s}{'runs':>8s}{'tree':>6s}{'wall ms/run':>13s}{'cpu ms/run':>12s}"
           f"{'first chunk s':>15s}{'dry-run s':>11s}")
     for kind in kinds:
         for n in sizes:
@@ -158,10 +193,10 @@ def main() -> None:
                 med = {key: statistics.median(r[key] for r in got[name]) for key in got[name][0]}
                 extra = "".join(f"{med[key]:>{w}.2f}" if key in med else f"{'-':>{w}s}"
                                 for key, w in (("first_chunk_s", 15), ("dry_run_s", 11)))
-                print(f"{kind:8s}{n:8d}{name:>6s}{med['wall_ms_per_run']:13.4f}"
+                print(f"{kind:11s}{n:8d}{name:>6s}{med['wall_ms_per_run']:13.4f}"
                       f"{med['cpu_ms_per_run']:12.4f}{extra}", flush=True)
             if len(names) > 1:  # the runs (index, hash, values) of both trees
-                print(f"{'':22s}" + ("the same runs in both trees" if len(listed) == 1 else
+                print(f"{'':25s}" + ("the same runs in both trees" if len(listed) == 1 else
                                      "the trees' runs DIFFER"), flush=True)
     print(f"load average {os.getloadavg()[0]:.2f}")
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 import sys
 from collections.abc import Sequence
@@ -118,6 +119,9 @@ def vector3(value: Sequence[float] | np.ndarray, what: str) -> np.ndarray:
     Raises:
         ScenarioError: On another shape or a non-finite value (``what`` names the input).
     """
+    if type(value) in (list, tuple) and len(value) == 3 and all(
+            type(x) is float and math.isfinite(x) for x in value):
+        return np.array(value, dtype=float)  # (the common case, without numpy's checks)
     arr = as_floats(value, what, "3 numbers")  # a copy: never a view of the caller's data
     if arr.shape != (3,):
         raise ScenarioError(f"{what}: expected 3 numbers, got shape {arr.shape}")

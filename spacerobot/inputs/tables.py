@@ -99,19 +99,31 @@ class TableModel(BaseModel):
         """
         if not isinstance(data, dict):
             raise problem(f"expected a table, got {data!r}")
-        fields = {f.alias or k: f for k, f in cls.model_fields.items()}
+        fields, required = _keys_of(cls, cls.model_fields)
         kind = f" for {cls.label}" if cls.label else ""
         for key in data:
             if key not in fields and cls.model_config.get("extra") != "allow":
                 raise problem(f"unknown key{kind}; valid keys: {', '.join(sorted(fields))}",
                               key=str(key))
-        required = sorted(k for k, f in fields.items() if f.is_required() and k != "type")
         for key in required:
             if key not in data:
                 hint = cls.hints.get(key) or (
                     f"{cls.label} needs {', '.join(required)}" if cls.label else "")
                 raise problem(f"missing ({hint})" if hint else "missing", key=key)
         return data
+
+
+_KEYS: dict[type, tuple[Any, dict[str, Any], list[str]]] = {}
+
+
+def _keys_of(model: type, fields: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """A model's keys (aliases where given) and its required ones but ``type`` (kept)."""
+    kept = _KEYS.get(model)
+    if kept is None or kept[0] is not fields:  # (a model rebuilt has new fields)
+        keys = {f.alias or k: f for k, f in fields.items()}
+        kept = _KEYS[model] = (fields, keys, sorted(
+            k for k, f in keys.items() if f.is_required() and k != "type"))
+    return kept[1], kept[2]
 
 
 # -- registries ---------------------------------------------------------------------------------

@@ -68,6 +68,7 @@ from ..inputs.schema import (
 from ..inputs.study_schema import quote_key
 from ..inputs.tables import PROFILES, TRAJECTORIES, BuildContext, build
 from ..motion.loads import Load
+from ..motion.tasks import EndEffectorTask
 from ..motion.trajectories import Trajectory
 from ..physics.plant import check_controller
 from .study import (
@@ -185,6 +186,18 @@ def _json(value: Any) -> str:
     return canonical_json(value)
 
 
+def _table_json(table: dict[str, Any], key: str) -> str:
+    """:func:`hash_part` of a table held at ``key``; without the walk when it reads no file.
+
+    The walk changes only the tables that hold a ``file`` or a ``robot``: a table whose
+    JSON has no such key is hashed as it is written.
+    """
+    text = canonical_json(table)
+    if '"file":' in text or '"robot":' in text:
+        return hash_part(table, key)
+    return text
+
+
 class HashTemplate:
     """The text :func:`scenario_hash` hashes for a table, with slots at given paths.
 
@@ -299,8 +312,11 @@ class _Unit:
             for a in members:
                 axis = runs.axes[a]
                 value = axis.values[choice[runs.of_group[a]]]
-                values.append(copy.deepcopy(value) if axis.apply == "set"
-                              else apply_value(axis, runs.base, value))
+                if axis.apply != "set":
+                    value = apply_value(axis, runs.base, value)
+                elif type(value) not in (float, int, str, bool):
+                    value = copy.deepcopy(value)  # (what apply_value gives)
+                values.append(value)
             read[part] = model.model_validate(copy_part(values))
         got = self._build(read)
         if self.cache is not None:
@@ -316,25 +332,25 @@ class _Unit:
             i = int(part[1])
             context = BuildContext(where, f"tasks[{i}].trajectory", runs.base_dir)
             trajectory = build(TRAJECTORIES, table, context)
-            task_of(scenario.tasks[i], trajectory, where)
+            check_task(scenario.tasks[i], trajectory, where)
             check_trajectory(trajectory)
             written = trajectory_table(trajectory)
-            return written, hash_part(written, "trajectory")
+            return written, _table_json(written, "trajectory")
         if slot[0] == "loads":
             i = int(slot[1])
             old = scenario.loads[i]
-            vectors = {"force": old.force, "moment": old.moment}
+            vectors = {"force": _plain(old.force), "moment": _plain(old.moment)}
             for part, table in read.items():
                 vectors[str(part[2])] = load_vector(
                     table, BuildContext(where, f"loads[{i}].{part[2]}", runs.base_dir),
                     scenario.duration)
             load = Load(frame=old.frame, force=vectors["force"], moment=vectors["moment"],
-                        point=old.point, name=old.name, expressed_in=old.expressed_in)
+                        point=_plain(old.point), name=old.name, expressed_in=old.expressed_in)
             changed = copy.copy(scenario)
             changed.loads = [*scenario.loads[:i], load, *scenario.loads[i + 1:]]
             changed.check_limits(where)
             written = load_table(load)
-            return written, hash_part(written, "loads")
+            return written, _table_json(written, "loads")
         (_, table), = read.items()
         assert scenario.replay is not None
         replay = dataclasses.replace(scenario.replay,
@@ -343,6 +359,27 @@ class _Unit:
                          where)
         written = replay.to_dict(load_table)
         return written, hash_part(written, "replay")
+
+
+def _plain(vector: Any) -> Any:
+    """A checked vector as a list (the same numbers; a profile or ``"com"`` as it is)."""
+    return vector.tolist() if isinstance(vector, np.ndarray) else vector
+
+
+def check_task(task: EndEffectorTask, trajectory: Trajectory, where: str) -> None:
+    """What building ``task`` with ``trajectory`` instead of its own checks of the trajectory.
+
+    Its class, whether it has an orientation when the task tracks one, and a function
+    trajectory's label (``tests/runs/test_study.py`` checks that nothing else of it is
+    read); the task is built again when in doubt.
+
+    Raises:
+        ScenarioError: What the task and its trajectory say together.
+    """
+    if isinstance(trajectory, Trajectory) and not hasattr(trajectory, "task_label") \
+            and (trajectory.has_orientation or not task.tracks_orientation):
+        return
+    task_of(task, trajectory, where)
 
 
 def check_trajectory(trajectory: Trajectory) -> None:

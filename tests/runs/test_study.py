@@ -351,3 +351,32 @@ def test_the_robot_checks_read_nothing_of_a_load_profile_or_the_controller(monke
     assert controller.names <= {"__class__"}
     for spy in profiles:
         assert spy.names <= {"__class__"}, spy.names  # (callable() reads no attribute)
+
+
+@pytest.mark.parametrize("axes,rotation", [(["x", "y"], None), (["x", "y", "rz"], [0, 0, 1]),
+                                           (["x", "y", "rz"], None)])
+@pytest.mark.parametrize("function", [False, True])
+def test_a_task_reads_of_its_trajectory_what_check_task_reads(axes, rotation, function):
+    from spacerobot.errors import ScenarioError
+    from spacerobot.motion.tasks import EndEffectorTask
+    from spacerobot.motion.trajectories import FunctionTrajectory, Hold
+
+    def trajectory() -> Any:
+        if function:
+            return FunctionTrajectory(lambda t: [0, 0, 0], orientation=rotation is not None)
+        return Hold([1, 0, 0], rotation)
+    task = EndEffectorTask("arm1_ee", Hold([1, 0, 0], [0, 0, 1]), axes)  # the context's
+    outcomes = []
+    for make in (lambda t: EndEffectorTask(task.frame, t, task.axes, task.offset),
+                 lambda t: expand.check_task(task, t, "s")):
+        spied = trajectory()
+        reads = _Reads(spied)
+        try:
+            make(spied)
+            outcomes.append("ok")
+        except ScenarioError:
+            outcomes.append("refused")
+        outcomes.append(reads.names - {"__class__"})
+    built, by_task, checked, by_check = outcomes
+    assert built == checked
+    assert by_task <= by_check, by_task - by_check
