@@ -73,9 +73,12 @@ def add_batch_parsers(sub: Any) -> None:
 def _cmd_batch(args: argparse.Namespace) -> int:
     from ..errors import BatchError
     from ..runs.batch import RUNS_FILE, open_executor, run_study
+    from ..runs.progress import terminal_progress
     from ..runs.study import load_study
 
-    study = load_study(args.study)
+    with terminal_progress(unit="run") as bar:  # (a bar on a terminal only)
+        study = load_study(args.study, None if bar is None else
+                           lambda done, total: bar("checking the study", done, total))
     if args.timeout is not None:
         study = study.with_timeout(args.timeout)
     if args.dry_run:

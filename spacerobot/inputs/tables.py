@@ -164,6 +164,8 @@ class Kind:
 
 def _plain(value: Any) -> Any:
     """Numbers, strings, lists and tables of them (numpy arrays and scalars as lists/floats)."""
+    if type(value) in (float, int, str, bool) or value is None:
+        return value
     if hasattr(value, "tolist"):
         value = value.tolist()
     if isinstance(value, (list, tuple)):

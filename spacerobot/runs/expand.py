@@ -16,17 +16,38 @@ depend on the value and the table it sits in only, not on the rest of the scenar
   load has no profile (whose checks need the duration);
 * ``planner.max_condition``, ``planner.max_drift``.
 
-For those, the other (non-local) axes' values make a *context*: the base with them, taken
-the full way once per distinct combination. A run's table is then its context's checked
-table with each local value put in after checking it with the table (pydantic model) it
-sits in and building the object the reader builds from it (a :class:`Load`, the initial
-state) — once per value, not once per run — and its hash is the SHA-256 of the context's
-hashed text with the values' JSON spliced in: the same text :func:`scenario_hash` hashes.
+Others are *sub-table* values: a value inside a table that is read, built and checked
+alone, with what it needs of the rest of the scenario (its task, the duration, the
+tolerance, the robot):
+
+* a trajectory's parameters (``tasks[i].trajectory.KEY...``, not its ``type``): the
+  trajectory table validated with its type's model and built with its builder, then what
+  the task checks of it (:func:`check_task`) and what the robot checks read of it
+  (:func:`check_trajectory`: a reference that does not move is sampled at t = 0);
+* a load profile's parameters (``loads[i].force.KEY...``, ``loads[i].moment.KEY...``, not
+  its ``type``; no ``[replay]``): the profile validated and built (a table profile must
+  cover the duration), the load built again, the scenario's work limits checked again
+  (the periods of a sine);
+* ``replay.controller.KEY``: the controller table validated, built (its type needs a
+  tolerance) and checked against the robot (:func:`check_controller`).
+
+The tests check that the robot checks read nothing else of a trajectory, a profile or a
+controller than what these do.
+
+For both, the other axes' values make a *context*: the base with them, taken the full way
+once per distinct combination. A run's table is then its context's checked table with each
+local value put in after checking it with the table (pydantic model) it sits in and
+building the object the reader builds from it (a :class:`Load`, the initial state) — once
+per value, not once per run — and each sub-table written back as ``to_dict`` writes it (its
+trajectory, its load, the ``[replay]`` table); its hash is the SHA-256 of the context's
+hashed text with the values' JSON spliced in: the same text :func:`scenario_hash` hashes
+(the file digests of the context kept; a sub-table that names a file or a robot digested
+again).
 
 Any doubt takes the full way: a context that fails, a value that fails its check (the
 full way then raises the error the reader gives, naming the run), a table that does not
-write back as it was read. The full way decides every error, so the runs, their order,
-hashes and errors are those of the full way.
+write back as it was read, a sub-table of an unregistered type. The full way decides every
+error, so the runs, their order, hashes and errors are those of the full way.
 """
 
 from __future__ import annotations
@@ -43,7 +64,6 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
-
 from pydantic import ConfigDict, TypeAdapter, ValidationError
 
 from ..errors import SpaceRobotError, StudyError
@@ -98,6 +118,10 @@ LOAD_VECTORS = ("force", "moment", "point")
 PLANNER_NUMBERS = ("max_condition", "max_drift")
 
 Check = Callable[[Any], Any]
+#: ``progress(checked, total)`` of a study's expansion [runs].
+Progress = Callable[[int, int], None]
+#: Runs between two calls of the expansion's ``progress``.
+PROGRESS_EVERY = 1000
 
 
 class _Doubt(Exception):
@@ -271,6 +295,7 @@ class _Unit:
         runs = context.runs
         self.runs, self.context, self.slot = runs, context, slot
         self.scenario: Scenario = context.scenario
+        self.changed = copy.copy(self.scenario)
         self.where = f"{runs.source}: (context)"
         #: per part: its path, model, raw table (the context's), axes and their paths in it
         self.parts: list[tuple[PathKey, type[TableModel], dict[str, Any], list[int],
@@ -307,7 +332,7 @@ class _Unit:
             return self.cache[key]
         runs = self.runs
         read: dict[PathKey, Any] = {}
-        for part, model, table, members, copy_part in self.parts:
+        for part, model, _, members, copy_part in self.parts:
             values = []
             for a in members:
                 axis = runs.axes[a]
@@ -346,7 +371,7 @@ class _Unit:
                     scenario.duration)
             load = Load(frame=old.frame, force=vectors["force"], moment=vectors["moment"],
                         point=_plain(old.point), name=old.name, expressed_in=old.expressed_in)
-            changed = copy.copy(scenario)
+            changed = self.changed  # (a copy of the context's scenario, for the checks)
             changed.loads = [*scenario.loads[:i], load, *scenario.loads[i + 1:]]
             changed.check_limits(where)
             written = load_table(load)
@@ -423,9 +448,10 @@ class _Runs:
 
     def __init__(self, source: str, base_dir: Path | None, base: dict[str, Any],
                  base_source: str, axes: list[Axis], groups: list[list[list[Any]]],
-                 group_axes: list[list[int]]) -> None:
+                 group_axes: list[list[int]], progress: Progress | None = None) -> None:
         self.source, self.base_dir, self.base, self.base_source = (source, base_dir, base,
                                                                    base_source)
+        self.progress = progress
         self.axes, self.group_axes = axes, group_axes
         self.sizes = [len(g[0]) for g in groups]
         self.robots: dict[str, Any] = {}
@@ -451,7 +477,10 @@ class _Runs:
 
     def __iter__(self) -> Any:
         seen: dict[str, RunSpec] = {}
+        total = math.prod(self.sizes)
         for index, choice in enumerate(itertools.product(*(range(n) for n in self.sizes))):
+            if self.progress is not None and index % PROGRESS_EVERY == 0:
+                self.progress(index, total)
             values = {self.axes[a].label: self.axes[a].values[point]
                       for g, point in enumerate(choice) for a in self.group_axes[g]}
             spec = None
@@ -472,6 +501,8 @@ class _Runs:
                     f"({show_values(values)}) are the same scenario; remove the repeated values")
             seen[spec.hash] = spec
             yield spec
+        if self.progress is not None:
+            self.progress(total, total)
 
     def _table(self, index: int, choice: tuple[int, ...], which: list[int]) -> dict[str, Any]:
         """The base with the values of the axes ``which`` (in study order) of a run."""
@@ -586,7 +617,7 @@ class _Context:
 
 def expand_runs(source: str, base_dir: Path | None, base: dict[str, Any], base_source: str,
                 axes: list[Axis], groups: list[list[list[Any]]],
-                group_axes: list[list[int]]) -> list[RunSpec]:
+                group_axes: list[list[int]], progress: Progress | None = None) -> list[RunSpec]:
     """Every run of a study, in study order, each checked (see the module docstring).
 
     Args:
@@ -597,9 +628,11 @@ def expand_runs(source: str, base_dir: Path | None, base: dict[str, Any], base_s
         axes: The swept axes.
         groups: Per group of axes advanced together, per axis, its values.
         group_axes: Per group, the indices of its axes in ``axes``.
+        progress: ``progress(checked, total)``, called every :data:`PROGRESS_EVERY` runs
+            and at the end [runs].
 
     Raises:
         StudyError: The first run that fails (its index and values named), or two runs
             that are the same scenario.
     """
-    return list(_Runs(source, base_dir, base, base_source, axes, groups, group_axes))
+    return list(_Runs(source, base_dir, base, base_source, axes, groups, group_axes, progress))

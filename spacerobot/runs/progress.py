@@ -20,13 +20,14 @@ StageProgress = Callable[[str, int, int], None]
 
 @contextlib.contextmanager
 def terminal_progress(stream: TextIO | None = None, label: str = "",
-                      force: bool = False) -> Iterator[StageProgress | None]:
+                      force: bool = False, unit: str = "step") -> Iterator[StageProgress | None]:
     """A ``progress(stage, done, total)`` callback drawing tqdm bars, or ``None``.
 
     Args:
         stream: Where the bars go (default ``sys.stderr``).
         label: Prefix of the bar descriptions (e.g. the momentum mode).
         force: Draw even when ``stream`` is not a terminal (for tests).
+        unit: What is counted (``"step"``, ``"run"``).
 
     Yields:
         The callback, or ``None`` when ``stream`` is not a terminal.
@@ -43,7 +44,7 @@ def terminal_progress(stream: TextIO | None = None, label: str = "",
         bar = bars.get(stage)
         if bar is None:
             desc = f"{label} {stage}".strip()
-            bar = bars[stage] = tqdm(total=total, desc=desc, unit="step", file=stream, leave=False)
+            bar = bars[stage] = tqdm(total=total, desc=desc, unit=unit, file=stream, leave=False)
         bar.update(done - bar.n)
         if done >= total:
             bar.refresh()  # tqdm throttles redraws: show the finished stage

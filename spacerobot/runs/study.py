@@ -471,7 +471,8 @@ def _no_collection() -> Iterator[None]:
 
 
 def study_from_dict(data: dict[str, Any], source: str = "study",
-                    base_dir: Path | None = None) -> Study:
+                    base_dir: Path | None = None,
+                    progress: Callable[[int, int], None] | None = None) -> Study:
     """Build a :class:`Study` from a parsed study table and check every run.
 
     Args:
@@ -479,6 +480,8 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
             :class:`Scenario`.
         source: Name used in error messages (the study file).
         base_dir: Folder that the base scenario and swept robot paths are relative to.
+        progress: ``progress(checked, total)`` while the runs are checked [runs] (every
+            1000 runs and at the end).
 
     Raises:
         StudyError: On a bad study (unknown key path, empty sweep, zip lengths, bad
@@ -521,13 +524,15 @@ def study_from_dict(data: dict[str, Any], source: str = "study",
         raise StudyError(str(exc)) from exc
 
     with _no_collection():
-        axes, runs = _axes_and_runs(source, base_dir, study, base, base_source, resolve)
+        axes, runs = _axes_and_runs(source, base_dir, study, base, base_source, resolve,
+                                    progress)
     return Study(name=name, description=study.description, source=source, base=base,
                  axes=tuple(axes), runs=tuple(runs))
 
 
 def _axes_and_runs(source: str, base_dir: Path | None, study: StudyTable, base: dict[str, Any],
                    base_source: str, resolve: Callable[[str, str], PathKey],
+                   progress: Callable[[int, int], None] | None = None,
                    ) -> tuple[list[Axis], list[RunSpec]]:
     """The swept axes (values drawn) and the checked runs of a study."""
     axes: list[Axis] = []
@@ -558,7 +563,8 @@ def _axes_and_runs(source: str, base_dir: Path | None, study: StudyTable, base: 
     _check_axes(source, axes)
     from .expand import expand_runs
 
-    return axes, expand_runs(source, base_dir, base, base_source, axes, groups, group_axes)
+    return axes, expand_runs(source, base_dir, base, base_source, axes, groups, group_axes,
+                             progress)
 
 
 def robot_path(path: PathKey, value: Any, base_dir: Path | None) -> Any:
@@ -669,8 +675,10 @@ def check_scenario(scenario: Scenario, robot: Any, where: str,
                      [(str(t.frame), f"tasks[{i}]") for i, t in enumerate(tasks)])
 
 
-def load_study(path: str | Path) -> Study:
+def load_study(path: str | Path, progress: Callable[[int, int], None] | None = None) -> Study:
     """Read and check a study TOML file (every run is validated; nothing runs).
+
+    ``progress(checked, total)`` is called while the runs are checked [runs].
 
     Raises:
         StudyError: If the file is missing, is not TOML, or is not a valid study.
@@ -680,4 +688,5 @@ def load_study(path: str | Path) -> Study:
     if not path.is_file():
         raise StudyError(f"{path}: study file not found")
     data = read_toml(path, StudyError)
-    return study_from_dict(data, source=str(path), base_dir=path.resolve().parent)
+    return study_from_dict(data, source=str(path), base_dir=path.resolve().parent,
+                           progress=progress)

@@ -380,3 +380,30 @@ def test_a_task_reads_of_its_trajectory_what_check_task_reads(axes, rotation, fu
     built, by_task, checked, by_check = outcomes
     assert built == checked
     assert by_task <= by_check, by_task - by_check
+
+
+def test_progress_is_reported_while_the_runs_are_checked():
+    calls: list[tuple[int, int]] = []
+    data = {"base": "paper-2", "random": {"samples": 2100, "seed": 3,
+                                          "tasks[0].trajectory.end[0]": {"uniform": [1.2, 1.4]}}}
+    study = study_from_dict(data, progress=lambda done, total: calls.append((done, total)))
+    assert len(study.runs) == 2100
+    assert calls == [(0, 2100), (1000, 2100), (2000, 2100), (2100, 2100)]
+
+
+def test_the_batch_command_shows_a_bar_on_a_terminal(tmp_path, monkeypatch, capsys):
+    import io
+
+    from spacerobot.cli import main
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+    study = tmp_path / "s.toml"
+    study.write_text('base = "paper-2"\n[grid]\n"tasks[0].trajectory.end[0]" = [1.2, 1.3]\n',
+                     encoding="utf-8")
+    err = Terminal()
+    monkeypatch.setattr("sys.stderr", err)
+    assert main(["batch", str(study), "--dry-run"]) == 0
+    assert "checking the study" in err.getvalue() and "2/2" in err.getvalue()
+    assert "2 runs" in capsys.readouterr().out
