@@ -290,12 +290,12 @@ def load_table(load: Load) -> dict[str, Any]:
     entry: dict[str, Any] = {"name": load.name, "frame": load.frame}
     entry["point"] = load.point if isinstance(load.point, str) else list(map(float, load.point))
     for key in ("force", "moment"):
-        entry[key] = _load_vector_table(getattr(load, key))
+        entry[key] = load_vector_table(getattr(load, key))
     entry["expressed_in"] = load.expressed_in
     return entry
 
 
-def _load_vector_table(value: Any) -> Any:
+def load_vector_table(value: Any) -> Any:
     """A load's force or moment as written in a scenario table."""
     if isinstance(value, Profile):
         try:

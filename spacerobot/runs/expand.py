@@ -39,7 +39,7 @@ once per distinct combination. A run's table is then its context's checked table
 local value put in after checking it with the table (pydantic model) it sits in and
 building the object the reader builds from it (a :class:`Load`, the initial state) — once
 per value, not once per run — and each sub-table written back as ``to_dict`` writes it (its
-trajectory, its load, the ``[replay]`` table); its hash is the SHA-256 of the context's
+trajectory, its load, ``[replay.controller]``); its hash is the SHA-256 of the context's
 hashed text with the values' JSON spliced in: the same text :func:`scenario_hash` hashes
 (the file digests of the context kept; a sub-table that names a file or a robot digested
 again).
@@ -72,6 +72,7 @@ from ..inputs.scenario import (
     controller_of,
     load_table,
     load_vector,
+    load_vector_table,
     scenario_from_dict,
     task_of,
     trajectory_table,
@@ -267,8 +268,8 @@ def unit_of(path: PathKey) -> tuple[PathKey, PathKey] | None:
 
     The *part* is the table the path is in (a trajectory, a load's force or moment profile,
     ``replay.controller``); the *slot* is the table of the run the part's object is written
-    back to (the trajectory, the load, ``replay``). A trajectory's or a profile's ``type``
-    is not a parameter (its table becomes another kind): ``None``.
+    back to (the trajectory, the load, ``replay.controller``). A trajectory's or a
+    profile's ``type`` is not a parameter (its table becomes another kind): ``None``.
     """
     shape = tuple("#" if isinstance(p, int) else p for p in path)
     if len(path) >= 4 and shape[:3] == ("tasks", "#", "trajectory") and path[3] != "type":
@@ -277,7 +278,7 @@ def unit_of(path: PathKey) -> tuple[PathKey, PathKey] | None:
             and path[3] != "type":
         return path[:2], path[:3]
     if len(path) >= 3 and path[:2] == ("replay", "controller"):
-        return path[:1], path[:2]
+        return path[:2], path[:2]
     return None
 
 
@@ -296,6 +297,7 @@ class _Unit:
         self.runs, self.context, self.slot = runs, context, slot
         self.scenario: Scenario = context.scenario
         self.changed = copy.copy(self.scenario)
+        self.written = get_path(context.table, slot)  # the slot's table in the context
         self.where = f"{runs.source}: (context)"
         #: per part: its path, model, raw table (the context's), axes and their paths in it
         self.parts: list[tuple[PathKey, type[TableModel], dict[str, Any], list[int],
@@ -374,7 +376,10 @@ class _Unit:
             changed = self.changed  # (a copy of the context's scenario, for the checks)
             changed.loads = [*scenario.loads[:i], load, *scenario.loads[i + 1:]]
             changed.check_limits(where)
-            written = load_table(load)
+            # its table: the context's, with the vectors read again as the load has them
+            written = dict(self.written)
+            for part in read:
+                written[str(part[2])] = load_vector_table(getattr(load, str(part[2])))
             return written, _table_json(written, "loads")
         (_, table), = read.items()
         assert scenario.replay is not None
@@ -382,8 +387,8 @@ class _Unit:
                                      controller=controller_of(table, scenario.tolerance, where))
         check_controller(replay.controller, self.context.robot, scenario.tolerance is not None,
                          where)
-        written = replay.to_dict(load_table)
-        return written, hash_part(written, "replay")
+        written = replay.to_dict(load_table)["controller"]
+        return written, _table_json(written, "controller")
 
 
 def _plain(vector: Any) -> Any:
