@@ -382,7 +382,8 @@ class _Unit:
                 written[str(part[2])] = load_vector_table(getattr(load, str(part[2])))
             return written, _table_json(written, "loads")
         (_, table), = read.items()
-        assert scenario.replay is not None
+        if scenario.replay is None:  # (a context without one has no controller unit)
+            raise _Doubt
         replay = dataclasses.replace(scenario.replay,
                                      controller=controller_of(table, scenario.tolerance, where))
         check_controller(replay.controller, self.context.robot, scenario.tolerance is not None,
