@@ -16,21 +16,44 @@ depend on the value and the table it sits in only, not on the rest of the scenar
   load has no profile (whose checks need the duration);
 * ``planner.max_condition``, ``planner.max_drift``.
 
-For those, the other (non-local) axes' values make a *context*: the base with them, taken
-the full way once per distinct combination. A run's table is then its context's checked
-table with each local value put in after checking it with the table (pydantic model) it
-sits in and building the object the reader builds from it (a :class:`Load`, the initial
-state) — once per value, not once per run — and its hash is the SHA-256 of the context's
-hashed text with the values' JSON spliced in: the same text :func:`scenario_hash` hashes.
+Others are *sub-table* values: a value inside a table that is read, built and checked
+alone, with what it needs of the rest of the scenario (its task, the duration, the
+tolerance, the robot):
+
+* a trajectory's parameters (``tasks[i].trajectory.KEY...``, not its ``type``): the
+  trajectory table validated with its type's model and built with its builder, then what
+  the task checks of it (:func:`check_task`) and what the robot checks read of it
+  (:func:`check_trajectory`: a reference that does not move is sampled at t = 0);
+* a load profile's parameters (``loads[i].force.KEY...``, ``loads[i].moment.KEY...``, not
+  its ``type``; no ``[replay]``): the profile validated and built (a table profile must
+  cover the duration), the load built again, the scenario's work limits checked again
+  (the periods of a sine);
+* ``replay.controller.KEY``: the controller table validated, built (its type needs a
+  tolerance) and checked against the robot (:func:`check_controller`).
+
+The tests check that the robot checks read nothing else of a trajectory, a profile or a
+controller than what these do.
+
+For both, the other axes' values make a *context*: the base with them, taken the full way
+once per distinct combination. A run's table is then its context's checked table with each
+local value put in after checking it with the table (pydantic model) it sits in and
+building the object the reader builds from it (a :class:`Load`, the initial state) — once
+per value, not once per run — and each sub-table written back as ``to_dict`` writes it (its
+trajectory, its load, ``[replay.controller]``); its hash is the SHA-256 of the context's
+hashed text with the values' JSON spliced in: the same text :func:`scenario_hash` hashes
+(the file digests of the context kept; a sub-table that names a file or a robot digested
+again).
 
 Any doubt takes the full way: a context that fails, a value that fails its check (the
 full way then raises the error the reader gives, naming the run), a table that does not
-write back as it was read. The full way decides every error, so the runs, their order,
-hashes and errors are those of the full way.
+write back as it was read, a sub-table of an unregistered type. The full way decides every
+error, so the runs, their order, hashes and errors are those of the full way.
 """
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import functools
 import hashlib
 import itertools
@@ -40,11 +63,22 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 from pydantic import ConfigDict, TypeAdapter, ValidationError
 
 from ..errors import SpaceRobotError, StudyError
-from ..inputs.scenario import scenario_from_dict
+from ..inputs.scenario import (
+    Scenario,
+    controller_of,
+    load_table,
+    load_vector,
+    load_vector_table,
+    scenario_from_dict,
+    task_of,
+    trajectory_table,
+)
 from ..inputs.schema import (
+    ControllerTable,
     InitialTable,
     LoadTable,
     PlannerTable,
@@ -53,7 +87,11 @@ from ..inputs.schema import (
     refresh_models,
 )
 from ..inputs.study_schema import quote_key
-from ..inputs.tables import PROFILES, TRAJECTORIES
+from ..inputs.tables import PROFILES, TRAJECTORIES, BuildContext, build
+from ..motion.loads import Load
+from ..motion.tasks import EndEffectorTask
+from ..motion.trajectories import Trajectory
+from ..physics.plant import check_controller
 from .study import (
     Axis,
     PathKey,
@@ -64,6 +102,7 @@ from .study import (
     check_scenario,
     copy_along,
     get_path,
+    hash_part,
     hash_text,
     robot_path,
     scenario_hash,
@@ -80,6 +119,10 @@ LOAD_VECTORS = ("force", "moment", "point")
 PLANNER_NUMBERS = ("max_condition", "max_drift")
 
 Check = Callable[[Any], Any]
+#: ``progress(checked, total)`` of a study's expansion [runs].
+Progress = Callable[[int, int], None]
+#: Runs between two calls of the expansion's ``progress``.
+PROGRESS_EVERY = 1000
 
 
 class _Doubt(Exception):
@@ -168,6 +211,18 @@ def _json(value: Any) -> str:
     return canonical_json(value)
 
 
+def _table_json(table: dict[str, Any], key: str) -> str:
+    """:func:`hash_part` of a table held at ``key``; without the walk when it reads no file.
+
+    The walk changes only the tables that hold a ``file`` or a ``robot``: a table whose
+    JSON has no such key is hashed as it is written.
+    """
+    text = canonical_json(table)
+    if '"file":' in text or '"robot":' in text:
+        return hash_part(table, key)
+    return text
+
+
 class HashTemplate:
     """The text :func:`scenario_hash` hashes for a table, with slots at given paths.
 
@@ -208,6 +263,166 @@ class HashTemplate:
         return hashlib.sha256("".join(parts).encode("utf-8")).hexdigest()
 
 
+def unit_of(path: PathKey) -> tuple[PathKey, PathKey] | None:
+    """The sub-table a swept key path is read with alone: ``(its slot, the part)``, or ``None``.
+
+    The *part* is the table the path is in (a trajectory, a load's force or moment profile,
+    ``replay.controller``); the *slot* is the table of the run the part's object is written
+    back to (the trajectory, the load, ``replay.controller``). A trajectory's or a
+    profile's ``type`` is not a parameter (its table becomes another kind): ``None``.
+    """
+    shape = tuple("#" if isinstance(p, int) else p for p in path)
+    if len(path) >= 4 and shape[:3] == ("tasks", "#", "trajectory") and path[3] != "type":
+        return path[:3], path[:3]
+    if len(path) >= 4 and shape[:2] == ("loads", "#") and path[2] in ("force", "moment") \
+            and path[3] != "type":
+        return path[:2], path[:3]
+    if len(path) >= 3 and path[:2] == ("replay", "controller"):
+        return path[:2], path[:2]
+    return None
+
+
+class _Unit:
+    """A sub-table of a context whose swept parameters are read with it alone (see module).
+
+    ``at(choice)`` reads its parts with the run's values (their table models), builds their
+    objects with the reader's builders, checks them with the robot checks that read them and
+    returns the slot's table as :meth:`Scenario.to_dict` writes it and its hashed text,
+    or raises :class:`_Doubt`.
+    """
+
+    def __init__(self, context: _Context, slot: PathKey, parts: dict[PathKey, list[int]],
+                 raw: dict[str, Any]) -> None:
+        runs = context.runs
+        self.runs, self.context, self.slot = runs, context, slot
+        self.scenario: Scenario = context.scenario
+        self.changed = copy.copy(self.scenario)
+        self.written = get_path(context.table, slot)  # the slot's table in the context
+        self.where = f"{runs.source}: (context)"
+        #: per part: its path, model, raw table (the context's), axes and their paths in it
+        self.parts: list[tuple[PathKey, type[TableModel], dict[str, Any], list[int],
+                               Callable[[list[Any]], Any]]] = []
+        for part, members in parts.items():
+            table = get_path(raw, part)
+            if not isinstance(table, dict):
+                raise _Doubt
+            if part[0] == "replay":
+                model: type[TableModel] = ControllerTable
+            else:
+                registry = TRAJECTORIES if part[0] == "tasks" else PROFILES
+                kind = registry.get(table.get("type"))  # type: ignore[arg-type]
+                if kind is None:
+                    raise _Doubt
+                model = kind.model
+            rel = [runs.axes[a].path[len(part):] for a in members]
+            self.parts.append((part, model, table, members, _copier(table, rel)))
+        kind_of = slot[0]
+        if kind_of == "loads" and (self.scenario.replay is not None or "replay" in raw):
+            raise _Doubt  # a replay's load errors scale the planned loads
+        if kind_of == "replay" and self.scenario.replay is None:
+            raise _Doubt
+        self.groups = sorted({runs.of_group[a] for *_, members, _ in self.parts
+                              for a in members})
+        # the same values again (a grid's other axes): read once
+        repeats = math.prod(runs.sizes[g] for g in self.groups) < math.prod(runs.sizes)
+        self.cache: dict[tuple[int, ...], tuple[Any, str]] | None = {} if repeats else None
+
+    def at(self, choice: tuple[int, ...]) -> tuple[Any, str]:
+        """The slot's table and its hashed text for a run's choice of points."""
+        key = tuple(choice[g] for g in self.groups)
+        if self.cache is not None and key in self.cache:
+            return self.cache[key]
+        runs = self.runs
+        read: dict[PathKey, Any] = {}
+        for part, model, _, members, copy_part in self.parts:
+            values = []
+            for a in members:
+                axis = runs.axes[a]
+                value = axis.values[choice[runs.of_group[a]]]
+                if axis.apply != "set":
+                    value = apply_value(axis, runs.base, value)
+                elif type(value) not in (float, int, str, bool):
+                    value = copy.deepcopy(value)  # (what apply_value gives)
+                values.append(value)
+            read[part] = model.model_validate(copy_part(values))
+        got = self._build(read)
+        if self.cache is not None:
+            self.cache[key] = got
+        return got
+
+    def _build(self, read: dict[PathKey, Any]) -> tuple[Any, str]:
+        """The parts' objects built and checked; the slot's table and its hashed text."""
+        scenario, where, slot = self.scenario, self.where, self.slot
+        runs = self.runs
+        if slot[0] == "tasks":
+            (part, table), = read.items()
+            i = int(part[1])
+            context = BuildContext(where, f"tasks[{i}].trajectory", runs.base_dir)
+            trajectory = build(TRAJECTORIES, table, context)
+            check_task(scenario.tasks[i], trajectory, where)
+            check_trajectory(trajectory)
+            written = trajectory_table(trajectory)
+            return written, _table_json(written, "trajectory")
+        if slot[0] == "loads":
+            i = int(slot[1])
+            old = scenario.loads[i]
+            vectors = {"force": _plain(old.force), "moment": _plain(old.moment)}
+            for part, table in read.items():
+                vectors[str(part[2])] = load_vector(
+                    table, BuildContext(where, f"loads[{i}].{part[2]}", runs.base_dir),
+                    scenario.duration)
+            load = Load(frame=old.frame, force=vectors["force"], moment=vectors["moment"],
+                        point=_plain(old.point), name=old.name, expressed_in=old.expressed_in)
+            changed = self.changed  # (a copy of the context's scenario, for the checks)
+            changed.loads = [*scenario.loads[:i], load, *scenario.loads[i + 1:]]
+            changed.check_limits(where)
+            # its table: the context's, with the vectors read again as the load has them
+            written = dict(self.written)
+            for part in read:
+                written[str(part[2])] = load_vector_table(getattr(load, str(part[2])))
+            return written, _table_json(written, "loads")
+        (_, table), = read.items()
+        if scenario.replay is None:  # (a context without one has no controller unit)
+            raise _Doubt
+        replay = dataclasses.replace(scenario.replay,
+                                     controller=controller_of(table, scenario.tolerance, where))
+        check_controller(replay.controller, self.context.robot, scenario.tolerance is not None,
+                         where)
+        written = replay.to_dict(load_table)["controller"]
+        return written, _table_json(written, "controller")
+
+
+def _plain(vector: Any) -> Any:
+    """A checked vector as a list (the same numbers; a profile or ``"com"`` as it is)."""
+    return vector.tolist() if isinstance(vector, np.ndarray) else vector
+
+
+def check_task(task: EndEffectorTask, trajectory: Trajectory, where: str) -> None:
+    """What building ``task`` with ``trajectory`` instead of its own checks of the trajectory.
+
+    Its class, whether it has an orientation when the task tracks one, and a function
+    trajectory's label (``tests/runs/test_study.py`` checks that nothing else of it is
+    read); the task is built again when in doubt.
+
+    Raises:
+        ScenarioError: What the task and its trajectory say together.
+    """
+    if isinstance(trajectory, Trajectory) and not hasattr(trajectory, "task_label") \
+            and (trajectory.has_orientation or not task.tracks_orientation):
+        return
+    task_of(task, trajectory, where)
+
+
+def check_trajectory(trajectory: Trajectory) -> None:
+    """What :func:`~spacerobot.runs.study.check_scenario` does with a task's trajectory.
+
+    The planner samples a reference that does not move once, at t = 0
+    (``tests/runs/test_study.py`` checks that nothing else of it is read).
+    """
+    if trajectory.static:
+        trajectory.sample(np.zeros(1))
+
+
 def _copier(table: dict[str, Any], paths: list[PathKey]) -> Callable[[list[Any]], Any]:
     """``copy(values)``: :func:`copy_along` ``paths`` with ``values[k]`` at ``paths[k]``.
 
@@ -239,27 +454,39 @@ class _Runs:
 
     def __init__(self, source: str, base_dir: Path | None, base: dict[str, Any],
                  base_source: str, axes: list[Axis], groups: list[list[list[Any]]],
-                 group_axes: list[list[int]]) -> None:
+                 group_axes: list[list[int]], progress: Progress | None = None) -> None:
         self.source, self.base_dir, self.base, self.base_source = (source, base_dir, base,
                                                                    base_source)
+        self.progress = progress
         self.axes, self.group_axes = axes, group_axes
         self.sizes = [len(g[0]) for g in groups]
         self.robots: dict[str, Any] = {}
         self.of_group = {a: g for g, members in enumerate(group_axes) for a in members}
         local = [is_local(axis.path) for axis in axes]
+        unit = [None if local[a] else unit_of(axis.path) for a, axis in enumerate(axes)]
         self.slow_groups = [g for g, members in enumerate(group_axes)
-                            if not all(local[a] for a in members)]
-        self.local = [a for a in range(len(axes)) if self.of_group[a] not in self.slow_groups]
+                            if not all(local[a] or unit[a] for a in members)]
+        fast = [a for a in range(len(axes)) if self.of_group[a] not in self.slow_groups]
+        self.local = [a for a in fast if local[a]]
+        #: per slot, per part: the axes read with that part (see :class:`_Unit`)
+        self.units: dict[PathKey, dict[PathKey, list[int]]] = {}
+        for a in fast:
+            if not local[a]:
+                slot, part = unit[a]  # type: ignore[misc]
+                self.units.setdefault(slot, {}).setdefault(part, []).append(a)
         contexts = math.prod(self.sizes[g] for g in self.slow_groups)
         # a context per run is the full way and more: then the full way alone
-        self.fast = bool(self.local) and 2 * contexts <= math.prod(self.sizes)
+        self.fast = bool(fast) and 2 * contexts <= math.prod(self.sizes)
         self.contexts: dict[tuple[int, ...], _Context | None] = {}
         if self.fast:
             refresh_models()  # the table models as the registered types make them
 
     def __iter__(self) -> Any:
         seen: dict[str, RunSpec] = {}
+        total = math.prod(self.sizes)
         for index, choice in enumerate(itertools.product(*(range(n) for n in self.sizes))):
+            if self.progress is not None and index % PROGRESS_EVERY == 0:
+                self.progress(index, total)
             values = {self.axes[a].label: self.axes[a].values[point]
                       for g, point in enumerate(choice) for a in self.group_axes[g]}
             spec = None
@@ -280,6 +507,8 @@ class _Runs:
                     f"({show_values(values)}) are the same scenario; remove the repeated values")
             seen[spec.hash] = spec
             yield spec
+        if self.progress is not None:
+            self.progress(total, total)
 
     def _table(self, index: int, choice: tuple[int, ...], which: list[int]) -> dict[str, Any]:
         """The base with the values of the axes ``which`` (in study order) of a run."""
@@ -297,6 +526,10 @@ class _Runs:
 
     def _checked(self, table: dict[str, Any], where: str) -> dict[str, Any]:
         """A run's table read, checked against its robot and written back (the full way)."""
+        return self._read(table, where)[0].to_dict()
+
+    def _read(self, table: dict[str, Any], where: str) -> tuple[Scenario, Any]:
+        """A run's table read and checked against its robot: the scenario and its robot."""
         # the scenario reader and check_scenario prefix their errors with ``where``;
         # the robot loader names only its file
         try:
@@ -311,7 +544,7 @@ class _Runs:
                            cached_loader(self.robots, scenario.robot_options))
         except SpaceRobotError as exc:
             raise StudyError(str(exc)) from exc
-        return scenario.to_dict()
+        return scenario, self.robots[robot_key]
 
     def _full(self, index: int, choice: tuple[int, ...], values: dict[str, Any]) -> RunSpec:
         table = self._table(index, choice, list(range(len(self.axes))))
@@ -320,23 +553,33 @@ class _Runs:
 
     def _context(self, choice: tuple[int, ...]) -> _Context | None:
         """The checked base with the non-local values of a run, or ``None`` if it fails."""
-        slow = [a for a in range(len(self.axes)) if a not in self.local]
+        inside = set(self.local) | {a for parts in self.units.values()
+                                    for members in parts.values() for a in members}
+        slow = [a for a in range(len(self.axes)) if a not in inside]
         try:
-            table = self._checked(self._table(-1, choice, slow), f"{self.source}: (context)")
+            raw = self._table(-1, choice, slow)
+            scenario, robot = self._read(raw, f"{self.source}: (context)")
         except SpaceRobotError:
             return None
+        table = scenario.to_dict()
         checks = [value_check(self.axes[a].path, table) for a in self.local]
         if any(check is None for check in checks):
             return None
-        return _Context(self, table, checks)  # type: ignore[arg-type]
+        try:
+            return _Context(self, table, checks, scenario, robot, raw)  # type: ignore[arg-type]
+        except _Doubt:
+            return None
 
 
 class _Context:
     """The checked table of a combination of non-local values; its local values' checks."""
 
-    def __init__(self, runs: _Runs, table: dict[str, Any], checks: list[Check]) -> None:
+    def __init__(self, runs: _Runs, table: dict[str, Any], checks: list[Check],
+                 scenario: Scenario, robot: Any, raw: dict[str, Any]) -> None:
         self.runs, self.table, self.checks = runs, table, checks
-        self.paths = [runs.axes[a].path for a in runs.local]
+        self.scenario, self.robot = scenario, robot
+        self.units = [_Unit(self, slot, parts, raw) for slot, parts in runs.units.items()]
+        self.paths = [runs.axes[a].path for a in runs.local] + [u.slot for u in self.units]
         self.copy = _copier(table, self.paths)
         try:
             self.template: HashTemplate | None = HashTemplate(table, self.paths)
@@ -366,6 +609,11 @@ class _Context:
             if got is None:
                 return None
             checked.append(got)
+        for unit in self.units:
+            try:
+                checked.append(unit.at(choice))
+            except Exception:  # noqa: BLE001  (any doubt: the full way decides)
+                return None
         table = self.copy([list(value) if type(value) is list else value
                            for value, _ in checked])
         digest = (self.template.digest([text for _, text in checked])
@@ -375,7 +623,7 @@ class _Context:
 
 def expand_runs(source: str, base_dir: Path | None, base: dict[str, Any], base_source: str,
                 axes: list[Axis], groups: list[list[list[Any]]],
-                group_axes: list[list[int]]) -> list[RunSpec]:
+                group_axes: list[list[int]], progress: Progress | None = None) -> list[RunSpec]:
     """Every run of a study, in study order, each checked (see the module docstring).
 
     Args:
@@ -386,9 +634,11 @@ def expand_runs(source: str, base_dir: Path | None, base: dict[str, Any], base_s
         axes: The swept axes.
         groups: Per group of axes advanced together, per axis, its values.
         group_axes: Per group, the indices of its axes in ``axes``.
+        progress: ``progress(checked, total)``, called every :data:`PROGRESS_EVERY` runs
+            and at the end [runs].
 
     Raises:
         StudyError: The first run that fails (its index and values named), or two runs
             that are the same scenario.
     """
-    return list(_Runs(source, base_dir, base, base_source, axes, groups, group_axes))
+    return list(_Runs(source, base_dir, base, base_source, axes, groups, group_axes, progress))
