@@ -257,14 +257,60 @@ class Nodes:
         return ((1 + 2 * u) * (1 - u) ** 2 * y0 + u * (1 - u) ** 2 * hh * d0
                 + u * u * (3 - 2 * u) * y1 + u * u * (u - 1) * hh * d1)
 
-    def spline(self, values: np.ndarray, jumps: Sequence[int] | None = None) -> PiecewiseCubic:
+    def spline(self, values: np.ndarray, jumps: Sequence[int] | None = None,
+               midpoints: tuple[np.ndarray, np.ndarray] | None = None) -> PiecewiseCubic:
         """Cubic splines (not-a-knot) of node ``values`` (M, d), one per segment.
 
         The steps ``jumps`` (default: :meth:`jumps` of ``values``) are straight lines, the
-        splines end on either side of them.
+        splines end on either side of them. ``midpoints = (steps, mid_values)``: also
+        through the values (K, d) at the midpoints of the steps ``steps`` (K,) (node index
+        of their start, increasing; :meth:`midpoint_steps`), except those of ``jumps``.
         """
-        return PiecewiseCubic.through(self, values, self.jumps(values) if jumps is None
-                                      else jumps)
+        jumps = self.jumps(values) if jumps is None else list(jumps)
+        if midpoints is None:
+            return PiecewiseCubic.through(self, values, jumps)
+        steps, mid_values = midpoints
+        keep = ~np.isin(steps, jumps)
+        knots, node_pos, mid_pos = self.knots(steps[keep])
+        merged = np.empty((len(knots.t), values.shape[1]))
+        merged[node_pos] = values
+        merged[mid_pos] = mid_values[keep]
+        return PiecewiseCubic.through(knots, merged, [int(node_pos[i]) for i in jumps])
+
+    def midpoint_steps(self) -> np.ndarray:
+        """Node index of the start of each step that gets a midpoint knot (increasing).
+
+        Every step longer than a few ulps in a segment of two steps or more (a segment of
+        one step is a straight line: e.g. the smallest step taken over an unannounced jump).
+        """
+        m = len(self.t)
+        if m < 2:
+            return np.zeros(0, dtype=int)
+        step = self.step[:-1]
+        before = np.concatenate([[False], self.step[:-2]]) if m > 2 else np.zeros(1, bool)
+        after = self.step[1:]  # the step's end starts another step of the segment
+        mid = 0.5 * (self.t[:-1] + self.t[1:])  # strictly inside (not a step of an ulp)
+        return np.flatnonzero(step & (before | after) & (mid > self.t[:-1]) & (mid < self.t[1:]))
+
+    def midpoint_times(self, steps: np.ndarray) -> np.ndarray:
+        """The midpoints [s] of the steps ``steps`` (node index of their start)."""
+        return 0.5 * (self.t[steps] + self.t[steps + 1])
+
+    def knots(self, steps: np.ndarray) -> tuple[Knots, np.ndarray, np.ndarray]:
+        """The nodes and the midpoints of ``steps`` (increasing) as the knots of splines.
+
+        Returns the knots and the positions (among them) of the nodes (M,) and of the
+        midpoints (K,).
+        """
+        steps = np.asarray(steps, dtype=int)
+        node_pos = np.arange(len(self.t)) + np.searchsorted(steps, np.arange(len(self.t)))
+        mid_pos = steps + np.arange(len(steps)) + 1
+        t = np.empty(len(self.t) + len(steps))
+        t[node_pos] = self.t
+        t[mid_pos] = self.midpoint_times(steps)
+        step = np.ones(len(t), dtype=bool)
+        step[node_pos] = self.step
+        return Knots(t, step), node_pos, mid_pos
 
     def jumps(self, values: np.ndarray) -> list[int]:
         """The steps (node index of their start) across which node ``values`` (M, d) jump.
@@ -307,6 +353,18 @@ class Nodes:
             if ((dy[i] > size) & (slope[i] > JUMP_RATIO * near)).any():
                 out.append(i)
         return out
+
+
+@dataclass
+class Knots:
+    """Knots of piecewise cubics: times (K,) [s] and whether a piece starts at each (K,).
+
+    The nodes' ``t`` and ``step`` (a breakpoint twice), with more knots between them
+    (:meth:`Nodes.knots`); what :meth:`PiecewiseCubic.through` needs of :class:`Nodes`.
+    """
+
+    t: np.ndarray
+    step: np.ndarray
 
 
 #: A step whose slope is this many times both neighbouring steps' holds a jump
@@ -410,9 +468,9 @@ class PiecewiseCubic:
         self.node_values: np.ndarray | None = None
 
     @classmethod
-    def through(cls, nodes: Nodes, values: np.ndarray, jumps: Sequence[int] = ()
+    def through(cls, nodes: Nodes | Knots, values: np.ndarray, jumps: Sequence[int] = ()
                 ) -> PiecewiseCubic:
-        """Cubic splines through ``values`` at the nodes, one per segment.
+        """Cubic splines through ``values`` at the nodes (or knots), one per segment.
 
         The steps that start at the nodes ``jumps`` are straight lines between splines.
         """

@@ -78,6 +78,30 @@ lapack: Any = _Lapack()
 
 
 @dataclass
+class Midpoints:
+    """The plan's state at the midpoints of its steps (knots of its splines between nodes).
+
+    The configuration and momentum of the dense output there (quintic and cubic Hermite
+    curves of the step), the planner's velocity and acceleration at that state: a spline
+    through the nodes alone misses a quantity that turns fast within a few steps (a load's
+    ramp) by about 16 times what a spline through nodes and midpoints does.
+
+    Attributes:
+        steps: Node index of the start of each step (K,) (:meth:`Nodes.midpoint_steps`).
+        t: Midpoint times (K,) [s].
+        q: Configurations (K, nq).
+        v: Velocities (K, nv).
+        a: Accelerations (K, nv).
+    """
+
+    steps: np.ndarray
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+@dataclass
 class Plan:
     """A planned motion sampled on a uniform grid.
 
@@ -99,6 +123,7 @@ class Plan:
             integration's nodes [m] (angles times ``reach``).
         condition: Condition number of the generalized Jacobian at the samples (N,)
             (``inf`` where singular), or ``None`` (without dense outputs).
+        midpoints: The state at the midpoints of the steps (internal steps), or ``None``.
     """
 
     t: np.ndarray
@@ -114,6 +139,7 @@ class Plan:
     reach: float = 1.0
     deviation: float = 0.0
     condition: np.ndarray | None = None
+    midpoints: Midpoints | None = None
 
 
 def condition_rows(a_g: np.ndarray, jac: np.ndarray) -> np.ndarray:
@@ -533,24 +559,37 @@ class Planner:
             raise out
         return out
 
-    def finish(self, nodes: Nodes, node_a: np.ndarray, t: np.ndarray, dense: bool) -> Plan:
+    def finish(self, nodes: Nodes, node_a: np.ndarray, t: np.ndarray, dense: bool,
+               midpoints: Midpoints | None = None) -> Plan:
         """The plan on the output grid ``t`` from the integration's nodes (dense output).
 
-        ``node_a`` are the accelerations at the nodes (M, nv); ``dense`` as in :meth:`plan`.
+        ``node_a`` are the accelerations at the nodes (M, nv); ``dense`` as in :meth:`plan`;
+        ``midpoints``: the state at the steps' midpoints, knots of ``a`` and ``v`` too.
         """
         model, data = self.robot.model, self.robot.data
         consider = self.mode == "considered"
         n = len(t)
         qs = nodes.configurations(model, t, node_a)
-        a_spline = nodes.spline(node_a)
+        if midpoints is None:
+            a_spline = nodes.spline(node_a)
+            starts = np.flatnonzero(nodes.step)
+            v_start, v_end = nodes.v[starts], nodes.v[starts + 1]
+        else:
+            jumps = nodes.jumps(node_a)
+            a_spline = nodes.spline(node_a, jumps, (midpoints.steps, midpoints.a))
+            keep = ~np.isin(midpoints.steps, jumps)
+            knots, node_pos, mid_pos = nodes.knots(midpoints.steps[keep])
+            v_knots = np.empty((len(knots.t), model.nv))
+            v_knots[node_pos], v_knots[mid_pos] = nodes.v, midpoints.v[keep]
+            starts = np.flatnonzero(knots.step)
+            v_start, v_end = v_knots[starts], v_knots[starts + 1]
         acc = a_spline(t)
-        starts = np.flatnonzero(nodes.step)
-        vs = a_spline.integral(nodes.v[starts], nodes.v[starts + 1], t)  # dv/dt = a
+        vs = a_spline.integral(v_start, v_end, t)  # dv/dt = a
         hs = nodes.hermite(nodes.y, nodes.f, t) if consider else np.tile(nodes.y[0], (n, 1))
         if not dense:
             return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=None, mode=self.mode,
                         nodes=nodes, node_a=node_a, reach=self._error.reach,
-                        deviation=self._largest_deviation)
+                        deviation=self._largest_deviation, midpoints=midpoints)
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
         ag = np.empty((n, 6, model.nv))
@@ -583,7 +622,8 @@ class Planner:
         check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach,
-                    deviation=self._largest_deviation, condition=condition_rows(ag, jac))
+                    deviation=self._largest_deviation, condition=condition_rows(ag, jac),
+                    midpoints=midpoints)
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
               max_step: float | None) -> np.ndarray:
@@ -1033,6 +1073,46 @@ class _PlanBatch:
                 "singular stacked system while differentiating the plan"))
         return acc
 
+    def midpoints(self, runs: dict[int, tuple[Nodes, np.ndarray]]) -> dict[int, Midpoints]:
+        """The state at the midpoints of the steps of ``runs`` (run -> nodes, node ``a``).
+
+        The dense output's configuration and momentum there (:meth:`Nodes.configurations`
+        with the nodes' accelerations, :meth:`Nodes.hermite`), the planner's velocity and
+        acceleration at that state: all runs' midpoints in one batch. A run whose
+        evaluation fails there gets its error in ``failed``.
+        """
+        parts = []
+        for i, (nodes, node_a) in runs.items():
+            steps = nodes.midpoint_steps()
+            t_mid = nodes.midpoint_times(steps)
+            q_mid = nodes.configurations(self.model, t_mid, node_a)
+            h_mid = (nodes.hermite(nodes.y, nodes.f, t_mid) if self.consider[i]
+                     else np.tile(nodes.y[0], (len(steps), 1)))
+            parts.append((i, steps, t_mid, q_mid, h_mid))
+        if not parts or not sum(len(steps) for _, steps, *_ in parts):
+            return {}
+        rows = np.concatenate([np.full(len(steps), i) for i, steps, *_ in parts])
+        t = np.concatenate([t_mid for _, _, t_mid, _, _ in parts])
+        q = np.concatenate([q_mid for *_, q_mid, _ in parts])
+        h = np.concatenate([h_mid for *_, h_mid in parts])
+        _, _, xdot, xddot = self.sample(rows, t)
+        v, stacked, w = self.velocity(rows, q, h, t, xdot)
+        if self.first.square:
+            acc = self._accelerations(rows, q, v, w, xddot, stacked,
+                                      np.isfinite(stacked).all(axis=(1, 2)))
+        else:
+            acc = self._fd_accelerations(rows, q, h, v, w, t, True)
+        out, first = {}, 0
+        for i, steps, t_mid, q_mid, _ in parts:
+            sl = slice(first, first + len(steps))
+            first += len(steps)
+            if i not in self.failed and not (np.isfinite(v[sl]).all()
+                                             and np.isfinite(acc[sl]).all()):
+                self.failed[i] = NonFiniteError(
+                    "plan: non-finite velocity or acceleration at the midpoint of a step")
+            out[i] = Midpoints(steps, t_mid, q_mid, v[sl], acc[sl])
+        return out
+
     def _fd_accelerations(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray,
                           v: np.ndarray, w: np.ndarray, te: np.ndarray,
                           start: bool) -> np.ndarray:
@@ -1086,6 +1166,9 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
         tol, dt, max_step if max_step is not None else duration,
         [p.breakpoints() for p in planners], failed, batch.on_nodes, what="plan",
         prefetch=batch.prefetch, progress=progress, max_steps=max_steps, deadline=deadline)
+    mids = {} if tol is None else batch.midpoints(
+        {i: (node, np.array(batch.accelerations[i])) for i, node in enumerate(nodes)
+         if node is not None and i not in failed})
     out: list[Plan | BaseException] = []
     for i, (p, node) in enumerate(zip(planners, nodes)):
         error = failed.get(i)
@@ -1102,7 +1185,8 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
             out.append(error if error is not None else NonFiniteError("plan failed"))
             continue
         try:
-            out.append(p.finish(node, np.array(batch.accelerations[i]), grids[i], dense))
+            out.append(p.finish(node, np.array(batch.accelerations[i]), grids[i], dense,
+                                mids.get(i)))
         except Exception as exc:
             out.append(exc)
     return out

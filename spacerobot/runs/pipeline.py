@@ -953,11 +953,17 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
         return tau, residual, None
     tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
     jumps = nodes.jumps(tau_n)  # unannounced jumps: splines on either side (Nodes.jumps)
-    tau_spline = nodes.spline(tau_n, jumps)
+    mid = plan.midpoints
+    tau_mid = residual_mid = None
+    if mid is not None:  # RNEA at the steps' midpoints too: knots of the splines
+        tau_mid, residual_mid = plan_torques(robot, loads, mid.t, mid.q, mid.v, mid.a)
+    tau_spline = nodes.spline(tau_n, jumps, None if mid is None else (mid.steps, tau_mid))
     tau_spline.jumps = [(float(nodes.t[i]), float(nodes.t[i + 1]), tau_n[i + 1] - tau_n[i])
                         for i in jumps]
     tau_spline.node_values = tau_n  # (executability at the nodes)
-    return tau_spline(plan.t), nodes.spline(residual_n, jumps)(plan.t), tau_spline
+    residual_spline = nodes.spline(residual_n, jumps,
+                                   None if mid is None else (mid.steps, residual_mid))
+    return tau_spline(plan.t), residual_spline(plan.t), tau_spline
 
 
 def compare(scenario: Scenario | str | Path, dt: float | None = None,
