@@ -258,59 +258,58 @@ class Nodes:
                 + u * u * (3 - 2 * u) * y1 + u * u * (u - 1) * hh * d1)
 
     def spline(self, values: np.ndarray, jumps: Sequence[int] | None = None,
-               midpoints: tuple[np.ndarray, np.ndarray] | None = None) -> PiecewiseCubic:
+               extra: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+               ) -> PiecewiseCubic:
         """Cubic splines (not-a-knot) of node ``values`` (M, d), one per segment.
 
         The steps ``jumps`` (default: :meth:`jumps` of ``values``) are straight lines, the
-        splines end on either side of them. ``midpoints = (steps, mid_values)``: also
-        through the values (K, d) at the midpoints of the steps ``steps`` (K,) (node index
-        of their start, increasing; :meth:`midpoint_steps`), except those of ``jumps``.
+        splines end on either side of them. ``extra = (steps, times, values)``: also
+        through these values (K, d) at these times (K,) [s] inside the steps ``steps``
+        (K,) (node index of their start; in time order, none in a jump's step).
         """
         jumps = self.jumps(values) if jumps is None else list(jumps)
-        if midpoints is None:
+        if extra is None or not len(extra[0]):
             return PiecewiseCubic.through(self, values, jumps)
-        steps, mid_values = midpoints
-        keep = ~np.isin(steps, jumps)
-        knots, node_pos, mid_pos = self.knots(steps[keep])
+        steps, times, extra_values = extra
+        knots, node_pos, extra_pos = self.knots(steps, times)
         merged = np.empty((len(knots.t), values.shape[1]))
         merged[node_pos] = values
-        merged[mid_pos] = mid_values[keep]
+        merged[extra_pos] = extra_values
         return PiecewiseCubic.through(knots, merged, [int(node_pos[i]) for i in jumps])
 
-    def midpoint_steps(self) -> np.ndarray:
-        """Node index of the start of each step that gets a midpoint knot (increasing).
+    def midpoint_steps(self, jumps: Sequence[int] = ()) -> np.ndarray:
+        """Node index of the start of each step that may get knots inside it (increasing).
 
         Every step longer than a few ulps in a segment of two steps or more (a segment of
-        one step is a straight line: e.g. the smallest step taken over an unannounced jump).
+        one step is a straight line: e.g. the smallest step taken over an unannounced
+        jump), but the ``jumps``.
         """
         m = len(self.t)
-        if m < 2:
+        if m < 3:
             return np.zeros(0, dtype=int)
-        step = self.step[:-1]
-        before = np.concatenate([[False], self.step[:-2]]) if m > 2 else np.zeros(1, bool)
+        step = self.step[:-1].copy()
+        step[np.asarray(jumps, dtype=int)] = False
+        before = np.concatenate([[False], self.step[:-2]])
         after = self.step[1:]  # the step's end starts another step of the segment
         mid = 0.5 * (self.t[:-1] + self.t[1:])  # strictly inside (not a step of an ulp)
         return np.flatnonzero(step & (before | after) & (mid > self.t[:-1]) & (mid < self.t[1:]))
 
-    def midpoint_times(self, steps: np.ndarray) -> np.ndarray:
-        """The midpoints [s] of the steps ``steps`` (node index of their start)."""
-        return 0.5 * (self.t[steps] + self.t[steps + 1])
-
-    def knots(self, steps: np.ndarray) -> tuple[Knots, np.ndarray, np.ndarray]:
-        """The nodes and the midpoints of ``steps`` (increasing) as the knots of splines.
+    def knots(self, steps: np.ndarray, times: np.ndarray) -> tuple[Knots, np.ndarray, np.ndarray]:
+        """The nodes and more knots at ``times`` [s] inside ``steps`` (in time order).
 
         Returns the knots and the positions (among them) of the nodes (M,) and of the
-        midpoints (K,).
+        others (K,).
         """
         steps = np.asarray(steps, dtype=int)
-        node_pos = np.arange(len(self.t)) + np.searchsorted(steps, np.arange(len(self.t)))
-        mid_pos = steps + np.arange(len(steps)) + 1
-        t = np.empty(len(self.t) + len(steps))
+        m = len(self.t)
+        node_pos = np.arange(m) + np.searchsorted(steps, np.arange(m))
+        extra_pos = steps + np.arange(len(steps)) + 1
+        t = np.empty(m + len(steps))
         t[node_pos] = self.t
-        t[mid_pos] = self.midpoint_times(steps)
+        t[extra_pos] = times
         step = np.ones(len(t), dtype=bool)
         step[node_pos] = self.step
-        return Knots(t, step), node_pos, mid_pos
+        return Knots(t, step), node_pos, extra_pos
 
     def jumps(self, values: np.ndarray) -> list[int]:
         """The steps (node index of their start) across which node ``values`` (M, d) jump.

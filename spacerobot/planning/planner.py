@@ -79,19 +79,23 @@ lapack: Any = _Lapack()
 
 @dataclass
 class Midpoints:
-    """The plan's state at the midpoints of its steps (knots of its splines between nodes).
+    """The plan's state at knots inside its steps: their midpoints, halved where needed.
 
     The configuration and momentum of the dense output there (quintic and cubic Hermite
-    curves of the step), the planner's velocity and acceleration at that state: a spline
+    curves of the step), the planner's velocity and acceleration at that state. A spline
     through the nodes alone misses a quantity that turns fast within a few steps (a load's
-    ramp) by about 16 times what a spline through nodes and midpoints does.
+    ramp) by about 16 times what a spline through nodes and midpoints does; where the
+    miss at a knot says the spline through it still errs by more than the plan's own
+    error per unit step, its two halves get knots too (:meth:`_PlanBatch.midpoints`).
 
     Attributes:
-        steps: Node index of the start of each step (K,) (:meth:`Nodes.midpoint_steps`).
-        t: Midpoint times (K,) [s].
+        steps: Node index of the start of the step holding each knot (K,), in time order
+            (:meth:`Nodes.midpoint_steps`).
+        t: Knot times (K,) [s].
         q: Configurations (K, nq).
         v: Velocities (K, nv).
         a: Accelerations (K, nv).
+        halved: Knots added by halving (beyond one midpoint per step).
     """
 
     steps: np.ndarray
@@ -99,6 +103,7 @@ class Midpoints:
     q: np.ndarray
     v: np.ndarray
     a: np.ndarray
+    halved: int = 0
 
 
 @dataclass
@@ -574,13 +579,11 @@ class Planner:
             a_spline = nodes.spline(node_a)
             starts = np.flatnonzero(nodes.step)
             v_start, v_end = nodes.v[starts], nodes.v[starts + 1]
-        else:
-            jumps = nodes.jumps(node_a)
-            a_spline = nodes.spline(node_a, jumps, (midpoints.steps, midpoints.a))
-            keep = ~np.isin(midpoints.steps, jumps)
-            knots, node_pos, mid_pos = nodes.knots(midpoints.steps[keep])
+        else:  # (no midpoint knot lies in a jump's step: Nodes.midpoint_steps)
+            a_spline = nodes.spline(node_a, None, (midpoints.steps, midpoints.t, midpoints.a))
+            knots, node_pos, mid_pos = nodes.knots(midpoints.steps, midpoints.t)
             v_knots = np.empty((len(knots.t), model.nv))
-            v_knots[node_pos], v_knots[mid_pos] = nodes.v, midpoints.v[keep]
+            v_knots[node_pos], v_knots[mid_pos] = nodes.v, midpoints.v
             starts = np.flatnonzero(knots.step)
             v_start, v_end = v_knots[starts], v_knots[starts + 1]
         acc = a_spline(t)
@@ -1073,28 +1076,74 @@ class _PlanBatch:
                 "singular stacked system while differentiating the plan"))
         return acc
 
-    def midpoints(self, runs: dict[int, tuple[Nodes, np.ndarray]]) -> dict[int, Midpoints]:
-        """The state at the midpoints of the steps of ``runs`` (run -> nodes, node ``a``).
+    def midpoints(self, runs: dict[int, tuple[Nodes, np.ndarray]],
+                  duration: float) -> dict[int, Midpoints]:
+        """Knots inside the steps of ``runs`` (run -> nodes, node ``a``) and the state there.
 
-        The dense output's configuration and momentum there (:meth:`Nodes.configurations`
-        with the nodes' accelerations, :meth:`Nodes.hermite`), the planner's velocity and
-        acceleration at that state: all runs' midpoints in one batch. A run whose
-        evaluation fails there gets its error in ``failed``.
+        First every step's midpoint (:meth:`Nodes.midpoint_steps`, none in a step the
+        accelerations jump across). The spline of ``a`` through the knots so far misses
+        the acceleration at a new knot by ``δ``; the spline through it errs about ``δ/16``
+        there, which over the piece ``h`` moves the end-effectors by
+        ``|δ/16| h (T − t)`` (angles times the reach). Where that is above the plan's
+        error per unit step ``tol h / T``, both halves of the piece get a knot too, up to
+        :data:`HALVINGS` times. At each knot, the dense output's configuration and momentum
+        and the planner's velocity and acceleration there; each level's knots of all runs
+        in one batch. A run whose evaluation fails there gets its error in ``failed``.
         """
-        parts = []
+        state = {}
         for i, (nodes, node_a) in runs.items():
-            steps = nodes.midpoint_steps()
-            t_mid = nodes.midpoint_times(steps)
-            q_mid = nodes.configurations(self.model, t_mid, node_a)
-            h_mid = (nodes.hermite(nodes.y, nodes.f, t_mid) if self.consider[i]
-                     else np.tile(nodes.y[0], (len(steps), 1)))
-            parts.append((i, steps, t_mid, q_mid, h_mid))
-        if not parts or not sum(len(steps) for _, steps, *_ in parts):
-            return {}
-        rows = np.concatenate([np.full(len(steps), i) for i, steps, *_ in parts])
-        t = np.concatenate([t_mid for _, _, t_mid, _, _ in parts])
-        q = np.concatenate([q_mid for *_, q_mid, _ in parts])
-        h = np.concatenate([h_mid for *_, h_mid in parts])
+            jumps = nodes.jumps(node_a)
+            steps = nodes.midpoint_steps(jumps)
+            state[i] = (nodes, node_a, jumps, [(steps, nodes.t[steps], nodes.t[steps + 1])],
+                        [])
+        allowed = (self.tol or 0.0) / duration
+        for level in range(HALVINGS + 1):
+            parts = [(i, *st[3][-1]) for i, st in state.items() if len(st[3][-1][0])]
+            if not parts:
+                break
+            rows = np.concatenate([np.full(len(steps), i) for i, steps, _, _ in parts])
+            t = np.concatenate([0.5 * (lo + hi) for _, _, lo, hi in parts])
+            q = np.concatenate([state[i][0].configurations(self.model, 0.5 * (lo + hi),
+                                                           state[i][1])
+                                for i, _, lo, hi in parts])
+            h = np.concatenate([state[i][0].hermite(state[i][0].y, state[i][0].f,
+                                                    0.5 * (lo + hi)) if self.consider[i]
+                                else np.tile(state[i][0].y[0], (len(steps), 1))
+                                for i, steps, lo, hi in parts])
+            v, acc = self._state_at(rows, q, h, t)
+            first = 0
+            for i, steps, lo, hi in parts:
+                sl = slice(first, first + len(steps))
+                first += len(steps)
+                nodes, node_a, jumps, pending, done = state[i]
+                t_new = 0.5 * (lo + hi)
+                if i not in self.failed and not (np.isfinite(v[sl]).all()
+                                                 and np.isfinite(acc[sl]).all()):
+                    self.failed[i] = NonFiniteError(
+                        "plan: non-finite velocity or acceleration inside a step "
+                        f"(t = {t_new[0]:.4f} s to {t_new[-1]:.4f} s)")
+                if level < HALVINGS:  # the spline without the new knots, at them
+                    known = _merged(done)
+                    miss = np.abs(nodes.spline(node_a, jumps, known[:3])(t_new) - acc[sl])
+                    scale = self.planners[i]._error
+                    over = np.array([scale(row, ()) for row in
+                                     (miss / 16.0 * (duration - t_new)[:, None]).tolist()])
+                    over = np.flatnonzero(over > allowed)
+                    pending.append((np.repeat(steps[over], 2),
+                                    np.stack([lo[over], t_new[over]], 1).ravel(),
+                                    np.stack([t_new[over], hi[over]], 1).ravel()))
+                done.append((steps, t_new, acc[sl], q[sl], v[sl]))
+        out = {}
+        for i, (_, _, _, _, done) in state.items():
+            if not done:  # (no step to put a knot in)
+                continue
+            steps, t, acc, q, v = _merged(done)
+            out[i] = Midpoints(steps, t, q, v, acc, halved=len(t) - len(done[0][0]))
+        return out
+
+    def _state_at(self, rows: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """The planner's velocities and accelerations of the rows (runs ``rows``)."""
         _, _, xdot, xddot = self.sample(rows, t)
         v, stacked, w = self.velocity(rows, q, h, t, xdot)
         if self.first.square:
@@ -1102,16 +1151,7 @@ class _PlanBatch:
                                       np.isfinite(stacked).all(axis=(1, 2)))
         else:
             acc = self._fd_accelerations(rows, q, h, v, w, t, True)
-        out, first = {}, 0
-        for i, steps, t_mid, q_mid, _ in parts:
-            sl = slice(first, first + len(steps))
-            first += len(steps)
-            if i not in self.failed and not (np.isfinite(v[sl]).all()
-                                             and np.isfinite(acc[sl]).all()):
-                self.failed[i] = NonFiniteError(
-                    "plan: non-finite velocity or acceleration at the midpoint of a step")
-            out[i] = Midpoints(steps, t_mid, q_mid, v[sl], acc[sl])
-        return out
+        return v, acc
 
     def _fd_accelerations(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray,
                           v: np.ndarray, w: np.ndarray, te: np.ndarray,
@@ -1128,6 +1168,20 @@ class _PlanBatch:
             rates.append(self.velocity(runs, q_s, h + step * w, t_s, xdot)[0])
         return sign * (-3.0 * v + 4.0 * rates[0] - rates[1]) / (2.0 * eps[:, None])
 
+
+
+#: How many times a piece between knots may be halved beyond a step's midpoint
+#: (:meth:`_PlanBatch.midpoints`).
+HALVINGS = 3
+
+
+def _merged(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
+    """Knot arrays ``(steps, t, ...)`` of several levels, concatenated in time order."""
+    if not parts:
+        return (np.zeros(0, dtype=int), np.zeros(0), np.zeros((0, 0)))
+    cat = [np.concatenate(col) for col in zip(*parts)]
+    order = np.argsort(cat[1], kind="stable")
+    return tuple(c[order] for c in cat)
 
 
 def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
@@ -1168,7 +1222,7 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
         prefetch=batch.prefetch, progress=progress, max_steps=max_steps, deadline=deadline)
     mids = {} if tol is None else batch.midpoints(
         {i: (node, np.array(batch.accelerations[i])) for i, node in enumerate(nodes)
-         if node is not None and i not in failed})
+         if node is not None and i not in failed}, duration)
     out: list[Plan | BaseException] = []
     for i, (p, node) in enumerate(zip(planners, nodes)):
         error = failed.get(i)

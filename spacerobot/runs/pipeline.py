@@ -954,15 +954,18 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
     tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
     jumps = nodes.jumps(tau_n)  # unannounced jumps: splines on either side (Nodes.jumps)
     mid = plan.midpoints
-    tau_mid = residual_mid = None
-    if mid is not None:  # RNEA at the steps' midpoints too: knots of the splines
-        tau_mid, residual_mid = plan_torques(robot, loads, mid.t, mid.q, mid.v, mid.a)
-    tau_spline = nodes.spline(tau_n, jumps, None if mid is None else (mid.steps, tau_mid))
+    tau_extra = residual_extra = None
+    if mid is not None:  # RNEA at the knots inside the steps too (none in a jump's step)
+        keep = ~np.isin(mid.steps, jumps)
+        steps, t_mid = mid.steps[keep], mid.t[keep]
+        tau_mid, residual_mid = plan_torques(robot, loads, t_mid, mid.q[keep], mid.v[keep],
+                                             mid.a[keep])
+        tau_extra, residual_extra = (steps, t_mid, tau_mid), (steps, t_mid, residual_mid)
+    tau_spline = nodes.spline(tau_n, jumps, tau_extra)
     tau_spline.jumps = [(float(nodes.t[i]), float(nodes.t[i + 1]), tau_n[i + 1] - tau_n[i])
                         for i in jumps]
     tau_spline.node_values = tau_n  # (executability at the nodes)
-    residual_spline = nodes.spline(residual_n, jumps,
-                                   None if mid is None else (mid.steps, residual_mid))
+    residual_spline = nodes.spline(residual_n, jumps, residual_extra)
     return tau_spline(plan.t), residual_spline(plan.t), tau_spline
 
 
