@@ -1,7 +1,7 @@
 """Benchmark: paper-3 at output dt = 1 ms, one momentum mode — time per stage vs. the floor.
 
 Stages as :func:`spacerobot.run` does them: the plan (error-controlled RKMK4, dense output
-on the grid), the torques (RNEA at the plan's nodes, splines on the grid), the replay (its
+on the grid), the torques (RNEA at the plan's nodes and knots, splines on the grid), the replay (its
 own steps, dense output). The floor is the time of the bare Pinocchio and LAPACK calls for
 the steps actually taken, measured at a representative state and multiplied by the number
 of calls: per planner evaluation the centroidal map, the joint Jacobians, one frame Jacobian
@@ -46,10 +46,10 @@ import spacerobot as sr
 # subpackage modules that this one lacks (its import finder maps them).
 if (Path(sr.__file__).parent / "runs").is_dir():
     from spacerobot.physics.dynamics import plan_torques, replay
-    from spacerobot.runs.pipeline import RunCache, prepare
+    from spacerobot.runs.pipeline import RunCache, prepare, torques
 else:  # pragma: no cover
     from spacerobot.dynamics import plan_torques, replay
-    from spacerobot.pipeline import RunCache, prepare
+    from spacerobot.pipeline import RunCache, prepare, torques
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -84,11 +84,7 @@ def stages(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> dict:
             t2 = time.perf_counter()
             sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau)
         else:
-            tau_n, res_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v,
-                                        plan.node_a)
-            spline = nodes.spline(tau_n)
-            tau = spline(plan.t)
-            nodes.spline(res_n)(plan.t)
+            tau, _, spline = torques(robot, loads, plan, replay_tol)  # as spacerobot.run
             t2 = time.perf_counter()
             sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=replay_tol,
                          max_step=max_step, breakpoints=planner.breakpoints(),

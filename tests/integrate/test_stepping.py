@@ -308,3 +308,53 @@ def test_not_a_knot_spline_is_scipys(n: int) -> None:
     scale = np.abs(theirs).max(axis=(1, 2))[:, None, None]
     assert np.abs(ours - theirs).max() <= 1e-13 * scale.max()
     assert (np.abs(ours - theirs) <= 1e-13 * scale).all()
+
+
+def _nodes_at(t: np.ndarray, step: np.ndarray):
+    """:class:`Nodes` with times and step flags only (what splines and knots read)."""
+    from spacerobot.integrate.stepping import Nodes
+
+    m, zero = len(t), np.zeros((len(t), 1))
+    return Nodes(t=t, t_eval=t, q=zero, v=zero, y=zero, f=zero, sigma=zero, k_end=zero,
+                 step=step, evaluations=0, rejected=0)
+
+
+def test_knots_inside_the_steps() -> None:
+    """Which steps get knots, where they go, and the spline through nodes and knots.
+
+    Two segments ([0, 1] in 7 uneven steps, then [1, 1.5] in one step) and a fast turn
+    (tanh over ~0.05 s): the spline through the nodes and the steps' midpoints is scipy's
+    not-a-knot spline through both in each segment, and misses the function 16x less than
+    the one through the nodes alone (measured 23x).
+    """
+    from scipy.interpolate import CubicSpline
+
+    first = np.array([0.0, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0])
+    t = np.concatenate([first, [1.0, 1.5]])
+    step = np.ones(len(t), dtype=bool)
+    step[[7, 9]] = False  # the ends of the segments
+    nodes = _nodes_at(t, step)
+
+    def f(x: np.ndarray) -> np.ndarray:
+        return np.stack([np.tanh(4.0 * (x - 0.5)), np.sin(3.0 * x)], axis=1)
+
+    steps = nodes.midpoint_steps()
+    np.testing.assert_array_equal(steps, np.arange(7))  # not the one-step segment
+    np.testing.assert_array_equal(nodes.midpoint_steps(jumps=[3]), [0, 1, 2, 4, 5, 6])
+    mid = 0.5 * (t[steps] + t[steps + 1])
+    knots, node_pos, mid_pos = nodes.knots(steps, mid)
+    np.testing.assert_array_equal(knots.t[node_pos], t)
+    np.testing.assert_array_equal(knots.t[mid_pos], mid)
+    assert np.all(np.diff(knots.t[:15]) > 0) and not knots.step[node_pos[7]]
+    both = nodes.spline(f(t), [], (steps, mid, f(mid)))
+    alone = nodes.spline(f(t), [])
+    x = np.linspace(0.0, 0.999, 401)
+    merged = np.sort(np.concatenate([first, mid]))
+    np.testing.assert_allclose(both(x), CubicSpline(merged, f(merged), axis=0)(x),
+                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(both(np.array([1.2])), alone(np.array([1.2])), rtol=0,
+                               atol=1e-15)  # the one-step segment stays a straight line
+    miss_both = np.abs(both(x) - f(x)).max()
+    miss_alone = np.abs(alone(x) - f(x)).max()
+    print(f"spline miss: nodes {miss_alone:.3g}, nodes and midpoints {miss_both:.3g}")
+    assert miss_alone > 12.0 * miss_both

@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import textwrap
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
@@ -209,6 +210,11 @@ def test_load_profiles_round_trip_through_scenario_tables(tmp_path):
                                           [getattr(b, f"{key}_at")(x) for x in t])
     result = sr.run(scenario)
     assert np.abs(result.ee_simulated - result.ee_desired)[..., :2].max() < 1e-5
+    # its tolerance is met at the first try (before the knots inside the plan's steps the
+    # torque splines missed it by 1.05x, and by 1.24x after refining max_step to 0.01 s)
+    accuracy = result.meta["accuracy"]
+    assert accuracy["status"] == "met" and accuracy.get("refined_from") is None
+    assert accuracy["replay_error"] < 0.1 * accuracy["tolerance"]  # measured 8.3e-11 m
 
 
 # -- body-frame loads ------------------------------------------------------------------------
@@ -370,6 +376,45 @@ def test_tumbling_start_replay_tracks(tumbling):
 
 
 # -- step loads at a coarse dt ---------------------------------------------------------------
+def _ramped_steps() -> list:
+    return [("satellite", sr.Pulse([2.0, -1.0, 1.5], 0.505, 1.105, t_rise=0.05),
+             (0.0, 0.0, 0.0), "com", "world"),
+            ("arm6_ee", sr.Step([0.3, 0.2, -0.1], 0.713, t_rise=0.05), (0.0, 0.0, 0.0),
+             (0.0, 0.0, 0.0), "body")]
+
+
+def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
+    """The planned torques between the nodes, against a plan of 0.5 ms steps (a second route).
+
+    A ramped step on the hand (t_rise 0.05 s from t = 0.713 s): the torque's slope changes
+    from −1.9 to −2.8 N·m/s within 5 ms, with the plan's nodes 1.8 ms apart. A spline
+    through the nodes alone missed the fine plan's torques by 2.4e-6 N·m (and its replay
+    the tolerance 2e-8 m by 2.75x, refinement or not); with every step's midpoint a knot
+    1.6e-7 N·m; with the pieces that still miss halved, 5.8e-9 N·m (38 knots more).
+    """
+    from spacerobot.runs.pipeline import prepare, torques
+
+    path = tmp_path / "thrust.csv"
+    path.write_text("t,x,y,z\n0,0,0,0\n2,0,0,0\n")
+    robot = build_3d_robot()
+    scenario, _, _ = _tumbling_scenario(robot, path, _ramped_steps())
+    scenario.dt = 0.02
+    splines, plans = [], []
+    for max_step in (None, 5e-4):
+        setup = prepare(scenario if max_step is None
+                        else replace(scenario, max_step=max_step), robot=robot)
+        plan = setup.planner.plan(setup.q0, scenario.initial.momentum, scenario.duration,
+                                  scenario.dt, tol=setup.plan_tol,
+                                  max_step=setup.scenario.internal_max_step, dense=False)
+        plans.append(plan)
+        splines.append(torques(robot, setup.loads, plan, setup.replay_tol)[2])
+    fine = plans[1].nodes
+    starts = fine.step  # (at a breakpoint, the value after it)
+    miss = np.abs(splines[0](fine.t_eval[starts]) - splines[1].node_values[starts]).max()
+    print(f"torque spline miss against the 0.5 ms plan: {miss:.3g} N·m "
+          f"({plans[0].midpoints.halved} knots from halving)")
+    assert plans[0].midpoints.halved > 0
+    assert miss < 2e-8
 @pytest.mark.parametrize("t_rise, fixed, limit",
                          [(0.0, True, None), (0.0, False, 1e-6), (0.05, False, 1e-6)])
 def test_step_loads_at_coarse_dt(tmp_path, t_rise, fixed, limit):
@@ -402,6 +447,9 @@ def test_step_loads_at_coarse_dt(tmp_path, t_rise, fixed, limit):
                              for q, v in zip(a["q"], a["v"])])
         assert np.abs(h_motion - a["momentum"]).max() < 1e-9
         errors[dt] = np.linalg.norm(a["ee_simulated"] - a["ee_desired"], axis=2).max()
+        if not fixed:  # met at the first try: the torque splines hold between the nodes
+            accuracy = result.meta["accuracy"]
+            assert accuracy["status"] == "met" and accuracy.get("refined_from") is None
     print(f"step loads, t_rise = {t_rise}, fixed steps {fixed}: replay error {errors} m")
     if limit is None:
         assert 1e-3 < errors[0.01] < 1e-2

@@ -560,3 +560,30 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
                                    open_loops[tol].arrays["q_simulated"], rtol=0, atol=tol)
     assert peaks[2e-10] <= 1e-9, peaks
     assert peaks[2e-9] > 5.0 * peaks[2e-10], peaks
+
+
+@pytest.fixture(scope="module")
+def open_loop_default() -> sr.Result:
+    return sr.run(scenario_from_dict(_paper3()), outputs="summary")
+
+
+@pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
+def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance(
+        kind, open_loop_default):
+    """Zero mismatch, no noise, 100 Hz, kp 10, kd 2, tolerance 2e-8 m: feedback ≤ 1e-9 N·m.
+
+    With knots inside the plan's steps (its state at their midpoints, and halves where the
+    spline still misses) the planned torques and accelerations between the nodes are as
+    accurate as the plan: measured 3.1e-10, 2.7e-10 and 3.4e-10 N·m (before: 8.9e-10,
+    1.85e-9 and 7.7e-9). What is left is the plan's own integration error: it does not
+    change with more knots or a 100x tighter replay, and falls 100x with a 100x tighter
+    plan.
+    """
+    result = sr.run(scenario_from_dict(_paper3(replay={
+        "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
+        outputs="summary")
+    peak = float(np.abs(result.arrays["tau_feedback"]).max())
+    print(f"{kind}: zero-mismatch feedback {peak:.3g} N·m")
+    assert peak <= 1e-9
+    np.testing.assert_allclose(result.arrays["q_simulated"],
+                               open_loop_default.arrays["q_simulated"], rtol=0, atol=2e-8)
