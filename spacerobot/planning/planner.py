@@ -128,7 +128,8 @@ class Plan:
             integration's nodes [m] (angles times ``reach``).
         condition: Condition number of the generalized Jacobian at the samples (N,)
             (``inf`` where singular), or ``None`` (without dense outputs).
-        midpoints: The state at the midpoints of the steps (internal steps), or ``None``.
+        midpoints: The state at knots inside the steps (internal steps; :class:`Midpoints`),
+            or ``None``.
     """
 
     t: np.ndarray

@@ -908,9 +908,10 @@ def torques_and_replay(
 ) -> tuple[np.ndarray, np.ndarray, Replay]:
     """Torques and base residual on the plan's grid, and the replay with those torques.
 
-    With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and the torques
-    between them are cubic splines through those values (split at the breakpoints); the
-    replay uses the same splines at its own steps. ``max_steps`` and ``deadline`` bound
+    With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and at its knots
+    inside the steps (``plan.midpoints``), and the torques between them are cubic splines
+    through those values (split at the breakpoints); the replay uses the same splines at
+    its own steps. ``max_steps`` and ``deadline`` bound
     the replay (:func:`spacerobot.physics.dynamics.replay`).
     """
     tau, residual, torque = torques(robot, loads, plan, tol)
@@ -943,8 +944,10 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
             ) -> tuple[np.ndarray, np.ndarray, PiecewiseCubic | None]:
     """Torques and base residual on the plan's grid, and the torques as a function of time.
 
-    With internal steps, RNEA at the plan's nodes and cubic splines through them (returned,
-    for the replay); with fixed steps, RNEA on the grid (no splines: the replay
+    With internal steps, RNEA at the plan's nodes and its knots inside the steps
+    (:class:`~spacerobot.planning.planner.Midpoints`, none in the step of a torque jump)
+    and cubic splines through them (returned, for the replay; ``node_values`` are the
+    nodes' torques); with fixed steps, RNEA on the grid (no splines: the replay
     interpolates the samples).
     """
     nodes = plan.nodes

@@ -314,7 +314,7 @@ def _nodes_at(t: np.ndarray, step: np.ndarray):
     """:class:`Nodes` with times and step flags only (what splines and knots read)."""
     from spacerobot.integrate.stepping import Nodes
 
-    m, zero = len(t), np.zeros((len(t), 1))
+    zero = np.zeros((len(t), 1))
     return Nodes(t=t, t_eval=t, q=zero, v=zero, y=zero, f=zero, sigma=zero, k_end=zero,
                  step=step, evaluations=0, rejected=0)
 

@@ -546,8 +546,8 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
     Joint PD sees the replay's state error against the plan; computed torque and task space
     see, whatever their gains, the model's torque at the plan's state minus the planned
     torques' splines between the plan's nodes (and task space the plan's own deviation from
-    its task). All shrink with the tolerance (measured from 2e-9 to 2e-10 m: 5.1e-11 ->
-    3.1e-12, 1.2e-10 -> 7.1e-12, 1.6e-9 -> 8.8e-11 N·m); at 2e-10 m every controller stays
+    its task). All shrink with the tolerance (measured from 2e-9 to 2e-10 m: 2.3e-11 ->
+    1.4e-12, 1.9e-11 -> 1.2e-12, 2.8e-11 -> 1.1e-12 N·m); at 2e-10 m every controller stays
     below 1e-9 N·m and on the open-loop replay's trajectory.
     """
     peaks = {}
