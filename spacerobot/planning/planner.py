@@ -96,6 +96,7 @@ class Midpoints:
         v: Velocities (K, nv).
         a: Accelerations (K, nv).
         halved: Knots added by halving (beyond one midpoint per step).
+        jumps: The steps the accelerations jump across (:meth:`Nodes.jumps`; no knots).
     """
 
     steps: np.ndarray
@@ -104,6 +105,7 @@ class Midpoints:
     v: np.ndarray
     a: np.ndarray
     halved: int = 0
+    jumps: list[int] | None = None
 
 
 @dataclass
@@ -581,7 +583,8 @@ class Planner:
             starts = np.flatnonzero(nodes.step)
             v_start, v_end = nodes.v[starts], nodes.v[starts + 1]
         else:  # (no midpoint knot lies in a jump's step: Nodes.midpoint_steps)
-            a_spline = nodes.spline(node_a, None, (midpoints.steps, midpoints.t, midpoints.a))
+            a_spline = nodes.spline(node_a, midpoints.jumps,
+                                    (midpoints.steps, midpoints.t, midpoints.a))
             knots, node_pos, mid_pos = nodes.knots(midpoints.steps, midpoints.t)
             v_knots = np.empty((len(knots.t), model.nv))
             v_knots[node_pos], v_knots[mid_pos] = nodes.v, midpoints.v
@@ -1135,11 +1138,12 @@ class _PlanBatch:
                                     np.stack([t_new[over], hi[over]], 1).ravel()))
                 done.append((steps, t_new, acc[sl], q[sl], v[sl]))
         out = {}
-        for i, (_, _, _, _, done) in state.items():
+        for i, (_, _, jumps, _, done) in state.items():
             if not done:  # (no step to put a knot in)
                 continue
             steps, t, acc, q, v = _merged(done)
-            out[i] = Midpoints(steps, t, q, v, acc, halved=len(t) - len(done[0][0]))
+            out[i] = Midpoints(steps, t, q, v, acc, halved=len(t) - len(done[0][0]),
+                               jumps=jumps)
         return out
 
     def _state_at(self, rows: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray
@@ -1172,8 +1176,10 @@ class _PlanBatch:
 
 
 #: How many times a piece between knots may be halved beyond a step's midpoint
-#: (:meth:`_PlanBatch.midpoints`).
-HALVINGS = 3
+#: (:meth:`_PlanBatch.midpoints`). One: on the ramp of
+#: ``tests/motion/test_loads_profiles.py`` a second and third halving change the torque
+#: splines' miss by nothing (5.8e-9 N·m), and each costs two splines of ``a`` more.
+HALVINGS = 1
 
 
 def _merged(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:

@@ -390,7 +390,8 @@ def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
     from −1.9 to −2.8 N·m/s within 5 ms, with the plan's nodes 1.8 ms apart. A spline
     through the nodes alone missed the fine plan's torques by 2.4e-6 N·m (and its replay
     the tolerance 2e-8 m by 2.75x, refinement or not); with every step's midpoint a knot
-    1.6e-7 N·m; with the pieces that still miss halved, 5.8e-9 N·m (38 knots more).
+    1.6e-7 N·m; with the pieces that still miss halved, 5.8e-9 N·m (28 knots more; halving
+    those again changes nothing).
     """
     from spacerobot.runs.pipeline import prepare, torques
 
