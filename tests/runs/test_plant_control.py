@@ -394,12 +394,12 @@ def test_task_space_on_full_poses_without_mismatch_is_the_open_loop_replay():
     open_loop = sr.run(scenario_from_dict(_dual_panda()), outputs="summary")
     result = sr.run(scenario_from_dict(_dual_panda(replay={"controller": {
         "type": "task-space", "kp": 10.0, "kd": 2.0}})), outputs="summary")
-    # measured 2.9e-7 N·m: between the plan's nodes its splined accelerations miss the task
-    # accelerations by ~1.6e-8 m/s² (1.6e-9 at the nodes); the least-norm v̇ instead of the
-    # plan's null-space motion gives 1.1e-3 N·m
+    # measured 6.5e-9 N·m (2.9e-7 before the knots inside the plan's steps: between its
+    # nodes its splined accelerations missed the task accelerations by ~1.6e-8 m/s²); the
+    # least-norm v̇ instead of the plan's null-space motion gives 1.1e-3 N·m
     assert np.abs(result.arrays["tau_feedback"]).max() <= 1e-6
-    # the same trajectory to the replay's share of the tolerance (measured 1.03e-8 m: the
-    # open-loop replay's own error, which the feedback removes)
+    # the same trajectory to the replay's share of the tolerance (measured 1.15e-9 m; 1.03e-8
+    # m before the knots inside the plan's steps)
     tol = 0.75 * result.meta["accuracy"]["tolerance"]
     assert np.abs(result.arrays["ee_simulated"] - open_loop.arrays["ee_simulated"]).max() <= tol
     assert np.abs(result.arrays["ee_simulated"] - result.arrays["ee_desired"]).max() <= tol
