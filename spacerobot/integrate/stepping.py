@@ -257,14 +257,59 @@ class Nodes:
         return ((1 + 2 * u) * (1 - u) ** 2 * y0 + u * (1 - u) ** 2 * hh * d0
                 + u * u * (3 - 2 * u) * y1 + u * u * (u - 1) * hh * d1)
 
-    def spline(self, values: np.ndarray, jumps: Sequence[int] | None = None) -> PiecewiseCubic:
+    def spline(self, values: np.ndarray, jumps: Sequence[int] | None = None,
+               extra: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+               ) -> PiecewiseCubic:
         """Cubic splines (not-a-knot) of node ``values`` (M, d), one per segment.
 
         The steps ``jumps`` (default: :meth:`jumps` of ``values``) are straight lines, the
-        splines end on either side of them.
+        splines end on either side of them. ``extra = (steps, times, values)``: also
+        through these values (K, d) at these times (K,) [s] inside the steps ``steps``
+        (K,) (node index of their start; in time order, none in a jump's step).
         """
-        return PiecewiseCubic.through(self, values, self.jumps(values) if jumps is None
-                                      else jumps)
+        jumps = self.jumps(values) if jumps is None else list(jumps)
+        if extra is None or not len(extra[0]):
+            return PiecewiseCubic.through(self, values, jumps)
+        steps, times, extra_values = extra
+        knots, node_pos, extra_pos = self.knots(steps, times)
+        merged = np.empty((len(knots.t), values.shape[1]))
+        merged[node_pos] = values
+        merged[extra_pos] = extra_values
+        return PiecewiseCubic.through(knots, merged, [int(node_pos[i]) for i in jumps])
+
+    def midpoint_steps(self, jumps: Sequence[int] = ()) -> np.ndarray:
+        """Node index of the start of each step that may get knots inside it (increasing).
+
+        Every step longer than a few ulps in a segment of two steps or more (a segment of
+        one step is a straight line: e.g. the smallest step taken over an unannounced
+        jump), but the ``jumps``.
+        """
+        m = len(self.t)
+        if m < 3:
+            return np.zeros(0, dtype=int)
+        step = self.step[:-1].copy()
+        step[np.asarray(jumps, dtype=int)] = False
+        before = np.concatenate([[False], self.step[:-2]])
+        after = self.step[1:]  # the step's end starts another step of the segment
+        mid = 0.5 * (self.t[:-1] + self.t[1:])  # strictly inside (not a step of an ulp)
+        return np.flatnonzero(step & (before | after) & (mid > self.t[:-1]) & (mid < self.t[1:]))
+
+    def knots(self, steps: np.ndarray, times: np.ndarray) -> tuple[Knots, np.ndarray, np.ndarray]:
+        """The nodes and more knots at ``times`` [s] inside ``steps`` (in time order).
+
+        Returns the knots and the positions (among them) of the nodes (M,) and of the
+        others (K,).
+        """
+        steps = np.asarray(steps, dtype=int)
+        m = len(self.t)
+        node_pos = np.arange(m) + np.searchsorted(steps, np.arange(m))
+        extra_pos = steps + np.arange(len(steps)) + 1
+        t = np.empty(m + len(steps))
+        t[node_pos] = self.t
+        t[extra_pos] = times
+        step = np.ones(len(t), dtype=bool)
+        step[node_pos] = self.step
+        return Knots(t, step), node_pos, extra_pos
 
     def jumps(self, values: np.ndarray) -> list[int]:
         """The steps (node index of their start) across which node ``values`` (M, d) jump.
@@ -307,6 +352,18 @@ class Nodes:
             if ((dy[i] > size) & (slope[i] > JUMP_RATIO * near)).any():
                 out.append(i)
         return out
+
+
+@dataclass
+class Knots:
+    """Knots of piecewise cubics: times (K,) [s] and whether a piece starts at each (K,).
+
+    The nodes' ``t`` and ``step`` (a breakpoint twice), with more knots between them
+    (:meth:`Nodes.knots`); what :meth:`PiecewiseCubic.through` needs of :class:`Nodes`.
+    """
+
+    t: np.ndarray
+    step: np.ndarray
 
 
 #: A step whose slope is this many times both neighbouring steps' holds a jump
@@ -410,9 +467,9 @@ class PiecewiseCubic:
         self.node_values: np.ndarray | None = None
 
     @classmethod
-    def through(cls, nodes: Nodes, values: np.ndarray, jumps: Sequence[int] = ()
+    def through(cls, nodes: Nodes | Knots, values: np.ndarray, jumps: Sequence[int] = ()
                 ) -> PiecewiseCubic:
-        """Cubic splines through ``values`` at the nodes, one per segment.
+        """Cubic splines through ``values`` at the nodes (or knots), one per segment.
 
         The steps that start at the nodes ``jumps`` are straight lines between splines.
         """

@@ -78,6 +78,37 @@ lapack: Any = _Lapack()
 
 
 @dataclass
+class Midpoints:
+    """The plan's state at knots inside its steps: their midpoints, halved where needed.
+
+    The configuration and momentum of the dense output there (quintic and cubic Hermite
+    curves of the step), the planner's velocity and acceleration at that state. A spline
+    through the nodes alone misses a quantity that turns fast within a few steps (a load's
+    ramp) by about 16 times what a spline through nodes and midpoints does; where the
+    miss at a knot says the spline through it still errs by more than the plan's own
+    error per unit step, its two halves get knots too (:meth:`_PlanBatch.midpoints`).
+
+    Attributes:
+        steps: Node index of the start of the step holding each knot (K,), in time order
+            (:meth:`Nodes.midpoint_steps`).
+        t: Knot times (K,) [s].
+        q: Configurations (K, nq).
+        v: Velocities (K, nv).
+        a: Accelerations (K, nv).
+        halved: Knots added by halving (beyond one midpoint per step).
+        jumps: The steps the accelerations jump across (:meth:`Nodes.jumps`; no knots).
+    """
+
+    steps: np.ndarray
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    halved: int = 0
+    jumps: list[int] | None = None
+
+
+@dataclass
 class Plan:
     """A planned motion sampled on a uniform grid.
 
@@ -99,6 +130,8 @@ class Plan:
             integration's nodes [m] (angles times ``reach``).
         condition: Condition number of the generalized Jacobian at the samples (N,)
             (``inf`` where singular), or ``None`` (without dense outputs).
+        midpoints: The state at knots inside the steps (internal steps; :class:`Midpoints`),
+            or ``None``.
     """
 
     t: np.ndarray
@@ -114,6 +147,7 @@ class Plan:
     reach: float = 1.0
     deviation: float = 0.0
     condition: np.ndarray | None = None
+    midpoints: Midpoints | None = None
 
 
 def condition_rows(a_g: np.ndarray, jac: np.ndarray) -> np.ndarray:
@@ -533,24 +567,36 @@ class Planner:
             raise out
         return out
 
-    def finish(self, nodes: Nodes, node_a: np.ndarray, t: np.ndarray, dense: bool) -> Plan:
+    def finish(self, nodes: Nodes, node_a: np.ndarray, t: np.ndarray, dense: bool,
+               midpoints: Midpoints | None = None) -> Plan:
         """The plan on the output grid ``t`` from the integration's nodes (dense output).
 
-        ``node_a`` are the accelerations at the nodes (M, nv); ``dense`` as in :meth:`plan`.
+        ``node_a`` are the accelerations at the nodes (M, nv); ``dense`` as in :meth:`plan`;
+        ``midpoints``: the state at the steps' midpoints, knots of ``a`` and ``v`` too.
         """
         model, data = self.robot.model, self.robot.data
         consider = self.mode == "considered"
         n = len(t)
         qs = nodes.configurations(model, t, node_a)
-        a_spline = nodes.spline(node_a)
+        if midpoints is None:
+            a_spline = nodes.spline(node_a)
+            starts = np.flatnonzero(nodes.step)
+            v_start, v_end = nodes.v[starts], nodes.v[starts + 1]
+        else:  # (no midpoint knot lies in a jump's step: Nodes.midpoint_steps)
+            a_spline = nodes.spline(node_a, midpoints.jumps,
+                                    (midpoints.steps, midpoints.t, midpoints.a))
+            knots, node_pos, mid_pos = nodes.knots(midpoints.steps, midpoints.t)
+            v_knots = np.empty((len(knots.t), model.nv))
+            v_knots[node_pos], v_knots[mid_pos] = nodes.v, midpoints.v
+            starts = np.flatnonzero(knots.step)
+            v_start, v_end = v_knots[starts], v_knots[starts + 1]
         acc = a_spline(t)
-        starts = np.flatnonzero(nodes.step)
-        vs = a_spline.integral(nodes.v[starts], nodes.v[starts + 1], t)  # dv/dt = a
+        vs = a_spline.integral(v_start, v_end, t)  # dv/dt = a
         hs = nodes.hermite(nodes.y, nodes.f, t) if consider else np.tile(nodes.y[0], (n, 1))
         if not dense:
             return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=None, mode=self.mode,
                         nodes=nodes, node_a=node_a, reach=self._error.reach,
-                        deviation=self._largest_deviation)
+                        deviation=self._largest_deviation, midpoints=midpoints)
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
         ag = np.empty((n, 6, model.nv))
@@ -583,7 +629,8 @@ class Planner:
         check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach,
-                    deviation=self._largest_deviation, condition=condition_rows(ag, jac))
+                    deviation=self._largest_deviation, condition=condition_rows(ag, jac),
+                    midpoints=midpoints)
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
               max_step: float | None) -> np.ndarray:
@@ -1033,6 +1080,84 @@ class _PlanBatch:
                 "singular stacked system while differentiating the plan"))
         return acc
 
+    def midpoints(self, runs: dict[int, tuple[Nodes, np.ndarray]],
+                  duration: float) -> dict[int, Midpoints]:
+        """Knots inside the steps of ``runs`` (run -> nodes, node ``a``) and the state there.
+
+        First every step's midpoint (:meth:`Nodes.midpoint_steps`, none in a step the
+        accelerations jump across). The spline of ``a`` through the knots so far misses
+        the acceleration at a new knot by ``δ``; the spline through it errs about ``δ/16``
+        there, which over the piece ``h`` moves the end-effectors by
+        ``|δ/16| h (T − t)`` (angles times the reach). Where that is above the plan's
+        error per unit step ``tol h / T``, both halves of the piece get a knot too, up to
+        :data:`HALVINGS` times. At each knot, the dense output's configuration and momentum
+        and the planner's velocity and acceleration there; each level's knots of all runs
+        in one batch. A run whose evaluation fails there gets its error in ``failed``.
+        """
+        state = {}
+        for i, (nodes, node_a) in runs.items():
+            jumps = nodes.jumps(node_a)
+            steps = nodes.midpoint_steps(jumps)
+            state[i] = (nodes, node_a, jumps, [(steps, nodes.t[steps], nodes.t[steps + 1])],
+                        [])
+        allowed = (self.tol or 0.0) / duration
+        for level in range(HALVINGS + 1):
+            parts = [(i, *st[3][-1]) for i, st in state.items() if len(st[3][-1][0])]
+            if not parts:
+                break
+            rows = np.concatenate([np.full(len(steps), i) for i, steps, _, _ in parts])
+            t = np.concatenate([0.5 * (lo + hi) for _, _, lo, hi in parts])
+            q = np.concatenate([state[i][0].configurations(self.model, 0.5 * (lo + hi),
+                                                           state[i][1])
+                                for i, _, lo, hi in parts])
+            h = np.concatenate([state[i][0].hermite(state[i][0].y, state[i][0].f,
+                                                    0.5 * (lo + hi)) if self.consider[i]
+                                else np.tile(state[i][0].y[0], (len(steps), 1))
+                                for i, steps, lo, hi in parts])
+            v, acc = self._state_at(rows, q, h, t)
+            first = 0
+            for i, steps, lo, hi in parts:
+                sl = slice(first, first + len(steps))
+                first += len(steps)
+                nodes, node_a, jumps, pending, done = state[i]
+                t_new = 0.5 * (lo + hi)
+                if i not in self.failed and not (np.isfinite(v[sl]).all()
+                                                 and np.isfinite(acc[sl]).all()):
+                    self.failed[i] = NonFiniteError(
+                        "plan: non-finite velocity or acceleration inside a step "
+                        f"(t = {t_new[0]:.4f} s to {t_new[-1]:.4f} s)")
+                if level < HALVINGS:  # the spline without the new knots, at them
+                    known = _merged(done)
+                    miss = np.abs(nodes.spline(node_a, jumps, known[:3])(t_new) - acc[sl])
+                    scale = self.planners[i]._error
+                    over = np.array([scale(row, ()) for row in
+                                     (miss / 16.0 * (duration - t_new)[:, None]).tolist()])
+                    over = np.flatnonzero(over > allowed)
+                    pending.append((np.repeat(steps[over], 2),
+                                    np.stack([lo[over], t_new[over]], 1).ravel(),
+                                    np.stack([t_new[over], hi[over]], 1).ravel()))
+                done.append((steps, t_new, acc[sl], q[sl], v[sl]))
+        out = {}
+        for i, (_, _, jumps, _, done) in state.items():
+            if not done:  # (no step to put a knot in)
+                continue
+            steps, t, acc, q, v = _merged(done)
+            out[i] = Midpoints(steps, t, q, v, acc, halved=len(t) - len(done[0][0]),
+                               jumps=jumps)
+        return out
+
+    def _state_at(self, rows: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """The planner's velocities and accelerations of the rows (runs ``rows``)."""
+        _, _, xdot, xddot = self.sample(rows, t)
+        v, stacked, w = self.velocity(rows, q, h, t, xdot)
+        if self.first.square:
+            acc = self._accelerations(rows, q, v, w, xddot, stacked,
+                                      np.isfinite(stacked).all(axis=(1, 2)))
+        else:
+            acc = self._fd_accelerations(rows, q, h, v, w, t, True)
+        return v, acc
+
     def _fd_accelerations(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray,
                           v: np.ndarray, w: np.ndarray, te: np.ndarray,
                           start: bool) -> np.ndarray:
@@ -1048,6 +1173,22 @@ class _PlanBatch:
             rates.append(self.velocity(runs, q_s, h + step * w, t_s, xdot)[0])
         return sign * (-3.0 * v + 4.0 * rates[0] - rates[1]) / (2.0 * eps[:, None])
 
+
+
+#: How many times a piece between knots may be halved beyond a step's midpoint
+#: (:meth:`_PlanBatch.midpoints`). One: on the ramp of
+#: ``tests/motion/test_loads_profiles.py`` a second and third halving change the torque
+#: splines' miss by nothing (5.8e-9 N·m), and each costs two splines of ``a`` more.
+HALVINGS = 1
+
+
+def _merged(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
+    """Knot arrays ``(steps, t, ...)`` of several levels, concatenated in time order."""
+    if not parts:
+        return (np.zeros(0, dtype=int), np.zeros(0), np.zeros((0, 0)))
+    cat = [np.concatenate(col) for col in zip(*parts)]
+    order = np.argsort(cat[1], kind="stable")
+    return tuple(c[order] for c in cat)
 
 
 def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
@@ -1086,6 +1227,9 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
         tol, dt, max_step if max_step is not None else duration,
         [p.breakpoints() for p in planners], failed, batch.on_nodes, what="plan",
         prefetch=batch.prefetch, progress=progress, max_steps=max_steps, deadline=deadline)
+    mids = {} if tol is None else batch.midpoints(
+        {i: (node, np.array(batch.accelerations[i])) for i, node in enumerate(nodes)
+         if node is not None and i not in failed}, duration)
     out: list[Plan | BaseException] = []
     for i, (p, node) in enumerate(zip(planners, nodes)):
         error = failed.get(i)
@@ -1102,7 +1246,8 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
             out.append(error if error is not None else NonFiniteError("plan failed"))
             continue
         try:
-            out.append(p.finish(node, np.array(batch.accelerations[i]), grids[i], dense))
+            out.append(p.finish(node, np.array(batch.accelerations[i]), grids[i], dense,
+                                mids.get(i)))
         except Exception as exc:
             out.append(exc)
     return out

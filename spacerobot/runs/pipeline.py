@@ -908,9 +908,10 @@ def torques_and_replay(
 ) -> tuple[np.ndarray, np.ndarray, Replay]:
     """Torques and base residual on the plan's grid, and the replay with those torques.
 
-    With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and the torques
-    between them are cubic splines through those values (split at the breakpoints); the
-    replay uses the same splines at its own steps. ``max_steps`` and ``deadline`` bound
+    With internal steps (``plan.nodes``), RNEA runs at the plan's nodes and at its knots
+    inside the steps (``plan.midpoints``), and the torques between them are cubic splines
+    through those values (split at the breakpoints); the replay uses the same splines at
+    its own steps. ``max_steps`` and ``deadline`` bound
     the replay (:func:`spacerobot.physics.dynamics.replay`).
     """
     tau, residual, torque = torques(robot, loads, plan, tol)
@@ -943,8 +944,10 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
             ) -> tuple[np.ndarray, np.ndarray, PiecewiseCubic | None]:
     """Torques and base residual on the plan's grid, and the torques as a function of time.
 
-    With internal steps, RNEA at the plan's nodes and cubic splines through them (returned,
-    for the replay); with fixed steps, RNEA on the grid (no splines: the replay
+    With internal steps, RNEA at the plan's nodes and its knots inside the steps
+    (:class:`~spacerobot.planning.planner.Midpoints`, none in the step of a torque jump)
+    and cubic splines through them (returned, for the replay; ``node_values`` are the
+    nodes' torques); with fixed steps, RNEA on the grid (no splines: the replay
     interpolates the samples).
     """
     nodes = plan.nodes
@@ -953,11 +956,20 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
         return tau, residual, None
     tau_n, residual_n = plan_torques(robot, loads, nodes.t_eval, nodes.q, nodes.v, plan.node_a)
     jumps = nodes.jumps(tau_n)  # unannounced jumps: splines on either side (Nodes.jumps)
-    tau_spline = nodes.spline(tau_n, jumps)
+    mid = plan.midpoints
+    tau_extra = residual_extra = None
+    if mid is not None:  # RNEA at the knots inside the steps too (none in a jump's step)
+        keep = ~np.isin(mid.steps, jumps)
+        steps, t_mid = mid.steps[keep], mid.t[keep]
+        tau_mid, residual_mid = plan_torques(robot, loads, t_mid, mid.q[keep], mid.v[keep],
+                                             mid.a[keep])
+        tau_extra, residual_extra = (steps, t_mid, tau_mid), (steps, t_mid, residual_mid)
+    tau_spline = nodes.spline(tau_n, jumps, tau_extra)
     tau_spline.jumps = [(float(nodes.t[i]), float(nodes.t[i + 1]), tau_n[i + 1] - tau_n[i])
                         for i in jumps]
     tau_spline.node_values = tau_n  # (executability at the nodes)
-    return tau_spline(plan.t), nodes.spline(residual_n, jumps)(plan.t), tau_spline
+    residual_spline = nodes.spline(residual_n, jumps, residual_extra)
+    return tau_spline(plan.t), residual_spline(plan.t), tau_spline
 
 
 def compare(scenario: Scenario | str | Path, dt: float | None = None,

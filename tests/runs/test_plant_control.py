@@ -394,12 +394,12 @@ def test_task_space_on_full_poses_without_mismatch_is_the_open_loop_replay():
     open_loop = sr.run(scenario_from_dict(_dual_panda()), outputs="summary")
     result = sr.run(scenario_from_dict(_dual_panda(replay={"controller": {
         "type": "task-space", "kp": 10.0, "kd": 2.0}})), outputs="summary")
-    # measured 2.9e-7 N·m: between the plan's nodes its splined accelerations miss the task
-    # accelerations by ~1.6e-8 m/s² (1.6e-9 at the nodes); the least-norm v̇ instead of the
-    # plan's null-space motion gives 1.1e-3 N·m
+    # measured 6.5e-9 N·m (2.9e-7 before the knots inside the plan's steps: between its
+    # nodes its splined accelerations missed the task accelerations by ~1.6e-8 m/s²); the
+    # least-norm v̇ instead of the plan's null-space motion gives 1.1e-3 N·m
     assert np.abs(result.arrays["tau_feedback"]).max() <= 1e-6
-    # the same trajectory to the replay's share of the tolerance (measured 1.03e-8 m: the
-    # open-loop replay's own error, which the feedback removes)
+    # the same trajectory to the replay's share of the tolerance (measured 1.15e-9 m; 1.03e-8
+    # m before the knots inside the plan's steps)
     tol = 0.75 * result.meta["accuracy"]["tolerance"]
     assert np.abs(result.arrays["ee_simulated"] - open_loop.arrays["ee_simulated"]).max() <= tol
     assert np.abs(result.arrays["ee_simulated"] - result.arrays["ee_desired"]).max() <= tol
@@ -546,8 +546,8 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
     Joint PD sees the replay's state error against the plan; computed torque and task space
     see, whatever their gains, the model's torque at the plan's state minus the planned
     torques' splines between the plan's nodes (and task space the plan's own deviation from
-    its task). All shrink with the tolerance (measured from 2e-9 to 2e-10 m: 5.1e-11 ->
-    3.1e-12, 1.2e-10 -> 7.1e-12, 1.6e-9 -> 8.8e-11 N·m); at 2e-10 m every controller stays
+    its task). All shrink with the tolerance (measured from 2e-9 to 2e-10 m: 2.3e-11 ->
+    1.4e-12, 1.9e-11 -> 1.2e-12, 2.8e-11 -> 1.1e-12 N·m); at 2e-10 m every controller stays
     below 1e-9 N·m and on the open-loop replay's trajectory.
     """
     peaks = {}
@@ -560,3 +560,30 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
                                    open_loops[tol].arrays["q_simulated"], rtol=0, atol=tol)
     assert peaks[2e-10] <= 1e-9, peaks
     assert peaks[2e-9] > 5.0 * peaks[2e-10], peaks
+
+
+@pytest.fixture(scope="module")
+def open_loop_default() -> sr.Result:
+    return sr.run(scenario_from_dict(_paper3()), outputs="summary")
+
+
+@pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
+def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance(
+        kind, open_loop_default):
+    """Zero mismatch, no noise, 100 Hz, kp 10, kd 2, tolerance 2e-8 m: feedback ≤ 1e-9 N·m.
+
+    With knots inside the plan's steps (its state at their midpoints, and halves where the
+    spline still misses) the planned torques and accelerations between the nodes are as
+    accurate as the plan: measured 3.1e-10, 2.7e-10 and 3.4e-10 N·m (before: 8.9e-10,
+    1.85e-9 and 7.7e-9). What is left is the plan's own integration error: it does not
+    change with more knots or a 100x tighter replay, and falls 100x with a 100x tighter
+    plan.
+    """
+    result = sr.run(scenario_from_dict(_paper3(replay={
+        "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
+        outputs="summary")
+    peak = float(np.abs(result.arrays["tau_feedback"]).max())
+    print(f"{kind}: zero-mismatch feedback {peak:.3g} N·m")
+    assert peak <= 1e-9
+    np.testing.assert_allclose(result.arrays["q_simulated"],
+                               open_loop_default.arrays["q_simulated"], rtol=0, atol=2e-8)
