@@ -223,9 +223,17 @@ class Planner:
         self._zero_nv = np.zeros(robot.nv)
         self._full_orientation = [task.tracks_full_orientation for task in self.tasks]
         self._linear_rows = [rows[rows < 3] for rows in self.rows]
-        # references that do not move are sampled once
+        # references that do not move are sampled once, their task rows taken once
         self._static_refs = [task.trajectory.sample(np.zeros(1)) if task.trajectory.static
                              else None for task in self.tasks]
+        self._static_rates = [None if ref is None else (ref.twist()[0, rows],
+                                                        ref.twist_rate()[0, rows])
+                              for ref, rows in zip(self._static_refs, self.rows)]
+        #: Per number of samples, the static tasks' positions and rotations repeated
+        #: (read-only, shared by the calls of :meth:`sample_references`).
+        self._static_samples: dict[int, tuple[list, list]] = {}
+        # the task rows of [v; ω]: from one of the two blocks when they lie in one
+        self._twist_rows = [_block_rows(rows) for rows in self.rows]
         self.redundancy = redundancy
         self._source = source
         self._posture: np.ndarray | None = None  # θ_rest of the plan being made
@@ -456,21 +464,48 @@ class Planner:
         xdot = np.empty((n, self.m))
         xddot = np.empty((n, self.m))
         positions, rotations = [], []
-        for task, rows, sl, fixed in zip(self.tasks, self.rows, self.task_slices,
-                                         self._static_refs):
-            if fixed is None:
+        static = self._static_samples.get(n)
+        if static is None:
+            static = self._repeat_static(n)
+        for task, (block, index), sl, rates, pos, rot in zip(
+                self.tasks, self._twist_rows, self.task_slices, self._static_rates, *static):
+            if rates is None:
                 ref = task.trajectory.sample(times)
-                xdot[:, sl] = ref.twist()[:, rows]
-                xddot[:, sl] = ref.twist_rate()[:, rows]
+                if block == 0:  # linear rows only: no stacked [v; ω] copy
+                    xdot[:, sl] = ref.velocity[:, index]
+                    xddot[:, sl] = ref.acceleration[:, index]
+                elif block == 1:  # angular rows only
+                    xdot[:, sl] = ref.angular_velocity[:, index]
+                    xddot[:, sl] = ref.angular_acceleration[:, index]
+                else:
+                    xdot[:, sl] = ref.twist()[:, index]
+                    xddot[:, sl] = ref.twist_rate()[:, index]
                 positions.append(ref.position)
                 rotations.append(ref.rotation)
                 continue
-            k = np.zeros(n, dtype=int)  # the one sample, at every time
-            xdot[:, sl] = fixed.twist()[k][:, rows]
-            xddot[:, sl] = fixed.twist_rate()[k][:, rows]
-            positions.append(fixed.position[k])
-            rotations.append(None if fixed.rotation is None else fixed.rotation[k])
+            xdot[:, sl], xddot[:, sl] = rates  # the one sample, at every time
+            positions.append(pos)
+            rotations.append(rot)
         return positions, rotations, xdot, xddot
+
+    def _repeat_static(self, n: int) -> tuple[list, list]:
+        """The static tasks' positions (n, 3) and rotations (n, 3, 3) (None elsewhere)."""
+        k = np.zeros(n, dtype=int)
+        positions: list[np.ndarray | None] = []
+        rotations: list[np.ndarray | None] = []
+        for fixed in self._static_refs:
+            pos = rot = None
+            if fixed is not None:
+                pos = fixed.position[k]
+                pos.setflags(write=False)
+                if fixed.rotation is not None:
+                    rot = fixed.rotation[k]
+                    rot.setflags(write=False)
+            positions.append(pos)
+            rotations.append(rot)
+        if len(self._static_samples) < 8:  # (a few sizes: 1, 2, the batch's)
+            self._static_samples[n] = (positions, rotations)
+        return positions, rotations
 
     def breakpoints(self) -> tuple[float, ...]:
         """Times [s] where a reference or a load switches (nodes of the integration)."""
@@ -662,6 +697,20 @@ def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None)
     return robot.add_point_frame(name, task.frame, task.offset)
 
 
+def _block_rows(rows: np.ndarray) -> tuple[int, slice | np.ndarray]:
+    """Where task ``rows`` of a twist ``[v; ω]`` lie: ``(0, index into v)``, ``(1, index
+    into ω)``, or ``(2, index into [v; ω])`` when they take from both."""
+    if rows.size and rows.max() < 3:
+        block, index = 0, rows
+    elif rows.size and rows.min() >= 3:
+        block, index = 1, rows - 3
+    else:
+        block, index = 2, rows
+    if index.size and np.all(np.diff(index) == 1):  # contiguous: a slice (no copy)
+        return block, slice(int(index[0]), int(index[-1]) + 1)
+    return block, index
+
+
 def eliminate_base(
     a: np.ndarray, jac: np.ndarray, h: np.ndarray | None, t: float | None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -750,6 +799,11 @@ class _PlanBatch:
         self.position_only = not any(first._full_orientation)
         self.load_bank = LoadBank.of([p.loads for p in planners])
         self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
+        self._system_shape = (6 + m, nv)
+        self._loads = [p.loads for p in planners]
+        # per task of _drifting: frame, tracked linear axes (Python ints)
+        self._drift_rows = [(fid, lin.tolist()) for fid, lin
+                            in zip(first.frame_ids, first._linear_rows)]
 
     # -- references ---------------------------------------------------------------------------
     def prefetch(self, runs: np.ndarray, t_mid: np.ndarray, t_end: np.ndarray) -> None:
@@ -805,30 +859,29 @@ class _PlanBatch:
 
         Leaves each run's ``pin.Data`` with the kinematics of its row.
         """
-        first, model = self.first, self.model
+        model = self.model
         k_rows = len(runs)
-        stacked = np.empty((k_rows, 6 + first.m, model.nv))
+        stacked = np.empty((k_rows, *self._system_shape))
         com = np.empty((k_rows, 3))
         wrench = np.zeros((k_rows, 6))
-        jac_rows = self._jac_rows
+        jac_rows, datas, consider, loads = self._jac_rows, self.datas, self.consider, self._loads
         bank = self.load_bank if k_rows > 4 else None  # a few rows: each its own sum (same bits)
         points = np.zeros((k_rows, len(bank.joint_ids), 3)) if bank is not None else None
         centroidal, jacobians, frame_jacobian = (
             centroidal_map, pin.computeJointJacobians, pin.getFrameJacobian)
-        ids, ts, q_rows = runs.tolist(), t.tolist(), list(q)
-        for j in range(k_rows):
-            i = ids[j]
-            data = self.datas[i]
+        for j, i, t_j, q_j in zip(range(k_rows), runs.tolist(), t.tolist(), q):
+            data = datas[i]
             try:
-                stacked[j, :6] = centroidal(model, data, q_rows[j])
+                system = stacked[j]
+                system[:6] = centroidal(model, data, q_j)
                 jacobians(model, data)
                 for fid, rows, sl in jac_rows:
-                    stacked[j, sl] = frame_jacobian(model, data, fid, _LWA)[rows]
+                    system[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
                 com[j] = data.com[0]
-                if not self.consider[i]:
+                if not consider[i]:
                     continue
                 if bank is None:
-                    wrench[j] = self.planners[i].loads.wrench_origin(data, ts[j])
+                    wrench[j] = loads[i].wrench_origin(data, t_j)
                 else:  # the points now; the forces of all rows at once below
                     oMi = data.oMi
                     for n, (jid, p) in enumerate(zip(bank.joint_ids, bank.points)):
@@ -889,8 +942,9 @@ class _PlanBatch:
 
     def rhs(self, runs: np.ndarray, q: np.ndarray, h: np.ndarray, t: np.ndarray,
             stage: str | None) -> tuple[np.ndarray, np.ndarray]:
-        xdot = self.references(runs, t, stage)[2]
-        v, stacked, wrench = self.velocity(runs, q, h, t, xdot)
+        xdot = self.refs[stage][2] if stage is not None else self.sample(runs, t)[2]
+        stacked, com, wrench = self.system(runs, q, t)
+        v = self.solve(runs, q, h, t, stacked, com, xdot)
         if self.failed:
             self.final_system(-1)  # keep those of runs that failed since the last call
         self.last_system, self.last_runs = stacked, runs  # (on_nodes indexes these rows)
@@ -915,15 +969,15 @@ class _PlanBatch:
             runs, rows, te, q, h, v, w = (x[keep] for x in (runs, rows, te, q, h, v, w))
         first = self.first
         if stage is None:
-            positions, rotations, _, xddot = self.sample(runs, te)
+            positions, rotations, xdot, xddot = self.sample(runs, te)
         else:
-            positions, rotations, _, xddot = self.refs[stage]
-            positions = [p[rows] for p in positions]
-            rotations = [None if r is None else r[rows] for r in rotations]
-            xddot = xddot[rows]
+            positions, rotations, xdot, xddot = self.refs[stage]
+            if len(rows) != len(xddot):  # (else ``rows`` are all rows, in order)
+                positions = [p[rows] for p in positions]
+                rotations = [None if r is None else r[rows] for r in rotations]
+                xdot, xddot = xdot[rows], xddot[rows]
         if start:  # the last evaluation may have been a rejected trial: this node's system
-            xdot = (self.sample(runs, te) if stage is None else self.refs[stage])[2]
-            stacked = self.velocity(runs, q, h, te, xdot if stage is None else xdot[rows])[1]
+            stacked = self.velocity(runs, q, h, te, xdot)[1]
         else:  # the systems of the last evaluation, whose rows ``rows`` are these nodes
             stacked = self.last_system
             if len(rows) != len(stacked):
@@ -954,10 +1008,9 @@ class _PlanBatch:
         Position-only tasks (:meth:`Planner._drift` checks the others row by row); each
         run's ``pin.Data`` holds the kinematics of its row.
         """
-        first, model = self.first, self.model
+        model = self.model
         update = pin.updateFramePlacement
-        tasks = [(fid, lin.tolist(), pos) for fid, lin, pos
-                 in zip(first.frame_ids, first._linear_rows, positions)]
+        tasks = [(fid, lin, pos) for (fid, lin), pos in zip(self._drift_rows, positions)]
         out = np.zeros(len(runs), dtype=bool)
         for j, i in enumerate(runs.tolist()):
             p = self.planners[i]
@@ -980,52 +1033,53 @@ class _PlanBatch:
         ok = np.ones(len(runs), dtype=bool)
         base_m, bad = solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
         gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
-        if not math.isfinite(gjm.sum()):
+        if not math.isfinite(np.add.reduce(gjm, None)):
             bad = ~np.isfinite(gjm).all(axis=(1, 2)) | (False if bad is None else bad)
         if bad is not None and bad.any():
             gjm[bad] = np.eye(gjm.shape[1], gjm.shape[2])
         bad_rows = [False] * len(runs) if bad is None else bad.tolist()
         sv = singular_values(gjm) if gjm.dtype == np.float64 else np.linalg.svd(
             gjm, compute_uv=False)
-        largest, smallest = sv[:, 0].tolist(), sv[:, -1].tolist()
-        for j, i in enumerate(runs.tolist()):
-            p = self.planners[i]
-            if bad_rows[j] or not (smallest[j] * p.max_condition >= largest[j]):
+        planners = self.planners
+        for j, (i, values) in enumerate(zip(runs.tolist(), sv.tolist())):
+            p, largest, smallest = planners[i], values[0], values[-1]
+            if bad_rows[j] or not (smallest * p.max_condition >= largest):
                 try:  # the single-run check reports it
                     p._check_conditioning(stacked[j], float(te[j]))
                 except Exception as exc:
                     self.failed.setdefault(i, exc)
                     ok[j] = False
-            elif smallest[j] > 0 and largest[j] > p._largest_condition * smallest[j]:
-                p._note_condition(largest[j] / smallest[j], float(te[j]), stacked[j])
+            elif smallest > 0 and largest > p._largest_condition * smallest:
+                p._note_condition(largest / smallest, float(te[j]), stacked[j])
         return ok
 
     def _accelerations(self, runs: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray,
                        xddot: np.ndarray, stacked: np.ndarray, ok: np.ndarray) -> np.ndarray:
         """:meth:`Planner._acceleration` of every row (square systems)."""
-        first, model = self.first, self.model
-        rhs = np.zeros((len(runs), 6 + first.m))
-        acc_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
-        dag_v = np.zeros((len(runs), 6))
-        com = np.zeros((len(runs), 3))
+        model = self.model
+        k_rows = len(runs)
+        rhs = np.zeros((k_rows, self._system_shape[0]))
+        dag_v = np.zeros((k_rows, 6))
+        com = np.zeros((k_rows, 3))
         fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
-        zero = first._zero_nv
-        ids = runs.tolist()
-        for j in range(len(ids)):
-            if not ok[j]:
+        zero, acc_rows, datas, dag_datas = self.first._zero_nv, self._jac_rows, self.datas, \
+            self.dag_datas
+        every = True
+        for j, i, ok_j, q_j, v_j in zip(range(k_rows), runs.tolist(), ok.tolist(), q, v):
+            if not ok_j:
+                every = False
                 continue
-            i = ids[j]
-            data, dag = self.datas[i], self.dag_datas[i]
-            qj, vj = q[j], v[j]
-            fk(model, data, qj, vj, zero)
+            data, dag = datas[i], dag_datas[i]
+            fk(model, data, q_j, v_j, zero)
+            rhs_j = rhs[j]
             for fid, rows, sl in acc_rows:
-                rhs[j, sl] = classical(model, data, fid, _LWA).vector[rows]
-            dag_v[j] = centroidal_map_rate(model, dag, qj, vj) @ vj
+                rhs_j[sl] = classical(model, data, fid, _LWA).vector[rows]
+            dag_v[j] = centroidal_map_rate(model, dag, q_j, v_j) @ v_j
             com[j] = dag.com[0]
         # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
         rhs[:, :6] = about_com_rows(w, com) - dag_v
         rhs[:, 6:] = xddot - rhs[:, 6:]
-        if not ok.all():
+        if not every:
             stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
         acc, bad = solve_rows(stacked, rhs)
         for run in ([] if bad is None else runs[bad & ok].tolist()):
