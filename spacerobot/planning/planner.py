@@ -698,8 +698,11 @@ def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None)
 
 
 def _block_rows(rows: np.ndarray) -> tuple[int, slice | np.ndarray]:
-    """Where task ``rows`` of a twist ``[v; ω]`` lie: ``(0, index into v)``, ``(1, index
-    into ω)``, or ``(2, index into [v; ω])`` when they take from both."""
+    """Where the task ``rows`` of a twist ``[v; ω]`` lie, and their index there.
+
+    ``(0, index into v)``, ``(1, index into ω)``, or ``(2, index into [v; ω])`` when they
+    take from both; a contiguous index is a slice.
+    """
     if rows.size and rows.max() < 3:
         block, index = 0, rows
     elif rows.size and rows.min() >= 3:
