@@ -32,13 +32,16 @@ else:  # the floating-point error states numpy.linalg sets around its gufuncs, m
             _STATES[_name] = _extobj_contextvar.get()
 
 
+_F64 = np.dtype(np.float64)
+
+
 def singular_values(a: np.ndarray) -> np.ndarray:
     """``np.linalg.svd(a, compute_uv=False)`` of a float64 stack: the same bits (its gufunc)."""
     if _umath_linalg is None:  # pragma: no cover
         return np.linalg.svd(a, compute_uv=False)
     token = _extobj_contextvar.set(_STATES["svd"])
-    try:
-        return _umath_linalg.svd(a, signature="d->d")
+    try:  # (float64 in: its d->d loop, found without a signature)
+        return _umath_linalg.svd(a)
     finally:
         _extobj_contextvar.reset(token)
 
@@ -92,10 +95,11 @@ def solve_rows(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray | N
     (numpy solves each matrix on its own), so a failing run does not disturb the others.
     """
     vec = b.ndim == a.ndim - 1
-    if _umath_linalg is not None and a.dtype == np.float64 and b.dtype == np.float64:
+    if _umath_linalg is not None and a.dtype == _F64 and b.dtype == _F64:
         token = _extobj_contextvar.set(_STATES["solve"])
-        try:  # the gufunc of numpy.linalg.solve (solve1: one right-hand side per matrix)
-            x = (_umath_linalg.solve1 if vec else _umath_linalg.solve)(a, b, signature="dd->d")
+        try:  # the gufunc of numpy.linalg.solve (solve1: one right-hand side per matrix;
+            # float64 in: its dd->d loop, found without a signature)
+            x = (_umath_linalg.solve1 if vec else _umath_linalg.solve)(a, b)
         except np.linalg.LinAlgError:  # one is singular: the rows one by one below
             pass
         else:  # a NaN row gives NaN (quietly): every entry finite, or the checks below

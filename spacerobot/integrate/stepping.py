@@ -658,6 +658,13 @@ class _NodeStore:
             for j, i in enumerate(runs.tolist()):
                 lists[i][-1] = value[j]
 
+    def set_steps(self, runs: np.ndarray, sigma: np.ndarray, k_end: np.ndarray) -> None:
+        """Set ``sigma`` and ``k_end`` of the last node of each of ``runs`` (rows of both)."""
+        sigmas, ends = self.lists["sigma"], self.lists["k_end"]
+        for j, i in enumerate(runs.tolist()):
+            sigmas[i][-1] = sigma[j]
+            ends[i][-1] = k_end[j]
+
     def last(self, name: str, runs: np.ndarray) -> np.ndarray:
         """A field of the last node of each of ``runs``."""
         lists = self.lists[name]
@@ -751,15 +758,17 @@ def integrate_runs(
     h_min = 1e-6 * dt
     # state of the running runs (rows), run ids in `runs`
     runs = np.arange(n_runs)
+    all_rows = np.arange(n_runs)  # the rows 0..K-1 of the running runs
     q = np.array(q0, dtype=float)
     y = np.array(y0, dtype=float)
     seg = np.zeros(n_runs, dtype=int)
     a_seg = np.array([p[0][0] for p in parts])
     b_seg = np.array([p[0][1] for p in parts])
     t = a_seg.copy()
-    h = np.full(n_runs, dt if fixed else min(h_cap, 4.0 * dt))
-    forced = np.zeros(n_runs, dtype=int)
-    forced_next = np.zeros(n_runs, dtype=bool)
+    # per running row, Python values (the step control's loop reads and writes them)
+    h = [dt if fixed else min(h_cap, 4.0 * dt)] * n_runs  # the next step [s]
+    forced = [0] * n_runs  # smallest steps in a row
+    forced_next = [False] * n_runs  # the next step is the smallest, taken whatever its error
     scales = list(errors)  # of the running rows
     for scale in scales:
         if len(scale._y) != y0.shape[1]:
@@ -773,7 +782,7 @@ def integrate_runs(
     def push(rows: np.ndarray, t_: np.ndarray, te: np.ndarray, q_: np.ndarray,
              y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
              stage: str | None, stage_rows: np.ndarray) -> None:
-        ids = runs[rows]
+        ids = runs if rows is all_rows else runs[rows]
         if not math.isfinite(np.add.reduce(v_, None) + np.add.reduce(f_, None)):  # (or overflow)
             bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
             for j in np.flatnonzero(bad):
@@ -795,10 +804,11 @@ def integrate_runs(
     def keep_rows(keep: np.ndarray) -> None:
         """Drop the rows of the runs that finished or failed from the running state."""
         nonlocal runs, q, y, v1, f1, t, h, seg, a_seg, b_seg, forced, forced_next, scales
-        runs, q, y, v1, f1, t, h = (x[keep] for x in (runs, q, y, v1, f1, t, h))
+        runs, q, y, v1, f1, t = (x[keep] for x in (runs, q, y, v1, f1, t))
         seg, a_seg, b_seg = seg[keep], a_seg[keep], b_seg[keep]
-        forced, forced_next = forced[keep], forced_next[keep]
-        scales = [scales[k] for k in np.flatnonzero(keep).tolist()]
+        kept = np.flatnonzero(keep).tolist()
+        h, forced, forced_next = ([x[k] for k in kept] for x in (h, forced, forced_next))
+        scales = [scales[k] for k in kept]
 
     def rk4(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray, f_: np.ndarray,
             h_: np.ndarray, t_mid_: np.ndarray, t_end_: np.ndarray) -> tuple:
@@ -879,7 +889,6 @@ def integrate_runs(
                 if stopped:  # (the others attempt this step in the next iteration)
                     iterations -= 1
                     continue
-        hh = h.copy()
         if fixed:
             t_next = np.full(len(runs), duration if k_fixed + 1 == n_fixed else (k_fixed + 1) * dt)
             hh = t_next - t
@@ -887,8 +896,7 @@ def integrate_runs(
             t_mid = np.full(len(runs), (k_fixed + 0.5) * dt)
         else:  # row by row in Python floats (the same operations as numpy's, fewer calls)
             rows_h, rows_next, rows_end, rows_mid = [], [], [], []
-            for h_j, t_j, a_j, b_j in zip(hh.tolist(), t.tolist(), a_seg.tolist(),
-                                          b_seg.tolist()):
+            for h_j, t_j, a_j, b_j in zip(h, t.tolist(), a_seg.tolist(), b_seg.tolist()):
                 h_j = min(h_j, h_cap)
                 if t_j + h_j >= b_j - 1e-9 * h_j:  # the segment's end is within reach
                     h_j = b_j - t_j
@@ -899,8 +907,7 @@ def integrate_runs(
                 rows_next.append(t_n)
                 rows_end.append(math.nextafter(b_j, a_j) if t_n == b_j else t_n)
                 rows_mid.append(t_j + 0.5 * h_j)
-            hh, t_next = np.array(rows_h), np.array(rows_next)
-            t_end, t_mid = np.array(rows_end), np.array(rows_mid)
+            hh, t_next, t_end, t_mid = np.array((rows_h, rows_next, rows_end, rows_mid))
         if prefetch is not None and not dp54:
             prefetch(runs, t_mid, t_end)
         ids = runs
@@ -926,12 +933,15 @@ def integrate_runs(
             sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
             q_new, y_new = integrate_rows(model, q, sigma), y + dy
             v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
-            evaluations[ids] += 4
+            if len(ids) == n_runs:  # every run (runs is arange(n_runs)): no fancy indexing
+                evaluations += 4
+            else:
+                evaluations[ids] += 4
             k5 = dexp_inv_rows(sigma, v5)
-        all_rows = np.arange(len(runs))
+        if len(all_rows) != len(runs):
+            all_rows = np.arange(len(runs))
         if fixed:
-            accept = np.ones(len(runs), dtype=bool)
-            was_forced = np.zeros(len(runs), dtype=bool)
+            was_l = [False] * len(runs)
             h_next = h
         else:
             if doubling:
@@ -946,7 +956,7 @@ def integrate_runs(
             # cost more than the arithmetic; for 64 rows it is ~5 % of an iteration)
             errs = [scale(eq, ey, tn) for scale, eq, ey, tn in
                     zip(scales, e_q.tolist(), e_y.tolist(), t_next.tolist())]
-            hh_l, forced_l, fn_l = hh.tolist(), forced.tolist(), forced_next.tolist()
+            hh_l, forced_l, fn_l = hh.tolist(), forced, forced_next  # (the lists, updated)
             accept_l, was_l, h_next_l, low = [], [], [], []
             for j, err in enumerate(errs):
                 h_j = hh_l[j]
@@ -986,29 +996,24 @@ def integrate_runs(
                             low.append(j)
                 h_next_l.append(h_j)
                 hh_l[j] = h_j
-            accept = np.array(accept_l, dtype=bool)
-            was_forced = np.array(was_l, dtype=bool)
-            forced = np.array(forced_l, dtype=int)
-            forced_next = np.array(fn_l, dtype=bool)
-            h_next = np.array(h_next_l)
+            h_next = h_next_l
             if low:  # the smallest step becomes a segment of its own
                 low_rows = np.array(low)
                 store.set_last("step", runs[low_rows], False)
                 push(low_rows, t[low_rows], store.last("t_eval", runs[low_rows]), q[low_rows],
                      y[low_rows], v1[low_rows], f1[low_rows], True, None, low_rows)
         every = fixed or all(accept_l)
-        acc = all_rows if every else np.flatnonzero(accept)
+        acc = all_rows if every else np.flatnonzero(accept_l)
         if every:  # every row: the same without fancy indexing
             if doubling:
                 store.set_last("sigma", runs, sig_a)
                 store.set_last("k_end", runs, k_a)
                 push(all_rows, t_mid, t_mid, q_a, y_a, v_a, f_a, False, "end", all_rows)
-            store.set_last("sigma", runs, sigma)
-            store.set_last("k_end", runs, k5)
+            store.set_steps(runs, sigma, k5)
             # (rebound, never changed in place: the nodes keep views of these rows)
             q, y, v1, f1, t = q_new, y_new, v5, f5, t_next
             push(all_rows, t_next, t_end, q_new, y_new, v5, f5, False, "end", all_rows)
-            wf = np.flatnonzero(was_forced) if not fixed and any(was_l) else ()
+            wf = np.flatnonzero(was_l) if any(was_l) else ()
             if len(wf):  # the other end of the smallest step's own segment
                 store.set_last("step", runs[wf], False)
                 push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
@@ -1019,14 +1024,13 @@ def integrate_runs(
                 store.set_last("k_end", ids_acc, k_a[acc])
                 push(acc, t_mid[acc], t_mid[acc], q_a[acc], y_a[acc], v_a[acc], f_a[acc],
                      False, "end", all_rows[acc])
-            store.set_last("sigma", ids_acc, sigma[acc])
-            store.set_last("k_end", ids_acc, k5[acc])
+            store.set_steps(ids_acc, sigma[acc], k5[acc])
             q, y, v1, f1, t = q.copy(), y.copy(), v1.copy(), f1.copy(), t.copy()
             q[acc], y[acc], v1[acc], f1[acc] = q_new[acc], y_new[acc], v5[acc], f5[acc]
             t[acc] = t_next[acc]
             push(acc, t[acc], t_end[acc], q[acc], y[acc], v5[acc], f5[acc], False, "end",
                  all_rows[acc])
-            wf = acc[was_forced[acc]]
+            wf = acc[np.array(was_l, dtype=bool)[acc]]
             if len(wf):  # the other end of the smallest step's own segment
                 store.set_last("step", runs[wf], False)
                 push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
@@ -1036,7 +1040,7 @@ def integrate_runs(
         else:
             h = h_next
             done = t >= b_seg
-        ended = np.flatnonzero(done) if done.any() else ()
+        ended = np.flatnonzero(done) if np.logical_or.reduce(done) else ()
         if len(ended):
             store.set_last("step", runs[ended], False)
             seg[ended] += 1
