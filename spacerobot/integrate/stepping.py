@@ -297,16 +297,15 @@ class Nodes:
         span = float(self.t[-1] - self.t[0])
         floor = (values.max(axis=0) - values.min(axis=0)) / span if span > 0 \
             else np.zeros(values.shape[1])
-        out = []
-        for i in candidates.tolist():
-            has_left, has_right = i > 0 and step[i - 1], i + 1 < m - 1 and step[i + 1]
-            if not (has_left or has_right):
-                continue  # a segment of one step
-            near = np.maximum(floor, np.maximum(slope[i - 1] if has_left else floor,
-                                                slope[i + 1] if has_right else floor))
-            if ((dy[i] > size) & (slope[i] > JUMP_RATIO * near)).any():
-                out.append(i)
-        return out
+        # the neighbouring steps of every candidate at once (a step without a neighbour in
+        # its segment counts as the floor; a segment of one step has no jump)
+        has_left = (candidates > 0) & step[candidates - 1]
+        has_right = (candidates + 1 < m - 1) & step[np.minimum(candidates + 1, m - 1)]
+        left = np.where(has_left[:, None], slope[candidates - 1], floor)
+        right = np.where(has_right[:, None], slope[np.minimum(candidates + 1, m - 2)], floor)
+        near = np.maximum(floor, np.maximum(left, right))
+        hit = ((dy[candidates] > size) & (slope[candidates] > JUMP_RATIO * near)).any(axis=1)
+        return candidates[hit & (has_left | has_right)].tolist()
 
 
 #: A step whose slope is this many times both neighbouring steps' holds a jump

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Union
+from typing import Any, Literal, Union
 
 import numpy as np
 import pinocchio as pin
@@ -220,7 +220,15 @@ class LoadSet:
         loads in world axes at their world points, summed by
         :func:`spacerobot.momentum.wrench_of_loads` (the bits of many runs at once).
         """
-        oMi = data.oMi
+        return self.wrench_at(data.oMi, t)
+
+    def wrench_at(self, oMi: Any, t: float) -> np.ndarray:
+        """:meth:`wrench_origin` from the joint placements ``oMi`` (a ``pin.Data``'s ``oMi``).
+
+        A caller that evaluates many configurations on one ``pin.Data`` may keep its
+        ``data.oMi`` (the container, whose entries the kinematics overwrite) and save
+        looking it up each time.
+        """
         forces, moments = self._forces_moments(t)
         if self._fm_lists is not None:  # constant loads: their lists made once
             fs, ms = self._fm_lists

@@ -592,7 +592,7 @@ class Planner:
         com = np.empty((n, 3))
         joints = self.loads.loaded_joints
         placements = np.empty((n, len(joints), 4, 4))  # of the loaded joints
-        oMi, update = data.oMi, pin.updateFramePlacement
+        oMi, coms, update = data.oMi, data.com, pin.updateFramePlacement
         frame_ids = list(enumerate(self.frame_ids))
         loaded = list(enumerate(joints))
         frames = np.empty((n, len(frame_ids), 3))
@@ -601,7 +601,7 @@ class Planner:
         jacobians, frame_jacobian = pin.computeJointJacobians, pin.getFrameJacobian
         for k in range(n):
             ag[k] = centroidal_map(model, data, qs[k])
-            com[k] = data.com[0]
+            com[k] = coms[0]
             for i, j in loaded:
                 placements[k, i] = oMi[j].homogeneous
             for i, fid in frame_ids:
@@ -804,6 +804,11 @@ class _PlanBatch:
         self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
         self._system_shape = (6 + m, nv)
         self._loads = [p.loads for p in planners]
+        # each Data's containers of the CoMs and joint placements (the kinematics overwrite
+        # their entries): looked up once, not per evaluation
+        self._coms = [d.com for d in self.datas]
+        self._placements = [d.oMi for d in self.datas]
+        self._dag_coms = [d.com for d in self.dag_datas]
         # per task of _drifting: frame, tracked linear axes (Python ints)
         self._drift_rows = [(fid, lin.tolist()) for fid, lin
                             in zip(first.frame_ids, first._linear_rows)]
@@ -868,6 +873,7 @@ class _PlanBatch:
         com = np.empty((k_rows, 3))
         wrench = np.zeros((k_rows, 6))
         jac_rows, datas, consider, loads = self._jac_rows, self.datas, self.consider, self._loads
+        coms, placements = self._coms, self._placements
         bank = self.load_bank if k_rows > 4 else None  # a few rows: each its own sum (same bits)
         points = np.zeros((k_rows, len(bank.joint_ids), 3)) if bank is not None else None
         centroidal, jacobians, frame_jacobian = (
@@ -880,13 +886,13 @@ class _PlanBatch:
                 jacobians(model, data)
                 for fid, rows, sl in jac_rows:
                     system[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
-                com[j] = data.com[0]
+                com[j] = coms[i][0]
                 if not consider[i]:
                     continue
                 if bank is None:
-                    wrench[j] = loads[i].wrench_origin(data, t_j)
+                    wrench[j] = loads[i].wrench_at(placements[i], t_j)
                 else:  # the points now; the forces of all rows at once below
-                    oMi = data.oMi
+                    oMi = placements[i]
                     for n, (jid, p) in enumerate(zip(bank.joint_ids, bank.points)):
                         points[j, n] = oMi[jid].act(p)
             except Exception as exc:  # recorded for this run only
@@ -1067,6 +1073,7 @@ class _PlanBatch:
         fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
         zero, acc_rows, datas, dag_datas = self.first._zero_nv, self._jac_rows, self.datas, \
             self.dag_datas
+        dag_coms = self._dag_coms
         every = True
         for j, i, ok_j, q_j, v_j in zip(range(k_rows), runs.tolist(), ok.tolist(), q, v):
             if not ok_j:
@@ -1078,7 +1085,7 @@ class _PlanBatch:
             for fid, rows, sl in acc_rows:
                 rhs_j[sl] = classical(model, data, fid, _LWA).vector[rows]
             dag_v[j] = centroidal_map_rate(model, dag, q_j, v_j) @ v_j
-            com[j] = dag.com[0]
+            com[j] = dag_coms[i][0]
         # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
         rhs[:, :6] = about_com_rows(w, com) - dag_v
         rhs[:, 6:] = xddot - rhs[:, 6:]
