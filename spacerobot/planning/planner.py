@@ -599,16 +599,20 @@ class Planner:
         jac = np.empty((n, self.m, model.nv))
         jac_rows = list(zip(self.frame_ids, self._row_index, self.task_slices))
         jacobians, frame_jacobian = pin.computeJointJacobians, pin.getFrameJacobian
-        for k in range(n):
-            ag[k] = centroidal_map(model, data, qs[k])
+        # the entries of data.oMi, looked up once: they follow the kinematics computed on
+        # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it)
+        live = [(i, oMi[j]) for i, j in loaded]
+        for k, q_k in enumerate(qs):
+            ag[k] = centroidal_map(model, data, q_k)
             com[k] = coms[0]
-            for i, j in loaded:
-                placements[k, i] = oMi[j].homogeneous
+            placements_k, frames_k, jac_k = placements[k], frames[k], jac[k]
+            for i, placement in live:
+                placements_k[i] = placement.homogeneous
             for i, fid in frame_ids:
-                frames[k, i] = update(model, data, fid).translation
+                frames_k[i] = update(model, data, fid).translation
             jacobians(model, data)
             for fid, rows, sl in jac_rows:
-                jac[k, sl] = frame_jacobian(model, data, fid, _LWA)[rows]
+                jac_k[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
         ws = self.loads.wrench_origin_many(
             {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
             {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
@@ -993,7 +997,8 @@ class _PlanBatch:
                 stacked = stacked[rows]
         ok = self.check_conditioning(runs, stacked, te)
         suspects = self._drifting(runs, positions) if self.position_only else ok
-        for j in np.flatnonzero(ok & suspects):  # the planner's own check and message
+        for j in [j for j, (o, s) in enumerate(zip(ok, suspects)) if o and s]:
+            # the planner's own check and message
             i = int(runs[j])
             p = self.planners[i]
             drift, name = p._drift([pp[j] for pp in positions],
@@ -1011,7 +1016,7 @@ class _PlanBatch:
         for row, run in enumerate(runs.tolist()):
             self.accelerations[run].append(acc[row])
 
-    def _drifting(self, runs: np.ndarray, positions: list[np.ndarray]) -> np.ndarray:
+    def _drifting(self, runs: np.ndarray, positions: list[np.ndarray]) -> list[bool]:
         """Rows whose tracked positions are off their references by more than the limit.
 
         Position-only tasks (:meth:`Planner._drift` checks the others row by row); each
@@ -1020,7 +1025,7 @@ class _PlanBatch:
         model = self.model
         update = pin.updateFramePlacement
         tasks = [(fid, lin, pos) for (fid, lin), pos in zip(self._drift_rows, positions)]
-        out = np.zeros(len(runs), dtype=bool)
+        out = [False] * len(runs)
         for j, i in enumerate(runs.tolist()):
             p = self.planners[i]
             data, limit, largest = self.datas[i], p.max_drift, p._largest_deviation
@@ -1037,9 +1042,9 @@ class _PlanBatch:
         return out
 
     def check_conditioning(self, runs: np.ndarray, stacked: np.ndarray,
-                            te: np.ndarray) -> np.ndarray:
+                            te: np.ndarray) -> list[bool]:
         """:meth:`Planner._check_conditioning` of every row; False where it failed."""
-        ok = np.ones(len(runs), dtype=bool)
+        ok = [True] * len(runs)
         base_m, bad = solve_rows(stacked[:, :6, :6], stacked[:, :6, 6:])
         gjm = stacked[:, 6:, 6:] - stacked[:, 6:, :6] @ base_m
         if not math.isfinite(np.add.reduce(gjm, None)):
@@ -1063,8 +1068,8 @@ class _PlanBatch:
         return ok
 
     def _accelerations(self, runs: np.ndarray, q: np.ndarray, v: np.ndarray, w: np.ndarray,
-                       xddot: np.ndarray, stacked: np.ndarray, ok: np.ndarray) -> np.ndarray:
-        """:meth:`Planner._acceleration` of every row (square systems)."""
+                       xddot: np.ndarray, stacked: np.ndarray, ok: list[bool]) -> np.ndarray:
+        """:meth:`Planner._acceleration` of every row (square systems; ``ok``: rows checked)."""
         model = self.model
         k_rows = len(runs)
         rhs = np.zeros((k_rows, self._system_shape[0]))
@@ -1075,7 +1080,7 @@ class _PlanBatch:
             self.dag_datas
         dag_coms = self._dag_coms
         every = True
-        for j, i, ok_j, q_j, v_j in zip(range(k_rows), runs.tolist(), ok.tolist(), q, v):
+        for j, i, ok_j, q_j, v_j in zip(range(k_rows), runs.tolist(), ok, q, v):
             if not ok_j:
                 every = False
                 continue
@@ -1090,9 +1095,9 @@ class _PlanBatch:
         rhs[:, :6] = about_com_rows(w, com) - dag_v
         rhs[:, 6:] = xddot - rhs[:, 6:]
         if not every:
-            stacked = np.where(ok[:, None, None], stacked, np.eye(stacked.shape[1]))
+            stacked = np.where(np.array(ok)[:, None, None], stacked, np.eye(stacked.shape[1]))
         acc, bad = solve_rows(stacked, rhs)
-        for run in ([] if bad is None else runs[bad & ok].tolist()):
+        for run in ([] if bad is None else runs[bad & np.array(ok)].tolist()):
             self.failed.setdefault(run, NonFiniteError(
                 "singular stacked system while differentiating the plan"))
         return acc

@@ -1,0 +1,66 @@
+"""The planner's bookkeeping shortcuts checked against the plain computation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import q3d_start
+
+import spacerobot as sr
+from spacerobot.planning.planner import Planner
+
+AXES = [("x", "y"), ("rx", "rz"), ("y", "rz"), ("z", "rx", "ry"), ("x", "y", "z", "rx", "ry", "rz")]
+
+
+@pytest.mark.parametrize("axes", AXES, ids=["-".join(a) for a in AXES])
+def test_sampled_references_are_the_task_rows_of_the_twists(robot3d: sr.Robot, axes) -> None:
+    """Linear, angular and mixed rows, a moving and a static task: the rates are the task
+    rows of ``[v; ω]`` and ``[a; α]``, the positions and rotations those of the samples."""
+    state = robot3d.state(q3d_start(robot3d))
+    p3, p6 = state.frame_position("arm3_ee"), state.frame_position("arm6_ee")
+    line = sr.Line(p3, p3 + np.array([0.04, -0.03, 0.02]), 0.4, 0.6, 0.4,
+                   start_rotation=[0.1, 0.2, 0.3], end_rotation=[0.3, -0.1, 0.2])
+    hold = sr.Hold(p6, rotation=[0.2, 0.1, -0.1])
+    tasks = [sr.EndEffectorTask("arm3_ee", line, axes=axes),
+             sr.EndEffectorTask("arm6_ee", hold, axes=axes)]
+    planner = Planner(robot3d, tasks)
+    for times in (np.array([0.05, 0.3, 0.71, 1.2, 1.6]), np.array([0.5]), np.array([0.2, 0.9])):
+        positions, rotations, xdot, xddot = planner.sample_references(times)
+        for k, task in enumerate(tasks):
+            ref = task.trajectory.sample(times)
+            rows = list(task.rows)
+            sl = planner.task_slices[k]
+            pos = ref.position if len(ref.position) == len(times) \
+                else np.repeat(ref.position, len(times), axis=0)
+            rot = ref.rotation if len(ref.rotation) == len(times) \
+                else np.repeat(ref.rotation, len(times), axis=0)
+            assert np.array_equal(xdot[:, sl], np.broadcast_to(
+                np.hstack([ref.velocity, ref.angular_velocity])[:, rows], xdot[:, sl].shape))
+            assert np.array_equal(xddot[:, sl], np.broadcast_to(
+                np.hstack([ref.acceleration, ref.angular_acceleration])[:, rows],
+                xddot[:, sl].shape))
+            assert np.array_equal(positions[k], pos)
+            assert np.array_equal(rotations[k], rot)
+    # the static task's repeated samples are shared between calls: read-only
+    with pytest.raises(ValueError):
+        planner.sample_references(np.array([0.5]))[0][1][0, 0] = 1.0
+
+
+def test_pinocchio_hands_out_live_entries(robot3d: sr.Robot) -> None:
+    """The batch looks up each Data's ``com`` and ``oMi`` containers (and the finish step
+    the entries of ``oMi``) once: they must follow the kinematics computed afterwards."""
+    model = robot3d.model
+    data = model.createData()
+    coms, placements = data.com, data.oMi
+    entry = placements[model.njoints - 1]
+    seen = []
+    for base in ((0.1, -0.05, 0.02), (0.3, 0.2, -0.1)):
+        pin.computeCentroidalMap(model, data, q3d_start(robot3d, base_position=base))
+        fresh = data.oMi[model.njoints - 1].homogeneous
+        assert np.array_equal(entry.homogeneous, fresh)
+        assert np.array_equal(placements[2].homogeneous, data.oMi[2].homogeneous)
+        assert np.array_equal(coms[0], data.com[0])
+        seen.append((fresh, data.com[0].copy()))
+    assert not np.array_equal(seen[0][0], seen[1][0])  # (the two states differ)
+    assert not np.array_equal(seen[0][1], seen[1][1])
