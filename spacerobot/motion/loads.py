@@ -223,12 +223,16 @@ class LoadSet:
         return self.wrench_at(data.oMi, t)
 
     def wrench_at(self, oMi: Any, t: float) -> np.ndarray:
-        """:meth:`wrench_origin` from the joint placements ``oMi`` (a ``pin.Data``'s ``oMi``).
+        """:meth:`wrench_origin` from the joint placements ``oMi``, indexed by joint id.
 
-        A caller that evaluates many configurations on one ``pin.Data`` may keep its
-        ``data.oMi`` (the container, whose entries the kinematics overwrite) and save
-        looking it up each time.
+        ``oMi``: a ``pin.Data``'s ``oMi``, or a list of its entries (Pinocchio's entries
+        follow the kinematics computed on that data): a caller that evaluates many
+        configurations on one ``pin.Data`` looks them up once, not at every call.
         """
+        return np.array(self.wrench_values(oMi, t))
+
+    def wrench_values(self, oMi: Any, t: float) -> tuple[float, ...]:
+        """:meth:`wrench_at` as six Python floats ``(F; M)`` [N, N·m] (rows of a batch)."""
         forces, moments = self._forces_moments(t)
         if self._fm_lists is not None:  # constant loads: their lists made once
             fs, ms = self._fm_lists
@@ -241,7 +245,7 @@ class LoadSet:
             if place is not None:  # frame axes -> world axes (then no cached lists)
                 axes = joint.rotation @ place.rotation
                 fs[k], ms[k] = (axes @ forces[k]).tolist(), (axes @ moments[k]).tolist()
-        return np.array(wrench_of_loads(points, fs, ms))
+        return wrench_of_loads(points, fs, ms)
 
     def body_axes(self, k: int) -> np.ndarray | None:
         """Rotation from load ``k``'s frame axes to its joint's axes (body loads), else None."""

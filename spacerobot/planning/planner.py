@@ -701,6 +701,10 @@ def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None)
     return robot.add_point_frame(name, task.frame, task.offset)
 
 
+#: The wrench of a run whose momentum is ignored (or that failed): zero [N, N·m].
+_NO_WRENCH = (0.0,) * 6
+
+
 def _block_rows(rows: np.ndarray) -> tuple[int, slice | np.ndarray]:
     """Where the task ``rows`` of a twist ``[v; ω]`` lie, and their index there.
 
@@ -808,10 +812,11 @@ class _PlanBatch:
         self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
         self._system_shape = (6 + m, nv)
         self._loads = [p.loads for p in planners]
-        # each Data's containers of the CoMs and joint placements (the kinematics overwrite
-        # their entries): looked up once, not per evaluation
+        # each Data's container of the CoMs and its joint placements (live entries: the
+        # kinematics overwrite them; tests/planning/test_planner.py) looked up once, not
+        # per evaluation
         self._coms = [d.com for d in self.datas]
-        self._placements = [d.oMi for d in self.datas]
+        self._placements = [list(d.oMi) for d in self.datas]
         self._dag_coms = [d.com for d in self.dag_datas]
         # per task of _drifting: frame, tracked linear axes (Python ints)
         self._drift_rows = [(fid, lin.tolist()) for fid, lin
@@ -875,11 +880,11 @@ class _PlanBatch:
         k_rows = len(runs)
         stacked = np.empty((k_rows, *self._system_shape))
         com = np.empty((k_rows, 3))
-        wrench = np.zeros((k_rows, 6))
         jac_rows, datas, consider, loads = self._jac_rows, self.datas, self.consider, self._loads
         coms, placements = self._coms, self._placements
         bank = self.load_bank if k_rows > 4 else None  # a few rows: each its own sum (same bits)
         points = np.zeros((k_rows, len(bank.joint_ids), 3)) if bank is not None else None
+        wrenches = [_NO_WRENCH] * k_rows  # (a few rows: their sums here, as Python floats)
         centroidal, jacobians, frame_jacobian = (
             centroidal_map, pin.computeJointJacobians, pin.getFrameJacobian)
         for j, i, t_j, q_j in zip(range(k_rows), runs.tolist(), t.tolist(), q):
@@ -894,7 +899,7 @@ class _PlanBatch:
                 if not consider[i]:
                     continue
                 if bank is None:
-                    wrench[j] = loads[i].wrench_at(placements[i], t_j)
+                    wrenches[j] = loads[i].wrench_values(placements[i], t_j)
                 else:  # the points now; the forces of all rows at once below
                     oMi = placements[i]
                     for n, (jid, p) in enumerate(zip(bank.joint_ids, bank.points)):
@@ -902,6 +907,7 @@ class _PlanBatch:
             except Exception as exc:  # recorded for this run only
                 self.failed.setdefault(i, exc)
                 stacked[j] = np.nan
+        wrench = np.array(wrenches, dtype=float).reshape(k_rows, 6)
         if bank is not None:
             consider = self.consider_rows[runs]
             if consider.all():

@@ -53,13 +53,15 @@ def test_pinocchio_hands_out_live_entries(robot3d: sr.Robot) -> None:
     model = robot3d.model
     data = model.createData()
     coms, placements = data.com, data.oMi
-    entry = placements[model.njoints - 1]
+    entry, entries = placements[model.njoints - 1], list(data.oMi)
     seen = []
     for base in ((0.1, -0.05, 0.02), (0.3, 0.2, -0.1)):
         pin.computeCentroidalMap(model, data, q3d_start(robot3d, base_position=base))
         fresh = data.oMi[model.njoints - 1].homogeneous
         assert np.array_equal(entry.homogeneous, fresh)
         assert np.array_equal(placements[2].homogeneous, data.oMi[2].homogeneous)
+        for j, e in enumerate(entries):
+            assert np.array_equal(e.homogeneous, data.oMi[j].homogeneous)
         assert np.array_equal(coms[0], data.com[0])
         seen.append((fresh, data.com[0].copy()))
     assert not np.array_equal(seen[0][0], seen[1][0])  # (the two states differ)
