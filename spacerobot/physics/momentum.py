@@ -20,6 +20,8 @@ The base columns of ``A_O`` are the paper's ``H_2`` (eq. 26), the joint columns 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pinocchio as pin
 
@@ -28,10 +30,15 @@ from ..integrate.rowwise import cross
 
 def about_com(h: np.ndarray, com: np.ndarray) -> np.ndarray:
     """``[P; L_O] -> [P; L_O − c × P]``: a momentum (or its rate) from the origin to the CoM."""
-    c0, c1, c2 = com.tolist()
-    p0, p1, p2, l0, l1, l2 = h.tolist()
-    return np.array((p0, p1, p2, l0 - (c1 * p2 - c2 * p1), l1 - (c2 * p0 - c0 * p2),
-                     l2 - (c0 * p1 - c1 * p0)))
+    return np.array(about_com_values(h.tolist(), com.tolist()))
+
+
+def about_com_values(h: Sequence[float], com: Sequence[float]) -> tuple[float, ...]:
+    """:func:`about_com` of six and three Python floats, as six Python floats."""
+    c0, c1, c2 = com
+    p0, p1, p2, l0, l1, l2 = h
+    return (p0, p1, p2, l0 - (c1 * p2 - c2 * p1), l1 - (c2 * p0 - c0 * p2),
+            l2 - (c0 * p1 - c1 * p0))
 
 
 def about_origin(h: np.ndarray, com: np.ndarray) -> np.ndarray:

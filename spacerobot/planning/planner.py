@@ -43,6 +43,7 @@ from ..motion.loads import LoadBank, LoadSet
 from ..motion.tasks import EndEffectorTask
 from ..physics.momentum import (
     about_com_rows,
+    about_com_values,
     centroidal_map,
     centroidal_map_rate,
     locked_inertia,
@@ -920,14 +921,20 @@ class _PlanBatch:
               stacked: np.ndarray, com: np.ndarray, xdot: np.ndarray) -> np.ndarray:
         """Planned velocities of the rows (:meth:`Planner.velocity`, batched)."""
         first = self.first
-        h_g = about_com_rows(h, com)  # the centroidal map's rows need [P; L_G]
-        if first.square:
-            v, bad = solve_rows(stacked, np.concatenate([h_g, xdot], axis=1))
+        if first.square:  # [h_G; ẋ]: the centroidal map's rows need [P; L_G]
+            if len(h) <= 4:  # a few rows: Python floats (about_com's), one array
+                rhs = np.array([about_com_values(h_j, c_j) + tuple(x_j) for h_j, c_j, x_j
+                                in zip(h.tolist(), com.tolist(), xdot.tolist())])
+            else:
+                rhs = np.concatenate([about_com_rows(h, com), xdot], axis=1)
+            h_g = rhs[:, :6]
+            v, bad = solve_rows(stacked, rhs)
             if bad is not None and bad.any():  # the planner's own solve reports them
                 rows = np.flatnonzero(bad)
                 v[rows] = self._per_row(runs[rows], q[rows], h[rows], t[rows], stacked[rows],
                                         h_g[rows], xdot[rows])
             return v
+        h_g = about_com_rows(h, com)
         # least squares: row by row through the planner's own solve. Its accelerations are
         # differences of velocities over 1e-5 s, which turn the last bits of another
         # LAPACK's SVD into 1e-9 (see tests/integrate/test_batched_runs.py): the same calls,
