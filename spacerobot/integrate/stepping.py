@@ -462,8 +462,9 @@ class PiecewiseCubic:
         self._starts = starts.tolist()
         #: Jumps between splines (:meth:`Nodes.jumps`): ``(t_before, t_after, change)``.
         self.jumps: list[tuple[float, float, np.ndarray]] = []
-        #: The values at the nodes it was made through (M, d), when kept (the plan's torques).
-        self.node_values: np.ndarray | None = None
+        #: The knots it was made through, when kept (the plan's torques): times (K,) [s],
+        #: values (K, d) and the joint rates there (K, nj), for the executability check.
+        self.node_values: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def through(cls, nodes: Nodes | Knots, values: np.ndarray, jumps: Sequence[int] = ()

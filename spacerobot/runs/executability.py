@@ -1,7 +1,7 @@
 """Whether a plan is executable: its torques and joint rates against the actuator limits.
 
 :func:`executability` checks the planned torques ``tau`` and joint rates on the output grid
-and at the plan's nodes (its internal steps, where the torques were computed) against the
+and at the plan's nodes and its knots inside the steps (where the torques were computed) against the
 joints' effort and velocity limits (:func:`spacerobot.physics.limits.joint_limits`: given
 in ``[limits]``, else the URDF's) before any replay; the result goes to
 ``meta["executability"]``, the summary and the batch metrics ``executable`` and

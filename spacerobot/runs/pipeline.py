@@ -409,8 +409,8 @@ class RunSetup:
         limits = self.limits or joint_limits(self.robot, self.scenario.limits,
                                              _source(self.scenario))
         nodes = None
-        if torque is not None and torque.node_values is not None and plan.nodes is not None:
-            nodes = (plan.nodes.t, torque.node_values, plan.nodes.v[:, 6:])
+        if torque is not None and torque.node_values is not None:
+            nodes = torque.node_values  # the nodes' and knots' times, torques and rates
         result.meta["executability"] = executability(
             limits, self.robot.joint_names, plan.t, tau, plan.v[:, 6:], nodes)
         if control is not None:
@@ -946,8 +946,9 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
 
     With internal steps, RNEA at the plan's nodes and its knots inside the steps
     (:class:`~spacerobot.planning.planner.Midpoints`, none in the step of a torque jump)
-    and cubic splines through them (returned, for the replay; ``node_values`` are the
-    nodes' torques); with fixed steps, RNEA on the grid (no splines: the replay
+    and cubic splines through them (returned, for the replay; their ``node_values`` are
+    the times, torques and joint rates of those knots, for the executability check); with
+    fixed steps, RNEA on the grid (no splines: the replay
     interpolates the samples).
     """
     nodes = plan.nodes
@@ -967,7 +968,14 @@ def torques(robot: Robot, loads: LoadSet, plan: Plan, tol: float | None,
     tau_spline = nodes.spline(tau_n, jumps, tau_extra)
     tau_spline.jumps = [(float(nodes.t[i]), float(nodes.t[i + 1]), tau_n[i + 1] - tau_n[i])
                         for i in jumps]
-    tau_spline.node_values = tau_n  # (executability at the nodes)
+    # (executability at the nodes and the knots inside the steps: a peak between nodes)
+    knots_t, knots_tau, knots_rate = [nodes.t], [tau_n], [nodes.v[:, 6:]]
+    if tau_extra is not None:
+        knots_t.append(tau_extra[1])
+        knots_tau.append(tau_extra[2])
+        knots_rate.append(mid.v[keep][:, 6:])
+    tau_spline.node_values = (np.concatenate(knots_t), np.concatenate(knots_tau),
+                              np.concatenate(knots_rate))
     residual_spline = nodes.spline(residual_n, jumps, residual_extra)
     return tau_spline(plan.t), residual_spline(plan.t), tau_spline
 

@@ -502,6 +502,37 @@ def test_a_torque_peak_between_samples_is_not_executable():
         format_summary({"considered": result})
 
 
+def test_a_torque_peak_at_a_knot_inside_a_step_is_not_executable():
+    """The torques at the plan's knots inside its steps are checked too: a limit that the
+    samples and the nodes pass but a knot does not is flagged there, at that knot."""
+    from spacerobot.runs.pipeline import prepare, torques
+
+    data = _paper3(dt=0.1, duration=3.0)
+    setup = prepare(scenario_from_dict(data))
+    sc = setup.scenario
+    plan = setup.planner.plan(setup.q0, sc.initial.momentum, sc.duration, sc.dt,
+                              tol=setup.plan_tol, max_step=sc.internal_max_step)
+    tau, _, spline = torques(setup.robot, setup.loads, plan, setup.replay_tol)
+    t, values, rates = spline.node_values
+    m = len(plan.nodes.t)
+    assert len(t) > m and np.array_equal(t[:m], plan.nodes.t)
+    np.testing.assert_allclose(spline(t[m:]), values[m:], rtol=0, atol=1e-12)
+    # a joint whose largest |torque| is at a knot: the limit just below it
+    knot = np.abs(values[m:]).max(axis=0)
+    others = np.maximum(np.abs(values[:m]).max(axis=0), np.abs(tau).max(axis=0))
+    j = int(np.argmax(knot / others))
+    assert knot[j] > others[j]
+    limit = 0.5 * (knot[j] + others[j])
+    effort = [1e3] * 4
+    effort[j] = limit
+    result = sr.run(scenario_from_dict(_paper3(dt=0.1, duration=3.0,
+                                               limits={"effort": effort})))
+    (v,) = result.meta["executability"]["violations"]
+    k = m + int(np.argmax(np.abs(values[m:, j])))
+    assert (v["kind"], v["at"], v["limit"]) == ("effort", "node", limit)
+    assert v["time"] == t[k] and v["value"] == values[k, j]
+
+
 def test_executability_takes_nodes_in_time_order():
     from spacerobot.physics.limits import JointLimits
     from spacerobot.runs.executability import executability
