@@ -693,12 +693,18 @@ def check_conditioning(scenario: Scenario, result: Result) -> None:
 
 #: How many times a run that misses its tolerance is re-run with smaller steps.
 REFINEMENTS = 3
+#: A refinement that left the miss above this share of the last one's did not help: no
+#: more (a miss that does not shrink with the steps is not theirs). Short of the
+#: asymptotic rate the miss can shrink slowly: the 3-D test robot's missed by 2.19x at
+#: ``max_step`` 0.02 s, 1.29x at 0.01 s and met it at 0.005 s.
+HELPED = 0.8
 
 
 def refined_step(scenario: Scenario, result: Result) -> float | None:
     """A smaller ``max_step`` [s] for a run of ``scenario`` that missed its tolerance.
 
-    ``None`` if it was kept, if the user gave the ``max_step`` (it is kept), if the torques
+    ``None`` if it was kept, if the user gave the ``max_step`` (it is kept), if the last
+    refinement did not shrink the miss below :data:`HELPED` of the one before, if the torques
     jump where no breakpoint is known (the miss is the jump's: smaller steps do not cure
     it), or if the smaller step would need more than ``max_steps`` steps. The error
     of the torques between the plan's nodes falls as about the cube of the step or faster,
@@ -710,7 +716,7 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
             or scenario.tolerance is None:
         return None
     ratio = acc["exceeded_by"]
-    if acc.get("refined_from") is not None and not ratio < 0.5 * acc["last_exceeded_by"]:
+    if acc.get("refined_from") is not None and not ratio < HELPED * acc["last_exceeded_by"]:
         return None  # smaller steps did not help (e.g. a load that jumps unannounced)
     if (result.meta.get("diagnostics") or {}).get("tau_jumps"):
         return None  # the miss is the unannounced jump's (its warning says so), not the steps

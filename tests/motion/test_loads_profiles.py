@@ -411,7 +411,8 @@ def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
         splines.append(torques(robot, setup.loads, plan, setup.replay_tol)[2])
     fine = plans[1].nodes
     starts = fine.step  # (at a breakpoint, the value after it)
-    miss = np.abs(splines[0](fine.t_eval[starts]) - splines[1].node_values[starts]).max()
+    fine_tau = splines[1].node_values[1][:len(fine.t)]  # (the nodes' torques come first)
+    miss = np.abs(splines[0](fine.t_eval[starts]) - fine_tau[starts]).max()
     print(f"torque spline miss against the 0.5 ms plan: {miss:.3g} N·m "
           f"({plans[0].midpoints.halved} knots from halving)")
     assert plans[0].midpoints.halved > 0

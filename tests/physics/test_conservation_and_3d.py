@@ -207,6 +207,11 @@ def test_3d_plan_considered_tracks_pose_and_momentum(runs_3d: dict) -> None:
     assert len(t) == int(round(T_PLAN / DT)) + 1
     assert np.allclose(np.diff(t), DT)
 
+    # the tolerance we print is kept (with the default steps refined as far as needed)
+    accuracy = result.meta["accuracy"]
+    assert accuracy["status"] == "met", accuracy
+    assert accuracy["replay_error"] <= accuracy["tolerance"]
+
     # dynamic consistency: no thruster wrench needed
     residual = np.abs(a["base_residual"]).max()
     assert residual < RESIDUAL_TOL
