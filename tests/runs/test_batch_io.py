@@ -596,8 +596,13 @@ def test_ctrl_c_during_batch_with_two_workers_is_one_line(tmp_path):
 
 def test_ctrl_c_during_run_exits_130_without_traceback(tmp_path):
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "spacerobot", "run", "paper-3", "--dt",
-                             "0.0005", "--out", str(out)], env=ENV, stdout=subprocess.PIPE,
+    # paper-3 at a tight tolerance (about 6 000 plan steps, many seconds): the run is
+    # still going when the signal comes (at dt = 0.5 ms alone it once ended before)
+    scenario = tmp_path / "slow.toml"
+    scenario.write_text((SCENARIO_DIR / "paper-3.toml").read_text(encoding="utf-8")
+                        + "\n[planner]\ntolerance = 1e-11\n", encoding="utf-8")
+    proc = subprocess.Popen([sys.executable, "-m", "spacerobot", "run", str(scenario),
+                             "--out", str(out)], env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         process = psutil.Process(proc.pid)
@@ -605,6 +610,7 @@ def test_ctrl_c_during_run_exits_130_without_traceback(tmp_path):
         while process.cpu_times().user < 1.5 and proc.poll() is None:  # imports done
             assert time.monotonic() < deadline, "timed out waiting for the run"
             time.sleep(0.02)
+        assert proc.poll() is None, "the run ended before it could be interrupted"
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     finally:
