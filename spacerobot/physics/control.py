@@ -302,8 +302,10 @@ class TaskSpace(JointPD):
         self.tasks = [(fid, np.asarray(r), traj, bool((np.asarray(r) >= 3).any()))
                       for fid, r, traj in zip(frame_ids, rows, trajectories)]
         self.kp_task, self.kd_task = float(kp), float(kd)
-        self.plan_acceleration = (None if accelerations is None
-                                  else PiecewiseCubic.from_samples(t, accelerations))
+        # the spline of the plan's accelerations, made when a redundant system first needs
+        # it (a square one never does; its construction costs ~0.1 s on 5 001 samples)
+        self._plan_samples = None if accelerations is None else (t, accelerations)
+        self._plan_acceleration: PiecewiseCubic | None = None
         # with a rate, the references at the ticks (sampled at once; the feedback is
         # computed there): tick time [s] -> its row
         ticks = (0.0, *self.breakpoints()) if rate_hz is not None else ()
@@ -368,10 +370,12 @@ class TaskSpace(JointPD):
         b[:6] = -h[:6]
         if a.shape[0] == nv:
             vdot = _solve(a, b)
-        elif self.plan_acceleration is None:
+        elif self._plan_samples is None:
             vdot = np.linalg.lstsq(a, b, rcond=None)[0]
         else:  # about the plan's acceleration: its null-space part stays
-            a_ref = self.plan_acceleration.at(t)
+            if self._plan_acceleration is None:
+                self._plan_acceleration = PiecewiseCubic.from_samples(*self._plan_samples)
+            a_ref = self._plan_acceleration.at(t)
             vdot = a_ref + np.linalg.lstsq(a, b - a @ a_ref, rcond=None)[0]
         return m[6:] @ vdot + h[6:] - tau_ff
 
