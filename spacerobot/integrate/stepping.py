@@ -1089,8 +1089,7 @@ def integrate_runs(
         acc = all_rows if every else np.flatnonzero(accept_l)
         if every:  # every row: the same without fancy indexing
             if doubling:
-                store.set_last("sigma", runs, sig_a)
-                store.set_last("k_end", runs, k_a)
+                store.set_steps(runs, sig_a, k_a)
                 push(all_rows, t_mid, t_mid, q_a, y_a, v_a, f_a, False, "end", all_rows)
             store.set_steps(runs, sigma, k5)
             # (rebound, never changed in place: the nodes keep views of these rows)
@@ -1103,8 +1102,7 @@ def integrate_runs(
         elif len(acc):
             ids_acc = runs[acc]
             if doubling:  # the node between the half steps
-                store.set_last("sigma", ids_acc, sig_a[acc])
-                store.set_last("k_end", ids_acc, k_a[acc])
+                store.set_steps(ids_acc, sig_a[acc], k_a[acc])
                 push(acc, t_mid[acc], t_mid[acc], q_a[acc], y_a[acc], v_a[acc], f_a[acc],
                      False, "end", all_rows[acc])
             store.set_steps(ids_acc, sigma[acc], k5[acc])

@@ -1309,9 +1309,10 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
         tol, dt, max_step if max_step is not None else duration,
         [p.breakpoints() for p in planners], failed, batch.on_nodes, what="plan",
         prefetch=batch.prefetch, progress=progress, max_steps=max_steps, deadline=deadline)
+    node_a = {i: np.array(batch.accelerations[i]) for i, node in enumerate(nodes)
+              if node is not None and i not in failed}  # (the nodes' accelerations)
     mids = {} if tol is None else batch.midpoints(
-        {i: (node, np.array(batch.accelerations[i])) for i, node in enumerate(nodes)
-         if node is not None and i not in failed}, duration)
+        {i: (nodes[i], a) for i, a in node_a.items()}, duration)
     out: list[Plan | BaseException] = []
     for i, (p, node) in enumerate(zip(planners, nodes)):
         error = failed.get(i)
@@ -1328,8 +1329,7 @@ def plan_many(planners: Sequence[Planner], q0: Sequence[np.ndarray],
             out.append(error if error is not None else NonFiniteError("plan failed"))
             continue
         try:
-            out.append(p.finish(node, np.array(batch.accelerations[i]), grids[i], dense,
-                                mids.get(i)))
+            out.append(p.finish(node, node_a[i], grids[i], dense, mids.get(i)))
         except Exception as exc:
             out.append(exc)
     return out
