@@ -32,25 +32,34 @@ def robot() -> sr.Robot:
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_internal_steps_agree_with_fixed_steps(robot: sr.Robot, name: str,
                                                paper_runs_1ms) -> None:
-    """Default (adaptive, dense output) vs fixed 1 ms steps: within the tolerance."""
+    """Default (adaptive, dense output) vs fixed 2 ms steps: within the tolerance.
+
+    The reference takes one RKMK4 step per output sample of its own 2 ms grid, compared
+    with every second sample of the adaptive run's 1 ms grid (the same times). Its own
+    error is ~5e-11 m at 2 ms (~3e-12 m at 1 ms, twice the CPU): still asserted below
+    1e-10 m, 200x below the tolerance the comparison is about.
+    """
     scenario = load_scenario(name)
     # the default run is sr.run(name, "considered", dt=1e-3): computed once for this test
     # and runs/test_paper_scenarios.py (tests/conftest.py)
     assert (scenario.momentum, scenario.dt) == ("considered", 1e-3)
     adaptive = paper_runs_1ms[name, "considered"]
-    fixed = sr.run(replace(scenario, tolerance=None), robot=robot)
+    fixed = sr.run(replace(scenario, tolerance=None).with_options(dt=2e-3), robot=robot)
+    same = slice(None, None, 2)  # the adaptive run's samples at the fixed run's times
+    np.testing.assert_allclose(adaptive.t[same], fixed.t, rtol=0, atol=1e-12)
     tol = DEFAULT_TOLERANCE
     assert scenario.tolerance == tol
     for key in ("ee_simulated", "ee_planned"):
-        diff = np.abs(adaptive.arrays[key] - fixed.arrays[key])[..., :2].max()
+        diff = np.abs(adaptive.arrays[key][same] - fixed.arrays[key])[..., :2].max()
         assert diff < tol, f"{key}: {diff:.3g} m"
     # the fixed path is the accurate one here: the difference is the adaptive error
     assert np.abs(fixed.ee_simulated - fixed.ee_desired)[..., :2].max() < 1e-10
     # torques (splines through the nodes) and the momentum of the plan agree too
     tau_scale = np.abs(fixed.arrays["tau"]).max()
-    assert np.abs(adaptive.arrays["tau"] - fixed.arrays["tau"]).max() < 1e-6 * tau_scale
+    assert np.abs(adaptive.arrays["tau"][same] - fixed.arrays["tau"]).max() < 1e-6 * tau_scale
     h_scale = max(np.abs(fixed.arrays["momentum"]).max(), 1.0)
-    assert np.abs(adaptive.arrays["momentum"] - fixed.arrays["momentum"]).max() < 1e-8 * h_scale
+    assert np.abs(adaptive.arrays["momentum"][same]
+                  - fixed.arrays["momentum"]).max() < 1e-8 * h_scale
 
 
 def test_internal_steps_do_not_follow_the_output_grid(robot: sr.Robot) -> None:
@@ -80,13 +89,14 @@ def test_tolerance_bounds_the_replay_error(robot: sr.Robot, tol: float) -> None:
 def test_batched_runs_equal_single_runs() -> None:
     """Runs sharing a RunCache (one robot, one IK) give the single runs' results."""
     # the first 2.5 s of the 5 s motion: the cache shares the set-up (robot, start) only,
-    # which does not depend on the length of the runs (half the CPU time)
+    # which does not depend on the length of the runs (half the CPU time); three runs (both
+    # modes, three load scales) share it as six did (the runs advanced together, all
+    # combinations: integrate/test_batched_runs.py)
     base = replace(load_scenario("paper-2").with_options(dt=0.01), duration=2.5)
     scenarios = []
-    for scale in (0.0, 1.0, 2.0):
+    for scale, mode in ((0.0, "ignored"), (1.0, "considered"), (2.0, "ignored")):
         loads = [replace(load, force=scale * np.asarray(load.force)) for load in base.loads]
-        for mode in ("ignored", "considered"):
-            scenarios.append(replace(base, loads=loads, momentum=mode))
+        scenarios.append(replace(base, loads=loads, momentum=mode))
     cache = RunCache()
     batched = [sr.run(s, cache=cache) for s in scenarios]
     assert len(cache._robots) == 1 and len(cache._starts) == 1
@@ -127,14 +137,18 @@ def test_segments_split_at_breakpoints_inside() -> None:
 
 
 def test_dense_configurations_match_a_fine_fixed_integration(robot: sr.Robot) -> None:
-    """Quintic Hermite in the chart of each step vs a 0.5 ms fixed-step replay (free motion)."""
+    """Quintic Hermite in the chart of each step vs a 0.5 ms fixed-step replay (free motion).
+
+    (1 s: 20 steps of at most 0.05 s, each with its dense output checked at 5 samples; 2 s
+    gave 40 steps for twice the CPU.)
+    """
     rng = np.random.default_rng(7)
     q0 = robot.configuration(joints=[0.4, -0.9, -0.6, 1.1])
     v0 = 0.5 * rng.normal(size=robot.nv)
     loads = sr.LoadSet(robot, [])
-    t = np.arange(401) * 5e-3  # 2 s
+    t = np.arange(201) * 5e-3  # 1 s
     dense = sr.replay(robot, loads, t, q0, v0, tol=1e-9, max_step=0.05)
-    t_fine = np.arange(4001) * 5e-4
+    t_fine = np.arange(2001) * 5e-4
     ref = sr.replay(robot, loads, t_fine, q0, v0)
     for k in range(0, len(t), 7):
         dq = pin.difference(robot.model, ref.q[10 * k], dense.q[k])
@@ -178,8 +192,9 @@ def test_collapsing_steps_report_the_singular_arm(robot: sr.Robot) -> None:
 
     The error-controlled plan shrinks its steps as the joint rates blow up, down to its
     floor, and goes on until the condition number passes its limit: a one-line
-    SingularityError at that time (the fixed-step plan stops there too, by drift; in 2 ms
-    steps, 9.6 s CPU, at t = 9.4020 s as in 1 ms steps, 21 s CPU).
+    SingularityError at that time (the fixed-step plan stops there too, by drift, at a
+    sample of its own grid: at t = 9.404 s in 4 ms steps, 3.3 s CPU; at 9.4020 s in 2 ms
+    steps, 7 s CPU, as in 1 ms steps, 21 s CPU).
     """
     scenario = replace(load_scenario("paper-3"), duration=10.0)
     with pytest.raises(sr.SingularityError) as info:
@@ -188,7 +203,7 @@ def test_collapsing_steps_report_the_singular_arm(robot: sr.Robot) -> None:
     assert (exc.task, exc.arm) == ("arm2_ee", "arm2") and 9.3 < exc.time < 9.5
     assert "condition number" in str(exc) and "\n" not in str(exc)
     with pytest.raises(sr.SingularityError) as fixed:
-        sr.run(replace(scenario, tolerance=None).with_options(dt=0.002), robot=robot)
+        sr.run(replace(scenario, tolerance=None).with_options(dt=0.004), robot=robot)
     assert abs(fixed.value.time - exc.time) < 0.01
 
 
@@ -199,7 +214,9 @@ def test_a_jump_the_breakpoints_do_not_know_is_stepped_over(robot: sr.Robot) -> 
     instead of stopping; the run tracks (measured 1.4e-5 m; with the edge reported as a
     breakpoint it would be ~1e-8 m, with fixed 1 ms steps 2.9e-6 m).
     """
-    scenario = load_scenario("paper-1")
+    # the first 2.5 s of paper-1 hold the jump and 1.3 s after it (the run's cost is in
+    # the tiny steps at the jump and the motion's length, not in its output grid)
+    scenario = replace(load_scenario("paper-1"), duration=2.5)
 
     def jump(t: float) -> np.ndarray:
         return np.array([1.0, 0.6, 0.0]) if t < 1.234 else np.array([0.2, 0.6, 0.0])

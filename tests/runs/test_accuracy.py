@@ -97,7 +97,9 @@ def _achieved(result: sr.Result, reach: float) -> tuple[float, float]:
 
 
 def test_a_redundant_pose_task_keeps_its_tolerance(panda: Path) -> None:
-    scenario = _pose_line(panda, SEED)
+    # (1 s of the motion: the default step misses as on the 4 s one, by ~1.6x, and is
+    # refined; a quarter of the CPU)
+    scenario = _pose_line(panda, SEED, duration=1.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error", sr.SpaceRobotWarning)  # no accuracy warning
         result = sr.run(scenario)
@@ -113,9 +115,13 @@ def test_a_redundant_pose_task_keeps_its_tolerance(panda: Path) -> None:
 
 
 def test_twenty_random_starts_keep_the_tolerance(panda: Path) -> None:
+    """Every start meets the tolerance at max_step 0.01 s, where the refinement of the
+    default 0.02 s goes first (see the test above): these starts miss at 0.02 s (by
+    1.5-1.7x) and their refined runs are these runs, bit for bit (measured), which are made
+    here at once (half the CPU: no first pass at 0.02 s to throw away)."""
     rng = np.random.default_rng(7)
     seeds = [SEED + rng.normal(0.0, 0.15, 7) for _ in range(20)]
-    scenarios = [_pose_line(panda, s, duration=1.0, dt=0.05) for s in seeds]
+    scenarios = [_pose_line(panda, s, duration=1.0, dt=0.05, max_step=0.01) for s in seeds]
     results = run_many(scenarios, outputs="all")
     for seed, result in zip(seeds, results):
         assert isinstance(result, sr.Result), (seed, result)
@@ -140,7 +146,9 @@ def test_the_shipped_redundant_scenarios_keep_the_tolerance(name: str) -> None:
 
 def test_a_fixed_max_step_that_misses_warns_flags_or_stops(panda: Path, tmp_path: Path,
                                                          capfd) -> None:
-    scenario = _pose_line(panda, SEED, max_step=0.02)  # the user's step: kept
+    # the user's step: kept. (1 s of the motion: it misses at 0.02 s as the 4 s one does, by
+    # ~1.6x, in a quarter of the CPU; it runs three times here: alone, strict, in the CLI)
+    scenario = _pose_line(panda, SEED, duration=1.0, dt=0.05, max_step=0.02)
     with pytest.warns(sr.SpaceRobotWarning, match=r"accuracy exceeded by [0-9.]+x: plan "
                       r"deviation .* replay error .* vs\. tolerance 2e-08 m"):
         result = sr.run(scenario)
