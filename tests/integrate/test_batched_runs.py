@@ -92,9 +92,9 @@ def test_batched_fixed_steps_equal_single_runs() -> None:
 
 def test_batched_redundant_arms_with_posture_equal_single_runs() -> None:
     """Two 7-DOF arms, 6-D tasks (least squares, finite-difference accelerations); the first
-    2 s of dual-panda."""
+    1.5 s of dual-panda (its breakpoint at 1 s inside: two segments)."""
     base = load_scenario("dual-panda")
-    base = replace(base, redundancy=sr.Posture(gain=2.0), duration=2.0)
+    base = replace(base, redundancy=sr.Posture(gain=2.0), duration=1.5)
     scenarios = [_scaled(base, s) for s in (0.0, 1.0, 3.0)]
     for scenario, result in zip(scenarios, run_many(scenarios, outputs="summary")):
         _assert_same(_single(scenario, "summary"), result)
@@ -321,7 +321,8 @@ def test_runs_are_grouped_by_trajectory_class_and_posture_table() -> None:
     runs = [base, *moved]
     for scenario, result in zip(runs, run_many(runs)):
         _assert_same(_single(scenario, "summary"), result)
-    panda = replace(load_scenario("dual-panda").with_options(dt=0.02), duration=2.0)
+    # (1.5 s: the posture's table groups the same on any length; a breakpoint at 1 s inside)
+    panda = replace(load_scenario("dual-panda").with_options(dt=0.02), duration=1.5)
     rest = replace(panda, redundancy=sr.Posture(gain=1.0, joints=[0.1] * 14))
     for scenario, result in zip((rest, _scaled(rest, 2.0)),
                                 run_many([rest, _scaled(rest, 2.0)])):

@@ -384,14 +384,15 @@ def _ramped_steps() -> list:
 
 
 def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
-    """The planned torques between the nodes, against a plan of 0.5 ms steps (a second route).
+    """The planned torques between the nodes, against a plan of 1 ms steps (a second route).
 
     A ramped step on the hand (t_rise 0.05 s from t = 0.713 s): the torque's slope changes
     from −1.9 to −2.8 N·m/s within 5 ms, with the plan's nodes 1.8 ms apart. A spline
     through the nodes alone missed the fine plan's torques by 2.4e-6 N·m (and its replay
     the tolerance 2e-8 m by 2.75x, refinement or not); with every step's midpoint a knot
     1.6e-7 N·m; with the pieces that still miss halved, 5.8e-9 N·m (28 knots more; halving
-    those again changes nothing).
+    those again changes nothing). The fine plan's nodes, 1 ms apart, fall between the
+    plan's (the same miss, 5.81e-9 N·m, as against 0.5 ms steps, for 60 % of the CPU).
     """
     from spacerobot.runs.pipeline import prepare, torques
 
@@ -401,7 +402,7 @@ def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
     scenario, _, _ = _tumbling_scenario(robot, path, _ramped_steps())
     scenario.dt = 0.02
     splines, plans = [], []
-    for max_step in (None, 5e-4):
+    for max_step in (None, 1e-3):
         setup = prepare(scenario if max_step is None
                         else replace(scenario, max_step=max_step), robot=robot)
         plan = setup.planner.plan(setup.q0, scenario.initial.momentum, scenario.duration,
@@ -413,7 +414,7 @@ def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
     starts = fine.step  # (at a breakpoint, the value after it)
     fine_tau = splines[1].node_values[1][:len(fine.t)]  # (the nodes' torques come first)
     miss = np.abs(splines[0](fine.t_eval[starts]) - fine_tau[starts]).max()
-    print(f"torque spline miss against the 0.5 ms plan: {miss:.3g} N·m "
+    print(f"torque spline miss against the 1 ms plan: {miss:.3g} N·m "
           f"({plans[0].midpoints.halved} knots from halving)")
     assert plans[0].midpoints.halved > 0
     assert miss < 2e-8

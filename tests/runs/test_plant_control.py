@@ -277,7 +277,8 @@ def test_saturation_never_exceeds_the_limit_and_costs_tracking(tmp_path):
 
 # -- studies over the new keys ------------------------------------------------------------------
 def test_a_study_axis_over_a_replay_key():
-    base = scenario_from_dict(_paper3(dt=0.01, planner={"max_step": 0.02}, limits={
+    # (the first 2.5 s of paper-3: the sweep's values reach the runs on any length)
+    base = scenario_from_dict(_paper3(dt=0.01, duration=2.5, planner={"max_step": 0.02}, limits={
         "effort": 100.0}, replay={"loads": [{"name": "satellite", "scale": 1.0}]}))
     study = study_from_dict({"base": base, "grid": {
         "replay.loads[satellite].scale": [1.0, 1.1], "limits.effort": [100.0, 0.1]}})
@@ -353,9 +354,10 @@ def test_noise_needs_a_rate():
 def test_task_space_end_effector_errors_follow_the_second_order_law():
     """A start error of the joints; continuous resolved acceleration on an exact model: every
     tracked axis of both end-effectors follows e'' + kd e' + kp e = 0 (e'(0) = 0: paper-3
-    starts at rest)."""
+    starts at rest). (The first 2.5 s of paper-3: the error decays to e^-3.75 = 2 % of its
+    start by then, the law is checked at every sample of the decay.)"""
     kp, zeta = 25.0, 0.3
-    result = sr.run(scenario_from_dict(_paper3(replay={
+    result = sr.run(scenario_from_dict(_paper3(duration=2.5, replay={
         "start": {"joints": [0.01, 0.0, 0.0, -0.01]},
         "controller": {"type": "task-space", "kp": kp, "kd": 2 * zeta * np.sqrt(kp)}})),
         outputs="summary")
@@ -390,9 +392,10 @@ def _dual_panda(**tables) -> dict:
 
 def test_task_space_on_full_poses_without_mismatch_is_the_open_loop_replay():
     """Redundant arms (6 rows for 7 joints): solved about the plan's acceleration, the
-    feedback is the plan's own interpolation error between its nodes."""
-    open_loop = sr.run(scenario_from_dict(_dual_panda()), outputs="summary")
-    result = sr.run(scenario_from_dict(_dual_panda(replay={"controller": {
+    feedback is the plan's own interpolation error between its nodes. (The first 2 s of
+    dual-panda: its breakpoint at 1 s inside; half the CPU of the 4 s.)"""
+    open_loop = sr.run(scenario_from_dict(_dual_panda(duration=2.0)), outputs="summary")
+    result = sr.run(scenario_from_dict(_dual_panda(duration=2.0, replay={"controller": {
         "type": "task-space", "kp": 10.0, "kd": 2.0}})), outputs="summary")
     # measured 6.5e-9 N·m (2.9e-7 before the knots inside the plan's steps: between its
     # nodes its splined accelerations missed the task accelerations by ~1.6e-8 m/s²); the
@@ -474,11 +477,11 @@ def test_task_space_refuses_a_part_of_the_rotational_axes_in_one_line(tmp_path, 
 # -- executability between the output samples -------------------------------------------------
 def test_a_torque_peak_between_samples_is_not_executable():
     """A 40 ms push on a hand between samples 0.1 s apart: the torques at the plan's nodes
-    pass the limit, the samples do not."""
+    pass the limit, the samples do not. (The first 2.5 s of paper-3 hold the push.)"""
     limit, j = 0.5, 1  # arm1_joint2 [N·m]
     effort = [100.0] * 4
     effort[j] = limit
-    data = _paper3(dt=0.1, limits={"effort": effort})
+    data = _paper3(dt=0.1, duration=2.5, limits={"effort": effort})
     data["loads"].append({"name": "push", "frame": "arm1_ee", "force": {
         "type": "pulse", "value": [3.0, 0.0, 0.0], "t_start": 2.02, "t_end": 2.06}})
     result = sr.run(scenario_from_dict(data))
@@ -564,9 +567,15 @@ def test_executability_takes_nodes_in_time_order():
 TIGHT = (2e-9, 2e-10)  # [m] planner tolerances
 
 
+#: The first 2.5 s of paper-3 for the runs at these tolerances (their cost is in the steps
+#: the tight tolerances take over the motion's length; the claims hold on any length).
+TIGHT_DURATION = 2.5
+
+
 @pytest.fixture(scope="module")
 def open_loops() -> dict[float, sr.Result]:
-    return {tol: sr.run(scenario_from_dict(_paper3(planner={"tolerance": tol})),
+    return {tol: sr.run(scenario_from_dict(_paper3(duration=TIGHT_DURATION,
+                                                   planner={"tolerance": tol})),
                         outputs="summary") for tol in TIGHT}
 
 
@@ -577,13 +586,16 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
     Joint PD sees the replay's state error against the plan; computed torque and task space
     see, whatever their gains, the model's torque at the plan's state minus the planned
     torques' splines between the plan's nodes (and task space the plan's own deviation from
-    its task). All shrink with the tolerance (measured from 2e-9 to 2e-10 m: 2.3e-11 ->
-    1.4e-12, 1.9e-11 -> 1.2e-12, 2.8e-11 -> 1.1e-12 N·m); at 2e-10 m every controller stays
-    below 1e-9 N·m and on the open-loop replay's trajectory.
+    its task). All shrink with the tolerance (measured from 2e-9 to 2e-10 m on the first
+    2.5 s of paper-3: 1.1e-10 -> 5.9e-12, 9.0e-11 -> 5.0e-12, 2.5e-11 -> 1.4e-12 N·m; on
+    all 5 s: 2.3e-11 -> 1.4e-12, 1.9e-11 -> 1.2e-12, 2.8e-11 -> 1.1e-12 N·m, 2.7x the CPU);
+    at 2e-10 m every controller stays below 1e-9 N·m and on the open-loop replay's
+    trajectory.
     """
     peaks = {}
     for tol in TIGHT:
-        result = sr.run(scenario_from_dict(_paper3(planner={"tolerance": tol}, replay={
+        result = sr.run(scenario_from_dict(_paper3(duration=TIGHT_DURATION,
+                                                   planner={"tolerance": tol}, replay={
             "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
             outputs="summary")
         peaks[tol] = float(np.abs(result.arrays["tau_feedback"]).max())
@@ -593,14 +605,9 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
     assert peaks[2e-9] > 5.0 * peaks[2e-10], peaks
 
 
-@pytest.fixture(scope="module")
-def open_loop_default() -> sr.Result:
-    return sr.run(scenario_from_dict(_paper3()), outputs="summary")
-
-
 @pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
 def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance(
-        kind, open_loop_default):
+        kind, paper3):
     """Zero mismatch, no noise, 100 Hz, kp 10, kd 2, tolerance 2e-8 m: feedback ≤ 1e-9 N·m.
 
     With knots inside the plan's steps (its state at their midpoints, and halves where the
@@ -616,5 +623,5 @@ def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance
     peak = float(np.abs(result.arrays["tau_feedback"]).max())
     print(f"{kind}: zero-mismatch feedback {peak:.3g} N·m")
     assert peak <= 1e-9
-    np.testing.assert_allclose(result.arrays["q_simulated"],
-                               open_loop_default.arrays["q_simulated"], rtol=0, atol=2e-8)
+    np.testing.assert_allclose(result.arrays["q_simulated"],  # (the open-loop replay)
+                               paper3.arrays["q_simulated"], rtol=0, atol=2e-8)
