@@ -33,9 +33,18 @@ def _condition(robot: sr.Robot, q: np.ndarray, frames: list[str], rows: list[lis
 
 
 @pytest.fixture(scope="module")
-def paper3() -> tuple[sr.Scenario, sr.Result]:
+def paper3_warned() -> tuple[sr.Scenario, sr.Result, list[warnings.WarningMessage]]:
+    """paper-3 at dt = 10 ms, with the warnings of its run (read only)."""
     scenario = sr.load_scenario("paper-3").with_options(dt=0.01)
-    return scenario, sr.run(scenario)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = sr.run(scenario)
+    return scenario, result, caught
+
+
+@pytest.fixture(scope="module")
+def paper3(paper3_warned) -> tuple[sr.Scenario, sr.Result]:
+    return paper3_warned[:2]
 
 
 def test_the_figures_match_the_arrays_and_an_independent_svd(paper3) -> None:
@@ -61,12 +70,11 @@ def test_the_figures_match_the_arrays_and_an_independent_svd(paper3) -> None:
     assert "peak |tau| arm1_joint1 [N·m] at t [s]" in text
 
 
-def test_a_near_singular_passage_warns_with_time_task_and_torque(paper3) -> None:
-    scenario, result = paper3
+def test_a_near_singular_passage_warns_with_time_task_and_torque(paper3_warned) -> None:
+    scenario, result, caught = paper3_warned
     diag = result.meta["diagnostics"]
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", sr.SpaceRobotWarning)
-        sr.run(scenario)  # the default threshold (1e3): no warning
+    # the default threshold (1e3): no warning (the module's run, its warnings recorded)
+    assert not [w for w in caught if issubclass(w.category, sr.SpaceRobotWarning)], caught
     with pytest.warns(sr.SpaceRobotWarning) as caught:
         sr.run(replace(scenario, warn_condition=5.0))
     lines = [str(w.message) for w in caught if "singularity" in str(w.message)]

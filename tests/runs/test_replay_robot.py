@@ -53,7 +53,13 @@ def _scenario_file(folder: Path, replay: dict, name: str = "s.toml") -> Path:
     return path
 
 
-def test_a_heavier_link_in_a_urdf_equals_its_mass_scale(tmp_path):
+@pytest.fixture(scope="module")
+def plain() -> sr.Result:
+    """paper-3 at dt = 2 ms on its own robot (read only: shared by the tests below)."""
+    return sr.run(scenario_from_dict(_paper3(dt=0.002)), outputs="summary")
+
+
+def test_a_heavier_link_in_a_urdf_equals_its_mass_scale(tmp_path, plain):
     """Two routes to one plant: arm1_link1 10 % heavier in a copy of the URDF (relative to
     the scenario file), and [replay.perturb] mass_scale = 1.1 on that link."""
     heavy = _with_link1_mass(repr(4.5 * 1.1))
@@ -62,7 +68,6 @@ def test_a_heavier_link_in_a_urdf_equals_its_mass_scale(tmp_path):
                      outputs="summary")
     by_scale = sr.run(scenario_from_dict(_paper3(dt=0.002, replay={"perturb": {"links": [
         {"link": "arm1_link1", "mass_scale": 1.1}]}})), outputs="summary")
-    plain = sr.run(scenario_from_dict(_paper3(dt=0.002)), outputs="summary")
     q_file, q_scale = by_file.arrays["q_simulated"], by_scale.arrays["q_simulated"]
     assert np.abs(q_file - plain.arrays["q_simulated"]).max() > 1e-6  # (the plant differs)
     np.testing.assert_allclose(q_file, q_scale, rtol=1e-12, atol=1e-12 * np.abs(q_scale).max())
@@ -87,8 +92,7 @@ def test_longer_links_change_where_the_replay_goes(tmp_path):
     assert np.linalg.norm(start[1]) < 1e-9  # arm 2 unchanged
 
 
-def test_a_builtin_name_works_and_gives_todays_bits():
-    plain = sr.run(scenario_from_dict(_paper3(dt=0.002)), outputs="summary")
+def test_a_builtin_name_works_and_gives_todays_bits(plain):
     same = sr.run(scenario_from_dict(_paper3(dt=0.002, replay={"robot": "paper_dual_arm"})),
                   outputs="summary")
     assert np.array_equal(same.arrays["q_simulated"], plain.arrays["q_simulated"])

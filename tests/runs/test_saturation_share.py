@@ -7,6 +7,7 @@ import copy
 import warnings
 
 import numpy as np
+import pytest
 import tomllib
 
 import spacerobot as sr
@@ -29,8 +30,13 @@ def _run(limits: dict | None, **controller) -> sr.Result:
         return sr.run(scenario_from_dict(data), outputs="summary")
 
 
-def test_the_share_equals_a_count_of_the_clipped_commands():
-    free = _run(None)
+@pytest.fixture(scope="module")
+def free() -> sr.Result:
+    """The replay without limits (read only: shared by the two tests below)."""
+    return _run(None)
+
+
+def test_the_share_equals_a_count_of_the_clipped_commands(free):
     peaks = np.abs(free.arrays["tau_applied"]).max(axis=0)
     effort = [float(0.9 * peaks[0]), 100.0, 100.0, float(0.99 * peaks[3])]
     held = _run({"effort": effort}, saturate=True)
@@ -48,9 +54,9 @@ def test_the_share_equals_a_count_of_the_clipped_commands():
         "share of the replay's samples with a joint torque at its limit"
 
 
-def test_no_share_without_saturation_and_zero_below_the_limits():
+def test_no_share_without_saturation_and_zero_below_the_limits(free):
     assert "saturation_share" not in result_metrics(_run({"effort": 0.01}))  # not saturating
-    assert "saturation" not in _run(None).meta
+    assert "saturation" not in free.meta
     assert result_metrics(_run(None, saturate=True))["saturation_share"] == 0.0  # 100 N·m
 
 
