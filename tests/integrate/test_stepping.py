@@ -211,8 +211,9 @@ def test_a_jump_the_breakpoints_do_not_know_is_stepped_over(robot: sr.Robot) -> 
     """A load given as a plain function jumps at t = 1.234 s (no breakpoint reported).
 
     The step size falls to its floor there and the integration steps over the jump
-    instead of stopping; the run tracks (measured 1.4e-5 m; with the edge reported as a
-    breakpoint it would be ~1e-8 m, with fixed 1 ms steps 2.9e-6 m).
+    instead of stopping; the run tracks (measured now: 2.7e-9 m on the 2.5 s run here,
+    2.6e-9 m on all 5 s; an earlier note gave 1.4e-5 m, and with the edge reported as a
+    breakpoint ~1e-8 m, with fixed 1 ms steps 2.9e-6 m).
     """
     # the first 2.5 s of paper-1 hold the jump and 1.3 s after it (the run's cost is in
     # the tiny steps at the jump and the motion's length, not in its output grid)
