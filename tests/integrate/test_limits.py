@@ -202,13 +202,14 @@ def test_a_timeout_does_not_change_a_run_or_its_hash() -> None:
 
 
 # -- case 7: sizes before anything is made -------------------------------------------------------
-def test_a_billion_run_linspace_is_refused_at_once(tmp_path: Path) -> None:
+def test_a_billion_run_linspace_is_refused_at_once(tmp_path: Path,
+                                                  capfd: pytest.CaptureFixture[str]) -> None:
     study = tmp_path / "study.toml"
     study.write_text('base = "paper-2"\n[grid]\n'
                      '"planner.max_condition" = { linspace = [1e6, 1e7, 1000000000] }\n')
     start = time.perf_counter()
-    proc = _child(["batch", str(study), "--dry-run"], limit=60)
-    line = _one_error_line(proc)
+    # in this process (a child bought no protection: sr.load_study below runs here anyway)
+    line = cli_error(capfd, ["batch", str(study), "--dry-run"])
     assert line.endswith("study.toml: (top level): the study expands to 1000000000 runs, more "
                          "than the limit of 100000"), line
     assert time.perf_counter() - start < 60
