@@ -174,7 +174,9 @@ class LoadSet:
         self._fm_lists = (self._fm[0].tolist(), self._fm[1].tolist()) \
             if self._fm is not None and world else None
         self._placed = list(zip(self.joint_ids, self.points_joint, self._body))
-        self._to_joint = [pin.SE3(np.eye(3), p) for p in self.points_joint]
+        # the data f_ext last saw and its loaded joints' placements, in load order: live
+        # entries of data.oMi (they follow the kinematics computed on it), looked up once
+        self._live: tuple[pin.Data, list[pin.SE3]] | None = None
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -291,15 +293,18 @@ class LoadSet:
         returned vector is reused between calls: copy it to keep it.
         """
         fext = self._fext  # entries of loaded joints are overwritten by their first load
-        first, body, to_joint, oMi = self._first, self._body, self._to_joint, data.oMi
-        for k, wrench in enumerate(self._point_wrenches(t)):
-            jid = self.joint_ids[k]
+        first, body, points = self._first, self._body, self.points_joint
+        live = self._live
+        if live is None or live[0] is not data:  # the placements of data's loaded joints
+            live = self._live = (data, [data.oMi[j] for j in self.joint_ids])
+        for k, (wrench, jid, joint) in enumerate(zip(self._point_wrenches(t), self.joint_ids,
+                                                     live[1])):
             place = body[k]
             if place is not None:  # frame axes at the point -> joint frame
                 f_joint = place.act(wrench)
             else:  # world axes at the point -> joint frame: SE3(Rᵀ, point in joint frame)
-                x = to_joint[k]
-                x.rotation = oMi[jid].rotation.T
+                x = joint.inverse()  # (its rotation Rᵀ, exact; its translation replaced)
+                x.translation = points[k]
                 f_joint = x.act(wrench)
             fext[jid] = f_joint if first[k] else fext[jid] + f_joint
         return fext

@@ -259,8 +259,42 @@ def replay_many(
             return None
         return before
 
+    def one_rhs(i: int, lost: dict[int, BaseException]) -> Callable:
+        """:func:`group_rhs` of one open-loop run (a batch of one), lean.
+
+        The same calls with the same values (so the same bits), without the per-call
+        arrays and lists of many rows. The torques are looked up once per distinct stage
+        time (an RK4 step's two middle stages share theirs, and a doubled step's
+        half-step end is the whole step's middle): the stage times come as one array
+        object per time (:func:`~spacerobot.integrate.stepping.integrate_runs`).
+        """
+        data, torque_at, load_at = datas[i], functions[i], f_ext[i]
+        cubic = bank is not None
+        tau_full = np.zeros(model.nv)  # (the base's six stay zero)
+        seen: list = [None]  # the stage times of the torques in tau_full
+
+        def rhs(rows: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
+                stage: str | None) -> tuple[np.ndarray, np.ndarray]:
+            qj = q[0]
+            t_j = times.item()
+            try:
+                fk(model, data, qj)
+                if times is not seen[0]:
+                    seen[0] = None
+                    tau_full[6:] = bank.rows((i,), (t_j,))[0] if cubic else torque_at(t_j)
+                    seen[0] = times
+                acc = aba(model, data, qj, v[0], tau_full, load_at(data, t_j))
+            except Exception as exc:  # recorded for this run only
+                lost.setdefault(int(rows[0]), exc)
+                return v, np.full_like(v, np.nan)
+            return v, acc[None]
+
+        return rhs
+
     def group_rhs(members: np.ndarray, lost: dict[int, BaseException]) -> Callable:
         """The right-hand side of the runs ``members`` (rows: their positions in it)."""
+        if len(members) == 1 and control[int(members[0])] is None:
+            return one_rhs(int(members[0]), lost)
 
         def rhs(rows: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
                 stage: str | None) -> tuple[np.ndarray, np.ndarray]:

@@ -116,7 +116,10 @@ def wrench_of_loads(points: list, forces: list, moments: list) -> tuple[float, .
 def centroidal_map(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     """Pinocchio's ``A_g(q)``: momentum ``[P; L_G]`` at the CoM in world axes, (6, nv).
 
-    Side effects: ``data.com[0]`` holds the CoM [m], ``data.oMi`` the forward kinematics.
+    Side effects: ``data.com[0]`` holds the CoM [m], ``data.oMi`` the forward kinematics
+    and ``data.J`` the joint Jacobians (world frame): the frame Jacobians need no
+    ``computeJointJacobians`` after it (the same bits, checked by
+    ``tests/physics/test_manifold_fd.py``).
     """
     return pin.computeCentroidalMap(model, data, q)
 

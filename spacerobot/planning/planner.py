@@ -645,7 +645,7 @@ class Planner:
         frames = np.empty((n, len(frame_ids), 3))
         jac = np.empty((n, self.m, model.nv))
         jac_rows = list(zip(self.frame_ids, self._row_index, self.task_slices))
-        jacobians, frame_jacobian = pin.computeJointJacobians, pin.getFrameJacobian
+        frame_jacobian = pin.getFrameJacobian  # (the joint Jacobians: centroidal_map's)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
         # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it)
         live = [(i, oMi[j]) for i, j in loaded]
@@ -657,7 +657,6 @@ class Planner:
                 placements_k[i] = placement.homogeneous
             for i, fid in frame_ids:
                 frames_k[i] = update(model, data, fid).translation
-            jacobians(model, data)
             for fid, rows, sl in jac_rows:
                 jac_k[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
         ws = self.loads.wrench_origin_many(
@@ -933,14 +932,12 @@ class _PlanBatch:
         bank = self.load_bank if k_rows > 4 else None  # a few rows: each its own sum (same bits)
         points = np.zeros((k_rows, len(bank.joint_ids), 3)) if bank is not None else None
         wrenches = [_NO_WRENCH] * k_rows  # (a few rows: their sums here, as Python floats)
-        centroidal, jacobians, frame_jacobian = (
-            centroidal_map, pin.computeJointJacobians, pin.getFrameJacobian)
+        centroidal, frame_jacobian = centroidal_map, pin.getFrameJacobian
         for j, i, t_j, q_j in zip(range(k_rows), runs.tolist(), t.tolist(), q):
             data = datas[i]
             try:
                 system = stacked[j]
-                system[:6] = centroidal(model, data, q_j)
-                jacobians(model, data)
+                system[:6] = centroidal(model, data, q_j)  # (and the joint Jacobians)
                 for fid, rows, sl in jac_rows:
                     system[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
                 com[j] = coms[i][0]

@@ -36,7 +36,12 @@ from conftest import build_3d_robot
 
 import spacerobot as sr
 from spacerobot.integrate.lie import dexp_inv
-from spacerobot.physics.momentum import momentum, momentum_bias, momentum_matrix
+from spacerobot.physics.momentum import (
+    centroidal_map,
+    momentum,
+    momentum_bias,
+    momentum_matrix,
+)
 
 EPS = 1e-6
 FD_RTOL = 1e-7
@@ -168,6 +173,28 @@ def test_momentum_matrix_side_effect_forward_kinematics(robot: sr.Robot) -> None
     pin.forwardKinematics(model, ref, q)
     for j in range(model.njoints):
         np.testing.assert_allclose(data.oMi[j].homogeneous, ref.oMi[j].homogeneous, atol=1e-14)
+
+
+def test_centroidal_map_leaves_the_joint_jacobians(robot: sr.Robot) -> None:
+    """``centroidal_map`` fills ``data.J`` as ``computeJointJacobians`` does, bit for bit.
+
+    The planner takes its frame Jacobians right after the momentum map (no second pass
+    over the joints); a data that held another configuration's Jacobians before must not
+    leave them behind.
+    """
+    rng = np.random.default_rng(11)
+    model, data = robot.model, robot.data
+    for _ in range(N_SAMPLES):
+        pin.computeJointJacobians(model, data, random_q(robot, rng))  # stale Jacobians
+        q = random_q(robot, rng)
+        centroidal_map(model, data, q)
+        ref = model.createData()
+        pin.computeJointJacobians(model, ref, q)
+        assert np.asarray(data.J).tobytes() == np.asarray(ref.J).tobytes()
+        for fid in range(model.nframes):
+            assert (pin.getFrameJacobian(model, data, fid, LWA).tobytes()
+                    == pin.getFrameJacobian(model, ref, fid, LWA).tobytes()), \
+                model.frames[fid].name
 
 
 # --------------------------------------------------------------------------------------
