@@ -643,22 +643,22 @@ class Planner:
         frame_ids = list(enumerate(self.frame_ids))
         loaded = list(enumerate(joints))
         frames = np.empty((n, len(frame_ids), 3))
-        jac = np.empty((n, self.m, model.nv))
-        jac_rows = list(zip(self.frame_ids, self._row_index, self.task_slices))
-        frame_jacobian = pin.getFrameJacobian  # (the joint Jacobians: centroidal_map's)
+        joint_jac = np.empty((n, 6, model.nv))  # data.J: the joint Jacobians (world frame)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
-        # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it)
+        # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it);
+        # so does data.J (centroidal_map computes it; tests/physics/test_manifold_fd.py)
         live = [(i, oMi[j]) for i, j in loaded]
+        live_jac, live_com = data.J, coms[0]  # (data.com[0] is a live view too)
         for k, q_k in enumerate(qs):
             ag[k] = centroidal_map(model, data, q_k)
-            com[k] = coms[0]
-            placements_k, frames_k, jac_k = placements[k], frames[k], jac[k]
+            com[k] = live_com
+            joint_jac[k] = live_jac
+            placements_k, frames_k = placements[k], frames[k]
             for i, placement in live:
                 placements_k[i] = placement.homogeneous
             for i, fid in frame_ids:
                 frames_k[i] = update(model, data, fid).translation
-            for fid, rows, sl in jac_rows:
-                jac_k[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
+        jac = self.task_jacobians(joint_jac, frames)
         ws = self.loads.wrench_origin_many(
             {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
             {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
@@ -670,6 +670,35 @@ class Planner:
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach,
                     deviation=self._largest_deviation, condition=condition_rows(ag, jac),
                     midpoints=midpoints)
+
+    def task_jacobians(self, joint_jac: np.ndarray, positions: np.ndarray) -> np.ndarray:
+        """Stacked task Jacobians (K, m, nv) from the joint Jacobians of K configurations.
+
+        ``pin.getFrameJacobian`` in ``LOCAL_WORLD_ALIGNED`` of each task frame, row-wise
+        and with its operations (the same bits): the columns of the joints that support
+        the frame, their linear part moved to the frame's point, ``v − p × ω``.
+
+        Args:
+            joint_jac: ``data.J`` after the kinematics of each configuration (K, 6, nv).
+            positions: The task frames' positions ``data.oMf[f].translation`` (K, k, 3) [m].
+        """
+        model = self.robot.model
+        out = np.zeros((len(joint_jac), self.m, model.nv))
+        for i, (fid, rows, sl) in enumerate(zip(self.frame_ids, self._row_index,
+                                                 self.task_slices)):
+            cols = np.concatenate([np.arange(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])
+                                   for j in model.supports[model.frames[fid].parentJoint]
+                                   if j > 0])
+            jc = joint_jac[:, :, cols]
+            lin, w = jc[:, :3], jc[:, 3:]
+            p = positions[:, i, :, None]  # (K, 3, 1) against the columns (K, 3, c)
+            moved = np.empty_like(jc)
+            moved[:, 0] = lin[:, 0] - (p[:, 1] * w[:, 2] - p[:, 2] * w[:, 1])
+            moved[:, 1] = lin[:, 1] - (p[:, 2] * w[:, 0] - p[:, 0] * w[:, 2])
+            moved[:, 2] = lin[:, 2] - (p[:, 0] * w[:, 1] - p[:, 1] * w[:, 0])
+            moved[:, 3:] = w
+            out[:, sl, cols] = moved[:, rows]
+        return out
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
               max_step: float | None) -> np.ndarray:
@@ -859,12 +888,12 @@ class _PlanBatch:
         self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
         self._system_shape = (6 + m, nv)
         self._loads = [p.loads for p in planners]
-        # each Data's container of the CoMs and its joint placements (live entries: the
+        # each Data's CoM (a live view) and its joint placements (live entries: the
         # kinematics overwrite them; tests/planning/test_planner.py) looked up once, not
         # per evaluation
-        self._coms = [d.com for d in self.datas]
+        self._coms = [d.com[0] for d in self.datas]
         self._placements = [list(d.oMi) for d in self.datas]
-        self._dag_coms = [d.com for d in self.dag_datas]
+        self._dag_coms = [d.com[0] for d in self.dag_datas]
         # per task of _drifting: frame, tracked linear axes (Python ints)
         self._drift_rows = [(fid, lin.tolist()) for fid, lin
                             in zip(first.frame_ids, first._linear_rows)]
@@ -940,7 +969,7 @@ class _PlanBatch:
                 system[:6] = centroidal(model, data, q_j)  # (and the joint Jacobians)
                 for fid, rows, sl in jac_rows:
                     system[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
-                com[j] = coms[i][0]
+                com[j] = coms[i]
                 if not consider[i]:
                     continue
                 if bank is None:
@@ -1147,7 +1176,7 @@ class _PlanBatch:
             for fid, rows, sl in acc_rows:
                 rhs_j[sl] = classical(model, data, fid, _LWA).vector[rows]
             dag_v[j] = centroidal_map_rate(model, dag, q_j, v_j) @ v_j
-            com[j] = dag_coms[i][0]
+            com[j] = dag_coms[i]
         # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
         rhs[:, :6] = about_com_rows(w, com) - dag_v
         rhs[:, 6:] = xddot - rhs[:, 6:]

@@ -49,10 +49,12 @@ def test_sampled_references_are_the_task_rows_of_the_twists(robot3d: sr.Robot, a
 
 def test_pinocchio_hands_out_live_entries(robot3d: sr.Robot) -> None:
     """The batch looks up each Data's ``com`` and ``oMi`` containers (and the finish step
-    the entries of ``oMi``) once: they must follow the kinematics computed afterwards."""
+    the entries of ``oMi`` and the joint Jacobians ``J``) once: they must follow the
+    kinematics computed afterwards."""
     model = robot3d.model
     data = model.createData()
-    coms, placements = data.com, data.oMi
+    coms, placements, joint_jac = data.com, data.oMi, data.J
+    com = coms[0]  # (a view of the CoM, held: the batch's and the finish step's)
     entry, entries = placements[model.njoints - 1], list(data.oMi)
     seen = []
     for base in ((0.1, -0.05, 0.02), (0.3, 0.2, -0.1)):
@@ -63,6 +65,39 @@ def test_pinocchio_hands_out_live_entries(robot3d: sr.Robot) -> None:
         for j, e in enumerate(entries):
             assert np.array_equal(e.homogeneous, data.oMi[j].homogeneous)
         assert np.array_equal(coms[0], data.com[0])
-        seen.append((fresh, data.com[0].copy()))
+        assert np.array_equal(com, data.com[0])
+        assert np.array_equal(joint_jac, np.array(data.J))
+        seen.append((fresh, data.com[0].copy(), joint_jac.copy()))
     assert not np.array_equal(seen[0][0], seen[1][0])  # (the two states differ)
     assert not np.array_equal(seen[0][1], seen[1][1])
+    assert not np.array_equal(seen[0][2], seen[1][2])
+
+
+@pytest.mark.parametrize("axes", AXES, ids=["-".join(a) for a in AXES])
+def test_task_jacobians_are_the_frame_jacobians(robot3d: sr.Robot, axes) -> None:
+    """Planner.task_jacobians (the finish step's, from data.J of many configurations at
+    once) gives the task rows of pin.getFrameJacobian (LOCAL_WORLD_ALIGNED), bit for bit:
+    linear, angular, mixed and non-contiguous rows, two arms of other lengths."""
+    model = robot3d.model
+    data = model.createData()
+    state = robot3d.state(q3d_start(robot3d))
+    tasks = [sr.EndEffectorTask(f, sr.Hold(state.frame_position(f), rotation=[0.1, 0.2, 0.3]),
+                                axes=axes) for f in ("arm3_ee", "arm6_ee")]
+    planner = Planner(robot3d, tasks)
+    rng = np.random.default_rng(5)
+    n = 8
+    joint_jac = np.empty((n, 6, model.nv))
+    positions = np.empty((n, len(tasks), 3))
+    expected = np.empty((n, planner.m, model.nv))
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for k in range(n):
+        q = pin.integrate(model, q3d_start(robot3d), rng.normal(size=model.nv))
+        pin.computeJointJacobians(model, data, q)
+        joint_jac[k] = data.J
+        for i, fid in enumerate(planner.frame_ids):
+            positions[k, i] = pin.updateFramePlacement(model, data, fid).translation
+            expected[k, planner.task_slices[i]] = pin.getFrameJacobian(
+                model, data, fid, lwa)[list(tasks[i].rows)]
+    got = planner.task_jacobians(joint_jac, positions)
+    assert got.tobytes() == expected.tobytes()
+    assert np.abs(expected).max() > 0.1
