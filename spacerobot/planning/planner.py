@@ -151,13 +151,13 @@ class Plan:
     midpoints: Midpoints | None = None
 
 
-def condition_rows(a_g: np.ndarray, jac: np.ndarray) -> np.ndarray:
+def condition_rows(jac: np.ndarray, base_m: np.ndarray) -> np.ndarray:
     """Condition numbers (K,) of the generalized Jacobians ``J_m − J_b A_b⁻¹ A_m``.
 
-    From momentum maps ``a_g`` (K, 6, nv) and task Jacobians ``jac`` (K, m, nv); ``inf``
-    where singular.
+    From task Jacobians ``jac`` (K, m, nv) and ``A_b⁻¹ A_m`` (K, 6, nj) of the momentum
+    maps; ``inf`` where singular.
     """
-    gjm = jac[:, :, 6:] - jac[:, :, :6] @ np.linalg.solve(a_g[:, :, :6], a_g[:, :, 6:])
+    gjm = jac[:, :, 6:] - jac[:, :, :6] @ base_m
     s = np.linalg.svd(gjm, compute_uv=False)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(s[:, -1] > 0, s[:, 0] / s[:, -1], np.inf)
@@ -638,38 +638,49 @@ class Planner:
         ag = np.empty((n, 6, model.nv))
         com = np.empty((n, 3))
         joints = self.loads.loaded_joints
-        placements = np.empty((n, len(joints), 4, 4))  # of the loaded joints
-        oMi, coms, update = data.oMi, data.com, pin.updateFramePlacement
-        frame_ids = list(enumerate(self.frame_ids))
-        loaded = list(enumerate(joints))
-        frames = np.empty((n, len(frame_ids), 3))
+        parents = [model.frames[fid].parentJoint for fid in self.frame_ids]
+        placed = sorted(set(joints) | set(parents))  # the joints whose placements are read
+        column = {j: i for i, j in enumerate(placed)}
+        placements = np.empty((n, len(placed), 4, 4))
+        oMi, coms = data.oMi, data.com
+        loaded = [(column[j], j) for j in joints]
         joint_jac = np.empty((n, 6, model.nv))  # data.J: the joint Jacobians (world frame)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
         # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it);
         # so does data.J (centroidal_map computes it; tests/physics/test_manifold_fd.py)
-        live = [(i, oMi[j]) for i, j in loaded]
+        live = [(i, oMi[j]) for i, j in enumerate(placed)]
         live_jac, live_com = data.J, coms[0]  # (data.com[0] is a live view too)
         for k, q_k in enumerate(qs):
             ag[k] = centroidal_map(model, data, q_k)
             com[k] = live_com
             joint_jac[k] = live_jac
-            placements_k, frames_k = placements[k], frames[k]
+            placements_k = placements[k]
             for i, placement in live:
                 placements_k[i] = placement.homogeneous
-            for i, fid in frame_ids:
-                frames_k[i] = update(model, data, fid).translation
+        # the task frames' positions, data.oMf[f].translation = R p + t of the parent joint
+        # (updateFramePlacement's operations, in its order: the same bits)
+        frames = np.empty((n, len(self.frame_ids), 3))
+        for i, (fid, parent) in enumerate(zip(self.frame_ids, parents)):
+            placement = placements[:, column[parent]]
+            rot, origin = placement[:, :3, :3], placement[:, :3, 3]
+            p0, p1, p2 = model.frames[fid].placement.translation.tolist()
+            frames[:, i] = (rot[:, :, 0] * p0 + rot[:, :, 1] * p1) + rot[:, :, 2] * p2 + origin
         jac = self.task_jacobians(joint_jac, frames)
         ws = self.loads.wrench_origin_many(
             {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
             {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
         h_com = about_com_rows(hs, com)  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
-        vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
+        # one solve with the base block of each sample for both: A_b⁻¹ A_m (the
+        # generalized Jacobian's) and the base velocity that closes the miss
+        solved = np.linalg.solve(ag[:, :, :6], np.concatenate([ag[:, :, 6:], miss[:, :, None]],
+                                                              axis=2))
+        vs[:, :6] += solved[:, :, -1]
         check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach,
-                    deviation=self._largest_deviation, condition=condition_rows(ag, jac),
-                    midpoints=midpoints)
+                    deviation=self._largest_deviation,
+                    condition=condition_rows(jac, solved[:, :, :-1]), midpoints=midpoints)
 
     def task_jacobians(self, joint_jac: np.ndarray, positions: np.ndarray) -> np.ndarray:
         """Stacked task Jacobians (K, m, nv) from the joint Jacobians of K configurations.
