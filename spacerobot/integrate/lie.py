@@ -92,14 +92,17 @@ _FEW = 16
 
 def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
     """:func:`dexp_inv` of every row: (N, nv) x (N, nv) -> (N, nv), the same bits per row."""
-    if len(sigma) <= _FEW:
-        out = v.copy()
-        for k, (s, x) in enumerate(zip(sigma[:, :6].tolist(), v[:, :6].tolist())):
-            c0, c1, c2, c3, c4, c5 = c = _bracket(s, x)
+    if len(sigma) <= _FEW:  # each row made in Python floats (v + the same terms)
+        rows = []
+        for s, x in zip(sigma.tolist(), v.tolist()):
+            s = s[:6]
+            c0, c1, c2, c3, c4, c5 = c = _bracket(s, x[:6])
             d0, d1, d2, d3, d4, d5 = _bracket(s, c)
-            out[k, :6] += (0.5 * c0 + d0 / 12.0, 0.5 * c1 + d1 / 12.0, 0.5 * c2 + d2 / 12.0,
-                           0.5 * c3 + d3 / 12.0, 0.5 * c4 + d4 / 12.0, 0.5 * c5 + d5 / 12.0)
-        return out
+            x0, x1, x2, x3, x4, x5 = x[:6]
+            rows.append([x0 + (0.5 * c0 + d0 / 12.0), x1 + (0.5 * c1 + d1 / 12.0),
+                         x2 + (0.5 * c2 + d2 / 12.0), x3 + (0.5 * c3 + d3 / 12.0),
+                         x4 + (0.5 * c4 + d4 / 12.0), x5 + (0.5 * c5 + d5 / 12.0), *x[6:]])
+        return np.array(rows, dtype=float).reshape(v.shape)
     st = sigma[:, :6].T
     c = _bracket_columns(st, v[:, :6].T)
     d = _bracket_columns(st, c)

@@ -1004,7 +1004,10 @@ def integrate_runs(
             sigma, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:2]
             q_new, y_new = integrate_rows(model, q_a, sigma), y_a + dy_b
             v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
-            evaluations[ids] += 11
+            if len(ids) == n_runs:  # every run (runs is arange(n_runs)): no fancy indexing
+                evaluations += 11
+            else:
+                evaluations[ids] += 11
             k5 = dexp_inv_rows(sigma, v5)
             k_a = dexp_inv_rows(sig_a, v_a)
         elif dp54:  # the seventh stage is the new state's (FSAL)

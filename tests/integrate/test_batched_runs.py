@@ -239,10 +239,16 @@ def test_cubic_bank_rows_give_the_bits_of_the_bank() -> None:
         np.testing.assert_array_equal(got, bank(np.array(runs), np.array(times), few=few))
 
 def test_dexp_inv_rows_equals_dexp_inv() -> None:
+    """Many rows (numpy) to rounding; a few rows (Python floats: one run, a small batch)
+    bit for bit, so that a run's steps do not depend on its batch."""
     rng = np.random.default_rng(4)
     sigma, v = rng.normal(size=(50, 10)), rng.normal(size=(50, 10))
     expected = np.array([dexp_inv(s, x) for s, x in zip(sigma, v)])
     np.testing.assert_allclose(dexp_inv_rows(sigma, v), expected, rtol=0, atol=1e-14)
+    for rows in (1, 3, 16):
+        got = dexp_inv_rows(sigma[:rows], v[:rows])
+        assert got.shape == (rows, 10)
+        assert got.tobytes() == expected[:rows].tobytes()
 
 
 def test_least_squares_and_unknown_jumps_equal_single_runs() -> None:
