@@ -46,10 +46,10 @@ def plan_torques(
     """
     model, data = robot.model, robot.data
     out = np.empty((len(t), model.nv))
-    for k in range(len(t)):
-        pin.forwardKinematics(model, data, q[k])
-        fext = loads.f_ext(data, t[k])
-        out[k] = pin.rnea(model, data, q[k], v[k], a[k], fext)
+    fk, rnea, f_ext = pin.forwardKinematics, pin.rnea, loads.f_ext
+    for k, (t_k, q_k, v_k, a_k) in enumerate(zip(t, q, v, a)):  # (t_k: as t[k])
+        fk(model, data, q_k)
+        out[k] = rnea(model, data, q_k, v_k, a_k, f_ext(data, t_k))
     return out[:, 6:].copy(), out[:, :6].copy()
 
 
