@@ -697,9 +697,9 @@ class Planner:
         out = np.zeros((len(joint_jac), self.m, model.nv))
         for i, (fid, rows, sl) in enumerate(zip(self.frame_ids, self._row_index,
                                                  self.task_slices)):
-            cols = np.concatenate([np.arange(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])
-                                   for j in model.supports[model.frames[fid].parentJoint]
-                                   if j > 0])
+            cols = np.array([c for j in model.supports[model.frames[fid].parentJoint] if j > 0
+                             for c in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])],
+                            dtype=int)
             jc = joint_jac[:, :, cols]
             lin, w = jc[:, :3], jc[:, 3:]
             p = positions[:, i, :, None]  # (K, 3, 1) against the columns (K, 3, c)
