@@ -151,13 +151,13 @@ class Plan:
     midpoints: Midpoints | None = None
 
 
-def condition_rows(a_g: np.ndarray, jac: np.ndarray) -> np.ndarray:
+def condition_rows(jac: np.ndarray, base_m: np.ndarray) -> np.ndarray:
     """Condition numbers (K,) of the generalized Jacobians ``J_m − J_b A_b⁻¹ A_m``.
 
-    From momentum maps ``a_g`` (K, 6, nv) and task Jacobians ``jac`` (K, m, nv); ``inf``
-    where singular.
+    From task Jacobians ``jac`` (K, m, nv) and ``A_b⁻¹ A_m`` (K, 6, nj) of the momentum
+    maps; ``inf`` where singular.
     """
-    gjm = jac[:, :, 6:] - jac[:, :, :6] @ np.linalg.solve(a_g[:, :, :6], a_g[:, :, 6:])
+    gjm = jac[:, :, 6:] - jac[:, :, :6] @ base_m
     s = np.linalg.svd(gjm, compute_uv=False)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(s[:, -1] > 0, s[:, 0] / s[:, -1], np.inf)
@@ -638,39 +638,78 @@ class Planner:
         ag = np.empty((n, 6, model.nv))
         com = np.empty((n, 3))
         joints = self.loads.loaded_joints
-        placements = np.empty((n, len(joints), 4, 4))  # of the loaded joints
-        oMi, coms, update = data.oMi, data.com, pin.updateFramePlacement
-        frame_ids = list(enumerate(self.frame_ids))
-        loaded = list(enumerate(joints))
-        frames = np.empty((n, len(frame_ids), 3))
-        jac = np.empty((n, self.m, model.nv))
-        jac_rows = list(zip(self.frame_ids, self._row_index, self.task_slices))
-        jacobians, frame_jacobian = pin.computeJointJacobians, pin.getFrameJacobian
+        parents = [model.frames[fid].parentJoint for fid in self.frame_ids]
+        placed = sorted(set(joints) | set(parents))  # the joints whose placements are read
+        column = {j: i for i, j in enumerate(placed)}
+        placements = np.empty((n, len(placed), 4, 4))
+        oMi, coms = data.oMi, data.com
+        loaded = [(column[j], j) for j in joints]
+        joint_jac = np.empty((n, 6, model.nv))  # data.J: the joint Jacobians (world frame)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
-        # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it)
-        live = [(i, oMi[j]) for i, j in loaded]
+        # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it);
+        # so does data.J (centroidal_map computes it; tests/physics/test_manifold_fd.py)
+        live = [(i, oMi[j]) for i, j in enumerate(placed)]
+        live_jac, live_com = data.J, coms[0]  # (data.com[0] is a live view too)
         for k, q_k in enumerate(qs):
             ag[k] = centroidal_map(model, data, q_k)
-            com[k] = coms[0]
-            placements_k, frames_k, jac_k = placements[k], frames[k], jac[k]
+            com[k] = live_com
+            joint_jac[k] = live_jac
+            placements_k = placements[k]
             for i, placement in live:
                 placements_k[i] = placement.homogeneous
-            for i, fid in frame_ids:
-                frames_k[i] = update(model, data, fid).translation
-            jacobians(model, data)
-            for fid, rows, sl in jac_rows:
-                jac_k[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
+        # the task frames' positions, data.oMf[f].translation = R p + t of the parent joint
+        # (updateFramePlacement's operations, in its order: the same bits)
+        frames = np.empty((n, len(self.frame_ids), 3))
+        for i, (fid, parent) in enumerate(zip(self.frame_ids, parents)):
+            placement = placements[:, column[parent]]
+            rot, origin = placement[:, :3, :3], placement[:, :3, 3]
+            p0, p1, p2 = model.frames[fid].placement.translation.tolist()
+            frames[:, i] = (rot[:, :, 0] * p0 + rot[:, :, 1] * p1) + rot[:, :, 2] * p2 + origin
+        jac = self.task_jacobians(joint_jac, frames)
         ws = self.loads.wrench_origin_many(
             {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
             {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
         h_com = about_com_rows(hs, com)  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
-        vs[:, :6] += np.linalg.solve(ag[:, :, :6], miss[:, :, None])[:, :, 0]
+        # one solve with the base block of each sample for both: A_b⁻¹ A_m (the
+        # generalized Jacobian's) and the base velocity that closes the miss
+        solved = np.linalg.solve(ag[:, :, :6], np.concatenate([ag[:, :, 6:], miss[:, :, None]],
+                                                              axis=2))
+        vs[:, :6] += solved[:, :, -1]
         check_finite(t, vs, n - 1, "plan")
         return Plan(t=t, q=qs, v=vs, a=acc, momentum=hs, wrench=ws, mode=self.mode,
                     nodes=nodes, node_a=node_a, ee_position=frames, reach=self._error.reach,
-                    deviation=self._largest_deviation, condition=condition_rows(ag, jac),
-                    midpoints=midpoints)
+                    deviation=self._largest_deviation,
+                    condition=condition_rows(jac, solved[:, :, :-1]), midpoints=midpoints)
+
+    def task_jacobians(self, joint_jac: np.ndarray, positions: np.ndarray) -> np.ndarray:
+        """Stacked task Jacobians (K, m, nv) from the joint Jacobians of K configurations.
+
+        ``pin.getFrameJacobian`` in ``LOCAL_WORLD_ALIGNED`` of each task frame, row-wise
+        and with its operations (the same bits): the columns of the joints that support
+        the frame, their linear part moved to the frame's point, ``v − p × ω``.
+
+        Args:
+            joint_jac: ``data.J`` after the kinematics of each configuration (K, 6, nv).
+            positions: The task frames' positions ``data.oMf[f].translation`` (K, k, 3) [m].
+        """
+        model = self.robot.model
+        out = np.zeros((len(joint_jac), self.m, model.nv))
+        for i, (fid, rows, sl) in enumerate(zip(self.frame_ids, self._row_index,
+                                                 self.task_slices)):
+            cols = np.array([c for j in model.supports[model.frames[fid].parentJoint] if j > 0
+                             for c in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])],
+                            dtype=int)
+            jc = joint_jac[:, :, cols]
+            lin, w = jc[:, :3], jc[:, 3:]
+            p = positions[:, i, :, None]  # (K, 3, 1) against the columns (K, 3, c)
+            moved = np.empty_like(jc)
+            moved[:, 0] = lin[:, 0] - (p[:, 1] * w[:, 2] - p[:, 2] * w[:, 1])
+            moved[:, 1] = lin[:, 1] - (p[:, 2] * w[:, 0] - p[:, 0] * w[:, 2])
+            moved[:, 2] = lin[:, 2] - (p[:, 0] * w[:, 1] - p[:, 1] * w[:, 0])
+            moved[:, 3:] = w
+            out[:, sl, cols] = moved[:, rows]
+        return out
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
               max_step: float | None) -> np.ndarray:
@@ -860,12 +899,12 @@ class _PlanBatch:
         self._jac_rows = list(zip(first.frame_ids, first._row_index, first._stacked_slices))
         self._system_shape = (6 + m, nv)
         self._loads = [p.loads for p in planners]
-        # each Data's container of the CoMs and its joint placements (live entries: the
+        # each Data's CoM (a live view) and its joint placements (live entries: the
         # kinematics overwrite them; tests/planning/test_planner.py) looked up once, not
         # per evaluation
-        self._coms = [d.com for d in self.datas]
+        self._coms = [d.com[0] for d in self.datas]
         self._placements = [list(d.oMi) for d in self.datas]
-        self._dag_coms = [d.com for d in self.dag_datas]
+        self._dag_coms = [d.com[0] for d in self.dag_datas]
         # per task of _drifting: frame, tracked linear axes (Python ints)
         self._drift_rows = [(fid, lin.tolist()) for fid, lin
                             in zip(first.frame_ids, first._linear_rows)]
@@ -933,17 +972,15 @@ class _PlanBatch:
         bank = self.load_bank if k_rows > 4 else None  # a few rows: each its own sum (same bits)
         points = np.zeros((k_rows, len(bank.joint_ids), 3)) if bank is not None else None
         wrenches = [_NO_WRENCH] * k_rows  # (a few rows: their sums here, as Python floats)
-        centroidal, jacobians, frame_jacobian = (
-            centroidal_map, pin.computeJointJacobians, pin.getFrameJacobian)
+        centroidal, frame_jacobian = centroidal_map, pin.getFrameJacobian
         for j, i, t_j, q_j in zip(range(k_rows), runs.tolist(), t.tolist(), q):
             data = datas[i]
             try:
                 system = stacked[j]
-                system[:6] = centroidal(model, data, q_j)
-                jacobians(model, data)
+                system[:6] = centroidal(model, data, q_j)  # (and the joint Jacobians)
                 for fid, rows, sl in jac_rows:
                     system[sl] = frame_jacobian(model, data, fid, _LWA)[rows]
-                com[j] = coms[i][0]
+                com[j] = coms[i]
                 if not consider[i]:
                     continue
                 if bank is None:
@@ -1150,7 +1187,7 @@ class _PlanBatch:
             for fid, rows, sl in acc_rows:
                 rhs_j[sl] = classical(model, data, fid, _LWA).vector[rows]
             dag_v[j] = centroidal_map_rate(model, dag, q_j, v_j) @ v_j
-            com[j] = dag_coms[i][0]
+            com[j] = dag_coms[i]
         # dh_G/dt = [F; M_O - c x F] minus the dA_g/dt v part (Planner._acceleration)
         rhs[:, :6] = about_com_rows(w, com) - dag_v
         rhs[:, 6:] = xddot - rhs[:, 6:]
