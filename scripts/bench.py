@@ -88,8 +88,7 @@ def stages(scenario: sr.Scenario, robot: sr.Robot, repeat: int) -> dict:
             t2 = time.perf_counter()
             sim = replay(robot, loads, plan.t, plan.q[0], plan.v[0], tau, tol=replay_tol,
                          max_step=max_step, breakpoints=planner.breakpoints(),
-                         torque=spline.at,
-                         reach=plan.reach)
+                         torque=spline, reach=plan.reach)  # (the spline, as run passes it)
         t3 = time.perf_counter()
         for key, value in (("plan", t1 - t0), ("torques", t2 - t1), ("replay", t3 - t2)):
             best[key] = min(best[key], value)
