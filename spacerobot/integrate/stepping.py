@@ -862,7 +862,11 @@ def integrate_runs(
              y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
              stage: str | None, stage_rows: np.ndarray) -> None:
         ids = runs if rows is all_rows else runs[rows]
-        if not math.isfinite(np.add.reduce(v_, None) + np.add.reduce(f_, None)):  # (or overflow)
+        # one sum says all is finite (or it overflowed: then the check); a few values in
+        # Python floats
+        total = (sum(v_.ravel().tolist()) + sum(f_.ravel().tolist()) if v_.size <= 64
+                 else np.add.reduce(v_, None) + np.add.reduce(f_, None))
+        if not math.isfinite(total):
             bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
             for j in np.flatnonzero(bad):
                 failed.setdefault(int(ids[j]), NonFiniteError(
@@ -878,7 +882,10 @@ def integrate_runs(
         else:
             ids, q_, y_, a_ = runs[rows], q[rows], y[rows], a_seg[rows]
         v_, f_ = rhs(ids, q_, y_, a_, None)
-        evaluations[ids] += 1
+        if len(ids) == n_runs:  # (in place: the counts are the enclosing function's)
+            np.add(evaluations, 1, out=evaluations)
+        else:
+            evaluations[ids] += 1
         push(rows, a_, a_, q_, y_, v_, f_, True, None, rows)
         return v_, f_
 
@@ -1030,14 +1037,20 @@ def integrate_runs(
             sigma, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:2]
             q_new, y_new = integrate_rows(model, q_a, sigma), y_a + dy_b
             v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
-            evaluations[ids] += 11
+            if len(ids) == n_runs:
+                evaluations += 11
+            else:
+                evaluations[ids] += 11
             k5 = dexp_inv_rows(sigma, v5)
             k_a = dexp_inv_rows(sig_a, v_a)
         elif dp54:  # the seventh stage is the new state's (FSAL)
             sigma, dy, q_new, v5, f5, k5, e_q, e_y = dormand_prince(ids, q, y, v1, f1, hh, t,
                                                                     t_end)
             y_new = y + dy
-            evaluations[ids] += 6
+            if len(ids) == n_runs:  # every run (runs is arange(n_runs)): no fancy indexing
+                evaluations += 6
+            else:
+                evaluations[ids] += 6
         else:
             sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
             q_new, y_new = integrate_rows(model, q, sigma), y + dy

@@ -302,22 +302,26 @@ def replay_many(
 
         def rhs(rows: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
                 stage: str | None) -> tuple[np.ndarray, np.ndarray]:
-            out = np.empty_like(v)
             ahead = fetched.get(id(times))
             if ahead is not None and ahead[0] is times:  # a stage: prefetched torques
                 _, tau_rows, ff_rows, ids, ts = ahead  # (rows: the prefetched ones)
                 end = stage == "end"
+                accelerations = []
                 for j, i in enumerate(ids):
                     data, qj, vj = datas[i], q[j], v[j]
                     try:
                         fk(model, data, qj)
-                        out[j] = aba(model, data, qj, vj, tau_rows[j], f_ext[i](data, ts[j]))
+                        # (ABA returns an array of its own: kept as it is)
+                        a = aba(model, data, qj, vj, tau_rows[j], f_ext[i](data, ts[j]))
                         if end:
-                            ends[i] = (ts[j], qj, vj, ff_rows[j], tau_rows[j], out[j].copy())
+                            ends[i] = (ts[j], qj, vj, ff_rows[j], tau_rows[j], a)
                     except Exception as exc:  # recorded for this run only
                         lost.setdefault(int(rows[j]), exc)
-                        out[j] = np.nan
-                return v, out
+                        a = np.full(model.nv, np.nan)
+                    accelerations.append(a)
+                return v, (accelerations[0][None] if len(accelerations) == 1
+                           else np.array(accelerations))
+            out = np.empty_like(v)
             runs = members[rows]
             ids, ts, local = runs.tolist(), times.tolist(), rows.tolist()
             tau_rows = np.zeros((len(runs), model.nv))  # (the base's six stay zero)
