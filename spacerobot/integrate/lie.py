@@ -49,19 +49,6 @@ def dexp_inv(sigma: np.ndarray, v: np.ndarray) -> np.ndarray:
     return out
 
 
-def dexp_inv_values(s: Sequence[float], x: Sequence[float]) -> list[float]:
-    """:func:`dexp_inv` in Python floats: ``s`` (its first six used) and ``x`` (nv) -> nv.
-
-    The same operations as :func:`dexp_inv_rows` (so the same bits), for a few rows.
-    """
-    c0, c1, c2, c3, c4, c5 = c = _bracket(s[:6], x[:6])
-    d0, d1, d2, d3, d4, d5 = _bracket(s[:6], c)
-    x0, x1, x2, x3, x4, x5 = x[:6]
-    return [x0 + (0.5 * c0 + d0 / 12.0), x1 + (0.5 * c1 + d1 / 12.0),
-            x2 + (0.5 * c2 + d2 / 12.0), x3 + (0.5 * c3 + d3 / 12.0),
-            x4 + (0.5 * c4 + d4 / 12.0), x5 + (0.5 * c5 + d5 / 12.0), *x[6:]]
-
-
 def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Tangent ``c`` with ``q ⊕ c = (q ⊕ a) ⊕ b`` (any ``q``).
 

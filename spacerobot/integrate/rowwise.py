@@ -7,7 +7,6 @@ call per matrix), so that a run's result does not depend on the runs it is advan
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -67,40 +66,6 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     out[..., 1] = a2 * b0 - a0 * b2
     out[..., 2] = a0 * b1 - a1 * b0
     return out
-
-
-def weighted_sum(w: Sequence[float], rows: Sequence[Sequence[float]], h: float) -> list[float]:
-    """``h · Σ_j w_j rows_j`` element by element in Python floats, summed in the order of ``w``.
-
-    The bits of ``np.add.reduce(w[:, None] * rows[:len(w)], axis=0) * h`` (numpy reduces
-    the outer axis one row after the other), without numpy calls on a few values: the
-    stages of a Runge-Kutta step of a few runs. ``rows`` holds at least ``len(w)`` rows.
-    """
-    n = len(w)
-    if n == 1:
-        (w0,), r0 = w, rows[0]
-        return [w0 * a * h for a in r0]
-    if n == 2:
-        w0, w1 = w
-        return [(w0 * a + w1 * b) * h for a, b in zip(rows[0], rows[1])]
-    if n == 3:
-        w0, w1, w2 = w
-        return [(w0 * a + w1 * b + w2 * c) * h for a, b, c in zip(*rows[:3])]
-    if n == 4:
-        w0, w1, w2, w3 = w
-        return [(w0 * a + w1 * b + w2 * c + w3 * d) * h for a, b, c, d in zip(*rows[:4])]
-    if n == 5:
-        w0, w1, w2, w3, w4 = w
-        return [(w0 * a + w1 * b + w2 * c + w3 * d + w4 * e) * h
-                for a, b, c, d, e in zip(*rows[:5])]
-    if n == 6:
-        w0, w1, w2, w3, w4, w5 = w
-        return [(w0 * a + w1 * b + w2 * c + w3 * d + w4 * e + w5 * f) * h
-                for a, b, c, d, e, f in zip(*rows[:6])]
-    out = [w[0] * a for a in rows[0]]
-    for wj, row in zip(w[1:], rows[1:]):
-        out = [a + wj * b for a, b in zip(out, row)]
-    return [a * h for a in out]
 
 
 def integrate_rows(model: pin.Model, q: np.ndarray, xi: np.ndarray) -> np.ndarray:

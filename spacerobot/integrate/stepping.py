@@ -62,9 +62,9 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import NonFiniteError, StepSizeError, WorkLimitError
-from .lie import bracket_rows, dexp_inv_rows, dexp_inv_values
+from .lie import bracket_rows, dexp_inv_rows
 from .limits import PACE_AFTER
-from .rowwise import compose_rows, cross, integrate_rows, weighted_sum
+from .rowwise import compose_rows, cross, integrate_rows
 
 #: Right-hand side: (q, y, t) -> (velocity, dy/dt).
 Rhs = Callable[[np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray]]
@@ -96,8 +96,6 @@ _DP54_W = tuple(np.array(row)[:, None, None] for row in (*DP54_A, DP54_E))
 #: Step sizes live on the ladder dt·2^(k/_RUNGS): rounding differences in an error
 #: estimate (another BLAS, runs advanced together) then almost never change a step.
 _RUNGS = 16
-#: Up to this many rows, a Dormand-Prince step sums its stages in Python floats.
-_FEW_DP54 = 4
 _MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before giving up
 _GROW, _SHRINK = 4.0, 0.2
 
@@ -935,8 +933,6 @@ def integrate_runs(
                       for c in DP54_C)
         if prefetch is not None:
             prefetch(ids, times)
-        if len(ids) <= _FEW_DP54:  # a few rows: the same operations in Python floats
-            return dormand_prince_rows(ids, q_, y_, v_, f_, h_l, times)
         for w, c, t_s in zip(_DP54_W, DP54_C, times):
             # Σ w_j [k_j | f_j] over the stages so far, summed in stage order element by
             # element (a reduction over the outer axis: each row gets the bits it gets alone)
@@ -948,28 +944,6 @@ def integrate_runs(
             rates[len(w), :, :nv], rates[len(w), :, nv:] = k_s, f_s
         err = np.add.reduce(_DP54_W[-1] * rates, axis=0) * hc_
         return s_, d_, q_s, v_s, f_s, k_s, err[:, :nv], err[:, nv:]
-
-    def dormand_prince_rows(ids: np.ndarray, q_: np.ndarray, y_: np.ndarray, v_: np.ndarray,
-                            f_: np.ndarray, h_l: list[float], times: tuple) -> tuple:
-        """:func:`dormand_prince` of a few rows: stage sums and ``dexp⁻¹`` in Python floats.
-
-        The same operations in the same order (so the same bits) without the numpy calls
-        on a few values that cost more than the arithmetic.
-        """
-        # per row, the rates [k | f] of its stages so far
-        rates = [[k + f] for k, f in zip(v_.tolist(), f_.tolist())]
-        sd = s_ = d_ = q_s = v_s = f_s = None
-        k_l: list = []
-        for w, c, t_s in zip(DP54_A, DP54_C, times):
-            sd = np.array([weighted_sum(w, r, h_j) for r, h_j in zip(rates, h_l)])
-            s_, d_ = sd[:, :nv], sd[:, nv:]
-            q_s = integrate_rows(model, q_, s_)
-            v_s, f_s = rhs(ids, q_s, y_ + d_, t_s, "end" if c == 1.0 else "mid")
-            k_l = [dexp_inv_values(s_j, v_j) for s_j, v_j in zip(s_.tolist(), v_s.tolist())]
-            for r, k, f in zip(rates, k_l, f_s.tolist()):
-                r.append(k + f)
-        err = np.array([weighted_sum(DP54_E, r, h_j) for r, h_j in zip(rates, h_l)])
-        return s_, d_, q_s, v_s, f_s, np.array(k_l), err[:, :nv], err[:, nv:]
 
     while True:
         if progress is not None and len(runs):
