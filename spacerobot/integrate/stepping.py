@@ -100,6 +100,24 @@ _MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before givi
 _GROW, _SHRINK = 4.0, 0.2
 
 
+def _stage_sum(w: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    """``Σ_j w_j rates_j`` over the first ``len(w)`` stages, summed in stage order.
+
+    ``np.add.reduce`` over the outer axis adds the rows one after the other; for up to
+    three terms the same additions are written out (the reduction's set-up costs more
+    than they do).
+    """
+    n = len(w)
+    terms = w * rates[:n]
+    if n == 1:
+        return terms[0]
+    if n == 2:
+        return terms[0] + terms[1]
+    if n == 3:
+        return terms[0] + terms[1] + terms[2]
+    return np.add.reduce(terms, axis=0)
+
+
 def over_pace(steps: int, t: float, duration: float, max_steps: int) -> bool:
     """Whether ``steps`` taken to reach ``t`` [s] project past ``max_steps`` for the duration.
 
@@ -936,7 +954,7 @@ def integrate_runs(
         for w, c, t_s in zip(_DP54_W, DP54_C, times):
             # Σ w_j [k_j | f_j] over the stages so far, summed in stage order element by
             # element (a reduction over the outer axis: each row gets the bits it gets alone)
-            sd = np.add.reduce(w * rates[:len(w)], axis=0) * hc_
+            sd = _stage_sum(w, rates) * hc_
             s_, d_ = sd[:, :nv], sd[:, nv:]
             q_s = integrate_rows(model, q_, s_)
             v_s, f_s = rhs(ids, q_s, y_ + d_, t_s, "end" if c == 1.0 else "mid")

@@ -240,9 +240,12 @@ def replay_many(
     if any(c is not None for c in control) and tol is None:
         raise ScenarioError("replay: a feedback controller needs internal steps (a tolerance)")
     last: list = [None, None]  # the stage times of the last bank evaluation and its torques
-    # id(stage times) -> (the times, applied torques (K, nv) and feed-forward ones (K, nj)
-    # there, the runs and the times as lists)
-    fetched: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, list[int], list[float]]] = {}
+    # id(stage times) -> (the times, their index in `held_arrays`, the runs and the times
+    # as lists)
+    fetched: dict[int, tuple[np.ndarray, int, list[int], list[float]]] = {}
+    # the applied torques (S, K, nv) and the feed-forward ones (S, K, nj) at the S
+    # distinct stage times of the step prefetched last
+    held_arrays: list[np.ndarray] = []
     # run -> (t, q, v, feed-forward, applied torque, acceleration) at its last step's end
     ends: dict[int, tuple] = {}
     zero_v = np.zeros(model.nv)
@@ -304,17 +307,18 @@ def replay_many(
                 stage: str | None) -> tuple[np.ndarray, np.ndarray]:
             ahead = fetched.get(id(times))
             if ahead is not None and ahead[0] is times:  # a stage: prefetched torques
-                _, tau_rows, ff_rows, ids, ts = ahead  # (rows: the prefetched ones)
+                _, m, ids, ts = ahead  # (rows: the prefetched ones)
+                applied, ff = held_arrays
                 end = stage == "end"
                 accelerations = []
                 for j, i in enumerate(ids):
-                    data, qj, vj = datas[i], q[j], v[j]
+                    data, qj, vj, tau_j = datas[i], q[j], v[j], applied[m, j]
                     try:
                         fk(model, data, qj)
                         # (ABA returns an array of its own: kept as it is)
-                        a = aba(model, data, qj, vj, tau_rows[j], f_ext[i](data, ts[j]))
+                        a = aba(model, data, qj, vj, tau_j, f_ext[i](data, ts[j]))
                         if end:
-                            ends[i] = (ts[j], qj, vj, ff_rows[j], tau_rows[j], a)
+                            ends[i] = (ts[j], qj, vj, ff[m, j], tau_j, a)
                     except Exception as exc:  # recorded for this run only
                         lost.setdefault(int(rows[j]), exc)
                         a = np.full(model.nv, np.nan)
@@ -374,8 +378,9 @@ def replay_many(
             applied = np.zeros((n, k, model.nv))  # (the base's six stay zero)
             for j, i in enumerate(ids):
                 applied[:, j, 6:] = control[i].held_torques(lists[0][j], ff[:, j])
+            held_arrays[:] = (applied, ff)
             for m, ts in enumerate(distinct):
-                fetched[id(ts)] = (ts, applied[m], ff[m], ids, lists[m])
+                fetched[id(ts)] = (ts, m, ids, lists[m])
 
         return prefetch
 
