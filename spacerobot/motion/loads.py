@@ -174,7 +174,6 @@ class LoadSet:
         self._fm_lists = (self._fm[0].tolist(), self._fm[1].tolist()) \
             if self._fm is not None and world else None
         self._placed = list(zip(self.joint_ids, self.points_joint, self._body))
-        self._to_joint = [pin.SE3(np.eye(3), p) for p in self.points_joint]
         self._fext = pin.StdVec_Force()
         for _ in range(model.njoints):
             self._fext.append(pin.Force.Zero())
@@ -291,15 +290,15 @@ class LoadSet:
         returned vector is reused between calls: copy it to keep it.
         """
         fext = self._fext  # entries of loaded joints are overwritten by their first load
-        first, body, to_joint, oMi = self._first, self._body, self._to_joint, data.oMi
+        first, body, points, oMi = self._first, self._body, self.points_joint, data.oMi
         for k, wrench in enumerate(self._point_wrenches(t)):
             jid = self.joint_ids[k]
             place = body[k]
             if place is not None:  # frame axes at the point -> joint frame
                 f_joint = place.act(wrench)
             else:  # world axes at the point -> joint frame: SE3(Rᵀ, point in joint frame)
-                x = to_joint[k]
-                x.rotation = oMi[jid].rotation.T
+                x = oMi[jid].inverse()  # (Rᵀ exactly, a transpose; its translation replaced)
+                x.translation = points[k]
                 f_joint = x.act(wrench)
             fext[jid] = f_joint if first[k] else fext[jid] + f_joint
         return fext
