@@ -62,3 +62,16 @@ def test_dormand_prince_estimate_bounds_its_error(robot: sr.Robot, tol: float) -
     assert abs(nodes.y[-1, 0] - 1.0) <= tol
     assert nodes.evaluations == 1 + 6 * (int(nodes.step.sum()) + nodes.rejected)
     assert int(nodes.step.sum()) > 1
+
+
+def test_stage_sums_are_the_reduction_over_the_stages_bit_for_bit() -> None:
+    """The written-out sums of up to three stages add in the order np.add.reduce does, so
+    that a step's bits do not depend on which of the two computes its stage."""
+    from spacerobot.integrate.stepping import _DP54_W, _stage_sum
+
+    rng = np.random.default_rng(7)
+    for rows in (1, 3):
+        rates = rng.normal(size=(7, rows, 20)) * 10.0 ** rng.integers(-8, 3, size=(7, rows, 20))
+        for w in _DP54_W:
+            expected = np.add.reduce(w * rates[:len(w)], axis=0)
+            assert _stage_sum(w, rates).tobytes() == expected.tobytes(), len(w)
