@@ -100,6 +100,24 @@ _MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before givi
 _GROW, _SHRINK = 4.0, 0.2
 
 
+def _stage_sum(w: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    """``Σ_j w_j rates_j`` over the first ``len(w)`` stages, summed in stage order.
+
+    ``np.add.reduce`` over the outer axis adds the rows one after the other; for up to
+    three terms the same additions are written out (the reduction's set-up costs more
+    than they do).
+    """
+    n = len(w)
+    terms = w * rates[:n]
+    if n == 1:
+        return terms[0]
+    if n == 2:
+        return terms[0] + terms[1]
+    if n == 3:
+        return terms[0] + terms[1] + terms[2]
+    return np.add.reduce(terms, axis=0)
+
+
 def over_pace(steps: int, t: float, duration: float, max_steps: int) -> bool:
     """Whether ``steps`` taken to reach ``t`` [s] project past ``max_steps`` for the duration.
 
@@ -860,7 +878,11 @@ def integrate_runs(
              y_: np.ndarray, v_: np.ndarray, f_: np.ndarray, start: bool,
              stage: str | None, stage_rows: np.ndarray) -> None:
         ids = runs if rows is all_rows else runs[rows]
-        if not math.isfinite(np.add.reduce(v_, None) + np.add.reduce(f_, None)):  # (or overflow)
+        # one sum says all is finite (or it overflowed: then the check); a few values in
+        # Python floats
+        total = (sum(v_.ravel().tolist()) + sum(f_.ravel().tolist()) if v_.size <= 64
+                 else np.add.reduce(v_, None) + np.add.reduce(f_, None))
+        if not math.isfinite(total):
             bad = ~(np.isfinite(v_).all(axis=1) & np.isfinite(f_).all(axis=1))
             for j in np.flatnonzero(bad):
                 failed.setdefault(int(ids[j]), NonFiniteError(
@@ -876,7 +898,10 @@ def integrate_runs(
         else:
             ids, q_, y_, a_ = runs[rows], q[rows], y[rows], a_seg[rows]
         v_, f_ = rhs(ids, q_, y_, a_, None)
-        evaluations[ids] += 1
+        if len(ids) == n_runs:  # (in place: the counts are the enclosing function's)
+            np.add(evaluations, 1, out=evaluations)
+        else:
+            evaluations[ids] += 1
         push(rows, a_, a_, q_, y_, v_, f_, True, None, rows)
         return v_, f_
 
@@ -929,7 +954,7 @@ def integrate_runs(
         for w, c, t_s in zip(_DP54_W, DP54_C, times):
             # Σ w_j [k_j | f_j] over the stages so far, summed in stage order element by
             # element (a reduction over the outer axis: each row gets the bits it gets alone)
-            sd = np.add.reduce(w * rates[:len(w)], axis=0) * hc_
+            sd = _stage_sum(w, rates) * hc_
             s_, d_ = sd[:, :nv], sd[:, nv:]
             q_s = integrate_rows(model, q_, s_)
             v_s, f_s = rhs(ids, q_s, y_ + d_, t_s, "end" if c == 1.0 else "mid")
@@ -1014,7 +1039,10 @@ def integrate_runs(
             sigma, dy, q_new, v5, f5, k5, e_q, e_y = dormand_prince(ids, q, y, v1, f1, hh, t,
                                                                     t_end)
             y_new = y + dy
-            evaluations[ids] += 6
+            if len(ids) == n_runs:  # every run (runs is arange(n_runs)): no fancy indexing
+                evaluations += 6
+            else:
+                evaluations[ids] += 6
         else:
             sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
             q_new, y_new = integrate_rows(model, q, sigma), y + dy
