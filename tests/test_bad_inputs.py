@@ -1,7 +1,11 @@
 """Hostile inputs of issue 15 (items 9-12): each one a one-line error, exit status 2, no file.
 
-Every command runs in a child process with a time limit (``timeout=``), so that a hang or a
-runaway allocation fails the test instead of stalling the suite: a dt longer than the
+Every command runs in a child process with a time limit, so that a hang or a runaway
+allocation fails the test instead of stalling the suite (one child for the module, which
+runs the commands one after the other with ``spacerobot.cli.main`` and its output
+captured at the file-descriptor level, C libraries' included; a hang kills it and the next
+command gets a fresh one; each command in a fresh interpreter cost ~1.5 s of imports, 28
+times): a dt longer than the
 duration, TOML nested 5000 deep, a 2000-link URDF, result files that break the contract,
 mimic joints, inverted joint limits, CSV cells Python's ``float`` reads but a CSV should not
 hold, two tasks on one frame, Python arguments of the wrong type, a load table outside the
@@ -15,9 +19,11 @@ import base64
 import json
 import os
 import re
+import select
 import socket
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -62,10 +68,95 @@ def files_under(folder: Path) -> list[Path]:
     return [p for p in folder.rglob("*") if not p.is_dir()] if folder.exists() else []
 
 
+#: The child's loop: one JSON request per line on stdin ({"argv", "cwd"}), one JSON answer
+#: per line ({"status", "stdout", "stderr"}) on what was its stdout; fds 1 and 2 go to files
+#: during a command, so that what C libraries print is captured too.
+DRIVER = r"""
+import json, os, sys, tempfile, traceback
+from spacerobot.cli import main
+answers = os.fdopen(os.dup(1), "w", encoding="utf-8")
+home = os.getcwd()
+for request in sys.stdin:
+    job = json.loads(request)
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        saved = os.dup(1), os.dup(2)
+        os.dup2(out.fileno(), 1)
+        os.dup2(err.fileno(), 2)
+        try:
+            os.chdir(job["cwd"] or home)
+            status = main(job["argv"])
+        except SystemExit as exc:  # argparse's errors
+            status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        except BaseException:  # as an interpreter would end on it
+            traceback.print_exc()
+            status = 1
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            os.close(saved[0])
+            os.close(saved[1])
+            os.chdir(home)
+        out.seek(0)
+        err.seek(0)
+        answer = {"status": status, "stdout": out.read().decode("utf-8", "replace"),
+                  "stderr": err.read().decode("utf-8", "replace")}
+    answers.write(json.dumps(answer) + "\n")
+    answers.flush()
+"""
+
+
+class _Child:
+    """The child process that runs this module's commands (started on first use)."""
+
+    def __init__(self) -> None:
+        self.proc: subprocess.Popen[str] | None = None
+
+    def run(self, argv: list[str], cwd: Path | None) -> subprocess.CompletedProcess[str]:
+        if self.proc is None or self.proc.poll() is not None:
+            self.close()
+            self.proc = subprocess.Popen([sys.executable, "-c", DRIVER], env=ENV,
+                                         stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                         stderr=subprocess.PIPE, text=True, encoding="utf-8")
+        proc = self.proc
+        assert proc.stdin is not None and proc.stdout is not None
+        proc.stdin.write(json.dumps({"argv": argv, "cwd": None if cwd is None else str(cwd)})
+                         + "\n")
+        proc.stdin.flush()
+        if not select.select([proc.stdout], [], [], LIMIT)[0]:
+            self.close()
+            raise AssertionError(f"spacerobot {' '.join(argv)}: no answer within {LIMIT} s")
+        line = proc.stdout.readline()
+        if not line:  # the child ended (a crash): what an interpreter of its own would show
+            _, err = proc.communicate(timeout=LIMIT)
+            self.proc = None
+            return subprocess.CompletedProcess(argv, proc.returncode, "", err)
+        answer = json.loads(line)
+        return subprocess.CompletedProcess(argv, answer["status"], answer["stdout"],
+                                           answer["stderr"])
+
+    def close(self) -> None:
+        if self.proc is not None:
+            self.proc.kill()
+            self.proc.communicate(timeout=LIMIT)
+            self.proc = None
+
+
+CHILD = _Child()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _child_ends_with_the_module() -> Iterator[None]:
+    yield
+    CHILD.close()
+
+
 def cli(*argv: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    """``spacerobot ARGV`` in a child process (time limit :data:`LIMIT`)."""
-    return subprocess.run([sys.executable, "-m", "spacerobot", *map(str, argv)], env=ENV,
-                          cwd=cwd, capture_output=True, text=True, timeout=LIMIT)
+    """``spacerobot ARGV`` in the child process (time limit :data:`LIMIT`)."""
+    return CHILD.run([str(a) for a in argv], cwd)
 
 
 def one_error(proc: subprocess.CompletedProcess[str], *parts: str,
@@ -240,26 +331,15 @@ BAD_RESULTS = {
 def bad_results(tmp_path_factory: pytest.TempPathFactory, good_result: dict[str, np.ndarray]
                 ) -> dict[str, tuple[Path, Path, int, str]]:
     """Per case: the file, its HTML target, and the exit status and stderr of ``spacerobot
-    view FILE --html PAGE``, all run in one child process (time limit :data:`LIMIT`)."""
+    view FILE --html PAGE``, run in the child process (time limit :data:`LIMIT` each)."""
     folder = tmp_path_factory.mktemp("bad")
-    jobs = {}
+    out = {}
     for k, (case, (make, _)) in enumerate(sorted(BAD_RESULTS.items())):
         path = _with(good_result, folder / f"{k}.npz", **make(good_result))
-        jobs[case] = (str(path), str(folder / f"{k}.html"))
-    driver = ("import contextlib, io, json, sys\n"
-              "from spacerobot.cli import main\n"
-              "out = {}\n"
-              "for case, (path, html) in json.loads(sys.argv[1]).items():\n"
-              "    err = io.StringIO()\n"
-              "    with contextlib.redirect_stderr(err):\n"
-              "        status = main(['view', path, '--html', html])\n"
-              "    out[case] = (status, err.getvalue())\n"
-              "print(json.dumps(out))\n")
-    proc = subprocess.run([sys.executable, "-c", driver, json.dumps(jobs)], env=ENV,
-                          capture_output=True, text=True, timeout=LIMIT)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    answers = json.loads(proc.stdout.splitlines()[-1])
-    return {case: (Path(jobs[case][0]), Path(jobs[case][1]), *answers[case]) for case in jobs}
+        html = folder / f"{k}.html"
+        proc = cli("view", path, "--html", html)
+        out[case] = (path, html, proc.returncode, proc.stderr)
+    return out
 
 
 @pytest.mark.parametrize("case", sorted(BAD_RESULTS))
