@@ -280,30 +280,37 @@ def test_parquet_summary_equals_csv(small):
         assert prow["run"] == int(crow["run"])
 
 
-def test_process_pool_and_dask_give_the_same_summary(small, tmp_path):
+@pytest.fixture(scope="module")
+def dask_cluster():
+    """A local Dask cluster of 2 worker processes, for the module's tests that run on one
+    (each worker a fresh interpreter that imports distributed and spacerobot, ~5 s of CPU:
+    started once)."""
     distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        yield cluster
+
+
+def test_process_pool_and_dask_give_the_same_summary(small, dask_cluster, tmp_path):
+    import distributed
+
     _, study, serial = small
     expected = _without_wall(_csv(serial))
     with ProcessPoolExecutor(2) as pool:
         report = batch_mod.run_study(study, tmp_path / "pool", pool, chunk_size=2)
     assert report.ok == 12
     assert _without_wall(_csv(tmp_path / "pool")) == expected
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with distributed.Client(dask_cluster) as client:
         report = batch_mod.run_study(study, tmp_path / "dask", client.get_executor())
         workers = {w for w in client.run(os.getpid).values()}
     assert report.ok == 12 and len(workers) == 2
     assert _without_wall(_csv(tmp_path / "dask")) == expected
 
 
-def test_cli_scheduler_runs_on_a_dask_cluster(small, tmp_path, capsys):
-    distributed = pytest.importorskip("distributed")
+def test_cli_scheduler_runs_on_a_dask_cluster(small, dask_cluster, tmp_path, capsys):
     path, _, serial = small
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
-        status = main(["batch", str(path), "--out", str(tmp_path / "d"),
-                       "--scheduler", cluster.scheduler_address])
+    status = main(["batch", str(path), "--out", str(tmp_path / "d"),
+                   "--scheduler", dask_cluster.scheduler_address])
     assert status == 0, capsys.readouterr().err
     assert _without_wall(_csv(tmp_path / "d")) == _without_wall(_csv(serial))
 
@@ -369,6 +376,10 @@ INFEASIBLE = """
 base = "paper-2"
 [set]
 dt = 0.01
+# the default limit (1e6) is reached after ~3x the plan's steps as the steps shrink towards
+# the workspace boundary (5.6 s of CPU, 1.9 s at 1e3); either way the run fails singular at
+# t = 2.0039 s; the feasible run stays below 8
+"planner.max_condition" = 1e3
 [grid]
 momentum = ["considered"]
 # 1.3 m is reachable; 3.0 m is outside the workspace: unreachable start (inverse kinematics)
