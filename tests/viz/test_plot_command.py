@@ -232,9 +232,15 @@ def test_a_file_that_is_not_a_result_is_one_line_error(saved, tmp_path, capsys):
         load_results([])
 
 
-def test_a_failed_write_leaves_the_folder_as_it_was(saved, tmp_path):
-    figs = figures(saved["plain"])
-    figs = {name: figs[name] for name in ("snapshots", "ee_error", "joints")}
+def test_a_failed_write_leaves_the_folder_as_it_was(tmp_path):
+    from matplotlib.figure import Figure
+
+    # write_figures writes any figures all or nothing: three small ones under the names of
+    # the library's (drawing those costs ~1 s a save; the write is what is checked here)
+    figs = {}
+    for name in ("snapshots", "ee_error", "joints"):
+        figs[name] = Figure(figsize=(2.0, 2.0))
+        figs[name].add_subplot().plot([0.0, 1.0], [0.0, 1.0])
 
     def broken(*args, **kwargs):
         raise OSError(28, "No space left on device")
@@ -252,10 +258,23 @@ def test_a_failed_write_leaves_the_folder_as_it_was(saved, tmp_path):
     assert [(p.name, p.read_bytes()) for p in kept.iterdir()] == [("snapshots.png", b"old")]
 
 
-def test_write_plots_takes_a_saved_folder(saved, tmp_path):
-    paths = sr.write_plots(saved["condition"], tmp_path / "api", "png", dpi=30, log=True,
-                           views=["side"])
-    assert [p.name for p in paths] == [f"{n}.png" for n in FIGURES]
+def test_write_plots_takes_a_saved_folder_and_writes_every_figure_in_every_format(saved,
+                                                                                 tmp_path):
+    """Also the claim of test_plots.py's former ``test_write_plots_writes_every_figure_in_
+    every_format`` (merged: it drew paper-3's figures once more for the same writer)."""
+    fmts = ("png", "svg", "pdf")
+    paths = sr.write_plots(saved["condition"], tmp_path / "api", ",".join(fmts), dpi=30,
+                           log=True, views=["side"])
+    drawn = [name for name in FIGURES if name not in skipped_figures(
+        load_results(saved["condition"]))]
+    assert drawn[:5] == ["snapshots", "ee_error", "torques", "joints", "momentum"]
+    assert [p.name for p in paths] == [f"{n}.{fmt}" for n in drawn for fmt in fmts]
+    assert drawn == list(FIGURES)  # every figure (the results have the condition number)
+    expected = {p.name for p in paths}
+    assert {p.name for p in (tmp_path / "api").iterdir()} == expected  # no temp files
+    for p in paths:
+        head = p.read_bytes()[:8]
+        assert head.startswith({"png": b"\x89PNG", "pdf": b"%PDF", "svg": b"<?xml"}[p.suffix[1:]])
 
 
 # -- batch-plot ---------------------------------------------------------------------------------

@@ -13,8 +13,6 @@ from spacerobot.viz.plots import (
     PlotError,
     figures,
     parse_formats,
-    skipped_figures,
-    write_plots,
 )
 
 # one process with the other users of paper3_compared (tests/conftest.py): run once
@@ -104,16 +102,8 @@ def test_snapshot_paths_are_the_result_paths(both, figs):
     assert len(figs["snapshots"].legends) == 1 and not any(ax.get_legend() for ax in axes)
 
 
-def test_write_plots_writes_every_figure_in_every_format(both, tmp_path):
-    paths = write_plots(both, tmp_path / "figs", "png,svg,pdf")
-    drawn = [name for name in FIGURES if name not in skipped_figures(both)]
-    assert drawn[:5] == ["snapshots", "ee_error", "torques", "joints", "momentum"]
-    expected = {f"{name}.{fmt}" for name in drawn for fmt in ("png", "svg", "pdf")}
-    assert {p.name for p in paths} == expected
-    assert {p.name for p in (tmp_path / "figs").iterdir()} == expected  # no temp files
-    for p in paths:
-        head = p.read_bytes()[:8]
-        assert head.startswith({"png": b"\x89PNG", "pdf": b"%PDF", "svg": b"<?xml"}[p.suffix[1:]])
+# (every figure in every format: test_plot_command.py's
+# test_write_plots_takes_a_saved_folder_and_writes_every_figure_in_every_format)
 
 
 def test_plot_formats_are_checked():
