@@ -6,8 +6,8 @@ byte."""
 
 from __future__ import annotations
 
+import runpy
 import shlex
-import subprocess
 import sys
 from pathlib import Path
 
@@ -150,28 +150,42 @@ def test_readme_command_reproduces_the_urdf(model: str, tmp_path: Path,
     assert b"made by spacerobot mount" in committed.read_bytes()[:400]
 
 
+def _run_script(name: str, *args: str, capfd: pytest.CaptureFixture[str],
+                monkeypatch: pytest.MonkeyPatch) -> str:
+    """``python scripts/NAME ARGS`` in this process (``__main__``, ``sys.argv``, the scripts
+    folder first on ``sys.path``; a fresh interpreter costs ~1.7 s of imports); its exit
+    status must be 0; its stdout."""
+    path = ROOT / "scripts" / name
+    monkeypatch.setattr(sys, "argv", [str(path), *args])
+    monkeypatch.syspath_prepend(str(path.parent))
+    capfd.readouterr()
+    try:
+        runpy.run_path(str(path), run_name="__main__")
+    except SystemExit as exc:
+        assert exc.code in (0, None), f"{name} exited with {exc.code}: {capfd.readouterr().err}"
+    return capfd.readouterr().out
+
+
 @pytest.mark.parametrize("script", ["dual_panda.py", "tri_arm.py"])
-def test_robot_script_runs(script: str) -> None:
+def test_robot_script_runs(script: str, capfd: pytest.CaptureFixture[str],
+                           monkeypatch: pytest.MonkeyPatch) -> None:
     # the first second of the scenario: the script runs and prints its summary (the full
     # scenarios' numbers are the compares' above)
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / script), "--duration", "1"],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    assert "considered" in done.stdout and "max |error| arm1_ee x [mm]" in done.stdout
+    out = _run_script(script, "--duration", "1", capfd=capfd, monkeypatch=monkeypatch)
+    assert "considered" in out and "max |error| arm1_ee x [mm]" in out
 
 
-def test_bench_versus_dof_runs() -> None:
+def test_bench_versus_dof_runs(capfd: pytest.CaptureFixture[str],
+                               monkeypatch: pytest.MonkeyPatch) -> None:
     """scripts/bench.py: its default report (stages of paper-3) and the cost-versus-DOF table.
 
     One run of the script checks both (it prints the default report before the table; a
     separate smoke test of the default report alone would run it a second time); the first
     second of each scenario.
     """
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--versus-dof",
-                           "--dt", "0.02", "--repeat", "1", "--seconds", "1"],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    report, table = done.stdout.split("cost versus DOF", 1)
+    out = _run_script("bench.py", "--versus-dof", "--dt", "0.02", "--repeat", "1",
+                      "--seconds", "1", capfd=capfd, monkeypatch=monkeypatch)
+    report, table = out.split("cost versus DOF", 1)
     for stage in ("plan", "torques", "replay", "total"):
         assert stage in report
     assert "replay end-effector error" in report
