@@ -39,6 +39,22 @@ def both(paper3_compared):
 
 
 @pytest.fixture(scope="module")
+def paper3_scene(both) -> Scene:
+    return Scene(both)  # read only, as the results
+
+
+@pytest.fixture(scope="module")
+def paper3_page(both) -> str:
+    return animation_html(both)  # Scene(both).html(), built once for the tests that read it
+
+
+@pytest.fixture(scope="module")
+def mesh_compared() -> dict[str, sr.Result]:
+    """Both modes of the mesh-arm scenario (tests/data/mesh_arm), computed once."""
+    return sr.compare(sr.load_scenario(MESH_SCENARIO))
+
+
+@pytest.fixture(scope="module")
 def saved(both, tmp_path_factory):
     root = tmp_path_factory.mktemp("results")
     return {mode: res.save(root / mode) for mode, res in both.items()}
@@ -89,8 +105,8 @@ def _decoded_commands(page: str) -> list[dict]:
     return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
 
 
-def test_html_is_self_contained_and_holds_the_motion(both):
-    page = animation_html(both)
+def test_html_is_self_contained_and_holds_the_motion(both, paper3_page, paper3_scene):
+    page = paper3_page  # animation_html(both)
     assert not re.search(r"<(script|link|img|iframe)[^>]*\b(src|href)\s*=", page)  # all inline
     assert not re.search(r"https?://(?!www\.w3\.org)", page)  # no URL to fetch from
     assert "fetch(" not in page.split("var viewer = new MeshCat.Viewer")[1]
@@ -98,7 +114,7 @@ def test_html_is_self_contained_and_holds_the_motion(both):
     anim = [c for c in cmds if c["type"] == "set_animation"]
     assert len(anim) == 1
     clips = {a["path"]: a["clip"] for a in anim[0]["animations"]}
-    scene = Scene(both)
+    scene = paper3_scene  # Scene(both)
     # the satellite's animated position is the replayed base position, in both modes
     for mode in ("ignored", "considered"):
         clip = clips[f"/meshcat/spacerobot/{mode}/robot/satellite_0"]
@@ -126,8 +142,9 @@ def test_html_is_self_contained_and_holds_the_motion(both):
     assert "1 m of arrow" in page and "semi-transparent" in page
 
 
-def test_mesh_visuals_are_embedded(tmp_path):
-    result = sr.run(sr.load_scenario(MESH_SCENARIO))
+def test_mesh_visuals_are_embedded(mesh_compared):
+    result = mesh_compared["considered"]  # sr.run(sr.load_scenario(MESH_SCENARIO)): its mode
+    assert result.meta["scenario"]["momentum"] == "considered"
     # full: the mesh files themselves, inline
     objs = [c["object"] for c in _decoded_commands(animation_html(result, mesh_quality="full"))
             if c["type"] == "set_object"]
@@ -187,9 +204,8 @@ def test_shared_meshes_are_embedded_once(kinova_z1_scene):
     assert not any("userData" in c.lower()["object"]["object"] for c in live)
 
 
-def test_full_quality_embeds_each_mesh_file_once():
-    both = sr.compare(sr.load_scenario(MESH_SCENARIO))
-    objs = _robot_objects(animation_html(both, mesh_quality="full"))
+def test_full_quality_embeds_each_mesh_file_once(mesh_compared):
+    objs = _robot_objects(animation_html(mesh_compared, mesh_quality="full"))
     daes = [g["data"] for o in objs.values() for g in o["geometries"]
             if g.get("format") == "dae"]
     assert len(daes) == 1 and "<COLLADA" in daes[0]  # two modes, one copy
@@ -212,8 +228,8 @@ def _in_view(scene: Scene, points: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize("which", ["kinova_z1_scene", "paper-3"])
-def test_camera_frames_the_robot_and_the_paths(which, request, both):
-    scene = request.getfixturevalue(which) if which != "paper-3" else Scene(both)
+def test_camera_frames_the_robot_and_the_paths(which, request):
+    scene = request.getfixturevalue(which if which != "paper-3" else "paper3_scene")
     lo, hi = scene.box
     assert np.all(lo <= scene.camera_target) and np.all(scene.camera_target <= hi)
     # the box holds every body's origin over the motion and the paths (desired, replayed)
@@ -227,7 +243,8 @@ def test_camera_frames_the_robot_and_the_paths(which, request, both):
     seen = _in_view(scene, corners)
     assert seen.max() <= 1.0 and seen.max() > 0.85
     # the page's camera is there: the scene shifted by -target, the eye at position - target
-    cmds = _decoded_commands(scene.html())
+    page = request.getfixturevalue("paper3_page") if which == "paper-3" else scene.html()
+    cmds = _decoded_commands(page)
     shift = next(c for c in cmds if c["type"] == "set_transform"
                  and c["path"] == "/meshcat/spacerobot")
     np.testing.assert_allclose(np.reshape(shift["matrix"], (4, 4), order="F")[:3, 3],
