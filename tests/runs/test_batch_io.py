@@ -265,22 +265,25 @@ def test_full_disk_while_appending_a_record(tmp_path, monkeypatch, capsys):
     _resume_completes(path, study, out, capsys)
 
 
-def test_full_disk_with_two_workers_is_one_line(tmp_path):
-    """The workers (forked with the patched writer) fill the disk: one line, no traceback."""
+def test_full_disk_with_two_workers_is_one_line(tmp_path, monkeypatch, capfd):
+    """The workers (forked with the patched writer) fill the disk: one line, no traceback.
+
+    The batch runs in this process (its workers are forked from it, as from the command's:
+    a process of its own only cost its ~1.7 s of imports); stderr is read at the
+    file-descriptor level, the workers' included."""
     path, study = _study(tmp_path)
     out = tmp_path / "out"
-    code = ("import errno, os, sys\n"
-            "from spacerobot.runs import results\n"
-            "def full(file, **arrays):\n"
-            "    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))\n"
-            "results.write_npz = full\n"
-            "from spacerobot.cli import main\n"
-            "sys.exit(main(sys.argv[1:]))\n")
-    done = subprocess.run([sys.executable, "-c", code, "batch", str(path), "--out", str(out),
-                           "--workers", "2", "--chunk-size", "1", "--save-results"],
-                          env=ENV, capture_output=True, text=True, timeout=180)
-    assert done.returncode == 2, done.stderr
-    line = _one_error_line(done.stderr)
+
+    def full(file, **arrays):
+        raise OSError(errno.ENOSPC, NO_SPACE)
+
+    monkeypatch.setattr(results, "write_npz", full)
+    capfd.readouterr()
+    status = main(["batch", str(path), "--out", str(out), "--workers", "2", "--chunk-size", "1",
+                   "--save-results"])
+    err = capfd.readouterr().err
+    assert status == 2, err
+    line = _one_error_line(err)
     assert f"cannot write ({NO_SPACE}): the disk is full; stopped after" in line
     statuses = [r["status"] for r in _lines(out)]
     assert set(statuses) == {"io-error"} and len(statuses) < 6
