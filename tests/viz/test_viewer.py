@@ -270,49 +270,59 @@ def _chromium() -> str:
     return path
 
 
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    """Headless Chromium (playwright), started once for the module's pages (a start costs
+    ~3 s of CPU); each test opens a page of its own and closes it."""
+    chromium = _chromium()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("profile")), executable_path=chromium, headless=True,
+            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
+        try:
+            yield ctx
+        finally:
+            ctx.close()
+
+
 def _pixels(png: bytes) -> np.ndarray:
     from PIL import Image
 
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
 
 
-def test_html_renders_in_headless_chromium(both, tmp_path):
-    chromium = _chromium()
-    from playwright.sync_api import sync_playwright
-
+def test_html_renders_in_headless_chromium(both, browser, tmp_path):
     html = write_html(both, tmp_path / "paper-3.html")
     requests: list[str] = []
-    with sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(tmp_path / "profile"), executable_path=chromium, headless=True,
-            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
-        try:
-            page = ctx.new_page()
-            page.on("request", lambda r: requests.append(r.url))
-            page.goto(html.as_uri())
-            page.wait_for_function("window.spacerobotReady === true", timeout=60000)
-            page.evaluate("viewer.animator.pause()")
+    page = browser.new_page()
+    try:
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(html.as_uri())
+        page.wait_for_function("window.spacerobotReady === true", timeout=60000)
+        page.evaluate("viewer.animator.pause()")
 
-            def shot(t: float, robot_visible: bool = True) -> np.ndarray:
-                page.evaluate(f"""() => {{
-                    for (const m of ["ignored", "considered"]) {{
-                        viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
-                            .set_property("visible", {str(robot_visible).lower()});
-                    }}
-                    viewer.animator.seek({t});
-                    viewer.set_dirty();
-                }}""")
-                page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
-                              "requestAnimationFrame(r)))")
-                return _pixels(page.locator("canvas").first.screenshot())
+        def shot(t: float, robot_visible: bool = True) -> np.ndarray:
+            page.evaluate(f"""() => {{
+                for (const m of ["ignored", "considered"]) {{
+                    viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
+                        .set_property("visible", {str(robot_visible).lower()});
+                }}
+                viewer.animator.seek({t});
+                viewer.set_dirty();
+            }}""")
+            page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
+                          "requestAnimationFrame(r)))")
+            return _pixels(page.locator("canvas").first.screenshot())
 
-            masks = []
-            for t in (0.5, 4.5):
-                shown, hidden = shot(t, True), shot(t, False)
-                assert shown.std() > 10  # not a blank or uniform canvas
-                masks.append(np.abs(shown - hidden).sum(axis=2) > 30)  # the robot's pixels
-        finally:
-            ctx.close()
+        masks = []
+        for t in (0.5, 4.5):
+            shown, hidden = shot(t, True), shot(t, False)
+            assert shown.std() > 10  # not a blank or uniform canvas
+            masks.append(np.abs(shown - hidden).sum(axis=2) > 30)  # the robot's pixels
+    finally:
+        page.close()
     early, late = masks
     assert early.sum() > 2000 and late.sum() > 2000
     moved = np.logical_xor(early, late).sum()
@@ -320,56 +330,49 @@ def test_html_renders_in_headless_chromium(both, tmp_path):
     assert requests == [html.as_uri()]  # nothing but the page itself
 
 
-def test_kinova_z1_page_is_small_and_renders(kinova_z1_scene, tmp_path):
+def test_kinova_z1_page_is_small_and_renders(kinova_z1_scene, browser, tmp_path):
     """Issue 14's robot: 79 MB and a blank page for tens of seconds before; now <= 10 MB
     (render times: scripts/bench_html.py)."""
-    chromium = _chromium()
-    from playwright.sync_api import sync_playwright
-
     scene = kinova_z1_scene
     html = tmp_path / "kinova_z1.html"
     html.write_text(scene.html(), encoding="utf-8")
     assert html.stat().st_size <= 10e6
     expected = sorted(3 * g.faces for g in scene.geometries if g.faces is not None) * 2
     requests: list[str] = []
-    with sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(tmp_path / "profile"), executable_path=chromium, headless=True,
-            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
-        try:
-            page = ctx.new_page()
-            page.on("request", lambda r: requests.append(r.url))
-            page.goto(html.as_uri(), timeout=60000)
-            page.wait_for_function("window.spacerobotReady === true", timeout=60000)
-            page.evaluate("viewer.animator.pause(); viewer.animator.seek(0.5)")
-            # every mesh drawn with its own triangles (no placeholder left, 16-bit indices read)
-            counts = page.evaluate("""() => {
-                const out = [];
-                viewer.scene.traverse(o => {
-                    if (o.isMesh && o.userData && (o.userData.spacerobotMesh !== undefined
-                            || o.userData.spacerobotMeshOf !== undefined)) {
-                        out.push(o.geometry.index.count);
-                    }
-                });
-                return out;
-            }""")
-            assert sorted(counts) == sorted(expected)
+    page = browser.new_page()
+    try:
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(html.as_uri(), timeout=60000)
+        page.wait_for_function("window.spacerobotReady === true", timeout=60000)
+        page.evaluate("viewer.animator.pause(); viewer.animator.seek(0.5)")
+        # every mesh drawn with its own triangles (no placeholder left, 16-bit indices read)
+        counts = page.evaluate("""() => {
+            const out = [];
+            viewer.scene.traverse(o => {
+                if (o.isMesh && o.userData && (o.userData.spacerobotMesh !== undefined
+                        || o.userData.spacerobotMeshOf !== undefined)) {
+                    out.push(o.geometry.index.count);
+                }
+            });
+            return out;
+        }""")
+        assert sorted(counts) == sorted(expected)
 
-            def shot(robot_visible: bool) -> np.ndarray:
-                page.evaluate(f"""() => {{
-                    for (const m of ["ignored", "considered"]) {{
-                        viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
-                            .set_property("visible", {str(robot_visible).lower()});
-                    }}
-                    viewer.set_dirty();
-                }}""")
-                page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
-                              "requestAnimationFrame(r)))")
-                return _pixels(page.locator("canvas").first.screenshot())
+        def shot(robot_visible: bool) -> np.ndarray:
+            page.evaluate(f"""() => {{
+                for (const m of ["ignored", "considered"]) {{
+                    viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
+                        .set_property("visible", {str(robot_visible).lower()});
+                }}
+                viewer.set_dirty();
+            }}""")
+            page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
+                          "requestAnimationFrame(r)))")
+            return _pixels(page.locator("canvas").first.screenshot())
 
-            shown, hidden = shot(True), shot(False)
-        finally:
-            ctx.close()
+        shown, hidden = shot(True), shot(False)
+    finally:
+        page.close()
     assert shown.std() > 10  # not a blank or uniform canvas
     robot = np.abs(shown - hidden).sum(axis=2) > 30
     assert robot.sum() > 5000
