@@ -308,11 +308,23 @@ def test_process_pool_and_dask_give_the_same_summary(small, dask_cluster, tmp_pa
 
 
 def test_cli_scheduler_runs_on_a_dask_cluster(small, dask_cluster, tmp_path, capsys):
-    path, _, serial = small
+    _, _, serial = small
+    # two runs of the small study (the same scenarios: the same hashes and numbers); that
+    # the cluster gives the 12 runs' summary is test_process_pool_and_dask_give_the_same_
+    # summary's; here the command line's --scheduler
+    text = SMALL.replace('momentum = ["ignored", "considered"]', 'momentum = ["considered"]')
+    assert text.count(str(SCALES)) == 2
+    path = _write(tmp_path, text.replace(str(SCALES), str([SCALES[1], SCALES[-1]])), "two.toml")
     status = main(["batch", str(path), "--out", str(tmp_path / "d"),
                    "--scheduler", dask_cluster.scheduler_address])
     assert status == 0, capsys.readouterr().err
-    assert _without_wall(_csv(tmp_path / "d")) == _without_wall(_csv(serial))
+
+    def by_hash(rows):
+        return {r["hash"]: {k: v for k, v in r.items() if k != "run"} for r in rows}
+
+    got = by_hash(_without_wall(_csv(tmp_path / "d")))
+    assert len(got) == 2
+    assert got == {h: row for h, row in by_hash(_without_wall(_csv(serial))).items() if h in got}
 
 
 def test_resume_after_the_runner_is_killed(small, tmp_path, capsys):
