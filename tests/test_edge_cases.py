@@ -203,7 +203,8 @@ def test_robot_reused_between_scenarios_gives_the_same_results():
     shared = sr.load_robot("paper_dual_arm")
     pin.computeCentroidalMomentum(shared.model, shared.data, pin.neutral(shared.model),
                                   np.ones(shared.nv))
-    first = load_scenario("paper-2").with_options(dt=0.05)
+    # the first run only leaves its state in the shared Data: its first second does that
+    first = replace(load_scenario("paper-2").with_options(dt=0.05), duration=1.0)
     sr.run(first, robot=shared)
     second = load_scenario("paper-1").with_options(dt=0.05)
     reused = sr.run(second, robot=shared)

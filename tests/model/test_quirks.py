@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -160,9 +161,12 @@ def test_each_quirk_alone_loads_with_its_warning_plans_and_strict_refuses(
         for part in (str(path), *expected):
             assert part in said[0], (part, said[0])
     for mode in ("ignored", "considered"):
+        scenario = _scenario(path, robot, mode)
+        if mode == "ignored":  # its claim is a miss of ~9 mm (> 1e-5 m): the default step
+            scenario = replace(scenario, max_step=None)  # (drift 6e-7 m) is fine, 40 % less
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            result = sr.run(_scenario(path, robot, mode), robot=robot)
+            result = sr.run(scenario, robot=robot)
         run_said = [str(w.message) for w in caught if issubclass(w.category,
                                                                  sr.SpaceRobotWarning)]
         if quirk == "no_tip":  # the default end-effector of arm2 is its last link's origin

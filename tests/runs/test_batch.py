@@ -280,51 +280,54 @@ def test_parquet_summary_equals_csv(small):
         assert prow["run"] == int(crow["run"])
 
 
-@pytest.fixture(scope="module")
-def dask_cluster():
-    """A local Dask cluster of 2 worker processes, for the module's tests that run on one
-    (each worker a fresh interpreter that imports distributed and spacerobot, ~5 s of CPU:
-    started once)."""
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
-        yield cluster
+class TestOnADaskCluster:
+    """The runner on a Dask cluster (and on a process pool, to compare)."""
 
+    @pytest.fixture(scope="class")
+    def dask_cluster(self):
+        """A local Dask cluster of 2 worker processes for the class's tests (each worker a fresh
+        interpreter that imports distributed and spacerobot, ~3 s of CPU: started once; gone
+        with the class, not idling through the module's other tests)."""
+        distributed = pytest.importorskip("distributed")
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                      host="127.0.0.1", dashboard_address=None) as cluster:
+            yield cluster
 
-def test_process_pool_and_dask_give_the_same_summary(small, dask_cluster, tmp_path):
-    import distributed
+    def test_process_pool_and_dask_give_the_same_summary(self, small, dask_cluster, tmp_path):
+        import distributed
 
-    _, study, serial = small
-    expected = _without_wall(_csv(serial))
-    with ProcessPoolExecutor(2) as pool:
-        report = batch_mod.run_study(study, tmp_path / "pool", pool, chunk_size=2)
-    assert report.ok == 12
-    assert _without_wall(_csv(tmp_path / "pool")) == expected
-    with distributed.Client(dask_cluster) as client:
-        report = batch_mod.run_study(study, tmp_path / "dask", client.get_executor())
-        workers = {w for w in client.run(os.getpid).values()}
-    assert report.ok == 12 and len(workers) == 2
-    assert _without_wall(_csv(tmp_path / "dask")) == expected
+        _, study, serial = small
+        expected = _without_wall(_csv(serial))
+        with ProcessPoolExecutor(2) as pool:
+            report = batch_mod.run_study(study, tmp_path / "pool", pool, chunk_size=2)
+        assert report.ok == 12
+        assert _without_wall(_csv(tmp_path / "pool")) == expected
+        with distributed.Client(dask_cluster) as client:
+            report = batch_mod.run_study(study, tmp_path / "dask", client.get_executor())
+            workers = {w for w in client.run(os.getpid).values()}
+        assert report.ok == 12 and len(workers) == 2
+        assert _without_wall(_csv(tmp_path / "dask")) == expected
 
+    def test_cli_scheduler_runs_on_a_dask_cluster(self, small, dask_cluster, tmp_path, capsys):
+        _, _, serial = small
+        # two runs of the small study (the same scenarios: the same hashes and numbers); that
+        # the cluster gives the 12 runs' summary is test_process_pool_and_dask_give_the_same_
+        # summary's; here the command line's --scheduler
+        text = SMALL.replace('momentum = ["ignored", "considered"]', 'momentum = ["considered"]')
+        assert text.count(str(SCALES)) == 2
+        text = text.replace(str(SCALES), str([SCALES[1], SCALES[-1]]))
+        path = _write(tmp_path, text, "two.toml")
+        status = main(["batch", str(path), "--out", str(tmp_path / "d"),
+                       "--scheduler", dask_cluster.scheduler_address])
+        assert status == 0, capsys.readouterr().err
 
-def test_cli_scheduler_runs_on_a_dask_cluster(small, dask_cluster, tmp_path, capsys):
-    _, _, serial = small
-    # two runs of the small study (the same scenarios: the same hashes and numbers); that
-    # the cluster gives the 12 runs' summary is test_process_pool_and_dask_give_the_same_
-    # summary's; here the command line's --scheduler
-    text = SMALL.replace('momentum = ["ignored", "considered"]', 'momentum = ["considered"]')
-    assert text.count(str(SCALES)) == 2
-    path = _write(tmp_path, text.replace(str(SCALES), str([SCALES[1], SCALES[-1]])), "two.toml")
-    status = main(["batch", str(path), "--out", str(tmp_path / "d"),
-                   "--scheduler", dask_cluster.scheduler_address])
-    assert status == 0, capsys.readouterr().err
+        def by_hash(rows):
+            return {r["hash"]: {k: v for k, v in r.items() if k != "run"} for r in rows}
 
-    def by_hash(rows):
-        return {r["hash"]: {k: v for k, v in r.items() if k != "run"} for r in rows}
-
-    got = by_hash(_without_wall(_csv(tmp_path / "d")))
-    assert len(got) == 2
-    assert got == {h: row for h, row in by_hash(_without_wall(_csv(serial))).items() if h in got}
+        got = by_hash(_without_wall(_csv(tmp_path / "d")))
+        assert len(got) == 2
+        serial_rows = by_hash(_without_wall(_csv(serial)))
+        assert got == {h: row for h, row in serial_rows.items() if h in got}
 
 
 def test_resume_after_the_runner_is_killed(small, tmp_path, capsys):
