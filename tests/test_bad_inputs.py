@@ -146,6 +146,8 @@ class _Child:
 
 
 CHILD = _Child()
+# one test process for the module: one child (its imports) for all its commands
+pytestmark = pytest.mark.xdist_group("bad-inputs-child")
 
 
 @pytest.fixture(scope="module", autouse=True)
