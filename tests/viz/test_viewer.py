@@ -39,6 +39,22 @@ def both(paper3_compared):
 
 
 @pytest.fixture(scope="module")
+def paper3_scene(both) -> Scene:
+    return Scene(both)  # read only, as the results
+
+
+@pytest.fixture(scope="module")
+def paper3_page(both) -> str:
+    return animation_html(both)  # Scene(both).html(), built once for the tests that read it
+
+
+@pytest.fixture(scope="module")
+def mesh_compared() -> dict[str, sr.Result]:
+    """Both modes of the mesh-arm scenario (tests/data/mesh_arm), computed once."""
+    return sr.compare(sr.load_scenario(MESH_SCENARIO))
+
+
+@pytest.fixture(scope="module")
 def saved(both, tmp_path_factory):
     root = tmp_path_factory.mktemp("results")
     return {mode: res.save(root / mode) for mode, res in both.items()}
@@ -89,8 +105,8 @@ def _decoded_commands(page: str) -> list[dict]:
     return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
 
 
-def test_html_is_self_contained_and_holds_the_motion(both):
-    page = animation_html(both)
+def test_html_is_self_contained_and_holds_the_motion(both, paper3_page, paper3_scene):
+    page = paper3_page  # animation_html(both)
     assert not re.search(r"<(script|link|img|iframe)[^>]*\b(src|href)\s*=", page)  # all inline
     assert not re.search(r"https?://(?!www\.w3\.org)", page)  # no URL to fetch from
     assert "fetch(" not in page.split("var viewer = new MeshCat.Viewer")[1]
@@ -98,7 +114,7 @@ def test_html_is_self_contained_and_holds_the_motion(both):
     anim = [c for c in cmds if c["type"] == "set_animation"]
     assert len(anim) == 1
     clips = {a["path"]: a["clip"] for a in anim[0]["animations"]}
-    scene = Scene(both)
+    scene = paper3_scene  # Scene(both)
     # the satellite's animated position is the replayed base position, in both modes
     for mode in ("ignored", "considered"):
         clip = clips[f"/meshcat/spacerobot/{mode}/robot/satellite_0"]
@@ -126,8 +142,9 @@ def test_html_is_self_contained_and_holds_the_motion(both):
     assert "1 m of arrow" in page and "semi-transparent" in page
 
 
-def test_mesh_visuals_are_embedded(tmp_path):
-    result = sr.run(sr.load_scenario(MESH_SCENARIO))
+def test_mesh_visuals_are_embedded(mesh_compared):
+    result = mesh_compared["considered"]  # sr.run(sr.load_scenario(MESH_SCENARIO)): its mode
+    assert result.meta["scenario"]["momentum"] == "considered"
     # full: the mesh files themselves, inline
     objs = [c["object"] for c in _decoded_commands(animation_html(result, mesh_quality="full"))
             if c["type"] == "set_object"]
@@ -187,9 +204,8 @@ def test_shared_meshes_are_embedded_once(kinova_z1_scene):
     assert not any("userData" in c.lower()["object"]["object"] for c in live)
 
 
-def test_full_quality_embeds_each_mesh_file_once():
-    both = sr.compare(sr.load_scenario(MESH_SCENARIO))
-    objs = _robot_objects(animation_html(both, mesh_quality="full"))
+def test_full_quality_embeds_each_mesh_file_once(mesh_compared):
+    objs = _robot_objects(animation_html(mesh_compared, mesh_quality="full"))
     daes = [g["data"] for o in objs.values() for g in o["geometries"]
             if g.get("format") == "dae"]
     assert len(daes) == 1 and "<COLLADA" in daes[0]  # two modes, one copy
@@ -212,8 +228,8 @@ def _in_view(scene: Scene, points: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize("which", ["kinova_z1_scene", "paper-3"])
-def test_camera_frames_the_robot_and_the_paths(which, request, both):
-    scene = request.getfixturevalue(which) if which != "paper-3" else Scene(both)
+def test_camera_frames_the_robot_and_the_paths(which, request):
+    scene = request.getfixturevalue(which if which != "paper-3" else "paper3_scene")
     lo, hi = scene.box
     assert np.all(lo <= scene.camera_target) and np.all(scene.camera_target <= hi)
     # the box holds every body's origin over the motion and the paths (desired, replayed)
@@ -227,7 +243,8 @@ def test_camera_frames_the_robot_and_the_paths(which, request, both):
     seen = _in_view(scene, corners)
     assert seen.max() <= 1.0 and seen.max() > 0.85
     # the page's camera is there: the scene shifted by -target, the eye at position - target
-    cmds = _decoded_commands(scene.html())
+    page = request.getfixturevalue("paper3_page") if which == "paper-3" else scene.html()
+    cmds = _decoded_commands(page)
     shift = next(c for c in cmds if c["type"] == "set_transform"
                  and c["path"] == "/meshcat/spacerobot")
     np.testing.assert_allclose(np.reshape(shift["matrix"], (4, 4), order="F")[:3, 3],
@@ -253,49 +270,59 @@ def _chromium() -> str:
     return path
 
 
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    """Headless Chromium (playwright), started once for the module's pages (a start costs
+    ~3 s of CPU); each test opens a page of its own and closes it."""
+    chromium = _chromium()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("profile")), executable_path=chromium, headless=True,
+            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
+        try:
+            yield ctx
+        finally:
+            ctx.close()
+
+
 def _pixels(png: bytes) -> np.ndarray:
     from PIL import Image
 
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
 
 
-def test_html_renders_in_headless_chromium(both, tmp_path):
-    chromium = _chromium()
-    from playwright.sync_api import sync_playwright
-
+def test_html_renders_in_headless_chromium(both, browser, tmp_path):
     html = write_html(both, tmp_path / "paper-3.html")
     requests: list[str] = []
-    with sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(tmp_path / "profile"), executable_path=chromium, headless=True,
-            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
-        try:
-            page = ctx.new_page()
-            page.on("request", lambda r: requests.append(r.url))
-            page.goto(html.as_uri())
-            page.wait_for_function("window.spacerobotReady === true", timeout=60000)
-            page.evaluate("viewer.animator.pause()")
+    page = browser.new_page()
+    try:
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(html.as_uri())
+        page.wait_for_function("window.spacerobotReady === true", timeout=60000)
+        page.evaluate("viewer.animator.pause()")
 
-            def shot(t: float, robot_visible: bool = True) -> np.ndarray:
-                page.evaluate(f"""() => {{
-                    for (const m of ["ignored", "considered"]) {{
-                        viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
-                            .set_property("visible", {str(robot_visible).lower()});
-                    }}
-                    viewer.animator.seek({t});
-                    viewer.set_dirty();
-                }}""")
-                page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
-                              "requestAnimationFrame(r)))")
-                return _pixels(page.locator("canvas").first.screenshot())
+        def shot(t: float, robot_visible: bool = True) -> np.ndarray:
+            page.evaluate(f"""() => {{
+                for (const m of ["ignored", "considered"]) {{
+                    viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
+                        .set_property("visible", {str(robot_visible).lower()});
+                }}
+                viewer.animator.seek({t});
+                viewer.set_dirty();
+            }}""")
+            page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
+                          "requestAnimationFrame(r)))")
+            return _pixels(page.locator("canvas").first.screenshot())
 
-            masks = []
-            for t in (0.5, 4.5):
-                shown, hidden = shot(t, True), shot(t, False)
-                assert shown.std() > 10  # not a blank or uniform canvas
-                masks.append(np.abs(shown - hidden).sum(axis=2) > 30)  # the robot's pixels
-        finally:
-            ctx.close()
+        masks = []
+        for t in (0.5, 4.5):
+            shown, hidden = shot(t, True), shot(t, False)
+            assert shown.std() > 10  # not a blank or uniform canvas
+            masks.append(np.abs(shown - hidden).sum(axis=2) > 30)  # the robot's pixels
+    finally:
+        page.close()
     early, late = masks
     assert early.sum() > 2000 and late.sum() > 2000
     moved = np.logical_xor(early, late).sum()
@@ -303,56 +330,49 @@ def test_html_renders_in_headless_chromium(both, tmp_path):
     assert requests == [html.as_uri()]  # nothing but the page itself
 
 
-def test_kinova_z1_page_is_small_and_renders(kinova_z1_scene, tmp_path):
+def test_kinova_z1_page_is_small_and_renders(kinova_z1_scene, browser, tmp_path):
     """Issue 14's robot: 79 MB and a blank page for tens of seconds before; now <= 10 MB
     (render times: scripts/bench_html.py)."""
-    chromium = _chromium()
-    from playwright.sync_api import sync_playwright
-
     scene = kinova_z1_scene
     html = tmp_path / "kinova_z1.html"
     html.write_text(scene.html(), encoding="utf-8")
     assert html.stat().st_size <= 10e6
     expected = sorted(3 * g.faces for g in scene.geometries if g.faces is not None) * 2
     requests: list[str] = []
-    with sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(tmp_path / "profile"), executable_path=chromium, headless=True,
-            args=CHROMIUM_FLAGS, viewport={"width": 800, "height": 600})
-        try:
-            page = ctx.new_page()
-            page.on("request", lambda r: requests.append(r.url))
-            page.goto(html.as_uri(), timeout=60000)
-            page.wait_for_function("window.spacerobotReady === true", timeout=60000)
-            page.evaluate("viewer.animator.pause(); viewer.animator.seek(0.5)")
-            # every mesh drawn with its own triangles (no placeholder left, 16-bit indices read)
-            counts = page.evaluate("""() => {
-                const out = [];
-                viewer.scene.traverse(o => {
-                    if (o.isMesh && o.userData && (o.userData.spacerobotMesh !== undefined
-                            || o.userData.spacerobotMeshOf !== undefined)) {
-                        out.push(o.geometry.index.count);
-                    }
-                });
-                return out;
-            }""")
-            assert sorted(counts) == sorted(expected)
+    page = browser.new_page()
+    try:
+        page.on("request", lambda r: requests.append(r.url))
+        page.goto(html.as_uri(), timeout=60000)
+        page.wait_for_function("window.spacerobotReady === true", timeout=60000)
+        page.evaluate("viewer.animator.pause(); viewer.animator.seek(0.5)")
+        # every mesh drawn with its own triangles (no placeholder left, 16-bit indices read)
+        counts = page.evaluate("""() => {
+            const out = [];
+            viewer.scene.traverse(o => {
+                if (o.isMesh && o.userData && (o.userData.spacerobotMesh !== undefined
+                        || o.userData.spacerobotMeshOf !== undefined)) {
+                    out.push(o.geometry.index.count);
+                }
+            });
+            return out;
+        }""")
+        assert sorted(counts) == sorted(expected)
 
-            def shot(robot_visible: bool) -> np.ndarray:
-                page.evaluate(f"""() => {{
-                    for (const m of ["ignored", "considered"]) {{
-                        viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
-                            .set_property("visible", {str(robot_visible).lower()});
-                    }}
-                    viewer.set_dirty();
-                }}""")
-                page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
-                              "requestAnimationFrame(r)))")
-                return _pixels(page.locator("canvas").first.screenshot())
+        def shot(robot_visible: bool) -> np.ndarray:
+            page.evaluate(f"""() => {{
+                for (const m of ["ignored", "considered"]) {{
+                    viewer.scene_tree.find(["meshcat", "spacerobot", m, "robot"])
+                        .set_property("visible", {str(robot_visible).lower()});
+                }}
+                viewer.set_dirty();
+            }}""")
+            page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
+                          "requestAnimationFrame(r)))")
+            return _pixels(page.locator("canvas").first.screenshot())
 
-            shown, hidden = shot(True), shot(False)
-        finally:
-            ctx.close()
+        shown, hidden = shot(True), shot(False)
+    finally:
+        page.close()
     assert shown.std() > 10  # not a blank or uniform canvas
     robot = np.abs(shown - hidden).sum(axis=2) > 30
     assert robot.sum() > 5000
