@@ -280,18 +280,19 @@ def test_parquet_summary_equals_csv(small):
         assert prow["run"] == int(crow["run"])
 
 
+@pytest.fixture(scope="class")
+def dask_cluster():
+    """A local Dask cluster of 2 worker processes for one class's tests (each worker a fresh
+    interpreter that imports distributed and spacerobot, ~3 s of CPU: started once; gone
+    with the class, not idling through the module's other tests)."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        yield cluster
+
+
 class TestOnADaskCluster:
     """The runner on a Dask cluster (and on a process pool, to compare)."""
-
-    @pytest.fixture(scope="class")
-    def dask_cluster(self):
-        """A local Dask cluster of 2 worker processes for the class's tests (each worker a fresh
-        interpreter that imports distributed and spacerobot, ~3 s of CPU: started once; gone
-        with the class, not idling through the module's other tests)."""
-        distributed = pytest.importorskip("distributed")
-        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                      host="127.0.0.1", dashboard_address=None) as cluster:
-            yield cluster
 
     def test_process_pool_and_dask_give_the_same_summary(self, small, dask_cluster, tmp_path):
         import distributed
