@@ -111,7 +111,8 @@ def load_frequencies(loads: Sequence[Any]) -> list[tuple[str, float]]:
 
 def likely_cause(error: Any, loads: Sequence[Any], condition: float | None = None,
                  warn_condition: float = 1e3, task: str | None = None,
-                 load_size: tuple[float, float] | None = None) -> str:
+                 load_size: tuple[float, float] | None = None,
+                 feedback: tuple[str, float, float, float, float] | None = None) -> str:
     """The likely cause of a crossed limit (``error``: a :class:`WorkLimitError`).
 
     Args:
@@ -121,6 +122,9 @@ def likely_cause(error: Any, loads: Sequence[Any], condition: float | None = Non
         warn_condition: Above it, a singularity is the likely cause.
         task: The end-effector closest to singular.
         load_size: The largest force [N] and moment [N·m] at the time it stopped.
+        feedback: Of a replay with feedback at a rate that grew (:func:`growing_feedback`):
+            the controller, the largest feedback of the first half of the ticks and of the
+            last tick [N·m or N], the last tick [s] and the rate [Hz].
     """
     pace = (f"at its pace about {error.projected:.3g} steps in all"
             if math.isfinite(error.projected) else f"{error.steps} steps done")
@@ -139,10 +143,33 @@ def likely_cause(error: Any, loads: Sequence[Any], condition: float | None = Non
     if error.kind == "max_steps" and error.max_steps is not None \
             and error.projected <= 10 * error.max_steps:
         return f"the run needs more steps, it is not stuck ({pace}): raise max_steps"
+    if feedback is not None:
+        kind, first, last, tick, rate = feedback
+        return (f"likely an unstable feedback: the {kind} feedback held at the ticks grew "
+                f"from {first:.3g} to {last:.3g} (N·m; N on prismatic joints) by t = "
+                f"{tick:.6g} s, a sampled feedback too stiff for its rate: lower kp and kd, "
+                f"or raise rate_hz ({rate:g} Hz)")
     size = ""
     if load_size is not None:
         size = f" (largest load {load_size[0]:.3g} N, {load_size[1]:.3g} N·m)"
     return f"likely a load too large: the rates grow and the steps shrink{size}"
+
+
+def growing_feedback(kind: str, ticks: Sequence[float], held: Sequence[Any],
+                     rate: float | None) -> tuple[str, float, float, float, float] | None:
+    """``likely_cause``'s ``feedback`` if the held feedback grew, else ``None``.
+
+    Grown: the largest |feedback| at the last tick is more than twice the largest of the
+    first half of the ticks (at least 4 ticks). With exact gains a sampled PD whose rate is
+    too low for them grows geometrically from tick to tick.
+    """
+    if rate is None or len(held) < 4:
+        return None
+    sizes = [max((abs(x) for x in h.tolist()), default=0.0) for h in held]
+    first, last = max(sizes[:len(sizes) // 2]), sizes[-1]
+    if not (last > 2.0 * first):  # (NaN: not grown)
+        return None
+    return kind, first, last, float(ticks[-1]), float(rate)
 
 
 def load_size(loads: Any, t: float) -> tuple[float, float] | None:

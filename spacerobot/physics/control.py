@@ -98,6 +98,9 @@ class JointPD:
         seed: Seed of the noise.
     """
 
+    #: The controller's ``type`` in a scenario's ``[replay.controller]``.
+    kind = "joint-pd"
+
     def __init__(self, robot: Robot, t: np.ndarray, joints: np.ndarray, rates: np.ndarray,
                  kp: np.ndarray, kd: np.ndarray, rate_hz: float | None,
                  limit: np.ndarray | None, noise: np.ndarray | None = None,
@@ -235,6 +238,9 @@ class ComputedTorque(JointPD):
             dynamics ``ë + K_d ė + K_p e = 0``).
     """
 
+    #: The controller's ``type`` in a scenario's ``[replay.controller]``.
+    kind = "computed-torque"
+
     def __init__(self, robot: Robot, loads: LoadSet, t: np.ndarray, joints: np.ndarray,
                  rates: np.ndarray, accelerations: np.ndarray, kp: np.ndarray,
                  kd: np.ndarray, rate_hz: float | None, limit: np.ndarray | None,
@@ -289,6 +295,9 @@ class TaskSpace(JointPD):
             reference of a redundant system's solution (``None``: the least-norm ``v̇``).
         Others: As :class:`JointPD`; ``kp`` [1/s²] and ``kd`` [1/s] are one number each.
     """
+
+    #: The controller's ``type`` in a scenario's ``[replay.controller]``.
+    kind = "task-space"
 
     def __init__(self, robot: Robot, loads: LoadSet, t: np.ndarray, joints: np.ndarray,
                  rates: np.ndarray, frame_ids: list[int], rows: list[np.ndarray],

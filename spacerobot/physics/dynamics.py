@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import NonFiniteError, ScenarioError, WorkLimitError
-from ..integrate.limits import likely_cause, load_size
+from ..integrate.limits import growing_feedback, likely_cause, load_size
 from ..integrate.stepping import CubicBank, ErrorScale, Nodes, PiecewiseCubic, integrate_runs
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
@@ -450,7 +450,11 @@ def replay_many(
                 failed.setdefault(i, lost[j])
     for i, error in list(failed.items()):
         if isinstance(error, WorkLimitError):
-            cause = likely_cause(error, loads[i].loads, load_size=load_size(loads[i], error.time))
+            ctrl = control[i]
+            grown = None if ctrl is None else growing_feedback(
+                ctrl.kind, ctrl.ticks, ctrl.held, ctrl.rate_hz)
+            cause = likely_cause(error, loads[i].loads, load_size=load_size(loads[i], error.time),
+                                 feedback=grown)
             failed[i] = error.with_cause(cause)
     out: list[Replay | BaseException] = []
     for i, node in enumerate(nodes):

@@ -275,6 +275,37 @@ def test_saturation_never_exceeds_the_limit_and_costs_tracking(tmp_path):
     assert e[300] > e_free[300] + 0.1 * E0  # the tracking loss: slower back
 
 
+def test_a_sampled_feedback_too_stiff_for_its_rate_is_named_as_the_cause():
+    """Joint PD at kp = kd = 1000 at 100 Hz on paper-3's light links: the held feedback
+    grows geometrically from tick to tick (163 -> 8.5e5 N·m in 30 ms, measured), the steps
+    collapse, and the run stops on its pace limit naming the feedback, not the loads."""
+    data = _paper3(duration=1.0, replay={"start": {"joints": [0.01, 0.0, 0.0, 0.0]},
+                                         "controller": {"type": "joint-pd", "kp": 1000.0,
+                                                        "kd": 1000.0, "rate_hz": 100.0}})
+    with pytest.raises(sr.WorkLimitError, match=r"replay stopped at t = .*: likely an unstable "
+                       r"feedback: the joint-pd feedback held at the ticks grew from [0-9.e+]+ "
+                       r"to [0-9.e+]+ \(N·m; N on prismatic joints\) by t = .* s, a sampled "
+                       r"feedback too stiff for its rate: lower kp and kd, or raise rate_hz "
+                       r"\(100 Hz\)$"):
+        sr.run(scenario_from_dict(data), outputs="summary")
+
+
+def test_growing_feedback_needs_growth_a_rate_and_four_ticks():
+    from spacerobot.integrate.limits import growing_feedback
+
+    ticks = [0.0, 0.01, 0.02, 0.03]
+    grows = [np.array([1.0, -2.0]), np.array([2.0, 0.0]), np.array([-3.0, 1.0]),
+             np.array([0.0, -4.5])]
+    assert growing_feedback("joint-pd", ticks, grows, 100.0) == ("joint-pd", 2.0, 4.5, 0.03,
+                                                                  100.0)
+    assert growing_feedback("joint-pd", ticks, grows[::-1], 100.0) is None  # decays
+    assert growing_feedback("joint-pd", ticks, [g * 0 for g in grows], 100.0) is None  # zero
+    assert growing_feedback("joint-pd", ticks[:3], grows[:3], 100.0) is None  # 3 ticks
+    assert growing_feedback("joint-pd", ticks, grows, None) is None  # continuous
+    nan = [grows[0], grows[1], grows[2], np.array([np.nan, 0.0])]
+    assert growing_feedback("joint-pd", ticks, nan, 100.0) is None
+
+
 # -- studies over the new keys ------------------------------------------------------------------
 def test_a_study_axis_over_a_replay_key():
     # (the first 2.5 s of paper-3: the sweep's values reach the runs on any length)
