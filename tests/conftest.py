@@ -25,6 +25,10 @@ samples for the momentum balance checks.
 from __future__ import annotations
 
 import os
+import runpy
+import sys
+from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -203,6 +207,33 @@ def paper_runs_1ms() -> _PaperRuns:
 def robot3d() -> sr.Robot:
     """A fresh 3-D dual-arm robot (see :func:`build_3d_robot`)."""
     return build_3d_robot()
+
+
+#: The repository's scripts folder.
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+
+
+@pytest.fixture
+def run_script(capfd: pytest.CaptureFixture[str],
+               monkeypatch: pytest.MonkeyPatch) -> Callable[..., str]:
+    """``run_script(NAME, *ARGS)``: ``python scripts/NAME ARGS`` in this process
+    (``__main__``, ``sys.argv``, the scripts folder first on ``sys.path``; a fresh
+    interpreter costs ~1.7 s of imports); its exit status must be 0; returns its stdout
+    (file-descriptor level: its child processes' too)."""
+
+    def run(name: str, *args: str) -> str:
+        path = SCRIPTS / name
+        monkeypatch.setattr(sys, "argv", [str(path), *args])
+        monkeypatch.syspath_prepend(str(SCRIPTS))  # what `python scripts/NAME` puts first
+        capfd.readouterr()
+        try:
+            runpy.run_path(str(path), run_name="__main__")
+        except SystemExit as exc:
+            assert exc.code in (0, None), \
+                f"{name} exited with {exc.code}: {capfd.readouterr().err}"
+        return capfd.readouterr().out
+
+    return run
 
 
 def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:

@@ -8,7 +8,6 @@ of their own (``bench_startup``, ``compare_commits``, ``bench_study``) run in on
 
 from __future__ import annotations
 
-import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -24,36 +23,20 @@ def _run(*args: str) -> str:
     return done.stdout
 
 
-def run_script(name: str, *args: str, capfd: pytest.CaptureFixture[str],
-               monkeypatch: pytest.MonkeyPatch) -> str:
-    """``python scripts/NAME ARGS`` in this process; its exit status must be 0; its stdout
-    (file-descriptor level: its child processes' too)."""
-    path = SCRIPTS / name
-    monkeypatch.setattr(sys, "argv", [str(path), *args])
-    monkeypatch.syspath_prepend(str(SCRIPTS))  # what `python scripts/NAME` puts first
-    capfd.readouterr()
-    try:
-        runpy.run_path(str(path), run_name="__main__")
-    except SystemExit as exc:
-        assert exc.code in (0, None), f"{name} exited with {exc.code}: {capfd.readouterr().err}"
-    return capfd.readouterr().out
-
-
-def test_reproduce_paper(tmp_path, capfd, monkeypatch):
+def test_reproduce_paper(tmp_path, run_script):
     out = run_script("reproduce_paper.py", "--dt", "0.01", "--duration", "1",
-                     "--out", str(tmp_path), capfd=capfd, monkeypatch=monkeypatch)
+                     "--out", str(tmp_path))
     for name in ("paper-1", "paper-2", "paper-3"):
         assert f"== {name}" in out
         for mode in ("ignored", "considered"):
             assert (tmp_path / name / mode / "result.npz").is_file()
 
 
-def test_bench_batch(capfd, monkeypatch):
+def test_bench_batch(run_script):
     # 1 force magnitude x 2 modes = 2 runs of 1 s (the study's 9 x 2 = 18 runs of 5 s, or
     # 2 x 2, only take longer): every path (one after the other, serial runner with the two
     # runs advanced together, 2 workers with a run each) still runs and prints its line
-    out = run_script("bench_batch.py", "--dt", "0.02", "--points", "1", "--duration", "1",
-                     capfd=capfd, monkeypatch=monkeypatch)
+    out = run_script("bench_batch.py", "--dt", "0.02", "--points", "1", "--duration", "1")
     assert "runs/min" in out and "speed-up with 2 workers" in out
     assert "runs advanced together vs one after the other" in out
 
@@ -71,25 +54,24 @@ def test_bench_startup():
         assert stage in out
 
 
-def test_bench_html(capfd, monkeypatch):
+def test_bench_html(run_script):
     import shutil
 
     if shutil.which("chromium") is None:
         pytest.skip("system chromium is missing")
     out = run_script("bench_html.py", "--pages", "paper-3", "--mesh-quality", "5000",
-                     "--rounds", "1", capfd=capfd, monkeypatch=monkeypatch)
+                     "--rounds", "1")
     line = next(x for x in out.splitlines() if x.startswith("paper-3"))
     size, build, render, cpu = (float(v) for v in line.split()[2:6])
     assert 0.5 < size <= 3.0  # the page of paper-3 stays <= 3 MB
     assert build > 0 and render > 0 and cpu > 0
 
 
-def test_uncertain_paper3(capfd, monkeypatch):
+def test_uncertain_paper3(run_script):
     # the first 2.5 s (the end of the speed-up): the considered feed-forward is ahead already
     # (joint PD miss 11 vs 91 mm, task-space rms 0.0650 vs 0.0657 N·m; 5 s: 39 vs 326 mm,
     # 0.0639 vs 0.0662 N·m); with momentum ignored in both, the two rows would be equal
-    out = run_script("uncertain_paper3.py", "--dt", "0.01", "--duration", "2.5", capfd=capfd,
-                     monkeypatch=monkeypatch)
+    out = run_script("uncertain_paper3.py", "--dt", "0.01", "--duration", "2.5")
     rows = {tuple(line.split()[:2]): line.split() for line in out.splitlines()
             if line.split()[:1] in (["ignored"], ["considered"])}
     assert set(rows) == {(mode, kind) for mode in ("ignored", "considered")

@@ -6,9 +6,7 @@ byte."""
 
 from __future__ import annotations
 
-import runpy
 import shlex
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -150,41 +148,23 @@ def test_readme_command_reproduces_the_urdf(model: str, tmp_path: Path,
     assert b"made by spacerobot mount" in committed.read_bytes()[:400]
 
 
-def _run_script(name: str, *args: str, capfd: pytest.CaptureFixture[str],
-                monkeypatch: pytest.MonkeyPatch) -> str:
-    """``python scripts/NAME ARGS`` in this process (``__main__``, ``sys.argv``, the scripts
-    folder first on ``sys.path``; a fresh interpreter costs ~1.7 s of imports); its exit
-    status must be 0; its stdout."""
-    path = ROOT / "scripts" / name
-    monkeypatch.setattr(sys, "argv", [str(path), *args])
-    monkeypatch.syspath_prepend(str(path.parent))
-    capfd.readouterr()
-    try:
-        runpy.run_path(str(path), run_name="__main__")
-    except SystemExit as exc:
-        assert exc.code in (0, None), f"{name} exited with {exc.code}: {capfd.readouterr().err}"
-    return capfd.readouterr().out
-
-
 @pytest.mark.parametrize("script", ["dual_panda.py", "tri_arm.py"])
-def test_robot_script_runs(script: str, capfd: pytest.CaptureFixture[str],
-                           monkeypatch: pytest.MonkeyPatch) -> None:
+def test_robot_script_runs(script: str, run_script) -> None:
     # the first second of the scenario: the script runs and prints its summary (the full
     # scenarios' numbers are the compares' above)
-    out = _run_script(script, "--duration", "1", capfd=capfd, monkeypatch=monkeypatch)
+    out = run_script(script, "--duration", "1")
     assert "considered" in out and "max |error| arm1_ee x [mm]" in out
 
 
-def test_bench_versus_dof_runs(capfd: pytest.CaptureFixture[str],
-                               monkeypatch: pytest.MonkeyPatch) -> None:
+def test_bench_versus_dof_runs(run_script) -> None:
     """scripts/bench.py: its default report (stages of paper-3) and the cost-versus-DOF table.
 
     One run of the script checks both (it prints the default report before the table; a
     separate smoke test of the default report alone would run it a second time); the first
     second of each scenario.
     """
-    out = _run_script("bench.py", "--versus-dof", "--dt", "0.02", "--repeat", "1",
-                      "--seconds", "1", capfd=capfd, monkeypatch=monkeypatch)
+    out = run_script("bench.py", "--versus-dof", "--dt", "0.02", "--repeat", "1",
+                     "--seconds", "1")
     report, table = out.split("cost versus DOF", 1)
     for stage in ("plan", "torques", "replay", "total"):
         assert stage in report
