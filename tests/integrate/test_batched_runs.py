@@ -190,17 +190,25 @@ def test_plan_many_refuses_planners_of_other_tasks() -> None:
         run_many(["paper-1"], batch_size=0)
 
 
+def _random_cubics(seed: int, count: int, breaks: int, width: int) -> list[PiecewiseCubic]:
+    """``count`` cubics on [0, 5] s with random breaks (``breaks + k`` inside for the k-th)
+    and random coefficients of ``width`` columns: pieces that do not join."""
+    rng = np.random.default_rng(seed)
+    cubics = []
+    for k in range(count):
+        t = np.sort(np.concatenate([[0.0, 5.0], rng.uniform(0, 5, breaks + k)]))
+        cubics.append(PiecewiseCubic(t[:-1], np.diff(t), rng.normal(size=(4, len(t) - 1,
+                                                                          width))))
+    return cubics
+
+
 def test_cubic_bank_equals_each_cubic_at_breaks_and_left_limits() -> None:
     """Pieces closed on the left, as PiecewiseCubic.at: exactly at a break and an ulp before.
 
     The pieces do not join (random coefficients), so a wrong piece shows at once; the
     arithmetic differs (Horner vs a dot product), hence 1e-12 and not bit equality.
     """
-    rng = np.random.default_rng(3)
-    cubics = []
-    for k in range(5):
-        t = np.sort(np.concatenate([[0.0, 5.0], rng.uniform(0, 5, 20 + k)]))
-        cubics.append(PiecewiseCubic(t[:-1], np.diff(t), rng.normal(size=(4, len(t) - 1, 4))))
+    cubics = _random_cubics(3, 5, 20, 4)
     bank = CubicBank(cubics)
     runs, times = [], []
     for i, c in enumerate(cubics):
@@ -215,16 +223,11 @@ def test_cubic_bank_equals_each_cubic_at_breaks_and_left_limits() -> None:
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
 
 
-
 def test_cubic_bank_rows_give_the_bits_of_the_bank() -> None:
     """CubicBank.rows (Python floats, for a zero-order hold's stage times) takes the same
     pieces and the same Horner operations as the bank's numpy evaluation: equal bits, at
     breaks, an ulp either side, before the start and after the end."""
-    rng = np.random.default_rng(5)
-    cubics = []
-    for k in range(3):
-        t = np.sort(np.concatenate([[0.0, 5.0], rng.uniform(0, 5, 10 + k)]))
-        cubics.append(PiecewiseCubic(t[:-1], np.diff(t), rng.normal(size=(4, len(t) - 1, 3))))
+    cubics = _random_cubics(5, 3, 10, 3)
     bank = CubicBank(cubics)
     runs, times = [], []
     for i, c in enumerate(cubics):
