@@ -848,6 +848,13 @@ def integrate_runs(
     store = _NodeStore(n_runs, nv)
     evaluations = np.zeros(n_runs, dtype=int)
     rejected = np.zeros(n_runs, dtype=int)
+
+    def count(ids: np.ndarray, k: int) -> None:
+        """``k`` more evaluations for the runs ``ids`` (all runs: no fancy indexing)."""
+        if len(ids) == n_runs:  # (runs is then arange(n_runs))
+            np.add(evaluations, k, out=evaluations)
+        else:
+            evaluations[ids] += k
     unit = 2 if doubling else 1  # internal steps per attempt (max_steps)
     limited = max_steps is not None and not fixed
     h_min = 1e-6 * dt
@@ -898,10 +905,7 @@ def integrate_runs(
         else:
             ids, q_, y_, a_ = runs[rows], q[rows], y[rows], a_seg[rows]
         v_, f_ = rhs(ids, q_, y_, a_, None)
-        if len(ids) == n_runs:  # (in place: the counts are the enclosing function's)
-            np.add(evaluations, 1, out=evaluations)
-        else:
-            evaluations[ids] += 1
+        count(ids, 1)
         push(rows, a_, a_, q_, y_, v_, f_, True, None, rows)
         return v_, f_
 
@@ -1029,28 +1033,19 @@ def integrate_runs(
             sigma, dy_b = rk4(ids, q_a, y_a, v_a, f_a, half, t + 0.75 * hh, t_end)[:2]
             q_new, y_new = integrate_rows(model, q_a, sigma), y_a + dy_b
             v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
-            if len(ids) == n_runs:  # every run (runs is arange(n_runs)): no fancy indexing
-                evaluations += 11
-            else:
-                evaluations[ids] += 11
+            count(ids, 11)
             k5 = dexp_inv_rows(sigma, v5)
             k_a = dexp_inv_rows(sig_a, v_a)
         elif dp54:  # the seventh stage is the new state's (FSAL)
             sigma, dy, q_new, v5, f5, k5, e_q, e_y = dormand_prince(ids, q, y, v1, f1, hh, t,
                                                                     t_end)
             y_new = y + dy
-            if len(ids) == n_runs:  # every run (runs is arange(n_runs)): no fancy indexing
-                evaluations += 6
-            else:
-                evaluations[ids] += 6
+            count(ids, 6)
         else:
             sigma, dy, k4, f4 = rk4(ids, q, y, v1, f1, hc, t_mid, t_end)
             q_new, y_new = integrate_rows(model, q, sigma), y + dy
             v5, f5 = rhs(ids, q_new, y_new, t_end, "end")
-            if len(ids) == n_runs:  # every run (runs is arange(n_runs)): no fancy indexing
-                evaluations += 4
-            else:
-                evaluations[ids] += 4
+            count(ids, 4)
             k5 = dexp_inv_rows(sigma, v5)
         if len(all_rows) != len(runs):
             all_rows = np.arange(len(runs))
