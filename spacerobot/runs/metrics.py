@@ -150,7 +150,9 @@ def _accuracy(result: Any) -> dict[str, float]:
 
 def _accuracy_ratio(result: Any) -> float | None:
     acc = result.summary().get("accuracy") or {}
-    figures = list(_accuracy(result).values())
+    # (a replay on another plant: its error is a tracking error, not held to the tolerance)
+    figures = [v for key, v in _accuracy(result).items()
+               if key != "replay_error" or acc.get("replay_checked") is not False]
     return max(figures) / acc["tolerance"] if acc.get("tolerance") and figures else None
 
 

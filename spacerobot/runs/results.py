@@ -273,10 +273,16 @@ def format_summary(results: dict[str, Result]) -> str:
     if any(accuracy.values()):  # (results saved before the check have none)
         row("plan deviation [m]", [_figure(accuracy[m].get("plan_deviation")) for m in modes])
         row("replay error (tracked axes) [m]",
-            [_figure(accuracy[m].get("replay_error")) for m in modes])
+            [_figure(accuracy[m].get("replay_error"))
+             + (" tracking" if accuracy[m].get("replay_checked") is False else "")
+             for m in modes])
         row("tolerance [m]", [_figure(accuracy[m].get("tolerance")) for m in modes])
         row("accuracy", [_status(accuracy[m]) for m in modes])
         for m in modes:
+            if accuracy[m].get("replay_checked") is False:
+                lines.append(f"* momentum {m}: the replay's plant differs from the plan "
+                             "([replay]): its error is a tracking error, not held to the "
+                             "tolerance; the accuracy is the plan's")
             if accuracy[m].get("refined_from") is not None:
                 lines.append(f"* momentum {m}: re-run with max_step = "
                              f"{accuracy[m]['max_step']:.3g} s (the tolerance was missed with "
@@ -302,8 +308,13 @@ def _figure(value: float | None) -> str:
 
 
 def _status(acc: dict) -> str:
-    """``met``, ``exceeded 2.7x`` or ``unchecked`` (with ``*`` after smaller steps)."""
+    """``met``, ``exceeded 2.7x`` or ``unchecked``, then ``(plan)`` and ``*``.
+
+    ``(plan)``: only the plan is held to the tolerance (a replay on another plant);
+    ``*``: after smaller steps.
+    """
     status = str(acc.get("status", "-")).split(" ")[0]
     if status == "exceeded":
         status = f"exceeded {acc['exceeded_by']:.3g}x"
-    return status + ("*" if acc.get("refined_from") is not None else "")
+    plan_only = " (plan)" if acc.get("replay_checked") is False else ""
+    return status + plan_only + ("*" if acc.get("refined_from") is not None else "")

@@ -5,6 +5,7 @@ planned torques (zero-order hold, saturation)."""
 from __future__ import annotations
 
 import copy
+import re
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -118,6 +119,15 @@ def test_a_force_error_makes_the_replay_miss_in_proportion():
             replay={"loads": [{"name": "satellite", "scale": 1.0 + error}]})), outputs="summary")
         assert result.meta["accuracy"]["replay_checked"] is False
         assert result.meta["accuracy"]["status"] == "met"  # the plan's own accuracy
+        # what is printed says so: the tracking error is not held to the tolerance
+        text = format_summary({"considered": result})
+        assert re.search(r"replay error \(tracked axes\) \[m\] +[0-9.e+-]+ tracking\n", text)
+        assert re.search(r"\naccuracy +met \(plan\)\n", text), text
+        assert ("* momentum considered: the replay's plant differs from the plan ([replay]): "
+                "its error is a tracking error, not held to the tolerance; the accuracy is "
+                "the plan's") in text
+        ratio = result_metrics(result)["accuracy_ratio"]  # (<= 1: met)
+        assert ratio == result.meta["accuracy"]["plan_deviation"] / 2e-8 and ratio <= 1.0
         misses.append(_miss(result))
     assert misses[0] > 1e-3  # (the plan is tracked to 1e-8 m without the error)
     assert misses[1] / misses[0] == pytest.approx(2.0, rel=0.03)
