@@ -55,8 +55,8 @@ _NAME = re.compile(r"^[A-Za-z0-9_.\-]*$")
 
 # -- the arms example-robot-data ships ----------------------------------------------------------
 @functools.lru_cache(maxsize=1)
-def _erd_urdfs() -> dict[str, Path]:
-    """Every URDF robot of example-robot-data's loaders: name -> file."""
+def _erd_loaders() -> dict[str, Path]:
+    """Every URDF robot of example-robot-data's loaders, as the loaders name them: name -> file."""
     try:
         import example_robot_data
     except ImportError:  # pragma: no cover - a runtime dependency
@@ -74,13 +74,46 @@ def _erd_urdfs() -> dict[str, Path]:
     return found
 
 
+def _squash(text: str) -> str:
+    return re.sub(r"[^a-z0-9]", "", text.lower())
+
+
+@functools.lru_cache(maxsize=1)
+def _erd_misnamed() -> dict[str, tuple[Path, list[str]]]:
+    """Loader names whose file is another name's: name -> (file, the names it shares it with).
+
+    A name shares its file with another one and does not occur in the file's name:
+    example-robot-data's ``ur3`` loads ``ur5_robot.urdf``, the file of ``ur5`` (its
+    loader is the UR5's); a loader that makes its robot out of a shared file in Python
+    code (``talos_legs``) is the same case, as spacerobot reads only the file. These
+    names are not offered: a ``ur3`` mount would silently be a UR5.
+    """
+    by_file: dict[Path, list[str]] = {}
+    for name, path in _erd_loaders().items():
+        by_file.setdefault(path, []).append(name)
+    misnamed = {}
+    for path, names in by_file.items():
+        if len(names) > 1:
+            for name in names:
+                if _squash(name) not in _squash(path.stem):
+                    misnamed[name] = (path, [n for n in names if n != name])
+    return misnamed
+
+
+def _erd_urdfs() -> dict[str, Path]:
+    """The URDF robots of example-robot-data whose loader name is their file's: name -> file."""
+    misnamed = _erd_misnamed()
+    return {name: path for name, path in _erd_loaders().items() if name not in misnamed}
+
+
 @functools.lru_cache(maxsize=1)
 def available_arms() -> dict[str, Path]:
     """Robots of example-robot-data usable as arms: name -> URDF file.
 
     Discovered from example-robot-data's loaders (not a fixed list): every URDF robot
     whose movable joints form one serial chain once its gripper joints are fixed
-    (see :data:`GRIPPER_WORDS`).
+    (see :data:`GRIPPER_WORDS`), under the name of its loader — except loader names that
+    read another name's file (``ur3`` reads the UR5's, see ``_erd_misnamed``).
     """
     arms = {}
     for name, path in _erd_urdfs().items():
@@ -303,6 +336,16 @@ def _resolve_arm(arm: str | Path) -> tuple[Path, str]:
         if not path.is_file():
             raise MountError(f"arm URDF file not found: {path}")
         return path.resolve(), text
+    misnamed = _erd_misnamed()
+    if text in misnamed:
+        path, owners = misnamed[text]
+        kin = sorted(p.name for p in path.parent.glob("*.urdf")
+                     if p.stem.lower().startswith(text.lower()))
+        files = f"; {path.parent} has {', '.join(kin)}" if kin else ""
+        raise MountError(
+            f"arm '{text}': example-robot-data's loader of that name reads {path.name}, the "
+            f"file of {', '.join(repr(o) for o in owners)}, so it would not be a {text}; "
+            f"give the arm's URDF file path instead{files}")
     urdfs = _erd_urdfs()
     if text not in urdfs:
         raise UnknownArm(text, available_arms())
