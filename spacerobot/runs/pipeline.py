@@ -585,12 +585,16 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
     tol = scenario.tolerance
     out: dict[str, Any] = {"tolerance": tol, "plan_deviation": float(plan.deviation),
                            "replay_error": None, "max_step": scenario.internal_max_step}
+    error = None
     if scenario.momentum == "considered":
+        error = np.zeros(len(plan.t))
         lin = np.abs(simulated - desired)[:, axes[:, :3]]
-        worst = float(lin.max()) if lin.size else 0.0
+        if lin.size:
+            error = lin.reshape(len(plan.t), -1).max(axis=1)
         if np.isfinite(rot_err).any():
-            worst = max(worst, float(np.nanmax(rot_err)) * plan.reach)
-        out["replay_error"] = worst
+            error = np.fmax(error, np.nanmax(np.where(np.isfinite(rot_err), rot_err, 0.0),
+                                             axis=1) * plan.reach)
+        out["replay_error"] = float(error.max()) if error.size else 0.0
     if tol is None:
         out["status"], out["exceeded_by"] = "unchecked (fixed steps)", None
         return out
@@ -601,7 +605,46 @@ def _accuracy(scenario: Scenario, plan: Plan, simulated: np.ndarray, desired: np
     met = worst <= tol
     out["status"] = "met" if met else "exceeded"
     out["exceeded_by"] = None if met else (worst / tol if math.isfinite(worst) else math.inf)
+    if not met and len(checked) > 1 and error is not None and worst == out["replay_error"]:
+        growth = replay_growth(plan.t, error, tol)
+        if growth is not None:
+            out["replay_growth"] = growth
     return out
+
+
+#: The replay's error grows exponentially if, over the last half of the run (windows 5-8
+#: of 8), its largest value in each window is at least GROWTH_STEP times the one before,
+#: the last at least GROWTH_HALF times the first, from at least GROWTH_FLOOR of the
+#: tolerance, and the growth does not fade (the last window's factor at least the square
+#: root of the first's). A growth like (t - t0)^p passes only for p > 4.3: the fade rule
+#: needs t0 at least 1.56 windows before window 5 ends (u^2 + u >= 4, u in windows), and
+#: then the last is ((u + 3) / u)^p <= 2.92^p times the first.
+GROWTH_STEP, GROWTH_HALF, GROWTH_FLOOR = 2.0, 100.0, 1e-3
+#: An unstable replay's refinements stop at this fraction of the first run's step.
+GROWTH_REFINE = 16.0
+
+
+def replay_growth(t: np.ndarray, error: np.ndarray, tol: float) -> dict[str, Any] | None:
+    """An exponential growth of the replay's error ``error`` [m] at times ``t`` [s].
+
+    ``None``, or ``rate`` [1/s] (error ~ exp(rate t)), ``tenfold`` [s] (the time it takes
+    to grow tenfold) and ``from`` / ``to``: [t, error] of the largest errors of the
+    second half's first and last windows. Such a replay is unstable in open loop: the
+    error of anything (the plan's steps, the replay's) grows by the same factor, so
+    smaller steps shrink the miss much less than their order promises.
+    """
+    if len(t) < 16 or not np.isfinite(error).all():
+        return None
+    windows = np.array_split(np.arange(len(t)), 8)[4:]
+    at = [w[int(np.argmax(error[w]))] for w in windows]
+    peaks = error[at]
+    if not peaks[0] >= GROWTH_FLOOR * tol or peaks[-1] < GROWTH_HALF * peaks[0] \
+            or (peaks[1:] < GROWTH_STEP * peaks[:-1]).any() or t[at[-1]] <= t[at[0]] \
+            or peaks[3] / peaks[2] < math.sqrt(peaks[1] / peaks[0]):
+        return None
+    rate = math.log(peaks[-1] / peaks[0]) / float(t[at[-1]] - t[at[0]])
+    return {"rate": rate, "tenfold": math.log(10.0) / rate,
+            "from": [float(t[at[0]]), float(peaks[0])], "to": [float(t[at[-1]]), float(peaks[-1])]}
 
 
 #: A joint's peak |τ| this many times its rms over the run is a torque spike (a warning).
@@ -709,7 +752,11 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
     it), or if the smaller step would need more than ``max_steps`` steps. The error
     of the torques between the plan's nodes falls as about the cube of the step or faster,
     so the step of ``result`` shrinks by ``(0.5 / exceeded_by)^(1/3)``, to between 1/8
-    and 1/2 of it.
+    and 1/2 of it. Where the replay's error grows exponentially (:func:`replay_growth`: an
+    unstable open loop amplifies every error alike, so a miss can shrink much less than
+    that order promises) the steps go down to 1/:data:`GROWTH_REFINE` of the first run's
+    and no further (refinements of about 25 times the first run's work at most, instead
+    of 585 times: 1/8 three times).
     """
     acc = result.meta.get("accuracy") or {}
     if acc.get("status") != "exceeded" or scenario.max_step is not None \
@@ -722,6 +769,11 @@ def refined_step(scenario: Scenario, result: Result) -> float | None:
         return None  # the miss is the unannounced jump's (its warning says so), not the steps
     factor = 0.125 if not math.isfinite(ratio) else min(0.5, max(0.125, (0.5 / ratio) ** (1 / 3)))
     step = float(acc["max_step"]) * factor
+    if acc.get("replay_growth"):  # an unstable replay: the miss shrinks less than promised
+        first = acc.get("refined_from") or float(acc["max_step"])
+        step = max(step, first / GROWTH_REFINE)
+        if step >= float(acc["max_step"]):
+            return None
     if scenario.duration / step > scenario.max_steps:
         return None  # (below the max_step floor: the run would stop on max_steps)
     return step
@@ -744,10 +796,19 @@ def accuracy_message(scenario: Scenario, result: Result) -> str | None:
         figures.append(f"replay error {acc['replay_error']:.3g} m")
     tried = (f" (also with max_step = {acc['max_step']:.3g} s)"
              if acc.get("refined_from") is not None else "")
-    return (f"{_source(scenario)}: momentum {scenario.momentum}: accuracy exceeded by "
+    head = (f"{_source(scenario)}: momentum {scenario.momentum}: accuracy exceeded by "
             f"{acc['exceeded_by']:.3g}x: {', '.join(figures)} vs. tolerance "
-            f"{acc['tolerance']:.3g} m{tried}; set [planner] max_step smaller or the "
-            "tolerance larger")
+            f"{acc['tolerance']:.3g} m{tried}; ")
+    growth = acc.get("replay_growth")
+    if growth:
+        (t0, e0), (t1, e1) = growth["from"], growth["to"]
+        return head + (
+            f"the replay's error grows tenfold every {growth['tenfold']:.3g} s ({e0:.2g} m "
+            f"at t = {t0:.3g} s, {e1:.2g} m at t = {t1:.3g} s): the open-loop replay is "
+            "unstable under these loads and smaller steps only shrink what it amplifies; "
+            "give the replay feedback ([replay.controller], e.g. computed-torque) or set "
+            "the tolerance larger")
+    return head + "set [planner] max_step smaller or the tolerance larger"
 
 
 def check_accuracy(scenario: Scenario, result: Result, warn: bool) -> None:

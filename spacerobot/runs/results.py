@@ -288,8 +288,11 @@ def format_summary(results: dict[str, Result]) -> str:
                              f"{accuracy[m]['max_step']:.3g} s (the tolerance was missed with "
                              f"{accuracy[m]['refined_from']:.3g} s)")
             if accuracy[m].get("status") == "exceeded":
+                growth = accuracy[m].get("replay_growth")
+                unstable = (f": the open-loop replay is unstable (its error grows tenfold "
+                            f"every {growth['tenfold']:.3g} s)" if growth else "")
                 lines.append(f"warning: momentum {m}: the tolerance is exceeded by "
-                             f"{accuracy[m]['exceeded_by']:.3g}x")
+                             f"{accuracy[m]['exceeded_by']:.3g}x{unstable}")
     if all(execs.values()):
         from .executability import executability_lines
 
