@@ -695,20 +695,23 @@ class Planner:
         """
         model = self.robot.model
         out = np.zeros((len(joint_jac), self.m, model.nv))
-        for i, (fid, rows, sl) in enumerate(zip(self.frame_ids, self._row_index,
-                                                 self.task_slices)):
-            cols = np.array([c for j in model.supports[model.frames[fid].parentJoint] if j > 0
-                             for c in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])],
-                            dtype=int)
-            jc = joint_jac[:, :, cols]
-            lin, w = jc[:, :3], jc[:, 3:]
+        for i, (fid, rows, sl) in enumerate(zip(self.frame_ids, self.rows, self.task_slices)):
             p = positions[:, i, :, None]  # (K, 3, 1) against the columns (K, 3, c)
-            moved = np.empty_like(jc)
-            moved[:, 0] = lin[:, 0] - (p[:, 1] * w[:, 2] - p[:, 2] * w[:, 1])
-            moved[:, 1] = lin[:, 1] - (p[:, 2] * w[:, 0] - p[:, 0] * w[:, 2])
-            moved[:, 2] = lin[:, 2] - (p[:, 0] * w[:, 1] - p[:, 1] * w[:, 0])
-            moved[:, 3:] = w
-            out[:, sl, cols] = moved[:, rows]
+            p0, p1, p2 = p[:, 0], p[:, 1], p[:, 2]
+            for cols in _support_columns(model, model.frames[fid].parentJoint):
+                jc = joint_jac[:, :, cols]  # (a view: the supporting joints' columns in runs)
+                w0, w1, w2 = jc[:, 3], jc[:, 4], jc[:, 5]
+                # each task row written where it goes (no gathered copy, no scatter)
+                for row, axis in zip(range(sl.start, sl.stop), rows.tolist()):
+                    dst = out[:, row, cols]
+                    if axis == 0:
+                        np.subtract(jc[:, 0], p1 * w2 - p2 * w1, out=dst)
+                    elif axis == 1:
+                        np.subtract(jc[:, 1], p2 * w0 - p0 * w2, out=dst)
+                    elif axis == 2:
+                        np.subtract(jc[:, 2], p0 * w1 - p1 * w0, out=dst)
+                    else:
+                        dst[...] = jc[:, axis]
         return out
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
@@ -786,6 +789,22 @@ def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None)
     if robot.model.existFrame(name):
         return robot.model.getFrameId(name)
     return robot.add_point_frame(name, task.frame, task.offset)
+
+
+def _support_columns(model: pin.Model, joint: int) -> list[slice]:
+    """The velocity columns of the joints supporting ``joint`` (root excluded), as slices.
+
+    Runs of consecutive columns become one slice each (views of ``data.J``, no copies).
+    """
+    cols = [c for j in model.supports[joint] if j > 0
+            for c in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])]
+    out: list[slice] = []
+    for c in cols:
+        if out and out[-1].stop == c:
+            out[-1] = slice(out[-1].start, c + 1)
+        else:
+            out.append(slice(c, c + 1))
+    return out
 
 
 #: The wrench of a run whose momentum is ignored (or that failed): zero [N, N·m].
