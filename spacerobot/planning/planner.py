@@ -21,6 +21,7 @@ square systems, and second-order differences of ``v`` otherwise.
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -635,28 +636,30 @@ class Planner:
                         deviation=self._largest_deviation, midpoints=midpoints)
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
-        ag = np.empty((n, 6, model.nv))
-        com = np.empty((n, 3))
         joints = self.loads.loaded_joints
         parents = [model.frames[fid].parentJoint for fid in self.frame_ids]
         placed = sorted(set(joints) | set(parents))  # the joints whose placements are read
         column = {j: i for i, j in enumerate(placed)}
-        placements = np.empty((n, len(placed), 4, 4))
         oMi, coms = data.oMi, data.com
         loaded = [(column[j], j) for j in joints]
-        joint_jac = np.empty((n, 6, model.nv))  # data.J: the joint Jacobians (world frame)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
         # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it);
         # so does data.J (centroidal_map computes it; tests/physics/test_manifold_fd.py)
-        live = [(i, oMi[j]) for i, j in enumerate(placed)]
+        live = [oMi[j] for j in placed]
         live_jac, live_com = data.J, coms[0]  # (data.com[0] is a live view too)
-        for k, q_k in enumerate(qs):
-            ag[k] = centroidal_map(model, data, q_k)
-            com[k] = live_com
-            joint_jac[k] = live_jac
-            placements_k = placements[k]
-            for i, placement in live:
-                placements_k[i] = placement.homogeneous
+        # each sample's values collected in lists and stacked once at the end (cheaper
+        # than assigning each into its slot of a large array; the same values)
+        maps, com_rows, jacs, homs = [], [], [], []
+        homogeneous = operator.attrgetter("homogeneous")
+        for q_k in qs:
+            maps.append(centroidal_map(model, data, q_k))  # (a new array per call)
+            com_rows.append(live_com.tolist())
+            jacs.append(live_jac.copy())  # data.J: the joint Jacobians (world frame)
+            homs.extend(map(homogeneous, live))
+        ag = np.array(maps).reshape(n, 6, model.nv)
+        com = np.array(com_rows, dtype=float).reshape(n, 3)
+        joint_jac = np.array(jacs).reshape(n, 6, model.nv)
+        placements = np.array(homs).reshape(n, len(placed), 4, 4)
         # the task frames' positions, data.oMf[f].translation = R p + t of the parent joint
         # (updateFramePlacement's operations, in its order: the same bits)
         frames = np.empty((n, len(self.frame_ids), 3))
@@ -1267,9 +1270,8 @@ class _PlanBatch:
                 if level < HALVINGS:  # the spline without the new knots, at them
                     known = _merged(done)
                     miss = np.abs(nodes.spline(node_a, jumps, known[:3])(t_new) - acc[sl])
-                    scale = self.planners[i]._error
-                    over = np.array([scale(row, ()) for row in
-                                     (miss / 16.0 * (duration - t_new)[:, None]).tolist()])
+                    over = tangent_error_sizes(miss / 16.0 * (duration - t_new)[:, None],
+                                               self.planners[i]._error.reach)
                     over = np.flatnonzero(over > allowed)
                     pending.append((np.repeat(steps[over], 2),
                                     np.stack([lo[over], t_new[over]], 1).ravel(),
@@ -1318,6 +1320,21 @@ class _PlanBatch:
 #: ``tests/motion/test_loads_profiles.py`` a second and third halving change the torque
 #: splines' miss by nothing (5.8e-9 N·m), and each costs two splines of ``a`` more.
 HALVINGS = 1
+
+
+def tangent_error_sizes(errors: np.ndarray, reach: float) -> np.ndarray:
+    """:class:`ErrorScale` sizes [m] of tangent errors without a vector part, row-wise.
+
+    ``errors`` (K, nv): per row the largest of its linear components and ``reach`` [m]
+    times the largest of the others, NaN where a component is NaN; the values of
+    ``ErrorScale(reach, ...)(row, ())`` for each row, without a Python call per row.
+    """
+    size = np.abs(errors)
+    out = size[:, :3].max(axis=1)
+    if size.shape[1] > 3:
+        out = np.maximum(out, reach * size[:, 3:].max(axis=1))
+    out[np.isnan(size).any(axis=1)] = math.nan
+    return out
 
 
 def _merged(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
