@@ -21,7 +21,6 @@ square systems, and second-order differences of ``v`` otherwise.
 from __future__ import annotations
 
 import math
-import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -636,30 +635,28 @@ class Planner:
                         deviation=self._largest_deviation, midpoints=midpoints)
         # the momentum equation holds at every instant: project the interpolated v onto it
         # (the base part absorbs the interpolation error, ~1e-10 of v) and take the wrench
+        ag = np.empty((n, 6, model.nv))
+        com = np.empty((n, 3))
         joints = self.loads.loaded_joints
         parents = [model.frames[fid].parentJoint for fid in self.frame_ids]
         placed = sorted(set(joints) | set(parents))  # the joints whose placements are read
         column = {j: i for i, j in enumerate(placed)}
+        placements = np.empty((n, len(placed), 4, 4))
         oMi, coms = data.oMi, data.com
         loaded = [(column[j], j) for j in joints]
+        joint_jac = np.empty((n, 6, model.nv))  # data.J: the joint Jacobians (world frame)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
         # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it);
         # so does data.J (centroidal_map computes it; tests/physics/test_manifold_fd.py)
-        live = [oMi[j] for j in placed]
+        live = [(i, oMi[j]) for i, j in enumerate(placed)]
         live_jac, live_com = data.J, coms[0]  # (data.com[0] is a live view too)
-        # each sample's values collected in lists and stacked once at the end (cheaper
-        # than assigning each into its slot of a large array; the same values)
-        maps, com_rows, jacs, homs = [], [], [], []
-        homogeneous = operator.attrgetter("homogeneous")
-        for q_k in qs:
-            maps.append(centroidal_map(model, data, q_k))  # (a new array per call)
-            com_rows.append(live_com.tolist())
-            jacs.append(live_jac.copy())  # data.J: the joint Jacobians (world frame)
-            homs.extend(map(homogeneous, live))
-        ag = np.array(maps).reshape(n, 6, model.nv)
-        com = np.array(com_rows, dtype=float).reshape(n, 3)
-        joint_jac = np.array(jacs).reshape(n, 6, model.nv)
-        placements = np.array(homs).reshape(n, len(placed), 4, 4)
+        for k, q_k in enumerate(qs):
+            ag[k] = centroidal_map(model, data, q_k)
+            com[k] = live_com
+            joint_jac[k] = live_jac
+            placements_k = placements[k]
+            for i, placement in live:
+                placements_k[i] = placement.homogeneous
         # the task frames' positions, data.oMf[f].translation = R p + t of the parent joint
         # (updateFramePlacement's operations, in its order: the same bits)
         frames = np.empty((n, len(self.frame_ids), 3))

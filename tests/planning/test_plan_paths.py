@@ -30,9 +30,9 @@ def test_tangent_error_sizes_are_the_error_scale_of_each_row() -> None:
 
 
 def test_finish_samples_are_the_kinematics_of_each_sample() -> None:
-    """The plan's dense output collects each sample's kinematics in one pass and stacks
-    them: the task frames' positions are updateFramePlacement's at every sample, bit for
-    bit (paper-3, its first 0.3 s)."""
+    """The plan's dense output reads each sample's joint placements once and moves the task
+    points itself: the task frames' positions are updateFramePlacement's at every sample,
+    bit for bit (paper-3, its first 0.3 s)."""
     scenario = replace(sr.load_scenario("paper-3"), duration=0.3)
     robot = sr.load_robot(scenario.robot)
     setup = prepare(scenario, robot=robot)
