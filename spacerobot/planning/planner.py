@@ -641,34 +641,36 @@ class Planner:
         parents = [model.frames[fid].parentJoint for fid in self.frame_ids]
         placed = sorted(set(joints) | set(parents))  # the joints whose placements are read
         column = {j: i for i, j in enumerate(placed)}
-        placements = np.empty((n, len(placed), 4, 4))
+        # per placed joint its rotations (n, 3, 3) and origins (n, 3) at the samples
+        rotations = [np.empty((n, 3, 3)) for _ in placed]
+        origins = [np.empty((n, 3)) for _ in placed]
         oMi, coms = data.oMi, data.com
         loaded = [(column[j], j) for j in joints]
         joint_jac = np.empty((n, 6, model.nv))  # data.J: the joint Jacobians (world frame)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
-        # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it);
-        # so does data.J (centroidal_map computes it; tests/physics/test_manifold_fd.py)
-        live = [(i, oMi[j]) for i, j in enumerate(placed)]
+        # data (Pinocchio hands out live entries, and their rotation and translation are
+        # live views; tests/planning/test_planner.py checks it); so does data.J
+        # (centroidal_map computes it; tests/physics/test_manifold_fd.py)
+        live = [(rot, oMi[j].rotation, org, oMi[j].translation)
+                for j, rot, org in zip(placed, rotations, origins)]
         live_jac, live_com = data.J, coms[0]  # (data.com[0] is a live view too)
         for k, q_k in enumerate(qs):
             ag[k] = centroidal_map(model, data, q_k)
             com[k] = live_com
             joint_jac[k] = live_jac
-            placements_k = placements[k]
-            for i, placement in live:
-                placements_k[i] = placement.homogeneous
+            for rot, rot_now, org, org_now in live:  # (copies of the views, no calls)
+                rot[k] = rot_now
+                org[k] = org_now
         # the task frames' positions, data.oMf[f].translation = R p + t of the parent joint
         # (updateFramePlacement's operations, in its order: the same bits)
         frames = np.empty((n, len(self.frame_ids), 3))
         for i, (fid, parent) in enumerate(zip(self.frame_ids, parents)):
-            placement = placements[:, column[parent]]
-            rot, origin = placement[:, :3, :3], placement[:, :3, 3]
+            rot, origin = rotations[column[parent]], origins[column[parent]]
             p0, p1, p2 = model.frames[fid].placement.translation.tolist()
             frames[:, i] = (rot[:, :, 0] * p0 + rot[:, :, 1] * p1) + rot[:, :, 2] * p2 + origin
         jac = self.task_jacobians(joint_jac, frames)
         ws = self.loads.wrench_origin_many(
-            {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
-            {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
+            {j: rotations[i] for i, j in loaded}, {j: origins[i] for i, j in loaded}, t)
         h_com = about_com_rows(hs, com)  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
         # one solve with the base block of each sample for both: A_b⁻¹ A_m (the
@@ -1025,7 +1027,10 @@ class _PlanBatch:
         """Planned velocities of the rows (:meth:`Planner.velocity`, batched)."""
         first = self.first
         if first.square:  # [h_G; ẋ]: the centroidal map's rows need [P; L_G]
-            if len(h) <= 4:  # a few rows: Python floats (about_com's), one array
+            if len(h) == 1:  # one row (a single run): its values, no loop
+                rhs = np.array([about_com_values(h[0].tolist(), com[0].tolist())
+                                + tuple(xdot[0].tolist())])
+            elif len(h) <= 4:  # a few rows: Python floats (about_com's), one array
                 rhs = np.array([about_com_values(h_j, c_j) + tuple(x_j) for h_j, c_j, x_j
                                 in zip(h.tolist(), com.tolist(), xdot.tolist())])
             else:

@@ -47,3 +47,22 @@ def test_finish_samples_are_the_kinematics_of_each_sample() -> None:
             frames[k, i] = pin.updateFramePlacement(model, data, fid).translation
     assert len(plan.t) == 301 and np.abs(frames).max() > 0.1
     assert frames.tobytes() == plan.ee_position.tobytes()
+
+
+def test_the_rotation_and_translation_of_a_live_placement_follow_the_kinematics() -> None:
+    """The finish step copies the rotation and translation views of the data's joint
+    placements after each sample's kinematics: they are live (no stale copies)."""
+    robot = sr.load_robot("paper_dual_arm")
+    model, data = robot.model, robot.model.createData()
+    rng = np.random.default_rng(2)
+    q = [pin.integrate(model, pin.neutral(model), rng.normal(size=model.nv)) for _ in range(2)]
+    pin.forwardKinematics(model, data, q[0])
+    entry = data.oMi[model.njoints - 1]
+    rotation, translation = entry.rotation, entry.translation
+    before = rotation.copy(), translation.copy()
+    pin.forwardKinematics(model, data, q[1])
+    fresh = model.createData()
+    pin.forwardKinematics(model, fresh, q[1])
+    assert not np.array_equal(before[0], rotation) and not np.array_equal(before[1], translation)
+    assert rotation.tobytes() == fresh.oMi[model.njoints - 1].rotation.tobytes()
+    assert translation.tobytes() == fresh.oMi[model.njoints - 1].translation.tobytes()
