@@ -615,10 +615,8 @@ def _dexp_inv_rate(sigma: np.ndarray, sigma_dot: np.ndarray, v: np.ndarray,
                    a: np.ndarray) -> np.ndarray:
     """``d/dt dexp⁻¹(σ) v`` for ``σ̇``, ``v̇ = a`` (row-wise, series of :func:`dexp_inv`)."""
     sv = bracket_rows(sigma, v)
-    return (a + 0.5 * (bracket_rows(sigma_dot, v) + bracket_rows(sigma, a))
-            + (bracket_rows(sigma_dot, sv)
-               + bracket_rows(sigma, bracket_rows(sigma_dot, v) + bracket_rows(sigma, a)))
-            / 12.0)
+    rate = bracket_rows(sigma_dot, v) + bracket_rows(sigma, a)  # d/dt [σ, v] (used twice)
+    return a + 0.5 * rate + (bracket_rows(sigma_dot, sv) + bracket_rows(sigma, rate)) / 12.0
 
 
 def ladder(h: float, dt: float) -> float:
