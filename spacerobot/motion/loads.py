@@ -174,7 +174,6 @@ class LoadSet:
         self._fm_lists = (self._fm[0].tolist(), self._fm[1].tolist()) \
             if self._fm is not None and world else None
         self._placed = list(zip(self.joint_ids, self.points_joint, self._body))
-        self._world_points = [(jid, point) for jid, point, _ in self._placed]
         # the data f_ext last saw and its loaded joints' placements, in load order: live
         # entries of data.oMi (they follow the kinematics computed on it), looked up once
         self._live: tuple[pin.Data, list[pin.SE3]] | None = None
@@ -236,11 +235,11 @@ class LoadSet:
 
     def wrench_values(self, oMi: Any, t: float) -> tuple[float, ...]:
         """:meth:`wrench_at` as six Python floats ``(F; M)`` [N, N·m] (rows of a batch)."""
-        if self._fm_lists is not None:  # constant loads in world axes: their lists made once
-            return wrench_of_loads([oMi[jid].act(point).tolist() for jid, point in
-                                    self._world_points], *self._fm_lists)
         forces, moments = self._forces_moments(t)
-        fs, ms = forces.tolist(), moments.tolist()
+        if self._fm_lists is not None:  # constant loads: their lists made once
+            fs, ms = self._fm_lists
+        else:
+            fs, ms = forces.tolist(), moments.tolist()
         points = []
         for k, (jid, point, place) in enumerate(self._placed):
             joint = oMi[jid]
