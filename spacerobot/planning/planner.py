@@ -641,34 +641,36 @@ class Planner:
         parents = [model.frames[fid].parentJoint for fid in self.frame_ids]
         placed = sorted(set(joints) | set(parents))  # the joints whose placements are read
         column = {j: i for i, j in enumerate(placed)}
-        placements = np.empty((n, len(placed), 4, 4))
+        # per placed joint its rotations (n, 3, 3) and origins (n, 3) at the samples
+        rotations = [np.empty((n, 3, 3)) for _ in placed]
+        origins = [np.empty((n, 3)) for _ in placed]
         oMi, coms = data.oMi, data.com
         loaded = [(column[j], j) for j in joints]
         joint_jac = np.empty((n, 6, model.nv))  # data.J: the joint Jacobians (world frame)
         # the entries of data.oMi, looked up once: they follow the kinematics computed on
-        # data (Pinocchio hands out live entries; tests/planning/test_planner.py checks it);
-        # so does data.J (centroidal_map computes it; tests/physics/test_manifold_fd.py)
-        live = [(i, oMi[j]) for i, j in enumerate(placed)]
+        # data (Pinocchio hands out live entries, and their rotation and translation are
+        # live views; tests/planning/test_planner.py checks it); so does data.J
+        # (centroidal_map computes it; tests/physics/test_manifold_fd.py)
+        live = [(rot, oMi[j].rotation, org, oMi[j].translation)
+                for j, rot, org in zip(placed, rotations, origins)]
         live_jac, live_com = data.J, coms[0]  # (data.com[0] is a live view too)
         for k, q_k in enumerate(qs):
             ag[k] = centroidal_map(model, data, q_k)
             com[k] = live_com
             joint_jac[k] = live_jac
-            placements_k = placements[k]
-            for i, placement in live:
-                placements_k[i] = placement.homogeneous
+            for rot, rot_now, org, org_now in live:  # (copies of the views, no calls)
+                rot[k] = rot_now
+                org[k] = org_now
         # the task frames' positions, data.oMf[f].translation = R p + t of the parent joint
         # (updateFramePlacement's operations, in its order: the same bits)
         frames = np.empty((n, len(self.frame_ids), 3))
         for i, (fid, parent) in enumerate(zip(self.frame_ids, parents)):
-            placement = placements[:, column[parent]]
-            rot, origin = placement[:, :3, :3], placement[:, :3, 3]
+            rot, origin = rotations[column[parent]], origins[column[parent]]
             p0, p1, p2 = model.frames[fid].placement.translation.tolist()
             frames[:, i] = (rot[:, :, 0] * p0 + rot[:, :, 1] * p1) + rot[:, :, 2] * p2 + origin
         jac = self.task_jacobians(joint_jac, frames)
         ws = self.loads.wrench_origin_many(
-            {j: np.ascontiguousarray(placements[:, i, :3, :3]) for i, j in loaded},
-            {j: np.ascontiguousarray(placements[:, i, :3, 3]) for i, j in loaded}, t)
+            {j: rotations[i] for i, j in loaded}, {j: origins[i] for i, j in loaded}, t)
         h_com = about_com_rows(hs, com)  # [P; L_O] -> [P; L_G]
         miss = h_com - np.einsum("nij,nj->ni", ag, vs)
         # one solve with the base block of each sample for both: A_b⁻¹ A_m (the
@@ -695,20 +697,23 @@ class Planner:
         """
         model = self.robot.model
         out = np.zeros((len(joint_jac), self.m, model.nv))
-        for i, (fid, rows, sl) in enumerate(zip(self.frame_ids, self._row_index,
-                                                 self.task_slices)):
-            cols = np.array([c for j in model.supports[model.frames[fid].parentJoint] if j > 0
-                             for c in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])],
-                            dtype=int)
-            jc = joint_jac[:, :, cols]
-            lin, w = jc[:, :3], jc[:, 3:]
+        for i, (fid, rows, sl) in enumerate(zip(self.frame_ids, self.rows, self.task_slices)):
             p = positions[:, i, :, None]  # (K, 3, 1) against the columns (K, 3, c)
-            moved = np.empty_like(jc)
-            moved[:, 0] = lin[:, 0] - (p[:, 1] * w[:, 2] - p[:, 2] * w[:, 1])
-            moved[:, 1] = lin[:, 1] - (p[:, 2] * w[:, 0] - p[:, 0] * w[:, 2])
-            moved[:, 2] = lin[:, 2] - (p[:, 0] * w[:, 1] - p[:, 1] * w[:, 0])
-            moved[:, 3:] = w
-            out[:, sl, cols] = moved[:, rows]
+            p0, p1, p2 = p[:, 0], p[:, 1], p[:, 2]
+            for cols in _support_columns(model, model.frames[fid].parentJoint):
+                jc = joint_jac[:, :, cols]  # (a view: the supporting joints' columns in runs)
+                w0, w1, w2 = jc[:, 3], jc[:, 4], jc[:, 5]
+                # each task row written where it goes (no gathered copy, no scatter)
+                for row, axis in zip(range(sl.start, sl.stop), rows.tolist()):
+                    dst = out[:, row, cols]
+                    if axis == 0:
+                        np.subtract(jc[:, 0], p1 * w2 - p2 * w1, out=dst)
+                    elif axis == 1:
+                        np.subtract(jc[:, 1], p2 * w0 - p0 * w2, out=dst)
+                    elif axis == 2:
+                        np.subtract(jc[:, 2], p0 * w1 - p1 * w0, out=dst)
+                    else:
+                        dst[...] = jc[:, axis]
         return out
 
     def start(self, q0: np.ndarray, duration: float, dt: float, tol: float | None,
@@ -786,6 +791,22 @@ def task_frame_id(robot: Robot, task: EndEffectorTask, where: str | None = None)
     if robot.model.existFrame(name):
         return robot.model.getFrameId(name)
     return robot.add_point_frame(name, task.frame, task.offset)
+
+
+def _support_columns(model: pin.Model, joint: int) -> list[slice]:
+    """The velocity columns of the joints supporting ``joint`` (root excluded), as slices.
+
+    Runs of consecutive columns become one slice each (views of ``data.J``, no copies).
+    """
+    cols = [c for j in model.supports[joint] if j > 0
+            for c in range(model.idx_vs[j], model.idx_vs[j] + model.nvs[j])]
+    out: list[slice] = []
+    for c in cols:
+        if out and out[-1].stop == c:
+            out[-1] = slice(out[-1].start, c + 1)
+        else:
+            out.append(slice(c, c + 1))
+    return out
 
 
 #: The wrench of a run whose momentum is ignored (or that failed): zero [N, N·m].
@@ -1006,7 +1027,10 @@ class _PlanBatch:
         """Planned velocities of the rows (:meth:`Planner.velocity`, batched)."""
         first = self.first
         if first.square:  # [h_G; ẋ]: the centroidal map's rows need [P; L_G]
-            if len(h) <= 4:  # a few rows: Python floats (about_com's), one array
+            if len(h) == 1:  # one row (a single run): its values, no loop
+                rhs = np.array([about_com_values(h[0].tolist(), com[0].tolist())
+                                + tuple(xdot[0].tolist())])
+            elif len(h) <= 4:  # a few rows: Python floats (about_com's), one array
                 rhs = np.array([about_com_values(h_j, c_j) + tuple(x_j) for h_j, c_j, x_j
                                 in zip(h.tolist(), com.tolist(), xdot.tolist())])
             else:
@@ -1248,9 +1272,8 @@ class _PlanBatch:
                 if level < HALVINGS:  # the spline without the new knots, at them
                     known = _merged(done)
                     miss = np.abs(nodes.spline(node_a, jumps, known[:3])(t_new) - acc[sl])
-                    scale = self.planners[i]._error
-                    over = np.array([scale(row, ()) for row in
-                                     (miss / 16.0 * (duration - t_new)[:, None]).tolist()])
+                    over = tangent_error_sizes(miss / 16.0 * (duration - t_new)[:, None],
+                                               self.planners[i]._error.reach)
                     over = np.flatnonzero(over > allowed)
                     pending.append((np.repeat(steps[over], 2),
                                     np.stack([lo[over], t_new[over]], 1).ravel(),
@@ -1299,6 +1322,21 @@ class _PlanBatch:
 #: ``tests/motion/test_loads_profiles.py`` a second and third halving change the torque
 #: splines' miss by nothing (5.8e-9 N·m), and each costs two splines of ``a`` more.
 HALVINGS = 1
+
+
+def tangent_error_sizes(errors: np.ndarray, reach: float) -> np.ndarray:
+    """:class:`ErrorScale` sizes [m] of tangent errors without a vector part, row-wise.
+
+    ``errors`` (K, nv): per row the largest of its linear components and ``reach`` [m]
+    times the largest of the others, NaN where a component is NaN; the values of
+    ``ErrorScale(reach, ...)(row, ())`` for each row, without a Python call per row.
+    """
+    size = np.abs(errors)
+    out = size[:, :3].max(axis=1)
+    if size.shape[1] > 3:
+        out = np.maximum(out, reach * size[:, 3:].max(axis=1))
+    out[np.isnan(size).any(axis=1)] = math.nan
+    return out
 
 
 def _merged(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
