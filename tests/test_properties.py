@@ -139,6 +139,13 @@ def chance(draw: Any, n: int) -> bool:
     return draw(st.integers(0, n - 1)) == n // 2
 
 
+#: Any character but a surrogate: the set of ``st.text()``'s default alphabet
+#: (``characters(codec="utf-8")``), the same draws, without hypothesis building that set from
+#: the codec by encoding each of the 1.1 million code points (~4 s of CPU in a fresh clone,
+#: where no ``.hypothesis/`` folder caches it).
+CHARS = st.characters(exclude_categories=("Cs",))
+
+
 def deep(levels: int) -> Any:
     value: Any = 1.0
     for _ in range(levels):
@@ -147,13 +154,13 @@ def deep(levels: int) -> Any:
 
 
 _SCALARS = st.one_of(st.booleans(), st.sampled_from(EDGE_NUMBERS), st.floats(-5, 5),
-                    st.integers(-3, 3), st.text(max_size=6),
+                    st.integers(-3, 3), st.text(CHARS, max_size=6),
                     st.sampled_from(sorted(NAMED_STRINGS["frame"])))
 #: Any TOML value (no schema): scalars of every type, short lists and tables, deep ones.
 HOSTILE = st.one_of(
     _SCALARS, _SCALARS,
     st.recursive(_SCALARS, lambda inner: st.lists(inner, max_size=4)
-                 | st.dictionaries(st.text(max_size=4), inner, max_size=3), max_leaves=5),
+                 | st.dictionaries(st.text(CHARS, max_size=4), inner, max_size=3), max_leaves=5),
     st.sampled_from([deep(70), {"a": deep(70)}, [], {}]))
 
 
@@ -187,7 +194,7 @@ def valid(draw: Any, schema: dict[str, Any], defs: dict[str, Any], name: str = "
     if kind == "string":
         if name in NAMED_STRINGS:
             return draw(st.sampled_from(NAMED_STRINGS[name]))
-        return draw(st.text(max_size=8))
+        return draw(st.text(CHARS, max_size=8))
     if kind in ("number", "integer"):
         low = schema.get("minimum", schema.get("exclusiveMinimum"))
         if name in NAMED_NUMBERS:
