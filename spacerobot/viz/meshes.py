@@ -140,10 +140,39 @@ def merge_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray,
     wrist's Collada file has 26) are left out.
     """
     corners = np.asarray(vertices, dtype=float)[np.asarray(faces, dtype=np.int64).reshape(-1)]
-    unique, inverse = np.unique(corners, axis=0, return_inverse=True)
+    merged = _unique_rows(corners)
+    if merged is None:
+        unique, inverse = np.unique(corners, axis=0, return_inverse=True)
+    else:
+        unique, inverse = merged
     tri = inverse.reshape(-1, 3)
     keep = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
     return unique, tri[keep]
+
+
+def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``np.unique(rows, axis=0, return_inverse=True)`` bit for bit, ~3x faster: a lexsort of
+    the columns instead of a sort of the rows as structured values (~0.2 s a CAD mesh).
+
+    ``None`` (the caller falls back to ``np.unique``) for no rows, a non-finite value or a
+    position written both as 0.0 and -0.0 (which of them ``np.unique`` keeps depends on its
+    unstable sort).
+    """
+    if rows.ndim != 2 or len(rows) == 0 or not np.isfinite(rows).all():
+        return None
+    order = np.lexsort(rows.T[::-1])  # by column 0, then 1, then 2 (stable)
+    ranked = rows[order]
+    new = np.empty(len(ranked), dtype=bool)  # the first row of each distinct position
+    new[0] = True
+    np.any(ranked[1:] != ranked[:-1], axis=1, out=new[1:])
+    group = np.cumsum(new) - 1
+    first = np.flatnonzero(new)
+    bits = ranked.view(np.uint64)
+    if not (bits == bits[first][group]).all():  # 0.0 and -0.0 in one position
+        return None
+    inverse = np.empty(len(ranked), dtype=np.intp)
+    inverse[order] = group
+    return ranked[first], inverse
 
 
 def decimate(vertices: np.ndarray, faces: np.ndarray, target: int
