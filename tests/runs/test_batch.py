@@ -295,24 +295,32 @@ class TestOnADaskCluster:
     """The runner on a Dask cluster (and on a process pool, to compare)."""
 
     def test_process_pool_and_dask_give_the_same_summary(self, small, dask_cluster, tmp_path):
+        """4 of the small study's 12 runs (both modes at two scales; the same scenarios: the
+        same hashes and numbers): on a pool of 2 processes in 2 chunks, and on the 2 Dask
+        workers, the rows are the serial run's. Which executor ran a run cannot change its
+        numbers however many runs there are; the 8 others only cost 2/3 of the CPU time."""
         import distributed
 
-        _, study, serial = small
-        expected = _without_wall(_csv(serial))
+        _, _, serial = small
+        text = SMALL.replace(str(SCALES), str([SCALES[1], SCALES[-1]]))
+        study = load_study(_write(tmp_path, text, "four.toml"))
+        assert len(study.runs) == 4
+        rows = {r["hash"]: r for r in _without_wall(_csv(serial))}
+        expected = [{**rows[run.hash], "run": str(run.index)} for run in study.runs]
         with ProcessPoolExecutor(2) as pool:
             report = batch_mod.run_study(study, tmp_path / "pool", pool, chunk_size=2)
-        assert report.ok == 12
+        assert report.ok == 4
         assert _without_wall(_csv(tmp_path / "pool")) == expected
         with distributed.Client(dask_cluster) as client:
             report = batch_mod.run_study(study, tmp_path / "dask", client.get_executor())
             workers = {w for w in client.run(os.getpid).values()}
-        assert report.ok == 12 and len(workers) == 2
+        assert report.ok == 4 and len(workers) == 2
         assert _without_wall(_csv(tmp_path / "dask")) == expected
 
     def test_cli_scheduler_runs_on_a_dask_cluster(self, small, dask_cluster, tmp_path, capsys):
         _, _, serial = small
         # two runs of the small study (the same scenarios: the same hashes and numbers); that
-        # the cluster gives the 12 runs' summary is test_process_pool_and_dask_give_the_same_
+        # the cluster gives the serial runs' rows is test_process_pool_and_dask_give_the_same_
         # summary's; here the command line's --scheduler
         text = SMALL.replace('momentum = ["ignored", "considered"]', 'momentum = ["considered"]')
         assert text.count(str(SCALES)) == 2
