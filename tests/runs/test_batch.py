@@ -60,6 +60,16 @@ def _without_wall(rows: list[dict[str, str]]) -> list[dict[str, str]]:
     return [{k: v for k, v in row.items() if k != "wall_s"} for row in rows]
 
 
+def _four(folder: Path, serial: Path) -> tuple[object, list[dict[str, str]]]:
+    """4 of the small study's runs (both modes at scales 0.4 and 2.0: the same scenarios,
+    the same hashes and numbers) and their rows of the serial run (renumbered 0-3)."""
+    text = SMALL.replace(str(SCALES), str([SCALES[1], SCALES[-1]]))
+    study = load_study(_write(folder, text, "four.toml"))
+    assert len(study.runs) == 4
+    rows = {r["hash"]: r for r in _without_wall(_csv(serial))}
+    return study, [{**rows[run.hash], "run": str(run.index)} for run in study.runs]
+
+
 # one process for the module: the small study (module fixture) is run once
 pytestmark = pytest.mark.xdist_group("batch-study")
 
@@ -301,12 +311,7 @@ class TestOnADaskCluster:
         numbers however many runs there are; the 8 others only cost 2/3 of the CPU time."""
         import distributed
 
-        _, _, serial = small
-        text = SMALL.replace(str(SCALES), str([SCALES[1], SCALES[-1]]))
-        study = load_study(_write(tmp_path, text, "four.toml"))
-        assert len(study.runs) == 4
-        rows = {r["hash"]: r for r in _without_wall(_csv(serial))}
-        expected = [{**rows[run.hash], "run": str(run.index)} for run in study.runs]
+        study, expected = _four(tmp_path, small[2])
         with ProcessPoolExecutor(2) as pool:
             report = batch_mod.run_study(study, tmp_path / "pool", pool, chunk_size=2)
         assert report.ok == 4
@@ -436,7 +441,8 @@ def test_infeasible_runs_are_recorded_and_the_rest_finishes(tmp_path, capsys):
 
 def test_unexpected_exception_is_recorded_as_a_bug_and_rerun_on_resume(small, tmp_path,
                                                                         monkeypatch):
-    _, study, serial = small
+    """On 4 of the small study's runs (a bug in one run is that run's, however many)."""
+    study, expected = _four(tmp_path, small[2])
     import spacerobot.runs.pipeline as pipeline
 
     real_prepare = pipeline.prepare  # each run of a chunk is set up by it (run_many)
@@ -451,15 +457,15 @@ def test_unexpected_exception_is_recorded_as_a_bug_and_rerun_on_resume(small, tm
     monkeypatch.setattr(pipeline, "prepare", flaky)
     out = tmp_path / "out"
     report = batch_mod.run_study(study, out)
-    assert (report.ok, report.failed, report.errors, report.exit_status) == (11, 0, 1, 3)
+    assert (report.ok, report.failed, report.errors, report.exit_status) == (3, 0, 1, 3)
     bug = _csv(out)[2]
     assert (bug["status"], bug["error_type"], bug["error"]) == ("error", "TypeError", "boom")
     records, _ = batch_mod.read_records(out)
     assert "TypeError: boom" in records[study.runs[2].hash]["traceback"]
     monkeypatch.setattr(pipeline, "prepare", real_prepare)
     report = batch_mod.run_study(study, out, resume=True)
-    assert (report.ran, report.ok, report.exit_status) == (1, 12, 0)
-    assert _without_wall(_csv(out)) == _without_wall(_csv(serial))
+    assert (report.ran, report.ok, report.exit_status) == (1, 4, 0)
+    assert _without_wall(_csv(out)) == expected
 
 
 def test_study_from_python_with_a_scenario_object(tmp_path):
