@@ -83,6 +83,36 @@ def run_error(capfd: pytest.CaptureFixture[str], scenario: str | Path, tmp_path:
     return cli_error(capfd, ["run", str(scenario), *options, "--out", str(out)], out)
 
 
+def run_error_and_exception(capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+                            scenario: str | Path, tmp_path: Path, *options: str
+                            ) -> tuple[str, SpaceRobotError]:
+    """The CLI's one error line (as :func:`run_error`) and the exception of the run it made.
+
+    The CLI runs a scenario with ``spacerobot.runs.pipeline.run``, the function
+    ``spacerobot.run`` is: a spy on it hands the test the exception that run raised, so that
+    the library's exception and the command line's error line are checked on one plan, not
+    on two of the same scenario (a plan into a singularity costs ~1-3 s).
+    """
+    from spacerobot.runs import pipeline
+
+    raised: list[BaseException] = []
+    real = pipeline.run
+
+    def spy(*args: object, **kwargs: object) -> object:
+        try:
+            return real(*args, **kwargs)
+        except BaseException as exc:
+            raised.append(exc)
+            raise
+
+    monkeypatch.setattr(pipeline, "run", spy)
+    line = run_error(capfd, scenario, tmp_path, *options)
+    monkeypatch.setattr(pipeline, "run", real)
+    assert len(raised) == 1, raised
+    assert isinstance(raised[0], SpaceRobotError), repr(raised[0])
+    return line, raised[0]
+
+
 def assert_contains(message: str, *parts: str) -> None:
     for part in parts:
         assert part in message, f"{part!r} not in message: {message!r}"
@@ -296,15 +326,17 @@ RUN_CASES: dict[str, tuple[tuple[tuple[str, str], ...], type[SpaceRobotError], t
 
 
 @pytest.mark.parametrize("case", list(RUN_CASES))
-def test_bad_scenario_run(case: str, tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+def test_bad_scenario_run(case: str, tmp_path: Path, capfd: pytest.CaptureFixture[str],
+                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """The run's exception and the CLI's line, from one run (the CLI's; see
+    :func:`run_error_and_exception`)."""
     edits, cls, parts, names_file = RUN_CASES[case]
     path = write(tmp_path, scenario_text(*edits))
     spacerobot.load_scenario(path)  # the file itself is fine
-    with pytest.raises(cls) as info:
-        spacerobot.run(path)
-    assert_one_line(info.value)
-    assert_contains(str(info.value), *parts)
-    line = run_error(capfd, path, tmp_path)
+    line, exc = run_error_and_exception(capfd, monkeypatch, path, tmp_path)
+    assert isinstance(exc, cls), repr(exc)
+    assert_one_line(exc)
+    assert_contains(str(exc), *parts)
     assert_contains(line, *parts)
     if names_file:
         assert_contains(line, str(path))
@@ -341,23 +373,23 @@ def _singular_time(message: str) -> float:
     return float(match.group(1))
 
 
-def test_singular_line_out_of_reach(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+def test_singular_line_out_of_reach(tmp_path: Path, capfd: pytest.CaptureFixture[str],
+                                    monkeypatch: pytest.MonkeyPatch) -> None:
     """Arm 1's line ends 1.9 m from its shoulder (reach 1.219 m): it passes full stretch.
 
     The start is reachable, so the inverse kinematics succeeds; the plan must stop at the
     workspace boundary (arm1_joint2 reaches 0 at about t = 2.1 s) instead of stepping past
-    it and writing a result that does not follow the task.
+    it and writing a result that does not follow the task. (The exception and the CLI's
+    line from one run: :func:`run_error_and_exception`.)
     """
     path = write(tmp_path, scenario_text(("end = [1.3, 0.2, 0.0]", "end = [1.3, 2.0, 0.0]"),
                                          ("dt = 0.001 ", "dt = 0.01 "), fast=False))
-    with pytest.raises(SingularityError) as info:
-        spacerobot.run(path)
-    exc = info.value
+    line, exc = run_error_and_exception(capfd, monkeypatch, path, tmp_path)
+    assert isinstance(exc, SingularityError), repr(exc)
     assert_one_line(exc)
     assert exc.task == "arm1_ee"
     assert exc.arm == "arm1"
     assert 1.0 < exc.time < 3.5
-    line = run_error(capfd, path, tmp_path)
     assert_contains(line, "singular", "'arm1_ee'", "'arm1'")
     assert _singular_time(line) == pytest.approx(exc.time, abs=1e-4)
 
@@ -377,21 +409,21 @@ def test_singular_line_out_of_reach_any_dt(dt: str, tmp_path: Path) -> None:
     assert 3.0 < info.value.time < 3.5
 
 
-def test_singular_condition_limit(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
-    """With [planner] max_condition = 50 the same line stops as the condition number grows."""
+def test_singular_condition_limit(tmp_path: Path, capfd: pytest.CaptureFixture[str],
+                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    """With [planner] max_condition = 50 the same line stops as the condition number grows
+    (the exception and the CLI's line from one run: :func:`run_error_and_exception`)."""
     path = write(tmp_path, scenario_text(
         ("end = [1.3, 0.2, 0.0]", "end = [1.3, 1.5, 0.0]"),
         ("dt = 0.001 ", "dt = 0.01 "),
         ('momentum = "considered"', 'momentum = "considered"\nplanner = { max_condition = 50.0 }'),
         fast=False,
     ))
-    with pytest.raises(SingularityError) as info:
-        spacerobot.run(path)
-    exc = info.value
+    line, exc = run_error_and_exception(capfd, monkeypatch, path, tmp_path)
+    assert isinstance(exc, SingularityError), repr(exc)
     assert (exc.task, exc.arm) == ("arm1_ee", "arm1")
     assert exc.condition > 50.0
     assert 3.0 < exc.time < 3.3
-    line = run_error(capfd, path, tmp_path)
     assert_contains(line, "singular", f"t = {exc.time:.4f} s", "'arm1_ee'", "'arm1'", "5.0e+01")
 
 
@@ -602,15 +634,16 @@ def _tight_limit_urdf(tmp_path: Path) -> Path:
     return urdf
 
 
-def test_plan_leaving_joint_limits(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+def test_plan_leaving_joint_limits(tmp_path: Path, capfd: pytest.CaptureFixture[str],
+                                   monkeypatch: pytest.MonkeyPatch) -> None:
     urdf = _tight_limit_urdf(tmp_path)
     path = write(tmp_path, scenario_text(('robot = "paper_dual_arm"', f'robot = "{urdf}"'),
                                          fast=False))
-    with pytest.raises(spacerobot.JointLimitError) as info:
-        spacerobot.run(path, dt=0.01)
-    assert_one_line(info.value)
-    assert_contains(str(info.value), str(path), "arm1_joint1", "[-0.2, 1.2]", "t = ")
-    line = run_error(capfd, path, tmp_path, "--dt", "0.01")
+    # the exception and the CLI's line from one run (run_error_and_exception)
+    line, exc = run_error_and_exception(capfd, monkeypatch, path, tmp_path, "--dt", "0.01")
+    assert isinstance(exc, spacerobot.JointLimitError), repr(exc)
+    assert_one_line(exc)
+    assert_contains(str(exc), str(path), "arm1_joint1", "[-0.2, 1.2]", "t = ")
     assert_contains(line, "arm1_joint1", "-0.2")
     # the check can be switched off explicitly
     relaxed_text = path.read_text().replace(
