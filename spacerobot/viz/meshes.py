@@ -154,9 +154,9 @@ def _unique_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """``np.unique(rows, axis=0, return_inverse=True)`` bit for bit, ~3x faster.
 
     A lexsort of the columns instead of a sort of the rows as structured values (~0.2 s a
-    CAD mesh). ``None`` (the caller falls back to ``np.unique``) for no rows, a non-finite value or a
-    position written both as 0.0 and -0.0 (which of them ``np.unique`` keeps depends on its
-    unstable sort).
+    CAD mesh). ``None`` (the caller falls back to ``np.unique``) for no rows, a non-finite
+    value or a position written both as 0.0 and -0.0 (which of them ``np.unique`` keeps
+    depends on its unstable sort).
     """
     if rows.ndim != 2 or len(rows) == 0 or not np.isfinite(rows).all():
         return None
