@@ -102,7 +102,7 @@ def _satellite_edges(robot: Robot) -> np.ndarray | None:
     try:
         import coal
 
-        visuals = visual_model(robot)
+        visuals = visual_model(robot, meshes=False)  # the box alone: no mesh file read
     except (ImportError, SpaceRobotError):
         return None
     for obj in visuals.geometryObjects:

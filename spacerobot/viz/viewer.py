@@ -141,10 +141,11 @@ def _default_package_dirs(robot: Robot) -> list[str]:
     return dirs + ([str(share)] if share is not None else [])
 
 
-def _found_meshes_only(robot: Robot) -> str:
+def _found_meshes_only(robot: Robot, meshes: bool = True) -> str:
     """The robot's URDF text without the visuals whose mesh file cannot be found.
 
-    Loading said which (a warning each); the rest of the robot is still drawn.
+    Loading said which (a warning each); the rest of the robot is still drawn. Without
+    ``meshes``: without any mesh visual (the primitive shapes alone).
     """
     from lxml import etree
 
@@ -155,18 +156,25 @@ def _found_meshes_only(robot: Robot) -> str:
     folder = Path(robot.source).parent if robot.source is not None else Path.cwd()
     for visual in list(root.iter("visual")):
         mesh = visual.find("geometry/mesh")
-        if mesh is not None and resolve_mesh(mesh.get("filename") or "", folder,
-                                              robot.package_dirs) is None:
+        if mesh is not None and (not meshes or resolve_mesh(
+                mesh.get("filename") or "", folder, robot.package_dirs) is None):
             visual.getparent().remove(visual)
     return etree.tostring(root, encoding="unicode")
 
 
-def visual_model(robot: Robot, package_dirs: Sequence[str | Path] | None = None
-                 ) -> pin.GeometryModel:
+def visual_model(robot: Robot, package_dirs: Sequence[str | Path] | None = None,
+                 meshes: bool = True) -> pin.GeometryModel:
     """Pinocchio visual geometry model of ``robot`` from its URDF.
 
     ``package://`` mesh paths are searched in ``package_dirs``, then next to the URDF and in
     example-robot-data's share folder.
+
+    Args:
+        robot: A robot loaded from a URDF.
+        package_dirs: More folders to search for ``package://`` meshes.
+        meshes: ``False``: the primitive shapes (boxes, cylinders, spheres) alone, no mesh
+            file read for a robot that kept its URDF text (``load_robot``'s do); for the
+            snapshot figures' satellite box: a CAD robot's meshes take seconds to load.
 
     Raises:
         ModelError: If the robot has no URDF or a mesh file is not found.
@@ -178,7 +186,7 @@ def visual_model(robot: Robot, package_dirs: Sequence[str | Path] | None = None
         dirs += [str(folder), str(Path(folder).parent)]
     try:
         if robot.urdf_xml is not None:  # the file as loaded (assumptions applied, xacro)
-            return pin.buildGeomFromUrdfString(robot.model, _found_meshes_only(robot),
+            return pin.buildGeomFromUrdfString(robot.model, _found_meshes_only(robot, meshes),
                                                pin.GeometryType.VISUAL, package_dirs=dirs)
         return pin.buildGeomFromUrdf(robot.model, str(robot.source), pin.GeometryType.VISUAL,
                                      package_dirs=dirs)
