@@ -31,9 +31,60 @@ def _paper3(**tables) -> dict:
     return data
 
 
+def _planned_once(tables: list[dict], outputs: str = "all") -> list[sr.Result]:
+    """``[sr.run(scenario_from_dict(t), outputs=outputs) for t in tables]`` for tables that
+    differ in their ``[replay]`` table only, planned once.
+
+    The steps of ``sr.run`` (``pipeline._run_one``: prepare, plan, torques, replay, result),
+    with the plan and its torques shared: ``[replay]`` acts on the replay alone (its plant,
+    its loads, its start, its feedback), so every run's plan is the first one's, bit for
+    bit. Each run keeps its tolerance at the first try (asserted), so ``sr.run`` would
+    return this result: no refinement. ``test_a_replay_table_without_errors_gives_todays_bits``
+    compares the open loop made here with ``sr.run``'s, bit for bit.
+    """
+    from spacerobot.runs.pipeline import RunCache, prepare, refined_step, torques
+
+    cache = RunCache()  # one robot, one start
+    setups = [prepare(scenario_from_dict(t), cache=cache, outputs=outputs) for t in tables]
+    first = setups[0]
+    sc = first.scenario
+    plan = first.planner.plan(first.q0, sc.initial.momentum, sc.duration, sc.dt,
+                              tol=first.plan_tol, max_step=sc.internal_max_step,
+                              dense=outputs == "all", max_steps=sc.work_limits.max_steps)
+    first.check_plan(plan)
+    tau, residual, torque = torques(first.robot, first.loads, plan, first.replay_tol)
+    results = []
+    for setup in setups:
+        assert setup.robot is first.robot and setup.scenario.duration == sc.duration
+        setup.planner = first.planner  # the one that planned (its conditioning record)
+        sim, control = setup.replay(plan, tau, torque, max_steps=sc.work_limits.max_steps)
+        result = setup.result(plan, tau, residual, sim, torque, control)
+        assert refined_step(setup.scenario, result) is None
+        results.append(result)
+    return results
+
+
+#: The controllers without mismatch: 100 Hz, kp 10, kd 2.
+KINDS = ("joint-pd", "computed-torque", "task-space")
+
+
+def _controlled(kind: str, **tables) -> dict:
+    return _paper3(**tables, replay={"controller": {"type": kind, "kp": 10.0, "kd": 2.0,
+                                                    "rate_hz": 100.0}})
+
+
 @pytest.fixture(scope="module")
-def paper3() -> sr.Result:
-    return sr.run(scenario_from_dict(_paper3()))
+def paper3_replays() -> dict[str, sr.Result]:
+    """paper-3 as it is (``"none"``) and under each of :data:`KINDS` without mismatch: one
+    plan (:func:`_planned_once`), four replays."""
+    results = _planned_once([_paper3(), *[_controlled(kind) for kind in KINDS]])
+    return dict(zip(("none", *KINDS), results))
+
+
+@pytest.fixture(scope="module")
+def paper3(paper3_replays) -> sr.Result:
+    """``sr.run`` of paper-3 as it is (every output)."""
+    return paper3_replays["none"]
 
 
 # -- executability ------------------------------------------------------------------------------
@@ -182,9 +233,8 @@ def test_a_controller_needs_internal_steps():
 
 
 # -- joint PD -----------------------------------------------------------------------------------
-def test_joint_pd_without_mismatch_adds_nothing(paper3):
-    result = sr.run(scenario_from_dict(_paper3(replay={"controller": {
-        "type": "joint-pd", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})))
+def test_joint_pd_without_mismatch_adds_nothing(paper3, paper3_replays):
+    result = paper3_replays["joint-pd"]  # kp 10, kd 2, 100 Hz
     fb = result.arrays["tau_feedback"]
     assert fb.shape == result.arrays["tau"].shape
     assert np.abs(fb).max() <= 1e-9
@@ -614,14 +664,20 @@ TIGHT_DURATION = 2.5
 
 
 @pytest.fixture(scope="module")
-def open_loops() -> dict[float, sr.Result]:
-    return {tol: sr.run(scenario_from_dict(_paper3(duration=TIGHT_DURATION,
-                                                   planner={"tolerance": tol})),
-                        outputs="summary") for tol in TIGHT}
+def tight_replays() -> dict[float, dict[str, sr.Result]]:
+    """At each of :data:`TIGHT`: the open loop (``"none"``) and :data:`KINDS` without
+    mismatch, one plan per tolerance (:func:`_planned_once`)."""
+    out = {}
+    for tol in TIGHT:
+        tables = [_paper3(duration=TIGHT_DURATION, planner={"tolerance": tol})]
+        tables += [_controlled(kind, duration=TIGHT_DURATION, planner={"tolerance": tol})
+                   for kind in KINDS]
+        out[tol] = dict(zip(("none", *KINDS), _planned_once(tables, outputs="summary")))
+    return out
 
 
-@pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
-def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loops):
+@pytest.mark.parametrize("kind", KINDS)
+def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, tight_replays):
     """Zero mismatch, no noise, 100 Hz: the feedback is what the discretisation leaves.
 
     Joint PD sees the replay's state error against the plan; computed torque and task space
@@ -631,24 +687,22 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
     2.5 s of paper-3: 1.1e-10 -> 5.9e-12, 9.0e-11 -> 5.0e-12, 2.5e-11 -> 1.4e-12 N·m; on
     all 5 s: 2.3e-11 -> 1.4e-12, 1.9e-11 -> 1.2e-12, 2.8e-11 -> 1.1e-12 N·m, 2.7x the CPU);
     at 2e-10 m every controller stays below 1e-9 N·m and on the open-loop replay's
-    trajectory.
+    trajectory. (The open loop and the three controllers share one plan per tolerance.)
     """
     peaks = {}
     for tol in TIGHT:
-        result = sr.run(scenario_from_dict(_paper3(duration=TIGHT_DURATION,
-                                                   planner={"tolerance": tol}, replay={
-            "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
-            outputs="summary")
+        result = tight_replays[tol][kind]
         peaks[tol] = float(np.abs(result.arrays["tau_feedback"]).max())
         np.testing.assert_allclose(result.arrays["q_simulated"],
-                                   open_loops[tol].arrays["q_simulated"], rtol=0, atol=tol)
+                                   tight_replays[tol]["none"].arrays["q_simulated"], rtol=0,
+                                   atol=tol)
     assert peaks[2e-10] <= 1e-9, peaks
     assert peaks[2e-9] > 5.0 * peaks[2e-10], peaks
 
 
-@pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance(
-        kind, paper3):
+        kind, paper3, paper3_replays):
     """Zero mismatch, no noise, 100 Hz, kp 10, kd 2, tolerance 2e-8 m: feedback ≤ 1e-9 N·m.
 
     With knots inside the plan's steps (its state at their midpoints, and halves where the
@@ -656,11 +710,9 @@ def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance
     accurate as the plan: measured 3.1e-10, 2.7e-10 and 3.4e-10 N·m (before: 8.9e-10,
     1.85e-9 and 7.7e-9). What is left is the plan's own integration error: it does not
     change with more knots or a 100x tighter replay, and falls 100x with a 100x tighter
-    plan.
+    plan. (The replays of one plan with the open loop's: :func:`paper3_replays`.)
     """
-    result = sr.run(scenario_from_dict(_paper3(replay={
-        "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
-        outputs="summary")
+    result = paper3_replays[kind]
     peak = float(np.abs(result.arrays["tau_feedback"]).max())
     print(f"{kind}: zero-mismatch feedback {peak:.3g} N·m")
     assert peak <= 1e-9
