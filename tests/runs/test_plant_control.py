@@ -164,10 +164,10 @@ def _miss(result: sr.Result) -> float:
 
 def test_a_force_error_makes_the_replay_miss_in_proportion():
     misses = []
-    for error in (0.1, 0.2):
-        result = sr.run(scenario_from_dict(_paper3(
-            planner={"max_step": 0.02},
-            replay={"loads": [{"name": "satellite", "scale": 1.0 + error}]})), outputs="summary")
+    runs = _planned_once([_paper3(planner={"max_step": 0.02}, replay={
+        "loads": [{"name": "satellite", "scale": 1.0 + error}]}) for error in (0.1, 0.2)],
+        outputs="summary")  # (one plan: the error acts on the replay)
+    for result in runs:
         assert result.meta["accuracy"]["replay_checked"] is False
         assert result.meta["accuracy"]["status"] == "met"  # the plan's own accuracy
         # what is printed says so: the tracking error is not held to the tolerance
@@ -185,11 +185,11 @@ def test_a_force_error_makes_the_replay_miss_in_proportion():
 
 
 def test_a_bias_equals_the_same_extra_load():
-    bias = sr.run(scenario_from_dict(_paper3(planner={"max_step": 0.02}, replay={
-        "loads": [{"name": "end-effector 1", "force_bias": [0.05, 0.0, 0.0]}]})),
-        outputs="summary")
-    extra = sr.run(scenario_from_dict(_paper3(planner={"max_step": 0.02}, replay={
-        "loads": [{"frame": "arm1_ee", "force": [0.05, 0.0, 0.0]}]})), outputs="summary")
+    bias, extra = _planned_once([  # (one plan: both act on the replay)
+        _paper3(planner={"max_step": 0.02}, replay={
+            "loads": [{"name": "end-effector 1", "force_bias": [0.05, 0.0, 0.0]}]}),
+        _paper3(planner={"max_step": 0.02}, replay={
+            "loads": [{"frame": "arm1_ee", "force": [0.05, 0.0, 0.0]}]})], outputs="summary")
     assert _miss(bias) > 1e-4
     np.testing.assert_allclose(bias.arrays["q_simulated"], extra.arrays["q_simulated"],
                                rtol=0, atol=1e-9)
@@ -313,10 +313,10 @@ def test_zero_order_hold_follows_the_sampled_data_law(tmp_path):
 
 def test_saturation_never_exceeds_the_limit_and_costs_tracking(tmp_path):
     robot = _one_joint_urdf(tmp_path, limits='effort="0.02" velocity="10"')
-    free = sr.run(scenario_from_dict(_one_joint(robot)), outputs="summary")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        held = sr.run(scenario_from_dict(_one_joint(robot, saturate=True)), outputs="summary")
+        free, held = _planned_once([_one_joint(robot), _one_joint(robot, saturate=True)],
+                                   outputs="summary")  # (one plan)
     applied = held.arrays["tau_applied"]
     assert np.abs(applied).max() <= 0.02
     assert np.isclose(np.abs(applied).max(), 0.02)  # the limit is reached
@@ -485,9 +485,10 @@ def test_task_space_on_full_poses_without_mismatch_is_the_open_loop_replay():
     """Redundant arms (6 rows for 7 joints): solved about the plan's acceleration, the
     feedback is the plan's own interpolation error between its nodes. (The first 2 s of
     dual-panda: its breakpoint at 1 s inside; half the CPU of the 4 s.)"""
-    open_loop = sr.run(scenario_from_dict(_dual_panda(duration=2.0)), outputs="summary")
-    result = sr.run(scenario_from_dict(_dual_panda(duration=2.0, replay={"controller": {
-        "type": "task-space", "kp": 10.0, "kd": 2.0}})), outputs="summary")
+    open_loop, result = _planned_once([  # (one plan)
+        _dual_panda(duration=2.0),
+        _dual_panda(duration=2.0, replay={"controller": {"type": "task-space", "kp": 10.0,
+                                                         "kd": 2.0}})], outputs="summary")
     # measured 6.5e-9 N·m (2.9e-7 before the knots inside the plan's steps: between its
     # nodes its splined accelerations missed the task accelerations by ~1.6e-8 m/s²); the
     # least-norm v̇ instead of the plan's null-space motion gives 1.1e-3 N·m
