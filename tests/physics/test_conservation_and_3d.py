@@ -24,6 +24,8 @@ Offline, seeded (``np.random.default_rng``).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -50,6 +52,7 @@ ORIENT_TOL = 1e-4       # [rad]
 RESIDUAL_TOL = 1e-4     # [N, N·m]
 MOMENTUM_RTOL = 1e-8
 IGNORED_MIN_ERR = 1e-3  # [m]
+CONSIDERED_MAX_STEP = 0.005  # [s] where the default step's refinement ends (runs_3d)
 
 # one process for the module: the 3-D runs (module fixture) are made once
 pytestmark = pytest.mark.xdist_group("runs-3d")
@@ -184,11 +187,19 @@ def _own_fk(model: pin.Model, qs: np.ndarray, name: str) -> tuple[np.ndarray, np
 
 @pytest.fixture(scope="module")
 def runs_3d() -> dict:
-    """The 3-D scenario run with the momentum considered and ignored (same robot build)."""
+    """The 3-D scenario run with the momentum considered and ignored (same robot build).
+
+    Considered, the default largest step (0.02 s) misses the tolerance and the run is
+    refined twice (it still missed by 1.3x at 0.01 s), to 0.005 s: that last run is made
+    here at once (:data:`CONSIDERED_MAX_STEP`; the same bits as the refined run's, measured;
+    45 % of the CPU). The refinement itself: ``runs/test_accuracy.py``.
+    """
     out = {}
     for mode in ("considered", "ignored"):
         robot = build_3d_robot()
         scenario, refs = _scenario(robot)
+        if mode == "considered":
+            scenario = replace(scenario, max_step=CONSIDERED_MAX_STEP)
         out[mode] = (robot, refs, sr.run(scenario, mode, robot=robot))
     return out
 
