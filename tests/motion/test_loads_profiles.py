@@ -393,6 +393,9 @@ def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
     1.6e-7 N·m; with the pieces that still miss halved, 5.8e-9 N·m (28 knots more; halving
     those again changes nothing). The fine plan's nodes, 1 ms apart, fall between the
     plan's (the same miss, 5.81e-9 N·m, as against 0.5 ms steps, for 60 % of the CPU).
+    (These figures on the 2 s motion. Run here: its first 1.2 s, which hold every ramp of
+    the loads and 45 ms after the last; the largest miss is on the hand's ramp either way:
+    7.5e-9 N·m at t = 0.717 s, 20 knots from halving, for 60 % of the CPU of the 2 s.)
     """
     from spacerobot.runs.pipeline import prepare, torques
 
@@ -401,6 +404,7 @@ def test_torque_splines_follow_a_fine_plan_between_the_nodes(tmp_path):
     robot = build_3d_robot()
     scenario, _, _ = _tumbling_scenario(robot, path, _ramped_steps())
     scenario.dt = 0.02
+    scenario.duration = 1.2  # [s] the ramps end at 1.155 s
     splines, plans = [], []
     for max_step in (None, 1e-3):
         setup = prepare(scenario if max_step is None
