@@ -194,7 +194,8 @@ def test_a_timeout_does_not_change_a_run_or_its_hash() -> None:
 
     base = load_scenario("paper-2").with_options(dt=0.01)
     timed = replace(base, timeout=600.0)
-    a, b = sr.run(base), sr.run(timed)
+    # (summary outputs: q, tau and q_simulated are there, bit for bit as in "all")
+    a, b = sr.run(base, outputs="summary"), sr.run(timed, outputs="summary")
     for key in ("q", "tau", "q_simulated"):
         assert np.array_equal(a.arrays[key], b.arrays[key])
     assert scenario_hash(base.to_dict()) == scenario_hash(timed.to_dict())

@@ -80,7 +80,7 @@ def test_internal_steps_do_not_follow_the_output_grid(robot: sr.Robot) -> None:
 @pytest.mark.parametrize("tol", [1e-5, 1e-7])
 def test_tolerance_bounds_the_replay_error(robot: sr.Robot, tol: float) -> None:
     scenario = replace(load_scenario("paper-3"), tolerance=tol)
-    result = sr.run(scenario, robot=robot)
+    result = sr.run(scenario, robot=robot, outputs="summary")  # (ee_simulated: the same bits)
     err = np.abs(result.ee_simulated - result.ee_desired)[..., :2].max()
     assert err < tol
     assert err > 1e-3 * tol  # the steps do adapt: a looser target is cheaper and coarser

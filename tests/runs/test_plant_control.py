@@ -297,7 +297,8 @@ def test_joint_pd_error_decays_as_the_second_order_law(tmp_path):
 def test_zero_order_hold_follows_the_sampled_data_law(tmp_path):
     """At 100 Hz the closed loop is the exact discretisation of I e'' = u with u held."""
     rate = 100.0
-    result = sr.run(scenario_from_dict(_one_joint(_one_joint_urdf(tmp_path), rate_hz=rate)))
+    result = sr.run(scenario_from_dict(_one_joint(_one_joint_urdf(tmp_path), rate_hz=rate)),
+                    outputs="summary")
     step = 1.0 / rate
     phi = np.array([[1.0, step], [0.0, 1.0]])
     gamma = np.array([step**2 / (2 * I_JOINT), step / I_JOINT])
@@ -621,7 +622,7 @@ def test_a_torque_peak_at_a_knot_inside_a_step_is_not_executable():
     effort = [1e3] * 4
     effort[j] = limit
     result = sr.run(scenario_from_dict(_paper3(dt=0.1, duration=3.0,
-                                               limits={"effort": effort})))
+                                               limits={"effort": effort})), outputs="summary")
     (v,) = result.meta["executability"]["violations"]
     k = m + int(np.argmax(np.abs(values[m:, j])))
     assert (v["kind"], v["at"], v["limit"]) == ("effort", "node", limit)
