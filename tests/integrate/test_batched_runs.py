@@ -106,10 +106,12 @@ def test_failing_runs_fail_alone_with_their_single_error() -> None:
 
     The singular run has its own trajectory (a line ending out of reach), hence its own
     group, as the 10 s drift out of reach it replaces had (its own duration): 3 s CPU, not 11.
+    (Its line ends far enough out that arm 1 is at full stretch at ~1.5 s, within the 2.5 s
+    of the others: its collapsing steps cost 1.7 s CPU alone, 2.4 s at ~3 s in a 4 s run.)
     """
-    base = replace(load_scenario("paper-3").with_options(dt=0.01), duration=4.0)
+    base = replace(load_scenario("paper-3").with_options(dt=0.01), duration=2.5)
     line = base.tasks[0].trajectory
-    out_of_reach = sr.Line(line.start, np.array([1.3, 1.5, 0.0]), line.t_accel, line.t_cruise,
+    out_of_reach = sr.Line(line.start, np.array([1.9, 2.2, 0.0]), line.t_accel, line.t_cruise,
                            line.t_decel, line.t_start)
 
     def raises(t: float) -> np.ndarray:
@@ -123,7 +125,7 @@ def test_failing_runs_fail_alone_with_their_single_error() -> None:
     short = replace(base, duration=2.5)
     far = replace(short.initial, base_position=(5.0, 0.0, 0.0))
     scenarios = [
-        # arm 1 at full stretch at ~3 s: SingularityError from collapsing steps
+        # arm 1 at full stretch at ~1.5 s: SingularityError from collapsing steps
         replace(base, tasks=[replace(base.tasks[0], trajectory=out_of_reach), *base.tasks[1:]]),
         replace(short, max_condition=50.0),
         replace(short, loads=[*short.loads, sr.Load("satellite", force=raises, point="com")]),
