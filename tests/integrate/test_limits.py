@@ -326,8 +326,9 @@ def test_batch_timeout_reaches_every_run_and_keeps_the_hashes(tmp_path: Path) ->
 
 def test_a_run_stopped_on_a_limit_stops_alone_in_a_batch() -> None:
     """Advanced together, the run that crosses its pace fails with its single error and
-    the other run's result is bitwise the one it has alone."""
-    base = load_scenario("paper-2").with_options(dt=0.01)
+    the other run's result is bitwise the one it has alone. (The first 2.5 s of paper-2:
+    the huge load stops its run at once, equal bits do not need the rest of the calm one.)"""
+    base = replace(load_scenario("paper-2").with_options(dt=0.01), duration=2.5)
     loads = list(base.loads) + [sr.Load("satellite", force=[1e6, 0.0, 0.0], point="com",
                                         name="huge")]
     huge = replace(base, loads=loads)
