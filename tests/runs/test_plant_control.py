@@ -31,9 +31,9 @@ def _paper3(**tables) -> dict:
     return data
 
 
-def _planned_once(tables: list[dict], outputs: str = "all") -> list[sr.Result]:
-    """``[sr.run(scenario_from_dict(t), outputs=outputs) for t in tables]`` for tables that
-    differ in their ``[replay]`` table only, planned once.
+def _planned_once(tables: list[dict | sr.Scenario], outputs: str = "all") -> list[sr.Result]:
+    """``[sr.run(scenario_from_dict(t), outputs=outputs) for t in tables]`` for tables (or
+    scenarios) that differ in their ``[replay]`` table only, planned once.
 
     The steps of ``sr.run`` (``pipeline._run_one``: prepare, plan, torques, replay, result),
     with the plan and its torques shared: ``[replay]`` acts on the replay alone (its plant,
@@ -45,7 +45,8 @@ def _planned_once(tables: list[dict], outputs: str = "all") -> list[sr.Result]:
     from spacerobot.runs.pipeline import RunCache, prepare, refined_step, torques
 
     cache = RunCache()  # one robot, one start
-    setups = [prepare(scenario_from_dict(t), cache=cache, outputs=outputs) for t in tables]
+    setups = [prepare(t if isinstance(t, sr.Scenario) else scenario_from_dict(t), cache=cache,
+                      outputs=outputs) for t in tables]
     first = setups[0]
     sc = first.scenario
     plan = first.planner.plan(first.q0, sc.initial.momentum, sc.duration, sc.dt,

@@ -64,10 +64,13 @@ def test_a_heavier_link_in_a_urdf_equals_its_mass_scale(tmp_path, plain):
     the scenario file), and [replay.perturb] mass_scale = 1.1 on that link."""
     heavy = _with_link1_mass(repr(4.5 * 1.1))
     _urdf(tmp_path, "heavy.urdf", heavy)
-    by_file = sr.run(load_scenario(_scenario_file(tmp_path, {"robot": "heavy.urdf"})),
-                     outputs="summary")
-    by_scale = sr.run(scenario_from_dict(_paper3(dt=0.002, replay={"perturb": {"links": [
-        {"link": "arm1_link1", "mass_scale": 1.1}]}})), outputs="summary")
+    from test_plant_control import _planned_once  # (one plan: both differ in [replay] only)
+
+    by_file, by_scale = _planned_once([
+        load_scenario(_scenario_file(tmp_path, {"robot": "heavy.urdf"})),
+        _paper3(dt=0.002, replay={"perturb": {"links": [{"link": "arm1_link1",
+                                                         "mass_scale": 1.1}]}})],
+        outputs="summary")
     q_file, q_scale = by_file.arrays["q_simulated"], by_scale.arrays["q_simulated"]
     assert np.abs(q_file - plain.arrays["q_simulated"]).max() > 1e-6  # (the plant differs)
     np.testing.assert_allclose(q_file, q_scale, rtol=1e-12, atol=1e-12 * np.abs(q_scale).max())
