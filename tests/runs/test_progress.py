@@ -4,6 +4,7 @@ terminal only."""
 from __future__ import annotations
 
 import io
+from dataclasses import replace
 
 import spacerobot as sr
 from spacerobot.cli import main
@@ -12,7 +13,8 @@ from spacerobot.runs.progress import terminal_progress
 
 def test_run_reports_plan_and_replay_up_to_the_last_step():
     calls: list[tuple[str, int, int]] = []
-    result = sr.run("paper-3", dt=0.01, progress=lambda *a: calls.append(a))
+    # (summary outputs: the same loops, the same calls)
+    result = sr.run("paper-3", dt=0.01, progress=lambda *a: calls.append(a), outputs="summary")
     n = len(result.t)
     for stage in ("plan", "replay"):
         done = [d for s, d, total in calls if s == stage]
@@ -22,7 +24,9 @@ def test_run_reports_plan_and_replay_up_to_the_last_step():
 
 def test_compare_prefixes_the_mode():
     calls: list[str] = []
-    sr.compare("paper-1", dt=0.05, progress=lambda s, d, t: calls.append(s))
+    # (the first 2.5 s of paper-1: the stages are the same on any length)
+    scenario = replace(sr.load_scenario("paper-1"), duration=2.5)
+    sr.compare(scenario, dt=0.05, progress=lambda s, d, t: calls.append(s))
     assert list(dict.fromkeys(calls)) == ["ignored plan", "ignored replay", "considered plan",
                                           "considered replay"]
 
