@@ -18,22 +18,38 @@ PAPER3 = tomllib.loads((SCENARIO_DIR / "paper-3.toml").read_text())
 PD = {"type": "joint-pd", "kp": 200.0, "kd": 20.0, "rate_hz": 100.0}
 
 
-def _run(limits: dict | None, **controller) -> sr.Result:
+def _table(limits: dict | None, **controller) -> dict:
     data = copy.deepcopy(PAPER3)
     data.update(dt=0.002, planner={"max_step": 0.02},
                 replay={"loads": [{"name": "satellite", "scale": 1.2}],
                         "controller": {**PD, **controller}})
     if limits is not None:
         data["limits"] = limits
+    return data
+
+
+def _run(limits: dict | None, **controller) -> sr.Result:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sr.SpaceRobotWarning)  # (not executable)
-        return sr.run(scenario_from_dict(data), outputs="summary")
+        return sr.run(scenario_from_dict(_table(limits, **controller)), outputs="summary")
 
 
 @pytest.fixture(scope="module")
-def free() -> sr.Result:
-    """The replay without limits (read only: shared by the two tests below)."""
-    return _run(None)
+def unsaturated() -> dict[str, sr.Result]:
+    """The replays without limits (``"free"``), with limits not saturated (``"0.01"``) and
+    saturated at the URDF's 100 N·m (``"urdf"``): one plan, as ``sr.run`` makes it (the
+    limits and [replay] act after the plan; ``test_plant_control._planned_once``). Read
+    only: shared by the two tests below."""
+    from test_plant_control import _planned_once
+
+    tables = [_table(None), _table({"effort": 0.01}), _table(None, saturate=True)]
+    return dict(zip(("free", "0.01", "urdf"), _planned_once(tables, outputs="summary")))
+
+
+@pytest.fixture(scope="module")
+def free(unsaturated) -> sr.Result:
+    """The replay without limits (read only)."""
+    return unsaturated["free"]
 
 
 def test_the_share_equals_a_count_of_the_clipped_commands(free):
@@ -54,10 +70,10 @@ def test_the_share_equals_a_count_of_the_clipped_commands(free):
         "share of the replay's samples with a joint torque at its limit"
 
 
-def test_no_share_without_saturation_and_zero_below_the_limits(free):
-    assert "saturation_share" not in result_metrics(_run({"effort": 0.01}))  # not saturating
-    assert "saturation" not in free.meta
-    assert result_metrics(_run(None, saturate=True))["saturation_share"] == 0.0  # 100 N·m
+def test_no_share_without_saturation_and_zero_below_the_limits(unsaturated):
+    assert "saturation_share" not in result_metrics(unsaturated["0.01"])  # not saturating
+    assert "saturation" not in unsaturated["free"].meta
+    assert result_metrics(unsaturated["urdf"])["saturation_share"] == 0.0  # 100 N·m
 
 
 def test_the_shipped_uncertain_study_has_the_documented_shape():
