@@ -75,8 +75,8 @@ def test_a_near_singular_passage_warns_with_time_task_and_torque(paper3_warned) 
     diag = result.meta["diagnostics"]
     # the default threshold (1e3): no warning (the module's run, its warnings recorded)
     assert not [w for w in caught if issubclass(w.category, sr.SpaceRobotWarning)], caught
-    with pytest.warns(sr.SpaceRobotWarning) as caught:
-        sr.run(replace(scenario, warn_condition=5.0))
+    with pytest.warns(sr.SpaceRobotWarning) as caught:  # (summary: the same diagnostics)
+        sr.run(replace(scenario, warn_condition=5.0), outputs="summary")
     lines = [str(w.message) for w in caught if "singularity" in str(w.message)]
     assert len(lines) == 1
     assert (f"near a singularity: condition number {diag['condition_max']:.3g} at t = "
