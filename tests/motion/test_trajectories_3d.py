@@ -210,7 +210,7 @@ def test_spline_pose_and_function_position_are_tracked_by_the_replay():
                            initial=sr.InitialState(base_position=(0.1, -0.05, 0.02),
                                                    base_rpy=(0.05, -0.08, 0.12),
                                                    joints=Q3D_JOINTS.tolist()))
-    result = sr.run(scenario, robot=robot)
+    result = sr.run(scenario, robot=robot, outputs="summary")  # (what is read: the same bits)
     err = _replay_errors(robot, result, tasks)
     print("spline/function replay errors:", err)
     assert err["position"]["arm6_ee"] < 1e-4 and err["position"]["arm3_ee"] < 1e-4
@@ -265,7 +265,7 @@ def test_toml_spline_and_function_round_trip(tmp_path):
         np.testing.assert_allclose(ra.twist(), rb.twist(), rtol=0, atol=1e-12)
     # the quaternion waypoint is the identity rotation
     assert np.linalg.norm(pin.log3(spline.sample(np.array([1.0])).rotation[0])) < 1e-12
-    result = sr.run(scenario)
+    result = sr.run(scenario, outputs="summary")
     assert np.abs(result.ee_simulated - result.ee_desired)[..., :2].max() < 1e-5
 
 

@@ -63,7 +63,7 @@ def test_redundant_joint_rates_are_minimum_norm():
                                         ([0.5, 1.0, -0.5, -1.0], (1, -1))])
 def test_ik_seed_selects_the_elbow_branch(seed, sign):
     scenario = _paper3(initial=sr.InitialState(ik_seed=seed), duration=1.0)
-    result = sr.run(scenario, dt=1e-3)
+    result = sr.run(scenario, dt=1e-3, outputs="summary")  # (q and ee_simulated: the same)
     joints = sr.load_robot("paper_dual_arm").joints(result.q[0])
     assert np.sign(joints[1]) == sign[0] and np.sign(joints[3]) == sign[1]
     assert np.abs(result.ee_simulated - result.ee_desired)[..., :2].max() < 1e-5
