@@ -31,9 +31,61 @@ def _paper3(**tables) -> dict:
     return data
 
 
+def _planned_once(tables: list[dict | sr.Scenario], outputs: str = "all") -> list[sr.Result]:
+    """``[sr.run(scenario_from_dict(t), outputs=outputs) for t in tables]`` for tables (or
+    scenarios) that differ in their ``[replay]`` table only, planned once.
+
+    The steps of ``sr.run`` (``pipeline._run_one``: prepare, plan, torques, replay, result),
+    with the plan and its torques shared: ``[replay]`` acts on the replay alone (its plant,
+    its loads, its start, its feedback), so every run's plan is the first one's, bit for
+    bit. Each run keeps its tolerance at the first try (asserted), so ``sr.run`` would
+    return this result: no refinement. ``test_a_replay_table_without_errors_gives_todays_bits``
+    compares the open loop made here with ``sr.run``'s, bit for bit.
+    """
+    from spacerobot.runs.pipeline import RunCache, prepare, refined_step, torques
+
+    cache = RunCache()  # one robot, one start
+    setups = [prepare(t if isinstance(t, sr.Scenario) else scenario_from_dict(t), cache=cache,
+                      outputs=outputs) for t in tables]
+    first = setups[0]
+    sc = first.scenario
+    plan = first.planner.plan(first.q0, sc.initial.momentum, sc.duration, sc.dt,
+                              tol=first.plan_tol, max_step=sc.internal_max_step,
+                              dense=outputs == "all", max_steps=sc.work_limits.max_steps)
+    first.check_plan(plan)
+    tau, residual, torque = torques(first.robot, first.loads, plan, first.replay_tol)
+    results = []
+    for setup in setups:
+        assert setup.robot is first.robot and setup.scenario.duration == sc.duration
+        setup.planner = first.planner  # the one that planned (its conditioning record)
+        sim, control = setup.replay(plan, tau, torque, max_steps=sc.work_limits.max_steps)
+        result = setup.result(plan, tau, residual, sim, torque, control)
+        assert refined_step(setup.scenario, result) is None
+        results.append(result)
+    return results
+
+
+#: The controllers without mismatch: 100 Hz, kp 10, kd 2.
+KINDS = ("joint-pd", "computed-torque", "task-space")
+
+
+def _controlled(kind: str, **tables) -> dict:
+    return _paper3(**tables, replay={"controller": {"type": kind, "kp": 10.0, "kd": 2.0,
+                                                    "rate_hz": 100.0}})
+
+
 @pytest.fixture(scope="module")
-def paper3() -> sr.Result:
-    return sr.run(scenario_from_dict(_paper3()))
+def paper3_replays() -> dict[str, sr.Result]:
+    """paper-3 as it is (``"none"``) and under each of :data:`KINDS` without mismatch: one
+    plan (:func:`_planned_once`), four replays."""
+    results = _planned_once([_paper3(), *[_controlled(kind) for kind in KINDS]])
+    return dict(zip(("none", *KINDS), results))
+
+
+@pytest.fixture(scope="module")
+def paper3(paper3_replays) -> sr.Result:
+    """``sr.run`` of paper-3 as it is (every output)."""
+    return paper3_replays["none"]
 
 
 # -- executability ------------------------------------------------------------------------------
@@ -113,10 +165,10 @@ def _miss(result: sr.Result) -> float:
 
 def test_a_force_error_makes_the_replay_miss_in_proportion():
     misses = []
-    for error in (0.1, 0.2):
-        result = sr.run(scenario_from_dict(_paper3(
-            planner={"max_step": 0.02},
-            replay={"loads": [{"name": "satellite", "scale": 1.0 + error}]})), outputs="summary")
+    runs = _planned_once([_paper3(planner={"max_step": 0.02}, replay={
+        "loads": [{"name": "satellite", "scale": 1.0 + error}]}) for error in (0.1, 0.2)],
+        outputs="summary")  # (one plan: the error acts on the replay)
+    for result in runs:
         assert result.meta["accuracy"]["replay_checked"] is False
         assert result.meta["accuracy"]["status"] == "met"  # the plan's own accuracy
         # what is printed says so: the tracking error is not held to the tolerance
@@ -134,11 +186,11 @@ def test_a_force_error_makes_the_replay_miss_in_proportion():
 
 
 def test_a_bias_equals_the_same_extra_load():
-    bias = sr.run(scenario_from_dict(_paper3(planner={"max_step": 0.02}, replay={
-        "loads": [{"name": "end-effector 1", "force_bias": [0.05, 0.0, 0.0]}]})),
-        outputs="summary")
-    extra = sr.run(scenario_from_dict(_paper3(planner={"max_step": 0.02}, replay={
-        "loads": [{"frame": "arm1_ee", "force": [0.05, 0.0, 0.0]}]})), outputs="summary")
+    bias, extra = _planned_once([  # (one plan: both act on the replay)
+        _paper3(planner={"max_step": 0.02}, replay={
+            "loads": [{"name": "end-effector 1", "force_bias": [0.05, 0.0, 0.0]}]}),
+        _paper3(planner={"max_step": 0.02}, replay={
+            "loads": [{"frame": "arm1_ee", "force": [0.05, 0.0, 0.0]}]})], outputs="summary")
     assert _miss(bias) > 1e-4
     np.testing.assert_allclose(bias.arrays["q_simulated"], extra.arrays["q_simulated"],
                                rtol=0, atol=1e-9)
@@ -182,9 +234,8 @@ def test_a_controller_needs_internal_steps():
 
 
 # -- joint PD -----------------------------------------------------------------------------------
-def test_joint_pd_without_mismatch_adds_nothing(paper3):
-    result = sr.run(scenario_from_dict(_paper3(replay={"controller": {
-        "type": "joint-pd", "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})))
+def test_joint_pd_without_mismatch_adds_nothing(paper3, paper3_replays):
+    result = paper3_replays["joint-pd"]  # kp 10, kd 2, 100 Hz
     fb = result.arrays["tau_feedback"]
     assert fb.shape == result.arrays["tau"].shape
     assert np.abs(fb).max() <= 1e-9
@@ -247,7 +298,8 @@ def test_joint_pd_error_decays_as_the_second_order_law(tmp_path):
 def test_zero_order_hold_follows_the_sampled_data_law(tmp_path):
     """At 100 Hz the closed loop is the exact discretisation of I e'' = u with u held."""
     rate = 100.0
-    result = sr.run(scenario_from_dict(_one_joint(_one_joint_urdf(tmp_path), rate_hz=rate)))
+    result = sr.run(scenario_from_dict(_one_joint(_one_joint_urdf(tmp_path), rate_hz=rate)),
+                    outputs="summary")
     step = 1.0 / rate
     phi = np.array([[1.0, step], [0.0, 1.0]])
     gamma = np.array([step**2 / (2 * I_JOINT), step / I_JOINT])
@@ -263,10 +315,10 @@ def test_zero_order_hold_follows_the_sampled_data_law(tmp_path):
 
 def test_saturation_never_exceeds_the_limit_and_costs_tracking(tmp_path):
     robot = _one_joint_urdf(tmp_path, limits='effort="0.02" velocity="10"')
-    free = sr.run(scenario_from_dict(_one_joint(robot)), outputs="summary")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        held = sr.run(scenario_from_dict(_one_joint(robot, saturate=True)), outputs="summary")
+        free, held = _planned_once([_one_joint(robot), _one_joint(robot, saturate=True)],
+                                   outputs="summary")  # (one plan)
     applied = held.arrays["tau_applied"]
     assert np.abs(applied).max() <= 0.02
     assert np.isclose(np.abs(applied).max(), 0.02)  # the limit is reached
@@ -435,9 +487,10 @@ def test_task_space_on_full_poses_without_mismatch_is_the_open_loop_replay():
     """Redundant arms (6 rows for 7 joints): solved about the plan's acceleration, the
     feedback is the plan's own interpolation error between its nodes. (The first 2 s of
     dual-panda: its breakpoint at 1 s inside; half the CPU of the 4 s.)"""
-    open_loop = sr.run(scenario_from_dict(_dual_panda(duration=2.0)), outputs="summary")
-    result = sr.run(scenario_from_dict(_dual_panda(duration=2.0, replay={"controller": {
-        "type": "task-space", "kp": 10.0, "kd": 2.0}})), outputs="summary")
+    open_loop, result = _planned_once([  # (one plan)
+        _dual_panda(duration=2.0),
+        _dual_panda(duration=2.0, replay={"controller": {"type": "task-space", "kp": 10.0,
+                                                         "kd": 2.0}})], outputs="summary")
     # measured 6.5e-9 N·m (2.9e-7 before the knots inside the plan's steps: between its
     # nodes its splined accelerations missed the task accelerations by ~1.6e-8 m/s²); the
     # least-norm v̇ instead of the plan's null-space motion gives 1.1e-3 N·m
@@ -570,7 +623,7 @@ def test_a_torque_peak_at_a_knot_inside_a_step_is_not_executable():
     effort = [1e3] * 4
     effort[j] = limit
     result = sr.run(scenario_from_dict(_paper3(dt=0.1, duration=3.0,
-                                               limits={"effort": effort})))
+                                               limits={"effort": effort})), outputs="summary")
     (v,) = result.meta["executability"]["violations"]
     k = m + int(np.argmax(np.abs(values[m:, j])))
     assert (v["kind"], v["at"], v["limit"]) == ("effort", "node", limit)
@@ -614,14 +667,20 @@ TIGHT_DURATION = 2.5
 
 
 @pytest.fixture(scope="module")
-def open_loops() -> dict[float, sr.Result]:
-    return {tol: sr.run(scenario_from_dict(_paper3(duration=TIGHT_DURATION,
-                                                   planner={"tolerance": tol})),
-                        outputs="summary") for tol in TIGHT}
+def tight_replays() -> dict[float, dict[str, sr.Result]]:
+    """At each of :data:`TIGHT`: the open loop (``"none"``) and :data:`KINDS` without
+    mismatch, one plan per tolerance (:func:`_planned_once`)."""
+    out = {}
+    for tol in TIGHT:
+        tables = [_paper3(duration=TIGHT_DURATION, planner={"tolerance": tol})]
+        tables += [_controlled(kind, duration=TIGHT_DURATION, planner={"tolerance": tol})
+                   for kind in KINDS]
+        out[tol] = dict(zip(("none", *KINDS), _planned_once(tables, outputs="summary")))
+    return out
 
 
-@pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
-def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loops):
+@pytest.mark.parametrize("kind", KINDS)
+def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, tight_replays):
     """Zero mismatch, no noise, 100 Hz: the feedback is what the discretisation leaves.
 
     Joint PD sees the replay's state error against the plan; computed torque and task space
@@ -631,24 +690,22 @@ def test_without_mismatch_the_feedback_shrinks_with_the_tolerance(kind, open_loo
     2.5 s of paper-3: 1.1e-10 -> 5.9e-12, 9.0e-11 -> 5.0e-12, 2.5e-11 -> 1.4e-12 N·m; on
     all 5 s: 2.3e-11 -> 1.4e-12, 1.9e-11 -> 1.2e-12, 2.8e-11 -> 1.1e-12 N·m, 2.7x the CPU);
     at 2e-10 m every controller stays below 1e-9 N·m and on the open-loop replay's
-    trajectory.
+    trajectory. (The open loop and the three controllers share one plan per tolerance.)
     """
     peaks = {}
     for tol in TIGHT:
-        result = sr.run(scenario_from_dict(_paper3(duration=TIGHT_DURATION,
-                                                   planner={"tolerance": tol}, replay={
-            "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
-            outputs="summary")
+        result = tight_replays[tol][kind]
         peaks[tol] = float(np.abs(result.arrays["tau_feedback"]).max())
         np.testing.assert_allclose(result.arrays["q_simulated"],
-                                   open_loops[tol].arrays["q_simulated"], rtol=0, atol=tol)
+                                   tight_replays[tol]["none"].arrays["q_simulated"], rtol=0,
+                                   atol=tol)
     assert peaks[2e-10] <= 1e-9, peaks
     assert peaks[2e-9] > 5.0 * peaks[2e-10], peaks
 
 
-@pytest.mark.parametrize("kind", ["joint-pd", "computed-torque", "task-space"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance(
-        kind, paper3):
+        kind, paper3, paper3_replays):
     """Zero mismatch, no noise, 100 Hz, kp 10, kd 2, tolerance 2e-8 m: feedback ≤ 1e-9 N·m.
 
     With knots inside the plan's steps (its state at their midpoints, and halves where the
@@ -656,11 +713,9 @@ def test_without_mismatch_the_feedback_stays_below_1e_9_at_the_default_tolerance
     accurate as the plan: measured 3.1e-10, 2.7e-10 and 3.4e-10 N·m (before: 8.9e-10,
     1.85e-9 and 7.7e-9). What is left is the plan's own integration error: it does not
     change with more knots or a 100x tighter replay, and falls 100x with a 100x tighter
-    plan.
+    plan. (The replays of one plan with the open loop's: :func:`paper3_replays`.)
     """
-    result = sr.run(scenario_from_dict(_paper3(replay={
-        "controller": {"type": kind, "kp": 10.0, "kd": 2.0, "rate_hz": 100.0}})),
-        outputs="summary")
+    result = paper3_replays[kind]
     peak = float(np.abs(result.arrays["tau_feedback"]).max())
     print(f"{kind}: zero-mismatch feedback {peak:.3g} N·m")
     assert peak <= 1e-9
