@@ -256,6 +256,10 @@ def cli_error(capfd: pytest.CaptureFixture[str], argv: list[str]) -> str:
 #: stale or missing entry costs some balance, never a test.
 _COST = {
     "runs/test_accuracy.py::test_twenty_random_starts_keep_the_tolerance": 21,
+    "runs/test_unstable_replay.py::test_the_remedy_named_holds_the_motion": 5,
+    "runs/test_unstable_replay.py::test_stable_misses_are_not_called_unstable": 4,
+    "runs/test_unstable_replay.py::test_an_unstable_open_loop_replay_is_named_with_its_remedy": 4,
+    "model/test_arm_names.py::test_ur3_of_example_robot_data_is_refused_with_the_files_to_use": 4,
     "viz/test_plot_command.py::test_write_plots_takes_a_saved_folder_and_writes_every_figure_in"
     "_every_format": 17,
     "test_properties.py::test_generated_scenarios_run_or_fail_with_one_line": 22,
