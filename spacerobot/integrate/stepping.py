@@ -93,6 +93,11 @@ DP54_C = (1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0)
 DP54_E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
 #: The rows of :data:`DP54_A` and :data:`DP54_E` as columns (stages, 1, 1) for broadcasting.
 _DP54_W = tuple(np.array(row)[:, None, None] for row in (*DP54_A, DP54_E))
+#: Per stage rate j (0..6), its weights in the sums that take it, (7 − j, 1, 1): the
+#: tangents of the stages j + 2.. (rows j.. of :data:`DP54_A`) and the error estimate
+#: (:data:`DP54_E`). A step adds each rate into all its sums as soon as it is known.
+_DP54_COLUMNS = tuple(np.array([w[j] for w in (*DP54_A, DP54_E)[j:]])[:, None, None]
+                      for j in range(7))
 #: Step sizes live on the ladder dt·2^(k/_RUNGS): rounding differences in an error
 #: estimate (another BLAS, runs advanced together) then almost never change a step.
 _RUNGS = 16
@@ -102,6 +107,9 @@ _GROW, _SHRINK = 4.0, 0.2
 
 def _stage_sum(w: np.ndarray, rates: np.ndarray) -> np.ndarray:
     """``Σ_j w_j rates_j`` over the first ``len(w)`` stages, summed in stage order.
+
+    (The written-out reduction; a Dormand-Prince step now accumulates its sums stage by
+    stage in the same order, ``_DP54_COLUMNS``, and is tested against this.)
 
     ``np.add.reduce`` over the outer axis adds the rows one after the other; for up to
     three terms the same additions are written out (the reduction's set-up costs more
@@ -947,24 +955,25 @@ def integrate_runs(
         ``dexp⁻¹(σ) v_new``, and the estimate of the embedded fourth-order error.
         """
         hc_ = h_[:, None]
-        rates = np.empty((7, len(ids), nv + f_.shape[1]))  # [k | f] of the stages, combined
-        rates[0, :, :nv], rates[0, :, nv:] = v_, f_  # at once
-        q_s = v_s = f_s = k_s = s_ = d_ = None
         t_l, h_l = t_.tolist(), h_.tolist()  # (Python floats: the same IEEE operations)
         times = tuple(t_end_ if c == 1.0 else np.array([a + c * b for a, b in zip(t_l, h_l)])
                       for c in DP54_C)
         if prefetch is not None:
             prefetch(ids, times)
-        for w, c, t_s in zip(_DP54_W, DP54_C, times):
-            # Σ w_j [k_j | f_j] over the stages so far, summed in stage order element by
-            # element (a reduction over the outer axis: each row gets the bits it gets alone)
-            sd = _stage_sum(w, rates) * hc_
+        # sums[i]: Σ_j w_ij [k_j | f_j] of stage i + 2 (i < 6) and of the error (i = 6), each
+        # rate added as soon as it is known, so in stage order element by element: the
+        # additions of np.add.reduce over the stages (each row gets the bits it gets alone)
+        sums = _DP54_COLUMNS[0] * np.concatenate((v_, f_), axis=1)
+        q_s = v_s = f_s = k_s = s_ = d_ = None
+        for i, (c, t_s) in enumerate(zip(DP54_C, times)):
+            sd = sums[i] * hc_
             s_, d_ = sd[:, :nv], sd[:, nv:]
             q_s = integrate_rows(model, q_, s_)
             v_s, f_s = rhs(ids, q_s, y_ + d_, t_s, "end" if c == 1.0 else "mid")
-            k_s = dexp_inv_rows(s_, v_s)
-            rates[len(w), :, :nv], rates[len(w), :, nv:] = k_s, f_s
-        err = np.add.reduce(_DP54_W[-1] * rates, axis=0) * hc_
+            rate = dexp_inv_rows(s_, v_s, f_s)  # [k | f] of the stage
+            k_s = rate[:, :nv]
+            sums[i + 1:] += _DP54_COLUMNS[i + 1] * rate
+        err = sums[6] * hc_
         return s_, d_, q_s, v_s, f_s, k_s, err[:, :nv], err[:, nv:]
 
     while True:
