@@ -20,7 +20,15 @@ import pinocchio as pin
 
 from ..errors import NonFiniteError, ScenarioError, WorkLimitError
 from ..integrate.limits import growing_feedback, likely_cause, load_size
-from ..integrate.stepping import CubicBank, ErrorScale, Nodes, PiecewiseCubic, integrate_runs
+from ..integrate.stepping import (
+    DP54_C,
+    CubicBank,
+    ErrorScale,
+    Nodes,
+    PiecewiseCubic,
+    integrate_runs,
+    segments,
+)
 from ..model.robot import Robot
 from ..motion.loads import LoadSet
 from ..planning.planner import check_finite
@@ -389,26 +397,55 @@ def replay_many(
 
         return rhs
 
+    def nominal_torques(i: int) -> dict[float, tuple[list[float], np.ndarray]]:
+        """Run ``i``'s feed-forward torques at the stage times of one step per segment.
+
+        A zero-order hold makes each tick interval a segment of (usually) one
+        Dormand-Prince step: its distinct stage times ``a + c (b − a)`` and the left limit
+        before ``b`` (as :func:`~spacerobot.integrate.stepping.integrate_runs` makes them).
+        All are evaluated at once with the bank (the same pieces and operations as
+        :meth:`~spacerobot.integrate.stepping.CubicBank.rows`, so the same bits). Keyed by
+        the last stage time: the distinct stage times (S,) [s] and their torques (S, nj).
+        """
+        parts = segments(duration, bps[i])
+        starts = np.array([a for a, _ in parts])
+        lengths = np.array([b - a for a, b in parts])
+        inner = [starts + c * lengths for c in dict.fromkeys(DP54_C) if c != 1.0]
+        ends_ = np.array([math.nextafter(b, a) for a, b in parts])
+        times = np.stack([*inner, ends_], axis=1)  # (segments, S)
+        values = bank(np.full(times.size, i), times.ravel()).reshape(*times.shape, -1)
+        values.setflags(write=False)  # (rows of it are held and stored as they are)
+        return {end: (row, values[k]) for k, (row, end) in
+                enumerate(zip(times.tolist(), ends_.tolist()))}
+
     def group_prefetch(members: np.ndarray) -> Callable:
         """The applied torques at a Dormand-Prince step's stage times, all at once.
 
         The step lies inside one tick interval: the feedback held is the one of its start.
+        The feed-forward torques of a step over a whole tick interval are looked up
+        (:func:`nominal_torques`, checked against the step's stage times), others computed.
         """
+        nominal = ({i: nominal_torques(i) for i in members.tolist()} if bank is not None
+                   else None)
 
         def prefetch(rows: np.ndarray, times: tuple[np.ndarray, ...]) -> None:
             fetched.clear()
-            runs = members[rows]
-            ids = runs.tolist()
+            ids = members[rows].tolist()
             # each stage-time array once (the last two stages share theirs), in stage order
             distinct = list({id(ts): ts for ts in times}.values())
             n, k = len(distinct), len(ids)
             lists = [ts.tolist() for ts in distinct]
-            every = [tk for ts in lists for tk in ts]
-            if bank is not None:
-                ff = np.array(bank.rows(ids * n, every))
-            else:
-                ff = np.array([functions[i](tk) for i, tk in zip(ids * n, every)])
-            ff = ff.reshape(n, k, -1)
+            per_run = []
+            for j, i in enumerate(ids):
+                mine = [ts[j] for ts in lists]
+                known = None if nominal is None else nominal[i].get(mine[-1])
+                if known is not None and known[0] == mine:
+                    per_run.append(known[1])
+                elif bank is not None:
+                    per_run.append(np.array(bank.rows([i] * n, mine)))
+                else:
+                    per_run.append(np.array([functions[i](tk) for tk in mine]))
+            ff = per_run[0][:, None] if k == 1 else np.stack(per_run, axis=1)  # (n, k, nj)
             applied = np.zeros((n, k, model.nv))  # (the base's six stay zero)
             for j, i in enumerate(ids):
                 applied[:, j, 6:] = control[i].held_torques(lists[0][j], ff[:, j])
