@@ -16,6 +16,7 @@ revolute, prismatic) live on abelian groups and need no correction. Vector-value
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import repeat
 
 import numpy as np
 import pinocchio as pin
@@ -100,8 +101,8 @@ def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray, more: np.ndarray | None = No
     width = v.shape[1] + (0 if more is None else more.shape[1])
     if len(sigma) <= _FEW:  # each row made in Python floats (v + the same terms)
         rows = []
-        extra = [()] * len(v) if more is None else more.tolist()
-        for s, x, m in zip(sigma.tolist(), v.tolist(), extra):
+        for s, x, m in zip(sigma.tolist(), v.tolist(), repeat(()) if more is None
+                           else more.tolist()):
             s = s[:6]
             c0, c1, c2, c3, c4, c5 = c = _bracket(s, x[:6])
             d0, d1, d2, d3, d4, d5 = _bracket(s, c)
@@ -109,7 +110,8 @@ def dexp_inv_rows(sigma: np.ndarray, v: np.ndarray, more: np.ndarray | None = No
             rows.append([x0 + (0.5 * c0 + d0 / 12.0), x1 + (0.5 * c1 + d1 / 12.0),
                          x2 + (0.5 * c2 + d2 / 12.0), x3 + (0.5 * c3 + d3 / 12.0),
                          x4 + (0.5 * c4 + d4 / 12.0), x5 + (0.5 * c5 + d5 / 12.0), *x[6:], *m])
-        return np.array(rows, dtype=float).reshape(len(v), width)
+        out = np.array(rows, dtype=float)
+        return out if rows else out.reshape(0, width)
     st = sigma[:, :6].T
     c = _bracket_columns(st, v[:, :6].T)
     d = _bracket_columns(st, c)

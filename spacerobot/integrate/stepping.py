@@ -1152,21 +1152,34 @@ def integrate_runs(
                 push(wf, t[wf], t_end[wf], q[wf], y[wf], v5[wf], f5[wf], True, "end", wf)
         if fixed:
             k_fixed += 1
-            done = np.full(len(runs), k_fixed == n_fixed)
+            ended = all_rows if k_fixed == n_fixed else ()
         else:
             h = h_next
-            done = t >= b_seg
-        ended = np.flatnonzero(done) if np.logical_or.reduce(done) else ()
+            # the rows at their segment's end (Python floats: fewer calls than numpy's)
+            ended = [j for j, (t_j, b_j) in enumerate(zip(t.tolist(), b_seg.tolist()))
+                     if t_j >= b_j]
+            if len(ended):
+                ended = all_rows if len(ended) == len(runs) else np.array(ended)
         if len(ended):
-            ended_runs = runs[ended]
+            all_ended = ended is all_rows  # (then without fancy indexing: a zero-order
+            # hold ends a segment at every step)
+            ended_runs = runs if all_ended else runs[ended]
             store.set_last("step", ended_runs, False)
-            seg[ended] += 1
-            nxt = [(r, parts[i][k]) for r, i, k in zip(ended.tolist(), ended_runs.tolist(),
-                                                       seg[ended].tolist()) if k < len(parts[i])]
+            if all_ended:
+                seg += 1
+            else:
+                seg[ended] += 1
+            nxt = [(r, parts[i][k]) for r, i, k in zip(
+                ended.tolist(), ended_runs.tolist(), (seg if all_ended else seg[ended]).tolist())
+                if k < len(parts[i])]
             more = ended if len(nxt) == len(ended) else np.array([r for r, _ in nxt], dtype=int)
             if len(more):
-                a_seg[more] = [a for _, (a, _) in nxt]
-                b_seg[more] = [b for _, (_, b) in nxt]
+                if more is all_rows:  # (fresh arrays: nothing else holds them)
+                    a_seg = np.array([a for _, (a, _) in nxt], dtype=float)
+                    b_seg = np.array([b for _, (_, b) in nxt], dtype=float)
+                else:
+                    a_seg[more] = [a for _, (a, _) in nxt]
+                    b_seg[more] = [b for _, (_, b) in nxt]
                 if len(more) == len(runs):  # every row starts its next segment
                     t = a_seg.copy()
                     v1, f1 = start_segments(more)

@@ -344,6 +344,8 @@ def replay_many(
         starts at a tick (:func:`at_tick`) takes the acceleration of one ulp before plus
         the change the new feedback makes, ``M⁻¹ Δτ`` (ABA at rest; gravity is zero).
         """
+        member_list = members.tolist()
+        tau_one = np.zeros(model.nv)  # a tick's applied torques (the base's six stay zero)
 
         def rhs(rows: np.ndarray, q: np.ndarray, v: np.ndarray, times: np.ndarray,
                 stage: str | None) -> tuple[np.ndarray, np.ndarray]:
@@ -367,6 +369,19 @@ def replay_many(
                     accelerations.append(a)
                 return v, (accelerations[0][None] if len(accelerations) == 1
                            else np.array(accelerations))
+            if len(rows) == 1:  # one run: a tick without the arrays of many rows
+                j, t_j = rows.item(), times.item()
+                i = member_list[j]
+                qj, vj = q[0], v[0]
+                before = at_tick(i, t_j, qj, vj)
+                if before is not None:  # (the same operations as below, so the same bits)
+                    try:
+                        tau_one[6:] = control[i].torque(t_j, qj, vj, before[3], True)
+                        acc = before[5] + aba(model, datas[i], qj, zero_v, tau_one - before[4])
+                    except Exception as exc:  # recorded for this run only
+                        lost.setdefault(j, exc)
+                        return v, np.full_like(v, np.nan)
+                    return v, acc[None]
             out = np.empty_like(v)
             runs = members[rows]
             ids, ts, local = runs.tolist(), times.tolist(), rows.tolist()
