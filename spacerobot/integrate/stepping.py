@@ -105,27 +105,6 @@ _MAX_FORCED = 50  # smallest steps in a row taken over unknown jumps before givi
 _GROW, _SHRINK = 4.0, 0.2
 
 
-def _stage_sum(w: np.ndarray, rates: np.ndarray) -> np.ndarray:
-    """``Σ_j w_j rates_j`` over the first ``len(w)`` stages, summed in stage order.
-
-    (The written-out reduction; a Dormand-Prince step now accumulates its sums stage by
-    stage in the same order, ``_DP54_COLUMNS``, and is tested against this.)
-
-    ``np.add.reduce`` over the outer axis adds the rows one after the other; for up to
-    three terms the same additions are written out (the reduction's set-up costs more
-    than they do).
-    """
-    n = len(w)
-    terms = w * rates[:n]
-    if n == 1:
-        return terms[0]
-    if n == 2:
-        return terms[0] + terms[1]
-    if n == 3:
-        return terms[0] + terms[1] + terms[2]
-    return np.add.reduce(terms, axis=0)
-
-
 def over_pace(steps: int, t: float, duration: float, max_steps: int) -> bool:
     """Whether ``steps`` taken to reach ``t`` [s] project past ``max_steps`` for the duration.
 

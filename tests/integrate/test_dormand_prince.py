@@ -65,13 +65,17 @@ def test_dormand_prince_estimate_bounds_its_error(robot: sr.Robot, tol: float) -
 
 
 def test_stage_sums_are_the_reduction_over_the_stages_bit_for_bit() -> None:
-    """The written-out sums of up to three stages add in the order np.add.reduce does, so
-    that a step's bits do not depend on which of the two computes its stage."""
-    from spacerobot.integrate.stepping import _DP54_W, _stage_sum
+    """The step's sums, each stage's rate added as it comes (``_DP54_COLUMNS``), add in the
+    order np.add.reduce over the stages does, so that a row's bits do not depend on how
+    many rows are stepped with it."""
+    from spacerobot.integrate.stepping import _DP54_COLUMNS, _DP54_W
 
     rng = np.random.default_rng(7)
     for rows in (1, 3):
         rates = rng.normal(size=(7, rows, 20)) * 10.0 ** rng.integers(-8, 3, size=(7, rows, 20))
-        for w in _DP54_W:
+        sums = _DP54_COLUMNS[0] * rates[0]
+        for j, w in enumerate(_DP54_W, start=1):
             expected = np.add.reduce(w * rates[:len(w)], axis=0)
-            assert _stage_sum(w, rates).tobytes() == expected.tobytes(), len(w)
+            assert sums[j - 1].tobytes() == expected.tobytes(), len(w)
+            if j < 7:
+                sums[j:] += _DP54_COLUMNS[j] * rates[j]

@@ -13,7 +13,7 @@ import pytest
 
 import spacerobot as sr
 from spacerobot.integrate.lie import dexp_inv_rows
-from spacerobot.integrate.stepping import _DP54_COLUMNS, _DP54_W, PiecewiseCubic, _stage_sum
+from spacerobot.integrate.stepping import _DP54_COLUMNS, _DP54_W, PiecewiseCubic
 from spacerobot.physics.control import JointPD
 from spacerobot.physics.dynamics import Replay, replay
 
@@ -25,7 +25,8 @@ def test_accumulated_stage_sums_equal_the_reduction_bit_for_bit() -> None:
         rates[2, 0, :3] = -0.0  # (the sign of a zero is kept too)
         sums = _DP54_COLUMNS[0] * rates[0]
         for j in range(1, 7):
-            assert sums[j - 1].tobytes() == _stage_sum(_DP54_W[j - 1], rates).tobytes(), j
+            w = _DP54_W[j - 1]  # (the reduction over the stages so far, as steps made it)
+            assert sums[j - 1].tobytes() == np.add.reduce(w * rates[:len(w)], axis=0).tobytes(), j
             sums[j:] += _DP54_COLUMNS[j] * rates[j]
         assert sums[6].tobytes() == np.add.reduce(_DP54_W[6] * rates, axis=0).tobytes()
 

@@ -4,11 +4,11 @@ the refinements (``pipeline.replay_growth``, ``pipeline.refined_step``)."""
 from __future__ import annotations
 
 import math
-import tomllib
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import tomllib
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
