@@ -171,6 +171,19 @@ class ErrorScale:
             err = max(err, worst)
         return err if total == total else math.nan  # NaN wins (Python's max may drop it)
 
+    def tangent_rows(self, errors: np.ndarray) -> np.ndarray:
+        """Sizes [m] of tangent errors ``errors`` (K, nv) without ``e_y``, row-wise.
+
+        ``self(row, ())`` of each row, bit for bit, without a Python call per row: the
+        largest linear component, or ``reach`` times the largest other one; NaN rows NaN.
+        """
+        size = np.abs(errors)
+        out = size[:, :3].max(axis=1)
+        if size.shape[1] > 3:
+            out = np.maximum(out, self.reach * size[:, 3:].max(axis=1))
+        out[np.isnan(size).any(axis=1)] = math.nan
+        return out
+
 
 @dataclass
 class Nodes:

@@ -1272,8 +1272,8 @@ class _PlanBatch:
                 if level < HALVINGS:  # the spline without the new knots, at them
                     known = _merged(done)
                     miss = np.abs(nodes.spline(node_a, jumps, known[:3])(t_new) - acc[sl])
-                    over = tangent_error_sizes(miss / 16.0 * (duration - t_new)[:, None],
-                                               self.planners[i]._error.reach)
+                    over = self.planners[i]._error.tangent_rows(
+                        miss / 16.0 * (duration - t_new)[:, None])
                     over = np.flatnonzero(over > allowed)
                     pending.append((np.repeat(steps[over], 2),
                                     np.stack([lo[over], t_new[over]], 1).ravel(),
@@ -1322,21 +1322,6 @@ class _PlanBatch:
 #: ``tests/motion/test_loads_profiles.py`` a second and third halving change the torque
 #: splines' miss by nothing (5.8e-9 N·m), and each costs two splines of ``a`` more.
 HALVINGS = 1
-
-
-def tangent_error_sizes(errors: np.ndarray, reach: float) -> np.ndarray:
-    """:class:`ErrorScale` sizes [m] of tangent errors without a vector part, row-wise.
-
-    ``errors`` (K, nv): per row the largest of its linear components and ``reach`` [m]
-    times the largest of the others, NaN where a component is NaN; the values of
-    ``ErrorScale(reach, ...)(row, ())`` for each row, without a Python call per row.
-    """
-    size = np.abs(errors)
-    out = size[:, :3].max(axis=1)
-    if size.shape[1] > 3:
-        out = np.maximum(out, reach * size[:, 3:].max(axis=1))
-    out[np.isnan(size).any(axis=1)] = math.nan
-    return out
 
 
 def _merged(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:

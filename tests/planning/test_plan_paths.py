@@ -9,11 +9,10 @@ import pinocchio as pin
 
 import spacerobot as sr
 from spacerobot.integrate.stepping import ErrorScale
-from spacerobot.planning.planner import tangent_error_sizes
 from spacerobot.runs.pipeline import prepare
 
 
-def test_tangent_error_sizes_are_the_error_scale_of_each_row() -> None:
+def test_tangent_rows_are_the_error_scale_of_each_row() -> None:
     """The knots' halving test sizes all rows at once: ErrorScale's value of each row (no
     vector part), bit for bit, NaN rows NaN, infinite rows infinite."""
     rng = np.random.default_rng(3)
@@ -24,7 +23,7 @@ def test_tangent_error_sizes_are_the_error_scale_of_each_row() -> None:
     rows[11, :3] = -0.0
     scale = ErrorScale(0.37, np.ones(6))
     expected = np.array([scale(row, ()) for row in rows.tolist()])
-    got = tangent_error_sizes(rows, 0.37)
+    got = scale.tangent_rows(rows)
     assert np.isnan(got[3]) and np.isinf(got[7]) and got[9] == 0.0
     assert got.tobytes() == expected.tobytes()
 
